@@ -1,0 +1,151 @@
+#include "core/subprocess.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace mnemo {
+
+std::unique_ptr<Subprocess> Subprocess::Start(const Options& options, std::string* error) {
+  if (options.argv.empty()) {
+    if (error) *error = "Subprocess: empty argv";
+    return nullptr;
+  }
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    if (error) *error = std::string("pipe2: ") + std::strerror(errno);
+    return nullptr;
+  }
+  // Everything the child needs is prepared before fork(): after it only async-signal-safe calls.
+  std::vector<char*> argv;
+  for (const auto& a : options.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+
+  const pid_t pid = fork();
+  if (pid < 0) {
+    if (error) *error = std::string("fork: ") + std::strerror(errno);
+    close(fds[0]);
+    close(fds[1]);
+    return nullptr;
+  }
+  if (pid == 0) {
+    // Child. The parent may block SIGINT/SIGTERM for its sigwait thread; the child must not
+    // inherit that mask or it could never be stopped.
+    sigset_t all;
+    sigfillset(&all);
+    sigprocmask(SIG_UNBLOCK, &all, nullptr);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // the parent died before prctl took effect
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
+    for (const auto& [k, v] : options.env) setenv(k.c_str(), v.c_str(), 1);
+    execv(argv[0], argv.data());
+    const char msg[] = "Subprocess: execv failed\n";
+    (void)!write(STDERR_FILENO, msg, sizeof(msg) - 1);
+    _exit(127);
+  }
+  close(fds[1]);
+  std::unique_ptr<Subprocess> p(new Subprocess());
+  p->pid_ = pid;
+  p->reader_ = std::thread(&Subprocess::ReadLoop, p.get(), fds[0], options.echo_prefix);
+  return p;
+}
+
+void Subprocess::ReadLoop(int fd, std::string echo_prefix) {
+  std::string partial;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(fd, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    partial.append(buf, static_cast<size_t>(n));
+    size_t pos;
+    while ((pos = partial.find('\n')) != std::string::npos) {
+      std::string line = partial.substr(0, pos);
+      partial.erase(0, pos + 1);
+      if (!echo_prefix.empty()) std::fprintf(stderr, "%s%s\n", echo_prefix.c_str(), line.c_str());
+      std::lock_guard<std::mutex> lock(mutex_);
+      lines_.push_back(std::move(line));
+      cv_.notify_all();
+    }
+  }
+  close(fd);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!partial.empty()) lines_.push_back(partial);
+  output_closed_ = true;
+  cv_.notify_all();
+}
+
+bool Subprocess::WaitForLine(const std::string& needle, std::chrono::milliseconds timeout,
+                             std::string* line) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  size_t checked = 0;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    for (; checked < lines_.size(); ++checked) {
+      if (lines_[checked].find(needle) != std::string::npos) {
+        if (line) *line = lines_[checked];
+        return true;
+      }
+    }
+    if (output_closed_) return false;
+    if (cv_.wait_until(lock, deadline) == std::cv_status::timeout && checked == lines_.size()) {
+      return false;
+    }
+  }
+}
+
+std::vector<std::string> Subprocess::Lines() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return lines_;
+}
+
+std::optional<int> Subprocess::Wait(std::chrono::milliseconds timeout) {
+  if (status_) return status_;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int wstatus = 0;
+    const pid_t r = waitpid(pid_, &wstatus, WNOHANG);
+    if (r == pid_) {
+      status_ = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+      break;
+    }
+    if (r < 0 && errno != EINTR) {
+      status_ = -1;
+      break;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+    // No pidfd/SIGCHLD plumbing: polling an exiting child at 5 ms is cheap and bounded.
+    usleep(5000);
+  }
+  if (reader_.joinable()) reader_.join();
+  return status_;
+}
+
+void Subprocess::Signal(int sig) {
+  if (!status_ && pid_ > 0) kill(pid_, sig);
+}
+
+int Subprocess::Stop(std::chrono::milliseconds grace) {
+  if (status_) return *status_;
+  Signal(SIGTERM);
+  if (auto s = Wait(grace)) return *s;
+  Signal(SIGKILL);
+  auto s = Wait(std::chrono::seconds(5));
+  return s ? *s : -1;
+}
+
+Subprocess::~Subprocess() {
+  Stop();
+  if (reader_.joinable()) reader_.join();
+}
+
+}  // namespace mnemo

@@ -1,0 +1,72 @@
+#pragma once
+// Starts a real process, reads its merged stdout+stderr line by line, waits for a readiness
+// line, and stops it. Used by system tests and by benchmarks that need a second process.
+//
+// The child gets PR_SET_PDEATHSIG(SIGTERM): when the process that started it dies, even by
+// SIGKILL, the child is told to stop, so a killed test leaves no process behind. The signal is
+// tied to the *thread* that called Start(): start children from a thread that outlives them.
+#include <sys/types.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace mnemo {
+
+class Subprocess {
+ public:
+  struct Options {
+    std::vector<std::string> argv;                            ///< argv[0] is the executable path
+    std::vector<std::pair<std::string, std::string>> env;     ///< added to the inherited environment
+    std::string echo_prefix;  ///< when set, each output line is also written to stderr with it
+  };
+
+  /// Forks and execs; nullptr and `error` filled when the process could not start.
+  static std::unique_ptr<Subprocess> Start(const Options& options, std::string* error);
+
+  /// Stops the child (SIGTERM, then SIGKILL after 5 s) if it still runs.
+  ~Subprocess();
+
+  Subprocess(const Subprocess&) = delete;
+  Subprocess& operator=(const Subprocess&) = delete;
+
+  /// Waits until a line containing `needle` was printed (true), the process exited or the timeout
+  /// passed (false). Lines printed before the call count. The matching line goes to `line`.
+  bool WaitForLine(const std::string& needle, std::chrono::milliseconds timeout,
+                   std::string* line = nullptr);
+
+  /// Every line printed so far.
+  std::vector<std::string> Lines() const;
+
+  /// Waits for the process to exit; its exit status (128+signal when killed by a signal), or
+  /// nullopt on timeout.
+  std::optional<int> Wait(std::chrono::milliseconds timeout);
+
+  /// SIGTERM, then SIGKILL after `grace`; returns the exit status.
+  int Stop(std::chrono::milliseconds grace = std::chrono::seconds(5));
+
+  /// Sends `signal` to the child without waiting.
+  void Signal(int signal);
+
+  pid_t pid() const { return pid_; }
+
+ private:
+  Subprocess() = default;
+  void ReadLoop(int fd, std::string echo_prefix);
+
+  pid_t pid_ = -1;
+  std::thread reader_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<std::string> lines_;
+  bool output_closed_ = false;
+  std::optional<int> status_;
+};
+
+}  // namespace mnemo

@@ -1,0 +1,128 @@
+#include "dds/endpoint.h"
+
+#include <spdlog/spdlog.h>
+
+namespace mnemo::dds {
+
+using eprosima::fastdds::dds::StatusMask;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+// Waits on `cv` until `matched >= count`, in wall time.
+bool WaitMatched(std::mutex& m, std::condition_variable& cv, const size_t& matched, size_t count,
+                 std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(m);
+  return cv.wait_for(lock, timeout, [&] { return matched >= count; });
+}
+}  // namespace
+
+bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
+                      std::string* error) {
+  participant_ = &participant;
+  spec_ = spec;
+  auto* topic = participant.GetTopic(spec, type, error);
+  if (!topic) return false;
+  writer_ = participant.publisher()->create_datawriter(topic, participant.WriterQos(spec.qos), this,
+                                                       StatusMask::publication_matched());
+  if (!writer_) {
+    *error = "could not create a writer on " + std::string(spec.name) + " (QoS profile " +
+             std::string(WriterProfile(spec.qos)) + ")";
+    return false;
+  }
+  return true;
+}
+
+WriterBase::~WriterBase() {
+  if (writer_) participant_->publisher()->delete_datawriter(writer_);
+}
+
+void WriterBase::on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                        const eprosima::fastdds::dds::PublicationMatchedStatus& status) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    matched_ = static_cast<size_t>(status.current_count);
+  }
+  cv_.notify_all();
+}
+
+bool WriterBase::WaitForMatched(size_t count, std::chrono::milliseconds timeout) {
+  return WaitMatched(mutex_, cv_, matched_, count, timeout);
+}
+
+size_t WriterBase::matched() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return matched_;
+}
+
+bool WriterBase::WaitForAcknowledgments(std::chrono::milliseconds timeout) {
+  eprosima::fastrtps::Duration_t d(static_cast<double>(timeout.count()) / 1000.0);
+  return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+}
+
+bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
+                      std::string* error) {
+  participant_ = &participant;
+  spec_ = spec;
+  auto* topic = participant.GetTopic(spec, type, error);
+  if (!topic) return false;
+  const StatusMask mask = StatusMask::data_available() << StatusMask::subscription_matched()
+                          << StatusMask::sample_lost() << StatusMask::sample_rejected();
+  reader_ = participant.subscriber()->create_datareader(topic, participant.ReaderQos(spec.qos), this, mask);
+  if (!reader_) {
+    *error = "could not create a reader on " + std::string(spec.name) + " (QoS profile " +
+             std::string(ReaderProfile(spec.qos)) + ")";
+    return false;
+  }
+  return true;
+}
+
+void ReaderBase::Close() {
+  if (!reader_) return;
+  reader_->set_listener(nullptr);
+  { std::lock_guard<std::mutex> wait_for_callback(callback_mutex_); }
+  participant_->subscriber()->delete_datareader(reader_);
+  reader_ = nullptr;
+}
+
+ReaderBase::~ReaderBase() { Close(); }
+
+void ReaderBase::on_data_available(eprosima::fastdds::dds::DataReader* reader) {
+  std::lock_guard<std::mutex> lock(callback_mutex_);
+  try {
+    TakeAvailable(reader);
+  } catch (const std::exception& e) {
+    // A callback must never take the listener thread down; count and log it.
+    ++lost_;
+    spdlog::error("reader {}: callback threw: {}", spec_.name, e.what());
+  }
+}
+
+void ReaderBase::on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                         const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    matched_ = static_cast<size_t>(status.current_count);
+  }
+  cv_.notify_all();
+}
+
+void ReaderBase::on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                                const eprosima::fastdds::dds::SampleLostStatus& status) {
+  lost_ += status.total_count_change;
+}
+
+void ReaderBase::on_sample_rejected(eprosima::fastdds::dds::DataReader*,
+                                    const eprosima::fastdds::dds::SampleRejectedStatus& status) {
+  lost_ += status.total_count_change;
+}
+
+bool ReaderBase::WaitForMatched(size_t count, std::chrono::milliseconds timeout) {
+  return WaitMatched(mutex_, cv_, matched_, count, timeout);
+}
+
+size_t ReaderBase::matched() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return matched_;
+}
+
+}  // namespace mnemo::dds

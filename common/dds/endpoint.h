@@ -1,0 +1,144 @@
+#pragma once
+// Typed RAII writers and readers over fastddsgen types. `PubSubType` is the generated
+// `FooPubSubType`; the message type is its `type` member. QoS comes from the topic's class.
+//
+// Ownership: an endpoint borrows its Participant, which must outlive it. Reader callbacks run on
+// a Fast DDS listener thread, one at a time per reader; keep them short or hand work to a queue.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include "dds/participant.h"
+
+namespace mnemo::dds {
+
+class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  ~WriterBase() override;
+  /// Blocks until at least `count` readers matched or `timeout` passed; true when matched.
+  bool WaitForMatched(size_t count, std::chrono::milliseconds timeout);
+  size_t matched() const;
+  /// Blocks until every matched reliable reader acknowledged what was written.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
+  const TopicSpec& spec() const { return spec_; }
+  eprosima::fastdds::dds::DataWriter* raw() { return writer_; }
+
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override;
+
+ protected:
+  bool Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
+            std::string* error);
+  bool WriteRaw(void* sample) { return writer_->write(sample); }
+
+ private:
+  Participant* participant_ = nullptr;
+  TopicSpec spec_{};
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  size_t matched_ = 0;
+};
+
+template <class PubSubType>
+class Writer : public WriterBase {
+ public:
+  using Message = typename PubSubType::type;
+
+  static std::unique_ptr<Writer> Create(Participant& participant, const TopicSpec& spec, std::string* error) {
+    std::unique_ptr<Writer> w(new Writer());
+    if (!w->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
+    return w;
+  }
+
+  /// False when Fast DDS refused the sample (e.g. history full past max_blocking_time).
+  bool Write(const Message& message) { return WriteRaw(const_cast<Message*>(&message)); }
+
+ private:
+  Writer() = default;
+};
+
+class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  ~ReaderBase() override;
+  bool WaitForMatched(size_t count, std::chrono::milliseconds timeout);
+  size_t matched() const;
+  /// Samples delivered to the callback.
+  int64_t received() const { return received_.load(); }
+  /// Samples Fast DDS reported lost or rejected (resource limits), plus callback failures.
+  int64_t lost() const { return lost_.load(); }
+  const TopicSpec& spec() const { return spec_; }
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                      const eprosima::fastdds::dds::SampleLostStatus& status) override;
+  void on_sample_rejected(eprosima::fastdds::dds::DataReader*,
+                          const eprosima::fastdds::dds::SampleRejectedStatus& status) override;
+
+ protected:
+  bool Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
+            std::string* error);
+  /// Deletes the DataReader after any callback in flight returned. Derived classes call it from
+  /// their destructor, while their TakeAvailable() is still valid.
+  void Close();
+  /// Takes every available sample and delivers it; called under callback_mutex_.
+  virtual void TakeAvailable(eprosima::fastdds::dds::DataReader* reader) = 0;
+
+  std::atomic<int64_t> received_{0};
+  std::atomic<int64_t> lost_{0};
+
+ private:
+  Participant* participant_ = nullptr;
+  TopicSpec spec_{};
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::mutex callback_mutex_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  size_t matched_ = 0;
+};
+
+template <class PubSubType>
+class Reader : public ReaderBase {
+ public:
+  using Message = typename PubSubType::type;
+  /// Gets each valid sample; the reference is valid only during the call.
+  using Callback = std::function<void(const Message&)>;
+
+  static std::unique_ptr<Reader> Create(Participant& participant, const TopicSpec& spec, Callback callback,
+                                        std::string* error) {
+    std::unique_ptr<Reader> r(new Reader(std::move(callback)));
+    if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
+    return r;
+  }
+
+  ~Reader() override { Close(); }
+
+ private:
+  explicit Reader(Callback cb) : callback_(std::move(cb)) {}
+
+  void TakeAvailable(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;  // disposal/unregistration notices carry no data
+      ++received_;
+      callback_(sample_);
+    }
+  }
+
+  Callback callback_;
+  Message sample_;  // reused: frames are megabytes, reallocating them per sample is waste
+};
+
+}  // namespace mnemo::dds

@@ -1,0 +1,52 @@
+#pragma once
+// Publishes the process's health (state, version, counters, last error) on mnemo/health every
+// period, from its own thread, until destroyed. The monitor (`mnemo health`) reads these.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "core/counters.h"
+#include "dds/endpoint.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+
+namespace mnemo::dds {
+
+class HealthPublisher {
+ public:
+  /// `counters` is borrowed and must outlive the publisher. Instance name: "<service>@<host>:<pid>"
+  /// when `instance` is empty.
+  static std::unique_ptr<HealthPublisher> Create(Participant& participant, const std::string& service,
+                                                 const std::string& instance, const Counters* counters,
+                                                 std::chrono::milliseconds period, std::string* error);
+  /// Publishes a last SERVICE_STOPPING sample and stops the thread.
+  ~HealthPublisher();
+
+  void SetState(msg::ServiceState state);
+  void SetLastError(const std::string& error);
+  const std::string& instance() const { return instance_; }
+  /// Publishes now (also done every period).
+  void PublishNow();
+
+ private:
+  HealthPublisher() = default;
+  void Loop();
+
+  std::unique_ptr<Writer<msg::HealthPubSubType>> writer_;
+  std::string service_;
+  std::string instance_;
+  const Counters* counters_ = nullptr;
+  std::chrono::milliseconds period_{1000};
+  std::chrono::steady_clock::time_point started_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  msg::ServiceState state_ = msg::SERVICE_STARTING;
+  std::string last_error_;
+  std::thread thread_;
+};
+
+}  // namespace mnemo::dds

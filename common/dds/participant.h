@@ -1,0 +1,70 @@
+#pragma once
+// One DomainParticipant per process (Fast DDS discovery and transport threads are per
+// participant; more of them only cost memory and discovery traffic). QoS comes from the XML
+// profiles in deploy/fastdds/, looked up by the topic's QoS class.
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "dds/topics.h"
+
+namespace mnemo::dds {
+
+struct ParticipantOptions {
+  int domain_id = 0;
+  /// Fast DDS XML file; empty: DefaultProfilesFile().
+  std::string profiles_file;
+  /// Participant profile in that file.
+  std::string profile = "mnemo.participant.local";
+  /// Shown to DDS tools (participant name).
+  std::string name = "mnemo";
+  /// False: every endpoint gets Fast DDS's default QoS instead of the class's profile, and the
+  /// participant its default QoS too. Only the transport benchmark's baseline wants this.
+  bool use_qos_profiles = true;
+};
+
+/// $MNEMO_DDS_PROFILES, else the deploy/fastdds/mnemo_profiles.xml of this build's source tree
+/// or install prefix.
+std::string DefaultProfilesFile();
+
+class Participant {
+ public:
+  /// nullptr and `error` filled when the profiles cannot be loaded or the participant not made.
+  static std::unique_ptr<Participant> Create(const ParticipantOptions& options, std::string* error);
+
+  /// Deletes every entity it made. Writers and readers must be destroyed before it.
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The topic of `spec`, created with `type` on first use. Owned by the participant.
+  eprosima::fastdds::dds::Topic* GetTopic(const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
+                                          std::string* error);
+
+  eprosima::fastdds::dds::DataWriterQos WriterQos(QosClass qos) const;
+  eprosima::fastdds::dds::DataReaderQos ReaderQos(QosClass qos) const;
+
+  eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  int domain_id() const { return options_.domain_id; }
+  const ParticipantOptions& options() const { return options_; }
+
+ private:
+  explicit Participant(const ParticipantOptions& o) : options_(o) {}
+
+  ParticipantOptions options_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*, std::less<>> topics_;
+};
+
+}  // namespace mnemo::dds

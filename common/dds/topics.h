@@ -1,0 +1,72 @@
+#pragma once
+// The topic contract: every mnemo topic's name, type and QoS class in one table. The README's
+// topic table and `mnemo topics` are made from, and tested against, this list.
+#include <array>
+#include <string_view>
+
+namespace mnemo::dds {
+
+/// QoS classes; each maps to a writer/reader profile pair in deploy/fastdds/mnemo_profiles.xml.
+enum class QosClass {
+  kFrames,      ///< raw frames: RELIABLE, KEEP_LAST 4, VOLATILE, data-sharing between local processes
+  kCompressed,  ///< compressed frames: BEST_EFFORT, KEEP_LAST 2 (a late frame is worth nothing)
+  kState,       ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per key: late joiners get the current value
+  kEvent,       ///< RELIABLE, VOLATILE, KEEP_ALL: nothing is silently dropped
+};
+
+std::string_view QosClassName(QosClass c);
+/// Fast DDS profile names, e.g. "mnemo.state.writer".
+std::string_view WriterProfile(QosClass c);
+std::string_view ReaderProfile(QosClass c);
+
+struct TopicSpec {
+  std::string_view name;         ///< DDS topic name
+  std::string_view type;         ///< IDL type, as registered
+  QosClass qos;
+  std::string_view publishers;   ///< services that write it
+  std::string_view subscribers;  ///< services that read it
+};
+
+namespace topics {
+inline constexpr TopicSpec kFrames{"mnemo/camera/frames", "mnemo::msg::Frame", QosClass::kFrames,
+                                   "camera_source", "memory"};
+inline constexpr TopicSpec kCompressedFrames{"mnemo/camera/frames_compressed", "mnemo::msg::CompressedFrame",
+                                             QosClass::kCompressed, "camera_source (when enabled)",
+                                             "off-board memory, monitors"};
+inline constexpr TopicSpec kRobotState{"mnemo/robot/state", "mnemo::msg::RobotState", QosClass::kState,
+                                       "camera_source", "memory, planner"};
+inline constexpr TopicSpec kStaticMap{"mnemo/world/static_map", "mnemo::msg::StaticMap", QosClass::kState,
+                                      "camera_source", "memory, planner"};
+inline constexpr TopicSpec kGroundTruth{"mnemo/world/ground_truth", "mnemo::msg::GroundTruth", QosClass::kState,
+                                        "camera_source (sim only)", "evaluation (benchmarks, feedback)"};
+inline constexpr TopicSpec kActionResults{"mnemo/robot/action_results", "mnemo::msg::ActionResult",
+                                          QosClass::kEvent, "camera_source", "memory, planner, feedback"};
+inline constexpr TopicSpec kMemoryUpdates{"mnemo/memory/updates", "mnemo::msg::MemoryUpdate", QosClass::kEvent,
+                                          "memory", "planner, monitors"};
+inline constexpr TopicSpec kMemoryState{"mnemo/memory/state", "mnemo::msg::MemoryState", QosClass::kState,
+                                        "memory", "planner"};
+inline constexpr TopicSpec kTasks{"mnemo/planner/tasks", "mnemo::msg::Task", QosClass::kEvent,
+                                  "trainer, mnemo CLI", "planner, feedback"};
+inline constexpr TopicSpec kActions{"mnemo/planner/actions", "mnemo::msg::Action", QosClass::kEvent, "planner",
+                                    "camera_source, memory, feedback"};
+inline constexpr TopicSpec kTaskStatus{"mnemo/planner/task_status", "mnemo::msg::TaskStatus", QosClass::kEvent,
+                                       "planner", "feedback, mnemo CLI"};
+inline constexpr TopicSpec kStepFeedback{"mnemo/feedback/step", "mnemo::msg::StepFeedback", QosClass::kEvent,
+                                         "camera_source", "feedback"};
+inline constexpr TopicSpec kTaskFeedback{"mnemo/feedback/task", "mnemo::msg::TaskFeedback", QosClass::kEvent,
+                                         "camera_source", "feedback"};
+inline constexpr TopicSpec kEpisodeRecords{"mnemo/feedback/episodes", "mnemo::msg::EpisodeRecord",
+                                           QosClass::kEvent, "feedback", "trainer"};
+inline constexpr TopicSpec kAssignments{"mnemo/trainer/assignments", "mnemo::msg::EpisodeAssignment",
+                                        QosClass::kEvent, "trainer", "camera_source"};
+inline constexpr TopicSpec kPolicy{"mnemo/trainer/policy", "mnemo::msg::PolicyUpdate", QosClass::kState, "trainer",
+                                   "planner"};
+inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClass::kState, "every service",
+                                   "mnemo CLI, monitors"};
+
+inline constexpr std::array<TopicSpec, 17> kAll{
+    kFrames, kCompressedFrames, kRobotState, kStaticMap, kGroundTruth, kActionResults, kMemoryUpdates, kMemoryState,
+    kTasks, kActions, kTaskStatus, kStepFeedback, kTaskFeedback, kEpisodeRecords, kAssignments, kPolicy, kHealth};
+}  // namespace topics
+
+}  // namespace mnemo::dds

@@ -1,0 +1,69 @@
+#pragma once
+// What every service's main() needs around its core: the common command-line flags, config
+// loading with clear errors, the logger, the participant, the health publisher and the
+// readiness line. Services keep their main() to: parse, load, validate, Create, run.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/config.h"
+#include "core/counters.h"
+#include "dds/health_publisher.h"
+#include "dds/participant.h"
+#include "mnemo/config/service.pb.h"
+
+namespace mnemo {
+
+/// Exit codes shared by services and tools.
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitConfigError = 2 };
+
+struct ServiceArgs {
+  std::string config_path;
+  std::vector<std::string> overrides;  ///< --set a.b=c
+  std::optional<int> domain_id;        ///< --domain, shortcut for --set service.dds.domain_id=N
+  std::string log_level;               ///< --log-level, shortcut for service.log.level
+};
+
+/// Adds --config, --set, --domain and --log-level to `app`.
+void AddServiceFlags(CLI::App& app, ServiceArgs* args);
+
+/// Loads `config` (a service config whose field 1 is `ServiceOptions service`) from the file and
+/// flags, and validates its ServiceOptions. False with `error` naming file, line and field.
+bool LoadServiceConfig(const ServiceArgs& args, google::protobuf::Message* config, ConfigLoader* loader,
+                       ConfigError* error);
+
+/// Checks the common options; the error names the field under `prefix` (e.g. "service").
+bool ValidateServiceOptions(const config::ServiceOptions& options, const google::protobuf::Message& root,
+                            const ConfigLoader& loader, const std::string& prefix, ConfigError* error);
+
+class ServiceRuntime {
+ public:
+  /// Makes the logger `service`, the participant and the health publisher. nullptr with `error`.
+  static std::unique_ptr<ServiceRuntime> Create(const std::string& service, const config::ServiceOptions& options,
+                                                std::string* error);
+  ~ServiceRuntime();
+
+  dds::Participant& participant() { return *participant_; }
+  Counters& counters() { return counters_; }
+  spdlog::logger& log() { return *logger_; }
+  std::shared_ptr<spdlog::logger> logger() { return logger_; }
+  dds::HealthPublisher& health() { return *health_; }
+
+  /// Marks the service RUNNING and prints "mnemo-ready <service> domain=<id>" on stdout: the line
+  /// launchers and system tests wait for.
+  void AnnounceReady();
+
+ private:
+  ServiceRuntime() = default;
+  std::string service_;
+  std::shared_ptr<spdlog::logger> logger_;
+  Counters counters_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::HealthPublisher> health_;
+};
+
+}  // namespace mnemo

@@ -1,0 +1,36 @@
+# DDS types (fastddsgen) and protobuf schemas (protoc), generated into the build tree at build time.
+
+set(MNEMO_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/msg)
+set(MNEMO_IDL_FILES common sensor world memory planning feedback training health)
+set(MNEMO_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mnemo/msg)
+
+set(idl_sources)
+set(idl_outputs)
+foreach(name IN LISTS MNEMO_IDL_FILES)
+  list(APPEND idl_sources ${MNEMO_IDL_DIR}/${name}.idl)
+  foreach(suffix .cxx PubSubTypes.cxx TypeObject.cxx)
+    list(APPEND idl_outputs ${MNEMO_IDL_OUT}/${name}${suffix})
+  endforeach()
+endforeach()
+
+# -cs: case-sensitive IDL (`Pose pose;`). -typeobject: types carry TypeObject information so
+# generic DDS tools can introspect them. One run for all files: each depends on common.idl.
+add_custom_command(
+  OUTPUT ${idl_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${MNEMO_IDL_OUT}
+  COMMAND ${MNEMO_FASTDDSGEN} -cs -typeobject -replace -d ${MNEMO_IDL_OUT} -I ${MNEMO_IDL_DIR} ${idl_sources}
+          > ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen.log
+  DEPENDS ${idl_sources}
+  COMMENT "fastddsgen: generating mnemo::msg types"
+  VERBATIM)
+
+add_library(mnemo_msgs ${idl_outputs} register_types.cc)
+add_library(mnemo::msgs ALIAS mnemo_msgs)
+# Users include "mnemo/msg/sensor.h"; the generated files include each other as "common.h".
+target_include_directories(mnemo_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated ${MNEMO_IDL_OUT}
+  ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_msgs PUBLIC fastrtps fastcdr)
+target_compile_options(mnemo_msgs PRIVATE -w)
+set_target_properties(mnemo_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_subdirectory(proto)

@@ -1,0 +1,1 @@
+# Each service: <name>_core (plain C++, no DDS), DDS adapters, a thin main.

@@ -1,0 +1,41 @@
+include(GoogleTest)
+
+# Test support: domain leases, binary paths, process helpers, a test config schema.
+add_library(mnemo_test_support support/test_support.cc support/test_config.proto)
+add_library(mnemo::test_support ALIAS mnemo_test_support)
+protobuf_generate(TARGET mnemo_test_support LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/support ${MNEMO_SOURCE_DIR}/idl/proto
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(mnemo_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support
+  ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_BINARY_DIR}/generated/support)
+target_link_libraries(mnemo_test_support PUBLIC mnemo::core mnemo::proto GTest::gtest GTest::gmock)
+target_compile_definitions(mnemo_test_support PUBLIC
+  MNEMO_TEST_BIN_MNEMO="$<TARGET_FILE:mnemo>"
+  MNEMO_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  MNEMO_TEST_SOURCE_DIR="${MNEMO_SOURCE_DIR}")
+
+# mnemo_add_test(NAME name SOURCES ... LIBS ... [LABELS ...]): one gtest binary, each test case
+# its own ctest test (so `ctest -j2` spreads them and each gets its own process and domain).
+function(mnemo_add_test)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} mnemo::test_support GTest::gtest_main mnemo::warnings)
+  gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+endfunction()
+
+mnemo_add_test(NAME core_test LABELS unit
+  SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc
+  LIBS mnemo::core mnemo::service)
+mnemo_add_test(NAME dds_test LABELS dds
+  SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
+  LIBS mnemo::dds mnemo::service)
+mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
+  SOURCES system/cli_test.cc system/transport_bench_test.cc
+  LIBS mnemo::dds nlohmann_json::nlohmann_json)
+add_dependencies(system_test mnemo)
+
+add_subdirectory(services)

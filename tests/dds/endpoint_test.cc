@@ -1,0 +1,163 @@
+// In-process DDS tests: two participants in one process on the test's own domain, waiting on
+// matching and delivery events, never sleeping.
+#include "dds/endpoint.h"
+
+#include <condition_variable>
+#include <map>
+#include <mutex>
+
+#include <gtest/gtest.h>
+
+#include "dds/convert.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "test_support.h"
+
+namespace mnemo::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::unique_ptr<Participant> MakeParticipant(const std::string& name) {
+  ParticipantOptions o;
+  o.domain_id = test::TestDomain();
+  o.name = name;
+  std::string error;
+  auto p = Participant::Create(o, &error);
+  EXPECT_TRUE(p) << error;
+  return p;
+}
+
+// Collects samples and lets the test wait until enough arrived.
+template <class T>
+struct Inbox {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<T> items;
+  void Push(const T& t) {
+    std::lock_guard<std::mutex> lock(m);
+    items.push_back(t);
+    cv.notify_all();
+  }
+  bool WaitFor(size_t n, std::chrono::milliseconds timeout = 10s) {
+    std::unique_lock<std::mutex> lock(m);
+    return cv.wait_for(lock, timeout, [&] { return items.size() >= n; });
+  }
+};
+
+TEST(Endpoints, EventTopicDeliversEverySampleInOrder) {
+  auto pub = MakeParticipant("pub");
+  auto sub = MakeParticipant("sub");
+  std::string error;
+  Inbox<msg::Action> inbox;
+  auto reader = Reader<msg::ActionPubSubType>::Create(
+      *sub, topics::kActions, [&](const msg::Action& a) { inbox.Push(a); }, &error);
+  ASSERT_TRUE(reader) << error;
+  auto writer = Writer<msg::ActionPubSubType>::Create(*pub, topics::kActions, &error);
+  ASSERT_TRUE(writer) << error;
+  ASSERT_TRUE(writer->WaitForMatched(1, 10s));
+  ASSERT_TRUE(reader->WaitForMatched(1, 10s));
+
+  constexpr int kCount = 500;
+  for (int i = 0; i < kCount; ++i) {
+    msg::Action a;
+    a.robot_id("r1");
+    a.action_id("a" + std::to_string(i));
+    a.step_index(i);
+    a.program("navigate(\"counter_3\")");
+    ASSERT_TRUE(writer->Write(a));
+  }
+  ASSERT_TRUE(inbox.WaitFor(kCount));
+  for (int i = 0; i < kCount; ++i) EXPECT_EQ(inbox.items[i].step_index(), static_cast<uint32_t>(i));
+  EXPECT_EQ(reader->lost(), 0);
+}
+
+TEST(Endpoints, StateTopicGivesLateJoinerTheLastValuePerKey) {
+  auto pub = MakeParticipant("pub");
+  std::string error;
+  auto writer = Writer<msg::RobotStatePubSubType>::Create(*pub, topics::kRobotState, &error);
+  ASSERT_TRUE(writer) << error;
+  for (int i = 1; i <= 3; ++i) {
+    msg::RobotState s;
+    s.robot_id("alpha");
+    s.sim_steps(i);
+    ASSERT_TRUE(writer->Write(s));
+  }
+  msg::RobotState b;
+  b.robot_id("beta");
+  b.sim_steps(42);
+  ASSERT_TRUE(writer->Write(b));
+
+  auto sub = MakeParticipant("late");
+  Inbox<msg::RobotState> inbox;
+  auto reader = Reader<msg::RobotStatePubSubType>::Create(
+      *sub, topics::kRobotState, [&](const msg::RobotState& s) { inbox.Push(s); }, &error);
+  ASSERT_TRUE(reader) << error;
+  ASSERT_TRUE(inbox.WaitFor(2));
+  std::map<std::string, uint32_t> last;
+  for (const auto& s : inbox.items) last[s.robot_id()] = s.sim_steps();
+  EXPECT_EQ(last["alpha"], 3u);
+  EXPECT_EQ(last["beta"], 42u);
+  EXPECT_EQ(inbox.items.size(), 2u);  // keep last 1 per key: the older alpha values are gone
+}
+
+TEST(Endpoints, FullSizeFrameArrivesIntact) {
+  auto pub = MakeParticipant("camera");
+  auto sub = MakeParticipant("memory");
+  std::string error;
+  Inbox<msg::Frame> inbox;
+  auto reader = Reader<msg::FramePubSubType>::Create(
+      *sub, topics::kFrames, [&](const msg::Frame& f) { inbox.Push(f); }, &error);
+  ASSERT_TRUE(reader) << error;
+  auto writer = Writer<msg::FramePubSubType>::Create(*pub, topics::kFrames, &error);
+  ASSERT_TRUE(writer) << error;
+  ASSERT_TRUE(writer->WaitForMatched(1, 10s));
+
+  msg::Frame f;
+  f.robot_id("r1");
+  f.seq(7);
+  f.color().resize(640 * 480 * 3);
+  f.depth().resize(640 * 480 * 2);
+  for (size_t i = 0; i < f.color().size(); ++i) f.color()[i] = static_cast<uint8_t>(i % 251);
+  for (size_t i = 0; i < f.depth().size(); ++i) f.depth()[i] = static_cast<uint8_t>(i % 241);
+  msg::Detection d;
+  d.label("mug");
+  d.mask_value(1);
+  f.detections().push_back(d);
+  f.world_T_camera(ToMsg(Eigen::Isometry3d(Eigen::Translation3d(1.0, 2.0, 1.2))));
+  ASSERT_TRUE(writer->Write(f));
+  ASSERT_TRUE(inbox.WaitFor(1));
+  const auto& got = inbox.items[0];
+  EXPECT_EQ(got.seq(), 7u);
+  EXPECT_EQ(got.color(), f.color());
+  EXPECT_EQ(got.depth(), f.depth());
+  ASSERT_EQ(got.detections().size(), 1u);
+  EXPECT_EQ(got.detections()[0].label().to_string(), "mug");
+  EXPECT_NEAR(FromMsg(got.world_T_camera()).translation().y(), 2.0, 1e-12);
+}
+
+TEST(Participant, MissingProfileIsAStartupErrorNamingIt) {
+  ParticipantOptions o;
+  o.domain_id = test::TestDomain();
+  o.profile = "mnemo.participant.nonexistent";
+  std::string error;
+  EXPECT_FALSE(Participant::Create(o, &error));
+  EXPECT_NE(error.find("mnemo.participant.nonexistent"), std::string::npos) << error;
+
+  o.profile = "mnemo.participant.local";
+  o.profiles_file = "/nonexistent/profiles.xml";
+  EXPECT_FALSE(Participant::Create(o, &error));
+  EXPECT_NE(error.find("/nonexistent/profiles.xml"), std::string::npos) << error;
+}
+
+TEST(Participant, TopicTypeMismatchIsRefused) {
+  auto p = MakeParticipant("p");
+  std::string error;
+  auto w = Writer<msg::TaskPubSubType>::Create(*p, topics::kActions, &error);
+  EXPECT_FALSE(w);
+  EXPECT_NE(error.find("mnemo::msg::Action"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace mnemo::dds

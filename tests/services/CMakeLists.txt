@@ -1,0 +1,1 @@
+# per-service tests are added by their issues

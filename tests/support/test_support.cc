@@ -1,0 +1,63 @@
+#include "test_support.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <mutex>
+
+#include <gtest/gtest.h>
+
+#include "core/domain_lease.h"
+
+namespace mnemo::test {
+
+int TestDomain() {
+  static std::once_flag once;
+  static std::unique_ptr<DomainLease> lease;
+  std::call_once(once, [] {
+    std::string error;
+    lease = DomainLease::Acquire(&error);
+    if (!lease) {
+      std::fprintf(stderr, "TestDomain: %s\n", error.c_str());
+      std::abort();
+    }
+  });
+  return lease->domain_id();
+}
+
+std::string BinaryPath(const std::string& name) {
+  if (name == "mnemo") return MNEMO_TEST_BIN_MNEMO;
+  return std::string(MNEMO_TEST_BUILD_DIR) + "/services/" + name + "/" + name;
+}
+
+std::string SourcePath(const std::string& relative) { return std::string(MNEMO_TEST_SOURCE_DIR) + "/" + relative; }
+
+std::unique_ptr<Subprocess> StartReady(std::vector<std::string> argv, std::chrono::milliseconds timeout) {
+  argv[0] = BinaryPath(argv[0]);
+  Subprocess::Options o;
+  o.argv = argv;
+  o.echo_prefix = "[" + argv[0].substr(argv[0].rfind('/') + 1) + "] ";
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  if (!p) {
+    ADD_FAILURE() << "could not start " << argv[0] << ": " << error;
+    return nullptr;
+  }
+  if (!p->WaitForLine("mnemo-ready", timeout)) {
+    ADD_FAILURE() << argv[0] << " printed no readiness line within " << timeout.count() << " ms";
+    p->Stop();
+    return nullptr;
+  }
+  return p;
+}
+
+std::string TempDir(const std::string& name) {
+  const std::string base = std::string(MNEMO_TEST_BUILD_DIR) + "/test-tmp";
+  mkdir(base.c_str(), 0777);
+  const std::string dir = base + "/" + name + "-" + std::to_string(getpid());
+  mkdir(dir.c_str(), 0777);
+  return dir;
+}
+
+}  // namespace mnemo::test

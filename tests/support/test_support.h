@@ -1,0 +1,31 @@
+#pragma once
+// Shared test helpers: a DDS domain of the test's own, paths of the built binaries, and starting
+// real processes that are waited on by their readiness line (never by sleeping).
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/subprocess.h"
+
+namespace mnemo::test {
+
+/// A domain id leased for this test process (see DomainLease): tests run by `ctest -j` never
+/// share one. The same id for the whole process.
+int TestDomain();
+
+/// Absolute path of a binary built by this tree ("mnemo", "camera_source", ...).
+std::string BinaryPath(const std::string& name);
+
+/// Absolute path below the source tree.
+std::string SourcePath(const std::string& relative);
+
+/// Starts `argv` (argv[0] a name for BinaryPath) and waits for "mnemo-ready" on its output.
+/// Fails the current test and returns nullptr when it does not come within `timeout`.
+std::unique_ptr<Subprocess> StartReady(std::vector<std::string> argv,
+                                       std::chrono::milliseconds timeout = std::chrono::seconds(20));
+
+/// A fresh directory under the build's test temp folder, removed by nobody (kept for debugging).
+std::string TempDir(const std::string& name);
+
+}  // namespace mnemo::test

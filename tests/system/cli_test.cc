@@ -1,0 +1,115 @@
+// The mnemo CLI as a user runs it, and the README's topic table kept true to the code.
+#include <dirent.h>
+#include <signal.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "dds/topics.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::unique_ptr<Subprocess> RunMnemo(std::vector<std::string> argv) {
+  argv.insert(argv.begin(), test::BinaryPath("mnemo"));
+  Subprocess::Options o;
+  o.argv = argv;
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  EXPECT_TRUE(p) << error;
+  return p;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+TEST(Cli, TopicsJsonIsTheContract) {
+  auto p = RunMnemo({"topics", "--json"});
+  ASSERT_EQ(p->Wait(30s).value_or(-1), 0);
+  const auto j = nlohmann::json::parse(Joined(p->Lines()));
+  ASSERT_EQ(j.size(), dds::topics::kAll.size());
+  for (size_t i = 0; i < j.size(); ++i) {
+    EXPECT_EQ(j[i]["name"], std::string(dds::topics::kAll[i].name));
+    EXPECT_EQ(j[i]["type"], std::string(dds::topics::kAll[i].type));
+  }
+}
+
+TEST(Cli, ReadmeTopicTableListsEveryTopic) {
+  std::ifstream in(test::SourcePath("README.md"));
+  ASSERT_TRUE(in);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string readme = buf.str();
+  for (const auto& t : dds::topics::kAll) {
+    EXPECT_NE(readme.find("`" + std::string(t.name) + "`"), std::string::npos) << t.name << " missing from README";
+  }
+}
+
+TEST(Cli, UnknownCommandExitsNonZero) {
+  auto p = RunMnemo({"no-such-command"});
+  EXPECT_NE(p->Wait(30s).value_or(0), 0);
+}
+
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> out;
+  DIR* d = opendir("/proc");
+  if (!d) return out;
+  while (dirent* e = readdir(d)) {
+    const pid_t pid = static_cast<pid_t>(atoi(e->d_name));
+    if (pid <= 0) continue;
+    std::ifstream status("/proc/" + std::string(e->d_name) + "/status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("PPid:", 0) == 0) {
+        if (atoi(line.c_str() + 5) == parent) out.push_back(pid);
+        break;
+      }
+    }
+  }
+  closedir(d);
+  return out;
+}
+
+bool Alive(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("State:", 0) == 0) return line.find('Z') == std::string::npos;
+  }
+  return false;
+}
+
+// A test killed midway (SIGKILL, no cleanup) must leave no process behind: the benchmark's
+// publisher child is tied to its parent by PR_SET_PDEATHSIG.
+TEST(Cli, KillingTheParentStopsItsChildren) {
+  auto p = RunMnemo({"bench", "transport", "--seconds", "30", "--variants", "project"});
+  std::vector<pid_t> children;
+  for (int i = 0; i < 400 && children.empty(); ++i) {  // bounded: 20 s
+    children = ChildrenOf(p->pid());
+    if (children.empty()) std::this_thread::sleep_for(50ms);  // polling /proc: no event to wait on
+  }
+  ASSERT_FALSE(children.empty()) << "the benchmark started no publisher process";
+  p->Signal(SIGKILL);
+  p->Wait(10s);
+  for (pid_t c : children) {
+    bool gone = false;
+    for (int i = 0; i < 200 && !gone; ++i) {
+      gone = !Alive(c);
+      if (!gone) std::this_thread::sleep_for(50ms);
+    }
+    EXPECT_TRUE(gone) << "child " << c << " outlived its killed parent";
+  }
+}
+
+}  // namespace
+}  // namespace mnemo

@@ -1,0 +1,24 @@
+// The mnemo command line: monitors, benchmarks and helpers. Every `mnemo bench` command prints
+// one JSON object on stdout and exits non-zero when it could not run.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "bench_transport.h"
+#include "core/shutdown.h"
+#include "monitor.h"
+
+int main(int argc, char** argv) {
+  mnemo::InstallShutdownHandler();
+  CLI::App app{"mnemo: embodied planning stack tools"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+
+  auto* bench = app.add_subcommand("bench", "benchmarks (JSON on stdout)");
+  bench->require_subcommand(1);
+  mnemo::tools::AddTransportBench(*bench, &exit_code);
+  mnemo::tools::AddMonitorCommands(app, &exit_code);
+
+  CLI11_PARSE(app, argc, argv);
+  return exit_code;
+}
