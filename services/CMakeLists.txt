@@ -1,1 +1,2 @@
 # Each service: <name>_core (plain C++, no DDS), DDS adapters, a thin main.
+add_subdirectory(camera_source)

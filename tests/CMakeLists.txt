@@ -39,3 +39,7 @@ mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
 add_dependencies(system_test mnemo)
 
 add_subdirectory(services)
+mnemo_add_test(NAME world_test LABELS unit
+  SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
+    world/tasks_test.cc world/renderer_test.cc
+  LIBS mnemo::world)

@@ -1,2 +1,3 @@
-add_executable(mnemo mnemo/main.cc mnemo/bench_transport.cc mnemo/monitor.cc)
-target_link_libraries(mnemo PRIVATE mnemo::dds mnemo::core CLI11::CLI11 nlohmann_json::nlohmann_json mnemo::warnings)
+add_executable(mnemo mnemo/main.cc mnemo/bench_transport.cc mnemo/monitor.cc mnemo/draw.cc)
+target_link_libraries(mnemo PRIVATE mnemo::dds mnemo::core mnemo::world CLI11::CLI11 nlohmann_json::nlohmann_json
+  opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)

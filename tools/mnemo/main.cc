@@ -6,6 +6,7 @@
 
 #include "bench_transport.h"
 #include "core/shutdown.h"
+#include "draw.h"
 #include "monitor.h"
 
 int main(int argc, char** argv) {
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   mnemo::tools::AddTransportBench(*bench, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
+  mnemo::tools::AddDrawCommands(app, &exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;

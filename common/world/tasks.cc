@@ -1,0 +1,137 @@
+#include "world/tasks.h"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <set>
+
+namespace mnemo::world {
+namespace {
+
+// A name is an entity id when it is snake_case with a trailing number ("mug_3"), else a type.
+bool IsEntityId(const std::string& name) {
+  return !name.empty() && std::islower(static_cast<unsigned char>(name[0])) && name.find('_') != std::string::npos;
+}
+
+bool MatchesFurniture(const Home& home, int f, const std::string& name) {
+  return f >= 0 && (IsEntityId(name) ? home.furniture[f].id == name : home.furniture[f].type == name);
+}
+
+}  // namespace
+
+std::string TypeWords(const std::string& type) {
+  std::string s = SnakeCase(type);
+  std::replace(s.begin(), s.end(), '_', ' ');
+  return s;
+}
+
+std::string FormatPredicate(const Predicate& p) {
+  std::string out = p.predicate + "(" + p.subject + (p.all ? "*" : "");
+  if (!p.target.empty()) out += ", " + p.target;
+  return out + ")";
+}
+
+Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates) {
+  const Home& home = world.home();
+  const WorldState& s = world.state();
+  Evaluation ev;
+  for (const auto& p : predicates) {
+    std::vector<int> subjects;
+    for (size_t o = 0; o < home.objects.size(); ++o) {
+      if (IsEntityId(p.subject) ? home.objects[o].id == p.subject : home.objects[o].type == p.subject) {
+        subjects.push_back(static_cast<int>(o));
+      }
+    }
+    auto satisfied_by = [&](int o) {
+      const auto& pl = s.placements[o];
+      if (p.predicate == "on") return pl.relation == Relation::kOn && MatchesFurniture(home, pl.furniture, p.target);
+      if (p.predicate == "within" || p.predicate == "in") {
+        return pl.relation == Relation::kIn && MatchesFurniture(home, pl.furniture, p.target);
+      }
+      if (p.predicate == "holding") return s.held == o;
+      if (p.predicate == "found") {
+        // Found: the robot holds it, or stands within reach of it while it is exposed.
+        return s.held == o || (world.ObjectExposed(o) && world.CanReach(o));
+      }
+      return false;
+    };
+    if (p.predicate == "open" || p.predicate == "closed" || p.predicate == "at") {
+      bool any = false, ok = false;
+      for (size_t f = 0; f < home.furniture.size(); ++f) {
+        if (!MatchesFurniture(home, static_cast<int>(f), p.target.empty() ? p.subject : p.target)) continue;
+        any = true;
+        if (p.predicate == "open") ok = ok || s.open[f];
+        if (p.predicate == "closed") ok = ok || !s.open[f];
+        if (p.predicate == "at") ok = ok || world.DistanceToFurniture(static_cast<int>(f)) <= world.options().reach_m;
+      }
+      if (!any) ev.unknown = p.target.empty() ? p.subject : p.target;
+      ev.total += 1;
+      ev.satisfied += ok ? 1 : 0;
+      continue;
+    }
+    if (subjects.empty()) {
+      ev.unknown = p.subject;
+      ev.total += 1;
+      continue;
+    }
+    if (p.all) {
+      for (int o : subjects) {
+        ev.total += 1;
+        ev.satisfied += satisfied_by(o) ? 1 : 0;
+      }
+    } else {
+      ev.total += 1;
+      ev.satisfied += std::any_of(subjects.begin(), subjects.end(), satisfied_by) ? 1 : 0;
+    }
+  }
+  ev.percent_complete = ev.total > 0 ? static_cast<double>(ev.satisfied) / ev.total : 0.0;
+  ev.success = ev.total > 0 && ev.satisfied == ev.total;
+  return ev;
+}
+
+bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task) {
+  if (home.objects.empty()) return false;
+  std::map<std::string, std::vector<int>> by_type;
+  for (size_t o = 0; o < home.objects.size(); ++o) by_type[home.objects[o].type].push_back(static_cast<int>(o));
+  std::set<std::string> surface_types, container_types;
+  for (const auto& f : home.furniture) {
+    (f.kind == ReceptacleKind::kContainer ? container_types : surface_types).insert(f.type);
+  }
+  task->kind = kind;
+  task->goals.clear();
+  if (kind == TaskKind::kSearch) {
+    auto it = by_type.begin();
+    std::advance(it, static_cast<long>(rng.Index(by_type.size())));
+    task->instruction = "Find a " + TypeWords(it->first) + ".";
+    task->goals.push_back({"found", it->first, "", false});
+    return true;
+  }
+  std::vector<std::string> candidates;
+  for (const auto& [type, list] : by_type) {
+    if (kind == TaskKind::kRearrange || list.size() >= 2) candidates.push_back(type);
+  }
+  if (candidates.empty()) return false;
+  const std::string subject = candidates[rng.Index(candidates.size())];
+  // A target type where no instance is now, so the task starts unsolved.
+  std::set<std::string> current;
+  for (int o : by_type[subject]) current.insert(home.furniture[home.initial[o].furniture].type);
+  std::vector<std::string> targets;
+  for (const auto* types : {&surface_types, &container_types}) {
+    for (const auto& t : *types) {
+      if (!current.count(t)) targets.push_back(t);
+    }
+  }
+  if (targets.empty()) return false;
+  const std::string target = targets[rng.Index(targets.size())];
+  const bool within = container_types.count(target) > 0;
+  const std::string prep = within ? " in the " : " on the ";
+  if (kind == TaskKind::kRearrange) {
+    task->instruction = "Move the " + TypeWords(subject) + " to the " + TypeWords(target) + ".";
+  } else {
+    task->instruction = "Put all the " + TypeWords(subject) + "s" + prep + TypeWords(target) + ".";
+  }
+  task->goals.push_back({within ? "within" : "on", subject, target, kind == TaskKind::kMultiObject});
+  return true;
+}
+
+}  // namespace mnemo::world

@@ -1,0 +1,49 @@
+#pragma once
+// Tasks on a home (object search, rearrangement, multi-object) with their goal predicates, and
+// the environment's judgement of predicates: percent complete and success (PARTNR).
+#include <string>
+#include <vector>
+
+#include "world/world.h"
+
+namespace mnemo::world {
+
+/// on(subject, target), within(subject, target), found(subject), holding(subject), open(target),
+/// closed(target), at(target). Subject/target: a type ("Mug", "DiningTable") or an entity id
+/// ("mug_3", "dining_table_1"); `all` asks every instance of a subject type to satisfy it.
+struct Predicate {
+  std::string predicate;
+  std::string subject;
+  std::string target;
+  bool all = false;
+};
+
+enum class TaskKind { kSearch, kRearrange, kMultiObject };
+
+struct Task {
+  std::string id;
+  TaskKind kind = TaskKind::kSearch;
+  std::string instruction;
+  std::vector<Predicate> goals;
+};
+
+struct Evaluation {
+  int satisfied = 0;
+  int total = 0;
+  double percent_complete = 0;  ///< satisfied / total, 0..1 (every instance of an `all` goal counts)
+  bool success = false;
+  std::string unknown;          ///< a subject/target that names nothing in this home, if any
+};
+
+Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates);
+
+/// A task of `kind` drawn for `home`; false when the home has nothing to build one from.
+bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task);
+
+/// "CounterTop" -> "counter top"
+std::string TypeWords(const std::string& type);
+
+/// "on(Mug, DiningTable)", "within(Fork*, Drawer)" for all.
+std::string FormatPredicate(const Predicate& p);
+
+}  // namespace mnemo::world

@@ -1,0 +1,404 @@
+#include "world/world.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+namespace mnemo::world {
+namespace {
+
+double PointBoxDistance(const Eigen::Vector2d& p, const Eigen::AlignedBox2d& b) {
+  return (b.min() - p).cwiseMax(p - b.max()).cwiseMax(0.0).norm();
+}
+
+Eigen::AlignedBox2d Footprint(const Eigen::AlignedBox3d& b) {
+  return Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>());
+}
+
+std::string Lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+SkillOutcome Fail(std::string reason) {
+  SkillOutcome o;
+  o.success = false;
+  o.reason = std::move(reason);
+  return o;
+}
+
+}  // namespace
+
+const char* SkillName(Skill s) {
+  switch (s) {
+    case Skill::kNavigate: return "navigate";
+    case Skill::kExplore: return "explore";
+    case Skill::kOpen: return "open";
+    case Skill::kClose: return "close";
+    case Skill::kPick: return "pick";
+    case Skill::kPlace: return "place";
+    case Skill::kWait: return "wait";
+    case Skill::kDone: return "done";
+  }
+  return "?";
+}
+
+std::optional<Skill> ParseSkillName(const std::string& name) {
+  const std::string n = Lower(name);
+  for (Skill s : {Skill::kNavigate, Skill::kExplore, Skill::kOpen, Skill::kClose, Skill::kPick, Skill::kPlace,
+                  Skill::kWait, Skill::kDone}) {
+    if (n == SkillName(s)) return s;
+  }
+  return std::nullopt;
+}
+
+World::World(Home home, const WorldOptions& options)
+    : home_(std::move(home)), options_(options), nav_(home_.grid.Inflated(options.robot_radius)), rng_(options.seed) {
+  state_.robot.xy = home_.start;
+  state_.placements = home_.initial;
+  state_.open = home_.initially_open;
+  state_.rng_state = rng_.state();
+}
+
+bool World::Restore(const WorldState& snapshot) {
+  if (snapshot.placements.size() != home_.objects.size() || snapshot.open.size() != home_.furniture.size() ||
+      snapshot.held >= static_cast<int>(home_.objects.size()) || !std::isfinite(snapshot.robot.xy.x()) ||
+      !std::isfinite(snapshot.robot.xy.y()) || !std::isfinite(snapshot.robot.yaw)) {
+    return false;
+  }
+  state_ = snapshot;
+  rng_.set_state(snapshot.rng_state);
+  return true;
+}
+
+Eigen::Isometry3d World::CameraPose(const RobotPose& base) const {
+  // Optical frame: z forward along the heading, pitched down; x right; y down.
+  const Eigen::Vector3d forward(std::cos(base.yaw), std::sin(base.yaw), 0.0);
+  const Eigen::Vector3d up(0, 0, 1);
+  const Eigen::Vector3d left = up.cross(forward);
+  const Eigen::AngleAxisd pitch(options_.camera_pitch, left);  // rotate forward towards the floor
+  const Eigen::Vector3d z = (pitch * forward).normalized();
+  const Eigen::Vector3d x = -left;
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear().col(0) = x;
+  t.linear().col(1) = y;
+  t.linear().col(2) = z;
+  t.translation() = Eigen::Vector3d(base.xy.x(), base.xy.y(), options_.camera_height);
+  return t;
+}
+
+bool World::ObjectExposed(int object) const {
+  if (object == state_.held) return false;
+  const auto& pl = state_.placements[object];
+  if (pl.relation == Relation::kIn && pl.furniture >= 0 && !state_.open[pl.furniture]) return false;
+  return true;
+}
+
+Eigen::Vector3d World::ObjectPosition(int object) const {
+  if (object == state_.held) {
+    const Eigen::Vector2d ahead = state_.robot.xy + 0.3 * Eigen::Vector2d(std::cos(state_.robot.yaw), std::sin(state_.robot.yaw));
+    return {ahead.x(), ahead.y(), 0.8};
+  }
+  return state_.placements[object].position;
+}
+
+// How far inside its receptacle's footprint an object sits (0 at the edge), metres.
+static double DepthInside(const Eigen::Vector2d& p, const Eigen::AlignedBox2d& fp) {
+  const Eigen::Vector2d d = (p - fp.min()).cwiseMin(fp.max() - p);
+  return std::max(0.0, std::min(d.x(), d.y()));
+}
+
+bool World::CanReach(int object) const {
+  if (object == state_.held) return true;
+  const auto& pl = state_.placements[object];
+  const double dist = (pl.position.head<2>() - state_.robot.xy).norm();
+  if (pl.furniture < 0) return dist <= options_.reach_m;
+  const auto fp = Footprint(home_.furniture[pl.furniture].box);
+  return DistanceToFurniture(pl.furniture) <= options_.reach_m &&
+         dist <= options_.reach_m + 0.3 + DepthInside(pl.position.head<2>(), fp);
+}
+
+double World::DistanceToFurniture(int f) const { return PointBoxDistance(state_.robot.xy, Footprint(home_.furniture[f].box)); }
+
+double World::PathDistance(const Eigen::Vector2d& from, int furniture) const {
+  DistanceField field(nav_, from);
+  const auto fp = Footprint(home_.furniture[furniture].box);
+  const auto lo = nav_.CellOf(fp.min() - Eigen::Vector2d::Constant(options_.approach_m));
+  const auto hi = nav_.CellOf(fp.max() + Eigen::Vector2d::Constant(options_.approach_m));
+  float best = DistanceField::kUnreachable;
+  for (int i = lo.x(); i <= hi.x(); ++i) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      if (PointBoxDistance(nav_.CenterOf(i, j), fp) <= options_.approach_m) best = std::min(best, field.At(i, j));
+    }
+  }
+  return best;
+}
+
+int World::FurnitureByName(const std::string& name) const { return home_.FindFurniture(Lower(name)); }
+int World::ObjectByName(const std::string& name) const { return home_.FindObject(Lower(name)); }
+
+SkillOutcome World::NavigateTo(const Goal& goal) {
+  DistanceField field(nav_, state_.robot.xy);
+  if (!field.start_valid()) {
+    // The base ended up inside an inflated obstacle (a restored or noisy pose): step out first.
+    return Fail("robot pose is not on free floor");
+  }
+  const auto lo = nav_.CellOf(goal.box.min() - Eigen::Vector2d::Constant(goal.within));
+  const auto hi = nav_.CellOf(goal.box.max() + Eigen::Vector2d::Constant(goal.within));
+  int bi = -1, bj = -1;
+  float best = DistanceField::kUnreachable;
+  for (int i = lo.x(); i <= hi.x(); ++i) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      const float d = field.At(i, j);
+      if (d < best && PointBoxDistance(nav_.CenterOf(i, j), goal.box) <= goal.within) {
+        best = d;
+        bi = i;
+        bj = j;
+      }
+    }
+  }
+  if (bi < 0) return Fail("no reachable free floor next to the target");
+  const auto path = field.PathTo(bi, bj);
+  SkillOutcome out;
+  out.success = true;
+  out.travel_m = best;
+  double since = 0;
+  for (size_t k = 1; k < path.size(); ++k) {
+    since += (path[k] - path[k - 1]).norm();
+    if (since >= options_.view_spacing_m) {
+      since = 0;
+      const Eigen::Vector2d dir = path[std::min(k + 2, path.size() - 1)] - path[k - 1];
+      out.views.push_back({path[k], std::atan2(dir.y(), dir.x())});
+    }
+  }
+  RobotPose final_pose;
+  final_pose.xy = path.back();
+  const Eigen::Vector2d to = goal.face - final_pose.xy;
+  final_pose.yaw = to.norm() > 1e-6 ? std::atan2(to.y(), to.x()) : state_.robot.yaw;
+  out.views.push_back(final_pose);
+  state_.robot = final_pose;
+  state_.odometry_m += best;
+  return out;
+}
+
+SkillOutcome World::Explore(int room) {
+  const auto& r = home_.rooms[room];
+  Goal g{r.box.center(), Eigen::AlignedBox2d(r.box.center(), r.box.center()), 0.0};
+  // The free cell nearest the centre, inside the room.
+  double best = 1e18;
+  bool any = false;
+  DistanceField field(nav_, state_.robot.xy);
+  for (int i = 0; i < nav_.height(); ++i) {
+    for (int j = 0; j < nav_.width(); ++j) {
+      const auto p = nav_.CenterOf(i, j);
+      if (!r.box.contains(p) || !std::isfinite(field.At(i, j))) continue;
+      const double d = (p - r.box.center()).squaredNorm();
+      if (d < best) {
+        best = d;
+        g.box = Eigen::AlignedBox2d(p, p);
+        any = true;
+      }
+    }
+  }
+  if (!any) return Fail("room " + r.id + " is not reachable");
+  g.within = nav_.resolution();
+  SkillOutcome out = NavigateTo(g);
+  if (!out.success) return out;
+  // Look around: eight headings, 45 degrees apart.
+  for (int k = 1; k <= 8; ++k) {
+    RobotPose p = state_.robot;
+    p.yaw = state_.robot.yaw + k * M_PI / 4;
+    out.views.push_back(p);
+  }
+  state_.robot.yaw = std::remainder(state_.robot.yaw + 2 * M_PI, 2 * M_PI);
+  return out;
+}
+
+bool World::PlaceOn(int object, int furniture, Relation relation, bool near_robot) {
+  const auto& f = home_.furniture[furniture];
+  const auto fp = Footprint(f.box);
+  const Eigen::Vector3d size = home_.objects[object].size;
+  const double margin = relation == Relation::kIn ? 0.08 : 0.01;
+  if (!f.mounted && (size.x() + 2 * margin > fp.sizes().x() || size.y() + 2 * margin > fp.sizes().y())) return false;
+  // The nearest to the robot of a few random spots: an arm puts things down on its own side.
+  Eigen::Vector2d c = fp.center();
+  if (!f.mounted) {
+    double best = 1e18;
+    for (int k = 0; k < (near_robot ? 6 : 1); ++k) {
+      const Eigen::Vector2d q(rng_.Uniform(fp.min().x() + margin + size.x() / 2, fp.max().x() - margin - size.x() / 2),
+                              rng_.Uniform(fp.min().y() + margin + size.y() / 2, fp.max().y() - margin - size.y() / 2));
+      const double d = (q - state_.robot.xy).squaredNorm();
+      if (d < best) {
+        best = d;
+        c = q;
+      }
+    }
+  }
+  const double z = relation == Relation::kIn ? f.box.min().z() + 0.1 + size.z() / 2 : f.box.max().z() + size.z() / 2;
+  state_.placements[object] = {furniture, relation, Eigen::Vector3d(c.x(), c.y(), z)};
+  return true;
+}
+
+void World::PersonActs(SkillOutcome* outcome) {
+  if (options_.person_rate <= 0 || !rng_.Bernoulli(options_.person_rate)) return;
+  std::vector<int> movable;
+  for (size_t o = 0; o < home_.objects.size(); ++o) {
+    if (ObjectExposed(static_cast<int>(o))) movable.push_back(static_cast<int>(o));
+  }
+  std::vector<int> surfaces;
+  for (size_t f = 0; f < home_.furniture.size(); ++f) {
+    if (home_.furniture[f].kind == ReceptacleKind::kSurface) surfaces.push_back(static_cast<int>(f));
+  }
+  if (movable.empty() || surfaces.size() < 2) return;
+  const int o = movable[rng_.Index(movable.size())];
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const int f = surfaces[rng_.Index(surfaces.size())];
+    if (f == state_.placements[o].furniture) continue;
+    if (PlaceOn(o, f, Relation::kOn, /*near_robot=*/false)) {
+      outcome->moved_by_person.push_back(home_.objects[o].id);
+      return;
+    }
+  }
+}
+
+SkillOutcome World::Execute(const SkillCall& call) {
+  rng_.set_state(state_.rng_state);
+  ++state_.steps;
+  SkillOutcome out;
+  auto need_args = [&](size_t n) { return call.args.size() == n; };
+  const std::string usage = std::string(SkillName(call.skill)) + ": ";
+  if (state_.done) {
+    out = Fail("episode is done");
+  } else {
+    switch (call.skill) {
+      case Skill::kNavigate: {
+        if (!need_args(1)) {
+          out = Fail(usage + "takes one entity");
+          break;
+        }
+        const int f = FurnitureByName(call.args[0]);
+        const int o = f < 0 ? ObjectByName(call.args[0]) : -1;
+        int room = -1;
+        for (size_t r = 0; r < home_.rooms.size() && f < 0 && o < 0; ++r) {
+          if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
+        }
+        if (f >= 0) {
+          const auto fp = Footprint(home_.furniture[f].box);
+          out = NavigateTo({fp.center(), fp, options_.approach_m});
+        } else if (o >= 0) {
+          if (o == state_.held) {
+            out = Fail(usage + call.args[0] + " is in the hand");
+            break;
+          }
+          // Stand at the receptacle's edge nearest the object: within approach of the edge, plus
+          // however deep inside the footprint the object sits.
+          const Eigen::Vector2d p = state_.placements[o].position.head<2>();
+          const int pf = state_.placements[o].furniture;
+          const double depth = pf >= 0 ? DepthInside(p, Footprint(home_.furniture[pf].box)) : 0.0;
+          out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
+        } else if (room >= 0) {
+          out = Explore(room);
+          out.views.resize(out.views.empty() ? 0 : out.views.size() - 8);
+        } else {
+          out = Fail(usage + "unknown entity '" + call.args[0] + "'");
+        }
+        break;
+      }
+      case Skill::kExplore: {
+        int room = -1;
+        for (size_t r = 0; r < home_.rooms.size() && need_args(1); ++r) {
+          if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
+        }
+        out = room < 0 ? Fail(usage + (need_args(1) ? "unknown room '" + call.args[0] + "'" : "takes one room"))
+                       : Explore(room);
+        break;
+      }
+      case Skill::kOpen:
+      case Skill::kClose: {
+        const bool opening = call.skill == Skill::kOpen;
+        const int f = need_args(1) ? FurnitureByName(call.args[0]) : -1;
+        if (f < 0) {
+          out = Fail(usage + (need_args(1) ? "unknown receptacle '" + call.args[0] + "'" : "takes one receptacle"));
+        } else if (!home_.furniture[f].openable) {
+          out = Fail(usage + call.args[0] + " cannot be opened or closed");
+        } else if (DistanceToFurniture(f) > options_.reach_m) {
+          out = Fail(usage + call.args[0] + " is out of reach");
+        } else if (state_.open[f] == opening) {
+          out = Fail(usage + call.args[0] + (opening ? " is already open" : " is already closed"));
+        } else {
+          state_.open[f] = opening;
+          out.success = true;
+        }
+        break;
+      }
+      case Skill::kPick: {
+        const int o = need_args(1) ? ObjectByName(call.args[0]) : -1;
+        if (o < 0) {
+          out = Fail(usage + (need_args(1) ? "unknown object '" + call.args[0] + "'" : "takes one object"));
+        } else if (state_.held >= 0) {
+          out = Fail(usage + "the hand already holds " + home_.objects[state_.held].id);
+        } else if (!ObjectExposed(o)) {
+          out = Fail(usage + call.args[0] + " is inside closed " + home_.furniture[state_.placements[o].furniture].id);
+        } else if (!CanReach(o)) {
+          out = Fail(usage + call.args[0] + " is out of reach");
+        } else {
+          state_.held = o;
+          state_.placements[o].relation = Relation::kHeld;
+          state_.placements[o].furniture = -1;
+          out.success = true;
+        }
+        break;
+      }
+      case Skill::kPlace: {
+        if (!need_args(3)) {
+          out = Fail(usage + "takes object, on|within, receptacle");
+          break;
+        }
+        const int o = ObjectByName(call.args[0]);
+        const std::string rel = Lower(call.args[1]);
+        const int f = FurnitureByName(call.args[2]);
+        if (o < 0) {
+          out = Fail(usage + "unknown object '" + call.args[0] + "'");
+        } else if (o != state_.held) {
+          out = Fail(usage + call.args[0] + " is not in the hand");
+        } else if (rel != "on" && rel != "within" && rel != "in") {
+          out = Fail(usage + "relation must be on or within, got '" + call.args[1] + "'");
+        } else if (f < 0) {
+          out = Fail(usage + "unknown receptacle '" + call.args[2] + "'");
+        } else {
+          const auto& furn = home_.furniture[f];
+          const bool within = rel != "on";
+          if (within != (furn.kind == ReceptacleKind::kContainer)) {
+            out = Fail(usage + "things go " + (within ? "on " : "within ") + furn.id + ", not " + rel);
+          } else if (within && !state_.open[f]) {
+            out = Fail(usage + furn.id + " is closed");
+          } else if (DistanceToFurniture(f) > options_.reach_m) {
+            out = Fail(usage + furn.id + " is out of reach");
+          } else if (!PlaceOn(o, f, within ? Relation::kIn : Relation::kOn, /*near_robot=*/true)) {
+            out = Fail(usage + call.args[0] + " does not fit on " + furn.id);
+          } else {
+            state_.held = -1;
+            out.success = true;
+          }
+        }
+        break;
+      }
+      case Skill::kWait:
+        out.success = need_args(0);
+        if (!out.success) out.reason = usage + "takes no arguments";
+        break;
+      case Skill::kDone:
+        out.success = need_args(0);
+        if (out.success) state_.done = true;
+        else out.reason = usage + "takes no arguments";
+        break;
+    }
+  }
+  if (out.success && out.views.empty()) out.views.push_back(state_.robot);
+  PersonActs(&out);
+  state_.rng_state = rng_.state();
+  return out;
+}
+
+}  // namespace mnemo::world

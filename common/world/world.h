@@ -1,0 +1,117 @@
+#pragma once
+// The simulated robot in a generated home: skills with preconditions and failure reasons, an
+// optional person who moves objects, snapshot/restore for branching rollouts. No DDS, no
+// rendering: camera_source renders the poses a skill passes through.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "world/home.h"
+#include "world/rng.h"
+
+namespace mnemo::world {
+
+enum class Skill { kNavigate, kExplore, kOpen, kClose, kPick, kPlace, kWait, kDone };
+const char* SkillName(Skill s);                         ///< "navigate", ...
+std::optional<Skill> ParseSkillName(const std::string& name);  ///< case-insensitive
+
+struct SkillCall {
+  Skill skill;
+  std::vector<std::string> args;  ///< Navigate[entity], Explore[room], Place[object, on|within, furniture]
+};
+
+/// Robot base on the floor: position (metres, world) and heading (radians, from +x).
+struct RobotPose {
+  Eigen::Vector2d xy{0, 0};
+  double yaw = 0;
+};
+
+struct SkillOutcome {
+  bool success = false;
+  std::string reason;             ///< why it failed, empty on success
+  double travel_m = 0;            ///< path length driven
+  std::vector<RobotPose> views;   ///< poses passed through, in order; a frame is rendered at each
+  std::vector<std::string> moved_by_person;  ///< objects the person moved after this skill
+};
+
+struct WorldOptions {
+  double robot_radius = 0.25;   ///< metres, footprint for navigation
+  double approach_m = 0.7;      ///< Navigate stops within this of a receptacle's footprint
+  double reach_m = 1.0;         ///< Pick/Place/Open/Close need the target within this of the base
+  double camera_height = 1.2;   ///< metres above the floor
+  double camera_pitch = 0.35;   ///< radians, looking down
+  double view_spacing_m = 0.4;  ///< a view every this far along a path
+  /// Chance per skill execution that the simulated person moves one object to another
+  /// receptacle (0 disables the person).
+  double person_rate = 0.0;
+  uint64_t seed = 0;            ///< person and placement randomness
+};
+
+/// Everything that changes during an episode; copyable, so a snapshot is a value.
+struct WorldState {
+  RobotPose robot;
+  int held = -1;                       ///< object index in the hand, -1 none
+  std::vector<Placement> placements;   ///< per object
+  std::vector<bool> open;              ///< per furniture
+  uint32_t steps = 0;                  ///< skills executed
+  double odometry_m = 0;
+  bool done = false;
+  uint64_t rng_state = 0;
+};
+
+class World {
+ public:
+  World(Home home, const WorldOptions& options = {});
+
+  const Home& home() const { return home_; }
+  const WorldState& state() const { return state_; }
+  const WorldOptions& options() const { return options_; }
+  const OccupancyGrid& nav_grid() const { return nav_; }
+
+  /// Runs one skill; on failure the state is unchanged except the step count (a failed call
+  /// still costs a step) and what the person did.
+  SkillOutcome Execute(const SkillCall& call);
+
+  WorldState Snapshot() const { return state_; }
+  /// False (and nothing changed) when the snapshot does not fit this home.
+  bool Restore(const WorldState& snapshot);
+
+  /// world_T_camera for a base pose: optical frame (x right, y down, z forward).
+  Eigen::Isometry3d CameraPose(const RobotPose& base) const;
+  Eigen::Isometry3d CameraPose() const { return CameraPose(state_.robot); }
+
+  /// Object is neither held nor inside a closed container.
+  bool ObjectExposed(int object) const;
+  /// Object position, following the gripper when held.
+  Eigen::Vector3d ObjectPosition(int object) const;
+  /// The arm can get the object from where the base stands: its receptacle is within reach and
+  /// the object no deeper inside it than the arm extends.
+  bool CanReach(int object) const;
+  /// Metres from the robot base to a receptacle's footprint (2D).
+  double DistanceToFurniture(int furniture) const;
+  /// Shortest-path metres from `from` to the nearest approach cell of `furniture`; +inf if none.
+  double PathDistance(const Eigen::Vector2d& from, int furniture) const;
+
+ private:
+  struct Goal {
+    Eigen::Vector2d face;  // point to face on arrival
+    Eigen::AlignedBox2d box;
+    double within;         // stop within this of box
+  };
+  SkillOutcome NavigateTo(const Goal& goal);
+  SkillOutcome Explore(int room);
+  void PersonActs(SkillOutcome* outcome);
+  bool PlaceOn(int object, int furniture, Relation relation, bool near_robot);
+  int FurnitureByName(const std::string& name) const;
+  int ObjectByName(const std::string& name) const;
+
+  Home home_;
+  WorldOptions options_;
+  OccupancyGrid nav_;  // home_.grid inflated by the robot radius
+  WorldState state_;
+  Rng rng_;
+};
+
+}  // namespace mnemo::world

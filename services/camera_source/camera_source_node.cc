@@ -1,0 +1,528 @@
+#include "camera_source_node.h"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "core/shutdown.h"
+#include "dds/convert.h"
+#include "frame_codec.h"
+
+namespace mnemo::camera_source {
+namespace {
+
+msg::RoomType ToMsg(world::RoomType t) {
+  switch (t) {
+    case world::RoomType::kKitchen: return msg::ROOM_KITCHEN;
+    case world::RoomType::kLivingRoom: return msg::ROOM_LIVING_ROOM;
+    case world::RoomType::kBedroom: return msg::ROOM_BEDROOM;
+    case world::RoomType::kBathroom: return msg::ROOM_BATHROOM;
+  }
+  return msg::ROOM_OTHER;
+}
+
+bool ToWorld(msg::Skill s, world::Skill* out) {
+  switch (s) {
+    case msg::SKILL_NAVIGATE: *out = world::Skill::kNavigate; return true;
+    case msg::SKILL_EXPLORE: *out = world::Skill::kExplore; return true;
+    case msg::SKILL_OPEN: *out = world::Skill::kOpen; return true;
+    case msg::SKILL_CLOSE: *out = world::Skill::kClose; return true;
+    case msg::SKILL_PICK: *out = world::Skill::kPick; return true;
+    case msg::SKILL_PLACE: *out = world::Skill::kPlace; return true;
+    case msg::SKILL_WAIT: *out = world::Skill::kWait; return true;
+    case msg::SKILL_DONE: *out = world::Skill::kDone; return true;
+  }
+  return false;
+}
+
+std::vector<world::Predicate> ToWorld(const std::vector<msg::GoalPredicate>& goals) {
+  std::vector<world::Predicate> out;
+  for (const auto& g : goals) out.push_back({g.predicate(), g.subject(), g.target(), g.all()});
+  return out;
+}
+
+msg::Vector2 V2(const Eigen::Vector2d& v) {
+  msg::Vector2 m;
+  m.x(v.x());
+  m.y(v.y());
+  return m;
+}
+
+}  // namespace
+
+bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error) {
+  auto fail = [&](const std::string& field, const std::string& why) {
+    *error = loader.ErrorAt(c, field, why);
+    return false;
+  };
+  if (c.robot_id().empty() || c.robot_id().size() > 63) return fail("robot_id", "must be 1 to 63 characters");
+  if (c.sim().width() <= 0 || c.sim().width() > 640) return fail("sim.width", "must be in [1, 640]");
+  if (c.sim().height() <= 0 || c.sim().height() > 480) return fail("sim.height", "must be in [1, 480]");
+  if (!(c.sim().person_rate() >= 0 && c.sim().person_rate() <= 1)) return fail("sim.person_rate", "must be in [0, 1]");
+  if (!(c.sim().frame_rate_hz() >= 0)) return fail("sim.frame_rate_hz", "must be >= 0");
+  if (!(c.sim().home_perturbation() >= 0)) return fail("sim.home_perturbation", "must be >= 0");
+  if (!(c.sim().view_spacing_m() > 0)) return fail("sim.view_spacing_m", "must be > 0");
+  if (c.jpeg_quality() < 1 || c.jpeg_quality() > 100) return fail("jpeg_quality", "must be in [1, 100]");
+  if (c.backend() == config::CameraSourceConfig::REPLAY) {
+    if (c.replay().path().empty()) return fail("replay.path", "is required with backend REPLAY");
+    if (!(c.replay().rate_hz() > 0)) return fail("replay.rate_hz", "must be > 0");
+    if (!(c.replay().depth_units_per_m() > 0)) return fail("replay.depth_units_per_m", "must be > 0");
+  }
+  return true;
+}
+
+SimOptions SimOptionsFromConfig(const config::CameraSourceConfig& c) {
+  SimOptions o;
+  o.home_seed = c.sim().home_seed();
+  o.home.perturbation = c.sim().home_perturbation();
+  o.world.person_rate = c.sim().person_rate();
+  o.world.view_spacing_m = c.sim().view_spacing_m();
+  o.width = c.sim().width();
+  o.height = c.sim().height();
+  o.detector.faults = !c.sim().ground_truth_detector();
+  o.depth_noise = c.sim().depth_noise();
+  o.pose_noise = c.sim().pose_noise();
+  return o;
+}
+
+CameraSourceNode::CameraSourceNode(const config::CameraSourceConfig& config, ServiceRuntime& runtime)
+    : config_(config), rt_(runtime) {}
+
+std::unique_ptr<CameraSourceNode> CameraSourceNode::Create(const config::CameraSourceConfig& config,
+                                                           ServiceRuntime& runtime, std::string* error) {
+  std::unique_ptr<CameraSourceNode> n(new CameraSourceNode(config, runtime));
+  if (!n->Init(error)) return nullptr;
+  return n;
+}
+
+CameraSourceNode::~CameraSourceNode() {
+  // Readers first: no callback may push into a queue that is going away.
+  actions_.reset();
+  tasks_.reset();
+  assignments_.reset();
+}
+
+bool CameraSourceNode::Init(std::string* error) {
+  auto& p = rt_.participant();
+  using namespace dds::topics;
+  if (config_.publish_raw() && !(frames_ = dds::Writer<msg::FramePubSubType>::Create(p, kFrames, error))) return false;
+  if (config_.publish_compressed() &&
+      !(compressed_ = dds::Writer<msg::CompressedFramePubSubType>::Create(p, kCompressedFrames, error))) {
+    return false;
+  }
+  if (!(robot_state_ = dds::Writer<msg::RobotStatePubSubType>::Create(p, kRobotState, error))) return false;
+  if (config_.backend() == config::CameraSourceConfig::REPLAY) return true;
+
+  if (!(static_map_ = dds::Writer<msg::StaticMapPubSubType>::Create(p, kStaticMap, error)) ||
+      !(results_ = dds::Writer<msg::ActionResultPubSubType>::Create(p, kActionResults, error)) ||
+      !(step_feedback_ = dds::Writer<msg::StepFeedbackPubSubType>::Create(p, kStepFeedback, error)) ||
+      !(task_feedback_ = dds::Writer<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, error))) {
+    return false;
+  }
+  if (config_.sim().publish_ground_truth() &&
+      !(ground_truth_ = dds::Writer<msg::GroundTruthPubSubType>::Create(p, kGroundTruth, error))) {
+    return false;
+  }
+  sim_ = std::make_unique<SimSource>(SimOptionsFromConfig(config_), [this](const SimFrame& f) { PublishFrame(f); });
+  const std::string me = config_.robot_id();
+  auto& counters = rt_.counters();
+  actions_ = dds::Reader<msg::ActionPubSubType>::Create(
+      p, kActions,
+      [this, me, &counters](const msg::Action& a) {
+        if (a.robot_id() != me) return;  // another robot's
+        counters.Add("actions_received");
+        Push({Input::kAction, a, {}, {}});
+      },
+      error);
+  tasks_ = dds::Reader<msg::TaskPubSubType>::Create(
+      p, kTasks,
+      [this, me](const msg::Task& t) {
+        if (t.robot_id() == me) Push({Input::kTask, {}, t, {}});
+      },
+      error);
+  assignments_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(
+      p, kAssignments,
+      [this, me](const msg::EpisodeAssignment& a) {
+        if (a.robot_id() == me) Push({Input::kAssignment, {}, {}, a});
+      },
+      error);
+  return actions_ && tasks_ && assignments_;
+}
+
+void CameraSourceNode::Push(Input in) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(in));
+  }
+  cv_.notify_one();
+}
+
+void CameraSourceNode::Reject(const std::string& what, const std::string& why) {
+  rt_.counters().Add("inputs_rejected");
+  rt_.health().SetLastError(what + ": " + why);
+  rt_.log().warn("rejected {}: {}", what, why);
+}
+
+void CameraSourceNode::PublishFrame(const SimFrame& f) {
+  if (config_.backend() == config::CameraSourceConfig::SIM && config_.sim().frame_rate_hz() > 0) {
+    // Pace like a camera: at most frame_rate_hz while a skill executes.
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / config_.sim().frame_rate_hz()));
+    const auto now = std::chrono::steady_clock::now();
+    if (next_frame_ > now) std::this_thread::sleep_until(next_frame_);
+    next_frame_ = std::max(now, next_frame_) + period;
+  }
+  rt_.counters().Add("frames");
+  last_frame_seq_ = f.seq;
+  const int w = f.image.width, h = f.image.height;
+  msg::CameraIntrinsics k;
+  k.width(w);
+  k.height(h);
+  k.fx(f.camera.fx);
+  k.fy(f.camera.fy);
+  k.cx(f.camera.cx);
+  k.cy(f.camera.cy);
+  k.depth_scale(0.001);
+  const auto stamp = dds::NowTime();
+  if (frames_) {
+    auto& m = frame_msg_;
+    m.robot_id(config_.robot_id());
+    m.episode_id(episode_id_.substr(0, 63));
+    m.seq(f.seq);
+    m.stamp(stamp);
+    m.world_T_camera(dds::ToMsg(f.world_T_camera));
+    m.intrinsics(k);
+    m.color_encoding("rgb8");
+    m.depth_encoding("16UC1");
+    m.color().assign(f.image.rgb.begin(), f.image.rgb.end());
+    const auto* d = reinterpret_cast<const uint8_t*>(f.image.depth_mm.data());
+    m.depth().assign(d, d + f.image.depth_mm.size() * 2);  // little-endian hosts (x86, arm64)
+    const auto* mk = reinterpret_cast<const uint8_t*>(f.mask.data());
+    m.mask().assign(mk, mk + f.mask.size() * 2);
+    m.detections().clear();
+    for (const auto& det : f.detections) {
+      if (m.detections().size() >= 128) break;  // IDL bound
+      msg::Detection md;
+      md.label(det.label.substr(0, 47));
+      md.score(det.score);
+      md.u_min(det.u_min);
+      md.v_min(det.v_min);
+      md.u_max(det.u_max);
+      md.v_max(det.v_max);
+      md.mask_value(det.mask_value);
+      m.detections().push_back(md);
+    }
+    if (!frames_->Write(m)) rt_.counters().Add("frames_not_written");
+  }
+  if (compressed_) {
+    msg::CompressedFrame c;
+    c.robot_id(config_.robot_id());
+    c.episode_id(episode_id_);
+    c.seq(f.seq);
+    c.stamp(stamp);
+    c.world_T_camera(dds::ToMsg(f.world_T_camera));
+    c.intrinsics(k);
+    c.color_format("jpeg");
+    c.depth_format("png16");
+    std::string error;
+    if (!EncodeJpeg(f.image.rgb.data(), w, h, config_.jpeg_quality(), &c.color(), &error) ||
+        !EncodePng16(f.image.depth_mm.data(), w, h, &c.depth(), &error) ||
+        (!f.mask.empty() && !EncodePng16(f.mask.data(), w, h, &c.mask(), &error))) {
+      Reject("frame " + std::to_string(f.seq), error);
+    } else {
+      compressed_->Write(c);
+    }
+  }
+}
+
+void CameraSourceNode::PublishRobotState() {
+  const auto& w = sim_->world();
+  msg::RobotState s;
+  s.robot_id(config_.robot_id());
+  s.episode_id(episode_id_);
+  s.stamp(dds::NowTime());
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = Eigen::Vector3d(w.state().robot.xy.x(), w.state().robot.xy.y(), 0);
+  base.linear() = Eigen::AngleAxisd(w.state().robot.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.world_T_base(dds::ToMsg(base));
+  s.world_T_camera(dds::ToMsg(w.CameraPose()));
+  s.held_object(w.state().held >= 0 ? w.home().objects[w.state().held].id : "");
+  const int room = w.home().RoomAt(w.state().robot.xy);
+  s.room_id(room >= 0 ? w.home().rooms[room].id : "");
+  s.odometry_m(w.state().odometry_m);
+  s.sim_steps(w.state().steps);
+  robot_state_->Write(s);
+}
+
+void CameraSourceNode::PublishGroundTruth() {
+  if (!ground_truth_) return;
+  const auto& w = sim_->world();
+  msg::GroundTruth g;
+  g.robot_id(config_.robot_id());
+  g.episode_id(episode_id_);
+  g.stamp(dds::NowTime());
+  g.frame_seq(last_frame_seq_);
+  for (size_t o = 0; o < w.home().objects.size(); ++o) {
+    const auto& pl = w.state().placements[o];
+    msg::ObjectState os;
+    os.id(w.home().objects[o].id);
+    os.type(w.home().objects[o].type);
+    os.position(dds::ToMsg(w.ObjectPosition(static_cast<int>(o))));
+    os.parent_id(pl.furniture >= 0 ? w.home().furniture[pl.furniture].id : (pl.relation == world::Relation::kHeld ? "hand" : ""));
+    os.relation(pl.relation == world::Relation::kOn ? msg::REL_ON : pl.relation == world::Relation::kIn ? msg::REL_IN : msg::REL_HELD);
+    g.objects().push_back(os);
+  }
+  for (int o : sim_->observed_objects()) g.observed_ids().push_back(w.home().objects[o].id);
+  for (int o : sim_->last_visible()) g.visible_ids().push_back(w.home().objects[o].id);
+  ground_truth_->Write(g);
+}
+
+void CameraSourceNode::PublishWorld() {
+  const auto& home = sim_->home();
+  msg::StaticMap m;
+  m.robot_id(config_.robot_id());
+  m.episode_id(episode_id_);
+  m.home_id(home.id);
+  m.home_seed(home.seed);
+  for (const auto& r : home.rooms) {
+    msg::Room mr;
+    mr.id(r.id);
+    mr.type(ToMsg(r.type));
+    mr.min(V2(r.box.min()));
+    mr.max(V2(r.box.max()));
+    m.rooms().push_back(mr);
+  }
+  for (const auto& d : home.doors) {
+    msg::Door md;
+    md.id(d.id);
+    md.room_a(home.rooms[d.room_a].id);
+    md.room_b(home.rooms[d.room_b].id);
+    md.center(V2(d.center));
+    md.width_m(d.width);
+    m.doors().push_back(md);
+  }
+  for (size_t i = 0; i < home.furniture.size(); ++i) {
+    const auto& f = home.furniture[i];
+    msg::Furniture mf;
+    mf.id(f.id);
+    mf.type(f.type);
+    mf.room_id(home.rooms[f.room].id);
+    mf.center(dds::ToMsg(Eigen::Vector3d(f.box.center())));
+    mf.size(dds::ToMsg(Eigen::Vector3d(f.box.sizes())));
+    mf.yaw(f.yaw);
+    mf.receptacle(true);
+    mf.openable(f.openable);
+    mf.is_open(sim_->world().state().open[i]);
+    m.furniture().push_back(mf);
+  }
+  msg::OccupancyGrid g;
+  g.resolution_m(home.grid.resolution());
+  g.origin(V2(home.grid.origin()));
+  g.width(home.grid.width());
+  g.height(home.grid.height());
+  g.cells().reserve(home.grid.cells().size());
+  for (uint8_t c : home.grid.cells()) g.cells().push_back(c ? 100 : 0);
+  m.grid(g);
+  static_map_->Write(m);
+  PublishRobotState();
+  PublishGroundTruth();
+}
+
+void CameraSourceNode::HandleAction(const msg::Action& a) {
+  msg::ActionResult res;
+  res.robot_id(config_.robot_id());
+  res.episode_id(episode_id_);
+  res.action_id(a.action_id());
+  std::vector<world::SkillCall> calls;
+  std::string malformed;
+  if (a.action_id().empty()) malformed = "no action_id";
+  if (a.calls().empty()) malformed = "no skill calls";
+  for (const auto& c : a.calls()) {
+    world::Skill s;
+    if (!ToWorld(c.skill(), &s)) {
+      malformed = "unknown skill value " + std::to_string(static_cast<int>(c.skill()));
+      break;
+    }
+    calls.push_back({s, c.args()});
+  }
+  if (!a.episode_id().empty() && a.episode_id() != episode_id_) {
+    malformed = "episode " + a.episode_id() + " is not the current one (" + episode_id_ + ")";
+  }
+  StepReport r;
+  if (!malformed.empty()) {
+    Reject("action '" + a.action_id() + "'", malformed);
+    r.failure_reason = "malformed action: " + malformed;
+    r.target_reason = r.failure_reason;
+  } else {
+    r = sim_->ExecuteStep(calls, ToWorld(a.target_state()));
+    rt_.counters().Add(r.success ? "steps_succeeded" : "steps_failed");
+  }
+  res.success(r.success);
+  res.calls_executed(r.calls_executed);
+  res.failure_reason(r.failure_reason);
+  res.sim_steps(sim_->world().state().steps);
+  res.travel_m(r.travel_m);
+  res.stamp(dds::NowTime());
+  PublishRobotState();
+  PublishGroundTruth();
+  results_->Write(res);
+  msg::StepFeedback fb;
+  fb.robot_id(config_.robot_id());
+  fb.episode_id(episode_id_);
+  fb.action_id(a.action_id());
+  fb.target_reached(r.target_reached);
+  fb.reason(r.target_reason);
+  fb.stamp(dds::NowTime());
+  step_feedback_->Write(fb);
+  if (r.episode_done) {
+    const auto t = sim_->JudgeTask();
+    msg::TaskFeedback tf;
+    tf.robot_id(config_.robot_id());
+    tf.episode_id(episode_id_);
+    tf.task_id(task_id_);
+    tf.success(t.known && t.evaluation.success);
+    tf.percent_complete(t.evaluation.percent_complete);
+    tf.sim_steps(t.sim_steps);
+    tf.planning_cycles(t.planning_cycles);
+    tf.rearrangements(t.rearrangements);
+    tf.extraneous_actions(t.extraneous);
+    tf.travel_m(t.travel_m);
+    tf.stamp(dds::NowTime());
+    task_feedback_->Write(tf);
+    rt_.log().info("episode {} done: success={} percent_complete={:.2f}", episode_id_, tf.success(), tf.percent_complete());
+  }
+}
+
+void CameraSourceNode::Handle(Input& in) {
+  switch (in.kind) {
+    case Input::kAction:
+      HandleAction(in.action);
+      break;
+    case Input::kTask: {
+      world::Task t;
+      t.id = in.task.task_id();
+      t.instruction = in.task.instruction();
+      t.goals = ToWorld(in.task.goals());
+      if (t.goals.empty()) {
+        Reject("task '" + t.id + "'", "no goal predicates");
+        break;
+      }
+      if (!in.task.episode_id().empty() && in.task.episode_id() != episode_id_) {
+        // A task for a new episode on the same home: start it fresh.
+        std::string error;
+        sim_->Reset(sim_->home().seed, in.task.episode_id(), nullptr, &error);
+        episode_id_ = in.task.episode_id();
+        PublishWorld();
+        sim_->EmitCurrentView();
+      }
+      task_id_ = t.id;
+      sim_->SetTask(t);
+      rt_.log().info("task {}: {}", t.id, t.instruction);
+      break;
+    }
+    case Input::kAssignment: {
+      const auto& a = in.assignment;
+      if (!a.snapshot().empty()) {
+        // Snapshots cross DDS as world.proto records; restoring from them lands with the trainer.
+        Reject("assignment '" + a.assignment_id() + "'", "snapshot restore over DDS is not supported yet");
+        break;
+      }
+      std::string error;
+      if (!sim_->Reset(a.home_seed(), a.episode_id(), nullptr, &error)) {
+        Reject("assignment '" + a.assignment_id() + "'", error);
+        break;
+      }
+      episode_id_ = a.episode_id();
+      if (!a.task().goals().empty()) {
+        world::Task t;
+        t.id = a.task().task_id();
+        t.instruction = a.task().instruction();
+        t.goals = ToWorld(a.task().goals());
+        task_id_ = t.id;
+        sim_->SetTask(t);
+      }
+      rt_.log().info("episode {} in home {}", episode_id_, a.home_seed());
+      PublishWorld();
+      sim_->EmitCurrentView();
+      break;
+    }
+  }
+}
+
+int CameraSourceNode::RunReplay() {
+  TumSequence seq;
+  std::string error;
+  if (!LoadTumSequence(config_.replay().path(), config_.replay().max_association_dt_s(), &seq, &error)) {
+    rt_.log().error("replay: {}", error);
+    std::fprintf(stderr, "camera_source: replay: %s\n", error.c_str());
+    return kExitConfigError;
+  }
+  rt_.log().info("replay: {} frames from {}", seq.entries.size(), config_.replay().path());
+  rt_.AnnounceReady();
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / config_.replay().rate_hz()));
+  auto next = std::chrono::steady_clock::now();
+  uint64_t n = 0;
+  TumImages img;
+  do {
+    for (const auto& e : seq.entries) {
+      if (ShutdownRequested()) return kExitOk;
+      if (!LoadTumImages(e, &img, &error)) {
+        Reject("replay frame", error);
+        continue;
+      }
+      SimFrame f;
+      f.seq = n++;
+      f.world_T_camera = e.world_T_camera;
+      f.camera.width = img.width;
+      f.camera.height = img.height;
+      f.camera.fx = config_.replay().fx();
+      f.camera.fy = config_.replay().fy();
+      f.camera.cx = config_.replay().cx();
+      f.camera.cy = config_.replay().cy();
+      f.image.width = img.width;
+      f.image.height = img.height;
+      f.image.rgb = std::move(img.rgb);
+      // Depth to millimetres, the unit of every mnemo frame.
+      f.image.depth_mm.resize(img.depth.size());
+      const double to_mm = 1000.0 / config_.replay().depth_units_per_m();
+      for (size_t i = 0; i < img.depth.size(); ++i) {
+        f.image.depth_mm[i] = static_cast<uint16_t>(std::min(65535.0, img.depth[i] * to_mm + 0.5));
+      }
+      PublishFrame(f);
+      msg::RobotState s;
+      s.robot_id(config_.robot_id());
+      s.stamp(dds::NowTime());
+      s.world_T_camera(dds::ToMsg(e.world_T_camera));
+      robot_state_->Write(s);
+      std::this_thread::sleep_until(next += period);  // the recording's frame clock
+    }
+  } while (config_.replay().loop());
+  rt_.log().info("replay finished after {} frames", n);
+  WaitForShutdown();
+  return kExitOk;
+}
+
+int CameraSourceNode::Run() {
+  if (config_.backend() == config::CameraSourceConfig::REPLAY) return RunReplay();
+  PublishWorld();
+  sim_->EmitCurrentView();
+  rt_.AnnounceReady();
+  while (!ShutdownRequested()) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return !queue_.empty(); });
+    if (queue_.empty()) continue;
+    Input in = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    try {
+      Handle(in);
+    } catch (const std::exception& e) {
+      // Never take the robot down for one bad input.
+      Reject("input", e.what());
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace mnemo::camera_source

@@ -1,0 +1,112 @@
+#include "sim_source.h"
+
+namespace mnemo::camera_source {
+
+SimSource::SimSource(const SimOptions& options, FrameSink sink)
+    : options_(options), sink_(std::move(sink)), rng_(options.home_seed ^ 0x5eedf00dull) {
+  std::string error;
+  Reset(std::nullopt, "episode_0", nullptr, &error);
+}
+
+bool SimSource::Reset(std::optional<uint64_t> seed, const std::string& episode_id, const world::WorldState* snapshot,
+                      std::string* error) {
+  const uint64_t s = seed.value_or(options_.home_seed);
+  auto wopts = options_.world;
+  wopts.seed = s ^ 0x9e3779b9ull;
+  auto w = std::make_unique<world::World>(world::GenerateHome(s, options_.home), wopts);
+  if (snapshot && !w->Restore(*snapshot)) {
+    *error = "snapshot does not fit home " + std::to_string(s);
+    return false;
+  }
+  world_ = std::move(w);
+  renderer_ = std::make_unique<world::Renderer>(world_->home(), world::CameraModel::Kinect(options_.width, options_.height));
+  episode_id_ = episode_id;
+  task_.reset();
+  observed_.clear();
+  last_visible_.clear();
+  planning_cycles_ = rearrangements_ = extraneous_ = 0;
+  travel_m_ = 0;
+  return true;
+}
+
+void SimSource::SetTask(const world::Task& task) {
+  task_ = task;
+  planning_cycles_ = rearrangements_ = extraneous_ = 0;
+}
+
+void SimSource::Emit(const world::RobotPose& view) {
+  frame_.seq = seq_++;
+  frame_.camera = renderer_->camera();
+  frame_.true_world_T_camera = world_->CameraPose(view);
+  frame_.world_T_camera =
+      options_.pose_noise ? world::NoisyPose(options_.noise, rng_, frame_.true_world_T_camera) : frame_.true_world_T_camera;
+  renderer_->Render(*world_, frame_.true_world_T_camera, &frame_.image);
+  // The detector sees the noiseless instance image; depth noise comes after, as on a sensor.
+  frame_.detections = world::Detect(*world_, renderer_->ids(), frame_.image, options_.detector, rng_, &frame_.mask);
+  if (options_.depth_noise) world::ApplyDepthNoise(options_.noise, rng_, &frame_.image.depth_mm);
+  world::DetectorOptions truth = options_.detector;
+  truth.faults = false;
+  std::vector<uint16_t> scratch;
+  frame_.visible_objects.clear();
+  for (const auto& d : world::Detect(*world_, renderer_->ids(), frame_.image, truth, rng_, &scratch)) {
+    frame_.visible_objects.push_back(d.object);
+    observed_.insert(d.object);
+  }
+  last_visible_ = frame_.visible_objects;
+  sink_(frame_);
+}
+
+void SimSource::EmitCurrentView() { Emit(world_->state().robot); }
+
+StepReport SimSource::ExecuteStep(const std::vector<world::SkillCall>& calls, const std::vector<world::Predicate>& target) {
+  StepReport r;
+  ++planning_cycles_;
+  r.success = !calls.empty();
+  if (calls.empty()) r.failure_reason = "the step has no skill calls";
+  for (const auto& call : calls) {
+    const double before = task_ ? world::Evaluate(*world_, task_->goals).percent_complete : 0.0;
+    const auto outcome = world_->Execute(call);
+    r.travel_m += outcome.travel_m;
+    for (const auto& v : outcome.views) Emit(v);
+    if (!outcome.success) {
+      r.success = false;
+      r.failure_reason = outcome.reason;
+      break;
+    }
+    ++r.calls_executed;
+    if (call.skill == world::Skill::kPlace) {
+      ++rearrangements_;
+      const double after = task_ ? world::Evaluate(*world_, task_->goals).percent_complete : 0.0;
+      if (after <= before) ++extraneous_;
+    }
+    if (call.skill == world::Skill::kDone) r.episode_done = true;
+  }
+  travel_m_ += r.travel_m;
+  if (target.empty()) {
+    r.target_reached = r.success;
+    r.target_reason = r.success ? "" : r.failure_reason;
+  } else {
+    const auto ev = world::Evaluate(*world_, target);
+    r.target_reached = ev.success;
+    if (!ev.unknown.empty()) {
+      r.target_reason = "target names unknown '" + ev.unknown + "'";
+    } else if (!ev.success) {
+      r.target_reason = std::to_string(ev.satisfied) + " of " + std::to_string(ev.total) + " target predicates hold";
+    }
+  }
+  return r;
+}
+
+TaskReport SimSource::JudgeTask() const {
+  TaskReport t;
+  t.known = task_.has_value();
+  if (task_) t.evaluation = world::Evaluate(*world_, task_->goals);
+  t.planning_cycles = planning_cycles_;
+  t.rearrangements = rearrangements_;
+  t.extraneous = extraneous_;
+  t.sim_steps = world_->state().steps;
+  t.travel_m = travel_m_;
+  return t;
+}
+
+}  // namespace mnemo::camera_source

@@ -1,0 +1,211 @@
+#include "world/world.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace mnemo::world {
+namespace {
+
+// A home whose fridge holds something, and the first such object.
+struct Fixture {
+  Home home;
+  int fridge = -1;
+  int inside = -1;  // object in the fridge
+  int surface_object = -1;
+};
+
+Fixture FindHome() {
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    Fixture f;
+    f.home = GenerateHome(seed);
+    for (size_t o = 0; o < f.home.objects.size(); ++o) {
+      if (f.home.initial[o].relation == Relation::kIn && f.inside < 0) {
+        f.inside = static_cast<int>(o);
+        f.fridge = f.home.initial[o].furniture;
+      }
+      if (f.home.initial[o].relation == Relation::kOn && f.surface_object < 0) f.surface_object = static_cast<int>(o);
+    }
+    if (f.inside >= 0 && f.surface_object >= 0) return f;
+  }
+  ADD_FAILURE() << "no home with a filled fridge in 200 seeds";
+  return {};
+}
+
+class WorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override { fx_ = FindHome(); }
+  const std::string& Id(int o) const { return fx_.home.objects[o].id; }
+  const std::string& FId(int f) const { return fx_.home.furniture[f].id; }
+  // A surface receptacle other than `not_this` that fits object `o`.
+  int OtherSurface(int not_this) const {
+    for (size_t f = 0; f < fx_.home.furniture.size(); ++f) {
+      const auto& fu = fx_.home.furniture[f];
+      if (static_cast<int>(f) != not_this && fu.kind == ReceptacleKind::kSurface && fu.box.sizes().x() > 0.5 &&
+          fu.box.sizes().y() > 0.5) {
+        return static_cast<int>(f);
+      }
+    }
+    return -1;
+  }
+  Fixture fx_;
+};
+
+TEST_F(WorldTest, NavigateReachesTheReceptacleAndCountsDistance) {
+  World w(fx_.home);
+  const int f = fx_.home.initial[fx_.surface_object].furniture;
+  const auto out = w.Execute({Skill::kNavigate, {FId(f)}});
+  ASSERT_TRUE(out.success) << out.reason;
+  EXPECT_LE(w.DistanceToFurniture(f), w.options().approach_m + 0.05);
+  EXPECT_GE(out.travel_m, (w.state().robot.xy - fx_.home.start).norm() - 1e-6);  // no shorter than straight
+  EXPECT_DOUBLE_EQ(w.state().odometry_m, out.travel_m);
+  EXPECT_FALSE(out.views.empty());
+  EXPECT_EQ(w.state().steps, 1u);
+}
+
+TEST_F(WorldTest, UnknownEntityFailsWithReasonAndLeavesTheRobot) {
+  World w(fx_.home);
+  const auto before = w.state().robot.xy;
+  const auto out = w.Execute({Skill::kNavigate, {"unicorn_9"}});
+  EXPECT_FALSE(out.success);
+  EXPECT_NE(out.reason.find("unicorn_9"), std::string::npos);
+  EXPECT_EQ(w.state().robot.xy, before);
+  EXPECT_EQ(w.state().steps, 1u);  // a failed call still costs a step
+  EXPECT_FALSE(w.Execute({Skill::kNavigate, {}}).success);
+  EXPECT_FALSE(w.Execute({Skill::kWait, {"x"}}).success);
+  EXPECT_FALSE(w.Execute({Skill::kPlace, {Id(fx_.surface_object), "on"}}).success);
+}
+
+TEST_F(WorldTest, PickAndPlaceWithTheirPreconditions) {
+  World w(fx_.home);
+  const int o = fx_.surface_object;
+  const int from = fx_.home.initial[o].furniture;
+  const int to = OtherSurface(from);
+  ASSERT_GE(to, 0);
+  // Too far from the start (usually): navigate first, then pick.
+  if ((w.state().robot.xy - fx_.home.initial[o].position.head<2>()).norm() > 1.4) {
+    const auto far = w.Execute({Skill::kPick, {Id(o)}});
+    EXPECT_FALSE(far.success);
+    EXPECT_NE(far.reason.find("out of reach"), std::string::npos);
+  }
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {Id(o)}}).success);
+  const auto pick = w.Execute({Skill::kPick, {Id(o)}});
+  ASSERT_TRUE(pick.success) << pick.reason;
+  EXPECT_EQ(w.state().held, o);
+  EXPECT_FALSE(w.ObjectExposed(o));
+  EXPECT_NE(w.Execute({Skill::kPick, {Id(fx_.inside)}}).reason.find("already holds"), std::string::npos);
+  // Wrong relation for a surface.
+  EXPECT_NE(w.Execute({Skill::kPlace, {Id(o), "within", FId(to)}}).reason.find("not within"), std::string::npos);
+  EXPECT_FALSE(w.Execute({Skill::kPlace, {Id(o), "under", FId(to)}}).success);
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {FId(to)}}).success);
+  const auto place = w.Execute({Skill::kPlace, {Id(o), "on", FId(to)}});
+  ASSERT_TRUE(place.success) << place.reason;
+  EXPECT_EQ(w.state().held, -1);
+  EXPECT_EQ(w.state().placements[o].furniture, to);
+  EXPECT_EQ(w.state().placements[o].relation, Relation::kOn);
+  EXPECT_NEAR(w.state().placements[o].position.z() - fx_.home.objects[o].size.z() / 2, fx_.home.furniture[to].box.max().z(), 1e-9);
+  EXPECT_NE(w.Execute({Skill::kPlace, {Id(o), "on", FId(to)}}).reason.find("not in the hand"), std::string::npos);
+}
+
+TEST_F(WorldTest, ClosedContainersHideTheirContentsUntilOpened) {
+  World w(fx_.home);
+  const int o = fx_.inside, f = fx_.fridge;
+  EXPECT_FALSE(w.ObjectExposed(o));
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {FId(f)}}).success);
+  EXPECT_NE(w.Execute({Skill::kPick, {Id(o)}}).reason.find("inside closed"), std::string::npos);
+  ASSERT_TRUE(w.Execute({Skill::kOpen, {FId(f)}}).success);
+  EXPECT_NE(w.Execute({Skill::kOpen, {FId(f)}}).reason.find("already open"), std::string::npos);
+  EXPECT_TRUE(w.ObjectExposed(o));
+  ASSERT_TRUE(w.Execute({Skill::kPick, {Id(o)}}).success);
+  ASSERT_TRUE(w.Execute({Skill::kClose, {FId(f)}}).success);
+  EXPECT_NE(w.Execute({Skill::kPlace, {Id(o), "within", FId(f)}}).reason.find("closed"), std::string::npos);
+  ASSERT_TRUE(w.Execute({Skill::kOpen, {FId(f)}}).success);
+  const auto back = w.Execute({Skill::kPlace, {Id(o), "within", FId(f)}});
+  ASSERT_TRUE(back.success) << back.reason;
+  EXPECT_EQ(w.state().placements[o].relation, Relation::kIn);
+  // Something not openable.
+  const int surface = OtherSurface(f);
+  EXPECT_NE(w.Execute({Skill::kOpen, {FId(surface)}}).reason.find("cannot be opened"), std::string::npos);
+}
+
+TEST_F(WorldTest, OpeningNeedsReach) {
+  World w(fx_.home);
+  if (w.DistanceToFurniture(fx_.fridge) <= w.options().reach_m) GTEST_SKIP() << "fridge starts within reach";
+  EXPECT_NE(w.Execute({Skill::kOpen, {FId(fx_.fridge)}}).reason.find("out of reach"), std::string::npos);
+}
+
+TEST_F(WorldTest, ExploreLooksAroundInsideTheRoom) {
+  World w(fx_.home);
+  const auto& room = fx_.home.rooms.back();
+  const auto out = w.Execute({Skill::kExplore, {room.id}});
+  ASSERT_TRUE(out.success) << out.reason;
+  EXPECT_TRUE(room.box.contains(w.state().robot.xy));
+  ASSERT_GE(out.views.size(), 8u);
+  EXPECT_FALSE(w.Execute({Skill::kExplore, {"attic_1"}}).success);
+}
+
+TEST_F(WorldTest, DoneEndsTheEpisode) {
+  World w(fx_.home);
+  ASSERT_TRUE(w.Execute({Skill::kDone, {}}).success);
+  EXPECT_TRUE(w.state().done);
+  EXPECT_NE(w.Execute({Skill::kWait, {}}).reason.find("done"), std::string::npos);
+}
+
+TEST_F(WorldTest, SnapshotRestoreBranchesARolloutExactly) {
+  WorldOptions opts;
+  opts.person_rate = 0.5;
+  opts.seed = 3;
+  World w(fx_.home, opts);
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {Id(fx_.surface_object)}}).success);
+  const WorldState snap = w.Snapshot();
+  std::vector<SkillCall> branch = {{Skill::kPick, {Id(fx_.surface_object)}}, {Skill::kWait, {}},
+                                   {Skill::kExplore, {fx_.home.rooms[0].id}}, {Skill::kWait, {}}};
+  for (const auto& c : branch) w.Execute(c);
+  const WorldState after_first = w.Snapshot();
+  ASSERT_TRUE(w.Restore(snap));
+  EXPECT_EQ(w.state().robot.xy, snap.robot.xy);
+  EXPECT_EQ(w.state().held, -1);
+  for (const auto& c : branch) w.Execute(c);
+  // Same calls from the same snapshot: the same outcome, person included.
+  EXPECT_EQ(w.state().robot.xy, after_first.robot.xy);
+  EXPECT_EQ(w.state().held, after_first.held);
+  EXPECT_EQ(w.state().steps, after_first.steps);
+  for (size_t o = 0; o < fx_.home.objects.size(); ++o) {
+    EXPECT_EQ(w.state().placements[o].position, after_first.placements[o].position);
+  }
+}
+
+TEST_F(WorldTest, RestoreRejectsASnapshotThatDoesNotFit) {
+  World w(fx_.home);
+  WorldState bad = w.Snapshot();
+  bad.placements.pop_back();
+  EXPECT_FALSE(w.Restore(bad));
+  WorldState nan = w.Snapshot();
+  nan.robot.xy.x() = std::nan("");
+  EXPECT_FALSE(w.Restore(nan));
+  EXPECT_EQ(w.state().placements.size(), fx_.home.objects.size());
+  EXPECT_TRUE(std::isfinite(w.state().robot.xy.x()));
+}
+
+TEST_F(WorldTest, ThePersonMovesObjectsBetweenReceptacles) {
+  WorldOptions opts;
+  opts.person_rate = 1.0;
+  opts.seed = 11;
+  World w(fx_.home, opts);
+  int moved = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto out = w.Execute({Skill::kWait, {}});
+    for (const auto& id : out.moved_by_person) {
+      const int o = fx_.home.FindObject(id);
+      ASSERT_GE(o, 0);
+      EXPECT_EQ(w.state().placements[o].relation, Relation::kOn);
+      ++moved;
+    }
+  }
+  EXPECT_GE(moved, 8);
+  World still(fx_.home);
+  for (int k = 0; k < 10; ++k) EXPECT_TRUE(still.Execute({Skill::kWait, {}}).moved_by_person.empty());
+}
+
+}  // namespace
+}  // namespace mnemo::world
