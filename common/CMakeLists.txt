@@ -24,7 +24,7 @@ target_link_libraries(mnemo_service PUBLIC mnemo::dds mnemo::core CLI11::CLI11 P
 # mnemo_world: the simulated home (no DDS): ProcTHOR statistics, generator, grid, skills,
 # rendering, detectors. Only camera_source, benchmarks and evaluation link it.
 add_library(mnemo_world world/household_stats.cc world/home_generator.cc world/grid.cc world/world.cc world/tasks.cc
-  world/renderer.cc world/detector.cc)
+  world/renderer.cc world/detector.cc world/raycast.cc)
 add_library(mnemo::world ALIAS mnemo_world)
 target_include_directories(mnemo_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)

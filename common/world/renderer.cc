@@ -66,8 +66,10 @@ void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color
     const double inv = 1.0 / area;
     // Barycentric weights are affine in (x, y): step them incrementally along a row.
     for (int y = y0; y <= y1; ++y) {
-      const double py = y + 0.5;  // pixel centre; the row's first centre is at x0 + 0.5
-      const double px0 = x0 + 0.5;
+      // Pixel (x, y) samples the image point (x, y): integer pixel coordinates are pixel centres,
+      // the convention unprojection uses (X = (u - cx) z / fx).
+      const double py = y;
+      const double px0 = x0;
       double w0 = ((u[b] - px0) * (v[c] - py) - (u[c] - px0) * (v[b] - py)) * inv;
       double w1 = ((u[c] - px0) * (v[a] - py) - (u[a] - px0) * (v[c] - py)) * inv;
       const double dw0 = -(v[c] - py - (v[b] - py)) * inv;

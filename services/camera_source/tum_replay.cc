@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -76,13 +77,23 @@ bool LoadTumSequence(const std::string& folder, double max_dt_s, TumSequence* ou
   while (std::getline(in, line)) {
     ++n;
     if (line.empty() || line[0] == '#') continue;
+    // strtod, not operator>>: it reads "nan" and "inf", which must be reported as such.
     std::istringstream ss(line);
-    double t, tx, ty, tz, qx, qy, qz, qw;
-    if (!(ss >> t >> tx >> ty >> tz >> qx >> qy >> qz >> qw)) {
+    std::string tok;
+    double vals[8];
+    int got = 0;
+    bool numeric = true;
+    while (got < 8 && ss >> tok) {
+      char* end = nullptr;
+      vals[got++] = std::strtod(tok.c_str(), &end);
+      numeric = numeric && end && *end == 0;
+    }
+    if (got != 8 || !numeric) {
       *error = gt_path + ":" + std::to_string(n) + ": expected 'timestamp tx ty tz qx qy qz qw'";
       return false;
     }
-    const double vals[] = {t, tx, ty, tz, qx, qy, qz, qw};
+    const double t = vals[0], tx = vals[1], ty = vals[2], tz = vals[3], qx = vals[4], qy = vals[5], qz = vals[6],
+                 qw = vals[7];
     if (!std::all_of(std::begin(vals), std::end(vals), [](double v) { return std::isfinite(v); })) {
       *error = gt_path + ":" + std::to_string(n) + ": non-finite value in pose";
       return false;

@@ -1,1 +1,8 @@
-# per-service tests are added by their issues
+# Per-service tests: unit tests of each core, and system tests of the real process.
+mnemo_add_test(NAME camera_source_test LABELS unit
+  SOURCES camera_source/tum_replay_test.cc camera_source/sim_source_test.cc
+  LIBS mnemo::camera_source_core opencv_core opencv_imgcodecs)
+mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
+  SOURCES camera_source/camera_source_system_test.cc
+  LIBS mnemo::dds)
+add_dependencies(camera_source_system_test camera_source)

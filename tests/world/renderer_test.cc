@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "world/detector.h"
+#include "world/raycast.h"
 
 namespace mnemo::world {
 namespace {
@@ -173,6 +174,38 @@ TEST(Noise, PoseNoiseHasTheConfiguredSpread) {
   }
   EXPECT_NEAR(std::sqrt(sq / n / 3), 0.02, 0.002);
   EXPECT_NEAR(std::sqrt(ang / n / 3), 0.01745, 0.002);
+}
+
+}  // namespace
+}  // namespace mnemo::world
+
+namespace mnemo::world {
+namespace {
+
+// The rasteriser agrees with brute-force ray casting on real generated homes.
+TEST(Renderer, AgreesWithRayCastingOnGeneratedHomes) {
+  int compared = 0, agree = 0;
+  for (uint64_t seed : {1ull, 4ull}) {
+    World w(GenerateHome(seed));
+    const CameraModel cam = CameraModel::Kinect(160, 120);
+    Renderer r(w.home(), cam);
+    const auto tour = w.Execute({Skill::kExplore, {w.home().rooms[0].id}});
+    ASSERT_TRUE(tour.success);
+    RenderedFrame f;
+    std::vector<uint16_t> depth, inst;
+    for (size_t k = 0; k < tour.views.size(); k += 3) {
+      const auto pose = w.CameraPose(tour.views[k]);
+      r.Render(w, pose, &f);
+      RaycastDepth(w.home(), w, cam, r.ids(), pose, &depth, &inst);
+      for (size_t i = 0; i < depth.size(); ++i) {
+        ++compared;
+        agree += std::abs(static_cast<int>(depth[i]) - static_cast<int>(f.depth_mm[i])) <= 10 && inst[i] == f.instance[i];
+      }
+    }
+  }
+  ASSERT_GT(compared, 10000);
+  // Edges between surfaces may round either way; everything else must match.
+  EXPECT_GT(static_cast<double>(agree) / compared, 0.98);
 }
 
 }  // namespace

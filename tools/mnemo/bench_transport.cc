@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_util.h"
 #include "core/domain_lease.h"
 #include "core/shutdown.h"
 #include "core/subprocess.h"
@@ -163,14 +164,6 @@ struct Received {
   std::vector<uint64_t> seqs;             // measured frames
 };
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double idx = p * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(idx);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (idx - lo);
-}
 
 template <class PST>
 bool RunVariant(const Variant& v, const Options& o, nlohmann::json* out, std::string* error) {

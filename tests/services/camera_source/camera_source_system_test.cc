@@ -1,0 +1,175 @@
+// The real camera_source process on the test's own domain: static map and frames arrive, a
+// Navigate step is executed and judged, bad actions get a failure result, bad configs and a
+// malformed replay folder exit with status 2.
+#include <condition_variable>
+#include <fstream>
+#include <mutex>
+
+#include <gtest/gtest.h>
+
+#include "dds/endpoint.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <class T>
+struct Inbox {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<T> items;
+  void Push(const T& t) {
+    std::lock_guard<std::mutex> lock(m);
+    items.push_back(t);
+    cv.notify_all();
+  }
+  // Waits for an item matching `pred`; a copy of it.
+  template <class P>
+  std::optional<T> WaitFor(P pred, std::chrono::milliseconds timeout = 20s) {
+    std::unique_lock<std::mutex> lock(m);
+    std::optional<T> found;
+    cv.wait_for(lock, timeout, [&] {
+      for (const auto& i : items) {
+        if (pred(i)) {
+          found = i;
+          return true;
+        }
+      }
+      return false;
+    });
+    return found;
+  }
+};
+
+msg::Action MakeAction(const std::string& id, msg::Skill skill, std::vector<std::string> args) {
+  msg::Action a;
+  a.robot_id("robot_t");
+  a.action_id(id);
+  msg::SkillCall c;
+  c.skill(skill);
+  c.args(args);
+  a.calls().push_back(c);
+  return a;
+}
+
+TEST(CameraSourceSystem, PublishesTheWorldAndExecutesASteps) {
+  const std::string domain = std::to_string(test::TestDomain());
+  auto proc = test::StartReady({"camera_source", "--config", test::SourcePath("deploy/config/camera_source.pbtxt"),
+                                "--domain", domain, "--set", "robot_id=robot_t", "--set", "sim.home_seed=4"});
+  ASSERT_TRUE(proc);
+
+  dds::ParticipantOptions po;
+  po.domain_id = test::TestDomain();
+  std::string error;
+  auto p = dds::Participant::Create(po, &error);
+  ASSERT_TRUE(p) << error;
+  Inbox<msg::StaticMap> maps;
+  Inbox<msg::Frame> frames;
+  Inbox<msg::ActionResult> results;
+  Inbox<msg::StepFeedback> feedback;
+  Inbox<msg::Health> health;
+  auto r1 = dds::Reader<msg::StaticMapPubSubType>::Create(*p, dds::topics::kStaticMap, [&](const auto& m) { maps.Push(m); }, &error);
+  auto r2 = dds::Reader<msg::FramePubSubType>::Create(*p, dds::topics::kFrames, [&](const auto& f) {
+    msg::Frame light = f;  // keep metadata only
+    light.color().clear();
+    light.depth().clear();
+    light.mask().clear();
+    frames.Push(light);
+  }, &error);
+  auto r3 = dds::Reader<msg::ActionResultPubSubType>::Create(*p, dds::topics::kActionResults, [&](const auto& r) { results.Push(r); }, &error);
+  auto r4 = dds::Reader<msg::StepFeedbackPubSubType>::Create(*p, dds::topics::kStepFeedback, [&](const auto& f) { feedback.Push(f); }, &error);
+  auto r5 = dds::Reader<msg::HealthPubSubType>::Create(*p, dds::topics::kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
+  ASSERT_TRUE(r1 && r2 && r3 && r4 && r5 && actions) << error;
+
+  // The static map is state: it arrives though it was published before we joined.
+  const auto map = maps.WaitFor([](const msg::StaticMap& m) { return m.robot_id() == "robot_t"; });
+  ASSERT_TRUE(map);
+  EXPECT_EQ(map->home_seed(), 4u);
+  ASSERT_FALSE(map->furniture().empty());
+  EXPECT_EQ(map->grid().cells().size(), size_t(map->grid().width()) * map->grid().height());
+  const std::string target = map->furniture().back().id();
+
+  ASSERT_TRUE(actions->WaitForMatched(1, 20s));
+  auto nav = MakeAction("a1", msg::SKILL_NAVIGATE, {target});
+  msg::GoalPredicate at;
+  at.predicate("at");
+  at.target(target);
+  nav.target_state().push_back(at);
+  ASSERT_TRUE(actions->Write(nav));
+  const auto res = results.WaitFor([](const msg::ActionResult& r) { return r.action_id() == "a1"; });
+  ASSERT_TRUE(res);
+  EXPECT_TRUE(res->success()) << res->failure_reason();
+  EXPECT_GT(res->travel_m(), 0.0);
+  const auto fb = feedback.WaitFor([](const msg::StepFeedback& f) { return f.action_id() == "a1"; });
+  ASSERT_TRUE(fb);
+  EXPECT_TRUE(fb->target_reached()) << fb->reason();
+  const auto frame = frames.WaitFor([](const msg::Frame& f) { return f.seq() > 1; });
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->intrinsics().width(), 320u);
+  EXPECT_EQ(frame->robot_id().to_string(), "robot_t");
+
+  // Unknown entity: a failed step with the reason, not a crash.
+  ASSERT_TRUE(actions->Write(MakeAction("a2", msg::SKILL_PICK, {"unicorn_1"})));
+  const auto bad = results.WaitFor([](const msg::ActionResult& r) { return r.action_id() == "a2"; });
+  ASSERT_TRUE(bad);
+  EXPECT_FALSE(bad->success());
+  EXPECT_NE(bad->failure_reason().find("unicorn_1"), std::string::npos);
+  // Malformed: no calls. Rejected, counted, answered.
+  msg::Action empty;
+  empty.robot_id("robot_t");
+  empty.action_id("a3");
+  ASSERT_TRUE(actions->Write(empty));
+  const auto rej = results.WaitFor([](const msg::ActionResult& r) { return r.action_id() == "a3"; });
+  ASSERT_TRUE(rej);
+  EXPECT_NE(rej->failure_reason().find("malformed"), std::string::npos);
+  // Another robot's action is not ours to execute.
+  auto other = MakeAction("a4", msg::SKILL_WAIT, {});
+  other.robot_id("robot_other");
+  ASSERT_TRUE(actions->Write(other));
+  const auto counted = health.WaitFor([](const msg::Health& h) {
+    for (const auto& c : h.counters()) {
+      if (c.name() == "inputs_rejected" && c.value() >= 1) return true;
+    }
+    return false;
+  });
+  EXPECT_TRUE(counted);
+  EXPECT_FALSE(results.WaitFor([](const msg::ActionResult& r) { return r.action_id() == "a4"; }, 500ms));
+  EXPECT_EQ(proc->Stop(), 0);  // clean exit on SIGTERM
+}
+
+TEST(CameraSourceSystem, BadConfigAndMalformedReplayExitWithStatus2) {
+  auto run = [](std::vector<std::string> args) {
+    args.insert(args.begin(), test::BinaryPath("camera_source"));
+    Subprocess::Options o;
+    o.argv = args;
+    std::string error;
+    auto p = Subprocess::Start(o, &error);
+    EXPECT_TRUE(p) << error;
+    const int rc = p->Wait(30s).value_or(-1);
+    std::string out;
+    for (const auto& l : p->Lines()) out += l + "\n";
+    return std::make_pair(rc, out);
+  };
+  auto [rc1, out1] = run({"--set", "sim.width=4000"});
+  EXPECT_EQ(rc1, 2);
+  EXPECT_NE(out1.find("sim.width"), std::string::npos) << out1;
+  const std::string dir = test::TempDir("bad-replay");
+  std::ofstream(dir + "/rgb.txt") << "1.0 a.png\nbroken\n";
+  std::ofstream(dir + "/depth.txt") << "1.0 a.png\n";
+  std::ofstream(dir + "/groundtruth.txt") << "1.0 0 0 0 0 0 0 1\n";
+  auto [rc2, out2] = run({"--domain", std::to_string(test::TestDomain()), "--set", "backend=REPLAY", "--set",
+                          "replay.path=" + dir});
+  EXPECT_EQ(rc2, 2);
+  EXPECT_NE(out2.find("rgb.txt:2"), std::string::npos) << out2;
+}
+
+}  // namespace
+}  // namespace mnemo
