@@ -46,7 +46,7 @@ inline constexpr TopicSpec kMemoryUpdates{"mnemo/memory/updates", "mnemo::msg::M
 inline constexpr TopicSpec kMemoryState{"mnemo/memory/state", "mnemo::msg::MemoryState", QosClass::kState,
                                         "memory", "planner"};
 inline constexpr TopicSpec kTasks{"mnemo/planner/tasks", "mnemo::msg::Task", QosClass::kEvent,
-                                  "trainer, mnemo CLI", "planner, feedback"};
+                                  "trainer, mnemo CLI", "planner, feedback, camera_source (the judge)"};
 inline constexpr TopicSpec kActions{"mnemo/planner/actions", "mnemo::msg::Action", QosClass::kEvent, "planner",
                                     "camera_source, memory, feedback"};
 inline constexpr TopicSpec kTaskStatus{"mnemo/planner/task_status", "mnemo::msg::TaskStatus", QosClass::kEvent,
@@ -58,7 +58,7 @@ inline constexpr TopicSpec kTaskFeedback{"mnemo/feedback/task", "mnemo::msg::Tas
 inline constexpr TopicSpec kEpisodeRecords{"mnemo/feedback/episodes", "mnemo::msg::EpisodeRecord",
                                            QosClass::kEvent, "feedback", "trainer"};
 inline constexpr TopicSpec kAssignments{"mnemo/trainer/assignments", "mnemo::msg::EpisodeAssignment",
-                                        QosClass::kEvent, "trainer", "camera_source"};
+                                        QosClass::kEvent, "trainer, mnemo run", "camera_source"};
 inline constexpr TopicSpec kPolicy{"mnemo/trainer/policy", "mnemo::msg::PolicyUpdate", QosClass::kState, "trainer",
                                    "planner"};
 inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClass::kState, "every service",

@@ -4,5 +4,5 @@ mnemo_add_test(NAME camera_source_test LABELS unit
   LIBS mnemo::camera_source_core opencv_core opencv_imgcodecs)
 mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
   SOURCES camera_source/camera_source_system_test.cc
-  LIBS mnemo::dds)
+  LIBS mnemo::dds mnemo::camera_source_core)
 add_dependencies(camera_source_system_test camera_source)

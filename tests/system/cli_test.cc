@@ -113,3 +113,33 @@ TEST(Cli, KillingTheParentStopsItsChildren) {
 
 }  // namespace
 }  // namespace mnemo
+
+namespace mnemo {
+namespace {
+
+// The README's main job, end to end on one home: services start, episodes run, JSON summary.
+TEST(Cli, RunCompletesAnEpisodeWithTheRealServices) {
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--seeds", "3-3", "--domain", std::to_string(test::TestDomain())};
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_EQ(p->Wait(std::chrono::seconds(120)).value_or(-1), 0);
+  std::string json;
+  bool in = false;
+  for (const auto& l : p->Lines()) {
+    if (l == "{") in = true;
+    if (in) json += l + "\n";
+    if (l == "}") in = false;
+  }
+  const auto j = nlohmann::json::parse(json);
+  ASSERT_EQ(j["episodes"].size(), 1u);
+  const auto& e = j["episodes"][0];
+  EXPECT_EQ(e["failed_steps"], 0);
+  EXPECT_GT(e["frames"].get<int>(), 10);
+  EXPECT_GT(e["objects_observed"].get<int>(), 0);
+  EXPECT_LE(e["objects_observed"].get<int>(), e["objects"].get<int>());
+}
+
+}  // namespace
+}  // namespace mnemo

@@ -9,6 +9,7 @@
 #include "core/shutdown.h"
 #include "draw.h"
 #include "monitor.h"
+#include "run.h"
 
 int main(int argc, char** argv) {
   mnemo::InstallShutdownHandler();
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddWorldBench(*bench, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
+  mnemo::tools::AddRunCommand(app, &exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;

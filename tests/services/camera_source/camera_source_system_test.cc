@@ -13,6 +13,7 @@
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
+#include "frame_codec.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -169,6 +170,50 @@ TEST(CameraSourceSystem, BadConfigAndMalformedReplayExitWithStatus2) {
                           "replay.path=" + dir});
   EXPECT_EQ(rc2, 2);
   EXPECT_NE(out2.find("rgb.txt:2"), std::string::npos) << out2;
+}
+
+}  // namespace
+}  // namespace mnemo
+
+namespace mnemo {
+namespace {
+
+// Off-board route: JPEG colour and 16-bit PNG depth on frames_compressed, decodable.
+TEST(CameraSourceSystem, PublishesCompressedFramesForOffBoardReaders) {
+  auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set",
+                                "publish_compressed=true", "--set", "publish_raw=false", "--set", "sim.depth_noise=false"});
+  ASSERT_TRUE(proc);
+  dds::ParticipantOptions po;
+  po.domain_id = test::TestDomain();
+  std::string error;
+  auto p = dds::Participant::Create(po, &error);
+  ASSERT_TRUE(p) << error;
+  Inbox<msg::CompressedFrame> frames;
+  auto reader = dds::Reader<msg::CompressedFramePubSubType>::Create(
+      *p, dds::topics::kCompressedFrames, [&](const auto& f) { frames.Push(f); }, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
+  ASSERT_TRUE(reader && actions) << error;
+  ASSERT_TRUE(actions->WaitForMatched(1, 20s));
+  ASSERT_TRUE(reader->WaitForMatched(1, 20s));
+  auto a = MakeAction("c1", msg::SKILL_EXPLORE, {"living_room_1"});
+  a.robot_id("robot_0");
+  ASSERT_TRUE(actions->Write(a));
+  const auto f = frames.WaitFor([](const msg::CompressedFrame& c) { return !c.color().empty(); });
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->color_format(), "jpeg");
+  EXPECT_EQ(f->depth_format(), "png16");
+  int w = 0, h = 0;
+  std::vector<uint8_t> rgb;
+  std::vector<uint16_t> depth;
+  ASSERT_TRUE(camera_source::DecodeJpeg(f->color(), &w, &h, &rgb, &error)) << error;
+  EXPECT_EQ(w, 320);
+  EXPECT_EQ(h, 240);
+  ASSERT_TRUE(camera_source::DecodePng16(f->depth(), &w, &h, &depth, &error)) << error;
+  EXPECT_EQ(depth.size(), 320u * 240u);
+  int valid = 0;
+  for (auto d : depth) valid += d > 0;
+  EXPECT_GT(valid, 1000);
+  EXPECT_LT(f->color().size() + f->depth().size(), 320u * 240u * 5u);  // smaller than raw
 }
 
 }  // namespace
