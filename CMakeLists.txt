@@ -30,7 +30,7 @@ find_program(MNEMO_FASTDDSGEN fastddsgen REQUIRED)
 add_library(mnemo_warnings INTERFACE)
 add_library(mnemo::warnings ALIAS mnemo_warnings)
 target_compile_options(mnemo_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-  -Wno-unused-parameter $<$<BOOL:${MNEMO_WERROR}>:-Werror>)
+  -Wno-unused-parameter -Wno-missing-field-initializers $<$<BOOL:${MNEMO_WERROR}>:-Werror>)
 
 # Where the default Fast DDS profiles, configs and data live when running from the build tree.
 set(MNEMO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

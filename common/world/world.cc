@@ -138,6 +138,31 @@ double World::PathDistance(const Eigen::Vector2d& from, int furniture) const {
 int World::FurnitureByName(const std::string& name) const { return home_.FindFurniture(Lower(name)); }
 int World::ObjectByName(const std::string& name) const { return home_.FindObject(Lower(name)); }
 
+int World::ResolveObject(const SkillCall& call) const {
+  if (call.args.empty()) return -1;
+  if (!call.target_position) return ObjectByName(call.args[0]);
+  // "mug_12" names a mug: prefer that category within 0.5 m, else anything within 0.3 m.
+  std::string category = Lower(call.args[0]);
+  const auto us = category.find_last_of('_');
+  if (us != std::string::npos && us + 1 < category.size() &&
+      std::all_of(category.begin() + us + 1, category.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+    category.resize(us);
+  }
+  int best = -1;
+  double best_d = 1e9;
+  for (size_t o = 0; o < home_.objects.size(); ++o) {
+    if (static_cast<int>(o) != state_.held && !ObjectExposed(static_cast<int>(o))) continue;
+    const double d = (ObjectPosition(static_cast<int>(o)) - *call.target_position).norm();
+    const bool same = SnakeCase(home_.objects[o].type) == category;
+    const double score = same ? d : d + 0.2;  // a same-category object wins within 0.2 m of slack
+    if ((same ? d <= 0.5 : d <= 0.3) && score < best_d) {
+      best_d = score;
+      best = static_cast<int>(o);
+    }
+  }
+  return best;
+}
+
 SkillOutcome World::NavigateTo(const Goal& goal) {
   DistanceField field(nav_, state_.robot.xy);
   if (!field.start_valid()) {
@@ -278,7 +303,7 @@ SkillOutcome World::Execute(const SkillCall& call) {
           break;
         }
         const int f = FurnitureByName(call.args[0]);
-        const int o = f < 0 ? ObjectByName(call.args[0]) : -1;
+        const int o = f < 0 ? ResolveObject(call) : -1;
         int room = -1;
         for (size_t r = 0; r < home_.rooms.size() && f < 0 && o < 0; ++r) {
           if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
@@ -333,9 +358,11 @@ SkillOutcome World::Execute(const SkillCall& call) {
         break;
       }
       case Skill::kPick: {
-        const int o = need_args(1) ? ObjectByName(call.args[0]) : -1;
+        const int o = need_args(1) ? ResolveObject(call) : -1;
         if (o < 0) {
-          out = Fail(usage + (need_args(1) ? "unknown object '" + call.args[0] + "'" : "takes one object"));
+          out = Fail(usage + (need_args(1) ? (call.target_position ? "no object like '" + call.args[0] + "' where it was expected"
+                                                                    : "unknown object '" + call.args[0] + "'")
+                                           : "takes one object"));
         } else if (state_.held >= 0) {
           out = Fail(usage + "the hand already holds " + home_.objects[state_.held].id);
         } else if (!ObjectExposed(o)) {
@@ -355,11 +382,12 @@ SkillOutcome World::Execute(const SkillCall& call) {
           out = Fail(usage + "takes object, on|within, receptacle");
           break;
         }
-        const int o = ObjectByName(call.args[0]);
+        // The object to place is the one in the hand, whatever the memory calls it.
+        const int o = call.target_position || ObjectByName(call.args[0]) < 0 ? state_.held : ObjectByName(call.args[0]);
         const std::string rel = Lower(call.args[1]);
         const int f = FurnitureByName(call.args[2]);
         if (o < 0) {
-          out = Fail(usage + "unknown object '" + call.args[0] + "'");
+          out = Fail(usage + "the hand is empty");
         } else if (o != state_.held) {
           out = Fail(usage + call.args[0] + " is not in the hand");
         } else if (rel != "on" && rel != "within" && rel != "in") {

@@ -20,6 +20,10 @@ std::optional<Skill> ParseSkillName(const std::string& name);  ///< case-insensi
 struct SkillCall {
   Skill skill;
   std::vector<std::string> args;  ///< Navigate[entity], Explore[room], Place[object, on|within, furniture]
+  /// Where the first argument is believed to be (world, metres). When set, an object argument is
+  /// resolved to the object there, as a real robot would act on what it finds at a location:
+  /// the memory's names are its own.
+  std::optional<Eigen::Vector3d> target_position;
 };
 
 /// Robot base on the floor: position (metres, world) and heading (radians, from +x).
@@ -106,6 +110,8 @@ class World {
   bool PlaceOn(int object, int furniture, Relation relation, bool near_robot);
   int FurnitureByName(const std::string& name) const;
   int ObjectByName(const std::string& name) const;
+  /// The object a call's first argument means: by position when given, else by id; -1 if none.
+  int ResolveObject(const SkillCall& call) const;
 
   Home home_;
   WorldOptions options_;

@@ -343,7 +343,16 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
       malformed = "unknown skill value " + std::to_string(static_cast<int>(c.skill()));
       break;
     }
-    calls.push_back({s, c.args()});
+    world::SkillCall call{s, c.args(), std::nullopt};
+    if (c.has_target_position()) {
+      const auto& tp = c.target_position();
+      if (!std::isfinite(tp.x()) || !std::isfinite(tp.y()) || !std::isfinite(tp.z())) {
+        malformed = "non-finite target position";
+        break;
+      }
+      call.target_position = dds::FromMsg(tp);
+    }
+    calls.push_back(call);
   }
   if (!a.episode_id().empty() && a.episode_id() != episode_id_) {
     malformed = "episode " + a.episode_id() + " is not the current one (" + episode_id_ + ")";

@@ -134,6 +134,22 @@ TEST_F(WorldTest, OpeningNeedsReach) {
   EXPECT_NE(w.Execute({Skill::kOpen, {FId(fx_.fridge)}}).reason.find("out of reach"), std::string::npos);
 }
 
+TEST_F(WorldTest, ObjectsAreResolvedByWhereTheMemoryBelievesThemToBe) {
+  World w(fx_.home);
+  const int o = fx_.surface_object;
+  const Eigen::Vector3d where = fx_.home.initial[o].position + Eigen::Vector3d(0.1, -0.05, 0.02);
+  const std::string memory_name = SnakeCase(fx_.home.objects[o].type) + "_77";  // not a world id
+  SkillCall nav{Skill::kNavigate, {memory_name}, where};
+  ASSERT_TRUE(w.Execute(nav).success);
+  SkillCall pick{Skill::kPick, {memory_name}, where};
+  const auto out = w.Execute(pick);
+  ASSERT_TRUE(out.success) << out.reason;
+  EXPECT_EQ(w.state().held, o);
+  // Nothing there: a clear failure.
+  SkillCall nowhere{Skill::kPick, {memory_name}, Eigen::Vector3d(-50, -50, 0)};
+  EXPECT_FALSE(w.Execute(nowhere).success);
+}
+
 TEST_F(WorldTest, ExploreLooksAroundInsideTheRoom) {
   World w(fx_.home);
   const auto& room = fx_.home.rooms.back();
