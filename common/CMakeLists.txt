@@ -1,6 +1,7 @@
 # mnemo_core: plain C++ (no DDS): config, logging, shutdown, counters, subprocesses, domain leases.
 add_library(mnemo_core
-  core/config.cc core/counters.cc core/domain_lease.cc core/logging.cc core/shutdown.cc core/subprocess.cc)
+  core/config.cc core/counters.cc core/domain_lease.cc core/hungarian.cc core/logging.cc core/shutdown.cc
+  core/subprocess.cc core/text.cc)
 add_library(mnemo::core ALIAS mnemo_core)
 target_include_directories(mnemo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_core PUBLIC mnemo::proto spdlog::spdlog Threads::Threads PRIVATE mnemo::warnings)
@@ -27,5 +28,5 @@ add_library(mnemo_world world/household_stats.cc world/home_generator.cc world/g
   world/renderer.cc world/detector.cc world/raycast.cc)
 add_library(mnemo::world ALIAS mnemo_world)
 target_include_directories(mnemo_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)
+target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)
 target_compile_definitions(mnemo_world PRIVATE MNEMO_PROCTHOR_DIR="${CMAKE_CURRENT_SOURCE_DIR}/world/data/procthor")

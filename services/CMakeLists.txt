@@ -1,2 +1,3 @@
 # Each service: <name>_core (plain C++, no DDS), DDS adapters, a thin main.
 add_subdirectory(camera_source)
+add_subdirectory(memory)

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/text.h"
 #include "world/grid.h"
 #include "world/household_stats.h"
 
@@ -98,7 +99,6 @@ struct HomeOptions {
 Home GenerateHome(uint64_t seed, const HomeOptions& options = {},
                   const HouseholdStats& stats = HouseholdStats::Default());
 
-/// "CounterTop" -> "counter_top"
-std::string SnakeCase(const std::string& type);
+using mnemo::SnakeCase;  // "CounterTop" -> "counter_top" (common/core/text.h)
 
 }  // namespace mnemo::world

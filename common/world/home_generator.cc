@@ -17,24 +17,6 @@ const char* RelationName(Relation r) {
   return "?";
 }
 
-std::string SnakeCase(const std::string& type) {
-  std::string out;
-  for (size_t i = 0; i < type.size(); ++i) {
-    const char c = type[i];
-    if (std::isupper(static_cast<unsigned char>(c))) {
-      // "TVStand" -> "tv_stand": break before an upper case letter that starts a new word.
-      const bool prev_lower = i > 0 && std::islower(static_cast<unsigned char>(type[i - 1]));
-      const bool next_lower = i + 1 < type.size() && std::islower(static_cast<unsigned char>(type[i + 1]));
-      const bool prev_upper = i > 0 && std::isupper(static_cast<unsigned char>(type[i - 1]));
-      if (i > 0 && (prev_lower || (prev_upper && next_lower))) out += '_';
-      out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 int Home::RoomAt(const Eigen::Vector2d& p) const {
   for (size_t r = 0; r < rooms.size(); ++r) {
     if (rooms[r].box.contains(p)) return static_cast<int>(r);

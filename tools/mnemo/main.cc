@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_transport.h"
+#include "bench_memory.h"
 #include "bench_world.h"
 #include "core/shutdown.h"
 #include "draw.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   mnemo::tools::AddTransportBench(*bench, &exit_code);
   mnemo::tools::AddWorldBench(*bench, &exit_code);
+  mnemo::tools::AddMemoryBench(*bench, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);

@@ -1,0 +1,338 @@
+#include "geometric_proposer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "core/hungarian.h"
+
+namespace mnemo::memory {
+namespace {
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::string ArgMax(const std::map<std::string, double>& votes) {
+  std::string best;
+  double w = -1;
+  for (const auto& [label, v] : votes) {
+    if (v > w) {
+      w = v;
+      best = label;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& d, const uint16_t* mask, Segment* out) const {
+  struct Pt {
+    Eigen::Vector3d p;
+    int u, v;
+    double z;
+  };
+  std::vector<Pt> pts;
+  // Small boxes are sampled densely: their few pixels are all the evidence there is.
+  const int extent = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
+  const int step = extent < 24 ? 1 : std::max(1, options_.pixel_step);
+  const int u0 = std::max(0, d.u_min), u1 = std::min(f.width - 1, d.u_max);
+  const int v0 = std::max(0, d.v_min), v1 = std::min(f.height - 1, d.v_max);
+  for (int v = v0; v <= v1; v += step) {
+    for (int u = u0; u <= u1; u += step) {
+      const size_t idx = static_cast<size_t>(v) * f.width + u;
+      if (mask && mask[idx] != d.mask_value) continue;
+      if (f.depth[idx] == 0) continue;
+      const double z = f.depth[idx] * f.depth_scale;
+      pts.push_back({f.world_T_camera * Eigen::Vector3d((u - f.cx) * z / f.fx, (v - f.cy) * z / f.fy, z), u, v, z});
+    }
+  }
+  // Tiny or far-away segments give no usable 3D estimate.
+  if (static_cast<int>(pts.size()) < options_.min_points) return false;
+  std::vector<double> xs, ys, zs, ds;
+  for (const auto& p : pts) {
+    xs.push_back(p.p.x());
+    ys.push_back(p.p.y());
+    zs.push_back(p.p.z());
+    ds.push_back(p.z);
+  }
+  out->label = d.label;
+  out->center = Eigen::Vector3d(Median(xs), Median(ys), Median(zs));
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& p : pts) {
+    const double dd = (p.p - out->center).squaredNorm();
+    if (dd < best) {
+      best = dd;
+      out->u = p.u;
+      out->v = p.v;
+    }
+  }
+  out->depth = Median(ds);
+  out->extent_px = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
+  out->sigma = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
+  return true;
+}
+
+void GeometricProposer::Observe(Track* t, const Segment& s) {
+  t->observations.push_back({s.center, s.sigma});
+  if (static_cast<int>(t->observations.size()) > options_.max_observations) t->observations.erase(t->observations.begin());
+  t->votes[s.label] += 1.0 / std::max(0.3, s.depth);  // a closer view is more trustworthy
+  t->apparent_size = s.extent_px * s.depth;
+  t->mean = (t->mean * t->mean_n + s.center) / (t->mean_n + 1);
+  ++t->mean_n;
+}
+
+Eigen::Vector3d GeometricProposer::Estimate(const Track& t) const {
+  if (!options_.refine) return MeanCentroid(t.observations);
+  const auto r = RefineCentroid(t.observations, options_.refine_options);
+  return r.usable ? r.centroid : MeanCentroid(t.observations);
+}
+
+void GeometricProposer::InferRelation(const Memory& memory, const Eigen::Vector3d& p, std::string* relation,
+                                      std::string* target) {
+  relation->clear();
+  target->clear();
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : memory.furniture()) {
+    const auto& b = f.box;
+    const double m = 0.08;
+    if (p.x() < b.min().x() - m || p.x() > b.max().x() + m || p.y() < b.min().y() - m || p.y() > b.max().y() + m) continue;
+    if (f.openable && p.z() >= b.min().z() && p.z() <= b.max().z() - 0.05) {
+      *relation = "in";
+      *target = f.id;
+      return;
+    }
+    const double above = p.z() - b.max().z();
+    if (above < -0.1 || above > 0.6) continue;
+    if (std::abs(above) < best) {
+      best = std::abs(above);
+      *relation = "on";
+      *target = f.id;
+    }
+  }
+}
+
+bool GeometricProposer::ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& f) const {
+  if (e.relation == "in") {
+    const Furniture* c = memory.FindFurniture(e.target);
+    if (c && !c->open) return false;  // inside a closed container: unseen, not gone
+  }
+  const Eigen::Vector3d pc = f.world_T_camera.inverse() * e.centroid;
+  if (pc.z() < 0.4 || pc.z() > options_.negative_max_range_m) return false;
+  const double u = f.fx * pc.x() / pc.z() + f.cx, v = f.fy * pc.y() / pc.z() + f.cy;
+  const double expected_px = t.apparent_size > 0 ? t.apparent_size / pc.z() : 0.1 * f.fx / pc.z();
+  if (expected_px < options_.min_expected_px) return false;
+  const double margin = std::max(5.0, expected_px / 2);
+  if (u < margin || v < margin || u > f.width - 1 - margin || v > f.height - 1 - margin) return false;
+  std::vector<double> around;
+  const int ui = static_cast<int>(u), vi = static_cast<int>(v);
+  for (int dv = -2; dv <= 2; ++dv) {
+    for (int du = -2; du <= 2; ++du) {
+      const uint16_t d = f.depth[static_cast<size_t>(vi + dv) * f.width + (ui + du)];
+      if (d) around.push_back(d * f.depth_scale);
+    }
+  }
+  if (around.size() < 5) return false;
+  // Something nearer than the entity covers it: occluded, no evidence either way.
+  return Median(around) >= pc.z() - options_.occlusion_margin_m;
+}
+
+bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, const std::vector<DetectionView>& detections,
+                                     const uint16_t* mask, FrameReport* report, std::string* error) {
+  *report = FrameReport{};
+  std::vector<Segment> segs;
+  for (const auto& d : detections) {
+    Segment s;
+    if (ExtractSegment(frame, d, mask, &s)) segs.push_back(s);
+  }
+  report->segments = static_cast<int>(segs.size());
+
+  std::vector<const Entity*> ents;
+  for (const auto& [id, e] : memory->entities()) {
+    if (!e.is_static && e.state != "held") ents.push_back(&e);
+  }
+  const double kForbidden = 1e9;
+  std::vector<std::vector<double>> cost(segs.size(), std::vector<double>(ents.size(), kForbidden));
+  for (size_t i = 0; i < segs.size(); ++i) {
+    for (size_t j = 0; j < ents.size(); ++j) {
+      const double d = (segs[i].center - ents[j]->centroid).norm();
+      if (segs[i].label == ents[j]->category ? d < options_.same_label_gate_m : d < options_.relabel_gate_m) {
+        cost[i][j] = segs[i].label == ents[j]->category ? d : d + 0.1;
+      }
+    }
+  }
+  const std::vector<int> assign = SolveAssignment(cost, kForbidden);
+
+  std::vector<Op> ops;
+  // After the batch is applied: per entity id, the centroid to set; per Add op index, the track.
+  std::map<uint32_t, Eigen::Vector3d> refined;
+  std::map<size_t, Track> new_tracks;
+  std::set<uint32_t> matched;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if (assign[i] < 0) continue;
+    const Entity& e = *ents[assign[i]];
+    matched.insert(e.id);
+    ++report->matched;
+    Track& t = tracks_[e.id];
+    const bool moved = (segs[i].center - e.centroid).norm() > options_.moved_m;
+    if (moved) t = Track{};
+    Observe(&t, segs[i]);
+    t.misses = 0;
+    const std::string category = ArgMax(t.votes);
+    const Eigen::Vector3d est = Estimate(t);
+    std::string rel, target;
+    InferRelation(*memory, est, &rel, &target);
+    if (moved || category != e.category || rel != e.relation || target != e.target) {
+      ops.push_back({OpKind::kUpdate, e.id, segs[i].u, segs[i].v, FormatDescription({category, "", rel, target})});
+    } else {
+      memory->MarkSeen(e.id, frame.seq);
+    }
+    refined[e.id] = est;
+  }
+
+  // Negative evidence for the entities this frame should have shown.
+  std::map<uint32_t, int> missing;  // id -> misses, for those absent where they should be
+  for (const Entity* e : ents) {
+    if (matched.count(e->id)) continue;
+    Track& t = tracks_[e->id];
+    if (!ExpectedVisible(*memory, *e, t, frame)) continue;
+    ++t.misses;
+    missing[e->id] = t.misses;
+  }
+
+  // New sightings: confirm candidates seen twice; a confirmed one that matches a missing entity of
+  // its category is that entity, moved.
+  std::set<uint32_t> moved_here;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if (assign[i] >= 0) continue;
+    Candidate* c = nullptr;
+    for (auto& cand : candidates_) {
+      if (cand.segment.label == segs[i].label && (cand.segment.center - segs[i].center).norm() < options_.candidate_gate_m &&
+          cand.last_frame != frame.seq) {
+        c = &cand;
+        break;
+      }
+    }
+    if (c) {
+      ++c->sightings;
+      c->last_frame = frame.seq;
+      c->segment = segs[i];
+      c->observations.push_back({segs[i].center, segs[i].sigma});
+    } else {
+      candidates_.push_back({segs[i], 1, frame.seq, {{segs[i].center, segs[i].sigma}}});
+      c = &candidates_.back();
+    }
+    if (c->sightings < options_.min_sightings) continue;
+    Track t;
+    for (const auto& o : c->observations) {
+      Segment s = segs[i];
+      s.center = o.point;
+      s.sigma = o.sigma;
+      Observe(&t, s);
+    }
+    uint32_t moved_id = 0;
+    int most = 0;
+    for (const auto& [id, misses] : missing) {
+      const Entity* e = memory->Find(id);
+      if (e && e->category == segs[i].label && !moved_here.count(id) && misses > most) {
+        most = misses;
+        moved_id = id;
+      }
+    }
+    const Eigen::Vector3d est = Estimate(t);
+    std::string rel, target;
+    InferRelation(*memory, est, &rel, &target);
+    const std::string desc = FormatDescription({segs[i].label, "", rel, target});
+    if (moved_id) {
+      moved_here.insert(moved_id);
+      tracks_[moved_id] = t;
+      refined[moved_id] = est;
+      ops.push_back({OpKind::kUpdate, moved_id, segs[i].u, segs[i].v, desc});
+    } else {
+      new_tracks[ops.size()] = t;
+      ops.push_back({OpKind::kAdd, 0, segs[i].u, segs[i].v, desc});
+    }
+    c->sightings = -1;  // consumed
+  }
+  for (const auto& [id, misses] : missing) {
+    if (misses >= options_.remove_after_misses && !moved_here.count(id)) ops.push_back({OpKind::kRemove, id});
+  }
+  candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
+                                   [&](const Candidate& c) {
+                                     return c.sightings < 0 || frame.seq - c.last_frame > static_cast<uint64_t>(options_.candidate_ttl_frames);
+                                   }),
+                    candidates_.end());
+
+  if (!ops.empty() && !memory->Apply(&ops, frame, error)) return false;
+  for (size_t k = 0; k < ops.size(); ++k) {
+    if (ops[k].kind == OpKind::kRemove) tracks_.erase(ops[k].id);
+    if (ops[k].kind == OpKind::kAdd) {
+      tracks_[ops[k].id] = new_tracks[k];
+      refined[ops[k].id] = Estimate(new_tracks[k]);
+    }
+  }
+  for (const auto& [id, c] : refined) memory->SetCentroid(id, c);
+  report->ops = ops;
+  return true;
+}
+
+std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string& skill, const std::vector<std::string>& args) {
+  std::vector<Op> out;
+  auto update = [&](const Entity& e, const Description& d) {
+    memory->SetDescription(e.id, d);
+    out.push_back({OpKind::kUpdate, e.id, -1, -1, FormatDescription(d)});
+  };
+  if (skill == "pick" && !args.empty()) {
+    const Entity* e = memory->FindByName(args[0]);
+    if (e && !e->is_static) {
+      update(*e, {e->category, "held", "", ""});
+      tracks_[e->id].misses = 0;
+    }
+  } else if (skill == "place" && args.size() == 3) {
+    const Entity* e = memory->FindByName(args[0]);
+    if (!e || e->state != "held") {
+      for (const auto& [id, x] : memory->entities()) {
+        if (x.state == "held") e = &x;
+      }
+    }
+    const Furniture* f = memory->FindFurniture(args[2]);
+    if (e && f) {
+      const bool in = args[1] != "on";
+      const Eigen::Vector3d c = in ? Eigen::Vector3d(f->box.center())
+                                   : Eigen::Vector3d(f->box.center().x(), f->box.center().y(), f->box.max().z() + 0.05);
+      const uint32_t id = e->id;
+      update(*e, {e->category, "", in ? "in" : "on", f->id});
+      memory->SetCentroid(id, c);
+      tracks_[id] = Track{};  // its old observations were of another place
+    }
+  } else if ((skill == "open" || skill == "close") && !args.empty()) {
+    const Entity* e = memory->FindByName(args[0]);
+    if (e && e->is_static) {
+      memory->SetFurnitureOpen(e->name, skill == "open");
+      update(*e, {e->category, skill == "open" ? "open" : "closed", "", ""});
+    }
+  }
+  if (!out.empty()) memory->BumpVersion();
+  return out;
+}
+
+void GeometricProposer::OnRobotPose(Memory* memory, const Eigen::Isometry3d& world_T_base) {
+  std::vector<uint32_t> held;
+  for (const auto& [id, e] : memory->entities()) {
+    if (e.state == "held") held.push_back(id);
+  }
+  // The gripper holds things ahead of the base at arm height.
+  for (uint32_t id : held) memory->SetCentroid(id, world_T_base * Eigen::Vector3d(0.3, 0.0, 0.8));
+}
+
+bool GeometricProposer::MeanCentroidOf(uint32_t id, Eigen::Vector3d* out) const {
+  auto it = tracks_.find(id);
+  if (it == tracks_.end() || it->second.mean_n == 0) return false;
+  *out = it->second.mean;
+  return true;
+}
+
+}  // namespace mnemo::memory

@@ -1,0 +1,114 @@
+#pragma once
+// The built-in op proposer: detections -> 3D segments -> one-to-one association with existing
+// entities (category and 3D gating, Hungarian) -> Add for new objects (after a second sighting,
+// so a one-frame phantom never enters memory), Update for moved, re-labelled (a closer view wins)
+// or re-related ones, Remove for entities that should be visible here, are not occluded per the
+// depth image, yet are absent for several frames. Centroids are refined with Ceres. Held objects
+// follow the gripper; relations come from geometry (which furniture supports or contains it).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "centroid_refiner.h"
+#include "memory.h"
+
+namespace mnemo::memory {
+
+struct DetectionView {
+  std::string label;
+  float score = 1;
+  int u_min = 0, v_min = 0, u_max = 0, v_max = 0;
+  uint16_t mask_value = 0;
+};
+
+struct ProposerOptions {
+  int pixel_step = 2;                ///< sample every n-th mask pixel in u and v
+  int min_points = 6;                ///< fewer valid 3D points: the detection is ignored
+  double same_label_gate_m = 0.5;    ///< association gate for the same category
+  double relabel_gate_m = 0.25;      ///< ... for another category (a confusion, maybe corrected)
+  double moved_m = 0.3;              ///< farther than this from its centroid: it moved
+  /// Frames a new object must be seen in before Add. 1 measured best even with the faulty
+  /// detector: a phantom that gets in is removed by negative evidence a few frames later.
+  int min_sightings = 1;
+  int candidate_ttl_frames = 30;
+  double candidate_gate_m = 0.4;
+  int remove_after_misses = 4;       ///< frames expected-visible-but-absent before Remove
+  double negative_max_range_m = 2.5; ///< beyond this a miss is no evidence (detectors miss far things)
+  double min_expected_px = 20;       ///< expected smaller than this in the image: no evidence
+  double occlusion_margin_m = 0.15;
+  int max_observations = 30;
+  double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< observation sigma = a + b z^2
+  bool refine = true;                ///< Ceres; false: the running mean
+  RefineOptions refine_options;
+};
+
+struct FrameReport {
+  std::vector<Op> ops;   ///< what was applied (Add ops carry their new ids)
+  int segments = 0;
+  int matched = 0;
+};
+
+class GeometricProposer {
+ public:
+  explicit GeometricProposer(const ProposerOptions& options = {}) : options_(options) {}
+
+  /// Proposes and applies this frame's ops to `memory`. `mask` is the detector's label image
+  /// (width*height, value = Detection::mask_value). False with `error` only if the memory
+  /// rejected the batch (a bug: the proposer's ops are valid by construction).
+  bool ProcessFrame(Memory* memory, const FrameView& frame, const std::vector<DetectionView>& detections,
+                    const uint16_t* mask, FrameReport* report, std::string* error);
+
+  /// What a successful skill implies (pick -> held, place -> on/in, open/close); returns the
+  /// entity changes as Update ops without pixels (u = v = -1).
+  std::vector<Op> ApplyAction(Memory* memory, const std::string& skill, const std::vector<std::string>& args);
+
+  /// Held objects follow the gripper: called with the robot base pose.
+  void OnRobotPose(Memory* memory, const Eigen::Isometry3d& world_T_base);
+
+  /// Forget all tracks (new episode).
+  void Reset() {
+    tracks_.clear();
+    candidates_.clear();
+  }
+
+  /// The running-mean centroid kept beside the refined one (for the benchmark's comparison).
+  bool MeanCentroidOf(uint32_t id, Eigen::Vector3d* out) const;
+
+  /// The furniture an object at `p` rests on or in, by geometry; "" when none.
+  static void InferRelation(const Memory& memory, const Eigen::Vector3d& p, std::string* relation, std::string* target);
+
+ private:
+  struct Segment {
+    std::string label;
+    Eigen::Vector3d center;  // median of the points
+    int u = 0, v = 0;        // pixel whose point is nearest the median
+    double depth = 0;        // metres
+    double extent_px = 0;
+    double sigma = 0.02;
+  };
+  struct Track {
+    std::vector<PointObservation> observations;
+    std::map<std::string, double> votes;  // label -> sum of 1/distance
+    int misses = 0;
+    double apparent_size = 0;  // extent_px * depth: expected pixels at distance z = this / z
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int mean_n = 0;
+  };
+  struct Candidate {
+    Segment segment;
+    int sightings = 1;
+    uint64_t last_frame = 0;
+    std::vector<PointObservation> observations;
+  };
+
+  bool ExtractSegment(const FrameView& frame, const DetectionView& d, const uint16_t* mask, Segment* out) const;
+  void Observe(Track* t, const Segment& s);
+  Eigen::Vector3d Estimate(const Track& t) const;
+  bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
+
+  ProposerOptions options_;
+  std::map<uint32_t, Track> tracks_;
+  std::vector<Candidate> candidates_;
+};
+
+}  // namespace mnemo::memory

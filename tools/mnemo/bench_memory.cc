@@ -1,0 +1,203 @@
+#include "bench_memory.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "bench_util.h"
+#include "geometric_proposer.h"
+#include "perception_metrics.h"
+#include "sim_source.h"
+
+namespace mnemo::tools {
+namespace {
+
+struct Options {
+  std::string seeds = "0-9";
+  double person_rate = 0.05;
+  int width = 320, height = 240;
+  int synthetic_trials = 300;
+  int min_sightings = 1;  // for the faulty detector
+};
+
+std::vector<memory::Furniture> FurnitureOf(const world::Home& home) {
+  std::vector<memory::Furniture> out;
+  for (const auto& f : home.furniture) {
+    out.push_back({f.id, f.type, home.rooms[f.room].id, f.box, f.openable, false});
+  }
+  return out;
+}
+
+struct RunResult {
+  memory::MetricsOverTime metrics;
+  std::vector<double> update_ms;
+  std::vector<double> err_refined, err_mean;  // metres, matched entities at the end of each episode
+  int adds = 0, updates = 0, removes = 0, frames = 0;
+};
+
+void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
+  camera_source::SimOptions so;
+  so.home_seed = seed;
+  so.width = o.width;
+  so.height = o.height;
+  so.detector.faults = faulty;
+  so.world.person_rate = o.person_rate;
+  memory::Memory mem;
+  memory::ProposerOptions po;
+  // A trusted detector never needs a second sighting.
+  po.min_sightings = faulty ? o.min_sightings : 1;  // --min-sightings 2: the stricter variant
+  memory::GeometricProposer prop(po);
+  camera_source::SimSource* sim_ptr = nullptr;
+  auto sink = [&](const camera_source::SimFrame& f) {
+    if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
+    memory::FrameView view;
+    view.width = f.image.width;
+    view.height = f.image.height;
+    view.fx = f.camera.fx;
+    view.fy = f.camera.fy;
+    view.cx = f.camera.cx;
+    view.cy = f.camera.cy;
+    view.depth = f.image.depth_mm.data();
+    view.world_T_camera = f.world_T_camera;  // the noisy pose the robot believes
+    view.seq = f.seq;
+    std::vector<memory::DetectionView> dets;
+    for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
+    memory::FrameReport rep;
+    std::string error;
+    r->update_ms.push_back(TimeMs([&] { prop.ProcessFrame(&mem, view, dets, f.mask.data(), &rep, &error); }));
+    for (const auto& op : rep.ops) {
+      r->adds += op.kind == memory::OpKind::kAdd;
+      r->updates += op.kind == memory::OpKind::kUpdate;
+      r->removes += op.kind == memory::OpKind::kRemove;
+    }
+    ++r->frames;
+    // Ground truth of what has been observable so far, where it is now.
+    const auto& w = sim_ptr->world();
+    std::vector<memory::GroundTruthObject> gt;
+    for (int obj : sim_ptr->observed_objects()) {
+      const auto& pl = w.state().placements[obj];
+      if (pl.relation == world::Relation::kHeld) continue;
+      gt.push_back({w.home().objects[obj].id, w.home().objects[obj].type, w.ObjectPosition(obj),
+                    world::RelationName(pl.relation), w.home().furniture[pl.furniture].id});
+    }
+    r->metrics.Add(memory::ScoreGraph(mem, gt));
+  };
+  camera_source::SimSource sim(so, sink);
+  sim_ptr = &sim;
+  mem.Reset(FurnitureOf(sim.home()));
+  sim.EmitCurrentView();
+  // Explore every room, then every room again backwards: the second pass sees what the person moved.
+  std::vector<std::string> rooms;
+  for (const auto& room : sim.home().rooms) rooms.push_back(room.id);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& id : rooms) sim.ExecuteStep({{world::Skill::kExplore, {id}}}, {});
+    std::reverse(rooms.begin(), rooms.end());
+  }
+  // Centroid error of entities matched to the objects they stand for (same category, < 0.5 m).
+  const auto& w = sim.world();
+  for (const auto& [id, e] : mem.entities()) {
+    if (e.is_static) continue;
+    double best = 0.5;
+    int which = -1;
+    for (size_t obj = 0; obj < w.home().objects.size(); ++obj) {
+      const double d = (w.ObjectPosition(static_cast<int>(obj)) - e.centroid).norm();
+      if (w.home().objects[obj].type == e.category && d < best) {
+        best = d;
+        which = static_cast<int>(obj);
+      }
+    }
+    Eigen::Vector3d mean;
+    if (which < 0 || !prop.MeanCentroidOf(id, &mean)) continue;
+    r->err_refined.push_back(best);
+    r->err_mean.push_back((w.ObjectPosition(which) - mean).norm());
+  }
+}
+
+double Rmse(const std::vector<double>& e) {
+  double s = 0;
+  for (double x : e) s += x * x;
+  return e.empty() ? 0 : std::sqrt(s / e.size());
+}
+
+nlohmann::json Scores(const RunResult& r) {
+  return {{"node", {{"precision", r.metrics.node_precision()}, {"recall", r.metrics.node_recall()}, {"f1", r.metrics.node_f1()}}},
+          {"edge", {{"precision", r.metrics.edge_precision()}, {"recall", r.metrics.edge_recall()}, {"f1", r.metrics.edge_f1()}}},
+          {"time_steps", r.metrics.steps()},
+          {"ops", {{"add", r.adds}, {"update", r.updates}, {"remove", r.removes}}},
+          {"centroid_rmse_m", {{"ceres", Rmse(r.err_refined)}, {"running_mean", Rmse(r.err_mean)}, {"entities", r.err_refined.size()}}},
+          {"update_ms", Summary(r.update_ms)}};
+}
+
+// Synthetic: 20 observations around a true centroid (sigma 2 cm), 10% of them outliers 0.3-1 m off.
+nlohmann::json SyntheticOutliers(int trials) {
+  world::Rng rng(42);
+  std::vector<double> err_c, err_m;
+  for (int t = 0; t < trials; ++t) {
+    const Eigen::Vector3d truth(rng.Uniform(0, 5), rng.Uniform(0, 5), rng.Uniform(0.4, 1.2));
+    std::vector<memory::PointObservation> obs;
+    for (int k = 0; k < 20; ++k) {
+      Eigen::Vector3d p = truth + Eigen::Vector3d(rng.Normal(0, 0.02), rng.Normal(0, 0.02), rng.Normal(0, 0.02));
+      if (rng.Bernoulli(0.10)) {
+        const Eigen::Vector3d dir = Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+        p = truth + dir * rng.Uniform(0.3, 1.0);
+      }
+      obs.push_back({p, 0.02});
+    }
+    err_c.push_back((memory::RefineCentroid(obs, {}).centroid - truth).norm());
+    err_m.push_back((memory::MeanCentroid(obs) - truth).norm());
+  }
+  const double c = Rmse(err_c), m = Rmse(err_m);
+  return {{"trials", trials}, {"outlier_share", 0.10}, {"ceres_rmse_m", c}, {"running_mean_rmse_m", m},
+          {"ratio", m > 0 ? c / m : 0.0}};
+}
+
+int Run(const Options& o) {
+  uint64_t first, last;
+  if (!ParseSeedRange(o.seeds, &first, &last) || o.width <= 0 || o.width > 640 || o.height <= 0 || o.height > 480) {
+    std::fprintf(stderr, "bench memory: --seeds A-B, 0 < width <= 640, 0 < height <= 480\n");
+    return 2;
+  }
+  RunResult gt, faulty;
+  for (uint64_t s = first; s <= last; ++s) {
+    std::fprintf(stderr, "bench memory: home %lu\n", static_cast<unsigned long>(s));
+    RunEpisode(s, false, o, &gt);
+    RunEpisode(s, true, o, &faulty);
+  }
+  const auto synth = SyntheticOutliers(o.synthetic_trials);
+  std::vector<double> all_ms = gt.update_ms;
+  all_ms.insert(all_ms.end(), faulty.update_ms.begin(), faulty.update_ms.end());
+  const bool meets = faulty.metrics.node_f1() >= 0.8 && faulty.metrics.edge_f1() >= 0.7 && gt.metrics.node_f1() >= 0.9 &&
+                     synth["ratio"].get<double>() <= 0.7 && Percentile(all_ms, 0.5) <= 5.0;
+  nlohmann::json out = {
+      {"benchmark", "memory"},
+      {"config", {{"seeds", o.seeds}, {"person_rate", o.person_rate}, {"width", o.width}, {"height", o.height},
+                  {"tour", "explore every room, then again in reverse"}, {"nodes", "objects (furniture is given by the static map)"}}},
+      {"ground_truth_detector", Scores(gt)},
+      {"faulty_detector", Scores(faulty)},
+      {"synthetic_centroid_outliers", synth},
+      {"update_ms_per_frame", Summary(all_ms)},
+      {"paper_reference", {{"dataset", "PARTNR (EPM paper, Table 2)"}, {"epm_node_f1", 0.34}, {"epm_edge_f1", 0.46},
+                           {"privileged_gt_node_f1", 0.60}, {"privileged_gt_edge_f1", 0.63}}},
+      {"targets", {{"faulty_node_f1", 0.8}, {"faulty_edge_f1", 0.7}, {"gt_node_f1", 0.9}, {"ceres_over_mean_rmse", 0.7},
+                   {"update_p50_ms", 5.0}}},
+      {"meets_targets", meets},
+  };
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void AddMemoryBench(CLI::App& bench, int* exit_code) {
+  auto o = std::make_shared<Options>();
+  auto* cmd = bench.add_subcommand("memory", "EPM perception metrics, centroid refinement and update time");
+  cmd->add_option("--seeds", o->seeds, "home seeds, A-B inclusive")->capture_default_str();
+  cmd->add_option("--person-rate", o->person_rate, "chance per skill that the person moves an object")->capture_default_str();
+  cmd->add_option("--width", o->width)->capture_default_str();
+  cmd->add_option("--height", o->height)->capture_default_str();
+  cmd->add_option("--synthetic-trials", o->synthetic_trials)->capture_default_str();
+  cmd->add_option("--min-sightings", o->min_sightings, "sightings before Add with the faulty detector")->capture_default_str();
+  cmd->callback([o, exit_code] { *exit_code = Run(*o); });
+}
+
+}  // namespace mnemo::tools
