@@ -6,3 +6,11 @@ mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
   SOURCES camera_source/camera_source_system_test.cc
   LIBS mnemo::dds mnemo::camera_source_core)
 add_dependencies(camera_source_system_test camera_source)
+mnemo_add_test(NAME memory_test LABELS unit
+  SOURCES memory/ops_test.cc memory/memory_test.cc memory/geometric_proposer_test.cc memory/fuzz_ops.cc
+    memory/fuzz_corpus_test.cc
+  LIBS mnemo::memory_core)
+mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
+  SOURCES memory/memory_system_test.cc
+  LIBS mnemo::dds mnemo::memory_core)
+add_dependencies(memory_system_test camera_source memory)

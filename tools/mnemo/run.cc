@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +19,8 @@
 #include "dds/convert.h"
 #include "dds/endpoint.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "perception_metrics.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -106,6 +109,14 @@ int Run(const Options& o) {
     std::fprintf(stderr, "mnemo run: camera_source did not start: %s\n", error.c_str());
     return 1;
   }
+  Subprocess::Options mo;
+  mo.argv = {bin + "/memory/memory", "--domain", std::to_string(domain), "--log-level", o.log_level};
+  mo.echo_prefix = "[memory] ";
+  auto memory_proc = Subprocess::Start(mo, &error);
+  if (!memory_proc || !memory_proc->WaitForLine("mnemo-ready", 30s)) {
+    std::fprintf(stderr, "mnemo run: memory did not start: %s\n", error.c_str());
+    return 1;
+  }
 
   dds::ParticipantOptions po;
   po.domain_id = domain;
@@ -119,6 +130,7 @@ int Run(const Options& o) {
   Latest<msg::ActionResult> results;
   Latest<msg::TaskFeedback> outcomes;
   Latest<msg::GroundTruth> truth;
+  Latest<msg::MemoryState> memory_states;
   std::mutex fm;
   std::map<std::string, int64_t> frames_per_episode;
   auto r1 = dds::Reader<msg::StaticMapPubSubType>::Create(*p, dds::topics::kStaticMap, [&](const auto& m) { maps.Push(m); }, &error);
@@ -129,9 +141,10 @@ int Run(const Options& o) {
     std::lock_guard<std::mutex> lock(fm);
     ++frames_per_episode[f.episode_id().to_string()];
   }, &error);
+  auto r6 = dds::Reader<msg::MemoryStatePubSubType>::Create(*p, dds::topics::kMemoryState, [&](const auto& m) { memory_states.Push(m); }, &error);
   auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
   auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, dds::topics::kAssignments, &error);
-  if (!r1 || !r2 || !r3 || !r4 || !r5 || !actions || !assignments) {
+  if (!r1 || !r2 || !r3 || !r4 || !r5 || !r6 || !actions || !assignments) {
     std::fprintf(stderr, "mnemo run: %s\n", error.c_str());
     return 1;
   }
@@ -194,7 +207,40 @@ int Run(const Options& o) {
       std::lock_guard<std::mutex> lock(fm);
       frames = frames_per_episode[episode];
     }
-    episodes.push_back({{"episode", episode}, {"home_seed", seed}, {"rooms", map->rooms().size()},
+    // The memory's view of the home against the ground truth of what was observable (EPM metrics).
+    const uint64_t last_frame = gt ? gt->frame_seq() : 0;
+    const auto ms = memory_states.WaitFor(
+        [&](const msg::MemoryState& m) { return m.episode_id() == episode && m.frame_seq() >= last_frame; }, 10s);
+    nlohmann::json mem = nullptr;
+    if (ms && gt) {
+      memory::Memory m;
+      std::map<uint32_t, memory::Entity> ents;
+      for (const auto& e : ms->entities()) {
+        memory::Entity x;
+        x.id = e.id();
+        x.name = e.name();
+        x.category = e.category();
+        x.centroid = dds::FromMsg(e.centroid());
+        x.is_static = e.is_static();
+        if (!e.relations().empty()) {
+          x.relation = e.relations()[0].predicate();
+          x.target = e.relations()[0].target();
+        }
+        ents[x.id] = x;
+      }
+      m.Restore({}, ents, 0, ms->version());
+      std::vector<memory::GroundTruthObject> observable;
+      std::set<std::string> seen(gt->observed_ids().begin(), gt->observed_ids().end());
+      for (const auto& obj : gt->objects()) {
+        if (!seen.count(obj.id()) || obj.relation() == msg::REL_HELD) continue;
+        observable.push_back({obj.id(), obj.type(), dds::FromMsg(obj.position()), obj.relation() == msg::REL_IN ? "in" : "on",
+                              obj.parent_id()});
+      }
+      const auto sc = memory::ScoreGraph(m, observable);
+      mem = {{"entities", ms->entities().size()}, {"version", ms->version()}, {"node_f1", sc.node_f1()},
+             {"edge_f1", sc.edge_f1()}, {"node_precision", sc.node_precision()}, {"node_recall", sc.node_recall()}};
+    }
+    episodes.push_back({{"memory", mem}, {"episode", episode}, {"home_seed", seed}, {"rooms", map->rooms().size()},
                         {"receptacles", map->furniture().size()},
                         {"objects", gt ? gt->objects().size() : 0}, {"objects_observed", gt ? gt->observed_ids().size() : 0},
                         {"frames", frames}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs}});
@@ -205,7 +251,8 @@ int Run(const Options& o) {
   std::cout << out.dump(2) << std::endl;
   actions.reset();
   assignments.reset();
-  return camera->Stop() == 0 ? 0 : 1;
+  const int mem_rc = memory_proc->Stop();
+  return camera->Stop() == 0 && mem_rc == 0 ? 0 : 1;
 }
 
 }  // namespace

@@ -1,0 +1,195 @@
+// The geometric proposer on synthetic frames: camera frame = world frame (identity pose), a
+// background 3 m away, objects drawn as depth patches with a detector mask.
+#include "geometric_proposer.h"
+
+#include <gtest/gtest.h>
+
+namespace mnemo::memory {
+namespace {
+
+struct Scene {
+  int w = 160, h = 120;
+  std::vector<uint16_t> depth, mask;
+  std::vector<DetectionView> dets;
+  FrameView view;
+  uint64_t seq = 0;
+  Scene() { Clear(); }
+  void Clear() {
+    depth.assign(w * h, 3000);
+    mask.assign(w * h, 0);
+    dets.clear();
+    view.width = w;
+    view.height = h;
+    view.fx = view.fy = 100;
+    view.cx = 79.5;
+    view.cy = 59.5;
+    view.depth = depth.data();
+    view.seq = ++seq;
+  }
+  // A square patch at depth z (m) centred on pixel (u, v), detected as `label` unless hidden.
+  void Object(const std::string& label, int u, int v, double z, int half = 8, bool detected = true) {
+    const uint16_t mv = static_cast<uint16_t>(dets.size() + 1);
+    for (int y = v - half; y <= v + half; ++y) {
+      for (int x = u - half; x <= u + half; ++x) {
+        depth[y * w + x] = static_cast<uint16_t>(z * 1000);
+        if (detected) mask[y * w + x] = mv;
+      }
+    }
+    if (detected) dets.push_back({label, 0.9f, u - half, v - half, u + half, v + half, mv});
+  }
+  // An occluder nearer the camera over a pixel region.
+  void Occluder(int u, int v, double z, int half) {
+    for (int y = v - half; y <= v + half; ++y) {
+      for (int x = u - half; x <= u + half; ++x) depth[y * w + x] = static_cast<uint16_t>(z * 1000);
+    }
+  }
+};
+
+int Count(const std::vector<Op>& ops, OpKind k) {
+  int n = 0;
+  for (const auto& o : ops) n += o.kind == k;
+  return n;
+}
+
+class ProposerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { memory_.Reset({}); }
+  FrameReport Step(GeometricProposer& p) {
+    FrameReport r;
+    std::string error;
+    EXPECT_TRUE(p.ProcessFrame(&memory_, scene_.view, scene_.dets, scene_.mask.data(), &r, &error)) << error;
+    return r;
+  }
+  Memory memory_;
+  Scene scene_;
+};
+
+TEST_F(ProposerTest, AddsANewObjectThenStaysQuietWhileNothingChanges) {
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5);
+  const auto first = Step(p);
+  ASSERT_EQ(Count(first.ops, OpKind::kAdd), 1);
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  const Entity& e = memory_.entities().begin()->second;
+  EXPECT_EQ(e.category, "Mug");
+  EXPECT_NEAR(e.centroid.z(), 1.5, 0.01);
+  for (int k = 0; k < 3; ++k) {
+    scene_.Clear();
+    scene_.Object("Mug", 81, 60, 1.5);
+    EXPECT_TRUE(Step(p).ops.empty());
+  }
+  EXPECT_EQ(memory_.entities().begin()->second.observations, 4u);
+}
+
+TEST_F(ProposerTest, AMovedObjectIsUpdatedNotDuplicated) {
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5);
+  Step(p);
+  scene_.Clear();
+  scene_.Object("Mug", 105, 60, 1.5);  // 0.375 m to the right: moved, within the gate
+  const auto r = Step(p);
+  EXPECT_EQ(Count(r.ops, OpKind::kUpdate), 1);
+  EXPECT_EQ(Count(r.ops, OpKind::kAdd), 0);
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  EXPECT_NEAR(memory_.entities().begin()->second.centroid.x(), 25.5 * 1.5 / 100, 0.02);
+}
+
+TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
+  GeometricProposer p;
+  scene_.Object("Cup", 80, 60, 2.4);  // far, mislabelled
+  Step(p);
+  ASSERT_EQ(memory_.entities().begin()->second.category, "Cup");
+  bool relabelled = false;
+  for (int k = 0; k < 2; ++k) {
+    scene_.Clear();
+    scene_.Object("Mug", 80, 60, 2.4);  // same place: seen as Mug from the same range...
+    relabelled = relabelled || Count(Step(p).ops, OpKind::kUpdate) > 0;
+  }
+  EXPECT_TRUE(relabelled);
+  EXPECT_EQ(memory_.entities().begin()->second.category, "Mug");
+  EXPECT_EQ(memory_.entities().size(), 1u);
+}
+
+TEST_F(ProposerTest, RemovesWhatShouldBeVisibleButIsGone) {
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5, 12);  // 25 px: big enough that missing it is evidence
+  Step(p);
+  int removed_at = -1;
+  for (int k = 0; k < 6 && removed_at < 0; ++k) {
+    scene_.Clear();  // background at 3 m where the mug was: it is not there
+    if (Count(Step(p).ops, OpKind::kRemove) == 1) removed_at = k + 1;
+  }
+  EXPECT_EQ(removed_at, 4);  // remove_after_misses
+  EXPECT_TRUE(memory_.entities().empty());
+}
+
+TEST_F(ProposerTest, AnOccludedOrOutOfViewObjectIsKept) {
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5, 12);
+  Step(p);
+  for (int k = 0; k < 8; ++k) {
+    scene_.Clear();
+    scene_.Occluder(80, 60, 0.8, 20);  // something nearer covers it
+    EXPECT_EQ(Count(Step(p).ops, OpKind::kRemove), 0);
+  }
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();  // looking backwards
+  for (int k = 0; k < 8; ++k) {
+    scene_.Clear();
+    scene_.view.world_T_camera = away;
+    EXPECT_EQ(Count(Step(p).ops, OpKind::kRemove), 0);
+  }
+  EXPECT_EQ(memory_.entities().size(), 1u);
+}
+
+TEST_F(ProposerTest, APhantomNeedsASecondSightingWhenAskedTo) {
+  ProposerOptions o;
+  o.min_sightings = 2;
+  GeometricProposer p(o);
+  scene_.Object("Apple", 40, 30, 1.2);
+  EXPECT_TRUE(Step(p).ops.empty());
+  scene_.Clear();
+  EXPECT_TRUE(Step(p).ops.empty());
+  scene_.Clear();
+  scene_.Object("Apple", 40, 30, 1.2);
+  scene_.Object("Apple", 41, 30, 1.2);  // (a second box on it does no harm)
+  EXPECT_EQ(Count(Step(p).ops, OpKind::kAdd), 1);
+}
+
+TEST_F(ProposerTest, RelationsFromGeometryAndHeldObjectsFollowTheGripper) {
+  // A table whose top (z = 1.6 in this frame: the camera looks along +z) is just under the mug.
+  memory_.Reset({{"table_1", "DiningTable", "kitchen_1",
+                  Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 1.45)), false, false}});
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5);
+  Step(p);
+  const Entity* mug = nullptr;
+  for (const auto& [id, e] : memory_.entities()) {
+    if (!e.is_static) mug = &e;
+  }
+  ASSERT_TRUE(mug);
+  EXPECT_EQ(mug->relation, "on");
+  EXPECT_EQ(mug->target, "table_1");
+  const std::string name = mug->name;
+  const auto picked = p.ApplyAction(&memory_, "pick", {name});
+  ASSERT_EQ(picked.size(), 1u);
+  EXPECT_EQ(memory_.FindByName(name)->state, "held");
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.translation() = Eigen::Vector3d(4, 5, 0);
+  p.OnRobotPose(&memory_, base);
+  EXPECT_NEAR(memory_.FindByName(name)->centroid.x(), 4.3, 1e-9);
+  // Held objects are not removed for being absent from view; small far ones are no evidence.
+  for (int k = 0; k < 6; ++k) {
+    scene_.Clear();
+    EXPECT_EQ(Count(Step(p).ops, OpKind::kRemove), 0);
+  }
+  const auto placed = p.ApplyAction(&memory_, "place", {name, "on", "table_1"});
+  ASSERT_EQ(placed.size(), 1u);
+  const Entity* after = memory_.FindByName(name);
+  EXPECT_EQ(after->state, "");
+  EXPECT_EQ(after->target, "table_1");
+  EXPECT_NEAR(after->centroid.z(), 1.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace mnemo::memory

@@ -1,0 +1,157 @@
+// camera_source and memory as real processes: the published memory state matches the world's
+// ground truth after a tour, survives a restart of the memory process, and resets on a new
+// episode.
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "dds/convert.h"
+#include "dds/endpoint.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "perception_metrics.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+template <class T>
+struct Inbox {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<T> items;
+  void Push(const T& t) {
+    std::lock_guard<std::mutex> lock(m);
+    items.push_back(t);
+    cv.notify_all();
+  }
+  template <class P>
+  std::optional<T> WaitLast(P pred, std::chrono::milliseconds timeout = 30s) {
+    std::unique_lock<std::mutex> lock(m);
+    std::optional<T> found;
+    cv.wait_for(lock, timeout, [&] {
+      for (auto it = items.rbegin(); it != items.rend(); ++it) {
+        if (pred(*it)) {
+          found = *it;
+          return true;
+        }
+      }
+      return false;
+    });
+    return found;
+  }
+};
+
+memory::GraphScores Score(const msg::MemoryState& ms, const msg::GroundTruth& gt) {
+  std::map<uint32_t, memory::Entity> ents;
+  for (const auto& e : ms.entities()) {
+    memory::Entity x;
+    x.id = e.id();
+    x.category = e.category();
+    x.centroid = dds::FromMsg(e.centroid());
+    x.is_static = e.is_static();
+    if (!e.relations().empty()) {
+      x.relation = e.relations()[0].predicate();
+      x.target = e.relations()[0].target();
+    }
+    ents[x.id] = x;
+  }
+  memory::Memory m;
+  m.Restore({}, ents, 0, 0);
+  std::set<std::string> seen(gt.observed_ids().begin(), gt.observed_ids().end());
+  std::vector<memory::GroundTruthObject> obs;
+  for (const auto& o : gt.objects()) {
+    if (seen.count(o.id()) && o.relation() != msg::REL_HELD) {
+      obs.push_back({o.id(), o.type(), dds::FromMsg(o.position()), o.relation() == msg::REL_IN ? "in" : "on", o.parent_id()});
+    }
+  }
+  return memory::ScoreGraph(m, obs);
+}
+
+TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string state_dir = test::TempDir("memory-state");
+  auto camera = test::StartReady({"camera_source", "--domain", domain, "--set", "sim.home_seed=1", "--set",
+                                  "sim.ground_truth_detector=true"});
+  auto memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir});
+  ASSERT_TRUE(camera && memory);
+
+  dds::ParticipantOptions po;
+  po.domain_id = test::TestDomain();
+  std::string error;
+  auto p = dds::Participant::Create(po, &error);
+  ASSERT_TRUE(p) << error;
+  Inbox<msg::StaticMap> maps;
+  Inbox<msg::MemoryState> states;
+  Inbox<msg::ActionResult> results;
+  Inbox<msg::GroundTruth> truth;
+  auto r1 = dds::Reader<msg::StaticMapPubSubType>::Create(*p, dds::topics::kStaticMap, [&](const auto& m) { maps.Push(m); }, &error);
+  auto r2 = dds::Reader<msg::MemoryStatePubSubType>::Create(*p, dds::topics::kMemoryState, [&](const auto& s) { states.Push(s); }, &error);
+  auto r3 = dds::Reader<msg::ActionResultPubSubType>::Create(*p, dds::topics::kActionResults, [&](const auto& r) { results.Push(r); }, &error);
+  auto r4 = dds::Reader<msg::GroundTruthPubSubType>::Create(*p, dds::topics::kGroundTruth, [&](const auto& g) { truth.Push(g); }, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
+  auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, dds::topics::kAssignments, &error);
+  ASSERT_TRUE(r1 && r2 && r3 && r4 && actions && assignments) << error;
+  const auto map = maps.WaitLast([](const auto&) { return true; });
+  ASSERT_TRUE(map);
+  ASSERT_TRUE(actions->WaitForMatched(2, 20s));  // camera_source and memory
+
+  int k = 0;
+  for (const auto& room : map->rooms()) {
+    msg::Action a;
+    a.robot_id("robot_0");
+    a.action_id("explore_" + std::to_string(k++));
+    msg::SkillCall c;
+    c.skill(msg::SKILL_EXPLORE);
+    c.args({room.id()});
+    a.calls().push_back(c);
+    ASSERT_TRUE(actions->Write(a));
+    ASSERT_TRUE(results.WaitLast([&](const msg::ActionResult& r) { return r.action_id() == a.action_id(); }));
+  }
+  const auto gt = truth.WaitLast([](const msg::GroundTruth& g) { return g.observed_ids().size() > 5; });
+  ASSERT_TRUE(gt);
+  const auto ms = states.WaitLast([&](const msg::MemoryState& s) { return s.frame_seq() >= gt->frame_seq() && s.version() > 0; });
+  ASSERT_TRUE(ms);
+  const auto score = Score(*ms, *gt);
+  EXPECT_GE(score.node_f1(), 0.85) << "tp " << score.tp_nodes << " of gt " << score.gt_nodes << ", pred " << score.pred_nodes;
+  EXPECT_GE(score.edge_f1(), 0.8);
+
+  // Restart the memory process: it resumes from disk and republishes the same memory.
+  EXPECT_EQ(memory->Stop(), 0);
+  {
+    std::lock_guard<std::mutex> lock(states.m);
+    states.items.clear();  // only what the new process publishes counts
+  }
+  memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir});
+  ASSERT_TRUE(memory);
+  const auto resumed = states.WaitLast([&](const msg::MemoryState& s) {
+    return s.episode_id() == ms->episode_id() && s.version() >= ms->version() && s.entities().size() == ms->entities().size();
+  });
+  ASSERT_TRUE(resumed) << "no resumed state with version " << ms->version();
+
+  // A new episode in another home: back to M^0 (furniture only).
+  msg::EpisodeAssignment as;
+  as.robot_id("robot_0");
+  as.assignment_id("e2");
+  as.episode_id("episode_2");
+  as.home_seed(6);
+  ASSERT_TRUE(assignments->WaitForMatched(1, 20s));
+  ASSERT_TRUE(assignments->Write(as));
+  const auto fresh = states.WaitLast([](const msg::MemoryState& s) { return s.episode_id() == "episode_2"; });
+  ASSERT_TRUE(fresh);
+  const auto map2 = maps.WaitLast([](const msg::StaticMap& m) { return m.episode_id() == "episode_2"; });
+  ASSERT_TRUE(map2);
+  size_t statics = 0;
+  for (const auto& e : fresh->entities()) statics += e.is_static();
+  EXPECT_EQ(statics, map2->furniture().size());
+}
+
+}  // namespace
+}  // namespace mnemo
