@@ -72,6 +72,11 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   }
   out->depth = Median(ds);
   out->extent_px = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
+  if (options_.depth_offset_share > 0) {
+    const double width_m = (std::min(d.u_max - d.u_min, d.v_max - d.v_min) + 1) * out->depth / f.fx;
+    const Eigen::Vector3d ray = (out->center - f.world_T_camera.translation()).normalized();
+    out->center += ray * (options_.depth_offset_share * width_m);
+  }
   out->sigma = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
   return true;
 }
@@ -85,9 +90,20 @@ void GeometricProposer::Observe(Track* t, const Segment& s) {
   ++t->mean_n;
 }
 
-Eigen::Vector3d GeometricProposer::Estimate(const Track& t) const {
+Eigen::Vector3d GeometricProposer::Estimate(const Memory& memory, const Track& t) const {
   if (!options_.refine) return MeanCentroid(t.observations);
-  const auto r = RefineCentroid(t.observations, options_.refine_options);
+  RefineOptions ro = options_.refine_options;
+  if (options_.support_prior && !t.observations.empty()) {
+    std::string rel, target;
+    InferRelation(memory, t.observations.back().point, &rel, &target);
+    const Furniture* f = rel == "on" ? memory.FindFurniture(target) : nullptr;
+    if (f) {
+      ro.support_prior = true;
+      ro.support_z = f->box.max().z() + options_.support_offset_m;
+      ro.support_sigma = options_.support_sigma_m;
+    }
+  }
+  const auto r = RefineCentroid(t.observations, ro);
   return r.usable ? r.centroid : MeanCentroid(t.observations);
 }
 
@@ -182,7 +198,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     Observe(&t, segs[i]);
     t.misses = 0;
     const std::string category = ArgMax(t.votes);
-    const Eigen::Vector3d est = Estimate(t);
+    const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
     if (moved || category != e.category || rel != e.relation || target != e.target) {
@@ -242,7 +258,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
         moved_id = id;
       }
     }
-    const Eigen::Vector3d est = Estimate(t);
+    const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
     const std::string desc = FormatDescription({segs[i].label, "", rel, target});
@@ -271,7 +287,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     if (ops[k].kind == OpKind::kRemove) tracks_.erase(ops[k].id);
     if (ops[k].kind == OpKind::kAdd) {
       tracks_[ops[k].id] = new_tracks[k];
-      refined[ops[k].id] = Estimate(new_tracks[k]);
+      refined[ops[k].id] = Estimate(*memory, new_tracks[k]);
     }
   }
   for (const auto& [id, c] : refined) memory->SetCentroid(id, c);

@@ -39,6 +39,13 @@ struct ProposerOptions {
   int max_observations = 30;
   double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< observation sigma = a + b z^2
   bool refine = true;                ///< Ceres; false: the running mean
+  /// Objects resting on a surface: a prior that the centre is `support_offset_m` above its top.
+  /// A camera sees an object's front: push the segment centre this share of its apparent width
+  /// further along the viewing ray, towards the object's middle (0 disables).
+  double depth_offset_share = 0.5;
+  bool support_prior = false;  // measured: worse on the sim (the centre height varies with the object)
+  double support_offset_m = 0.05;
+  double support_sigma_m = 0.05;
   RefineOptions refine_options;
 };
 
@@ -103,7 +110,7 @@ class GeometricProposer {
 
   bool ExtractSegment(const FrameView& frame, const DetectionView& d, const uint16_t* mask, Segment* out) const;
   void Observe(Track* t, const Segment& s);
-  Eigen::Vector3d Estimate(const Track& t) const;
+  Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
 
   ProposerOptions options_;

@@ -72,7 +72,9 @@ TEST_F(ProposerTest, AddsANewObjectThenStaysQuietWhileNothingChanges) {
   ASSERT_EQ(memory_.entities().size(), 1u);
   const Entity& e = memory_.entities().begin()->second;
   EXPECT_EQ(e.category, "Mug");
-  EXPECT_NEAR(e.centroid.z(), 1.5, 0.01);
+  // The camera sees the front: the centre is put half the apparent width (17 px at 1.5 m with
+  // fx = 100 px: 0.255 m) further back.
+  EXPECT_NEAR(e.centroid.z(), 1.5 + 0.5 * 0.255, 0.01);
   for (int k = 0; k < 3; ++k) {
     scene_.Clear();
     scene_.Object("Mug", 81, 60, 1.5);
@@ -82,7 +84,9 @@ TEST_F(ProposerTest, AddsANewObjectThenStaysQuietWhileNothingChanges) {
 }
 
 TEST_F(ProposerTest, AMovedObjectIsUpdatedNotDuplicated) {
-  GeometricProposer p;
+  ProposerOptions o;
+  o.depth_offset_share = 0;  // centroids on the visible surface, easier to check
+  GeometricProposer p(o);
   scene_.Object("Mug", 80, 60, 1.5);
   Step(p);
   scene_.Clear();
