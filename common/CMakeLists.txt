@@ -24,9 +24,21 @@ target_link_libraries(mnemo_service PUBLIC mnemo::dds mnemo::core CLI11::CLI11 P
 
 # mnemo_world: the simulated home (no DDS): ProcTHOR statistics, generator, grid, skills,
 # rendering, detectors. Only camera_source, benchmarks and evaluation link it.
-add_library(mnemo_world world/household_stats.cc world/home_generator.cc world/grid.cc world/world.cc world/tasks.cc
+# mnemo_geometry: occupancy grids and shortest paths (planner and simulator alike).
+add_library(mnemo_geometry geometry/grid.cc)
+add_library(mnemo::geometry ALIAS mnemo_geometry)
+target_include_directories(mnemo_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_geometry PUBLIC Eigen3::Eigen PRIVATE mnemo::warnings)
+
+add_library(mnemo_world world/household_stats.cc world/home_generator.cc world/world.cc world/tasks.cc
   world/renderer.cc world/detector.cc world/raycast.cc)
 add_library(mnemo::world ALIAS mnemo_world)
 target_include_directories(mnemo_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)
+target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core mnemo::geometry PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)
 target_compile_definitions(mnemo_world PRIVATE MNEMO_PROCTHOR_DIR="${CMAKE_CURRENT_SOURCE_DIR}/world/data/procthor")
+
+# mnemo_planning: what planner and trainer share: likelihood models, object search, programs.
+add_library(mnemo_planning planning/likelihood.cc planning/object_search.cc planning/receptacle_map.cc)
+add_library(mnemo::planning ALIAS mnemo_planning)
+target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto PRIVATE mnemo::warnings)

@@ -10,10 +10,13 @@
 #include <Eigen/Geometry>
 
 #include "core/text.h"
-#include "world/grid.h"
+#include "geometry/grid.h"
 #include "world/household_stats.h"
 
 namespace mnemo::world {
+
+using geometry::DistanceField;
+using geometry::OccupancyGrid;
 
 struct Room {
   std::string id;  ///< "kitchen_1", "bedroom_2", ...

@@ -1,10 +1,10 @@
-#include "world/grid.h"
+#include "geometry/grid.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-namespace mnemo::world {
+namespace mnemo::geometry {
 namespace {
 
 // 4 m x 2 m room, 5 cm cells, a wall at x = 2 m with a gap at the top (y in [1.6, 2]).
@@ -53,4 +53,4 @@ TEST(OccupancyGrid, InflationGrowsObstaclesByTheRadius) {
 }
 
 }  // namespace
-}  // namespace mnemo::world
+}  // namespace mnemo::geometry

@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace mnemo::world {
+namespace mnemo::geometry {
 
 class OccupancyGrid {
  public:
@@ -63,4 +63,4 @@ class DistanceField {
   bool start_valid_ = false;
 };
 
-}  // namespace mnemo::world
+}  // namespace mnemo::geometry

@@ -1,9 +1,9 @@
-#include "world/grid.h"
+#include "geometry/grid.h"
 
 #include <cmath>
 #include <queue>
 
-namespace mnemo::world {
+namespace mnemo::geometry {
 
 Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
   return {static_cast<int>(std::floor((p.y() - origin_.y()) / resolution_)),
@@ -100,4 +100,4 @@ std::vector<Eigen::Vector2d> DistanceField::PathTo(int i, int j) const {
   return path;
 }
 
-}  // namespace mnemo::world
+}  // namespace mnemo::geometry

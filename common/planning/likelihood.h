@@ -1,0 +1,79 @@
+#pragma once
+// Success probabilities P_S for object search: the chance that a receptacle of a type, in a room
+// of a type, holds an object of a type. Providers: learned (Beta-Bernoulli counts with back-off,
+// fitted from what searches revealed), table (a user's prior file), uniform. The planner never
+// reads the simulator's generating tables.
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+
+namespace mnemo::records {
+class LikelihoodModel;
+}
+
+namespace mnemo::planning {
+
+class LikelihoodProvider {
+ public:
+  virtual ~LikelihoodProvider() = default;
+  /// In [0, 1].
+  virtual double P(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type) const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Beta-Bernoulli counts per (room, receptacle, object), (receptacle, object) and (object), each
+/// level shrunk towards the coarser one: p = (found + k p_coarser) / (searched + k).
+class LearnedLikelihood : public LikelihoodProvider {
+ public:
+  struct Options {
+    double backoff_strength = 2.0;
+    double prior_found = 0.5, prior_searched = 5.0;  ///< the object-level prior: 0.1
+  };
+  LearnedLikelihood() = default;
+  explicit LearnedLikelihood(const Options& o) : options_(o) {}
+
+  /// One search outcome: the receptacle did (found) or did not hold the object type.
+  void Observe(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type, bool found);
+  double P(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type) const override;
+  std::string name() const override { return "learned"; }
+
+  void ToProto(records::LikelihoodModel* out) const;
+  /// False with `error` on an unknown format version or bad counts.
+  bool FromProto(const records::LikelihoodModel& in, std::string* error);
+  size_t size() const { return counts_.size(); }
+
+ private:
+  struct Count {
+    double found = 0, searched = 0;
+  };
+  using Key = std::tuple<std::string, std::string, std::string>;
+  Options options_;
+  std::map<Key, Count> counts_;
+};
+
+/// A user's prior: text lines "ReceptacleType ObjectType p" ('#' comments); unknown pairs get
+/// `default_p`.
+class TableLikelihood : public LikelihoodProvider {
+ public:
+  /// nullptr with `error` ("file:line: ...") on a malformed file.
+  static std::unique_ptr<TableLikelihood> Load(const std::string& path, double default_p, std::string* error);
+  double P(const std::string&, const std::string& receptacle_type, const std::string& object_type) const override;
+  std::string name() const override { return "table"; }
+
+ private:
+  std::map<std::pair<std::string, std::string>, double> p_;
+  double default_p_ = 0.05;
+};
+
+class UniformLikelihood : public LikelihoodProvider {
+ public:
+  explicit UniformLikelihood(double p = 0.1) : p_(p) {}
+  double P(const std::string&, const std::string&, const std::string&) const override { return p_; }
+  std::string name() const override { return "uniform"; }
+
+ private:
+  double p_;
+};
+
+}  // namespace mnemo::planning

@@ -1,0 +1,167 @@
+#include "bench_search.h"
+
+#include <cstdio>
+#include <iostream>
+#include <set>
+
+#include "bench_util.h"
+#include "planning/likelihood.h"
+#include "planning/object_search.h"
+#include "planning/receptacle_map.h"
+#include "world/home.h"
+#include "world/rng.h"
+
+namespace mnemo::tools {
+namespace {
+
+struct Options {
+  std::string seeds = "0-199";
+  std::string train_seeds = "10000-10199";
+  double search_cost = 0.5;  // metres-equivalent per receptacle searched (look, open)
+  int nearest = 8, most_likely = 8;
+};
+
+planning::ReceptacleMap MapOf(const world::Home& h) {
+  std::vector<planning::ReceptacleInfo> rec;
+  for (const auto& f : h.furniture) {
+    rec.push_back({f.id, f.type, world::RoomTypeName(h.rooms[f.room].type), f.box, f.kind == world::ReceptacleKind::kContainer});
+  }
+  return planning::ReceptacleMap(h.grid, rec, h.start);
+}
+
+// Training: every receptacle of every training home searched once, its full contents revealed.
+planning::LearnedLikelihood Train(uint64_t first, uint64_t last, size_t* observations) {
+  std::set<std::string> vocabulary;
+  std::vector<world::Home> homes;
+  for (uint64_t s = first; s <= last; ++s) {
+    homes.push_back(world::GenerateHome(s));
+    for (const auto& o : homes.back().objects) vocabulary.insert(o.type);
+  }
+  planning::LearnedLikelihood model;
+  *observations = 0;
+  for (const auto& h : homes) {
+    std::vector<std::set<std::string>> contents(h.furniture.size());
+    for (size_t o = 0; o < h.objects.size(); ++o) contents[h.initial[o].furniture].insert(h.objects[o].type);
+    for (size_t f = 0; f < h.furniture.size(); ++f) {
+      for (const auto& t : vocabulary) {
+        model.Observe(world::RoomTypeName(h.rooms[h.furniture[f].room].type), h.furniture[f].type, t, contents[f].count(t) > 0);
+        ++*observations;
+      }
+    }
+  }
+  return model;
+}
+
+struct StrategyResult {
+  std::vector<double> cost, travel, searches;
+  std::vector<double> decision_ms;
+};
+
+int Run(const Options& o) {
+  uint64_t first, last, tfirst, tlast;
+  if (!ParseSeedRange(o.seeds, &first, &last) || !ParseSeedRange(o.train_seeds, &tfirst, &tlast) ||
+      (tfirst <= last && first <= tlast) || o.nearest < 0 || o.most_likely < 0 || o.nearest + o.most_likely > 20) {
+    std::fprintf(stderr, "bench search: --seeds and --train-seeds must be disjoint A-B ranges; nearest + likely <= 20\n");
+    return 2;
+  }
+  size_t train_obs = 0;
+  std::vector<double> train_ms{TimeMs([&] {})};
+  planning::LearnedLikelihood model;
+  train_ms[0] = TimeMs([&] { model = Train(tfirst, tlast, &train_obs); });
+  const planning::SearchStrategy strategies[] = {planning::SearchStrategy::kMyopicOptimistic,
+                                                 planning::SearchStrategy::kMyopicLearned, planning::SearchStrategy::kLsp,
+                                                 planning::SearchStrategy::kOracle};
+  std::map<std::string, StrategyResult> results;
+  std::vector<double> map_ms;
+  int episodes = 0;
+  planning::SearchPolicyOptions po;
+  po.nearest = o.nearest;
+  po.most_likely = o.most_likely;
+  for (uint64_t s = first; s <= last; ++s) {
+    const world::Home h = world::GenerateHome(s);
+    if (h.objects.empty()) continue;
+    world::Rng rng(s * 7919 + 1);
+    const std::string target = h.objects[rng.Index(h.objects.size())].type;
+    std::unique_ptr<planning::ReceptacleMap> map;
+    map_ms.push_back(TimeMs([&] { map = std::make_unique<planning::ReceptacleMap>(MapOf(h)); }));
+    std::vector<int> truth;
+    for (size_t ob = 0; ob < h.objects.size(); ++ob) {
+      if (h.objects[ob].type == target && map->reachable(h.initial[ob].furniture)) truth.push_back(h.initial[ob].furniture);
+    }
+    if (truth.empty()) continue;
+    ++episodes;
+    const std::vector<double> from_start = map->FromPoint(h.start);
+    for (auto strategy : strategies) {
+      auto& r = results[planning::StrategyName(strategy)];
+      std::set<int> searched;
+      int at = -1;  // -1: the start
+      double travel = 0;
+      int n = 0;
+      for (;;) {
+        std::vector<planning::Receptacle> unsearched;
+        for (int i = 0; i < map->size(); ++i) {
+          if (!map->reachable(i) || searched.count(i)) continue;
+          const auto& ri = map->receptacles()[i];
+          unsearched.push_back({i, model.P(ri.room_type, ri.type, target), o.search_cost,
+                                at < 0 ? from_start[i] : map->Between(at, i)});
+        }
+        int next = -1;
+        r.decision_ms.push_back(TimeMs([&] {
+          next = planning::NextReceptacle(strategy, unsearched, [&](int a, int b) { return map->Between(a, b); }, truth, po);
+        }));
+        if (next < 0) break;  // everything searched (cannot happen: truth is reachable)
+        travel += at < 0 ? from_start[next] : map->Between(at, next);
+        at = next;
+        searched.insert(next);
+        ++n;
+        if (std::find(truth.begin(), truth.end(), next) != truth.end()) break;
+      }
+      r.travel.push_back(travel);
+      r.searches.push_back(n);
+      r.cost.push_back(travel + n * o.search_cost);
+    }
+  }
+  auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [name, r] : results) {
+    per[name] = {{"mean_cost_m", mean(r.cost)}, {"mean_travel_m", mean(r.travel)}, {"mean_searches", mean(r.searches)},
+                 {"decision_ms", Summary(r.decision_ms)}};
+  }
+  const double lsp = mean(results["lsp"].cost), opt = mean(results["myopic-optimistic"].cost),
+               ml = mean(results["myopic-learned"].cost);
+  const double red_opt = opt > 0 ? 1 - lsp / opt : 0, red_ml = ml > 0 ? 1 - lsp / ml : 0;
+  const double p50 = Percentile(results["lsp"].decision_ms, 0.5);
+  nlohmann::json out = {
+      {"benchmark", "search"},
+      {"config", {{"seeds", o.seeds}, {"train_seeds", o.train_seeds}, {"search_cost_m", o.search_cost},
+                  {"candidates", {{"nearest", o.nearest}, {"most_likely", o.most_likely}}},
+                  {"likelihood", "learned (Beta-Bernoulli with back-off), same for both learned planners"}}},
+      {"episodes", episodes},
+      {"training", {{"homes", tlast - tfirst + 1}, {"observations", train_obs}, {"ms", train_ms[0]}, {"model_entries", model.size()}}},
+      {"receptacle_map_ms", Summary(map_ms)},
+      {"strategies", per},
+      {"lsp_reduction_vs_optimistic", red_opt},
+      {"lsp_reduction_vs_myopic_learned", red_ml},
+      {"paper_reference", {{"lsp_m", 11.7}, {"optimistic_m", 16.1}, {"myopic_learned_m", 16.8},
+                           {"reduction_vs_optimistic", 0.271}, {"reduction_vs_myopic_learned", 0.303}}},
+      {"targets", {{"reduction_vs_optimistic", 0.27}, {"reduction_vs_myopic_learned", 0.10}, {"decision_p50_ms", 10.0}}},
+      {"meets_targets", red_opt >= 0.27 && red_ml >= 0.10 && p50 <= 10.0},
+  };
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void AddSearchBench(CLI::App& bench, int* exit_code) {
+  auto o = std::make_shared<Options>();
+  auto* cmd = bench.add_subcommand("search", "object search cost: lsp vs myopic baselines vs oracle");
+  cmd->add_option("--seeds", o->seeds, "test homes, A-B")->capture_default_str();
+  cmd->add_option("--train-seeds", o->train_seeds, "training homes for the likelihoods, A-B, disjoint")->capture_default_str();
+  cmd->add_option("--search-cost", o->search_cost, "metres-equivalent per search")->capture_default_str();
+  cmd->add_option("--nearest", o->nearest, "candidates by distance")->capture_default_str();
+  cmd->add_option("--most-likely", o->most_likely, "candidates by likelihood")->capture_default_str();
+  cmd->callback([o, exit_code] { *exit_code = Run(*o); });
+}
+
+}  // namespace mnemo::tools
