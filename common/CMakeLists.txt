@@ -38,7 +38,7 @@ target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core mnemo::geomet
 target_compile_definitions(mnemo_world PRIVATE MNEMO_PROCTHOR_DIR="${CMAKE_CURRENT_SOURCE_DIR}/world/data/procthor")
 
 # mnemo_planning: what planner and trainer share: likelihood models, object search, programs.
-add_library(mnemo_planning planning/likelihood.cc planning/object_search.cc planning/receptacle_map.cc)
+add_library(mnemo_planning planning/likelihood.cc planning/object_search.cc planning/receptacle_map.cc planning/program.cc)
 add_library(mnemo::planning ALIAS mnemo_planning)
 target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto PRIVATE mnemo::warnings)

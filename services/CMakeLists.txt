@@ -1,3 +1,4 @@
 # Each service: <name>_core (plain C++, no DDS), DDS adapters, a thin main.
 add_subdirectory(camera_source)
 add_subdirectory(memory)
+add_subdirectory(planner)

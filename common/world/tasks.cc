@@ -42,6 +42,14 @@ Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates
         subjects.push_back(static_cast<int>(o));
       }
     }
+    if (subjects.empty() && IsEntityId(p.subject)) {
+      // A name the world does not know ("mug_12", the memory's): judge by its category, as a
+      // person watching would ("is it holding a mug?").
+      const std::string category = p.subject.substr(0, p.subject.find_last_of('_'));
+      for (size_t o = 0; o < home.objects.size(); ++o) {
+        if (SnakeCase(home.objects[o].type) == category) subjects.push_back(static_cast<int>(o));
+      }
+    }
     auto satisfied_by = [&](int o) {
       const auto& pl = s.placements[o];
       if (p.predicate == "on") return pl.relation == Relation::kOn && MatchesFurniture(home, pl.furniture, p.target);

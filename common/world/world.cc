@@ -76,7 +76,8 @@ Eigen::Isometry3d World::CameraPose(const RobotPose& base) const {
   const Eigen::Vector3d forward(std::cos(base.yaw), std::sin(base.yaw), 0.0);
   const Eigen::Vector3d up(0, 0, 1);
   const Eigen::Vector3d left = up.cross(forward);
-  const Eigen::AngleAxisd pitch(options_.camera_pitch, left);  // rotate forward towards the floor
+  const double tilt = std::isnan(base.pitch) ? options_.camera_pitch : base.pitch;
+  const Eigen::AngleAxisd pitch(tilt, left);  // rotate forward towards the floor
   const Eigen::Vector3d z = (pitch * forward).normalized();
   const Eigen::Vector3d x = -left;
   const Eigen::Vector3d y = z.cross(x);
@@ -202,6 +203,13 @@ SkillOutcome World::NavigateTo(const Goal& goal) {
   const Eigen::Vector2d to = goal.face - final_pose.xy;
   final_pose.yaw = to.norm() > 1e-6 ? std::atan2(to.y(), to.x()) : state_.robot.yaw;
   out.views.push_back(final_pose);
+  // Arrived: look up and down too, so tall shelves and low tables are seen from up close.
+  for (const auto& [dyaw, tilt] : {std::pair{0.0, 0.0}, {0.0, 0.75}, {-0.5, 0.35}, {0.5, 0.35}}) {
+    RobotPose look = final_pose;
+    look.yaw += dyaw;
+    look.pitch = tilt;
+    out.views.push_back(look);
+  }
   state_.robot = final_pose;
   state_.odometry_m += best;
   return out;
@@ -245,10 +253,15 @@ bool World::PlaceOn(int object, int furniture, Relation relation, bool near_robo
   const auto fp = Footprint(f.box);
   const Eigen::Vector3d size = home_.objects[object].size;
   const double margin = relation == Relation::kIn ? 0.08 : 0.01;
-  if (!f.mounted && (size.x() + 2 * margin > fp.sizes().x() || size.y() + 2 * margin > fp.sizes().y())) return false;
+  // Things may overhang a surface a little (a pillow on a small bed), never by more than half.
+  const bool fits = size.x() + 2 * margin <= fp.sizes().x() && size.y() + 2 * margin <= fp.sizes().y();
+  if (!f.mounted && !fits &&
+      (relation == Relation::kIn || size.x() > 1.5 * fp.sizes().x() || size.y() > 1.5 * fp.sizes().y())) {
+    return false;
+  }
   // The nearest to the robot of a few random spots: an arm puts things down on its own side.
   Eigen::Vector2d c = fp.center();
-  if (!f.mounted) {
+  if (!f.mounted && fits) {
     double best = 1e18;
     for (int k = 0; k < (near_robot ? 6 : 1); ++k) {
       const Eigen::Vector2d q(rng_.Uniform(fp.min().x() + margin + size.x() / 2, fp.max().x() - margin - size.x() / 2),

@@ -2,6 +2,7 @@
 // The simulated robot in a generated home: skills with preconditions and failure reasons, an
 // optional person who moves objects, snapshot/restore for branching rollouts. No DDS, no
 // rendering: camera_source renders the poses a skill passes through.
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,8 @@ struct SkillCall {
 struct RobotPose {
   Eigen::Vector2d xy{0, 0};
   double yaw = 0;
+  /// Camera pitch for this view (radians, down positive); NaN: WorldOptions::camera_pitch.
+  double pitch = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SkillOutcome {

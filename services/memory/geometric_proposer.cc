@@ -317,8 +317,14 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
     const Furniture* f = memory->FindFurniture(args[2]);
     if (e && f) {
       const bool in = args[1] != "on";
-      const Eigen::Vector3d c = in ? Eigen::Vector3d(f->box.center())
-                                   : Eigen::Vector3d(f->box.center().x(), f->box.center().y(), f->box.max().z() + 0.05);
+      // An arm puts things down on its own side: the top's point nearest the base, a little in.
+      Eigen::Vector2d xy = f->box.center().head<2>();
+      if (have_base_) {
+        const Eigen::Vector2d lo = f->box.min().head<2>() + Eigen::Vector2d::Constant(0.15);
+        const Eigen::Vector2d hi = f->box.max().head<2>() - Eigen::Vector2d::Constant(0.15);
+        xy = last_base_.translation().head<2>().cwiseMax(lo.cwiseMin(hi)).cwiseMin(hi.cwiseMax(lo));
+      }
+      const Eigen::Vector3d c = in ? Eigen::Vector3d(f->box.center()) : Eigen::Vector3d(xy.x(), xy.y(), f->box.max().z() + 0.05);
       const uint32_t id = e->id;
       update(*e, {e->category, "", in ? "in" : "on", f->id});
       memory->SetCentroid(id, c);
@@ -336,6 +342,8 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
 }
 
 void GeometricProposer::OnRobotPose(Memory* memory, const Eigen::Isometry3d& world_T_base) {
+  last_base_ = world_T_base;
+  have_base_ = true;
   std::vector<uint32_t> held;
   for (const auto& [id, e] : memory->entities()) {
     if (e.state == "held") held.push_back(id);

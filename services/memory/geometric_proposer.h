@@ -114,6 +114,8 @@ class GeometricProposer {
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
 
   ProposerOptions options_;
+  Eigen::Isometry3d last_base_ = Eigen::Isometry3d::Identity();  // world_T_base, from OnRobotPose
+  bool have_base_ = false;
   std::map<uint32_t, Track> tracks_;
   std::vector<Candidate> candidates_;
 };

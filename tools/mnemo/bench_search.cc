@@ -5,6 +5,7 @@
 #include <set>
 
 #include "bench_util.h"
+#include "training_homes.h"
 #include "planning/likelihood.h"
 #include "planning/object_search.h"
 #include "planning/receptacle_map.h"
@@ -21,37 +22,6 @@ struct Options {
   int nearest = 8, most_likely = 8;
 };
 
-planning::ReceptacleMap MapOf(const world::Home& h) {
-  std::vector<planning::ReceptacleInfo> rec;
-  for (const auto& f : h.furniture) {
-    rec.push_back({f.id, f.type, world::RoomTypeName(h.rooms[f.room].type), f.box, f.kind == world::ReceptacleKind::kContainer});
-  }
-  return planning::ReceptacleMap(h.grid, rec, h.start);
-}
-
-// Training: every receptacle of every training home searched once, its full contents revealed.
-planning::LearnedLikelihood Train(uint64_t first, uint64_t last, size_t* observations) {
-  std::set<std::string> vocabulary;
-  std::vector<world::Home> homes;
-  for (uint64_t s = first; s <= last; ++s) {
-    homes.push_back(world::GenerateHome(s));
-    for (const auto& o : homes.back().objects) vocabulary.insert(o.type);
-  }
-  planning::LearnedLikelihood model;
-  *observations = 0;
-  for (const auto& h : homes) {
-    std::vector<std::set<std::string>> contents(h.furniture.size());
-    for (size_t o = 0; o < h.objects.size(); ++o) contents[h.initial[o].furniture].insert(h.objects[o].type);
-    for (size_t f = 0; f < h.furniture.size(); ++f) {
-      for (const auto& t : vocabulary) {
-        model.Observe(world::RoomTypeName(h.rooms[h.furniture[f].room].type), h.furniture[f].type, t, contents[f].count(t) > 0);
-        ++*observations;
-      }
-    }
-  }
-  return model;
-}
-
 struct StrategyResult {
   std::vector<double> cost, travel, searches;
   std::vector<double> decision_ms;
@@ -67,7 +37,7 @@ int Run(const Options& o) {
   size_t train_obs = 0;
   std::vector<double> train_ms{TimeMs([&] {})};
   planning::LearnedLikelihood model;
-  train_ms[0] = TimeMs([&] { model = Train(tfirst, tlast, &train_obs); });
+  train_ms[0] = TimeMs([&] { model = TrainFromHomes(tfirst, tlast, &train_obs); });
   const planning::SearchStrategy strategies[] = {planning::SearchStrategy::kMyopicOptimistic,
                                                  planning::SearchStrategy::kMyopicLearned, planning::SearchStrategy::kLsp,
                                                  planning::SearchStrategy::kOracle};
@@ -83,7 +53,7 @@ int Run(const Options& o) {
     world::Rng rng(s * 7919 + 1);
     const std::string target = h.objects[rng.Index(h.objects.size())].type;
     std::unique_ptr<planning::ReceptacleMap> map;
-    map_ms.push_back(TimeMs([&] { map = std::make_unique<planning::ReceptacleMap>(MapOf(h)); }));
+    map_ms.push_back(TimeMs([&] { map = std::make_unique<planning::ReceptacleMap>(ReceptacleMapOf(h)); }));
     std::vector<int> truth;
     for (size_t ob = 0; ob < h.objects.size(); ++ob) {
       if (h.objects[ob].type == target && map->reachable(h.initial[ob].furniture)) truth.push_back(h.initial[ob].furniture);

@@ -7,6 +7,7 @@
 #include "bench_transport.h"
 #include "bench_memory.h"
 #include "bench_search.h"
+#include "bench_tasks.h"
 #include "bench_world.h"
 #include "core/shutdown.h"
 #include "draw.h"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddWorldBench(*bench, &exit_code);
   mnemo::tools::AddMemoryBench(*bench, &exit_code);
   mnemo::tools::AddSearchBench(*bench, &exit_code);
+  mnemo::tools::AddTasksBench(*bench, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);

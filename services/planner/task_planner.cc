@@ -1,0 +1,207 @@
+#include "task_planner.h"
+
+#include <cmath>
+#include <limits>
+
+namespace mnemo::planner {
+
+using planning::Call;
+
+TaskPlanner::TaskPlanner(const planning::ReceptacleMap& map, const planning::LikelihoodProvider& likelihood,
+                         const PlannerOptions& options)
+    : map_(map), likelihood_(likelihood), options_(options) {}
+
+void TaskPlanner::Reset(const std::vector<Goal>& goals) {
+  goals_ = goals;
+  searched_.clear();
+  unreachable_objects_.clear();
+  steps_ = failures_ = 0;
+  done_ = false;
+  reason_.clear();
+  at_ = -1;
+}
+
+bool TaskPlanner::Satisfies(const KnownObject& o, const Goal& g) const {
+  if (o.category != g.subject || o.state == "held") return false;
+  const int r = map_.Find(o.target);
+  if (r < 0 || map_.receptacles()[r].type != g.target) return false;
+  return g.predicate == "on" ? o.relation == "on" : o.relation == "in";
+}
+
+int TaskPlanner::NearestOfType(const std::string& type, const std::vector<double>& from_robot) const {
+  int best = -1;
+  double d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < map_.size(); ++i) {
+    if (map_.receptacles()[i].type == type && from_robot[i] < d) {
+      d = from_robot[i];
+      best = i;
+    }
+  }
+  return best;
+}
+
+Step TaskPlanner::Done(const std::string& why) {
+  done_ = true;
+  reason_ = why;
+  Step s;
+  s.kind = "done";
+  s.calls = {{"done", {}}};
+  return s;
+}
+
+std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot) {
+  for (const auto& g : goals_) {
+    if (g.subject != held.category || (g.predicate != "on" && g.predicate != "within")) continue;
+    const int t = NearestOfType(g.target, from_robot);
+    if (t < 0) continue;
+    const auto& r = map_.receptacles()[t];
+    Step s;
+    s.kind = "deliver";
+    s.object = held.name;
+    s.calls.push_back({"navigate", {r.id}});
+    const bool within = g.predicate == "within";
+    if (r.container) {
+      auto it = m.open.find(r.id);
+      if (it == m.open.end() || !it->second) s.calls.push_back({"open", {r.id}});
+    }
+    s.calls.push_back({"place", {held.name, within ? "within" : "on", r.id}});
+    s.target.push_back({within ? "within" : "on", {held.name, r.id}});
+    return s;
+  }
+  return std::nullopt;
+}
+
+std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vector<double>& from_robot, bool all) {
+  std::vector<planning::Receptacle> unsearched;
+  double mass = 0;
+  for (int i = 0; i < map_.size(); ++i) {
+    if (!map_.reachable(i) || searched_.count(i)) continue;
+    const auto& r = map_.receptacles()[i];
+    const double p = likelihood_.P(r.room_type, r.type, type);
+    mass += p;
+    unsearched.push_back({i, p, options_.search_cost + (r.container ? options_.search_cost : 0.0), from_robot[i]});
+  }
+  if (unsearched.empty() || (all && mass < options_.all_search_mass)) return std::nullopt;
+  static const std::vector<int> kNone;
+  auto truth = truth_.find(type);
+  const int next = planning::NextReceptacle(
+      options_.strategy, unsearched, [&](int a, int b) { return map_.Between(a, b); },
+      truth == truth_.end() ? kNone : truth->second, options_.search);
+  if (next < 0) return std::nullopt;
+  const auto& r = map_.receptacles()[next];
+  Step s;
+  s.kind = "search";
+  s.searched = next;
+  s.calls.push_back({"navigate", {r.id}});
+  if (r.container) s.calls.push_back({"open", {r.id}});
+  s.target.push_back({"at", {r.id}});
+  return s;
+}
+
+Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
+  if (done_) return Done(reason_);
+  if (++steps_ > options_.max_steps) return Done("step budget spent");
+  if (failures_ >= options_.max_consecutive_failures) return Done("too many failed steps");
+  const std::vector<double> from_robot = at_ >= 0 ? [&] {
+    std::vector<double> v(map_.size());
+    for (int i = 0; i < map_.size(); ++i) v[i] = map_.Between(at_, i);
+    return v;
+  }() : map_.FromPoint(robot_xy);
+
+  // 1. Something in the hand that a goal wants somewhere: bring it.
+  for (const auto& o : m.objects) {
+    if (o.state != "held") continue;
+    if (auto s = Deliver(o, m, from_robot)) return *s;
+  }
+  // 2. Per goal: a known instance that does not satisfy it yet -> fetch it; none -> search.
+  bool all_hold = true;
+  for (const auto& g : goals_) {
+    std::vector<const KnownObject*> pending;
+    int satisfied = 0;
+    for (const auto& o : m.objects) {
+      if (o.category != g.subject || o.state == "held") continue;
+      if (g.predicate == "found") {
+        ++satisfied;
+        pending.push_back(&o);
+      } else if (Satisfies(o, g)) {
+        ++satisfied;
+      } else if (!unreachable_objects_.count(o.name)) {
+        pending.push_back(&o);
+      }
+    }
+    if (g.predicate == "found") {
+      if (satisfied == 0) {
+        all_hold = false;
+        if (auto s = Search(g.subject, from_robot, false)) return *s;
+        continue;
+      }
+      // Go to it (the environment judges "found" by the robot being next to it).
+      const KnownObject* o = pending[0];
+      Step s;
+      s.kind = "fetch";
+      s.object = o->name;
+      Call nav{"navigate", {o->name}, o->centroid};
+      s.calls.push_back(nav);
+      s.calls.push_back({"done", {}});
+      s.target.push_back({"found", {o->name}});
+      done_ = true;
+      reason_ = "found " + o->name;
+      return s;
+    }
+    if (!pending.empty()) {
+      all_hold = false;
+      // The nearest pending instance, by the receptacle it rests on.
+      const KnownObject* best = pending[0];
+      double bd = std::numeric_limits<double>::infinity();
+      for (const auto* o : pending) {
+        const int r = map_.Find(o->target);
+        const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
+        if (d < bd) {
+          bd = d;
+          best = o;
+        }
+      }
+      Step s;
+      s.kind = "fetch";
+      s.object = best->name;
+      s.calls.push_back({"navigate", {best->name}, best->centroid});
+      const int r = map_.Find(best->target);
+      if (r >= 0 && map_.receptacles()[r].container && best->relation == "in") {
+        auto it = m.open.find(best->target);
+        if (it == m.open.end() || !it->second) s.calls.push_back({"open", {best->target}});
+      }
+      s.calls.push_back({"pick", {best->name}, best->centroid});
+      s.target.push_back({"holding", {best->name}});
+      return s;
+    }
+    // Nothing known to move: a single goal is unmet until one is found; an "all" goal is met
+    // once the likely places are exhausted.
+    if (satisfied == 0 || g.all) {
+      if (auto s = Search(g.subject, from_robot, g.all && satisfied > 0)) {
+        all_hold = false;
+        return *s;
+      }
+      if (satisfied == 0) return Done("no " + g.subject + " found anywhere");
+    }
+  }
+  return Done(all_hold ? "goals hold" : "nothing left to try");
+}
+
+void TaskPlanner::OnResult(const Step& step, bool success, const std::string& reason) {
+  if (step.searched >= 0) {
+    // Searched even when opening failed after arriving: the planner learnt what it could there.
+    searched_.insert(step.searched);
+    at_ = success ? step.searched : -1;
+  } else {
+    at_ = -1;
+  }
+  if (success) {
+    failures_ = 0;
+    return;
+  }
+  ++failures_;
+  reason_ = reason;
+  if (step.kind == "fetch" && !step.object.empty()) unreachable_objects_.insert(step.object);
+}
+
+}  // namespace mnemo::planner

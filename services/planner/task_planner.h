@@ -1,0 +1,103 @@
+#pragma once
+// The planner core (no DDS): task goals + what the memory knows -> the next step (a short program
+// of skill calls with its target state), until the goals hold or nothing is left to try.
+// Rearrangement and multi-object goals: find each needed object (model-based search over the
+// unsearched receptacles), pick it, bring it, open closed containers, place it. A receptacle
+// searched once is not searched again.
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planning/likelihood.h"
+#include "planning/object_search.h"
+#include "planning/program.h"
+#include "planning/receptacle_map.h"
+
+namespace mnemo::planner {
+
+/// A goal predicate: on/within(subject type, target type), found(subject type); `all`: every
+/// instance of the subject.
+struct Goal {
+  std::string predicate;
+  std::string subject;
+  std::string target;
+  bool all = false;
+};
+
+/// What the planner reads from the memory.
+struct KnownObject {
+  std::string name;       ///< memory entity name, "mug_12"
+  std::string category;   ///< "Mug"
+  Eigen::Vector3d centroid;
+  std::string state;      ///< "held" when in the hand
+  std::string relation;   ///< "on" | "in" | ""
+  std::string target;     ///< receptacle id
+};
+
+struct MemoryView {
+  std::vector<KnownObject> objects;
+  std::map<std::string, bool> open;  ///< openable receptacle id -> open
+};
+
+struct Step {
+  std::vector<planning::Call> calls;
+  std::vector<planning::Call> target;  ///< predicates the step should make true
+  std::string kind;                    ///< "search", "fetch", "deliver", "done"
+  int searched = -1;                   ///< receptacle index searched by this step
+  std::string object;                  ///< the object a fetch is for
+};
+
+struct PlannerOptions {
+  planning::SearchStrategy strategy = planning::SearchStrategy::kLsp;
+  planning::SearchPolicyOptions search;
+  double search_cost = 0.5;  ///< metres-equivalent per search
+  /// "all" goals: keep searching while the expected number of further instances in the
+  /// unsearched receptacles is at least this.
+  double all_search_mass = 0.03;
+  int max_steps = 60;
+  int max_consecutive_failures = 6;
+};
+
+class TaskPlanner {
+ public:
+  /// `map` and `likelihood` are borrowed and must outlive the planner.
+  TaskPlanner(const planning::ReceptacleMap& map, const planning::LikelihoodProvider& likelihood,
+              const PlannerOptions& options = {});
+
+  void Reset(const std::vector<Goal>& goals);
+  /// The next step; a Done step when the goals hold (per memory) or nothing is left to try.
+  Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy);
+  /// The outcome of the last step from Next().
+  void OnResult(const Step& step, bool success, const std::string& reason);
+
+  int steps() const { return steps_; }
+  bool done() const { return done_; }
+  const std::string& last_reason() const { return reason_; }
+  /// Oracle search needs the truth: receptacle indices holding each object type.
+  void SetOracleTruth(std::map<std::string, std::vector<int>> truth) { truth_ = std::move(truth); }
+
+ private:
+  bool Satisfies(const KnownObject& o, const Goal& g) const;
+  int NearestOfType(const std::string& type, const std::vector<double>& from_robot) const;
+  std::optional<Step> Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot);
+  std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all);
+  Step Done(const std::string& why);
+
+  const planning::ReceptacleMap& map_;
+  const planning::LikelihoodProvider& likelihood_;
+  PlannerOptions options_;
+  std::vector<Goal> goals_;
+  std::set<int> searched_;
+  std::set<std::string> unreachable_objects_;  // picks that failed
+  std::map<std::string, std::vector<int>> truth_;
+  int steps_ = 0, failures_ = 0;
+  bool done_ = false;
+  std::string reason_;
+  int at_ = -1;  // receptacle the robot stands at after the last step, -1 unknown
+};
+
+}  // namespace mnemo::planner

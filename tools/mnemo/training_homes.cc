@@ -1,0 +1,37 @@
+#include "training_homes.h"
+
+#include <set>
+
+namespace mnemo::tools {
+
+planning::ReceptacleMap ReceptacleMapOf(const world::Home& h) {
+  std::vector<planning::ReceptacleInfo> rec;
+  for (const auto& f : h.furniture) {
+    rec.push_back({f.id, f.type, world::RoomTypeName(h.rooms[f.room].type), f.box, f.kind == world::ReceptacleKind::kContainer});
+  }
+  return planning::ReceptacleMap(h.grid, rec, h.start);
+}
+
+planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations) {
+  std::set<std::string> vocabulary;
+  std::vector<world::Home> homes;
+  for (uint64_t s = first; s <= last; ++s) {
+    homes.push_back(world::GenerateHome(s));
+    for (const auto& o : homes.back().objects) vocabulary.insert(o.type);
+  }
+  planning::LearnedLikelihood model;
+  *observations = 0;
+  for (const auto& h : homes) {
+    std::vector<std::set<std::string>> contents(h.furniture.size());
+    for (size_t o = 0; o < h.objects.size(); ++o) contents[h.initial[o].furniture].insert(h.objects[o].type);
+    for (size_t f = 0; f < h.furniture.size(); ++f) {
+      for (const auto& t : vocabulary) {
+        model.Observe(world::RoomTypeName(h.rooms[h.furniture[f].room].type), h.furniture[f].type, t, contents[f].count(t) > 0);
+        ++*observations;
+      }
+    }
+  }
+  return model;
+}
+
+}  // namespace mnemo::tools
