@@ -1,0 +1,125 @@
+#include "planning/object_search.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include <Eigen/Core>
+
+#include <gtest/gtest.h>
+
+#include "mnemo/records/likelihood.pb.h"
+#include "planning/likelihood.h"
+#include "world/rng.h"
+
+namespace mnemo::planning {
+namespace {
+
+SearchProblem Random(int n, uint64_t seed) {
+  world::Rng rng(seed);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i <= n; ++i) pts.emplace_back(rng.Uniform(0, 10), rng.Uniform(0, 10));
+  SearchProblem p;
+  for (int i = 0; i < n; ++i) {
+    p.p.push_back(rng.Uniform(0, 0.6));
+    p.search_cost.push_back(rng.Uniform(0, 1));
+    p.from_robot.push_back((pts[i + 1] - pts[0]).norm());
+  }
+  p.between.assign(n, std::vector<double>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) p.between[i][j] = (pts[i + 1] - pts[j + 1]).norm();
+  }
+  return p;
+}
+
+TEST(ObjectSearch, DynamicProgrammingMatchesBruteForce) {
+  for (int n = 1; n <= 7; ++n) {
+    for (uint64_t seed = 0; seed < 6; ++seed) {
+      const SearchProblem p = Random(n, seed * 100 + n);
+      std::vector<int> order(n);
+      std::iota(order.begin(), order.end(), 0);
+      double best = 1e18;
+      do {
+        best = std::min(best, ExpectedCostOfOrder(p, order));
+      } while (std::next_permutation(order.begin(), order.end()));
+      const SearchPlan plan = SolveExpectedCost(p);
+      ASSERT_EQ(static_cast<int>(plan.order.size()), n);
+      EXPECT_NEAR(plan.expected_cost, best, 1e-4 * (1 + best)) << "n=" << n << " seed=" << seed;
+      EXPECT_NEAR(ExpectedCostOfOrder(p, plan.order), best, 1e-4 * (1 + best));
+    }
+  }
+}
+
+TEST(ObjectSearch, ACertainNearbyReceptacleComesFirst) {
+  SearchProblem p;
+  p.p = {0.1, 1.0, 0.3};
+  p.search_cost = {0, 0, 0};
+  p.from_robot = {1, 2, 1.5};
+  p.between = {{0, 5, 5}, {5, 0, 1}, {5, 1, 0}};  // 0 is off the way to the certain one
+  EXPECT_EQ(SolveExpectedCost(p).order[0], 1);
+}
+
+TEST(ObjectSearch, BaselinesPickWhatTheyPromise) {
+  const std::vector<Receptacle> rs = {{10, 0.1, 0, 1.0}, {11, 0.9, 0, 9.0}, {12, 0.5, 0, 3.0}};
+  auto between = [](int, int) { return 5.0; };
+  SearchPolicyOptions o;
+  EXPECT_EQ(NextReceptacle(SearchStrategy::kMyopicOptimistic, rs, between, {}, o), 10);
+  EXPECT_EQ(NextReceptacle(SearchStrategy::kMyopicLearned, rs, between, {}, o), 11);
+  EXPECT_EQ(NextReceptacle(SearchStrategy::kOracle, rs, between, {12}, o), 12);
+  EXPECT_EQ(NextReceptacle(SearchStrategy::kLsp, {}, between, {}, o), -1);
+  SearchStrategy s;
+  EXPECT_TRUE(ParseStrategy("myopic-learned", &s));
+  EXPECT_EQ(s, SearchStrategy::kMyopicLearned);
+  EXPECT_FALSE(ParseStrategy("greedy", &s));
+}
+
+TEST(ObjectSearch, SixteenCandidatesAreSolvedAndLargerSetsRefused) {
+  const SearchProblem p = Random(16, 5);
+  const SearchPlan plan = SolveExpectedCost(p);
+  EXPECT_EQ(plan.order.size(), 16u);
+  std::vector<int> sorted = plan.order;
+  std::sort(sorted.begin(), sorted.end());
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(sorted[i], i);  // a permutation
+  EXPECT_THROW(SolveExpectedCost(Random(21, 1)), std::invalid_argument);
+}
+
+TEST(Likelihood, LearnedCountsBackOffToCoarserLevels) {
+  LearnedLikelihood m;
+  for (int k = 0; k < 40; ++k) m.Observe("kitchen", "CounterTop", "Mug", k < 30);  // 75% in kitchens
+  for (int k = 0; k < 40; ++k) m.Observe("living_room", "CounterTop", "Mug", k < 4);
+  EXPECT_NEAR(m.P("kitchen", "CounterTop", "Mug"), 0.75, 0.05);
+  EXPECT_NEAR(m.P("living_room", "CounterTop", "Mug"), 0.1, 0.05);
+  // An unseen room backs off to the receptacle level (34/80), an unseen receptacle to the object level.
+  EXPECT_NEAR(m.P("bedroom", "CounterTop", "Mug"), 34.0 / 80, 0.03);
+  EXPECT_LT(m.P("bedroom", "Sofa", "Mug"), 0.5);
+  EXPECT_NEAR(m.P("x", "y", "Unicorn"), 0.1, 1e-9);  // the prior
+  records::LikelihoodModel proto;
+  m.ToProto(&proto);
+  LearnedLikelihood back;
+  std::string error;
+  ASSERT_TRUE(back.FromProto(proto, &error)) << error;
+  EXPECT_DOUBLE_EQ(back.P("kitchen", "CounterTop", "Mug"), m.P("kitchen", "CounterTop", "Mug"));
+  proto.set_format_version(9);
+  EXPECT_FALSE(back.FromProto(proto, &error));
+  EXPECT_NE(error.find("version"), std::string::npos);
+}
+
+TEST(Likelihood, TableAndUniformProviders) {
+  const std::string path = ::testing::TempDir() + "/prior.txt";
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs("# receptacle object p\nFridge Apple 0.8\nCounterTop Mug 0.6\n", f);
+  std::fclose(f);
+  std::string error;
+  auto t = TableLikelihood::Load(path, 0.02, &error);
+  ASSERT_TRUE(t) << error;
+  EXPECT_DOUBLE_EQ(t->P("kitchen", "Fridge", "Apple"), 0.8);
+  EXPECT_DOUBLE_EQ(t->P("kitchen", "Sofa", "Apple"), 0.02);
+  f = std::fopen(path.c_str(), "a");
+  std::fputs("Sofa Pillow 1.7\n", f);
+  std::fclose(f);
+  EXPECT_FALSE(TableLikelihood::Load(path, 0.02, &error));
+  EXPECT_NE(error.find("prior.txt:4"), std::string::npos) << error;
+  EXPECT_DOUBLE_EQ(UniformLikelihood(0.2).P("a", "b", "c"), 0.2);
+}
+
+}  // namespace
+}  // namespace mnemo::planning

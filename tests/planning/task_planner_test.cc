@@ -1,0 +1,90 @@
+// Task decomposition on a small hand-made home: search, fetch, deliver, done.
+#include "task_planner.h"
+
+#include <gtest/gtest.h>
+
+namespace mnemo::planner {
+namespace {
+
+class PlannerTest : public ::testing::Test {
+ protected:
+  PlannerTest()
+      : grid_(Eigen::Vector2d(0, 0), 0.05, 160, 80),
+        map_(grid_,
+             {{"counter_top_1", "CounterTop", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(0.5, 0.5, 0), Eigen::Vector3d(1.5, 1.1, 0.9)), false},
+              {"fridge_1", "Fridge", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(6.0, 0.5, 0), Eigen::Vector3d(7.0, 1.2, 1.8)), true},
+              {"dining_table_1", "DiningTable", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(3.5, 2.5, 0), Eigen::Vector3d(4.5, 3.5, 0.8)), false}},
+             Eigen::Vector2d(4, 1.8)) {
+    for (const auto& r : map_.receptacles()) grid_.FillBox(Eigen::AlignedBox2d(r.box.min().head<2>(), r.box.max().head<2>()), true);
+    likelihood_.Observe("kitchen", "Fridge", "Apple", true);
+    likelihood_.Observe("kitchen", "Fridge", "Apple", true);
+    likelihood_.Observe("kitchen", "CounterTop", "Apple", false);
+    likelihood_.Observe("kitchen", "CounterTop", "Apple", false);
+  }
+  geometry::OccupancyGrid grid_;
+  planning::ReceptacleMap map_;
+  planning::LearnedLikelihood likelihood_;
+};
+
+TEST_F(PlannerTest, SearchesTheLikelyContainerThenFetchesAndDelivers) {
+  TaskPlanner tp(map_, likelihood_);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  m.open["fridge_1"] = false;
+  const Step s1 = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(s1.kind, "search");
+  EXPECT_EQ(planning::FormatCalls(s1.calls), "navigate(\"fridge_1\"); open(\"fridge_1\")");  // the likely one, opened
+  tp.OnResult(s1, true, "");
+  m.open["fridge_1"] = true;
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
+  const Step s2 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
+  ASSERT_EQ(s2.kind, "fetch");
+  EXPECT_EQ(planning::FormatCalls(s2.calls), "navigate(\"apple_5\"); pick(\"apple_5\")");
+  ASSERT_TRUE(s2.calls[1].target_position);
+  EXPECT_EQ(planning::FormatTarget(s2.target), "holding(apple_5)");
+  tp.OnResult(s2, true, "");
+  m.objects[0].state = "held";
+  const Step s3 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
+  ASSERT_EQ(s3.kind, "deliver");
+  EXPECT_EQ(planning::FormatCalls(s3.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
+  EXPECT_EQ(planning::FormatTarget(s3.target), "on(apple_5, dining_table_1)");
+  tp.OnResult(s3, true, "");
+  m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+  const Step s4 = tp.Next(m, Eigen::Vector2d(4, 2.2));
+  EXPECT_EQ(s4.kind, "done");
+  EXPECT_EQ(tp.last_reason(), "goals hold");
+}
+
+TEST_F(PlannerTest, NeverSearchesAReceptacleTwiceAndGivesUpWhenAllAreSearched) {
+  TaskPlanner tp(map_, likelihood_);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  std::set<int> seen;
+  for (int k = 0; k < 5; ++k) {
+    const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
+    if (s.kind == "done") {
+      EXPECT_NE(tp.last_reason().find("no Apple"), std::string::npos);
+      EXPECT_EQ(seen.size(), 3u);
+      return;
+    }
+    ASSERT_EQ(s.kind, "search");
+    EXPECT_TRUE(seen.insert(s.searched).second) << "searched twice";
+    tp.OnResult(s, true, "");
+  }
+  FAIL() << "never finished";
+}
+
+TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
+  TaskPlanner tp(map_, likelihood_);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(s.kind, "fetch");
+  tp.OnResult(s, false, "pick: no object like 'apple_5' where it was expected");
+  const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  EXPECT_EQ(next.kind, "search");  // it looks elsewhere instead
+}
+
+}  // namespace
+}  // namespace mnemo::planner
