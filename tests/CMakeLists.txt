@@ -36,7 +36,7 @@ mnemo_add_test(NAME dds_test LABELS dds
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc
   LIBS mnemo::dds nlohmann_json::nlohmann_json)
-add_dependencies(system_test mnemo camera_source)
+add_dependencies(system_test mnemo camera_source memory planner)
 
 add_subdirectory(services)
 mnemo_add_test(NAME world_test LABELS unit

@@ -371,6 +371,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
   res.failure_reason(r.failure_reason);
   res.sim_steps(sim_->world().state().steps);
   res.travel_m(r.travel_m);
+  res.last_frame_seq(last_frame_seq_);
   res.stamp(dds::NowTime());
   PublishRobotState();
   PublishGroundTruth();

@@ -117,14 +117,15 @@ TEST(Cli, KillingTheParentStopsItsChildren) {
 namespace mnemo {
 namespace {
 
-// The README's main job, end to end on one home: services start, episodes run, JSON summary.
-TEST(Cli, RunCompletesAnEpisodeWithTheRealServices) {
+// Output of `mnemo run`: the JSON object after the progress lines.
+nlohmann::json RunJson(const std::vector<std::string>& args) {
   Subprocess::Options o;
-  o.argv = {test::BinaryPath("mnemo"), "run", "--seeds", "3-3", "--domain", std::to_string(test::TestDomain())};
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain())};
+  o.argv.insert(o.argv.end(), args.begin(), args.end());
   std::string error;
   auto p = Subprocess::Start(o, &error);
-  ASSERT_TRUE(p) << error;
-  ASSERT_EQ(p->Wait(std::chrono::seconds(120)).value_or(-1), 0);
+  EXPECT_TRUE(p) << error;
+  EXPECT_EQ(p->Wait(std::chrono::seconds(150)).value_or(-1), 0);
   std::string json;
   bool in = false;
   for (const auto& l : p->Lines()) {
@@ -132,13 +133,48 @@ TEST(Cli, RunCompletesAnEpisodeWithTheRealServices) {
     if (in) json += l + "\n";
     if (l == "}") in = false;
   }
-  const auto j = nlohmann::json::parse(json);
+  return json.empty() ? nlohmann::json() : nlohmann::json::parse(json);
+}
+
+// The README's main job end to end: camera_source, memory and planner as real processes complete
+// a rearrangement task ("Move the mug to the counter top." in home 0).
+TEST(Cli, RunCompletesARearrangementWithTheRealServices) {
+  const auto j = RunJson({"--seeds", "0-0", "--gt-detector"});
+  ASSERT_TRUE(j.is_object());
+  ASSERT_EQ(j["episodes"].size(), 1u);
+  const auto& e = j["episodes"][0];
+  EXPECT_TRUE(e["success"].get<bool>()) << e.dump();
+  EXPECT_DOUBLE_EQ(e["percent_complete"].get<double>(), 1.0);
+  EXPECT_GT(e["sim_steps"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(j["partnr"]["success_rate"].get<double>(), 1.0);
+}
+
+// The exploration tour: memory scored against the ground truth after touring every room.
+TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
+  const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});
+  ASSERT_TRUE(j.is_object());
   ASSERT_EQ(j["episodes"].size(), 1u);
   const auto& e = j["episodes"][0];
   EXPECT_EQ(e["failed_steps"], 0);
   EXPECT_GT(e["frames"].get<int>(), 10);
   EXPECT_GT(e["objects_observed"].get<int>(), 0);
-  EXPECT_LE(e["objects_observed"].get<int>(), e["objects"].get<int>());
+  ASSERT_TRUE(e["memory"].is_object());
+  EXPECT_GE(e["memory"]["node_f1"].get<double>(), 0.6);
+}
+
+TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {
+  for (const auto& [bin, arg] : std::vector<std::pair<std::string, std::string>>{
+           {"planner", "strategy=oracle"}, {"planner", "likelihood=psychic"}, {"memory", "min_sightings=0"}}) {
+    Subprocess::Options o;
+    o.argv = {test::BinaryPath(bin), "--set", arg};
+    std::string error;
+    auto p = Subprocess::Start(o, &error);
+    ASSERT_TRUE(p) << error;
+    EXPECT_EQ(p->Wait(std::chrono::seconds(30)).value_or(-1), 2) << bin << " " << arg;
+    std::string out;
+    for (const auto& l : p->Lines()) out += l;
+    EXPECT_NE(out.find(arg.substr(0, arg.find('='))), std::string::npos) << out;
+  }
 }
 
 }  // namespace

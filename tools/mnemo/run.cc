@@ -21,6 +21,8 @@
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "perception_metrics.h"
+#include "world/home.h"
+#include "world/tasks.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -38,6 +40,8 @@ struct Options {
   bool ground_truth_detector = false;
   double person_rate = 0.0;
   std::string log_level = "warn";
+  std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner)
+  std::string strategy = "lsp";
 };
 
 std::string SelfDir() {
@@ -118,6 +122,18 @@ int Run(const Options& o) {
     return 1;
   }
 
+  std::unique_ptr<Subprocess> planner_proc;
+  if (o.mode == "tasks") {
+    Subprocess::Options pl;
+    pl.argv = {bin + "/planner/planner", "--domain", std::to_string(domain), "--log-level", o.log_level, "--set",
+               "strategy=" + o.strategy};
+    pl.echo_prefix = "[planner] ";
+    planner_proc = Subprocess::Start(pl, &error);
+    if (!planner_proc || !planner_proc->WaitForLine("mnemo-ready", 30s)) {
+      std::fprintf(stderr, "mnemo run: planner did not start: %s\n", error.c_str());
+      return 1;
+    }
+  }
   dds::ParticipantOptions po;
   po.domain_id = domain;
   po.name = "mnemo/run";
@@ -144,7 +160,8 @@ int Run(const Options& o) {
   auto r6 = dds::Reader<msg::MemoryStatePubSubType>::Create(*p, dds::topics::kMemoryState, [&](const auto& m) { memory_states.Push(m); }, &error);
   auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
   auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, dds::topics::kAssignments, &error);
-  if (!r1 || !r2 || !r3 || !r4 || !r5 || !r6 || !actions || !assignments) {
+  auto tasks = dds::Writer<msg::TaskPubSubType>::Create(*p, dds::topics::kTasks, &error);
+  if (!r1 || !r2 || !r3 || !r4 || !r5 || !r6 || !actions || !assignments || !tasks) {
     std::fprintf(stderr, "mnemo run: %s\n", error.c_str());
     return 1;
   }
@@ -155,6 +172,87 @@ int Run(const Options& o) {
 
   nlohmann::json episodes = nlohmann::json::array();
   int step = 0;
+  if (o.mode == "tasks") {
+    if (!tasks->WaitForMatched(2, 20s)) {  // planner and camera_source (the judge)
+      std::fprintf(stderr, "mnemo run: planner did not match\n");
+      return 1;
+    }
+    int n = 0, succeeded = 0;
+    double pc = 0, steps_sum = 0, cycles = 0;
+    uint64_t rearr = 0, extra = 0;
+    for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
+      const world::Home home = world::GenerateHome(seed);
+      world::Rng rng(seed * 31 + 7);
+      world::Task wt;
+      const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
+      if (!world::GenerateTask(home, kind, rng, &wt)) continue;
+      const std::string episode = "home" + std::to_string(seed) + "_task";
+      msg::Task t;
+      t.robot_id(o.robot_id);
+      t.episode_id(episode);
+      t.task_id(episode);
+      t.instruction(wt.instruction);
+      for (const auto& g : wt.goals) {
+        msg::GoalPredicate mg;
+        mg.predicate(g.predicate);
+        mg.subject(g.subject);
+        mg.target(g.target);
+        mg.all(g.all);
+        t.goals().push_back(mg);
+      }
+      msg::EpisodeAssignment a;
+      a.robot_id(o.robot_id);
+      a.assignment_id(episode);
+      a.episode_id(episode);
+      a.home_seed(seed);
+      a.task(t);
+      assignments->Write(a);
+      tasks->Write(t);
+      std::fprintf(stderr, "[home %lu/%lu] %s\n", (unsigned long)(seed - first + 1), (unsigned long)(last - first + 1),
+                   wt.instruction.c_str());
+      const auto t0 = std::chrono::steady_clock::now();
+      std::optional<msg::TaskFeedback> fb;
+      for (int waited = 0; waited < 120 && !fb && !ShutdownRequested(); ++waited) {
+        fb = outcomes.WaitFor([&](const msg::TaskFeedback& f) { return f.episode_id() == episode; }, 1s);
+        const auto last_res = results.WaitFor([&](const msg::ActionResult& r) { return r.episode_id() == episode; }, 0ms);
+        if (last_res) {
+          std::fprintf(stderr, "\r  step %-3u %s %-60.60s", last_res->sim_steps(), last_res->success() ? "ok  " : "FAIL",
+                       last_res->failure_reason().c_str());
+        }
+      }
+      std::fprintf(stderr, "\n");
+      if (!fb) {
+        std::fprintf(stderr, "mnemo run: %s did not finish in 120 s\n", episode.c_str());
+        return 1;
+      }
+      ++n;
+      succeeded += fb->success();
+      pc += fb->percent_complete();
+      steps_sum += fb->sim_steps();
+      cycles += fb->planning_cycles();
+      rearr += fb->rearrangements();
+      extra += fb->extraneous_actions();
+      std::fprintf(stderr, "  %s, %.0f%% complete, %u steps, %.1f m\n", fb->success() ? "SUCCESS" : "failed",
+                   100 * fb->percent_complete(), fb->sim_steps(), fb->travel_m());
+      episodes.push_back({{"episode", episode}, {"instruction", wt.instruction}, {"success", fb->success()},
+                          {"percent_complete", fb->percent_complete()}, {"sim_steps", fb->sim_steps()},
+                          {"planning_cycles", fb->planning_cycles()}, {"travel_m", fb->travel_m()},
+                          {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+    }
+    nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", domain}, {"strategy", o.strategy},
+                          {"detector", o.ground_truth_detector ? "ground_truth" : "faulty"},
+                          {"partnr", {{"episodes", n}, {"success_rate", n ? double(succeeded) / n : 0.0},
+                                      {"percent_complete", n ? pc / n : 0.0}, {"sim_steps", n ? steps_sum / n : 0.0},
+                                      {"planning_cycles", n ? cycles / n : 0.0},
+                                      {"extraneous_actions", rearr ? double(extra) / rearr : 0.0}}},
+                          {"episodes", episodes}};
+    std::cout << out.dump(2) << std::endl;
+    actions.reset();
+    assignments.reset();
+    tasks.reset();
+    const int prc = planner_proc->Stop(), mrc = memory_proc->Stop(), crc = camera->Stop();
+    return prc == 0 && mrc == 0 && crc == 0 ? 0 : 1;
+  }
   const uint64_t total = last - first + 1;
   for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
     const std::string episode = "home" + std::to_string(seed) + "_explore";
@@ -267,6 +365,8 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--person-rate", o->person_rate, "chance per skill that the simulated person moves an object")
       ->capture_default_str();
   cmd->add_option("--log-level", o->log_level, "services' log level")->capture_default_str();
+  cmd->add_option("--mode", o->mode, "tasks (planner, PARTNR metrics) | explore (a tour of every room)")->capture_default_str();
+  cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")->capture_default_str();
   cmd->callback([o, exit_code] { *exit_code = Run(*o); });
 }
 

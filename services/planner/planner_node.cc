@@ -1,0 +1,413 @@
+#include "planner_node.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <google/protobuf/text_format.h>
+
+#include "core/shutdown.h"
+#include "dds/convert.h"
+#include "mnemo/records/likelihood.pb.h"
+
+namespace mnemo::planner {
+namespace {
+
+bool ToMsgSkill(const std::string& name, msg::Skill* out) {
+  static const std::pair<const char*, msg::Skill> kMap[] = {
+      {"navigate", msg::SKILL_NAVIGATE}, {"explore", msg::SKILL_EXPLORE}, {"open", msg::SKILL_OPEN},
+      {"close", msg::SKILL_CLOSE},       {"pick", msg::SKILL_PICK},       {"place", msg::SKILL_PLACE},
+      {"wait", msg::SKILL_WAIT},         {"done", msg::SKILL_DONE}};
+  for (const auto& [n, s] : kMap) {
+    if (name == n) {
+      *out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string RoomTypeName(msg::RoomType t) {
+  switch (t) {
+    case msg::ROOM_KITCHEN: return "kitchen";
+    case msg::ROOM_LIVING_ROOM: return "living_room";
+    case msg::ROOM_BEDROOM: return "bedroom";
+    case msg::ROOM_BATHROOM: return "bathroom";
+    default: return "room";
+  }
+}
+
+}  // namespace
+
+bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, ConfigError* error) {
+  auto fail = [&](const std::string& f, const std::string& why) {
+    *error = loader.ErrorAt(c, f, why);
+    return false;
+  };
+  planning::SearchStrategy s;
+  if (!planning::ParseStrategy(c.strategy(), &s) || s == planning::SearchStrategy::kOracle) {
+    return fail("strategy", "must be lsp, myopic-optimistic or myopic-learned");
+  }
+  if (c.likelihood() != "learned" && c.likelihood() != "table" && c.likelihood() != "uniform") {
+    return fail("likelihood", "must be learned, table or uniform");
+  }
+  if (c.likelihood() == "table" && c.likelihood_file().empty()) return fail("likelihood_file", "is required for table");
+  if (!(c.uniform_p() > 0 && c.uniform_p() <= 1)) return fail("uniform_p", "must be in (0, 1]");
+  if (!(c.search_cost_m() >= 0)) return fail("search_cost_m", "must be >= 0");
+  if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");
+  if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
+  return true;
+}
+
+std::unique_ptr<PlannerNode> PlannerNode::Create(const config::PlannerConfig& config, ServiceRuntime& runtime, std::string* error) {
+  std::unique_ptr<PlannerNode> n(new PlannerNode(config, runtime));
+  if (!n->Init(error)) return nullptr;
+  return n;
+}
+
+PlannerNode::~PlannerNode() {
+  maps_.reset();
+  memory_.reset();
+  robots_.reset();
+  tasks_.reset();
+  results_.reset();
+  policy_.reset();
+}
+
+bool PlannerNode::Init(std::string* error) {
+  planning::ParseStrategy(config_.strategy(), &options_.strategy);
+  options_.search_cost = config_.search_cost_m();
+  options_.max_steps = config_.max_steps();
+  if (config_.likelihood() == "table") {
+    auto t = planning::TableLikelihood::Load(config_.likelihood_file(), 0.02, error);
+    if (!t) return false;
+    likelihood_ = std::move(t);
+  } else if (config_.likelihood() == "learned" && !config_.likelihood_file().empty()) {
+    std::ifstream in(config_.likelihood_file());
+    std::stringstream buf;
+    buf << in.rdbuf();
+    records::LikelihoodModel model;
+    auto learned = std::make_shared<planning::LearnedLikelihood>();
+    if (!in || !google::protobuf::TextFormat::ParseFromString(buf.str(), &model) || !learned->FromProto(model, error)) {
+      *error = config_.likelihood_file() + ": not a LikelihoodModel (" + *error + ")";
+      return false;
+    }
+    likelihood_ = learned;
+  } else {
+    // Learned without a file starts uniform until the trainer's first policy update.
+    likelihood_ = std::make_shared<planning::UniformLikelihood>(config_.uniform_p());
+  }
+  auto& p = rt_.participant();
+  using namespace dds::topics;
+  actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
+  status_ = dds::Writer<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, error);
+  if (!actions_ || !status_) return false;
+  maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [this](const auto& m) { Push({Input::kMap, m}); }, error);
+  memory_ = dds::Reader<msg::MemoryStatePubSubType>::Create(p, kMemoryState, [this](const auto& m) {
+    Input in{Input::kMemory};
+    in.memory = m;
+    Push(std::move(in));
+  }, error);
+  robots_ = dds::Reader<msg::RobotStatePubSubType>::Create(p, kRobotState, [this](const auto& r) {
+    Input in{Input::kRobot};
+    in.robot = r;
+    Push(std::move(in));
+  }, error);
+  tasks_ = dds::Reader<msg::TaskPubSubType>::Create(p, kTasks, [this](const auto& t) {
+    Input in{Input::kTask};
+    in.task = t;
+    Push(std::move(in));
+  }, error);
+  results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [this](const auto& r) {
+    Input in{Input::kResult};
+    in.result = r;
+    Push(std::move(in));
+  }, error);
+  if (config_.likelihood() == "learned") {
+    policy_ = dds::Reader<msg::PolicyUpdatePubSubType>::Create(p, kPolicy, [this](const auto& u) {
+      Input in{Input::kPolicy};
+      in.policy = u;
+      Push(std::move(in));
+    }, error);
+    if (!policy_) return false;
+  }
+  return maps_ && memory_ && robots_ && tasks_ && results_;
+}
+
+void PlannerNode::Push(Input in) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(in));
+  }
+  cv_.notify_one();
+}
+
+void PlannerNode::Reject(const std::string& what, const std::string& why) {
+  rt_.counters().Add("inputs_rejected");
+  rt_.health().SetLastError(what + ": " + why);
+  rt_.log().warn("rejected {}: {}", what, why);
+}
+
+void PlannerNode::Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message) {
+  msg::TaskStatus s;
+  s.robot_id(robot);
+  s.episode_id(t.episode);
+  s.task_id(t.task ? t.task->task_id() : "");
+  s.state(state);
+  s.planning_cycles(t.planner ? t.planner->steps() : 0);
+  s.message(message);
+  s.stamp(dds::NowTime());
+  status_->Write(s);
+}
+
+void PlannerNode::MaybeStartPending(const std::string& robot, Tenant& t) {
+  if (!t.pending || !t.static_map) return;
+  const std::string& ep = t.pending->episode_id();
+  if (!ep.empty() && (ep != t.episode || ep != t.robot_episode)) return;
+  const msg::Task task = *t.pending;
+  t.pending.reset();
+  StartTask(robot, t, task);
+}
+
+bool PlannerNode::BuildMap(Tenant& t) {
+  const auto& m = *t.static_map;
+  const auto& g = m.grid();
+  geometry::OccupancyGrid grid(Eigen::Vector2d(g.origin().x(), g.origin().y()), g.resolution_m(), g.width(), g.height());
+  for (uint32_t i = 0; i < g.height(); ++i) {
+    for (uint32_t j = 0; j < g.width(); ++j) grid.Set(i, j, g.cells()[i * g.width() + j] != 0);
+  }
+  std::map<std::string, std::string> room_type;
+  for (const auto& r : m.rooms()) room_type[r.id()] = RoomTypeName(r.type());
+  std::vector<planning::ReceptacleInfo> rec;
+  for (const auto& f : m.furniture()) {
+    const Eigen::Vector3d c = dds::FromMsg(f.center()), s = dds::FromMsg(f.size());
+    rec.push_back({f.id(), f.type(), room_type[f.room_id()], Eigen::AlignedBox3d(c - s / 2, c + s / 2), f.openable()});
+  }
+  // Reachability is judged from where the robot is now: a map built before its pose is known
+  // would call everything unreachable.
+  t.map = std::make_unique<planning::ReceptacleMap>(grid, rec, t.robot_xy);
+  for (int i = 0; i < t.map->size(); ++i) {
+    if (t.map->reachable(i)) return true;
+  }
+  return false;
+}
+
+void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task& task) {
+  if (!BuildMap(t)) {
+    Reject("task " + task.task_id(), "no receptacle is reachable from the robot's position");
+    return;
+  }
+  std::vector<Goal> goals;
+  for (const auto& g : task.goals()) {
+    if (g.predicate() != "on" && g.predicate() != "within" && g.predicate() != "found") {
+      Reject("task " + task.task_id(), "goal predicate '" + g.predicate() + "' is not supported (on, within, found)");
+      return;
+    }
+    goals.push_back({g.predicate(), g.subject(), g.target(), g.all()});
+  }
+  if (goals.empty()) {
+    Reject("task " + task.task_id(), "no goals");
+    return;
+  }
+  t.task = task;
+  t.likelihood = likelihood_;  // a newer policy applies from the next episode on
+  t.planner = std::make_unique<TaskPlanner>(*t.map, *t.likelihood, options_);
+  t.planner->Reset(goals);
+  t.step_index = 0;
+  t.action_id.clear();
+  t.waiting = false;
+  rt_.counters().Add("tasks");
+  rt_.log().info("{}: task {}: {} (policy version {})", robot, task.task_id(), task.instruction(), policy_version_);
+  Status(robot, t, msg::TASK_RUNNING, task.instruction());
+  PlanNext(robot, t);
+}
+
+bool PlannerNode::MemoryCaughtUp(const Tenant& t) const {
+  if (!t.memory || t.memory->frame_seq() < t.wait_frame) return false;
+  for (const auto& e : t.memory->entities()) {
+    if (!t.wait_held.empty() && e.name() == t.wait_held) return e.state() == "held";
+    if (!t.wait_not_held.empty() && e.name() == t.wait_not_held) return e.state() != "held";
+  }
+  return t.wait_held.empty() && t.wait_not_held.empty();
+}
+
+void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
+  MemoryView view;
+  if (t.memory) {
+    for (const auto& e : t.memory->entities()) {
+      if (e.is_static()) {
+        if (e.state() == "open" || e.state() == "closed") view.open[e.name()] = e.state() == "open";
+        continue;
+      }
+      KnownObject o{e.name(), e.category(), dds::FromMsg(e.centroid()), e.state(), "", ""};
+      if (!e.relations().empty()) {
+        o.relation = e.relations()[0].predicate();
+        o.target = e.relations()[0].target();
+      }
+      view.objects.push_back(o);
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  t.step = t.planner->Next(view, t.robot_xy);
+  rt_.counters().Add("decision_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+  msg::Action a;
+  a.robot_id(robot);
+  a.episode_id(t.episode);
+  a.task_id(t.task->task_id());
+  a.action_id(t.task->task_id() + "/" + std::to_string(t.step_index));
+  a.step_index(t.step_index++);
+  a.program(planning::FormatCalls(t.step.calls));
+  a.policy_version(policy_version_);
+  for (const auto& c : t.step.calls) {
+    msg::SkillCall sc;
+    if (!ToMsgSkill(c.name, &sc.skill())) continue;
+    sc.args(c.args);
+    if (c.target_position) {
+      sc.has_target_position(true);
+      sc.target_position(dds::ToMsg(*c.target_position));
+    }
+    a.calls().push_back(sc);
+  }
+  for (const auto& p : t.step.target) {
+    msg::GoalPredicate g;
+    g.predicate(p.name);
+    g.subject(p.args.empty() ? "" : p.args[0]);
+    g.target(p.args.size() > 1 ? p.args[1] : "");
+    if (p.name == "at") {  // at(receptacle): unary on the target
+      g.target(g.subject());
+      g.subject("");
+    }
+    a.target_state().push_back(g);
+  }
+  t.action_id = a.action_id();
+  rt_.counters().Add("steps");
+  rt_.log().debug("{}: {}", robot, a.program());
+  actions_->Write(a);
+}
+
+void PlannerNode::Handle(Input& in) {
+  switch (in.kind) {
+    case Input::kMap: {
+      Tenant& t = tenants_[in.map.robot_id()];
+      if (t.static_map && t.episode == in.map.episode_id()) break;
+      const auto& g = in.map.grid();
+      if (g.cells().size() != size_t(g.width()) * g.height() || !(g.resolution_m() > 0)) {
+        Reject("static map of " + in.map.robot_id(), "grid size does not match its cells");
+        break;
+      }
+      t.static_map = in.map;
+      t.map.reset();
+      t.episode = in.map.episode_id();
+      t.memory.reset();
+      t.task.reset();
+      t.planner.reset();
+      t.action_id.clear();
+      MaybeStartPending(in.map.robot_id(), t);
+      break;
+    }
+    case Input::kRobot: {
+      Tenant& t = tenants_[in.robot.robot_id()];
+      const auto& p = in.robot.world_T_base().position();
+      if (std::isfinite(p.x()) && std::isfinite(p.y())) {
+        t.robot_xy = Eigen::Vector2d(p.x(), p.y());
+        t.robot_episode = in.robot.episode_id();
+      }
+      MaybeStartPending(in.robot.robot_id(), t);
+      break;
+    }
+    case Input::kMemory: {
+      Tenant& t = tenants_[in.memory.robot_id()];
+      if (in.memory.episode_id() != t.episode) break;
+      if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;
+      t.memory = in.memory;
+      if (t.waiting && MemoryCaughtUp(t)) {
+        t.waiting = false;
+        PlanNext(in.memory.robot_id(), t);
+      }
+      break;
+    }
+    case Input::kTask: {
+      Tenant& t = tenants_[in.task.robot_id()];
+      t.pending = in.task;  // starts once its episode's map and robot pose are in (maybe now)
+      MaybeStartPending(in.task.robot_id(), t);
+      break;
+    }
+    case Input::kResult: {
+      auto it = tenants_.find(in.result.robot_id());
+      if (it == tenants_.end() || in.result.action_id() != it->second.action_id) break;
+      Tenant& t = it->second;
+      const auto& r = in.result;
+      t.action_id.clear();
+      t.planner->OnResult(t.step, r.success(), r.failure_reason());
+      if (t.step.kind == "done" || t.planner->done()) {
+        const bool ok = t.planner->last_reason() == "goals hold" || t.planner->last_reason().rfind("found", 0) == 0;
+        Status(r.robot_id(), t, ok ? msg::TASK_SUCCEEDED : msg::TASK_FAILED, t.planner->last_reason());
+        rt_.log().info("{}: task {} ended: {}", r.robot_id(), t.task->task_id(), t.planner->last_reason());
+        if (t.step.kind != "done") PlanNext(r.robot_id(), t);  // the planner's Done step
+        else t.task.reset();
+        break;
+      }
+      t.waiting = true;
+      t.wait_frame = r.last_frame_seq();
+      t.wait_held.clear();
+      t.wait_not_held.clear();
+      if (r.success()) {
+        for (const auto& c : t.step.calls) {
+          if (c.name == "pick" && !c.args.empty()) t.wait_held = c.args[0];
+          if (c.name == "place" && !c.args.empty()) t.wait_not_held = c.args[0];
+        }
+      }
+      t.wait_deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<int64_t>(config_.memory_wait_s() * 1000));
+      if (MemoryCaughtUp(t)) {
+        t.waiting = false;
+        PlanNext(r.robot_id(), t);
+      }
+      break;
+    }
+    case Input::kPolicy: {
+      if (in.policy.model() != "likelihood" || in.policy.format() != "mnemo.records.LikelihoodModel") break;
+      records::LikelihoodModel model;
+      auto learned = std::make_shared<planning::LearnedLikelihood>();
+      std::string error;
+      if (!model.ParseFromArray(in.policy.payload().data(), static_cast<int>(in.policy.payload().size())) ||
+          !learned->FromProto(model, &error)) {
+        Reject("policy update v" + std::to_string(in.policy.version()), error.empty() ? "payload does not parse" : error);
+        break;
+      }
+      likelihood_ = learned;
+      policy_version_ = in.policy.version();
+      rt_.log().info("policy version {} ({} counts) from the next episode on", policy_version_, learned->size());
+      break;
+    }
+  }
+}
+
+int PlannerNode::Run() {
+  rt_.AnnounceReady();
+  while (!ShutdownRequested()) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return !queue_.empty(); });
+    std::deque<Input> batch;
+    batch.swap(queue_);
+    lock.unlock();
+    for (auto& in : batch) {
+      try {
+        Handle(in);
+      } catch (const std::exception& e) {
+        Reject("input", e.what());
+      }
+    }
+    // Memory that never catches up (a lost frame): plan on what it has.
+    const auto now = std::chrono::steady_clock::now();
+    for (auto& [robot, t] : tenants_) {
+      if (t.waiting && now > t.wait_deadline) {
+        t.waiting = false;
+        rt_.counters().Add("memory_wait_timeouts");
+        PlanNext(robot, t);
+      }
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace mnemo::planner

@@ -1,0 +1,97 @@
+#pragma once
+// The planner service's DDS edge. Multi-tenant by robot: per robot the static map (receptacles,
+// distances), the latest memory state, the task and a TaskPlanner. A step is published as an
+// Action; after its result the planner waits until the memory has processed the step's frames
+// (ActionResult.last_frame_seq) and its effects (held/placed), then plans the next one. A new
+// likelihood model (policy update) is taken between episodes.
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "dds/endpoint.h"
+#include "mnemo/config/planner.pb.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "service/service_runtime.h"
+#include "task_planner.h"
+
+namespace mnemo::planner {
+
+bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, ConfigError* error);
+
+class PlannerNode {
+ public:
+  static std::unique_ptr<PlannerNode> Create(const config::PlannerConfig& config, ServiceRuntime& runtime, std::string* error);
+  ~PlannerNode();
+  int Run();
+
+ private:
+  struct Tenant {
+    std::optional<msg::StaticMap> static_map;
+    std::unique_ptr<planning::ReceptacleMap> map;  // built at task start, from where the robot is
+    std::string episode;
+    std::optional<msg::MemoryState> memory;
+    Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
+    std::string robot_episode;           // the episode robot_xy belongs to
+    std::optional<msg::Task> task;       // the task being worked on
+    std::optional<msg::Task> pending;    // arrived before the map
+    std::unique_ptr<TaskPlanner> planner;
+    std::shared_ptr<const planning::LikelihoodProvider> likelihood;  // fixed for the episode
+    Step step;                           // in flight
+    std::string action_id;               // in flight, empty when none
+    int step_index = 0;
+    // Waiting for the memory to catch up after a result.
+    bool waiting = false;
+    uint64_t wait_frame = 0;
+    std::string wait_held;               // object that must be held (after a pick)
+    std::string wait_not_held;           // object that must not be held (after a place)
+    std::chrono::steady_clock::time_point wait_deadline;
+  };
+  struct Input {
+    enum Kind { kMap, kMemory, kRobot, kTask, kResult, kPolicy } kind;
+    msg::StaticMap map;
+    msg::MemoryState memory;
+    msg::RobotState robot;
+    msg::Task task;
+    msg::ActionResult result;
+    msg::PolicyUpdate policy;
+  };
+  PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {}
+  bool Init(std::string* error);
+  void Push(Input in);
+  void Handle(Input& in);
+  void StartTask(const std::string& robot, Tenant& t, const msg::Task& task);
+  bool BuildMap(Tenant& t);
+  /// Starts the pending task once its episode's map and robot pose are both in.
+  void MaybeStartPending(const std::string& robot, Tenant& t);
+  void PlanNext(const std::string& robot, Tenant& t);
+  bool MemoryCaughtUp(const Tenant& t) const;
+  void Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message);
+  void Reject(const std::string& what, const std::string& why);
+
+  config::PlannerConfig config_;
+  ServiceRuntime& rt_;
+  PlannerOptions options_;
+  std::shared_ptr<const planning::LikelihoodProvider> likelihood_;  // the newest
+  uint32_t policy_version_ = 0;
+  std::map<std::string, Tenant> tenants_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Input> queue_;
+  std::unique_ptr<dds::Writer<msg::ActionPubSubType>> actions_;
+  std::unique_ptr<dds::Writer<msg::TaskStatusPubSubType>> status_;
+  std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
+  std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
+  std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots_;
+  std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
+  std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
+  std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;
+};
+
+}  // namespace mnemo::planner
