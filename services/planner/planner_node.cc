@@ -51,6 +51,9 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
     return fail("likelihood", "must be learned, table or uniform");
   }
   if (c.likelihood() == "table" && c.likelihood_file().empty()) return fail("likelihood_file", "is required for table");
+  if (!c.likelihood_file().empty() && !std::ifstream(c.likelihood_file())) {
+    return fail("likelihood_file", "cannot open '" + c.likelihood_file() + "'");
+  }
   if (!(c.uniform_p() > 0 && c.uniform_p() <= 1)) return fail("uniform_p", "must be in (0, 1]");
   if (!(c.search_cost_m() >= 0)) return fail("search_cost_m", "must be >= 0");
   if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");

@@ -12,6 +12,7 @@
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
+#include "inbox.h"
 #include "test_support.h"
 
 namespace mnemo::dds {
@@ -29,22 +30,8 @@ std::unique_ptr<Participant> MakeParticipant(const std::string& name) {
   return p;
 }
 
-// Collects samples and lets the test wait until enough arrived.
 template <class T>
-struct Inbox {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<T> items;
-  void Push(const T& t) {
-    std::lock_guard<std::mutex> lock(m);
-    items.push_back(t);
-    cv.notify_all();
-  }
-  bool WaitFor(size_t n, std::chrono::milliseconds timeout = 10s) {
-    std::unique_lock<std::mutex> lock(m);
-    return cv.wait_for(lock, timeout, [&] { return items.size() >= n; });
-  }
-};
+using Inbox = test::Inbox<T>;
 
 TEST(Endpoints, EventTopicDeliversEverySampleInOrder) {
   auto pub = MakeParticipant("pub");
@@ -68,8 +55,9 @@ TEST(Endpoints, EventTopicDeliversEverySampleInOrder) {
     a.program("navigate(\"counter_3\")");
     ASSERT_TRUE(writer->Write(a));
   }
-  ASSERT_TRUE(inbox.WaitFor(kCount));
-  for (int i = 0; i < kCount; ++i) EXPECT_EQ(inbox.items[i].step_index(), static_cast<uint32_t>(i));
+  ASSERT_TRUE(inbox.WaitForCount(kCount));
+  const auto items = inbox.Items();
+  for (int i = 0; i < kCount; ++i) EXPECT_EQ(items[i].step_index(), static_cast<uint32_t>(i));
   EXPECT_EQ(reader->lost(), 0);
 }
 
@@ -94,12 +82,12 @@ TEST(Endpoints, StateTopicGivesLateJoinerTheLastValuePerKey) {
   auto reader = Reader<msg::RobotStatePubSubType>::Create(
       *sub, topics::kRobotState, [&](const msg::RobotState& s) { inbox.Push(s); }, &error);
   ASSERT_TRUE(reader) << error;
-  ASSERT_TRUE(inbox.WaitFor(2));
+  ASSERT_TRUE(inbox.WaitForCount(2));
   std::map<std::string, uint32_t> last;
-  for (const auto& s : inbox.items) last[s.robot_id()] = s.sim_steps();
+  for (const auto& s : inbox.Items()) last[s.robot_id()] = s.sim_steps();
   EXPECT_EQ(last["alpha"], 3u);
   EXPECT_EQ(last["beta"], 42u);
-  EXPECT_EQ(inbox.items.size(), 2u);  // keep last 1 per key: the older alpha values are gone
+  EXPECT_EQ(inbox.Items().size(), 2u);  // keep last 1 per key: the older alpha values are gone
 }
 
 TEST(Endpoints, FullSizeFrameArrivesIntact) {
@@ -127,8 +115,8 @@ TEST(Endpoints, FullSizeFrameArrivesIntact) {
   f.detections().push_back(d);
   f.world_T_camera(ToMsg(Eigen::Isometry3d(Eigen::Translation3d(1.0, 2.0, 1.2))));
   ASSERT_TRUE(writer->Write(f));
-  ASSERT_TRUE(inbox.WaitFor(1));
-  const auto& got = inbox.items[0];
+  ASSERT_TRUE(inbox.WaitForCount(1));
+  const auto got = inbox.Items()[0];
   EXPECT_EQ(got.seq(), 7u);
   EXPECT_EQ(got.color(), f.color());
   EXPECT_EQ(got.depth(), f.depth());

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "bench_util.h"
+#include "episode_runner.h"
 #include "geometric_proposer.h"
 #include "perception_metrics.h"
 #include "sim_source.h"
@@ -19,14 +20,6 @@ struct Options {
   int synthetic_trials = 300;
   int min_sightings = 1;  // for the faulty detector
 };
-
-std::vector<memory::Furniture> FurnitureOf(const world::Home& home) {
-  std::vector<memory::Furniture> out;
-  for (const auto& f : home.furniture) {
-    out.push_back({f.id, f.type, home.rooms[f.room].id, f.box, f.openable, false});
-  }
-  return out;
-}
 
 struct RunResult {
   memory::MetricsOverTime metrics;
@@ -50,21 +43,9 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
   camera_source::SimSource* sim_ptr = nullptr;
   auto sink = [&](const camera_source::SimFrame& f) {
     if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
-    memory::FrameView view;
-    view.width = f.image.width;
-    view.height = f.image.height;
-    view.fx = f.camera.fx;
-    view.fy = f.camera.fy;
-    view.cx = f.camera.cx;
-    view.cy = f.camera.cy;
-    view.depth = f.image.depth_mm.data();
-    view.world_T_camera = f.world_T_camera;  // the noisy pose the robot believes
-    view.seq = f.seq;
-    std::vector<memory::DetectionView> dets;
-    for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
     memory::FrameReport rep;
     std::string error;
-    r->update_ms.push_back(TimeMs([&] { prop.ProcessFrame(&mem, view, dets, f.mask.data(), &rep, &error); }));
+    r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
     for (const auto& op : rep.ops) {
       r->adds += op.kind == memory::OpKind::kAdd;
       r->updates += op.kind == memory::OpKind::kUpdate;
@@ -84,7 +65,7 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
   };
   camera_source::SimSource sim(so, sink);
   sim_ptr = &sim;
-  mem.Reset(FurnitureOf(sim.home()));
+  mem.Reset(StaticFurniture(sim.home()));
   sim.EmitCurrentView();
   // Explore every room, then every room again backwards: the second pass sees what the person moved.
   std::vector<std::string> rooms;

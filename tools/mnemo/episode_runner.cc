@@ -8,6 +8,29 @@
 
 namespace mnemo::tools {
 
+bool FeedFrame(const camera_source::SimFrame& f, memory::Memory* memory, memory::GeometricProposer* proposer,
+               memory::FrameReport* report, std::string* error) {
+  memory::FrameView view;
+  view.width = f.image.width;
+  view.height = f.image.height;
+  view.fx = f.camera.fx;
+  view.fy = f.camera.fy;
+  view.cx = f.camera.cx;
+  view.cy = f.camera.cy;
+  view.depth = f.image.depth_mm.data();
+  view.world_T_camera = f.world_T_camera;  // the noisy pose the robot believes
+  view.seq = f.seq;
+  std::vector<memory::DetectionView> dets;
+  for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
+  return proposer->ProcessFrame(memory, view, dets, f.mask.data(), report, error);
+}
+
+std::vector<memory::Furniture> StaticFurniture(const world::Home& home) {
+  std::vector<memory::Furniture> out;
+  for (const auto& f : home.furniture) out.push_back({f.id, f.type, home.rooms[f.room].id, f.box, f.openable, false});
+  return out;
+}
+
 EpisodeOutcome RunEpisode(const EpisodeSpec& spec, const planning::LikelihoodProvider& likelihood) {
   camera_source::SimOptions so;
   so.home_seed = spec.home_seed;
@@ -18,28 +41,12 @@ EpisodeOutcome RunEpisode(const EpisodeSpec& spec, const planning::LikelihoodPro
   bool ready = false;
   auto sink = [&](const camera_source::SimFrame& f) {
     if (!ready) return;
-    memory::FrameView view;
-    view.width = f.image.width;
-    view.height = f.image.height;
-    view.fx = f.camera.fx;
-    view.fy = f.camera.fy;
-    view.cx = f.camera.cx;
-    view.cy = f.camera.cy;
-    view.depth = f.image.depth_mm.data();
-    view.world_T_camera = f.world_T_camera;
-    view.seq = f.seq;
-    std::vector<memory::DetectionView> dets;
-    for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
     memory::FrameReport rep;
     std::string error;
-    prop.ProcessFrame(&mem, view, dets, f.mask.data(), &rep, &error);
+    FeedFrame(f, &mem, &prop, &rep, &error);
   };
   camera_source::SimSource sim(so, sink);
-  std::vector<memory::Furniture> furniture;
-  for (const auto& f : sim.home().furniture) {
-    furniture.push_back({f.id, f.type, sim.home().rooms[f.room].id, f.box, f.openable, false});
-  }
-  mem.Reset(furniture);
+  mem.Reset(StaticFurniture(sim.home()));
   ready = true;
   sim.SetTask(spec.task);
   sim.EmitCurrentView();

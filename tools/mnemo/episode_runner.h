@@ -27,6 +27,13 @@ struct EpisodeSpec {
   planner::PlannerOptions planner;
 };
 
+/// Hands one simulated frame to the memory's proposer, as the memory service does with a Frame.
+bool FeedFrame(const camera_source::SimFrame& frame, memory::Memory* memory, memory::GeometricProposer* proposer,
+               memory::FrameReport* report, std::string* error);
+
+/// The memory's M^0 for a generated home: its furniture, as the static map describes it.
+std::vector<memory::Furniture> StaticFurniture(const world::Home& home);
+
 /// `likelihood` is borrowed.
 EpisodeOutcome RunEpisode(const EpisodeSpec& spec, const planning::LikelihoodProvider& likelihood);
 

@@ -14,6 +14,7 @@
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "frame_codec.h"
+#include "inbox.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -22,32 +23,7 @@ namespace {
 using namespace std::chrono_literals;
 
 template <class T>
-struct Inbox {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<T> items;
-  void Push(const T& t) {
-    std::lock_guard<std::mutex> lock(m);
-    items.push_back(t);
-    cv.notify_all();
-  }
-  // Waits for an item matching `pred`; a copy of it.
-  template <class P>
-  std::optional<T> WaitFor(P pred, std::chrono::milliseconds timeout = 20s) {
-    std::unique_lock<std::mutex> lock(m);
-    std::optional<T> found;
-    cv.wait_for(lock, timeout, [&] {
-      for (const auto& i : items) {
-        if (pred(i)) {
-          found = i;
-          return true;
-        }
-      }
-      return false;
-    });
-    return found;
-  }
-};
+using Inbox = test::Inbox<T>;
 
 msg::Action MakeAction(const std::string& id, msg::Skill skill, std::vector<std::string> args) {
   msg::Action a;

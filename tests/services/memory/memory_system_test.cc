@@ -15,6 +15,7 @@
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "perception_metrics.h"
+#include "inbox.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -23,31 +24,7 @@ namespace {
 using namespace std::chrono_literals;
 
 template <class T>
-struct Inbox {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<T> items;
-  void Push(const T& t) {
-    std::lock_guard<std::mutex> lock(m);
-    items.push_back(t);
-    cv.notify_all();
-  }
-  template <class P>
-  std::optional<T> WaitLast(P pred, std::chrono::milliseconds timeout = 30s) {
-    std::unique_lock<std::mutex> lock(m);
-    std::optional<T> found;
-    cv.wait_for(lock, timeout, [&] {
-      for (auto it = items.rbegin(); it != items.rend(); ++it) {
-        if (pred(*it)) {
-          found = *it;
-          return true;
-        }
-      }
-      return false;
-    });
-    return found;
-  }
-};
+using Inbox = test::Inbox<T>;
 
 memory::GraphScores Score(const msg::MemoryState& ms, const msg::GroundTruth& gt) {
   std::map<uint32_t, memory::Entity> ents;
@@ -99,7 +76,7 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
   auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, dds::topics::kAssignments, &error);
   ASSERT_TRUE(r1 && r2 && r3 && r4 && actions && assignments) << error;
-  const auto map = maps.WaitLast([](const auto&) { return true; });
+  const auto map = maps.WaitFor([](const auto&) { return true; });
   ASSERT_TRUE(map);
   ASSERT_TRUE(actions->WaitForMatched(2, 20s));  // camera_source and memory
 
@@ -113,11 +90,11 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
     c.args({room.id()});
     a.calls().push_back(c);
     ASSERT_TRUE(actions->Write(a));
-    ASSERT_TRUE(results.WaitLast([&](const msg::ActionResult& r) { return r.action_id() == a.action_id(); }));
+    ASSERT_TRUE(results.WaitFor([&](const msg::ActionResult& r) { return r.action_id() == a.action_id(); }));
   }
-  const auto gt = truth.WaitLast([](const msg::GroundTruth& g) { return g.observed_ids().size() > 5; });
+  const auto gt = truth.WaitFor([](const msg::GroundTruth& g) { return g.observed_ids().size() > 5; });
   ASSERT_TRUE(gt);
-  const auto ms = states.WaitLast([&](const msg::MemoryState& s) { return s.frame_seq() >= gt->frame_seq() && s.version() > 0; });
+  const auto ms = states.WaitFor([&](const msg::MemoryState& s) { return s.frame_seq() >= gt->frame_seq() && s.version() > 0; });
   ASSERT_TRUE(ms);
   const auto score = Score(*ms, *gt);
   EXPECT_GE(score.node_f1(), 0.85) << "tp " << score.tp_nodes << " of gt " << score.gt_nodes << ", pred " << score.pred_nodes;
@@ -125,13 +102,10 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
 
   // Restart the memory process: it resumes from disk and republishes the same memory.
   EXPECT_EQ(memory->Stop(), 0);
-  {
-    std::lock_guard<std::mutex> lock(states.m);
-    states.items.clear();  // only what the new process publishes counts
-  }
+  states.Clear();  // only what the new process publishes counts
   memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir});
   ASSERT_TRUE(memory);
-  const auto resumed = states.WaitLast([&](const msg::MemoryState& s) {
+  const auto resumed = states.WaitFor([&](const msg::MemoryState& s) {
     return s.episode_id() == ms->episode_id() && s.version() >= ms->version() && s.entities().size() == ms->entities().size();
   });
   ASSERT_TRUE(resumed) << "no resumed state with version " << ms->version();
@@ -144,9 +118,9 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   as.home_seed(6);
   ASSERT_TRUE(assignments->WaitForMatched(1, 20s));
   ASSERT_TRUE(assignments->Write(as));
-  const auto fresh = states.WaitLast([](const msg::MemoryState& s) { return s.episode_id() == "episode_2"; });
+  const auto fresh = states.WaitFor([](const msg::MemoryState& s) { return s.episode_id() == "episode_2"; });
   ASSERT_TRUE(fresh);
-  const auto map2 = maps.WaitLast([](const msg::StaticMap& m) { return m.episode_id() == "episode_2"; });
+  const auto map2 = maps.WaitFor([](const msg::StaticMap& m) { return m.episode_id() == "episode_2"; });
   ASSERT_TRUE(map2);
   size_t statics = 0;
   for (const auto& e : fresh->entities()) statics += e.is_static();

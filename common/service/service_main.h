@@ -1,0 +1,47 @@
+#pragma once
+// The whole main() of a service: flags, config (exit 2 naming file, line and field on a bad
+// one), runtime, node, run, clean shutdown. A service's main.cc is one call:
+//   return mnemo::RunServiceMain<config::MemoryConfig, memory::MemoryNode>(argc, argv, "memory",
+//                                                                         "...", memory::ValidateConfig);
+#include <cstdio>
+#include <string>
+
+#include "core/shutdown.h"
+#include "service/service_runtime.h"
+
+namespace mnemo {
+
+template <class Config, class Node, class Validate>
+int RunServiceMain(int argc, char** argv, const char* name, const char* description, Validate validate) {
+  InstallShutdownHandler();  // first: every thread started later inherits the blocked signals
+  CLI::App app{description};
+  ServiceArgs args;
+  AddServiceFlags(app, &args);
+  CLI11_PARSE(app, argc, argv);
+  Config config;
+  ConfigLoader loader;
+  ConfigError error;
+  if (!LoadServiceConfig(args, &config, &loader, &error) || !validate(config, loader, &error)) {
+    std::fprintf(stderr, "%s: %s\n", name, error.ToString().c_str());
+    return kExitConfigError;
+  }
+  std::string err;
+  auto runtime = ServiceRuntime::Create(name, config.service(), &err);
+  if (!runtime) {
+    std::fprintf(stderr, "%s: %s\n", name, err.c_str());
+    return kExitFailure;
+  }
+  int rc = kExitFailure;
+  {
+    auto node = Node::Create(config, *runtime, &err);  // destroyed before the runtime
+    if (!node) {
+      runtime->log().critical("{}", err);
+      return kExitFailure;
+    }
+    rc = node->Run();
+  }
+  runtime->log().info("stopped");
+  return rc;
+}
+
+}  // namespace mnemo
