@@ -14,6 +14,7 @@ TaskPlanner::TaskPlanner(const planning::ReceptacleMap& map, const planning::Lik
 void TaskPlanner::Reset(const std::vector<Goal>& goals) {
   goals_ = goals;
   searched_.clear();
+  pass_ = 1;
   unreachable_objects_.clear();
   steps_ = failures_ = 0;
   done_ = false;
@@ -80,6 +81,11 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
     const double p = likelihood_.P(r.room_type, r.type, type);
     mass += p;
     unsearched.push_back({i, p, options_.search_cost + (r.container ? options_.search_cost : 0.0), from_robot[i]});
+  }
+  if (unsearched.empty() && !all && pass_ < options_.search_passes) {
+    ++pass_;
+    searched_.clear();
+    return Search(type, from_robot, all);
   }
   if (unsearched.empty() || (all && mass < options_.all_search_mass)) return std::nullopt;
   static const std::vector<int> kNone;

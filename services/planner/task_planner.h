@@ -58,6 +58,9 @@ struct PlannerOptions {
   /// "all" goals: keep searching while the expected number of further instances in the
   /// unsearched receptacles is at least this.
   double all_search_mass = 0.03;
+  /// A detector misses things: when every receptacle was searched in vain, search them all once
+  /// more (a second look is no re-search of a place known empty, just of one looked at badly).
+  int search_passes = 2;
   int max_steps = 60;
   int max_consecutive_failures = 6;
 };
@@ -92,6 +95,7 @@ class TaskPlanner {
   PlannerOptions options_;
   std::vector<Goal> goals_;
   std::set<int> searched_;
+  int pass_ = 1;
   std::set<std::string> unreachable_objects_;  // picks that failed
   std::map<std::string, std::vector<int>> truth_;
   int steps_ = 0, failures_ = 0;

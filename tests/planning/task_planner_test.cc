@@ -55,8 +55,10 @@ TEST_F(PlannerTest, SearchesTheLikelyContainerThenFetchesAndDelivers) {
   EXPECT_EQ(tp.last_reason(), "goals hold");
 }
 
-TEST_F(PlannerTest, NeverSearchesAReceptacleTwiceAndGivesUpWhenAllAreSearched) {
-  TaskPlanner tp(map_, likelihood_);
+TEST_F(PlannerTest, NeverSearchesAReceptacleTwiceInAPassAndGivesUpAfterThePasses) {
+  PlannerOptions one_pass;
+  one_pass.search_passes = 1;
+  TaskPlanner tp(map_, likelihood_, one_pass);
   tp.Reset({{"on", "Apple", "DiningTable", false}});
   MemoryView m;
   std::set<int> seen;
@@ -72,6 +74,21 @@ TEST_F(PlannerTest, NeverSearchesAReceptacleTwiceAndGivesUpWhenAllAreSearched) {
     tp.OnResult(s, true, "");
   }
   FAIL() << "never finished";
+}
+
+TEST_F(PlannerTest, ASecondPassLooksAgainWhereTheDetectorMayHaveMissed) {
+  TaskPlanner tp(map_, likelihood_);  // two passes by default
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  std::map<int, int> times;
+  for (int k = 0; k < 10; ++k) {
+    const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
+    if (s.kind == "done") break;
+    ++times[s.searched];
+    tp.OnResult(s, true, "");
+  }
+  ASSERT_EQ(times.size(), 3u);
+  for (const auto& [r, n] : times) EXPECT_EQ(n, 2) << "receptacle " << r;
 }
 
 TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
