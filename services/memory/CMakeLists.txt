@@ -5,5 +5,10 @@ add_library(mnemo::memory_core ALIAS memory_core)
 target_include_directories(memory_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(memory_core PUBLIC Eigen3::Eigen mnemo::core mnemo::proto PRIVATE Ceres::ceres mnemo::warnings)
 
+# memory_msg: the core's view of its DDS messages (metrics of a published state).
+add_library(memory_msg memory_msg.cc)
+add_library(mnemo::memory_msg ALIAS memory_msg)
+target_link_libraries(memory_msg PUBLIC memory_core mnemo::dds PRIVATE mnemo::warnings)
+
 add_executable(memory main.cc memory_node.cc)
 target_link_libraries(memory PRIVATE memory_core mnemo::service mnemo::dds mnemo::warnings)

@@ -12,7 +12,7 @@
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
-#include "inbox.h"
+#include "core/inbox.h"
 #include "test_support.h"
 
 namespace mnemo::dds {
@@ -31,7 +31,7 @@ std::unique_ptr<Participant> MakeParticipant(const std::string& name) {
 }
 
 template <class T>
-using Inbox = test::Inbox<T>;
+using Inbox = mnemo::Inbox<T>;
 
 TEST(Endpoints, EventTopicDeliversEverySampleInOrder) {
   auto pub = MakeParticipant("pub");

@@ -12,5 +12,5 @@ mnemo_add_test(NAME memory_test LABELS unit
   LIBS mnemo::memory_core)
 mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
   SOURCES memory/memory_system_test.cc
-  LIBS mnemo::dds mnemo::memory_core)
+  LIBS mnemo::dds mnemo::memory_msg)
 add_dependencies(memory_system_test camera_source memory)

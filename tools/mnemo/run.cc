@@ -20,7 +20,8 @@
 #include "dds/endpoint.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
-#include "perception_metrics.h"
+#include "core/inbox.h"
+#include "memory_msg.h"
 #include "world/home.h"
 #include "world/tasks.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -53,36 +54,8 @@ std::string SelfDir() {
   return p.substr(0, p.rfind('/'));
 }
 
-// The latest sample per predicate, with a wait. Callbacks push; the driver waits.
 template <class T>
-class Latest {
- public:
-  void Push(const T& t) {
-    std::lock_guard<std::mutex> lock(m_);
-    items_.push_back(t);
-    cv_.notify_all();
-  }
-  template <class P>
-  std::optional<T> WaitFor(P pred, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(m_);
-    std::optional<T> out;
-    cv_.wait_for(lock, timeout, [&] {
-      for (auto it = items_.rbegin(); it != items_.rend(); ++it) {
-        if (pred(*it)) {
-          out = *it;
-          return true;
-        }
-      }
-      return ShutdownRequested();
-    });
-    return out;
-  }
-
- private:
-  std::mutex m_;
-  std::condition_variable cv_;
-  std::vector<T> items_;
-};
+using Latest = Inbox<T>;  // newest matching sample, waited for
 
 int Run(const Options& o) {
   uint64_t first, last;
@@ -311,30 +284,7 @@ int Run(const Options& o) {
         [&](const msg::MemoryState& m) { return m.episode_id() == episode && m.frame_seq() >= last_frame; }, 10s);
     nlohmann::json mem = nullptr;
     if (ms && gt) {
-      memory::Memory m;
-      std::map<uint32_t, memory::Entity> ents;
-      for (const auto& e : ms->entities()) {
-        memory::Entity x;
-        x.id = e.id();
-        x.name = e.name();
-        x.category = e.category();
-        x.centroid = dds::FromMsg(e.centroid());
-        x.is_static = e.is_static();
-        if (!e.relations().empty()) {
-          x.relation = e.relations()[0].predicate();
-          x.target = e.relations()[0].target();
-        }
-        ents[x.id] = x;
-      }
-      m.Restore({}, ents, 0, ms->version());
-      std::vector<memory::GroundTruthObject> observable;
-      std::set<std::string> seen(gt->observed_ids().begin(), gt->observed_ids().end());
-      for (const auto& obj : gt->objects()) {
-        if (!seen.count(obj.id()) || obj.relation() == msg::REL_HELD) continue;
-        observable.push_back({obj.id(), obj.type(), dds::FromMsg(obj.position()), obj.relation() == msg::REL_IN ? "in" : "on",
-                              obj.parent_id()});
-      }
-      const auto sc = memory::ScoreGraph(m, observable);
+      const auto sc = memory::ScoreMemoryState(*ms, *gt);
       mem = {{"entities", ms->entities().size()}, {"version", ms->version()}, {"node_f1", sc.node_f1()},
              {"edge_f1", sc.edge_f1()}, {"node_precision", sc.node_precision()}, {"node_recall", sc.node_recall()}};
     }

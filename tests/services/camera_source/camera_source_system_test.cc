@@ -14,7 +14,7 @@
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "frame_codec.h"
-#include "inbox.h"
+#include "core/inbox.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -23,7 +23,7 @@ namespace {
 using namespace std::chrono_literals;
 
 template <class T>
-using Inbox = test::Inbox<T>;
+using Inbox = mnemo::Inbox<T>;
 
 msg::Action MakeAction(const std::string& id, msg::Skill skill, std::vector<std::string> args) {
   msg::Action a;

@@ -14,8 +14,8 @@
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
-#include "perception_metrics.h"
-#include "inbox.h"
+#include "memory_msg.h"
+#include "core/inbox.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -24,33 +24,7 @@ namespace {
 using namespace std::chrono_literals;
 
 template <class T>
-using Inbox = test::Inbox<T>;
-
-memory::GraphScores Score(const msg::MemoryState& ms, const msg::GroundTruth& gt) {
-  std::map<uint32_t, memory::Entity> ents;
-  for (const auto& e : ms.entities()) {
-    memory::Entity x;
-    x.id = e.id();
-    x.category = e.category();
-    x.centroid = dds::FromMsg(e.centroid());
-    x.is_static = e.is_static();
-    if (!e.relations().empty()) {
-      x.relation = e.relations()[0].predicate();
-      x.target = e.relations()[0].target();
-    }
-    ents[x.id] = x;
-  }
-  memory::Memory m;
-  m.Restore({}, ents, 0, 0);
-  std::set<std::string> seen(gt.observed_ids().begin(), gt.observed_ids().end());
-  std::vector<memory::GroundTruthObject> obs;
-  for (const auto& o : gt.objects()) {
-    if (seen.count(o.id()) && o.relation() != msg::REL_HELD) {
-      obs.push_back({o.id(), o.type(), dds::FromMsg(o.position()), o.relation() == msg::REL_IN ? "in" : "on", o.parent_id()});
-    }
-  }
-  return memory::ScoreGraph(m, obs);
-}
+using Inbox = mnemo::Inbox<T>;
 
 TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   const std::string domain = std::to_string(test::TestDomain());
@@ -96,7 +70,7 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   ASSERT_TRUE(gt);
   const auto ms = states.WaitFor([&](const msg::MemoryState& s) { return s.frame_seq() >= gt->frame_seq() && s.version() > 0; });
   ASSERT_TRUE(ms);
-  const auto score = Score(*ms, *gt);
+  const auto score = memory::ScoreMemoryState(*ms, *gt);
   EXPECT_GE(score.node_f1(), 0.85) << "tp " << score.tp_nodes << " of gt " << score.gt_nodes << ", pred " << score.pred_nodes;
   EXPECT_GE(score.edge_f1(), 0.8);
 

@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-namespace mnemo::test {
+namespace mnemo {
 
 template <class T>
 class Inbox {
@@ -53,4 +53,4 @@ class Inbox {
   std::vector<T> items_;
 };
 
-}  // namespace mnemo::test
+}  // namespace mnemo
