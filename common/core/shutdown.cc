@@ -36,6 +36,10 @@ void SignalThread(sigset_t set) {
 void InstallShutdownHandler() {
   static std::once_flag once;
   std::call_once(once, [] {
+    // A closed stdout (the launcher died) must not kill the process mid-write: with SIGPIPE
+    // ignored the write fails instead, and the process still shuts down cleanly, removing its
+    // shared-memory segments.
+    signal(SIGPIPE, SIG_IGN);
     sigset_t set;
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
