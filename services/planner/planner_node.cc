@@ -379,6 +379,7 @@ void PlannerNode::Handle(Input& in) {
       }
       likelihood_ = learned;
       policy_version_ = in.policy.version();
+      rt_.counters().Get("policy_version") = policy_version_;
       rt_.log().info("policy version {} ({} counts) from the next episode on", policy_version_, learned->size());
       break;
     }

@@ -14,3 +14,7 @@ mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
   SOURCES memory/memory_system_test.cc
   LIBS mnemo::dds mnemo::memory_msg)
 add_dependencies(memory_system_test camera_source memory)
+mnemo_add_test(NAME planner_system_test LABELS system TIMEOUT 120
+  SOURCES planner/planner_system_test.cc
+  LIBS mnemo::dds mnemo::planning)
+add_dependencies(planner_system_test planner)

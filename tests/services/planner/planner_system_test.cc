@@ -1,0 +1,65 @@
+// The planner process takes a learned likelihood model as a versioned policy update, and refuses
+// a malformed one with a counted rejection.
+#include <gtest/gtest.h>
+
+#include "core/inbox.h"
+#include "dds/endpoint.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "mnemo/records/likelihood.pb.h"
+#include "planning/likelihood.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+int64_t CounterOf(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return -1;
+}
+
+TEST(PlannerSystem, AcceptsAVersionedPolicyUpdateAndRejectsAMalformedOne) {
+  auto planner = test::StartReady({"planner", "--domain", std::to_string(test::TestDomain()), "--set", "likelihood=learned",
+                                   "--set", "service.health_period_s=0.2"});
+  ASSERT_TRUE(planner);
+  dds::ParticipantOptions po;
+  po.domain_id = test::TestDomain();
+  std::string error;
+  auto p = dds::Participant::Create(po, &error);
+  ASSERT_TRUE(p) << error;
+  Inbox<msg::Health> health;
+  auto reader = dds::Reader<msg::HealthPubSubType>::Create(*p, dds::topics::kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto writer = dds::Writer<msg::PolicyUpdatePubSubType>::Create(*p, dds::topics::kPolicy, &error);
+  ASSERT_TRUE(reader && writer) << error;
+  ASSERT_TRUE(writer->WaitForMatched(1, 20s));
+
+  planning::LearnedLikelihood model;
+  model.Observe("kitchen", "Fridge", "Apple", true);
+  records::LikelihoodModel proto;
+  model.ToProto(&proto);
+  std::string bytes;
+  ASSERT_TRUE(proto.SerializeToString(&bytes));
+  msg::PolicyUpdate u;
+  u.model("likelihood");
+  u.version(7);
+  u.format("mnemo.records.LikelihoodModel");
+  u.payload(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+  ASSERT_TRUE(writer->Write(u));
+  EXPECT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "planner" && CounterOf(h, "policy_version") == 7; }));
+
+  u.version(8);
+  u.payload(std::vector<uint8_t>{0xff, 0x01, 0x02});
+  ASSERT_TRUE(writer->Write(u));
+  EXPECT_TRUE(health.WaitFor([](const msg::Health& h) { return CounterOf(h, "inputs_rejected") >= 1; }));
+  const auto last = health.WaitFor([](const msg::Health& h) { return CounterOf(h, "inputs_rejected") >= 1; });
+  ASSERT_TRUE(last);
+  EXPECT_EQ(CounterOf(*last, "policy_version"), 7);  // the bad one did not replace the good one
+  EXPECT_EQ(planner->Stop(), 0);
+}
+
+}  // namespace
+}  // namespace mnemo
