@@ -71,6 +71,7 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   const auto ms = states.WaitFor([&](const msg::MemoryState& s) { return s.frame_seq() >= gt->frame_seq() && s.version() > 0; });
   ASSERT_TRUE(ms);
   const auto score = memory::ScoreMemoryState(*ms, *gt);
+  std::printf("memory node F1 %.3f edge F1 %.3f\n", score.node_f1(), score.edge_f1());
   EXPECT_GE(score.node_f1(), 0.85) << "tp " << score.tp_nodes << " of gt " << score.gt_nodes << ", pred " << score.pred_nodes;
   EXPECT_GE(score.edge_f1(), 0.8);
 
