@@ -1,9 +1,9 @@
 #include "planning/likelihood.h"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "core/text_file.h"
 #include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::planning {
@@ -69,28 +69,20 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
 }
 
 std::unique_ptr<TableLikelihood> TableLikelihood::Load(const std::string& path, double default_p, std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open";
-    return nullptr;
-  }
   auto t = std::make_unique<TableLikelihood>();
   t->default_p_ = default_p;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
+  const bool ok = ForEachDataLine(path, [&](const std::string& line, std::string* why) {
     std::istringstream ss(line);
     std::string rec, obj, extra;
     double p;
     if (!(ss >> rec >> obj >> p) || (ss >> extra) || !(p >= 0 && p <= 1)) {
-      *error = path + ":" + std::to_string(n) + ": expected 'ReceptacleType ObjectType p' with p in [0, 1]";
-      return nullptr;
+      *why = "expected 'ReceptacleType ObjectType p' with p in [0, 1]";
+      return false;
     }
     t->p_[{rec, obj}] = p;
-  }
-  return t;
+    return true;
+  }, error);
+  return ok ? std::move(t) : nullptr;
 }
 
 double TableLikelihood::P(const std::string&, const std::string& rec, const std::string& obj) const {

@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "core/text_file.h"
 
 namespace mnemo::camera_source {
 namespace {
@@ -15,29 +16,19 @@ namespace {
 struct Stamped {
   double t;
   std::string file;
-  int line;
 };
 
 bool ReadList(const std::string& path, std::vector<Stamped>* out, std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open";
-    return false;
-  }
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
+  return ForEachDataLine(path, [&](const std::string& line, std::string* why) {
     std::istringstream ss(line);
-    Stamped s{0, "", n};
+    Stamped s{0, ""};
     if (!(ss >> s.t >> s.file) || !std::isfinite(s.t)) {
-      *error = path + ":" + std::to_string(n) + ": expected 'timestamp filename', got '" + line + "'";
+      *why = "expected 'timestamp filename', got '" + line + "'";
       return false;
     }
     out->push_back(s);
-  }
-  return true;
+    return true;
+  }, error);
 }
 
 template <class T>
@@ -66,48 +57,38 @@ bool LoadTumSequence(const std::string& folder, double max_dt_s, TumSequence* ou
     Eigen::Isometry3d pose;
   };
   std::vector<Pose> poses;
-  const std::string gt_path = folder + "/groundtruth.txt";
-  std::ifstream in(gt_path);
-  if (!in) {
-    *error = gt_path + ": cannot open";
-    return false;
-  }
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
+  const bool ok = ForEachDataLine(folder + "/groundtruth.txt", [&](const std::string& line, std::string* why) {
     // strtod, not operator>>: it reads "nan" and "inf", which must be reported as such.
     std::istringstream ss(line);
     std::string tok;
-    double vals[8];
+    double v[8];
     int got = 0;
     bool numeric = true;
     while (got < 8 && ss >> tok) {
       char* end = nullptr;
-      vals[got++] = std::strtod(tok.c_str(), &end);
+      v[got++] = std::strtod(tok.c_str(), &end);
       numeric = numeric && end && *end == 0;
     }
     if (got != 8 || !numeric) {
-      *error = gt_path + ":" + std::to_string(n) + ": expected 'timestamp tx ty tz qx qy qz qw'";
+      *why = "expected 'timestamp tx ty tz qx qy qz qw'";
       return false;
     }
-    const double t = vals[0], tx = vals[1], ty = vals[2], tz = vals[3], qx = vals[4], qy = vals[5], qz = vals[6],
-                 qw = vals[7];
-    if (!std::all_of(std::begin(vals), std::end(vals), [](double v) { return std::isfinite(v); })) {
-      *error = gt_path + ":" + std::to_string(n) + ": non-finite value in pose";
+    if (!std::all_of(std::begin(v), std::end(v), [](double x) { return std::isfinite(x); })) {
+      *why = "non-finite value in pose";
       return false;
     }
-    Eigen::Quaterniond q(qw, qx, qy, qz);
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      *error = gt_path + ":" + std::to_string(n) + ": quaternion is not unit (norm " + std::to_string(q.norm()) + ")";
+      *why = "quaternion is not unit (norm " + std::to_string(q.norm()) + ")";
       return false;
     }
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.linear() = q.normalized().toRotationMatrix();
-    p.translation() = Eigen::Vector3d(tx, ty, tz);
-    poses.push_back({t, p});
-  }
+    p.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    poses.push_back({v[0], p});
+    return true;
+  }, error);
+  if (!ok) return false;
   auto by_t = [](const auto& a, const auto& b) { return a.t < b.t; };
   std::sort(depth.begin(), depth.end(), by_t);
   std::sort(poses.begin(), poses.end(), by_t);
