@@ -6,6 +6,7 @@
 
 #include "core/shutdown.h"
 #include "dds/convert.h"
+#include "dds/skills.h"
 #include "frame_codec.h"
 
 namespace mnemo::camera_source {
@@ -22,17 +23,10 @@ msg::RoomType ToMsg(world::RoomType t) {
 }
 
 bool ToWorld(msg::Skill s, world::Skill* out) {
-  switch (s) {
-    case msg::SKILL_NAVIGATE: *out = world::Skill::kNavigate; return true;
-    case msg::SKILL_EXPLORE: *out = world::Skill::kExplore; return true;
-    case msg::SKILL_OPEN: *out = world::Skill::kOpen; return true;
-    case msg::SKILL_CLOSE: *out = world::Skill::kClose; return true;
-    case msg::SKILL_PICK: *out = world::Skill::kPick; return true;
-    case msg::SKILL_PLACE: *out = world::Skill::kPlace; return true;
-    case msg::SKILL_WAIT: *out = world::Skill::kWait; return true;
-    case msg::SKILL_DONE: *out = world::Skill::kDone; return true;
-  }
-  return false;
+  const char* name = dds::SkillName(s);
+  const auto skill = name ? world::ParseSkillName(name) : std::nullopt;
+  if (skill) *out = *skill;
+  return skill.has_value();
 }
 
 std::vector<world::Predicate> ToWorld(const std::vector<msg::GoalPredicate>& goals) {

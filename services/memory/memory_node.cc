@@ -7,6 +7,7 @@
 
 #include "core/shutdown.h"
 #include "dds/convert.h"
+#include "dds/skills.h"
 #include "memory_store.h"
 
 namespace mnemo::memory {
@@ -216,12 +217,11 @@ void MemoryNode::OnResult(const msg::ActionResult& r) {
   auto a = t.actions.find(r.action_id());
   if (a == t.actions.end()) return;
   std::vector<Op> ops;
-  static const char* kNames[] = {"navigate", "explore", "open", "close", "pick", "place", "wait", "done"};
   const auto& calls = a->second.calls();
   for (size_t k = 0; k < calls.size() && k < r.calls_executed(); ++k) {
-    const int s = static_cast<int>(calls[k].skill());
-    if (s < 0 || s > 7) continue;
-    auto more = t.proposer->ApplyAction(&t.memory, kNames[s], calls[k].args());
+    const char* skill = dds::SkillName(calls[k].skill());
+    if (!skill) continue;
+    auto more = t.proposer->ApplyAction(&t.memory, skill, calls[k].args());
     ops.insert(ops.end(), more.begin(), more.end());
   }
   t.actions.erase(a);

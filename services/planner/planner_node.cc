@@ -7,24 +7,11 @@
 
 #include "core/shutdown.h"
 #include "dds/convert.h"
+#include "dds/skills.h"
 #include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::planner {
 namespace {
-
-bool ToMsgSkill(const std::string& name, msg::Skill* out) {
-  static const std::pair<const char*, msg::Skill> kMap[] = {
-      {"navigate", msg::SKILL_NAVIGATE}, {"explore", msg::SKILL_EXPLORE}, {"open", msg::SKILL_OPEN},
-      {"close", msg::SKILL_CLOSE},       {"pick", msg::SKILL_PICK},       {"place", msg::SKILL_PLACE},
-      {"wait", msg::SKILL_WAIT},         {"done", msg::SKILL_DONE}};
-  for (const auto& [n, s] : kMap) {
-    if (name == n) {
-      *out = s;
-      return true;
-    }
-  }
-  return false;
-}
 
 std::string RoomTypeName(msg::RoomType t) {
   switch (t) {
@@ -262,7 +249,7 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   a.policy_version(policy_version_);
   for (const auto& c : t.step.calls) {
     msg::SkillCall sc;
-    if (!ToMsgSkill(c.name, &sc.skill())) continue;
+    if (!dds::ParseSkill(c.name, &sc.skill())) continue;
     sc.args(c.args);
     if (c.target_position) {
       sc.has_target_position(true);

@@ -4,6 +4,7 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include "dds/skills.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -89,6 +90,19 @@ TEST(Idl, TaskAndEpisodeRecordRoundTrip) {
   ASSERT_EQ(r2.nodes().size(), 1u);
   EXPECT_EQ(r2.nodes()[0].action().calls()[0].args()[2], "drawer_2");
   EXPECT_EQ(r2.nodes()[0].parent_node_id(), -1);
+}
+
+TEST(Idl, EverySkillHasANameThatParsesBack) {
+  for (int v = SKILL_NAVIGATE; v <= SKILL_DONE; ++v) {
+    const char* name = dds::SkillName(static_cast<Skill>(v));
+    ASSERT_NE(name, nullptr) << v;
+    Skill back;
+    ASSERT_TRUE(dds::ParseSkill(name, &back));
+    EXPECT_EQ(back, static_cast<Skill>(v));
+  }
+  EXPECT_EQ(dds::SkillName(static_cast<Skill>(99)), nullptr);
+  Skill s;
+  EXPECT_FALSE(dds::ParseSkill("teleport", &s));
 }
 
 }  // namespace

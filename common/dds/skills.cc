@@ -1,0 +1,28 @@
+#include "dds/skills.h"
+
+namespace mnemo::dds {
+namespace {
+constexpr std::pair<const char*, msg::Skill> kSkills[] = {
+    {"navigate", msg::SKILL_NAVIGATE}, {"explore", msg::SKILL_EXPLORE}, {"open", msg::SKILL_OPEN},
+    {"close", msg::SKILL_CLOSE},       {"pick", msg::SKILL_PICK},       {"place", msg::SKILL_PLACE},
+    {"wait", msg::SKILL_WAIT},         {"done", msg::SKILL_DONE}};
+}  // namespace
+
+const char* SkillName(msg::Skill skill) {
+  for (const auto& [name, s] : kSkills) {
+    if (s == skill) return name;
+  }
+  return nullptr;
+}
+
+bool ParseSkill(const std::string& name, msg::Skill* out) {
+  for (const auto& [n, s] : kSkills) {
+    if (name == n) {
+      *out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace mnemo::dds

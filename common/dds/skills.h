@@ -1,0 +1,17 @@
+#pragma once
+// The skill vocabulary of mnemo/planner/actions (msg::Skill) and its text names, in one place:
+// the planner writes calls by name, the memory reads what a call implies by name, camera_source
+// maps them onto the world's skills by name.
+#include <string>
+
+#include "mnemo/msg/planning.h"
+
+namespace mnemo::dds {
+
+/// "navigate", "explore", "open", "close", "pick", "place", "wait", "done"; nullptr for a value
+/// outside the enum (a malformed sample).
+const char* SkillName(msg::Skill skill);
+/// The inverse; false for an unknown name.
+bool ParseSkill(const std::string& name, msg::Skill* out);
+
+}  // namespace mnemo::dds
