@@ -71,6 +71,13 @@ bool World::Restore(const WorldState& snapshot) {
   return true;
 }
 
+Eigen::Isometry3d World::BasePose() const {
+  Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+  b.translation() = Eigen::Vector3d(state_.robot.xy.x(), state_.robot.xy.y(), 0);
+  b.linear() = Eigen::AngleAxisd(state_.robot.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return b;
+}
+
 Eigen::Isometry3d World::CameraPose(const RobotPose& base) const {
   // Optical frame: z forward along the heading, pitched down; x right; y down.
   const Eigen::Vector3d forward(std::cos(base.yaw), std::sin(base.yaw), 0.0);

@@ -85,6 +85,8 @@ class World {
   /// False (and nothing changed) when the snapshot does not fit this home.
   bool Restore(const WorldState& snapshot);
 
+  /// world_T_base: the base on the floor (z = 0) at the robot's position and heading.
+  Eigen::Isometry3d BasePose() const;
   /// world_T_camera for a base pose: optical frame (x right, y down, z forward).
   Eigen::Isometry3d CameraPose(const RobotPose& base) const;
   Eigen::Isometry3d CameraPose() const { return CameraPose(state_.robot); }

@@ -235,10 +235,7 @@ void CameraSourceNode::PublishRobotState() {
   s.robot_id(config_.robot_id());
   s.episode_id(episode_id_);
   s.stamp(dds::NowTime());
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
-  base.translation() = Eigen::Vector3d(w.state().robot.xy.x(), w.state().robot.xy.y(), 0);
-  base.linear() = Eigen::AngleAxisd(w.state().robot.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  s.world_T_base(dds::ToMsg(base));
+  s.world_T_base(dds::ToMsg(w.BasePose()));
   s.world_T_camera(dds::ToMsg(w.CameraPose()));
   s.held_object(w.state().held >= 0 ? w.home().objects[w.state().held].id : "");
   const int room = w.home().RoomAt(w.state().robot.xy);

@@ -93,7 +93,7 @@ TEST(Idl, TaskAndEpisodeRecordRoundTrip) {
 }
 
 TEST(Idl, EverySkillHasANameThatParsesBack) {
-  for (int v = SKILL_NAVIGATE; v <= SKILL_DONE; ++v) {
+  for (int v = static_cast<int>(SKILL_NAVIGATE); v <= static_cast<int>(SKILL_DONE); ++v) {
     const char* name = dds::SkillName(static_cast<Skill>(v));
     ASSERT_NE(name, nullptr) << v;
     Skill back;

@@ -35,9 +35,8 @@ int Run(const Options& o) {
     return 2;
   }
   size_t train_obs = 0;
-  std::vector<double> train_ms{TimeMs([&] {})};
   planning::LearnedLikelihood model;
-  train_ms[0] = TimeMs([&] { model = TrainFromHomes(tfirst, tlast, &train_obs); });
+  const double train_ms = TimeMs([&] { model = TrainFromHomes(tfirst, tlast, &train_obs); });
   const planning::SearchStrategy strategies[] = {planning::SearchStrategy::kMyopicOptimistic,
                                                  planning::SearchStrategy::kMyopicLearned, planning::SearchStrategy::kLsp,
                                                  planning::SearchStrategy::kOracle};
@@ -107,7 +106,7 @@ int Run(const Options& o) {
                   {"candidates", {{"nearest", o.nearest}, {"most_likely", o.most_likely}}},
                   {"likelihood", "learned (Beta-Bernoulli with back-off), same for both learned planners"}}},
       {"episodes", episodes},
-      {"training", {{"homes", tlast - tfirst + 1}, {"observations", train_obs}, {"ms", train_ms[0]}, {"model_entries", model.size()}}},
+      {"training", {{"homes", tlast - tfirst + 1}, {"observations", train_obs}, {"ms", train_ms}, {"model_entries", model.size()}}},
       {"receptacle_map_ms", Summary(map_ms)},
       {"strategies", per},
       {"lsp_reduction_vs_optimistic", red_opt},

@@ -85,9 +85,7 @@ EpisodeOutcome RunEpisode(const EpisodeSpec& spec, const planning::LikelihoodPro
       std::fprintf(stderr, "  step %s: %s -> %s %s\n", step.kind.c_str(), planning::FormatCalls(step.calls).c_str(),
                    r.success ? "ok" : "FAIL", r.failure_reason.c_str());
     }
-    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
-    base.translation() = Eigen::Vector3d(sim.world().state().robot.xy.x(), sim.world().state().robot.xy.y(), 0);
-    base.linear() = Eigen::AngleAxisd(sim.world().state().robot.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Isometry3d base = sim.world().BasePose();
     prop.OnRobotPose(&mem, base);
     // What the robot's own successful calls imply, as the memory service does from results.
     for (uint32_t k = 0; k < r.calls_executed && k < step.calls.size(); ++k) prop.ApplyAction(&mem, step.calls[k].name, step.calls[k].args);
