@@ -27,6 +27,19 @@ const std::vector<std::string>& SimilarCategories(const std::string& type) {
   return it == kSimilar.end() ? kNone : it->second;
 }
 
+std::vector<int> VisibleObjects(const World& world, const InstanceIds& ids, const RenderedFrame& frame, int min_pixels) {
+  std::vector<int> pixels(world.home().objects.size(), 0);
+  for (uint16_t id : frame.instance) {
+    const int obj = ids.ObjectOf(id);
+    if (obj >= 0 && obj < static_cast<int>(pixels.size())) ++pixels[obj];
+  }
+  std::vector<int> out;
+  for (size_t o = 0; o < pixels.size(); ++o) {
+    if (pixels[o] >= min_pixels && static_cast<int>(o) != world.state().held) out.push_back(static_cast<int>(o));
+  }
+  return out;
+}
+
 std::vector<Detection> Detect(const World& world, const InstanceIds& ids, const RenderedFrame& frame,
                               const DetectorOptions& o, Rng& rng, std::vector<uint16_t>* mask) {
   const int w = frame.width, h = frame.height;

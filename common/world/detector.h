@@ -35,6 +35,10 @@ struct DetectorOptions {
 std::vector<Detection> Detect(const World& world, const InstanceIds& ids, const RenderedFrame& frame,
                               const DetectorOptions& options, Rng& rng, std::vector<uint16_t>* mask);
 
+/// Truth: the objects a ground-truth detector would report (enough pixels, not in the hand), by
+/// index, ascending. A counting pass only: no boxes, no mask.
+std::vector<int> VisibleObjects(const World& world, const InstanceIds& ids, const RenderedFrame& frame, int min_pixels);
+
 /// Categories a real detector confuses: "Mug" -> {"Cup"}; empty when none.
 const std::vector<std::string>& SimilarCategories(const std::string& type);
 

@@ -44,14 +44,8 @@ void SimSource::Emit(const world::RobotPose& view) {
   // The detector sees the noiseless instance image; depth noise comes after, as on a sensor.
   frame_.detections = world::Detect(*world_, renderer_->ids(), frame_.image, options_.detector, rng_, &frame_.mask);
   if (options_.depth_noise) world::ApplyDepthNoise(options_.noise, rng_, &frame_.image.depth_mm);
-  world::DetectorOptions truth = options_.detector;
-  truth.faults = false;
-  std::vector<uint16_t> scratch;
-  frame_.visible_objects.clear();
-  for (const auto& d : world::Detect(*world_, renderer_->ids(), frame_.image, truth, rng_, &scratch)) {
-    frame_.visible_objects.push_back(d.object);
-    observed_.insert(d.object);
-  }
+  frame_.visible_objects = world::VisibleObjects(*world_, renderer_->ids(), frame_.image, options_.detector.min_pixels);
+  observed_.insert(frame_.visible_objects.begin(), frame_.visible_objects.end());
   last_visible_ = frame_.visible_objects;
   sink_(frame_);
 }
