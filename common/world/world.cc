@@ -171,8 +171,10 @@ int World::ResolveObject(const SkillCall& call) const {
   return best;
 }
 
-SkillOutcome World::NavigateTo(const Goal& goal) {
-  DistanceField field(nav_, state_.robot.xy);
+SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed) {
+  std::optional<DistanceField> own;
+  if (!precomputed) own.emplace(nav_, state_.robot.xy);
+  const DistanceField& field = precomputed ? *precomputed : *own;
   if (!field.start_valid()) {
     // The base ended up inside an inflated obstacle (a restored or noisy pose): step out first.
     return Fail("robot pose is not on free floor");
@@ -243,7 +245,7 @@ SkillOutcome World::Explore(int room) {
   }
   if (!any) return Fail("room " + r.id + " is not reachable");
   g.within = nav_.resolution();
-  SkillOutcome out = NavigateTo(g);
+  SkillOutcome out = NavigateTo(g, &field);  // the same start: no second Dijkstra
   if (!out.success) return out;
   // Look around: eight headings, 45 degrees apart.
   for (int k = 1; k <= 8; ++k) {

@@ -109,7 +109,8 @@ class World {
     Eigen::AlignedBox2d box;
     double within;         // stop within this of box
   };
-  SkillOutcome NavigateTo(const Goal& goal);
+  /// `field`: distances from the robot's position when the caller has them already.
+  SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr);
   SkillOutcome Explore(int room);
   void PersonActs(SkillOutcome* outcome);
   bool PlaceOn(int object, int furniture, Relation relation, bool near_robot);
