@@ -13,6 +13,7 @@
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "core/inbox.h"
+#include "dds_test_support.h"
 #include "test_support.h"
 
 namespace mnemo::dds {
@@ -20,15 +21,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-std::unique_ptr<Participant> MakeParticipant(const std::string& name) {
-  ParticipantOptions o;
-  o.domain_id = test::TestDomain();
-  o.name = name;
-  std::string error;
-  auto p = Participant::Create(o, &error);
-  EXPECT_TRUE(p) << error;
-  return p;
-}
+std::unique_ptr<Participant> MakeParticipant(const std::string& name) { return test::TestParticipant(name); }
 
 template <class T>
 using Inbox = mnemo::Inbox<T>;

@@ -15,6 +15,7 @@
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "frame_codec.h"
 #include "core/inbox.h"
+#include "dds_test_support.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -42,11 +43,9 @@ TEST(CameraSourceSystem, PublishesTheWorldAndExecutesASteps) {
                                 "--domain", domain, "--set", "robot_id=robot_t", "--set", "sim.home_seed=4"});
   ASSERT_TRUE(proc);
 
-  dds::ParticipantOptions po;
-  po.domain_id = test::TestDomain();
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
   std::string error;
-  auto p = dds::Participant::Create(po, &error);
-  ASSERT_TRUE(p) << error;
   Inbox<msg::StaticMap> maps;
   Inbox<msg::Frame> frames;
   Inbox<msg::ActionResult> results;
@@ -159,11 +158,9 @@ TEST(CameraSourceSystem, PublishesCompressedFramesForOffBoardReaders) {
   auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set",
                                 "publish_compressed=true", "--set", "publish_raw=false", "--set", "sim.depth_noise=false"});
   ASSERT_TRUE(proc);
-  dds::ParticipantOptions po;
-  po.domain_id = test::TestDomain();
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
   std::string error;
-  auto p = dds::Participant::Create(po, &error);
-  ASSERT_TRUE(p) << error;
   Inbox<msg::CompressedFrame> frames;
   auto reader = dds::Reader<msg::CompressedFramePubSubType>::Create(
       *p, dds::topics::kCompressedFrames, [&](const auto& f) { frames.Push(f); }, &error);

@@ -16,6 +16,7 @@
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "memory_msg.h"
 #include "core/inbox.h"
+#include "dds_test_support.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -34,11 +35,9 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   auto memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir});
   ASSERT_TRUE(camera && memory);
 
-  dds::ParticipantOptions po;
-  po.domain_id = test::TestDomain();
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
   std::string error;
-  auto p = dds::Participant::Create(po, &error);
-  ASSERT_TRUE(p) << error;
   Inbox<msg::StaticMap> maps;
   Inbox<msg::MemoryState> states;
   Inbox<msg::ActionResult> results;

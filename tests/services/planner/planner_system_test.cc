@@ -8,6 +8,7 @@
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "planning/likelihood.h"
+#include "dds_test_support.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -26,11 +27,9 @@ TEST(PlannerSystem, AcceptsAVersionedPolicyUpdateAndRejectsAMalformedOne) {
   auto planner = test::StartReady({"planner", "--domain", std::to_string(test::TestDomain()), "--set", "likelihood=learned",
                                    "--set", "service.health_period_s=0.2"});
   ASSERT_TRUE(planner);
-  dds::ParticipantOptions po;
-  po.domain_id = test::TestDomain();
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
   std::string error;
-  auto p = dds::Participant::Create(po, &error);
-  ASSERT_TRUE(p) << error;
   Inbox<msg::Health> health;
   auto reader = dds::Reader<msg::HealthPubSubType>::Create(*p, dds::topics::kHealth, [&](const auto& h) { health.Push(h); }, &error);
   auto writer = dds::Writer<msg::PolicyUpdatePubSubType>::Create(*p, dds::topics::kPolicy, &error);
