@@ -1,7 +1,7 @@
 # mnemo_core: plain C++ (no DDS): config, logging, shutdown, counters, subprocesses, domain leases.
 add_library(mnemo_core
   core/config.cc core/counters.cc core/domain_lease.cc core/hungarian.cc core/logging.cc core/shutdown.cc
-  core/subprocess.cc core/text.cc core/text_file.cc)
+  core/subprocess.cc core/text.cc core/text_file.cc core/ids.cc)
 add_library(mnemo::core ALIAS mnemo_core)
 target_include_directories(mnemo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_core PUBLIC mnemo::proto spdlog::spdlog Threads::Threads PRIVATE mnemo::warnings)

@@ -51,8 +51,27 @@ DistanceField::DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& s
     : grid_(&grid),
       dist_(static_cast<size_t>(grid.width()) * grid.height(), kUnreachable),
       parent_(dist_.size(), -1) {
-  const auto s = grid.CellOf(start);
-  if (grid.Occupied(s.x(), s.y())) return;
+  Eigen::Vector2i s = grid.CellOf(start);
+  if (grid.Occupied(s.x(), s.y())) {
+    // A believed pose a few centimetres inside an inflated obstacle (localisation error, a
+    // robot that stopped close to a wall): start from the nearest free cell within kSnapCells,
+    // as a local planner would step out. Farther than that the start is invalid.
+    int best = -1;
+    for (int r = 1; r <= kSnapCells && best < 0; ++r) {
+      int best_d2 = r * r + 1;
+      for (int di = -r; di <= r; ++di) {
+        for (int dj = -r; dj <= r; ++dj) {
+          const int d2 = di * di + dj * dj;
+          if (d2 > r * r || d2 >= best_d2 || grid.Occupied(s.x() + di, s.y() + dj)) continue;
+          best_d2 = d2;
+          best = grid.Index(s.x() + di, s.y() + dj);
+        }
+      }
+    }
+    if (best < 0) return;
+    s = Eigen::Vector2i(best / grid.width(), best % grid.width());
+    snapped_ = true;
+  }
   start_valid_ = true;
   using Item = std::pair<float, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;

@@ -54,13 +54,17 @@ class DistanceField {
   /// when unreachable.
   std::vector<Eigen::Vector2d> PathTo(int i, int j) const;
   const OccupancyGrid& grid() const { return *grid_; }
+  /// The start lies on free floor, or within kSnapCells of it (then snapped()).
   bool start_valid() const { return start_valid_; }
+  bool snapped() const { return snapped_; }
+  static constexpr int kSnapCells = 6;
 
  private:
   const OccupancyGrid* grid_;  // borrowed; must outlive the field
   std::vector<float> dist_;
   std::vector<int> parent_;
   bool start_valid_ = false;
+  bool snapped_ = false;
 };
 
 }  // namespace mnemo::geometry

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/shutdown.h"
+#include "service/cli_parse.h"
 #include "service/service_runtime.h"
 
 namespace mnemo {
@@ -17,7 +18,8 @@ int RunServiceMain(int argc, char** argv, const char* name, const char* descript
   CLI::App app{description};
   ServiceArgs args;
   AddServiceFlags(app, &args);
-  CLI11_PARSE(app, argc, argv);
+  int parse_rc = 0;
+  if (!ParseCommandLine(app, argc, argv, &parse_rc)) return parse_rc;
   Config config;
   ConfigLoader loader;
   ConfigError error;

@@ -82,4 +82,12 @@ void ServiceRuntime::AnnounceReady() {
   std::fflush(stdout);
 }
 
+void ServiceRuntime::Reject(const std::string& counter, const std::string& what, const std::string& why) {
+  counters_.Add("inputs_rejected");
+  if (!counter.empty() && counter != "inputs_rejected") counters_.Add(counter);
+  const std::string line = RateLimitedLog::Cut(what, 120) + ": " + RateLimitedLog::Cut(why, 200);
+  health_->SetLastError(line);
+  reject_log_.Warn(*logger_, "rejected " + line);
+}
+
 }  // namespace mnemo

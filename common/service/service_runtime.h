@@ -12,6 +12,7 @@
 
 #include "core/config.h"
 #include "core/counters.h"
+#include "core/rate_limited_log.h"
 #include "dds/health_publisher.h"
 #include "dds/participant.h"
 #include "mnemo/config/service.pb.h"
@@ -53,6 +54,11 @@ class ServiceRuntime {
   std::shared_ptr<spdlog::logger> logger() { return logger_; }
   dds::HealthPublisher& health() { return *health_; }
 
+  /// A rejected input: counted under `counter` (and in "inputs_rejected"), kept as the health's
+  /// last error, logged at most once a second (with the count of lines held back), long fields
+  /// cut. `what` names the input ("frame 12 of robot_0"), `why` the reason.
+  void Reject(const std::string& counter, const std::string& what, const std::string& why);
+
   /// Marks the service RUNNING and prints "mnemo-ready <service> domain=<id>" on stdout: the line
   /// launchers and system tests wait for.
   void AnnounceReady();
@@ -64,6 +70,7 @@ class ServiceRuntime {
   Counters counters_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::HealthPublisher> health_;
+  RateLimitedLog reject_log_;
 };
 
 }  // namespace mnemo

@@ -198,12 +198,4 @@ void ApplyDepthNoise(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* dep
   }
 }
 
-Eigen::Isometry3d NoisyPose(const NoiseOptions& o, Rng& rng, const Eigen::Isometry3d& truth) {
-  Eigen::Isometry3d out = truth;
-  out.translation() += Eigen::Vector3d(rng.Normal(0, o.pose_sigma_m), rng.Normal(0, o.pose_sigma_m), rng.Normal(0, o.pose_sigma_m));
-  const Eigen::Vector3d w(rng.Normal(0, o.pose_sigma_rad), rng.Normal(0, o.pose_sigma_rad), rng.Normal(0, o.pose_sigma_rad));
-  if (w.norm() > 0) out.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * truth.linear();
-  return out;
-}
-
 }  // namespace mnemo::world

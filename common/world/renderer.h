@@ -68,13 +68,9 @@ struct NoiseOptions {
   /// (Kinect-like); a = b = 0 disables it.
   double depth_sigma_a_mm = 1.2;
   double depth_sigma_b_mm = 1.9;
-  double pose_sigma_m = 0.02;         ///< reported camera position noise, per axis
-  double pose_sigma_rad = 0.01745;    ///< reported camera orientation noise (1 degree)
 };
 
 /// Adds depth noise in place (invalid pixels stay 0).
 void ApplyDepthNoise(const NoiseOptions& options, Rng& rng, std::vector<uint16_t>* depth_mm);
-/// The pose the robot believes: `truth` perturbed by position and small-angle rotation noise.
-Eigen::Isometry3d NoisyPose(const NoiseOptions& options, Rng& rng, const Eigen::Isometry3d& truth);
 
 }  // namespace mnemo::world

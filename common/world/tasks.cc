@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include "world/household_stats.h"
+
 namespace mnemo::world {
 namespace {
 
@@ -20,9 +22,44 @@ bool MatchesFurniture(const Home& home, int f, const std::string& name) {
 }  // namespace
 
 std::string TypeWords(const std::string& type) {
+  // An acronym stays one ("CD", not "c d" or "cd").
+  if (type.size() > 1 && std::all_of(type.begin(), type.end(), [](unsigned char c) { return std::isupper(c); })) return type;
   std::string s = SnakeCase(type);
   std::replace(s.begin(), s.end(), '_', ' ');
   return s;
+}
+
+std::string PluralWords(const std::string& type) {
+  const std::string words = TypeWords(type);
+  // Whole phrases first: mass nouns are counted in their units.
+  static const std::map<std::string, std::string> kPhrases = {
+      {"bread", "loaves of bread"}, {"toilet paper", "toilet paper rolls"}, {"lettuce", "heads of lettuce"}};
+  if (auto it = kPhrases.find(words); it != kPhrases.end()) return it->second;
+  const auto space = words.find_last_of(' ');
+  const std::string head = space == std::string::npos ? "" : words.substr(0, space + 1);
+  const std::string last = space == std::string::npos ? words : words.substr(space + 1);
+  static const std::map<std::string, std::string> kIrregular = {
+      {"knife", "knives"}, {"shelf", "shelves"}, {"leaf", "leaves"}, {"potato", "potatoes"}, {"tomato", "tomatoes"},
+      {"mouse", "mice"},   {"person", "people"}, {"child", "children"}, {"foot", "feet"}, {"CD", "CDs"}};
+  if (auto it = kIrregular.find(last); it != kIrregular.end()) return head + it->second;
+  auto ends = [&](const std::string& suffix) {
+    return last.size() >= suffix.size() && last.compare(last.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (ends("s") || ends("x") || ends("z") || ends("ch") || ends("sh")) return head + last + "es";
+  if (last.size() > 1 && ends("y") && std::string("aeiou").find(last[last.size() - 2]) == std::string::npos) {
+    return head + last.substr(0, last.size() - 1) + "ies";
+  }
+  return head + last + "s";
+}
+
+bool PlausibleTarget(const std::string& object_type, const std::string& receptacle_type) {
+  // Throwing things away is not tidying, whatever the statistics say.
+  if (receptacle_type == "GarbageCan") return false;
+  const auto& contents = HouseholdStats::Default().receptacle_contents();
+  const auto r = contents.find(receptacle_type);
+  if (r == contents.end()) return false;
+  const auto o = r->second.find(object_type);
+  return o != r->second.end() && o->second >= kMinPlausibleP;
 }
 
 std::string FormatPredicate(const Predicate& p) {
@@ -118,25 +155,31 @@ bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task) {
   for (const auto& [type, list] : by_type) {
     if (kind == TaskKind::kRearrange || list.size() >= 2) candidates.push_back(type);
   }
-  if (candidates.empty()) return false;
-  const std::string subject = candidates[rng.Index(candidates.size())];
-  // A target type where no instance is now, so the task starts unsolved.
-  std::set<std::string> current;
-  for (int o : by_type[subject]) current.insert(home.furniture[home.initial[o].furniture].type);
-  std::vector<std::string> targets;
-  for (const auto* types : {&surface_types, &container_types}) {
-    for (const auto& t : *types) {
-      if (!current.count(t)) targets.push_back(t);
+  // Subjects in a random order; the first with a plausible target type where no instance of it
+  // is now (so the task starts unsolved) makes the task.
+  for (size_t k = candidates.size(); k > 1; --k) std::swap(candidates[k - 1], candidates[rng.Index(k)]);
+  std::string subject, target;
+  for (const auto& cand : candidates) {
+    std::set<std::string> current;
+    for (int o : by_type[cand]) current.insert(home.furniture[home.initial[o].furniture].type);
+    std::vector<std::string> targets;
+    for (const auto* types : {&surface_types, &container_types}) {
+      for (const auto& t : *types) {
+        if (!current.count(t) && PlausibleTarget(cand, t)) targets.push_back(t);
+      }
     }
+    if (targets.empty()) continue;
+    subject = cand;
+    target = targets[rng.Index(targets.size())];
+    break;
   }
-  if (targets.empty()) return false;
-  const std::string target = targets[rng.Index(targets.size())];
+  if (subject.empty()) return false;
   const bool within = container_types.count(target) > 0;
   const std::string prep = within ? " in the " : " on the ";
   if (kind == TaskKind::kRearrange) {
     task->instruction = "Move the " + TypeWords(subject) + " to the " + TypeWords(target) + ".";
   } else {
-    task->instruction = "Put all the " + TypeWords(subject) + "s" + prep + TypeWords(target) + ".";
+    task->instruction = "Put all the " + PluralWords(subject) + prep + TypeWords(target) + ".";
   }
   task->goals.push_back({within ? "within" : "on", subject, target, kind == TaskKind::kMultiObject});
   return true;

@@ -40,8 +40,15 @@ Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates
 /// A task of `kind` drawn for `home`; false when the home has nothing to build one from.
 bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task);
 
-/// "CounterTop" -> "counter top"
+/// "CounterTop" -> "counter top"; an acronym stays as it is ("CD").
 std::string TypeWords(const std::string& type);
+/// The plural for an instruction: "Knife" -> "knives", "Box" -> "boxes", "Bread" -> "loaves of bread".
+std::string PluralWords(const std::string& type);
+
+/// A receptacle type the ProcTHOR statistics put this object type on or in with at least
+/// kMinPlausibleP (a garbage can is never a target). Tasks only ask for plausible placements.
+constexpr double kMinPlausibleP = 0.03;
+bool PlausibleTarget(const std::string& object_type, const std::string& receptacle_type);
 
 /// "on(Mug, DiningTable)", "within(Fork*, Drawer)" for all.
 std::string FormatPredicate(const Predicate& p);

@@ -58,6 +58,66 @@ World::World(Home home, const WorldOptions& options)
   state_.placements = home_.initial;
   state_.open = home_.initially_open;
   state_.rng_state = rng_.state();
+  // The error starts drawn from its stationary distribution: a robot is never perfectly localised.
+  Rng loc(options_.seed ^ 0x10ca11ull);
+  const auto& lo = options_.localisation;
+  if (lo.enabled) state_.loc_error = {loc.Normal(0, lo.sigma_xy_m), loc.Normal(0, lo.sigma_xy_m), loc.Normal(0, lo.sigma_yaw_rad)};
+  state_.loc_rng_state = loc.state();
+}
+
+void World::AdvanceLocalisation(double seconds) {
+  const auto& lo = options_.localisation;
+  if (!lo.enabled || !(seconds > 0)) return;
+  Rng rng;
+  rng.set_state(state_.loc_rng_state);
+  // Exact discretisation of the OU process: e' = a e + sqrt(1 - a^2) sigma n.
+  const double a = std::exp(-seconds / lo.correlation_s), b = std::sqrt(1 - a * a);
+  state_.loc_error.x() = a * state_.loc_error.x() + b * rng.Normal(0, lo.sigma_xy_m);
+  state_.loc_error.y() = a * state_.loc_error.y() + b * rng.Normal(0, lo.sigma_xy_m);
+  state_.loc_error.z() = a * state_.loc_error.z() + b * rng.Normal(0, lo.sigma_yaw_rad);
+  state_.loc_rng_state = rng.state();
+}
+
+RobotPose World::Estimated(const RobotPose& p) const {
+  RobotPose e = p;
+  e.xy += state_.loc_error.head<2>();
+  e.yaw += state_.loc_error.z();
+  return e;
+}
+
+Eigen::Isometry3d World::EstimatedBasePose() const {
+  const RobotPose e = Estimated(state_.robot);
+  Eigen::Isometry3d b = Eigen::Isometry3d::Identity();
+  b.translation() = Eigen::Vector3d(e.xy.x(), e.xy.y(), 0);
+  b.linear() = Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return b;
+}
+
+Eigen::Isometry3d World::EstimatedCameraPose(const RobotPose& view) const { return CameraPose(Estimated(view)); }
+
+Eigen::Vector3d World::MapToTrue(const Eigen::Vector3d& p) const {
+  // est(q) = robot + d + R(dyaw) (q - robot) maps true points to believed ones; this inverts it.
+  const Eigen::Vector2d robot = state_.robot.xy;
+  const Eigen::Rotation2Dd undo(-state_.loc_error.z());
+  const Eigen::Vector2d xy = robot + undo * (p.head<2>() - robot - state_.loc_error.head<2>());
+  return {xy.x(), xy.y(), p.z()};
+}
+
+std::string World::WhatIsNear(const Eigen::Vector3d& p, double radius) const {
+  std::vector<std::pair<double, int>> near;
+  for (size_t o = 0; o < home_.objects.size(); ++o) {
+    if (static_cast<int>(o) == state_.held || !ObjectExposed(static_cast<int>(o))) continue;
+    const double d = (ObjectPosition(static_cast<int>(o)) - p).norm();
+    if (d <= radius) near.push_back({d, static_cast<int>(o)});
+  }
+  std::sort(near.begin(), near.end());
+  if (near.empty()) return "nothing within " + std::to_string(static_cast<int>(radius * 100)) + " cm";
+  std::string out;
+  for (size_t k = 0; k < near.size() && k < 3; ++k) {
+    if (k) out += ", ";
+    out += home_.objects[near[k].second].id + " at " + std::to_string(static_cast<int>(near[k].first * 100 + 0.5)) + " cm";
+  }
+  return out;
 }
 
 bool World::Restore(const WorldState& snapshot) {
@@ -149,22 +209,23 @@ int World::ObjectByName(const std::string& name) const { return home_.FindObject
 int World::ResolveObject(const SkillCall& call) const {
   if (call.args.empty()) return -1;
   if (!call.target_position) return ObjectByName(call.args[0]);
-  // "mug_12" names a mug: prefer that category within 0.5 m, else anything within 0.3 m.
+  // "mug_12" names a mug: the nearest exposed mug within the pick radius of where the robot
+  // believes it is. Anything else there is not what was asked for.
   std::string category = Lower(call.args[0]);
   const auto us = category.find_last_of('_');
   if (us != std::string::npos && us + 1 < category.size() &&
       std::all_of(category.begin() + us + 1, category.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
     category.resize(us);
   }
+  const Eigen::Vector3d where = MapToTrue(*call.target_position);
   int best = -1;
-  double best_d = 1e9;
+  double best_d = options_.pick_radius_m;
   for (size_t o = 0; o < home_.objects.size(); ++o) {
     if (static_cast<int>(o) != state_.held && !ObjectExposed(static_cast<int>(o))) continue;
-    const double d = (ObjectPosition(static_cast<int>(o)) - *call.target_position).norm();
-    const bool same = SnakeCase(home_.objects[o].type) == category;
-    const double score = same ? d : d + 0.2;  // a same-category object wins within 0.2 m of slack
-    if ((same ? d <= 0.5 : d <= 0.3) && score < best_d) {
-      best_d = score;
+    if (SnakeCase(home_.objects[o].type) != category) continue;
+    const double d = (ObjectPosition(static_cast<int>(o)) - where).norm();
+    if (d <= best_d) {
+      best_d = d;
       best = static_cast<int>(o);
     }
   }
@@ -244,6 +305,9 @@ SkillOutcome World::Explore(int room) {
     }
   }
   if (!any) return Fail("room " + r.id + " is not reachable");
+  // The centre as the robot believes it lies (the map is right; the robot's pose is not).
+  const Eigen::Vector2d shift = MapToTrue(Eigen::Vector3d(g.face.x(), g.face.y(), 0)).head<2>() - g.face;
+  if (!nav_.OccupiedAt(g.box.min() + shift)) g.box = Eigen::AlignedBox2d(g.box.min() + shift, g.box.max() + shift);
   g.within = nav_.resolution();
   SkillOutcome out = NavigateTo(g, &field);  // the same start: no second Dijkstra
   if (!out.success) return out;
@@ -325,21 +389,33 @@ SkillOutcome World::Execute(const SkillCall& call) {
           break;
         }
         const int f = FurnitureByName(call.args[0]);
-        const int o = f < 0 ? ResolveObject(call) : -1;
+        const int o = f < 0 && !call.target_position ? ResolveObject(call) : -1;
         int room = -1;
         for (size_t r = 0; r < home_.rooms.size() && f < 0 && o < 0; ++r) {
           if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
         }
         if (f >= 0) {
+          // The map's receptacle, driven to as the robot believes it lies.
           const auto fp = Footprint(home_.furniture[f].box);
-          out = NavigateTo({fp.center(), fp, options_.approach_m});
+          const Eigen::Vector2d shift = MapToTrue(Eigen::Vector3d(fp.center().x(), fp.center().y(), 0)).head<2>() - fp.center();
+          out = NavigateTo({fp.center() + shift, Eigen::AlignedBox2d(fp.min() + shift, fp.max() + shift), options_.approach_m});
+        } else if (call.target_position) {
+          // A place where the memory believes an object is: stand at the edge of the receptacle
+          // under that point, within approach of the edge plus however deep inside it lies.
+          const Eigen::Vector2d map_p = call.target_position->head<2>();
+          double depth = 0;
+          for (const auto& furn : home_.furniture) {
+            const auto fp = Footprint(furn.box);
+            if (fp.contains(map_p)) depth = std::max(depth, DepthInside(map_p, fp));
+          }
+          const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
+          out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
         } else if (o >= 0) {
           if (o == state_.held) {
             out = Fail(usage + call.args[0] + " is in the hand");
             break;
           }
-          // Stand at the receptacle's edge nearest the object: within approach of the edge, plus
-          // however deep inside the footprint the object sits.
+          // By the world's own name (tests, scripted tours): where that object is.
           const Eigen::Vector2d p = state_.placements[o].position.head<2>();
           const int pf = state_.placements[o].furniture;
           const double depth = pf >= 0 ? DepthInside(p, Footprint(home_.furniture[pf].box)) : 0.0;
@@ -382,9 +458,15 @@ SkillOutcome World::Execute(const SkillCall& call) {
       case Skill::kPick: {
         const int o = need_args(1) ? ResolveObject(call) : -1;
         if (o < 0) {
-          out = Fail(usage + (need_args(1) ? (call.target_position ? "no object like '" + call.args[0] + "' where it was expected"
-                                                                    : "unknown object '" + call.args[0] + "'")
-                                           : "takes one object"));
+          out = Fail(usage + (!need_args(1) ? "takes one object"
+                              : call.target_position ? "no " + call.args[0] + " within " +
+                                                           std::to_string(static_cast<int>(options_.pick_radius_m * 100)) +
+                                                           " cm of where it was expected; there: " +
+                                                           WhatIsNear(MapToTrue(*call.target_position), 0.5)
+                                                     : "unknown object '" + call.args[0] + "'"));
+        } else if (in_view_ && o != state_.held &&
+                   std::find(in_view_->begin(), in_view_->end(), o) == in_view_->end()) {
+          out = Fail(usage + call.args[0] + " is not in view from here");
         } else if (state_.held >= 0) {
           out = Fail(usage + "the hand already holds " + home_.objects[state_.held].id);
         } else if (!ObjectExposed(o)) {

@@ -43,6 +43,18 @@ struct SkillOutcome {
   std::vector<std::string> moved_by_person;  ///< objects the person moved after this skill
 };
 
+/// The robot's localisation estimate: its error is an Ornstein-Uhlenbeck process in x, y and
+/// heading, so it is correlated over seconds (it does not average away over neighbouring frames)
+/// and stationary (it does not drift without bound, as with a map-based localiser). The estimate
+/// is est = truth + error; memory and planner only ever see the estimate.
+struct LocalisationOptions {
+  bool enabled = true;
+  double sigma_xy_m = 0.05;       ///< stationary standard deviation per axis, metres
+  double sigma_yaw_rad = 0.035;   ///< stationary standard deviation of heading, radians (2 degrees)
+  double correlation_s = 5.0;     ///< time constant of the error, seconds
+  double seconds_per_view = 0.5;  ///< simulated time between two rendered views
+};
+
 struct WorldOptions {
   double robot_radius = 0.25;   ///< metres, footprint for navigation
   double approach_m = 0.7;      ///< Navigate stops within this of a receptacle's footprint
@@ -54,6 +66,10 @@ struct WorldOptions {
   /// receptacle (0 disables the person).
   double person_rate = 0.0;
   uint64_t seed = 0;            ///< person and placement randomness
+  LocalisationOptions localisation;
+  /// Pick takes an object of the commanded category within this of the commanded position
+  /// (metres, after the localisation error): a grasp planner looks near where it was sent.
+  double pick_radius_m = 0.3;
 };
 
 /// Everything that changes during an episode; copyable, so a snapshot is a value.
@@ -66,6 +82,9 @@ struct WorldState {
   double odometry_m = 0;
   bool done = false;
   uint64_t rng_state = 0;
+  /// Localisation error (estimate - truth): x, y in metres, heading in radians.
+  Eigen::Vector3d loc_error = Eigen::Vector3d::Zero();
+  uint64_t loc_rng_state = 0;
 };
 
 class World {
@@ -85,8 +104,19 @@ class World {
   /// False (and nothing changed) when the snapshot does not fit this home.
   bool Restore(const WorldState& snapshot);
 
-  /// world_T_base: the base on the floor (z = 0) at the robot's position and heading.
+  /// world_T_base: the base on the floor (z = 0) at the robot's true position and heading.
   Eigen::Isometry3d BasePose() const;
+  /// What the robot believes: the base and camera poses with the localisation error applied.
+  Eigen::Isometry3d EstimatedBasePose() const;
+  Eigen::Isometry3d EstimatedCameraPose(const RobotPose& view) const;
+  /// A map-frame point as the robot believes it, to where it really is relative to the robot
+  /// now: a goal given in the estimate lands where the error puts it.
+  Eigen::Vector3d MapToTrue(const Eigen::Vector3d& map_point) const;
+  /// Advances the localisation error by `seconds` of simulated time (called per rendered view).
+  void AdvanceLocalisation(double seconds);
+  /// Objects the camera has seen from where the base now stands; Pick needs its object among
+  /// them. Not part of the state: the renderer sets it. Unset: everything exposed counts.
+  void SetInView(std::optional<std::vector<int>> objects) { in_view_ = std::move(objects); }
   /// world_T_camera for a base pose: optical frame (x right, y down, z forward).
   Eigen::Isometry3d CameraPose(const RobotPose& base) const;
   Eigen::Isometry3d CameraPose() const { return CameraPose(state_.robot); }
@@ -119,11 +149,17 @@ class World {
   /// The object a call's first argument means: by position when given, else by id; -1 if none.
   int ResolveObject(const SkillCall& call) const;
 
+  /// Estimated pose of a base pose (xy + error, yaw + error).
+  RobotPose Estimated(const RobotPose& p) const;
+  /// Describes what is near a true point, for a failure reason ("cup_3 at 0.12 m").
+  std::string WhatIsNear(const Eigen::Vector3d& p, double radius) const;
+
   Home home_;
   WorldOptions options_;
   OccupancyGrid nav_;  // home_.grid inflated by the robot radius
   WorldState state_;
   Rng rng_;
+  std::optional<std::vector<int>> in_view_;
 };
 
 }  // namespace mnemo::world

@@ -56,6 +56,16 @@ bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loa
   if (!(c.sim().frame_rate_hz() >= 0)) return fail("sim.frame_rate_hz", "must be >= 0");
   if (!(c.sim().home_perturbation() >= 0)) return fail("sim.home_perturbation", "must be >= 0");
   if (!(c.sim().view_spacing_m() > 0)) return fail("sim.view_spacing_m", "must be > 0");
+  if (c.sim().frames_in_flight() < 1 || c.sim().frames_in_flight() > 4) {
+    return fail("sim.frames_in_flight", "must be in [1, 4] (the frames writer keeps the last 4)");
+  }
+  if (!(c.sim().memory_ack_timeout_s() > 0)) return fail("sim.memory_ack_timeout_s", "must be > 0");
+  if (!(c.sim().pick_radius_m() > 0 && c.sim().pick_radius_m() <= 2)) return fail("sim.pick_radius_m", "must be in (0, 2] metres");
+  const auto& lo = c.sim().localisation();
+  if (!(lo.sigma_xy_m() >= 0 && lo.sigma_xy_m() <= 1)) return fail("sim.localisation.sigma_xy_m", "must be in [0, 1] metres");
+  if (!(lo.sigma_yaw_deg() >= 0 && lo.sigma_yaw_deg() <= 30)) return fail("sim.localisation.sigma_yaw_deg", "must be in [0, 30]");
+  if (!(lo.correlation_s() > 0)) return fail("sim.localisation.correlation_s", "must be > 0");
+  if (!(lo.seconds_per_view() > 0)) return fail("sim.localisation.seconds_per_view", "must be > 0");
   if (c.jpeg_quality() < 1 || c.jpeg_quality() > 100) return fail("jpeg_quality", "must be in [1, 100]");
   if (c.backend() == config::CameraSourceConfig::REPLAY) {
     if (c.replay().path().empty()) return fail("replay.path", "is required with backend REPLAY");
@@ -76,6 +86,12 @@ SimOptions SimOptionsFromConfig(const config::CameraSourceConfig& c) {
   o.detector.faults = !c.sim().ground_truth_detector();
   o.depth_noise = c.sim().depth_noise();
   o.pose_noise = c.sim().pose_noise();
+  const auto& lo = c.sim().localisation();
+  o.world.localisation.sigma_xy_m = lo.sigma_xy_m();
+  o.world.localisation.sigma_yaw_rad = lo.sigma_yaw_deg() * M_PI / 180;
+  o.world.localisation.correlation_s = lo.correlation_s();
+  o.world.localisation.seconds_per_view = lo.seconds_per_view();
+  o.world.pick_radius_m = c.sim().pick_radius_m();
   return o;
 }
 
@@ -94,6 +110,7 @@ CameraSourceNode::~CameraSourceNode() {
   actions_.reset();
   tasks_.reset();
   assignments_.reset();
+  memory_acks_.reset();
 }
 
 bool CameraSourceNode::Init(std::string* error) {
@@ -140,7 +157,39 @@ bool CameraSourceNode::Init(std::string* error) {
         if (a.robot_id() == me) Push({Input::kAssignment, {}, {}, a});
       },
       error);
-  return actions_ && tasks_ && assignments_;
+  if (!actions_ || !tasks_ || !assignments_) return false;
+  if (config_.sim().backpressure() && frames_) {
+    // The memory's state is its acknowledgment: which episode it has and which frame it consumed.
+    memory_acks_ = dds::Reader<msg::MemoryStatePubSubType>::Create(
+        p, kMemoryState,
+        [this, me](const msg::MemoryState& m) {
+          if (m.robot_id() != me) return;
+          {
+            std::lock_guard<std::mutex> lock(ack_mutex_);
+            ack_episode_ = m.episode_id();
+            ack_frame_ = m.frame_seq();
+          }
+          ack_cv_.notify_all();
+        },
+        error);
+    if (!memory_acks_) return false;
+  }
+  return true;
+}
+
+bool CameraSourceNode::WaitForMemory(uint64_t frame_seq, bool any_frame) {
+  if (!memory_acks_ || memory_acks_->matched() == 0) return true;  // no memory serves this robot
+  const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(config_.sim().memory_ack_timeout_s() * 1000));
+  std::unique_lock<std::mutex> lock(ack_mutex_);
+  const bool ok = ack_cv_.wait_for(lock, timeout, [&] {
+    return ShutdownRequested() || (ack_episode_ == episode_id_ && (any_frame || ack_frame_ >= frame_seq));
+  });
+  if (!ok) {
+    rt_.counters().Add("memory_ack_timeouts");
+    ack_log_.Warn(rt_.log(), "memory did not consume frame " + std::to_string(frame_seq) + " of " + episode_id_ +
+                                 " within " + std::to_string(config_.sim().memory_ack_timeout_s()) + " s; going on");
+  }
+  return ok;
 }
 
 void CameraSourceNode::Push(Input in) {
@@ -151,13 +200,16 @@ void CameraSourceNode::Push(Input in) {
   cv_.notify_one();
 }
 
-void CameraSourceNode::Reject(const std::string& what, const std::string& why) {
-  rt_.counters().Add("inputs_rejected");
-  rt_.health().SetLastError(what + ": " + why);
-  rt_.log().warn("rejected {}: {}", what, why);
-}
+void CameraSourceNode::Reject(const std::string& what, const std::string& why) { rt_.Reject("inputs_rejected", what, why); }
 
 void CameraSourceNode::PublishFrame(const SimFrame& f) {
+  if (config_.backend() == config::CameraSourceConfig::SIM && memory_acks_) {
+    // Back-pressure: at most frames_in_flight frames the memory has not consumed yet. The first
+    // frames of an episode need only the memory to have the episode's map (M^0).
+    const uint64_t k = static_cast<uint64_t>(config_.sim().frames_in_flight());
+    const bool first = f.seq < episode_first_seq_ + k;
+    WaitForMemory(first ? 0 : f.seq - k, first);
+  }
   if (config_.backend() == config::CameraSourceConfig::SIM && config_.sim().frame_rate_hz() > 0) {
     // Pace like a camera: at most frame_rate_hz while a skill executes.
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -235,8 +287,10 @@ void CameraSourceNode::PublishRobotState() {
   s.robot_id(config_.robot_id());
   s.episode_id(episode_id_);
   s.stamp(dds::NowTime());
-  s.world_T_base(dds::ToMsg(w.BasePose()));
-  s.world_T_camera(dds::ToMsg(w.CameraPose()));
+  // The localisation estimate: what the robot believes (the truth goes to ground truth only).
+  s.world_T_base(dds::ToMsg(w.EstimatedBasePose()));
+  s.world_T_camera(dds::ToMsg(w.EstimatedCameraPose(w.state().robot)));
+  s.last_frame_seq(last_frame_seq_);
   s.held_object(w.state().held >= 0 ? w.home().objects[w.state().held].id : "");
   const int room = w.home().RoomAt(w.state().robot.xy);
   s.room_id(room >= 0 ? w.home().rooms[room].id : "");
@@ -253,6 +307,8 @@ void CameraSourceNode::PublishGroundTruth() {
   g.episode_id(episode_id_);
   g.stamp(dds::NowTime());
   g.frame_seq(last_frame_seq_);
+  g.true_world_T_base(dds::ToMsg(w.BasePose()));
+  g.true_world_T_camera(dds::ToMsg(w.CameraPose()));
   for (size_t o = 0; o < w.home().objects.size(); ++o) {
     const auto& pl = w.state().placements[o];
     msg::ObjectState os;
@@ -315,6 +371,15 @@ void CameraSourceNode::PublishWorld() {
   for (uint8_t c : home.grid.cells()) g.cells().push_back(c ? 100 : 0);
   m.grid(g);
   static_map_->Write(m);
+}
+
+void CameraSourceNode::StartEpisodeView() {
+  // The map (M^0) is out; the first view follows, and the robot state that names it goes out
+  // once the memory has consumed it, so a planner that waits for it plans on the same memory
+  // every run.
+  episode_first_seq_ = sim_->frames_emitted();
+  sim_->EmitCurrentView();
+  WaitForMemory(last_frame_seq_, false);
   PublishRobotState();
   PublishGroundTruth();
 }
@@ -356,6 +421,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
   } else {
     r = sim_->ExecuteStep(calls, ToWorld(a.target_state()));
     rt_.counters().Add(r.success ? "steps_succeeded" : "steps_failed");
+    WaitForMemory(last_frame_seq_, false);  // the result follows the step's last frame
   }
   res.success(r.success);
   res.calls_executed(r.calls_executed);
@@ -414,7 +480,7 @@ void CameraSourceNode::Handle(Input& in) {
         sim_->Reset(sim_->home().seed, in.task.episode_id(), nullptr, &error);
         episode_id_ = in.task.episode_id();
         PublishWorld();
-        sim_->EmitCurrentView();
+        StartEpisodeView();
       }
       task_id_ = t.id;
       sim_->SetTask(t);
@@ -444,7 +510,7 @@ void CameraSourceNode::Handle(Input& in) {
       }
       rt_.log().info("episode {} in home {}", episode_id_, a.home_seed());
       PublishWorld();
-      sim_->EmitCurrentView();
+      StartEpisodeView();
       break;
     }
   }
@@ -507,7 +573,7 @@ int CameraSourceNode::RunReplay() {
 int CameraSourceNode::Run() {
   if (config_.backend() == config::CameraSourceConfig::REPLAY) return RunReplay();
   PublishWorld();
-  sim_->EmitCurrentView();
+  StartEpisodeView();
   rt_.AnnounceReady();
   while (!ShutdownRequested()) {
     std::unique_lock<std::mutex> lock(mutex_);

@@ -11,7 +11,9 @@
 
 #include "dds/endpoint.h"
 #include "mnemo/config/camera_source.pb.h"
+#include "core/rate_limited_log.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -50,7 +52,13 @@ class CameraSourceNode {
   void Handle(Input& in);
   void HandleAction(const msg::Action& action);
   void PublishFrame(const SimFrame& frame);
-  void PublishWorld();  // static map, robot state, ground truth
+  void PublishWorld();  // the static map
+  /// The episode's first view, then robot state and ground truth once the memory consumed it.
+  void StartEpisodeView();
+  /// Back-pressure (sim): waits until the memory serving this robot has the current episode and
+  /// has consumed `frame_seq` (or, with `any_frame`, only has the episode). True at once when no
+  /// memory is matched; false, counted and logged after memory_ack_timeout_s.
+  bool WaitForMemory(uint64_t frame_seq, bool any_frame);
   void PublishRobotState();
   void PublishGroundTruth();
   int RunReplay();
@@ -73,12 +81,19 @@ class CameraSourceNode {
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignments_;
+  std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_acks_;  // sim back-pressure
 
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Input> queue_;
   msg::Frame frame_msg_;  // reused: megabytes
   uint64_t last_frame_seq_ = 0;
+  uint64_t episode_first_seq_ = 0;
+  std::mutex ack_mutex_;
+  std::condition_variable ack_cv_;
+  std::string ack_episode_;  // the memory's, for this robot
+  uint64_t ack_frame_ = 0;
+  RateLimitedLog ack_log_;
   std::chrono::steady_clock::time_point next_frame_{};
 };
 

@@ -13,17 +13,23 @@ bool SimSource::Reset(std::optional<uint64_t> seed, const std::string& episode_i
   const uint64_t s = seed.value_or(options_.home_seed);
   auto wopts = options_.world;
   wopts.seed = s ^ 0x9e3779b9ull;
+  wopts.localisation.enabled = wopts.localisation.enabled && options_.pose_noise;
   auto w = std::make_unique<world::World>(world::GenerateHome(s, options_.home), wopts);
   if (snapshot && !w->Restore(*snapshot)) {
     *error = "snapshot does not fit home " + std::to_string(s);
     return false;
   }
   world_ = std::move(w);
+  // Each episode's noise stream starts from its home: an episode's outcome does not depend on
+  // which episodes this process ran before it.
+  rng_.Seed(s ^ 0x5eedf00dull);
   renderer_ = std::make_unique<world::Renderer>(world_->home(), world::CameraModel::Kinect(options_.width, options_.height));
   episode_id_ = episode_id;
   task_.reset();
   observed_.clear();
   last_visible_.clear();
+  in_view_.clear();
+  in_view_xy_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   planning_cycles_ = rearrangements_ = extraneous_ = 0;
   travel_m_ = 0;
   return true;
@@ -37,9 +43,10 @@ void SimSource::SetTask(const world::Task& task) {
 void SimSource::Emit(const world::RobotPose& view) {
   frame_.seq = seq_++;
   frame_.camera = renderer_->camera();
+  // The localisation error moves on with simulated time; the frame carries the estimate.
+  world_->AdvanceLocalisation(world_->options().localisation.seconds_per_view);
   frame_.true_world_T_camera = world_->CameraPose(view);
-  frame_.world_T_camera =
-      options_.pose_noise ? world::NoisyPose(options_.noise, rng_, frame_.true_world_T_camera) : frame_.true_world_T_camera;
+  frame_.world_T_camera = world_->EstimatedCameraPose(view);
   renderer_->Render(*world_, frame_.true_world_T_camera, &frame_.image);
   // The detector sees the noiseless instance image; depth noise comes after, as on a sensor.
   frame_.detections = world::Detect(*world_, renderer_->ids(), frame_.image, options_.detector, rng_, &frame_.mask);
@@ -47,6 +54,12 @@ void SimSource::Emit(const world::RobotPose& view) {
   frame_.visible_objects = world::VisibleObjects(*world_, renderer_->ids(), frame_.image, options_.detector.min_pixels);
   observed_.insert(frame_.visible_objects.begin(), frame_.visible_objects.end());
   last_visible_ = frame_.visible_objects;
+  // What the camera has seen from where the base stands (a pick needs its object among it).
+  if (!((view.xy - in_view_xy_).norm() <= 0.01)) {
+    in_view_.clear();
+    in_view_xy_ = view.xy;
+  }
+  in_view_.insert(frame_.visible_objects.begin(), frame_.visible_objects.end());
   sink_(frame_);
 }
 
@@ -59,6 +72,11 @@ StepReport SimSource::ExecuteStep(const std::vector<world::SkillCall>& calls, co
   if (calls.empty()) r.failure_reason = "the step has no skill calls";
   for (const auto& call : calls) {
     const double before = task_ ? world::Evaluate(*world_, task_->goals).percent_complete : 0.0;
+    if ((world_->state().robot.xy - in_view_xy_).norm() <= 0.01) {
+      world_->SetInView(std::vector<int>(in_view_.begin(), in_view_.end()));
+    } else {
+      world_->SetInView(std::vector<int>{});  // nothing seen from here yet
+    }
     const auto outcome = world_->Execute(call);
     r.travel_m += outcome.travel_m;
     for (const auto& v : outcome.views) Emit(v);

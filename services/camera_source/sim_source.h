@@ -4,6 +4,7 @@
 // actions/tasks/assignments and publishes what it returns.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <set>
@@ -25,13 +26,14 @@ struct SimOptions {
   world::DetectorOptions detector;  ///< faults = false: the ground-truth detector
   world::NoiseOptions noise;
   bool depth_noise = true;
+  /// Localisation error (world.localisation) on frames and robot state; off: perfect poses.
   bool pose_noise = true;
 };
 
 /// One rendered frame with what the robot believes (noisy pose) and, for evaluation, the truth.
 struct SimFrame {
   uint64_t seq = 0;
-  Eigen::Isometry3d world_T_camera;        ///< reported (noisy when pose noise is on)
+  Eigen::Isometry3d world_T_camera;        ///< the localisation estimate (what the robot believes)
   Eigen::Isometry3d true_world_T_camera;
   world::CameraModel camera;
   world::RenderedFrame image;              ///< rgb, depth (noisy), instance (truth)
@@ -102,6 +104,8 @@ class SimSource {
   std::optional<world::Task> task_;
   std::set<int> observed_;
   std::vector<int> last_visible_;
+  std::set<int> in_view_;      // seen from in_view_xy_ (the base position of the latest views)
+  Eigen::Vector2d in_view_xy_;
   uint32_t planning_cycles_ = 0, rearrangements_ = 0, extraneous_ = 0;
   double travel_m_ = 0;
 };

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "core/ids.h"
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
@@ -21,6 +22,8 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.min_sightings() < 1) return fail("min_sightings", "must be >= 1");
   if (c.remove_after_misses() < 1) return fail("remove_after_misses", "must be >= 1");
   if (!(c.association_gate_m() > 0 && c.association_gate_m() <= 2)) return fail("association_gate_m", "must be in (0, 2] metres");
+  if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
+  if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   if (!c.state_dir().empty()) {
     struct stat st;
     if (stat(c.state_dir().c_str(), &st) != 0 && mkdir(c.state_dir().c_str(), 0755) != 0) {
@@ -28,6 +31,32 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
     }
   }
   return true;
+}
+
+std::string CheckFrame(const msg::Frame& f) {
+  const auto& k = f.intrinsics();
+  const size_t n = static_cast<size_t>(k.width()) * k.height();
+  std::string why;
+  if (!ValidRobotId(f.robot_id().to_string(), &why)) return "robot_id " + why;
+  if (k.width() == 0 || k.height() == 0 || k.width() > 640 || k.height() > 480) return "image size must be in [1, 640] x [1, 480]";
+  if (f.depth().size() != n * 2) return "depth is not width*height*2 bytes";
+  if (!f.mask().empty() && f.mask().size() != n * 2) return "mask is not width*height*2 bytes";
+  if (!f.color().empty() && f.color().size() != n * 3) return "color is not width*height*3 bytes";
+  if (!(std::isfinite(k.fx()) && std::isfinite(k.fy()) && k.fx() > 0 && k.fy() > 0)) return "intrinsics fx, fy must be finite and > 0";
+  // cx, cy: the principal point lies on the image (NaN fails both comparisons).
+  if (!(k.cx() >= 0 && k.cx() <= k.width() && k.cy() >= 0 && k.cy() <= k.height())) return "principal point cx, cy must lie on the image";
+  if (!(std::isfinite(k.depth_scale()) && k.depth_scale() > 0 && k.depth_scale() < 1)) return "depth_scale must be in (0, 1) metres per unit";
+  const auto& q = f.world_T_camera().orientation();
+  const double qn = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
+  if (!(std::fabs(qn - 1) < 1e-3)) return "camera orientation is not a unit quaternion";
+  if (!dds::FromMsg(f.world_T_camera()).matrix().allFinite()) return "camera pose is not finite";
+  for (const auto& d : f.detections()) {
+    if (d.u_min() > d.u_max() || d.v_min() > d.v_max() || d.u_max() >= k.width() || d.v_max() >= k.height()) {
+      return "detection box off the image or inverted";
+    }
+    if (!std::isfinite(d.score())) return "detection score is not finite";
+  }
+  return "";
 }
 
 std::unique_ptr<MemoryNode> MemoryNode::Create(const config::MemoryConfig& config, ServiceRuntime& runtime, std::string* error) {
@@ -42,15 +71,26 @@ MemoryNode::~MemoryNode() {
   robot_states_.reset();
   actions_.reset();
   results_.reset();
-  std::lock_guard<std::mutex> lock(mutex_);
   for (auto& [robot, t] : tenants_) Save(robot, t);
 }
 
-std::string MemoryNode::StatePath(const std::string& robot) const { return config_.state_dir() + "/" + robot + ".memory.pb"; }
+std::string MemoryNode::StatePath(const std::string& robot) const {
+  // `robot` passed ValidRobotId: no separator, no dot; it cannot leave state_dir.
+  return config_.state_dir() + "/" + robot + ".memory.pb";
+}
 
-MemoryNode::Tenant& MemoryNode::TenantFor(const std::string& robot) {
+MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   auto it = tenants_.find(robot);
-  if (it != tenants_.end()) return it->second;
+  if (it != tenants_.end()) return &it->second;
+  std::string why;
+  if (!ValidRobotId(robot, &why)) {
+    Reject("input", "robot_id " + why);
+    return nullptr;
+  }
+  if (tenants_.size() >= static_cast<size_t>(config_.max_robots())) {
+    rt_.Reject("robots_refused", "robot " + robot, "already serving max_robots=" + std::to_string(config_.max_robots()));
+    return nullptr;
+  }
   Tenant& t = tenants_[robot];
   ProposerOptions po;
   po.min_sightings = config_.min_sightings();
@@ -58,7 +98,36 @@ MemoryNode::Tenant& MemoryNode::TenantFor(const std::string& robot) {
   po.refine = config_.refine_centroids();
   po.same_label_gate_m = config_.association_gate_m();
   t.proposer = std::make_unique<GeometricProposer>(po);
-  return t;
+  return &t;
+}
+
+void MemoryNode::Resume() {
+  if (config_.state_dir().empty()) return;
+  DIR* d = opendir(config_.state_dir().c_str());
+  if (!d) return;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    const std::string suffix = ".memory.pb";
+    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    const std::string robot = name.substr(0, name.size() - suffix.size());
+    Tenant* t = TenantFor(robot);
+    if (!t) continue;
+    StoredMemory meta;
+    std::string why;
+    if (!LoadMemory(StatePath(robot), &t->memory, &meta, &why)) {
+      Reject("saved memory", why);
+      tenants_.erase(robot);
+      continue;
+    }
+    t->episode = meta.episode_id;
+    t->frame_seq = meta.frame_seq;
+    t->any_frame = meta.frame_seq > 0;
+    t->have_map = !t->memory.furniture().empty();
+    rt_.log().info("resumed memory of {} (episode {}, {} entities, version {})", robot, t->episode,
+                   t->memory.entities().size(), t->memory.version());
+    Publish(robot, *t, {}, "");
+  }
+  closedir(d);
 }
 
 bool MemoryNode::Init(std::string* error) {
@@ -67,44 +136,59 @@ bool MemoryNode::Init(std::string* error) {
   updates_ = dds::Writer<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, error);
   state_ = dds::Writer<msg::MemoryStatePubSubType>::Create(p, kMemoryState, error);
   if (!updates_ || !state_) return false;
-  // Resume: every saved robot memory in state_dir.
-  if (!config_.state_dir().empty()) {
-    if (DIR* d = opendir(config_.state_dir().c_str())) {
-      while (dirent* e = readdir(d)) {
-        const std::string name = e->d_name;
-        const std::string suffix = ".memory.pb";
-        if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
-        const std::string robot = name.substr(0, name.size() - suffix.size());
-        Tenant& t = TenantFor(robot);
-        StoredMemory meta;
-        std::string why;
-        if (!LoadMemory(StatePath(robot), &t.memory, &meta, &why)) {
-          Reject("saved memory", why);
-          tenants_.erase(robot);
-          continue;
-        }
-        t.episode = meta.episode_id;
-        t.frame_seq = meta.frame_seq;
-        t.have_map = !t.memory.furniture().empty();
-        rt_.log().info("resumed memory of {} (episode {}, {} entities, version {})", robot, t.episode,
-                       t.memory.entities().size(), t.memory.version());
-        Publish(robot, t, {}, "");
-      }
-      closedir(d);
+  Resume();
+  maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [this](const auto& m) { Push(m); }, error);
+  frames_ = dds::Reader<msg::FramePubSubType>::Create(p, kFrames, [this](const msg::Frame& f) {
+    const std::string why = CheckFrame(f);
+    if (!why.empty()) {
+      rt_.Reject("frames_rejected", "frame " + std::to_string(f.seq()) + " of " + f.robot_id().to_string(), why);
+      return;
     }
-  }
-  maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [this](const auto& m) { OnStaticMap(m); }, error);
-  frames_ = dds::Reader<msg::FramePubSubType>::Create(p, kFrames, [this](const auto& f) { OnFrame(f); }, error);
-  robot_states_ = dds::Reader<msg::RobotStatePubSubType>::Create(p, kRobotState, [this](const auto& s) { OnRobotState(s); }, error);
-  actions_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [this](const auto& a) { OnAction(a); }, error);
-  results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [this](const auto& r) { OnResult(r); }, error);
+    Push(f);
+  }, error);
+  robot_states_ = dds::Reader<msg::RobotStatePubSubType>::Create(p, kRobotState, [this](const auto& s) { Push(s); }, error);
+  actions_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [this](const auto& a) { Push(a); }, error);
+  results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [this](const auto& r) { Push(r); }, error);
   return maps_ && frames_ && robot_states_ && actions_ && results_;
 }
 
-void MemoryNode::Reject(const std::string& what, const std::string& why) {
-  rt_.counters().Add("inputs_rejected");
-  rt_.health().SetLastError(what + ": " + why);
-  rt_.log().warn("rejected {}: {}", what, why);
+void MemoryNode::Push(Input in) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (std::holds_alternative<msg::Frame>(in)) {
+      if (queued_frames_ >= static_cast<size_t>(config_.max_queued_frames())) {
+        // A live source outruns the worker: keep the newest frames, count and log the drop.
+        for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+          if (std::holds_alternative<msg::Frame>(*it)) {
+            const auto& old = std::get<msg::Frame>(*it);
+            rt_.counters().Add("frames_dropped");
+            drop_log_.Warn(rt_.log(), "dropped frame " + std::to_string(old.seq()) + " of " + old.robot_id().to_string() +
+                                          ": more than max_queued_frames=" + std::to_string(config_.max_queued_frames()) +
+                                          " waiting (the source is faster than the memory)");
+            queue_.erase(it);
+            --queued_frames_;
+            break;
+          }
+        }
+      }
+      ++queued_frames_;
+    }
+    queue_.push_back(std::move(in));
+  }
+  queue_cv_.notify_one();
+}
+
+void MemoryNode::Handle(Input& in) {
+  std::visit(
+      [this](auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, msg::StaticMap>) OnStaticMap(m);
+        if constexpr (std::is_same_v<T, msg::Frame>) OnFrame(m);
+        if constexpr (std::is_same_v<T, msg::RobotState>) OnRobotState(m);
+        if constexpr (std::is_same_v<T, msg::Action>) OnAction(m);
+        if constexpr (std::is_same_v<T, msg::ActionResult>) OnResult(m);
+      },
+      in);
 }
 
 void MemoryNode::Save(const std::string& robot, Tenant& t) {
@@ -118,11 +202,14 @@ void MemoryNode::Save(const std::string& robot, Tenant& t) {
 }
 
 void MemoryNode::OnStaticMap(const msg::StaticMap& m) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Tenant& t = TenantFor(m.robot_id());
-  if (t.have_map && t.episode == m.episode_id()) return;  // the same episode (a resumed memory, or a re-send)
+  Tenant* tp = TenantFor(m.robot_id());
+  if (!tp) return;
+  Tenant& t = *tp;
+  if (t.have_map && t.episode == m.episode_id()) {
+    Publish(m.robot_id(), t, {}, "");  // a re-send: acknowledge again, change nothing
+    return;
+  }
   std::vector<Furniture> furniture;
-  std::map<std::string, std::string> room_names;
   for (const auto& f : m.furniture()) {
     const Eigen::Vector3d c = dds::FromMsg(f.center()), s = dds::FromMsg(f.size());
     if (!c.allFinite() || !s.allFinite() || (s.array() < 0).any()) {
@@ -135,7 +222,11 @@ void MemoryNode::OnStaticMap(const msg::StaticMap& m) {
   t.proposer->Reset();
   t.episode = m.episode_id();
   t.have_map = true;
+  t.frame_seq = 0;
+  t.any_frame = false;
+  t.last_action_id.clear();
   t.actions.clear();
+  t.early.clear();
   rt_.counters().Add("episodes");
   rt_.log().info("{}: episode {} with {} receptacles", m.robot_id(), t.episode, furniture.size());
   Publish(m.robot_id(), t, {}, "");
@@ -144,24 +235,21 @@ void MemoryNode::OnStaticMap(const msg::StaticMap& m) {
 
 void MemoryNode::OnFrame(const msg::Frame& f) {
   const std::string robot = f.robot_id().to_string();
-  const auto& k = f.intrinsics();
-  const size_t n = static_cast<size_t>(k.width()) * k.height();
-  std::string why;
-  const Eigen::Isometry3d pose = dds::FromMsg(f.world_T_camera());
-  if (k.width() == 0 || k.height() == 0 || f.depth().size() != n * 2) why = "depth is not width*height*2 bytes";
-  else if (!f.mask().empty() && f.mask().size() != n * 2) why = "mask is not width*height*2 bytes";
-  else if (!(k.fx() > 0 && k.fy() > 0 && k.depth_scale() > 0)) why = "intrinsics fx, fy and depth_scale must be > 0";
-  else if (!pose.matrix().allFinite()) why = "camera pose is not finite";
-  if (!why.empty()) {
-    Reject("frame " + std::to_string(f.seq()) + " of " + robot, why);
-    return;
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  Tenant& t = TenantFor(robot);
+  Tenant* tp = TenantFor(robot);
+  if (!tp) return;
+  Tenant& t = *tp;
   if (!t.have_map || f.episode_id().to_string() != t.episode) {
-    rt_.counters().Add("frames_before_map");  // M^0 comes first; the map is transient local, so it follows
+    // M^0 comes first. A simulated camera waits for it; a live one may not: counted, not silent.
+    rt_.counters().Add("frames_before_map");
     return;
   }
+  if (t.any_frame && f.seq() > t.frame_seq + 1) {
+    // Sequence numbers are consecutive per camera: a gap is frames lost before they got here.
+    rt_.counters().Add("frames_lost", static_cast<int64_t>(f.seq() - t.frame_seq - 1));
+    drop_log_.Warn(rt_.log(), robot + ": frames " + std::to_string(t.frame_seq + 1) + " to " + std::to_string(f.seq() - 1) +
+                                  " never arrived");
+  }
+  const auto& k = f.intrinsics();
   FrameView view;
   view.width = static_cast<int>(k.width());
   view.height = static_cast<int>(k.height());
@@ -172,30 +260,32 @@ void MemoryNode::OnFrame(const msg::Frame& f) {
   view.depth_scale = k.depth_scale();
   // Little-endian uint16 in the byte sequence (x86, arm64); vector storage is suitably aligned.
   view.depth = reinterpret_cast<const uint16_t*>(f.depth().data());
-  view.world_T_camera = pose;
+  view.world_T_camera = dds::FromMsg(f.world_T_camera());
   view.seq = f.seq();
   std::vector<DetectionView> dets;
   for (const auto& d : f.detections()) {
-    if (d.u_min() > d.u_max() || d.v_min() > d.v_max()) continue;
     dets.push_back({d.label().to_string(), d.score(), d.u_min(), d.v_min(), d.u_max(), d.v_max(), d.mask_value()});
   }
   const uint16_t* mask = f.mask().empty() ? nullptr : reinterpret_cast<const uint16_t*>(f.mask().data());
   if (!mask) dets.clear();  // without a mask a box is no segment
   FrameReport report;
+  std::string why;
   const auto t0 = std::chrono::steady_clock::now();
-  if (!t.proposer->ProcessFrame(&t.memory, view, dets, mask, &report, &why)) {
+  const bool ok = t.proposer->ProcessFrame(&t.memory, view, dets, mask, &report, &why);
+  t.frame_seq = f.seq();  // consumed either way: an ack must not wait for a frame that was refused
+  t.any_frame = true;
+  if (!ok) {
     Reject("ops for frame " + std::to_string(f.seq()), why);
+    Publish(robot, t, {}, "");
     return;
   }
   rt_.counters().Add("frames");
   rt_.counters().Add("update_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
-  t.frame_seq = f.seq();
   Publish(robot, t, report.ops, FormatOps(report.ops));
   if (++t.frames_since_save >= config_.save_every_frames()) Save(robot, t);
 }
 
 void MemoryNode::OnRobotState(const msg::RobotState& s) {
-  std::lock_guard<std::mutex> lock(mutex_);
   auto it = tenants_.find(s.robot_id());
   if (it == tenants_.end()) return;
   const Eigen::Isometry3d base = dds::FromMsg(s.world_T_base());
@@ -203,29 +293,49 @@ void MemoryNode::OnRobotState(const msg::RobotState& s) {
 }
 
 void MemoryNode::OnAction(const msg::Action& a) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Tenant& t = TenantFor(a.robot_id());
-  if (t.actions.size() > 1000) t.actions.clear();  // results lost long ago; do not grow forever
+  auto it = tenants_.find(a.robot_id());
+  if (it == tenants_.end()) return;  // a robot this memory has no map for
+  Tenant& t = it->second;
+  if (a.episode_id() != t.episode) return;
+  auto early = t.early.find(a.action_id());
+  if (early != t.early.end()) {
+    const msg::ActionResult r = early->second;
+    t.early.erase(early);
+    ApplyResult(t, a, r);
+    return;
+  }
+  if (t.actions.size() >= 64) t.actions.erase(t.actions.begin());  // results lost long ago
   t.actions[a.action_id()] = a;
 }
 
 void MemoryNode::OnResult(const msg::ActionResult& r) {
-  std::lock_guard<std::mutex> lock(mutex_);
   auto it = tenants_.find(r.robot_id());
   if (it == tenants_.end()) return;
   Tenant& t = it->second;
+  if (r.episode_id() != t.episode) return;
   auto a = t.actions.find(r.action_id());
-  if (a == t.actions.end()) return;
+  if (a == t.actions.end()) {
+    // Topics are not ordered with each other: the action may still be on its way.
+    if (t.early.size() >= 16) t.early.erase(t.early.begin());
+    t.early[r.action_id()] = r;
+    return;
+  }
+  const msg::Action action = a->second;
+  t.actions.erase(a);
+  ApplyResult(t, action, r);
+}
+
+void MemoryNode::ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionResult& r) {
   std::vector<Op> ops;
-  const auto& calls = a->second.calls();
+  const auto& calls = a.calls();
   for (size_t k = 0; k < calls.size() && k < r.calls_executed(); ++k) {
     const char* skill = dds::SkillName(calls[k].skill());
     if (!skill) continue;
     auto more = t.proposer->ApplyAction(&t.memory, skill, calls[k].args());
     ops.insert(ops.end(), more.begin(), more.end());
   }
-  t.actions.erase(a);
-  if (!ops.empty()) Publish(r.robot_id(), t, ops, "");
+  t.last_action_id = r.action_id();
+  Publish(r.robot_id(), t, ops, "");  // always: the state is the result's acknowledgment
 }
 
 void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<Op>& ops, const std::string& text) {
@@ -255,6 +365,7 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
   s.episode_id(t.episode);
   s.version(t.memory.version());
   s.frame_seq(t.frame_seq);
+  s.last_action_id(t.last_action_id);
   s.stamp(stamp);
   for (const auto& [id, e] : t.memory.entities()) {
     msg::Entity me;
@@ -278,7 +389,20 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
 
 int MemoryNode::Run() {
   rt_.AnnounceReady();
-  WaitForShutdown();
+  while (!ShutdownRequested()) {
+    std::unique_lock<std::mutex> lock(queue_mutex_);
+    queue_cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return !queue_.empty(); });
+    if (queue_.empty()) continue;
+    Input in = std::move(queue_.front());
+    queue_.pop_front();
+    if (std::holds_alternative<msg::Frame>(in)) --queued_frames_;
+    lock.unlock();
+    try {
+      Handle(in);
+    } catch (const std::exception& e) {
+      Reject("input", e.what());  // one bad input never takes the memory down
+    }
+  }
   return kExitOk;
 }
 

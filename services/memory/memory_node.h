@@ -4,11 +4,21 @@
 // each frame's ops (mnemo/memory/updates) and the entity list (mnemo/memory/state, transient
 // local, keyed by robot). A new episode resets the robot's memory to M^0; state is saved to disk
 // and restored on start.
+//
+// Threads: reader callbacks only check and enqueue; one worker applies every input in arrival
+// order, so a slow frame never stalls the DDS listener and never reorders a robot's inputs.
+// MemoryState doubles as the acknowledgment readers wait on: `frame_seq` is the newest frame
+// consumed, `last_action_id` the newest action result applied (a simulated camera paces its
+// frames on the first, the planner its next step on both).
+#include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <variant>
 
+#include "core/rate_limited_log.h"
 #include "dds/endpoint.h"
 #include "geometric_proposer.h"
 #include "memory.h"
@@ -23,6 +33,9 @@ namespace mnemo::memory {
 
 bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, ConfigError* error);
 
+/// Why a frame cannot be used (sizes, intrinsics, pose); empty when it can.
+std::string CheckFrame(const msg::Frame& f);
+
 class MemoryNode {
  public:
   static std::unique_ptr<MemoryNode> Create(const config::MemoryConfig& config, ServiceRuntime& runtime, std::string* error);
@@ -35,27 +48,42 @@ class MemoryNode {
     std::unique_ptr<GeometricProposer> proposer;
     std::string episode;
     bool have_map = false;
-    uint64_t frame_seq = 0;
+    uint64_t frame_seq = 0;              // newest frame consumed in this episode (0: none yet)
+    bool any_frame = false;
+    std::string last_action_id;          // newest action result applied
     int frames_since_save = 0;
-    std::map<std::string, msg::Action> actions;  // by action_id, until their result
+    std::map<std::string, msg::Action> actions;          // by action_id, until their result
+    std::map<std::string, msg::ActionResult> early;      // results that came before their action
   };
+  using Input = std::variant<msg::StaticMap, msg::Frame, msg::RobotState, msg::Action, msg::ActionResult>;
+
   MemoryNode(const config::MemoryConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {}
   bool Init(std::string* error);
-  Tenant& TenantFor(const std::string& robot);
+  void Resume();
+  void Push(Input in);
+  void Handle(Input& in);
+  Tenant* TenantFor(const std::string& robot);
   void OnStaticMap(const msg::StaticMap& m);
   void OnFrame(const msg::Frame& f);
   void OnRobotState(const msg::RobotState& s);
   void OnAction(const msg::Action& a);
   void OnResult(const msg::ActionResult& r);
+  void ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionResult& r);
   void Publish(const std::string& robot, Tenant& t, const std::vector<Op>& ops, const std::string& text);
   void Save(const std::string& robot, Tenant& t);
-  void Reject(const std::string& what, const std::string& why);
+  void Reject(const std::string& what, const std::string& why) { rt_.Reject("inputs_rejected", what, why); }
   std::string StatePath(const std::string& robot) const;
 
   config::MemoryConfig config_;
   ServiceRuntime& rt_;
-  std::mutex mutex_;  // tenants; callbacks of different readers may run concurrently
-  std::map<std::string, Tenant> tenants_;
+  std::map<std::string, Tenant> tenants_;  // worker thread only
+
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Input> queue_;
+  size_t queued_frames_ = 0;
+  RateLimitedLog drop_log_;
+
   std::unique_ptr<dds::Writer<msg::MemoryUpdatePubSubType>> updates_;
   std::unique_ptr<dds::Writer<msg::MemoryStatePubSubType>> state_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;

@@ -131,11 +131,7 @@ void PlannerNode::Push(Input in) {
   cv_.notify_one();
 }
 
-void PlannerNode::Reject(const std::string& what, const std::string& why) {
-  rt_.counters().Add("inputs_rejected");
-  rt_.health().SetLastError(what + ": " + why);
-  rt_.log().warn("rejected {}: {}", what, why);
-}
+void PlannerNode::Reject(const std::string& what, const std::string& why) { rt_.Reject("inputs_rejected", what, why); }
 
 void PlannerNode::Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message) {
   msg::TaskStatus s;
@@ -204,20 +200,31 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
   t.planner->Reset(goals);
   t.step_index = 0;
   t.action_id.clear();
-  t.waiting = false;
   rt_.counters().Add("tasks");
   rt_.log().info("{}: task {}: {} (policy version {})", robot, task.task_id(), task.instruction(), policy_version_);
   Status(robot, t, msg::TASK_RUNNING, task.instruction());
-  PlanNext(robot, t);
+  // The first step waits for the memory to have consumed the episode's first view.
+  WaitThenPlan(robot, t, {t.episode, t.robot ? t.robot->last_frame_seq : 0, "", t.robot ? t.robot->sim_steps : 0});
 }
 
-bool PlannerNode::MemoryCaughtUp(const Tenant& t) const {
-  if (!t.memory || t.memory->frame_seq() < t.wait_frame) return false;
-  for (const auto& e : t.memory->entities()) {
-    if (!t.wait_held.empty() && e.name() == t.wait_held) return e.state() == "held";
-    if (!t.wait_not_held.empty() && e.name() == t.wait_not_held) return e.state() != "held";
+void PlannerNode::WaitThenPlan(const std::string& robot, Tenant& t, const StepGate::Expect& expect) {
+  t.gate.Arm(expect, std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(static_cast<int64_t>(config_.memory_wait_s() * 1000)));
+  PlanIfReady(robot, t);
+}
+
+void PlannerNode::PlanIfReady(const std::string& robot, Tenant& t) {
+  std::optional<MemoryProgress> mem;
+  if (t.memory) mem = MemoryProgress{t.memory->episode_id(), t.memory->frame_seq(), t.memory->last_action_id()};
+  const auto verdict = t.gate.Check(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr, std::chrono::steady_clock::now());
+  if (verdict == StepGate::Verdict::kTimedOut) {
+    rt_.counters().Add("memory_wait_timeouts");
+    rt_.log().warn("{}: planning without {} after {} s", robot, t.gate.Missing(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr),
+                   config_.memory_wait_s());
   }
-  return t.wait_held.empty() && t.wait_not_held.empty();
+  if ((verdict == StepGate::Verdict::kReady || verdict == StepGate::Verdict::kTimedOut) && t.planner && t.task) {
+    PlanNext(robot, t);
+  }
 }
 
 void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
@@ -291,6 +298,7 @@ void PlannerNode::Handle(Input& in) {
       t.task.reset();
       t.planner.reset();
       t.action_id.clear();
+      t.gate.Disarm();
       MaybeStartPending(in.map.robot_id(), t);
       break;
     }
@@ -300,8 +308,10 @@ void PlannerNode::Handle(Input& in) {
       if (std::isfinite(p.x()) && std::isfinite(p.y())) {
         t.robot_xy = Eigen::Vector2d(p.x(), p.y());
         t.robot_episode = in.robot.episode_id();
+        t.robot = RobotProgress{in.robot.episode_id(), in.robot.sim_steps(), in.robot.last_frame_seq()};
       }
       MaybeStartPending(in.robot.robot_id(), t);
+      PlanIfReady(in.robot.robot_id(), t);
       break;
     }
     case Input::kMemory: {
@@ -309,10 +319,7 @@ void PlannerNode::Handle(Input& in) {
       if (in.memory.episode_id() != t.episode) break;
       if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;
       t.memory = in.memory;
-      if (t.waiting && MemoryCaughtUp(t)) {
-        t.waiting = false;
-        PlanNext(in.memory.robot_id(), t);
-      }
+      PlanIfReady(in.memory.robot_id(), t);
       break;
     }
     case Input::kTask: {
@@ -323,35 +330,26 @@ void PlannerNode::Handle(Input& in) {
     }
     case Input::kResult: {
       auto it = tenants_.find(in.result.robot_id());
-      if (it == tenants_.end() || in.result.action_id() != it->second.action_id) break;
+      // Only the result of the step in flight (an empty id never matches: nothing is in flight).
+      if (it == tenants_.end() || it->second.action_id.empty() || !it->second.planner ||
+          in.result.action_id() != it->second.action_id) {
+        break;
+      }
       Tenant& t = it->second;
       const auto& r = in.result;
       t.action_id.clear();
       t.planner->OnResult(t.step, r.success(), r.failure_reason());
       if (t.step.kind == "done" || t.planner->done()) {
         const bool ok = t.planner->last_reason() == "goals hold" || t.planner->last_reason().rfind("found", 0) == 0;
-        Status(r.robot_id(), t, ok ? msg::TASK_SUCCEEDED : msg::TASK_FAILED, t.planner->last_reason());
+        // What the planner believes from its memory; the judge's TaskFeedback is the verdict.
+        Status(r.robot_id(), t, ok ? msg::TASK_SUCCEEDED : msg::TASK_FAILED,
+               (ok ? "believes " : "gave up: ") + t.planner->last_reason());
         rt_.log().info("{}: task {} ended: {}", r.robot_id(), t.task->task_id(), t.planner->last_reason());
         if (t.step.kind != "done") PlanNext(r.robot_id(), t);  // the planner's Done step
         else t.task.reset();
         break;
       }
-      t.waiting = true;
-      t.wait_frame = r.last_frame_seq();
-      t.wait_held.clear();
-      t.wait_not_held.clear();
-      if (r.success()) {
-        for (const auto& c : t.step.calls) {
-          if (c.name == "pick" && !c.args.empty()) t.wait_held = c.args[0];
-          if (c.name == "place" && !c.args.empty()) t.wait_not_held = c.args[0];
-        }
-      }
-      t.wait_deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(static_cast<int64_t>(config_.memory_wait_s() * 1000));
-      if (MemoryCaughtUp(t)) {
-        t.waiting = false;
-        PlanNext(r.robot_id(), t);
-      }
+      WaitThenPlan(r.robot_id(), t, {t.episode, r.last_frame_seq(), r.action_id(), r.sim_steps()});
       break;
     }
     case Input::kPolicy: {
@@ -388,14 +386,9 @@ int PlannerNode::Run() {
         Reject("input", e.what());
       }
     }
-    // Memory that never catches up (a lost frame): plan on what it has.
-    const auto now = std::chrono::steady_clock::now();
+    // A memory that never catches up (none running, a lost sample): plan on what there is.
     for (auto& [robot, t] : tenants_) {
-      if (t.waiting && now > t.wait_deadline) {
-        t.waiting = false;
-        rt_.counters().Add("memory_wait_timeouts");
-        PlanNext(robot, t);
-      }
+      if (t.gate.armed()) PlanIfReady(robot, t);
     }
   }
   return kExitOk;

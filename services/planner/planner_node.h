@@ -19,6 +19,7 @@
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "service/service_runtime.h"
+#include "step_gate.h"
 #include "task_planner.h"
 
 namespace mnemo::planner {
@@ -43,15 +44,11 @@ class PlannerNode {
     std::optional<msg::Task> pending;    // arrived before the map
     std::unique_ptr<TaskPlanner> planner;
     std::shared_ptr<const planning::LikelihoodProvider> likelihood;  // fixed for the episode
+    std::optional<RobotProgress> robot;  // of the newest robot state
     Step step;                           // in flight
     std::string action_id;               // in flight, empty when none
     int step_index = 0;
-    // Waiting for the memory to catch up after a result.
-    bool waiting = false;
-    uint64_t wait_frame = 0;
-    std::string wait_held;               // object that must be held (after a pick)
-    std::string wait_not_held;           // object that must not be held (after a place)
-    std::chrono::steady_clock::time_point wait_deadline;
+    StepGate gate;                       // armed while waiting to plan the next step
   };
   struct Input {
     enum Kind { kMap, kMemory, kRobot, kTask, kResult, kPolicy } kind;
@@ -71,7 +68,10 @@ class PlannerNode {
   /// Starts the pending task once its episode's map and robot pose are both in.
   void MaybeStartPending(const std::string& robot, Tenant& t);
   void PlanNext(const std::string& robot, Tenant& t);
-  bool MemoryCaughtUp(const Tenant& t) const;
+  /// Arms the gate: the next step is planned once memory and robot state show `expect`.
+  void WaitThenPlan(const std::string& robot, Tenant& t, const StepGate::Expect& expect);
+  /// Plans if the gate opened (or timed out: counted, logged).
+  void PlanIfReady(const std::string& robot, Tenant& t);
   void Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message);
   void Reject(const std::string& what, const std::string& why);
 

@@ -146,7 +146,51 @@ TEST(Cli, RunCompletesARearrangementWithTheRealServices) {
   EXPECT_TRUE(e["success"].get<bool>()) << e.dump();
   EXPECT_DOUBLE_EQ(e["percent_complete"].get<double>(), 1.0);
   EXPECT_GT(e["sim_steps"].get<int>(), 2);
-  EXPECT_DOUBLE_EQ(j["partnr"]["success_rate"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["partnr"]["success_rate"]["mean"].get<double>(), 1.0);
+  EXPECT_NE(e["planner_status"].get<std::string>().find("believes"), std::string::npos) << e.dump();
+}
+
+// Lossless, deterministic rollouts: with the sim's back-pressure every frame the camera
+// published reaches the memory, nobody waits out a timeout, and two runs of the same seeds give
+// the same outcomes and the same memory op streams, bit for bit.
+TEST(Cli, TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame) {
+  const auto a = RunJson({"--seeds", "1-2"});
+  const auto b = RunJson({"--seeds", "1-2"});
+  ASSERT_TRUE(a.is_object() && b.is_object());
+  ASSERT_EQ(a["episodes"].size(), 2u);
+  ASSERT_EQ(b["episodes"].size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const auto &x = a["episodes"][k], &y = b["episodes"][k];
+    EXPECT_EQ(x["success"], y["success"]) << x.dump() << "\n" << y.dump();
+    EXPECT_EQ(x["percent_complete"], y["percent_complete"]);
+    EXPECT_EQ(x["sim_steps"], y["sim_steps"]);
+    EXPECT_EQ(x["travel_m"], y["travel_m"]);
+    EXPECT_EQ(x["memory_updates"], y["memory_updates"]);
+    EXPECT_EQ(x["op_stream_hash"], y["op_stream_hash"]);
+    EXPECT_GT(x["memory_updates"].get<int>(), 0);
+  }
+  for (const auto* run : {&a, &b}) {
+    const auto& p = (*run)["pipeline"];
+    EXPECT_GT(p["frames_published"].get<int>(), 50) << p.dump();
+    EXPECT_EQ(p["frames_published"], p["frames_consumed_by_memory"]) << p.dump();
+    EXPECT_EQ(p["frames_lost"], 0) << p.dump();
+    EXPECT_EQ(p["frames_dropped"], 0) << p.dump();
+    EXPECT_EQ(p["memory_ack_timeouts"], 0) << p.dump();
+    EXPECT_EQ(p["planner_memory_wait_timeouts"], 0) << p.dump();
+  }
+}
+
+TEST(Cli, RunRefusesBadArgumentsWithStatus2) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"run", "--mode", "bogus"},
+                                                               {"run", "--seeds", "18446744073709551614-18446744073709551615"},
+                                                               {"run", "--seeds", "5-3"},
+                                                               {"run", "--domain", "x"},
+                                                               {"bench", "tasks", "--detectors", "psychic"}}) {
+    auto p = RunMnemo(args);
+    std::string joined;
+    for (const auto& a : args) joined += a + " ";
+    EXPECT_EQ(p->Wait(30s).value_or(-1), 2) << joined;
+  }
 }
 
 // The exploration tour: memory scored against the ground truth after touring every room.
@@ -158,8 +202,9 @@ TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   EXPECT_EQ(e["failed_steps"], 0);
   EXPECT_GT(e["frames"].get<int>(), 10);
   EXPECT_GT(e["objects_observed"].get<int>(), 0);
-  ASSERT_TRUE(e["memory"].is_object());
+  ASSERT_TRUE(e["memory"].is_object()) << e.dump();
   EXPECT_GE(e["memory"]["node_f1"].get<double>(), 0.6);
+  EXPECT_EQ(j["pipeline"]["frames_lost"], 0);
 }
 
 TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {

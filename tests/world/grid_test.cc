@@ -39,11 +39,21 @@ TEST(DistanceField, PathsGoAroundWallsAndBlockedCellsAreUnreachable) {
   EXPECT_TRUE(used_gap);
 }
 
-TEST(DistanceField, StartInsideAnObstacleReachesNothing) {
+// A believed pose a few centimetres inside an obstacle (localisation error) steps out to the
+// nearest free cell; one deep inside a thick obstacle reaches nothing.
+TEST(DistanceField, StartJustInsideAnObstacleSnapsOutDeepInsideReachesNothing) {
   const OccupancyGrid g = RoomWithWall();
-  DistanceField f(g, Eigen::Vector2d(2.0, 0.5));
-  EXPECT_FALSE(f.start_valid());
-  EXPECT_TRUE(std::isinf(f.At(Eigen::Vector2d(1.0, 0.5))));
+  DistanceField near(g, Eigen::Vector2d(1.97, 0.5));
+  EXPECT_TRUE(near.start_valid());
+  EXPECT_TRUE(near.snapped());
+  EXPECT_NEAR(near.At(Eigen::Vector2d(1.0, 0.5)), 0.95, 0.06);
+  OccupancyGrid thick(Eigen::Vector2d(0, 0), 0.05, 80, 40);
+  thick.FillBox(Eigen::AlignedBox2d(Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(3.0, 2.0)), true);
+  DistanceField deep(thick, Eigen::Vector2d(2.0, 1.0));
+  EXPECT_FALSE(deep.start_valid());
+  EXPECT_TRUE(std::isinf(deep.At(Eigen::Vector2d(0.5, 0.5))));
+  DistanceField free_start(g, Eigen::Vector2d(1.0, 0.5));
+  EXPECT_FALSE(free_start.snapped());
 }
 
 TEST(OccupancyGrid, InflationGrowsObstaclesByTheRadius) {

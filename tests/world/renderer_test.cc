@@ -162,20 +162,6 @@ TEST(Noise, DepthNoiseGrowsWithDistanceAsSpecified) {
   for (auto v : invalid) EXPECT_EQ(v, 0);
 }
 
-TEST(Noise, PoseNoiseHasTheConfiguredSpread) {
-  NoiseOptions o;
-  Rng rng(5);
-  double sq = 0, ang = 0;
-  const int n = 4000;
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Isometry3d p = NoisyPose(o, rng, Eigen::Isometry3d::Identity());
-    sq += p.translation().squaredNorm();
-    ang += std::pow(Eigen::AngleAxisd(p.linear()).angle(), 2);
-  }
-  EXPECT_NEAR(std::sqrt(sq / n / 3), 0.02, 0.002);
-  EXPECT_NEAR(std::sqrt(ang / n / 3), 0.01745, 0.002);
-}
-
 }  // namespace
 }  // namespace mnemo::world
 

@@ -62,5 +62,54 @@ TEST(Tasks, RearrangementIsJudgedByWhereObjectsEndUp) {
   FAIL() << "no suitable home";
 }
 
+// 400 generated tasks: every target is a receptacle the ProcTHOR statistics put the object on or
+// in (no books on the coffee machine, nothing into the garbage), and the English is right.
+TEST(Tasks, FourHundredTasksArePlausibleAndInCorrectEnglish) {
+  int made = 0;
+  for (uint64_t seed = 0; made < 400 && seed < 1000; ++seed) {
+    const Home home = GenerateHome(seed);
+    Rng rng(seed * 31 + 7);
+    for (TaskKind k : {TaskKind::kRearrange, TaskKind::kMultiObject}) {
+      Task t;
+      if (!GenerateTask(home, k, rng, &t)) continue;
+      ++made;
+      ASSERT_EQ(t.goals.size(), 1u);
+      const auto& g = t.goals[0];
+      EXPECT_TRUE(PlausibleTarget(g.subject, g.target)) << t.instruction;
+      EXPECT_NE(g.target, "GarbageCan") << t.instruction;
+      EXPECT_EQ(t.instruction.find("  "), std::string::npos) << t.instruction;
+      for (const char* wrong : {"potatos", "tomatos", "boxs", "knifes", "watchs", "breads", "c ds"}) {
+        EXPECT_EQ(t.instruction.find(wrong), std::string::npos) << t.instruction;
+      }
+      if (k == TaskKind::kMultiObject) EXPECT_NE(t.instruction.find(PluralWords(g.subject)), std::string::npos);
+    }
+  }
+  EXPECT_EQ(made, 400);
+}
+
+TEST(Tasks, ImplausibleTargetsAreRefused) {
+  EXPECT_FALSE(PlausibleTarget("Book", "CoffeeMachine"));
+  EXPECT_FALSE(PlausibleTarget("Book", "TowelHolder"));  // wall-mounted holders hold what they hold
+  EXPECT_TRUE(PlausibleTarget("Towel", "TowelHolder"));
+  EXPECT_FALSE(PlausibleTarget("ToiletPaper", "GarbageCan"));
+  EXPECT_TRUE(PlausibleTarget("Pillow", "Sofa"));
+}
+
+TEST(Tasks, PluralsIncludeIrregularOnes) {
+  EXPECT_EQ(PluralWords("Potato"), "potatoes");
+  EXPECT_EQ(PluralWords("Tomato"), "tomatoes");
+  EXPECT_EQ(PluralWords("Box"), "boxes");
+  EXPECT_EQ(PluralWords("TissueBox"), "tissue boxes");
+  EXPECT_EQ(PluralWords("Knife"), "knives");
+  EXPECT_EQ(PluralWords("ButterKnife"), "butter knives");
+  EXPECT_EQ(PluralWords("Watch"), "watches");
+  EXPECT_EQ(PluralWords("Mug"), "mugs");
+  EXPECT_EQ(PluralWords("TeddyBear"), "teddy bears");
+  EXPECT_EQ(PluralWords("Bread"), "loaves of bread");
+  EXPECT_EQ(PluralWords("CD"), "CDs");
+  EXPECT_EQ(PluralWords("Dumbbell"), "dumbbells");
+  EXPECT_EQ(TypeWords("CounterTop"), "counter top");
+}
+
 }  // namespace
 }  // namespace mnemo::world

@@ -48,11 +48,17 @@ class WorldTest : public ::testing::Test {
     }
     return -1;
   }
+  // Perfect localisation: for tests that check where the robot truly ends up.
+  static WorldOptions Exact() {
+    WorldOptions o;
+    o.localisation.enabled = false;
+    return o;
+  }
   Fixture fx_;
 };
 
 TEST_F(WorldTest, NavigateReachesTheReceptacleAndCountsDistance) {
-  World w(fx_.home);
+  World w(fx_.home, Exact());
   const int f = fx_.home.initial[fx_.surface_object].furniture;
   const auto out = w.Execute({Skill::kNavigate, {FId(f)}});
   ASSERT_TRUE(out.success) << out.reason;
@@ -135,7 +141,7 @@ TEST_F(WorldTest, OpeningNeedsReach) {
 }
 
 TEST_F(WorldTest, ObjectsAreResolvedByWhereTheMemoryBelievesThemToBe) {
-  World w(fx_.home);
+  World w(fx_.home, Exact());
   const int o = fx_.surface_object;
   const Eigen::Vector3d where = fx_.home.initial[o].position + Eigen::Vector3d(0.1, -0.05, 0.02);
   const std::string memory_name = SnakeCase(fx_.home.objects[o].type) + "_77";  // not a world id
@@ -147,7 +153,84 @@ TEST_F(WorldTest, ObjectsAreResolvedByWhereTheMemoryBelievesThemToBe) {
   EXPECT_EQ(w.state().held, o);
   // Nothing there: a clear failure.
   SkillCall nowhere{Skill::kPick, {memory_name}, Eigen::Vector3d(-50, -50, 0)};
-  EXPECT_FALSE(w.Execute(nowhere).success);
+  const auto none = w.Execute(nowhere);
+  EXPECT_FALSE(none.success);
+  EXPECT_NE(none.reason.find("nothing within"), std::string::npos) << none.reason;
+}
+
+// Pick takes only what was asked for: another category at the very spot is not a mug.
+TEST_F(WorldTest, PickRefusesAnotherCategoryAndSaysWhatWasThere) {
+  World w(fx_.home, Exact());
+  const int o = fx_.surface_object;
+  const Eigen::Vector3d where = fx_.home.initial[o].position;
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {Id(o)}}).success);
+  const std::string other = SnakeCase(fx_.home.objects[o].type) == "apple" ? "pillow_3" : "apple_3";
+  const auto out = w.Execute({Skill::kPick, {other}, where});
+  ASSERT_FALSE(out.success);
+  EXPECT_NE(out.reason.find("there: " + Id(o)), std::string::npos) << out.reason;
+  EXPECT_EQ(w.state().held, -1);
+}
+
+// A pick needs its object seen from where the base stands; the renderer says what that is.
+TEST_F(WorldTest, PickNeedsTheObjectInView) {
+  World w(fx_.home, Exact());
+  const int o = fx_.surface_object;
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {Id(o)}}).success);
+  const std::string name = SnakeCase(fx_.home.objects[o].type) + "_5";
+  w.SetInView(std::vector<int>{});
+  const auto unseen = w.Execute({Skill::kPick, {name}, fx_.home.initial[o].position});
+  EXPECT_FALSE(unseen.success);
+  EXPECT_NE(unseen.reason.find("not in view"), std::string::npos) << unseen.reason;
+  w.SetInView(std::vector<int>{o});
+  EXPECT_TRUE(w.Execute({Skill::kPick, {name}, fx_.home.initial[o].position}).success);
+}
+
+// The localisation error is stationary with the configured spread and correlated over seconds:
+// neighbouring views share most of it, so it does not average away.
+TEST_F(WorldTest, LocalisationErrorIsCorrelatedAndHasTheConfiguredSpread) {
+  WorldOptions opts;
+  opts.seed = 9;
+  World w(fx_.home, opts);
+  const auto& lo = opts.localisation;
+  const int n = 20000;
+  double sx = 0, sxx = 0, sxy = 0, syaw = 0;
+  double prev = w.state().loc_error.x();
+  for (int k = 0; k < n; ++k) {
+    w.AdvanceLocalisation(lo.seconds_per_view);
+    const double x = w.state().loc_error.x();
+    sx += x;
+    sxx += x * x;
+    sxy += x * prev;
+    syaw += std::pow(w.state().loc_error.z(), 2);
+    prev = x;
+  }
+  const double var = sxx / n - std::pow(sx / n, 2);
+  EXPECT_NEAR(std::sqrt(var), lo.sigma_xy_m, 0.15 * lo.sigma_xy_m);
+  EXPECT_NEAR(std::sqrt(syaw / n), lo.sigma_yaw_rad, 0.15 * lo.sigma_yaw_rad);
+  EXPECT_NEAR(sxy / n / var, std::exp(-lo.seconds_per_view / lo.correlation_s), 0.03);
+  // The estimate is the truth plus that error, in the base pose and the camera pose alike.
+  const Eigen::Vector3d e = w.state().loc_error;
+  EXPECT_NEAR((w.EstimatedBasePose().translation().head<2>() - w.BasePose().translation().head<2>() - e.head<2>()).norm(), 0, 1e-12);
+  EXPECT_NEAR((w.EstimatedCameraPose(w.state().robot).translation() - w.CameraPose().translation()).head<2>().norm(),
+              e.head<2>().norm(), 1e-9);
+}
+
+// A goal given in the believed frame lands where the error puts it.
+TEST_F(WorldTest, NavigationGoalsLandWhereTheLocalisationErrorPutsThem) {
+  const int f = fx_.home.initial[fx_.surface_object].furniture;
+  World exact(fx_.home, Exact());
+  ASSERT_TRUE(exact.Execute({Skill::kNavigate, {FId(f)}}).success);
+  World off(fx_.home, Exact());
+  WorldState s = off.Snapshot();
+  s.loc_error = Eigen::Vector3d(0.3, -0.2, 0.0);
+  ASSERT_TRUE(off.Restore(s));
+  ASSERT_TRUE(off.Execute({Skill::kNavigate, {FId(f)}}).success);
+  // The robot believes it stands where the exact one does; it truly stands shifted by -error
+  // (to the grid's resolution and the approach band).
+  const Eigen::Vector2d believed = off.EstimatedBasePose().translation().head<2>();
+  EXPECT_LT((off.state().robot.xy - (exact.state().robot.xy - Eigen::Vector2d(0.3, -0.2))).norm(), 0.3);
+  EXPECT_GT((off.state().robot.xy - exact.state().robot.xy).norm(), 0.15);
+  EXPECT_LT((believed - exact.state().robot.xy).norm(), 0.3);
 }
 
 TEST_F(WorldTest, ExploreLooksAroundInsideTheRoom) {

@@ -5,13 +5,37 @@
 #include <iostream>
 
 #include "bench_util.h"
-#include "episode_runner.h"
 #include "geometric_proposer.h"
 #include "perception_metrics.h"
 #include "sim_source.h"
 
 namespace mnemo::tools {
 namespace {
+
+// This benchmark measures the memory core on tours (no planner, no DDS); the episodes users run
+// are measured through the real services by `bench tasks`.
+bool FeedFrame(const camera_source::SimFrame& f, memory::Memory* memory, memory::GeometricProposer* proposer,
+               memory::FrameReport* report, std::string* error) {
+  memory::FrameView view;
+  view.width = f.image.width;
+  view.height = f.image.height;
+  view.fx = f.camera.fx;
+  view.fy = f.camera.fy;
+  view.cx = f.camera.cx;
+  view.cy = f.camera.cy;
+  view.depth = f.image.depth_mm.data();
+  view.world_T_camera = f.world_T_camera;  // the localisation estimate, as the robot believes
+  view.seq = f.seq;
+  std::vector<memory::DetectionView> dets;
+  for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
+  return proposer->ProcessFrame(memory, view, dets, f.mask.data(), report, error);
+}
+
+std::vector<memory::Furniture> StaticFurniture(const world::Home& home) {
+  std::vector<memory::Furniture> out;
+  for (const auto& f : home.furniture) out.push_back({f.id, f.type, home.rooms[f.room].id, f.box, f.openable, false});
+  return out;
+}
 
 struct Options {
   std::string seeds = "0-9";

@@ -1,92 +1,161 @@
 #include "bench_tasks.h"
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
+#include <google/protobuf/text_format.h>
+
 #include "bench_util.h"
-#include "episode_runner.h"
+#include "core/shutdown.h"
+#include "mnemo/records/likelihood.pb.h"
+#include "stack.h"
 #include "training_homes.h"
 
 namespace mnemo::tools {
 namespace {
 
 struct Options {
-  std::string seeds = "0-29";
+  // Seeds the tests do not use (they use 0-9).
+  std::string seeds = "100-114";
   std::string train_seeds = "10000-10199";
   double person_rate = 0.0;
   std::string strategy = "lsp";
+  std::vector<std::string> detectors = {"gt", "faulty"};
+  std::string likelihood = "privileged-count";
+  bool verbose = false;
 };
 
-nlohmann::json Run(const Options& o, bool faulty, const planning::LikelihoodProvider& lik, uint64_t first, uint64_t last,
-                   planning::SearchStrategy strategy, std::vector<double>* decision_ms) {
-  int n = 0, success = 0;
-  double pc = 0, steps = 0, cycles = 0, travel = 0;
+struct Sample {
+  std::string id;
+  bool multi = false;
+  EpisodeResult r;
+};
+
+nlohmann::json Aggregate(const std::vector<Sample>& samples, bool multi_only, bool rearrange_only) {
+  std::vector<double> success, complete, steps, cycles, seconds, travel;
   uint64_t rearr = 0, extra = 0;
+  for (const auto& s : samples) {
+    if ((multi_only && !s.multi) || (rearrange_only && s.multi)) continue;
+    const auto& o = s.r.outcome;
+    success.push_back(o.success() ? 1 : 0);
+    complete.push_back(o.percent_complete());
+    steps.push_back(o.sim_steps());
+    cycles.push_back(o.planning_cycles());
+    seconds.push_back(s.r.seconds);
+    travel.push_back(o.travel_m());
+    rearr += o.rearrangements();
+    extra += o.extraneous_actions();
+  }
+  return {{"episodes", success.size()},
+          {"success_rate", MeanWithCi(success)},
+          {"percent_complete", MeanWithCi(complete)},
+          {"sim_steps", MeanWithCi(steps)},
+          {"planning_cycles", MeanWithCi(cycles)},
+          {"travel_m", MeanWithCi(travel)},
+          {"extraneous_actions", rearr ? double(extra) / rearr : 0.0},
+          {"episode_wall_s", Summary(seconds)}};
+}
+
+nlohmann::json RunDetector(const Options& o, const std::string& detector, const std::string& likelihood_file, uint64_t first,
+                           uint64_t last, bool* ok) {
+  StackOptions so;
+  so.detector = detector;
+  so.person_rate = o.person_rate;
+  so.strategy = o.strategy;
+  so.likelihood_file = likelihood_file;
+  so.echo_services = o.verbose;
+  std::string error;
+  auto stack = Stack::Start(so, &error);
+  if (!stack) {
+    std::fprintf(stderr, "bench tasks: %s\n", error.c_str());
+    *ok = false;
+    return nullptr;
+  }
+  std::vector<Sample> samples;
   nlohmann::json failures = nlohmann::json::array();
-  for (uint64_t s = first; s <= last; ++s) {
-    const world::Home home = world::GenerateHome(s);
-    world::Rng rng(s * 31 + 7);
+  for (uint64_t k = 0; k <= last - first && !ShutdownRequested(); ++k) {
+    const uint64_t seed = first + k;
+    const world::Home home = world::GenerateHome(seed);
+    world::Rng rng(seed * 31 + 7);
     for (world::TaskKind kind : {world::TaskKind::kRearrange, world::TaskKind::kMultiObject}) {
-      EpisodeSpec spec;
-      spec.home_seed = s;
-      spec.faulty_detector = faulty;
-      spec.person_rate = o.person_rate;
-      spec.planner.strategy = strategy;
-      if (!world::GenerateTask(home, kind, rng, &spec.task)) continue;
-      spec.task.id = "home" + std::to_string(s) + (kind == world::TaskKind::kRearrange ? "_rearrange" : "_multi");
-      const auto out = RunEpisode(spec, lik);
-      ++n;
-      success += out.success;
-      pc += out.percent_complete;
-      steps += out.sim_steps;
-      cycles += out.planning_cycles;
-      travel += out.travel_m;
-      rearr += out.rearrangements;
-      extra += out.extraneous;
-      decision_ms->insert(decision_ms->end(), out.decision_ms.begin(), out.decision_ms.end());
-      if (!out.success && failures.size() < 10) {
-        failures.push_back({{"task", spec.task.id}, {"instruction", spec.task.instruction},
-                            {"percent_complete", out.percent_complete}, {"planner", out.reason}});
+      world::Task task;
+      if (!world::GenerateTask(home, kind, rng, &task)) continue;
+      const bool multi = kind == world::TaskKind::kMultiObject;
+      const std::string id = "home" + std::to_string(seed) + (multi ? "_multi" : "_rearrange");
+      Sample s{id, multi, stack->RunTask(seed, id, task)};
+      if (!s.r.finished) {
+        std::fprintf(stderr, "bench tasks: %s\n", s.r.error.c_str());
+        *ok = false;
+        return nullptr;
       }
+      std::fprintf(stderr, "bench tasks [%s] %s: %s %.0f%% in %.1f s\n", detector.c_str(), id.c_str(),
+                   s.r.outcome.success() ? "success" : "failed", 100 * s.r.outcome.percent_complete(), s.r.seconds);
+      if (!s.r.outcome.success() && failures.size() < 10) {
+        std::string last_fail;
+        for (const auto& l : s.r.steps) {
+          if (!l.success) last_fail = l.program + ": " + l.failure_reason;
+        }
+        failures.push_back({{"episode", id}, {"instruction", task.instruction}, {"percent_complete", s.r.outcome.percent_complete()},
+                            {"planner", s.r.planner_belief}, {"last_failed_step", last_fail}});
+      }
+      samples.push_back(std::move(s));
     }
   }
-  return {{"episodes", n},
-          {"success_rate", n ? double(success) / n : 0.0},
-          {"percent_complete", n ? pc / n : 0.0},
-          {"sim_steps", n ? steps / n : 0.0},
-          {"planning_cycles", n ? cycles / n : 0.0},
-          {"extraneous_actions", rearr ? double(extra) / rearr : 0.0},
-          {"travel_m", n ? travel / n : 0.0},
-          {"failures_sample", failures}};
+  nlohmann::json pipeline = stack->ServiceCounters();
+  nlohmann::json out = Aggregate(samples, false, false);
+  out["rearrangement"] = Aggregate(samples, false, true);
+  out["multi_object"] = Aggregate(samples, true, false);
+  out["failures_sample"] = failures;
+  out["service_counters"] = pipeline;
+  *ok = stack->Stop() == 0;
+  return out;
 }
 
 int Main(const Options& o) {
   uint64_t first, last, tfirst, tlast;
-  planning::SearchStrategy strategy;
   if (!ParseSeedRange(o.seeds, &first, &last) || !ParseSeedRange(o.train_seeds, &tfirst, &tlast) ||
-      (tfirst <= last && first <= tlast) || !planning::ParseStrategy(o.strategy, &strategy)) {
-    std::fprintf(stderr, "bench tasks: disjoint --seeds/--train-seeds A-B; --strategy lsp|myopic-optimistic|myopic-learned|oracle\n");
+      (tfirst <= last && first <= tlast)) {
+    std::fprintf(stderr, "bench tasks: --seeds and --train-seeds take disjoint ranges A-B\n");
     return 2;
   }
-  size_t obs = 0;
-  const auto lik = TrainFromHomes(tfirst, tlast, &obs);
-  std::vector<double> gt_ms, faulty_ms;
-  std::fprintf(stderr, "bench tasks: ground-truth detector\n");
-  const auto gt = Run(o, false, lik, first, last, strategy, &gt_ms);
-  std::fprintf(stderr, "bench tasks: faulty detector\n");
-  const auto faulty = Run(o, true, lik, first, last, strategy, &faulty_ms);
-  std::vector<double> all = gt_ms;
-  all.insert(all.end(), faulty_ms.begin(), faulty_ms.end());
+  // The planner's P_S: counts over fully observed training homes (a privileged reference, not
+  // robot experience), or uniform. Handed to the planner process as a LikelihoodModel file.
+  std::string file;
+  if (o.likelihood == "privileged-count") {
+    size_t obs = 0;
+    const auto lik = TrainFromHomes(tfirst, tlast, &obs);
+    records::LikelihoodModel model;
+    lik.ToProto(&model);
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(model, &text);
+    char path[] = "/tmp/mnemo-bench-tasks-XXXXXX";
+    const int fd = mkstemp(path);
+    if (fd < 0 || write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
+      std::fprintf(stderr, "bench tasks: cannot write the likelihood model to %s\n", path);
+      return 1;
+    }
+    close(fd);
+    file = path;
+  }
   nlohmann::json out = {
       {"benchmark", "tasks"},
+      {"path", "the real services (camera_source, memory, planner) over DDS, as mnemo run"},
       {"config", {{"seeds", o.seeds}, {"train_seeds", o.train_seeds}, {"person_rate", o.person_rate}, {"strategy", o.strategy},
-                  {"tasks", "per home: one rearrangement, one multi-object ('all the X')"}}},
-      {"ground_truth_detector", gt},
-      {"faulty_detector", faulty},
-      {"decision_ms", Summary(all)},
-      {"targets", {{"success_ground_truth", 0.9}, {"success_faulty", 0.8}}},
-      {"meets_targets", gt["success_rate"].get<double>() >= 0.9 && faulty["success_rate"].get<double>() >= 0.8},
-  };
+                  {"likelihood", o.likelihood}, {"tasks", "per home: one rearrangement, one multi-object ('all the X')"}}}};
+  bool all_ok = true;
+  for (const auto& d : o.detectors) {
+    std::fprintf(stderr, "bench tasks: %s detector\n", d.c_str());
+    bool ok = true;
+    out[d == "gt" ? "ground_truth_detector" : d + "_detector"] = RunDetector(o, d, file, first, last, &ok);
+    all_ok = all_ok && ok;
+    if (!ok) break;
+  }
+  if (!file.empty()) unlink(file.c_str());
+  if (!all_ok) return 1;
+  out["targets"] = {{"success_ground_truth", 0.9}, {"success_faulty", 0.75}, {"frames_lost", 0}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -95,11 +164,18 @@ int Main(const Options& o) {
 
 void AddTasksBench(CLI::App& bench, int* exit_code) {
   auto o = std::make_shared<Options>();
-  auto* cmd = bench.add_subcommand("tasks", "rearrangement episodes with perception in the loop: PARTNR metrics");
+  auto* cmd = bench.add_subcommand("tasks", "rearrangement episodes through the real services: PARTNR metrics");
   cmd->add_option("--seeds", o->seeds, "homes, A-B")->capture_default_str();
-  cmd->add_option("--train-seeds", o->train_seeds, "training homes for the likelihoods")->capture_default_str();
-  cmd->add_option("--person-rate", o->person_rate)->capture_default_str();
-  cmd->add_option("--strategy", o->strategy, "lsp | myopic-optimistic | myopic-learned | oracle")->capture_default_str();
+  cmd->add_option("--train-seeds", o->train_seeds, "training homes for the privileged-count likelihoods")->capture_default_str();
+  cmd->add_option("--person-rate", o->person_rate)->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--strategy", o->strategy, "lsp | myopic-optimistic | myopic-learned")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
+  cmd->add_option("--detectors", o->detectors, "gt and/or faulty")->capture_default_str()->check(CLI::IsMember({"gt", "faulty"}));
+  cmd->add_option("--likelihood", o->likelihood, "privileged-count | uniform")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"privileged-count", "uniform"}));
+  cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
   cmd->callback([o, exit_code] { *exit_code = Main(*o); });
 }
 

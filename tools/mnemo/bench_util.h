@@ -28,22 +28,29 @@ inline nlohmann::json Summary(const std::vector<double>& v) {
           {"max", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}, {"mean", mean}, {"n", v.size()}};
 }
 
-/// "A-B" (inclusive) or "A"; false on anything else or B < A.
+/// Seeds a command takes at most, and the largest seed: loops over seeds count, never wrap.
+constexpr uint64_t kMaxSeeds = 1000000;
+constexpr uint64_t kMaxSeed = (1ull << 62);
+
+/// "A-B" (inclusive) or "A" with plain digits, B >= A, B <= kMaxSeed and at most kMaxSeeds
+/// seeds; false on anything else.
 inline bool ParseSeedRange(const std::string& s, uint64_t* first, uint64_t* last) {
-  try {
-    const auto dash = s.find('-');
-    size_t used = 0;
-    *first = std::stoull(s.substr(0, dash), &used);
-    if (dash == std::string::npos) {
-      *last = *first;
-      return used == s.size();
-    }
-    *last = std::stoull(s.substr(dash + 1), &used);
-    return used == s.size() - dash - 1 && *last >= *first;
-  } catch (const std::exception&) {
-    return false;
-  }
+  const auto dash = s.find('-');
+  auto digits = [](const std::string& d) {
+    return !d.empty() && d.size() <= 19 && std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  const std::string a = s.substr(0, dash), b = dash == std::string::npos ? a : s.substr(dash + 1);
+  if (!digits(a) || !digits(b)) return false;
+  *first = std::stoull(a);
+  *last = std::stoull(b);
+  return *last >= *first && *last <= kMaxSeed && *last - *first < kMaxSeeds;
 }
+
+/// 95% percentile-bootstrap interval of the mean of `v` ({lo, hi}); deterministic (fixed seed).
+std::pair<double, double> BootstrapMeanCi(const std::vector<double>& v, int resamples = 2000);
+
+/// {"mean", "ci95": [lo, hi], "n"} of a sample.
+nlohmann::json MeanWithCi(const std::vector<double>& v);
 
 /// Milliseconds a call takes.
 template <class F>

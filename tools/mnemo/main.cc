@@ -13,6 +13,7 @@
 #include "draw.h"
 #include "monitor.h"
 #include "run.h"
+#include "service/cli_parse.h"
 
 int main(int argc, char** argv) {
   mnemo::InstallShutdownHandler();
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);
 
-  CLI11_PARSE(app, argc, argv);
+  int parse_rc = 0;
+  if (!mnemo::ParseCommandLine(app, argc, argv, &parse_rc)) return parse_rc;
   return exit_code;
 }

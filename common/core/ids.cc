@@ -1,0 +1,37 @@
+#include "core/ids.h"
+
+#include "core/rate_limited_log.h"
+
+namespace mnemo {
+namespace {
+
+bool Check(const std::string& id, const std::string& extra, std::string* why) {
+  if (id.empty()) {
+    *why = "is empty";
+    return false;
+  }
+  if (id.size() > kMaxIdLength) {
+    *why = "is " + std::to_string(id.size()) + " characters (at most " + std::to_string(kMaxIdLength) + ")";
+    return false;
+  }
+  for (unsigned char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '-' || extra.find(static_cast<char>(c)) != std::string::npos;
+    if (!ok) {
+      *why = "'" + RateLimitedLog::Cut(id, 40) + "' has a character outside [A-Za-z0-9_-" + extra + "]";
+      return false;
+    }
+  }
+  if (id[0] == '/' || id[0] == '.' || id.find("..") != std::string::npos) {
+    *why = "'" + id + "' starts with '/' or '.' or holds '..'";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ValidId(const std::string& id, std::string* why) { return Check(id, ".:/", why); }
+bool ValidRobotId(const std::string& id, std::string* why) { return Check(id, "", why); }
+
+}  // namespace mnemo

@@ -1,0 +1,321 @@
+#include "stack.h"
+
+#include <unistd.h>
+
+#include "core/shutdown.h"
+#include "dds/convert.h"
+#include "dds/topics.h"
+
+namespace mnemo::tools {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string SelfDir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) return ".";
+  buf[n] = 0;
+  std::string p(buf);
+  return p.substr(0, p.rfind('/'));
+}
+
+void Mix(uint64_t* h, const std::string& s) {
+  for (unsigned char c : s) {
+    *h ^= c;
+    *h *= 1099511628211ull;
+  }
+  *h ^= 0xff;  // field separator
+  *h *= 1099511628211ull;
+}
+
+}  // namespace
+
+msg::Task TaskMessage(const world::Task& task, const std::string& robot, const std::string& episode) {
+  msg::Task t;
+  t.robot_id(robot);
+  t.episode_id(episode);
+  t.task_id(episode);
+  t.instruction(task.instruction);
+  for (const auto& g : task.goals) {
+    msg::GoalPredicate mg;
+    mg.predicate(g.predicate);
+    mg.subject(g.subject);
+    mg.target(g.target);
+    mg.all(g.all);
+    t.goals().push_back(mg);
+  }
+  return t;
+}
+
+bool Stack::StartService(const std::string& name, std::vector<std::string> args, std::string* error) {
+  Subprocess::Options o;
+  o.argv = {SelfDir() + "/../services/" + name + "/" + name, "--domain", std::to_string(domain_), "--log-level",
+            options_.log_level};
+  o.argv.insert(o.argv.end(), args.begin(), args.end());
+  if (options_.echo_services) o.echo_prefix = "[" + name + "] ";
+  auto p = Subprocess::Start(o, error);
+  if (!p) {
+    *error = name + " did not start: " + *error;
+    return false;
+  }
+  if (!p->WaitForLine("mnemo-ready", 30s)) {
+    // Its own words say why (a bad option, a config error): they belong in our message.
+    const auto lines = p->Lines();
+    std::string tail;
+    for (size_t k = lines.size() > 5 ? lines.size() - 5 : 0; k < lines.size(); ++k) tail += "\n  " + lines[k];
+    const auto rc = p->Wait(2s);
+    *error = name + " did not become ready" + (rc ? " (exit status " + std::to_string(*rc) + ")" : "") +
+             (tail.empty() ? std::string(": it printed nothing") : ":" + tail);
+    return false;
+  }
+  services_.emplace_back(name, std::move(p));
+  return true;
+}
+
+std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* error) {
+  std::unique_ptr<Stack> s(new Stack());
+  s->options_ = options;
+  s->domain_ = options.domain;
+  if (s->domain_ < 0) {
+    s->lease_ = DomainLease::Acquire(error);
+    if (!s->lease_) return nullptr;
+    s->domain_ = s->lease_->domain_id();
+  }
+  const std::string gt = options.detector == "gt" ? "true" : "false";
+  // The memory first: the camera's very first frame then already has its consumer (back-pressure
+  // holds it until the memory has the map), so not even that one is lost.
+  if (!s->StartService("memory", {}, error) ||
+      !s->StartService("camera_source", {"--set", "robot_id=" + options.robot_id, "--set", "sim.ground_truth_detector=" + gt,
+                                         "--set", "sim.person_rate=" + std::to_string(options.person_rate)},
+                       error)) {
+    return nullptr;
+  }
+  if (options.planner) {
+    std::vector<std::string> args = {"--set", "strategy=" + options.strategy};
+    if (!options.likelihood_file.empty()) {
+      args.insert(args.end(), {"--set", "likelihood=learned", "--set", "likelihood_file=" + options.likelihood_file});
+    }
+    if (!s->StartService("planner", args, error)) return nullptr;
+  }
+  dds::ParticipantOptions po;
+  po.domain_id = s->domain_;
+  po.name = "mnemo/cli";
+  s->participant_ = dds::Participant::Create(po, error);
+  if (!s->participant_) return nullptr;
+  auto& p = *s->participant_;
+  Stack* self = s.get();
+  const std::string robot = options.robot_id;
+  // Every callback keeps only this robot's samples of the current episode.
+  auto mine = [self, robot](const auto& m) { return m.robot_id() == robot && m.episode_id() == self->ep_.id; };
+  using namespace dds::topics;
+  s->maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [=](const auto& m) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(m)) self->ep_.map = m;
+    self->cv_.notify_all();
+  }, error);
+  s->truth_ = dds::Reader<msg::GroundTruthPubSubType>::Create(p, kGroundTruth, [=](const auto& m) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(m)) self->ep_.truth = m;
+    self->cv_.notify_all();
+  }, error);
+  s->memory_ = dds::Reader<msg::MemoryStatePubSubType>::Create(p, kMemoryState, [=](const auto& m) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(m)) self->ep_.memory = m;
+    self->cv_.notify_all();
+  }, error);
+  s->updates_ = dds::Reader<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, [=](const msg::MemoryUpdate& u) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (!mine(u)) return;
+    ++self->ep_.updates;
+    for (const auto& op : u.ops()) {
+      Mix(&self->ep_.hash, std::to_string(static_cast<int>(op.kind())) + " " + std::to_string(op.entity_id()) + " " +
+                               op.description());
+    }
+  }, error);
+  s->action_reader_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [=](const msg::Action& a) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(a) && self->ep_.programs.size() < 10000) self->ep_.programs[a.action_id()] = a.program();
+  }, error);
+  s->results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [=](const msg::ActionResult& r) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (!mine(r) || self->ep_.results.size() >= 10000) return;
+    if (!self->ep_.results.count(r.action_id())) self->ep_.result_order.push_back(r.action_id());
+    self->ep_.results[r.action_id()] = r;
+    self->cv_.notify_all();
+  }, error);
+  s->step_feedback_ = dds::Reader<msg::StepFeedbackPubSubType>::Create(p, kStepFeedback, [=](const msg::StepFeedback& f) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(f) && self->ep_.target_reached.size() < 10000) self->ep_.target_reached[f.action_id()] = f.target_reached();
+  }, error);
+  s->task_feedback_ = dds::Reader<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, [=](const auto& f) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(f)) self->ep_.outcome = f;
+    self->cv_.notify_all();
+  }, error);
+  s->status_ = dds::Reader<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, [=](const auto& st) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (mine(st)) self->ep_.status = st;
+    self->cv_.notify_all();
+  }, error);
+  s->health_reader_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [=](const msg::Health& h) {
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    self->health_[h.service()] = h;  // one process per service in this stack
+    self->cv_.notify_all();
+  }, error);
+  s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
+  s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
+  s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
+  if (!s->maps_ || !s->truth_ || !s->memory_ || !s->updates_ || !s->action_reader_ || !s->results_ || !s->step_feedback_ ||
+      !s->task_feedback_ || !s->status_ || !s->health_reader_ || !s->assignments_ || !s->tasks_ || !s->actions_) {
+    return nullptr;
+  }
+  // Commands go out only once their readers matched: a sample written before that is lost.
+  const size_t task_readers = options.planner ? 2 : 1;  // the planner, and camera_source (the judge)
+  if (!s->assignments_->WaitForMatched(1, 20s) || !s->actions_->WaitForMatched(2, 20s) ||  // camera_source and memory
+      !s->tasks_->WaitForMatched(task_readers, 20s)) {
+    *error = "the services did not match the CLI's writers within 20 s";
+    return nullptr;
+  }
+  return s;
+}
+
+Stack::~Stack() { Stop(); }
+
+int Stack::Stop() {
+  assignments_.reset();
+  tasks_.reset();
+  actions_.reset();
+  int rc = 0;
+  // Reverse start order: the planner stops commanding before the robot goes away.
+  for (auto it = services_.rbegin(); it != services_.rend(); ++it) {
+    if (it->second && it->second->Stop() != 0) rc = 1;
+    it->second.reset();
+  }
+  services_.clear();
+  return rc;
+}
+
+void Stack::BeginEpisode(const std::string& episode_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ep_ = Episode{};
+  ep_.id = episode_id;
+}
+
+template <class P>
+bool Stack::WaitUntil(std::chrono::milliseconds timeout, P pred) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return cv_.wait_for(lock, timeout, [&] { return pred() || ShutdownRequested(); }) && pred();
+}
+
+std::optional<msg::StaticMap> Stack::WaitForMap(std::chrono::milliseconds timeout) {
+  if (!WaitUntil(timeout, [&] { return ep_.map.has_value(); })) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ep_.map;
+}
+
+std::optional<msg::ActionResult> Stack::WaitForResult(const std::string& action_id, std::chrono::milliseconds timeout) {
+  if (!WaitUntil(timeout, [&] { return ep_.results.count(action_id) > 0; })) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ep_.results[action_id];
+}
+
+std::optional<msg::GroundTruth> Stack::WaitForGroundTruth(std::chrono::milliseconds timeout) {
+  if (!WaitUntil(timeout, [&] { return ep_.truth.has_value(); })) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ep_.truth;
+}
+
+std::optional<msg::MemoryState> Stack::WaitForMemory(uint64_t min_frame_seq, std::chrono::milliseconds timeout) {
+  if (!WaitUntil(timeout, [&] { return ep_.memory && ep_.memory->frame_seq() >= min_frame_seq; })) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ep_.memory;
+}
+
+EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const world::Task& task,
+                             const std::function<void(const StepLine&)>& on_step) {
+  EpisodeResult out;
+  out.episode_id = episode_id;
+  out.instruction = task.instruction;
+  BeginEpisode(episode_id);
+  const msg::Task t = TaskMessage(task, options_.robot_id, episode_id);
+  msg::EpisodeAssignment a;
+  a.robot_id(options_.robot_id);
+  a.assignment_id(episode_id);
+  a.episode_id(episode_id);
+  a.home_seed(seed);
+  a.task(t);
+  const auto t0 = std::chrono::steady_clock::now();
+  assignments_->Write(a);
+  tasks_->Write(t);
+  size_t reported = 0;
+  const auto deadline = t0 + options_.episode_timeout;
+  while (!ShutdownRequested()) {
+    std::vector<StepLine> fresh;
+    bool done = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_for(lock, 200ms, [&] { return ep_.outcome.has_value() || ep_.result_order.size() > reported; });
+      for (; reported < ep_.result_order.size(); ++reported) {
+        const auto& id = ep_.result_order[reported];
+        const auto& r = ep_.results[id];
+        StepLine line;
+        line.index = static_cast<uint32_t>(reported);
+        line.program = ep_.programs.count(id) ? ep_.programs[id] : "(program of " + id + " not seen)";
+        line.success = r.success();
+        line.failure_reason = r.failure_reason();
+        line.target_reached = ep_.target_reached.count(id) ? ep_.target_reached[id] : r.success();
+        fresh.push_back(line);
+      }
+      done = ep_.outcome.has_value();
+    }
+    for (const auto& l : fresh) {
+      out.steps.push_back(l);
+      if (on_step) on_step(l);
+    }
+    if (done) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      out.error = episode_id + " did not finish in " + std::to_string(options_.episode_timeout.count()) + " s";
+      break;
+    }
+  }
+  // The planner's last status follows its Done step; give it a moment to arrive.
+  WaitUntil(1s, [&] { return ep_.status && (ep_.status->state() == msg::TASK_SUCCEEDED || ep_.status->state() == msg::TASK_FAILED); });
+  std::lock_guard<std::mutex> lock(mutex_);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (ep_.outcome) {
+    out.finished = true;
+    out.outcome = *ep_.outcome;
+  } else if (out.error.empty()) {
+    out.error = "stopped";
+  }
+  if (ep_.status) out.planner_belief = ep_.status->message();
+  out.memory_updates = ep_.updates;
+  out.op_stream_hash = ep_.hash;
+  return out;
+}
+
+nlohmann::json Stack::ServiceCounters(std::chrono::milliseconds wait) {
+  const auto now = dds::NowTime();
+  // Health goes out once a second: wait for a sample of each service stamped after `now`.
+  WaitUntil(wait, [&] {
+    for (const auto& [name, proc] : services_) {
+      auto it = health_.find(name);
+      if (it == health_.end() || it->second.stamp().sec() < now.sec() ||
+          (it->second.stamp().sec() == now.sec() && it->second.stamp().nanosec() < now.nanosec())) {
+        return false;
+      }
+    }
+    return true;
+  });
+  std::lock_guard<std::mutex> lock(mutex_);
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, h] : health_) {
+    nlohmann::json c = nlohmann::json::object();
+    for (const auto& kv : h.counters()) c[kv.name()] = kv.value();
+    out[name] = c;
+  }
+  return out;
+}
+
+}  // namespace mnemo::tools

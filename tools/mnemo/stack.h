@@ -1,0 +1,146 @@
+#pragma once
+// The stack users run, as separate processes: camera_source (the simulated robot and judge),
+// memory and planner, started on one DDS domain and driven over DDS the way `mnemo run` does.
+// Every command that runs episodes (`mnemo run`, `mnemo bench tasks`) goes through this one
+// path, so what a benchmark measures is what ships.
+//
+// The CLI's own participant publishes assignments and tasks and listens to what the services
+// say; it keeps only the current episode's samples (bounded), never the whole run's.
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/domain_lease.h"
+#include "core/subprocess.h"
+#include "dds/endpoint.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "world/tasks.h"
+
+namespace mnemo::tools {
+
+struct StackOptions {
+  int domain = -1;                 ///< -1: lease a free one
+  std::string robot_id = "robot_0";
+  std::string detector = "faulty"; ///< camera_source sim.ground_truth_detector: "gt" | "faulty"
+  double person_rate = 0;
+  bool planner = true;             ///< false: camera_source and memory only (exploration tours)
+  std::string strategy = "lsp";
+  std::string likelihood_file;     ///< a LikelihoodModel (text format) for the planner; "" uniform
+  std::string log_level = "warn";
+  bool echo_services = true;       ///< services' log lines on stderr, prefixed
+  std::chrono::seconds episode_timeout{180};
+};
+
+/// One step as the CLI saw it: the planner's program and the world's verdict.
+struct StepLine {
+  uint32_t index = 0;
+  std::string program;
+  bool success = false;
+  std::string failure_reason;
+  bool target_reached = false;
+};
+
+struct EpisodeResult {
+  std::string episode_id;
+  std::string instruction;
+  bool finished = false;          ///< the judge's TaskFeedback arrived
+  std::string error;              ///< why not, when not
+  msg::TaskFeedback outcome;      ///< the judge's verdict
+  std::string planner_belief;     ///< the planner's final status message ("believes goals hold")
+  std::vector<StepLine> steps;
+  uint64_t memory_updates = 0;
+  uint64_t op_stream_hash = 0;    ///< FNV-1a over every op of the episode, in order
+  double seconds = 0;
+};
+
+class Stack {
+ public:
+  /// Starts the processes and waits until each is ready and matched. nullptr with `error` (which
+  /// carries a child's own last lines when it failed to start).
+  static std::unique_ptr<Stack> Start(const StackOptions& options, std::string* error);
+  ~Stack();
+
+  int domain() const { return domain_; }
+  /// Runs `task` in home `seed` as episode `episode_id` until the judge's verdict (or the
+  /// timeout). `on_step` sees each step as its result comes in.
+  EpisodeResult RunTask(uint64_t seed, const std::string& episode_id, const world::Task& task,
+                        const std::function<void(const StepLine&)>& on_step = {});
+  /// The newest health counters of each service (waits up to `wait` for samples newer than now).
+  nlohmann::json ServiceCounters(std::chrono::milliseconds wait = std::chrono::milliseconds(2500));
+  /// Stops the services; 0 when each exited cleanly.
+  int Stop();
+
+  // Lower-level access for the exploration tour.
+  dds::Writer<msg::EpisodeAssignmentPubSubType>& assignments() { return *assignments_; }
+  dds::Writer<msg::ActionPubSubType>& actions() { return *actions_; }
+  /// Starts collecting samples of `episode_id` (dropping the previous episode's).
+  void BeginEpisode(const std::string& episode_id);
+  std::optional<msg::StaticMap> WaitForMap(std::chrono::milliseconds timeout);
+  std::optional<msg::ActionResult> WaitForResult(const std::string& action_id, std::chrono::milliseconds timeout);
+  std::optional<msg::GroundTruth> WaitForGroundTruth(std::chrono::milliseconds timeout);
+  std::optional<msg::MemoryState> WaitForMemory(uint64_t min_frame_seq, std::chrono::milliseconds timeout);
+
+ private:
+  Stack() = default;
+  bool StartService(const std::string& name, std::vector<std::string> args, std::string* error);
+
+  // The current episode's samples, filled by reader callbacks.
+  struct Episode {
+    std::string id;
+    std::optional<msg::StaticMap> map;
+    std::optional<msg::GroundTruth> truth;
+    std::optional<msg::MemoryState> memory;
+    std::optional<msg::TaskFeedback> outcome;
+    std::optional<msg::TaskStatus> status;
+    std::map<std::string, std::string> programs;   // action_id -> program text
+    std::map<std::string, msg::ActionResult> results;
+    std::map<std::string, bool> target_reached;
+    std::vector<std::string> result_order;
+    uint64_t updates = 0;
+    uint64_t hash = 1469598103934665603ull;
+  };
+  template <class P>
+  bool WaitUntil(std::chrono::milliseconds timeout, P pred);
+
+  StackOptions options_;
+  std::unique_ptr<DomainLease> lease_;
+  int domain_ = -1;
+  std::vector<std::pair<std::string, std::unique_ptr<Subprocess>>> services_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  Episode ep_;
+  std::map<std::string, msg::Health> health_;  // by service name: the newest
+  std::unique_ptr<dds::Writer<msg::EpisodeAssignmentPubSubType>> assignments_;
+  std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks_;
+  std::unique_ptr<dds::Writer<msg::ActionPubSubType>> actions_;
+  std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
+  std::unique_ptr<dds::Reader<msg::GroundTruthPubSubType>> truth_;
+  std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
+  std::unique_ptr<dds::Reader<msg::MemoryUpdatePubSubType>> updates_;
+  std::unique_ptr<dds::Reader<msg::ActionPubSubType>> action_reader_;
+  std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
+  std::unique_ptr<dds::Reader<msg::StepFeedbackPubSubType>> step_feedback_;
+  std::unique_ptr<dds::Reader<msg::TaskFeedbackPubSubType>> task_feedback_;
+  std::unique_ptr<dds::Reader<msg::TaskStatusPubSubType>> status_;
+  std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_reader_;
+};
+
+/// The Task message of a world task for `robot` in `episode`.
+msg::Task TaskMessage(const world::Task& task, const std::string& robot, const std::string& episode);
+
+}  // namespace mnemo::tools
