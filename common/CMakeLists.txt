@@ -7,7 +7,7 @@ target_include_directories(mnemo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_core PUBLIC mnemo::proto spdlog::spdlog Threads::Threads PRIVATE mnemo::warnings)
 
 # mnemo_dds: the Fast DDS edge: participant, typed endpoints, conversions, health.
-add_library(mnemo_dds dds/participant.cc dds/endpoint.cc dds/topics.cc dds/convert.cc dds/health_publisher.cc
+add_library(mnemo_dds dds/participant.cc dds/endpoint.cc dds/topics.cc dds/convert.cc dds/health_publisher.cc dds/validate.cc
   dds/skills.cc)
 add_library(mnemo::dds ALIAS mnemo_dds)
 target_include_directories(mnemo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

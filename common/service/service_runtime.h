@@ -13,7 +13,9 @@
 #include "core/config.h"
 #include "core/counters.h"
 #include "core/rate_limited_log.h"
+#include "dds/endpoint.h"
 #include "dds/health_publisher.h"
+#include "dds/validate.h"
 #include "dds/participant.h"
 #include "mnemo/config/service.pb.h"
 
@@ -58,6 +60,25 @@ class ServiceRuntime {
   /// last error, logged at most once a second (with the count of lines held back), long fields
   /// cut. `what` names the input ("frame 12 of robot_0"), `why` the reason.
   void Reject(const std::string& counter, const std::string& what, const std::string& why);
+
+  /// A reader whose samples pass the shared validation layer (dds/validate.h) before
+  /// `on_valid` sees them; a refused sample is counted as "rejected/<topic>/<field>" (the
+  /// reason's first word names the field) and in inputs_rejected, kept as the last error and
+  /// logged at a bounded rate. nullptr with `error` when the reader cannot be made.
+  template <class PubSubType, class F>
+  std::unique_ptr<dds::Reader<PubSubType>> Subscribe(const dds::TopicSpec& topic, F on_valid, std::string* error) {
+    return dds::Reader<PubSubType>::Create(
+        participant(), topic,
+        [this, topic, on_valid](const typename PubSubType::type& m) {
+          const std::string why = dds::Check(m);
+          if (!why.empty()) {
+            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
+            return;
+          }
+          on_valid(m);
+        },
+        error);
+  }
 
   /// Marks the service RUNNING and prints "mnemo-ready <service> domain=<id>" on stdout: the line
   /// launchers and system tests wait for.

@@ -232,7 +232,7 @@ int World::ResolveObject(const SkillCall& call) const {
   return best;
 }
 
-SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed) {
+SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed, bool slack) {
   std::optional<DistanceField> own;
   if (!precomputed) own.emplace(nav_, state_.robot.xy);
   const DistanceField& field = precomputed ? *precomputed : *own;
@@ -253,6 +253,12 @@ SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precompute
         bj = j;
       }
     }
+  }
+  if (bi < 0 && !slack) {
+    // A believed position deep in a corner: accept floor a little farther away.
+    Goal wider = goal;
+    wider.within += 0.4;
+    return NavigateTo(wider, &field, true);
   }
   if (bi < 0) return Fail("no reachable free floor next to the target");
   const auto path = field.PathTo(bi, bj);

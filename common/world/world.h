@@ -69,7 +69,7 @@ struct WorldOptions {
   LocalisationOptions localisation;
   /// Pick takes an object of the commanded category within this of the commanded position
   /// (metres, after the localisation error): a grasp planner looks near where it was sent.
-  double pick_radius_m = 0.3;
+  double pick_radius_m = 0.5;
 };
 
 /// Everything that changes during an episode; copyable, so a snapshot is a value.
@@ -140,7 +140,8 @@ class World {
     double within;         // stop within this of box
   };
   /// `field`: distances from the robot's position when the caller has them already.
-  SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr);
+  /// `slack`: already widened once (a goal with no free floor within reach is widened by 0.4 m once).
+  SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr, bool slack = false);
   SkillOutcome Explore(int room);
   void PersonActs(SkillOutcome* outcome);
   bool PlaceOn(int object, int furniture, Relation relation, bool near_robot);

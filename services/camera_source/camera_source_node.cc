@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <thread>
+#include <tuple>
 
+#include "core/ids.h"
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
@@ -56,6 +58,34 @@ bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loa
   if (!(c.sim().frame_rate_hz() >= 0)) return fail("sim.frame_rate_hz", "must be >= 0");
   if (!(c.sim().home_perturbation() >= 0)) return fail("sim.home_perturbation", "must be >= 0");
   if (!(c.sim().view_spacing_m() > 0)) return fail("sim.view_spacing_m", "must be > 0");
+  world::DetectorOptions preset;
+  if (!world::DetectorOptions::Preset(c.sim().detector(), &preset)) return fail("sim.detector", "must be gt, faulty or hard");
+  {
+    const auto& d = c.sim().detector_params();
+    auto prob = [](double p) { return p >= 0 && p <= 1; };
+    if (d.has_min_pixels() && d.min_pixels() < 1) return fail("sim.detector_params.min_pixels", "must be >= 1");
+    for (const auto& [name, has, v] : std::vector<std::tuple<const char*, bool, double>>{
+             {"miss_near", d.has_miss_near(), d.miss_near()}, {"miss_far", d.has_miss_far(), d.miss_far()},
+             {"small_miss", d.has_small_miss(), d.small_miss()}, {"occlusion_miss", d.has_occlusion_miss(), d.occlusion_miss()},
+             {"confusion", d.has_confusion(), d.confusion() * 2}, {"bleed_share", d.has_bleed_share(), d.bleed_share()},
+             {"fragment_rate", d.has_fragment_rate(), d.fragment_rate()}, {"merge_rate", d.has_merge_rate(), d.merge_rate()},
+             {"phantom_rate", d.has_phantom_rate(), d.phantom_rate()}}) {
+      if (has && !prob(v)) return fail(std::string("sim.detector_params.") + name, "must be a probability in [0, 1] (confusion: [0, 0.5])");
+    }
+    if (d.has_near_m() && !(d.near_m() > 0)) return fail("sim.detector_params.near_m", "must be > 0");
+    const double near_m = d.has_near_m() ? d.near_m() : preset.near_m;
+    if (d.has_far_m() && !(d.far_m() > near_m)) return fail("sim.detector_params.far_m", "must be > near_m");
+    if (d.has_viewpoint_cell_m() && !(d.viewpoint_cell_m() > 0)) return fail("sim.detector_params.viewpoint_cell_m", "must be > 0");
+    if (d.has_viewpoint_yaw_deg() && !(d.viewpoint_yaw_deg() > 0 && d.viewpoint_yaw_deg() <= 360)) {
+      return fail("sim.detector_params.viewpoint_yaw_deg", "must be in (0, 360]");
+    }
+    if (d.has_bleed_px() && (d.bleed_px() < 0 || d.bleed_px() > 20)) return fail("sim.detector_params.bleed_px", "must be in [0, 20]");
+    if (d.has_phantoms_per_room() && !(d.phantoms_per_room() >= 0 && d.phantoms_per_room() <= 10)) {
+      return fail("sim.detector_params.phantoms_per_room", "must be in [0, 10]");
+    }
+    if (d.has_small_px() && !(d.small_px() >= 0)) return fail("sim.detector_params.small_px", "must be >= 0");
+    if (d.has_score_noise() && !(d.score_noise() >= 0 && d.score_noise() <= 1)) return fail("sim.detector_params.score_noise", "must be in [0, 1]");
+  }
   if (c.sim().frames_in_flight() < 1 || c.sim().frames_in_flight() > 4) {
     return fail("sim.frames_in_flight", "must be in [1, 4] (the frames writer keeps the last 4)");
   }
@@ -83,7 +113,27 @@ SimOptions SimOptionsFromConfig(const config::CameraSourceConfig& c) {
   o.world.view_spacing_m = c.sim().view_spacing_m();
   o.width = c.sim().width();
   o.height = c.sim().height();
-  o.detector.faults = !c.sim().ground_truth_detector();
+  world::DetectorOptions::Preset(c.sim().detector(), &o.detector);  // the name was validated
+  const auto& d = c.sim().detector_params();
+  auto& od = o.detector;
+  if (d.has_min_pixels()) od.min_pixels = d.min_pixels();
+  if (d.has_miss_near()) od.miss_near = d.miss_near();
+  if (d.has_miss_far()) od.miss_far = d.miss_far();
+  if (d.has_near_m()) od.near_m = d.near_m();
+  if (d.has_far_m()) od.far_m = d.far_m();
+  if (d.has_small_px()) od.small_px = d.small_px();
+  if (d.has_small_miss()) od.small_miss = d.small_miss();
+  if (d.has_occlusion_miss()) od.occlusion_miss = d.occlusion_miss();
+  if (d.has_viewpoint_cell_m()) od.viewpoint_cell_m = d.viewpoint_cell_m();
+  if (d.has_viewpoint_yaw_deg()) od.viewpoint_yaw_deg = d.viewpoint_yaw_deg();
+  if (d.has_confusion()) od.confusion = d.confusion();
+  if (d.has_bleed_share()) od.bleed_share = d.bleed_share();
+  if (d.has_bleed_px()) od.bleed_px = d.bleed_px();
+  if (d.has_fragment_rate()) od.fragment_rate = d.fragment_rate();
+  if (d.has_merge_rate()) od.merge_rate = d.merge_rate();
+  if (d.has_phantoms_per_room()) od.phantoms_per_room = d.phantoms_per_room();
+  if (d.has_phantom_rate()) od.phantom_rate = d.phantom_rate();
+  if (d.has_score_noise()) od.score_noise = d.score_noise();
   o.depth_noise = c.sim().depth_noise();
   o.pose_noise = c.sim().pose_noise();
   const auto& lo = c.sim().localisation();
@@ -137,22 +187,28 @@ bool CameraSourceNode::Init(std::string* error) {
   sim_ = std::make_unique<SimSource>(SimOptionsFromConfig(config_), [this](const SimFrame& f) { PublishFrame(f); });
   const std::string me = config_.robot_id();
   auto& counters = rt_.counters();
+  // Actions are validated here rather than by Subscribe: one that names this robot and has a
+  // usable action_id but is otherwise malformed is answered with a failed result (its sender
+  // must not wait for it); one that cannot be addressed is only counted and logged.
   actions_ = dds::Reader<msg::ActionPubSubType>::Create(
       p, kActions,
       [this, me, &counters](const msg::Action& a) {
+        std::string why;
+        if (!ValidRobotId(a.robot_id(), &why) || !ValidId(a.action_id(), &why)) {
+          rt_.Reject("rejected/mnemo/planner/actions/id", "action", "robot_id or action_id " + why);
+          return;
+        }
         if (a.robot_id() != me) return;  // another robot's
         counters.Add("actions_received");
         Push({Input::kAction, a, {}, {}});
       },
       error);
-  tasks_ = dds::Reader<msg::TaskPubSubType>::Create(
-      p, kTasks,
+  tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks,
       [this, me](const msg::Task& t) {
         if (t.robot_id() == me) Push({Input::kTask, {}, t, {}});
       },
       error);
-  assignments_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(
-      p, kAssignments,
+  assignments_ = rt_.Subscribe<msg::EpisodeAssignmentPubSubType>(kAssignments,
       [this, me](const msg::EpisodeAssignment& a) {
         if (a.robot_id() == me) Push({Input::kAssignment, {}, {}, a});
       },
@@ -160,8 +216,7 @@ bool CameraSourceNode::Init(std::string* error) {
   if (!actions_ || !tasks_ || !assignments_) return false;
   if (config_.sim().backpressure() && frames_) {
     // The memory's state is its acknowledgment: which episode it has and which frame it consumed.
-    memory_acks_ = dds::Reader<msg::MemoryStatePubSubType>::Create(
-        p, kMemoryState,
+    memory_acks_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState,
         [this, me](const msg::MemoryState& m) {
           if (m.robot_id() != me) return;
           {
@@ -391,8 +446,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
   res.action_id(a.action_id());
   std::vector<world::SkillCall> calls;
   std::string malformed;
-  if (a.action_id().empty()) malformed = "no action_id";
-  if (a.calls().empty()) malformed = "no skill calls";
+  malformed = dds::Check(a);
   for (const auto& c : a.calls()) {
     world::Skill s;
     if (!ToWorld(c.skill(), &s)) {

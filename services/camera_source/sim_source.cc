@@ -23,6 +23,8 @@ bool SimSource::Reset(std::optional<uint64_t> seed, const std::string& episode_i
   // Each episode's noise stream starts from its home: an episode's outcome does not depend on
   // which episodes this process ran before it.
   rng_.Seed(s ^ 0x5eedf00dull);
+  detector_ = options_.detector;
+  detector_.seed = s;  // faults and phantom sites belong to the home
   renderer_ = std::make_unique<world::Renderer>(world_->home(), world::CameraModel::Kinect(options_.width, options_.height));
   episode_id_ = episode_id;
   task_.reset();
@@ -49,7 +51,8 @@ void SimSource::Emit(const world::RobotPose& view) {
   frame_.world_T_camera = world_->EstimatedCameraPose(view);
   renderer_->Render(*world_, frame_.true_world_T_camera, &frame_.image);
   // The detector sees the noiseless instance image; depth noise comes after, as on a sensor.
-  frame_.detections = world::Detect(*world_, renderer_->ids(), frame_.image, options_.detector, rng_, &frame_.mask);
+  frame_.detections = world::Detect(*world_, renderer_->ids(), frame_.image, renderer_->camera(), frame_.true_world_T_camera,
+                                    detector_, rng_, &frame_.mask);
   if (options_.depth_noise) world::ApplyDepthNoise(options_.noise, rng_, &frame_.image.depth_mm);
   frame_.visible_objects = world::VisibleObjects(*world_, renderer_->ids(), frame_.image, options_.detector.min_pixels);
   observed_.insert(frame_.visible_objects.begin(), frame_.visible_objects.end());

@@ -104,6 +104,7 @@ class SimSource {
   std::optional<world::Task> task_;
   std::set<int> observed_;
   std::vector<int> last_visible_;
+  world::DetectorOptions detector_;  // options_.detector, seeded for the current home
   std::set<int> in_view_;      // seen from in_view_xy_ (the base position of the latest views)
   Eigen::Vector2d in_view_xy_;
   uint32_t planning_cycles_ = 0, rearrangements_ = 0, extraneous_ = 0;

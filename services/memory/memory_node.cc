@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <set>
 
 #include "core/ids.h"
 #include "core/shutdown.h"
@@ -31,32 +32,6 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
     }
   }
   return true;
-}
-
-std::string CheckFrame(const msg::Frame& f) {
-  const auto& k = f.intrinsics();
-  const size_t n = static_cast<size_t>(k.width()) * k.height();
-  std::string why;
-  if (!ValidRobotId(f.robot_id().to_string(), &why)) return "robot_id " + why;
-  if (k.width() == 0 || k.height() == 0 || k.width() > 640 || k.height() > 480) return "image size must be in [1, 640] x [1, 480]";
-  if (f.depth().size() != n * 2) return "depth is not width*height*2 bytes";
-  if (!f.mask().empty() && f.mask().size() != n * 2) return "mask is not width*height*2 bytes";
-  if (!f.color().empty() && f.color().size() != n * 3) return "color is not width*height*3 bytes";
-  if (!(std::isfinite(k.fx()) && std::isfinite(k.fy()) && k.fx() > 0 && k.fy() > 0)) return "intrinsics fx, fy must be finite and > 0";
-  // cx, cy: the principal point lies on the image (NaN fails both comparisons).
-  if (!(k.cx() >= 0 && k.cx() <= k.width() && k.cy() >= 0 && k.cy() <= k.height())) return "principal point cx, cy must lie on the image";
-  if (!(std::isfinite(k.depth_scale()) && k.depth_scale() > 0 && k.depth_scale() < 1)) return "depth_scale must be in (0, 1) metres per unit";
-  const auto& q = f.world_T_camera().orientation();
-  const double qn = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
-  if (!(std::fabs(qn - 1) < 1e-3)) return "camera orientation is not a unit quaternion";
-  if (!dds::FromMsg(f.world_T_camera()).matrix().allFinite()) return "camera pose is not finite";
-  for (const auto& d : f.detections()) {
-    if (d.u_min() > d.u_max() || d.v_min() > d.v_max() || d.u_max() >= k.width() || d.v_max() >= k.height()) {
-      return "detection box off the image or inverted";
-    }
-    if (!std::isfinite(d.score())) return "detection score is not finite";
-  }
-  return "";
 }
 
 std::unique_ptr<MemoryNode> MemoryNode::Create(const config::MemoryConfig& config, ServiceRuntime& runtime, std::string* error) {
@@ -105,17 +80,34 @@ void MemoryNode::Resume() {
   if (config_.state_dir().empty()) return;
   DIR* d = opendir(config_.state_dir().c_str());
   if (!d) return;
+  std::set<std::string> robots;
   while (dirent* e = readdir(d)) {
-    const std::string name = e->d_name;
-    const std::string suffix = ".memory.pb";
-    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
-    const std::string robot = name.substr(0, name.size() - suffix.size());
+    std::string name = e->d_name;
+    // <robot>.memory.pb, or only its last good copy <robot>.memory.pb.prev
+    for (const std::string suffix : {".memory.pb", ".memory.pb.prev"}) {
+      if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        robots.insert(name.substr(0, name.size() - suffix.size()));
+      }
+    }
+  }
+  closedir(d);
+  for (const auto& robot : robots) {
+    std::string why;
+    if (!ValidRobotId(robot, &why)) {
+      Reject("saved memory '" + robot + "'", "robot_id " + why);
+      continue;
+    }
     Tenant* t = TenantFor(robot);
     if (!t) continue;
     StoredMemory meta;
-    std::string why;
-    if (!LoadMemory(StatePath(robot), &t->memory, &meta, &why)) {
-      Reject("saved memory", why);
+    std::vector<std::string> notes;
+    const bool ok = LoadOrRecover(StatePath(robot), robot, &t->memory, &meta, &notes);
+    for (const auto& n : notes) {
+      rt_.counters().Add("state_files_quarantined", n.find("moved aside") != std::string::npos ? 1 : 0);
+      rt_.log().warn("saved memory of {}: {}", robot, n);
+      rt_.health().SetLastError("saved memory of " + robot + ": " + n);
+    }
+    if (!ok) {
       tenants_.erase(robot);
       continue;
     }
@@ -127,7 +119,6 @@ void MemoryNode::Resume() {
                    t->memory.entities().size(), t->memory.version());
     Publish(robot, *t, {}, "");
   }
-  closedir(d);
 }
 
 bool MemoryNode::Init(std::string* error) {
@@ -137,18 +128,11 @@ bool MemoryNode::Init(std::string* error) {
   state_ = dds::Writer<msg::MemoryStatePubSubType>::Create(p, kMemoryState, error);
   if (!updates_ || !state_) return false;
   Resume();
-  maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [this](const auto& m) { Push(m); }, error);
-  frames_ = dds::Reader<msg::FramePubSubType>::Create(p, kFrames, [this](const msg::Frame& f) {
-    const std::string why = CheckFrame(f);
-    if (!why.empty()) {
-      rt_.Reject("frames_rejected", "frame " + std::to_string(f.seq()) + " of " + f.robot_id().to_string(), why);
-      return;
-    }
-    Push(f);
-  }, error);
-  robot_states_ = dds::Reader<msg::RobotStatePubSubType>::Create(p, kRobotState, [this](const auto& s) { Push(s); }, error);
-  actions_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [this](const auto& a) { Push(a); }, error);
-  results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [this](const auto& r) { Push(r); }, error);
+  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m) { Push(m); }, error);
+  frames_ = rt_.Subscribe<msg::FramePubSubType>(kFrames, [this](const msg::Frame& f) { Push(f); }, error);
+  robot_states_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, [this](const auto& s) { Push(s); }, error);
+  actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, [this](const auto& a) { Push(a); }, error);
+  results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, [this](const auto& r) { Push(r); }, error);
   return maps_ && frames_ && robot_states_ && actions_ && results_;
 }
 

@@ -33,9 +33,6 @@ namespace mnemo::memory {
 
 bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, ConfigError* error);
 
-/// Why a frame cannot be used (sizes, intrinsics, pose); empty when it can.
-std::string CheckFrame(const msg::Frame& f);
-
 class MemoryNode {
  public:
   static std::unique_ptr<MemoryNode> Create(const config::MemoryConfig& config, ServiceRuntime& runtime, std::string* error);

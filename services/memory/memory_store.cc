@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "mnemo/records/memory.pb.h"
@@ -14,6 +15,42 @@ namespace mnemo::memory {
 namespace {
 
 constexpr uint32_t kFormatVersion = 1;
+constexpr char kMagic[8] = {'M', 'N', 'E', 'M', 'O', 'M', 'E', '1'};
+constexpr double kMaxCoordinate = 1000.0;    // metres: nothing in a home lies farther out
+constexpr double kMaxFurnitureSize = 50.0;   // metres, any side
+
+uint64_t Fnv1a64(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// On disk: 8 magic bytes, the payload's FNV-1a 64 (little-endian), the payload. A flipped bit
+// anywhere fails the checksum instead of parsing into a silently wrong memory.
+std::string Envelope(const std::string& payload) {
+  std::string out(kMagic, sizeof(kMagic));
+  const uint64_t h = Fnv1a64(payload);
+  for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((h >> (8 * k)) & 0xff));
+  return out + payload;
+}
+
+bool OpenEnvelope(const std::string& bytes, std::string* payload, std::string* error) {
+  if (bytes.size() < 16 || bytes.compare(0, 8, std::string(kMagic, sizeof(kMagic))) != 0) {
+    *error = "not a mnemo memory file (no MNEMOME1 header)";
+    return false;
+  }
+  uint64_t h = 0;
+  for (int k = 0; k < 8; ++k) h |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[8 + k])) << (8 * k);
+  *payload = bytes.substr(16);
+  if (Fnv1a64(*payload) != h) {
+    *error = "checksum mismatch (the file is corrupt)";
+    return false;
+  }
+  return true;
+}
 
 void ToProto(const Eigen::Vector3d& v, records::Vec3* out) {
   out->set_x(v.x());
@@ -55,11 +92,12 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
     pe->set_observations(e.observations);
     pe->set_last_seen_frame(e.last_seen_frame);
   }
-  std::string bytes;
-  if (!s.SerializeToString(&bytes)) {
+  std::string payload;
+  if (!s.SerializeToString(&payload)) {
     *error = path + ": could not serialise";
     return false;
   }
+  const std::string bytes = Envelope(payload);
   const std::string tmp = path + ".tmp";
   const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
@@ -68,6 +106,9 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
   }
   const bool ok = write(fd, bytes.data(), bytes.size()) == static_cast<ssize_t>(bytes.size()) && fsync(fd) == 0;
   close(fd);
+  // The current file becomes the last good copy before the new one takes its place: a crash
+  // between the two renames leaves the copy, which Load falls back to.
+  if (ok && access(path.c_str(), F_OK) == 0) rename(path.c_str(), (path + ".prev").c_str());
   if (!ok || rename(tmp.c_str(), path.c_str()) != 0) {
     *error = path + ": " + std::strerror(errno);
     unlink(tmp.c_str());
@@ -83,7 +124,8 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
   return true;
 }
 
-bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std::string* error) {
+bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
+                std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open";
@@ -91,8 +133,13 @@ bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std
   }
   std::stringstream buf;
   buf << in.rdbuf();
+  std::string payload;
+  if (!OpenEnvelope(buf.str(), &payload, error)) {
+    *error = path + ": " + *error;
+    return false;
+  }
   records::MemorySnapshot s;
-  if (!s.ParseFromString(buf.str())) {
+  if (!s.ParseFromString(payload)) {
     *error = path + ": not a memory snapshot (corrupt or another file)";
     return false;
   }
@@ -101,11 +148,27 @@ bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std
              std::to_string(kFormatVersion) + ")";
     return false;
   }
+  if (s.robot_id() != robot_id) {
+    *error = path + ": holds the memory of robot '" + s.robot_id().substr(0, 64) + "', not of '" + robot_id + "'";
+    return false;
+  }
+  auto sane = [](const Eigen::Vector3d& v) { return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxCoordinate; };
   std::vector<Furniture> furniture;
+  std::set<std::string> furniture_ids;
   for (const auto& f : s.furniture()) {
-    furniture.push_back({f.id(), f.type(), f.room(), Eigen::AlignedBox3d(FromProto(f.min()), FromProto(f.max())), f.openable(), f.open()});
+    const Eigen::Vector3d lo = FromProto(f.min()), hi = FromProto(f.max());
+    if (!sane(lo) || !sane(hi) || (hi - lo).minCoeff() < 0 || (hi - lo).maxCoeff() > kMaxFurnitureSize) {
+      *error = path + ": furniture '" + f.id().substr(0, 64) + "' has a bad box";
+      return false;
+    }
+    if (!furniture_ids.insert(f.id()).second) {
+      *error = path + ": furniture id '" + f.id().substr(0, 64) + "' appears twice";
+      return false;
+    }
+    furniture.push_back({f.id(), f.type(), f.room(), Eigen::AlignedBox3d(lo, hi), f.openable(), f.open()});
   }
   std::map<uint32_t, Entity> entities;
+  std::set<std::string> names;
   for (const auto& pe : s.entities()) {
     Entity e;
     e.id = pe.id();
@@ -118,8 +181,12 @@ bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std
     e.is_static = pe.is_static();
     e.observations = pe.observations();
     e.last_seen_frame = pe.last_seen_frame();
-    if (!e.centroid.allFinite() || e.id >= s.next_id()) {
+    if (!sane(e.centroid) || e.id >= s.next_id() || e.name.empty()) {
       *error = path + ": entity " + std::to_string(e.id) + " is invalid";
+      return false;
+    }
+    if (entities.count(e.id) || !names.insert(e.name).second) {
+      *error = path + ": entity id " + std::to_string(e.id) + " or name '" + e.name.substr(0, 64) + "' appears twice";
       return false;
     }
     entities[e.id] = e;
@@ -129,6 +196,30 @@ bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std
   meta->episode_id = s.episode_id();
   meta->frame_seq = s.frame_seq();
   return true;
+}
+
+std::string Quarantine(const std::string& path) {
+  const std::string aside = path + ".quarantined." + std::to_string(static_cast<long long>(time(nullptr)));
+  return rename(path.c_str(), aside.c_str()) == 0 ? aside : "";
+}
+
+bool LoadOrRecover(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
+                   std::vector<std::string>* notes) {
+  std::string why;
+  if (access(path.c_str(), F_OK) == 0) {
+    if (LoadMemory(path, robot_id, memory, meta, &why)) return true;
+    const std::string aside = Quarantine(path);
+    notes->push_back(why + (aside.empty() ? " (could not move it aside)" : "; moved aside to " + aside));
+  }
+  const std::string prev = path + ".prev";
+  if (access(prev.c_str(), F_OK) != 0) return false;
+  if (LoadMemory(prev, robot_id, memory, meta, &why)) {
+    notes->push_back("resumed from the last good copy " + prev);
+    return true;
+  }
+  const std::string aside = Quarantine(prev);
+  notes->push_back(why + (aside.empty() ? " (could not move it aside)" : "; moved aside to " + aside));
+  return false;
 }
 
 }  // namespace mnemo::memory

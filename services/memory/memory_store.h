@@ -1,6 +1,7 @@
 #pragma once
 // Memory on disk: one protobuf record per robot, written atomically.
 #include <string>
+#include <vector>
 
 #include "memory.h"
 
@@ -13,11 +14,24 @@ struct StoredMemory {
 };
 
 /// Writes `memory` to `path` via a temp file, fsync and rename: a crash leaves the old file or
-/// the new one, never half of one. False with `error` naming the path.
+/// the new one, never half of one. The file it replaces is kept as `path`.prev, the last good
+/// copy. The file carries a magic header and a checksum. False with `error` naming the path.
 bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemory& meta, std::string* error);
 
-/// Reads what SaveMemory wrote. False with `error` naming the path on a missing or corrupt file
-/// or an unknown format version; `memory` is then unchanged.
-bool LoadMemory(const std::string& path, Memory* memory, StoredMemory* meta, std::string* error);
+/// Reads what SaveMemory wrote and checks it: header and checksum, format version, that it is
+/// `robot_id`'s, finite and bounded boxes and centroids, unique ids and names. False with
+/// `error` naming the path and the problem; `memory` is then unchanged.
+bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
+                std::string* error);
+
+/// Moves a file that failed to load aside (`path`.quarantined.<unix time>) so nothing ever
+/// overwrites it; the new name, or "" when it could not be moved.
+std::string Quarantine(const std::string& path);
+
+/// Loads `path`; when it fails to load or verify it is quarantined and the last good copy is
+/// tried (and quarantined in turn if it fails too). False when neither gave a memory. `notes`
+/// gets one line per thing that happened, for the log.
+bool LoadOrRecover(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
+                   std::vector<std::string>* notes);
 
 }  // namespace mnemo::memory

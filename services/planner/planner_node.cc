@@ -91,29 +91,29 @@ bool PlannerNode::Init(std::string* error) {
   actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
   status_ = dds::Writer<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, error);
   if (!actions_ || !status_) return false;
-  maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [this](const auto& m) { Push({Input::kMap, m}); }, error);
-  memory_ = dds::Reader<msg::MemoryStatePubSubType>::Create(p, kMemoryState, [this](const auto& m) {
+  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m) { Push({Input::kMap, m}); }, error);
+  memory_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m) {
     Input in{Input::kMemory};
     in.memory = m;
     Push(std::move(in));
   }, error);
-  robots_ = dds::Reader<msg::RobotStatePubSubType>::Create(p, kRobotState, [this](const auto& r) {
+  robots_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, [this](const auto& r) {
     Input in{Input::kRobot};
     in.robot = r;
     Push(std::move(in));
   }, error);
-  tasks_ = dds::Reader<msg::TaskPubSubType>::Create(p, kTasks, [this](const auto& t) {
+  tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, [this](const auto& t) {
     Input in{Input::kTask};
     in.task = t;
     Push(std::move(in));
   }, error);
-  results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [this](const auto& r) {
+  results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, [this](const auto& r) {
     Input in{Input::kResult};
     in.result = r;
     Push(std::move(in));
   }, error);
   if (config_.likelihood() == "learned") {
-    policy_ = dds::Reader<msg::PolicyUpdatePubSubType>::Create(p, kPolicy, [this](const auto& u) {
+    policy_ = rt_.Subscribe<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u) {
       Input in{Input::kPolicy};
       in.policy = u;
       Push(std::move(in));

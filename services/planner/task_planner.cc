@@ -72,7 +72,8 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
   return std::nullopt;
 }
 
-std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vector<double>& from_robot, bool all) {
+std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vector<double>& from_robot, bool all,
+                                        const MemoryView& m) {
   std::vector<planning::Receptacle> unsearched;
   double mass = 0;
   for (int i = 0; i < map_.size(); ++i) {
@@ -85,7 +86,7 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
   if (unsearched.empty() && !all && pass_ < options_.search_passes) {
     ++pass_;
     searched_.clear();
-    return Search(type, from_robot, all);
+    return Search(type, from_robot, all, m);
   }
   if (unsearched.empty() || (all && mass < options_.all_search_mass)) return std::nullopt;
   static const std::vector<int> kNone;
@@ -99,7 +100,10 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
   s.kind = "search";
   s.searched = next;
   s.calls.push_back({"navigate", {r.id}});
-  if (r.container) s.calls.push_back({"open", {r.id}});
+  if (r.container) {
+    auto it = m.open.find(r.id);
+    if (it == m.open.end() || !it->second) s.calls.push_back({"open", {r.id}});  // not if known open
+  }
   s.target.push_back({"at", {r.id}});
   return s;
 }
@@ -138,7 +142,7 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     if (g.predicate == "found") {
       if (satisfied == 0) {
         all_hold = false;
-        if (auto s = Search(g.subject, from_robot, false)) return *s;
+        if (auto s = Search(g.subject, from_robot, false, m)) return *s;
         continue;
       }
       // Go to it (the environment judges "found" by the robot being next to it).
@@ -183,7 +187,7 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     // Nothing known to move: a single goal is unmet until one is found; an "all" goal is met
     // once the likely places are exhausted.
     if (satisfied == 0 || g.all) {
-      if (auto s = Search(g.subject, from_robot, g.all && satisfied > 0)) {
+      if (auto s = Search(g.subject, from_robot, g.all && satisfied > 0, m)) {
         all_hold = false;
         return *s;
       }

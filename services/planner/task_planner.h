@@ -87,7 +87,7 @@ class TaskPlanner {
   bool Satisfies(const KnownObject& o, const Goal& g) const;
   int NearestOfType(const std::string& type, const std::vector<double>& from_robot) const;
   std::optional<Step> Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot);
-  std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all);
+  std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all, const MemoryView& m);
   Step Done(const std::string& why);
 
   const planning::ReceptacleMap& map_;

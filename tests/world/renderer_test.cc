@@ -78,10 +78,10 @@ TEST(Detector, GroundTruthSeesExactlyTheVisibleObjects) {
   RenderedFrame f;
   r.Render(w, w.CameraPose(), &f);
   DetectorOptions gt;
-  gt.faults = false;
+  ASSERT_TRUE(DetectorOptions::Preset("gt", &gt));
   Rng rng(1);
   std::vector<uint16_t> mask;
-  const auto dets = Detect(w, r.ids(), f, gt, rng, &mask);
+  const auto dets = Detect(w, r.ids(), f, r.camera(), w.CameraPose(), gt, rng, &mask);
   ASSERT_GE(dets.size(), 1u);
   EXPECT_EQ(dets[0].label, "Mug");
   EXPECT_EQ(dets[0].object, 0);
@@ -93,51 +93,144 @@ TEST(Detector, GroundTruthSeesExactlyTheVisibleObjects) {
     }
   }
   EXPECT_GT(masked, 0);
+  DetectorOptions unknown;
+  EXPECT_FALSE(DetectorOptions::Preset("psychic", &unknown));
 }
 
-TEST(Detector, FaultyDetectorMissesFarObjectsMoreAndConfusesSimilarOnes) {
-  const Home h = TinyHome();
-  World w(h);
-  Renderer r(h, CameraModel::Kinect(640, 480));
-  RenderedFrame near_f, far_f;
-  r.Render(w, w.CameraPose(RobotPose{Eigen::Vector2d(2.2, 2.0), 0.0}), &near_f);  // mug ~1.1 m
-  r.Render(w, w.CameraPose(RobotPose{Eigen::Vector2d(0.3, 2.0), 0.0}), &far_f);   // mug ~3 m
-  DetectorOptions faulty;
-  faulty.spurious_per_frame = 0;
+// Faults are a property of the home (seed), the instance and the viewpoint: the same view gives
+// the same detections; another home's detector fails elsewhere. Rates are measured over homes.
+struct Views {
+  Home h = TinyHome();
+  World w{h};
+  Renderer r{h, CameraModel::Kinect(640, 480)};
+  RenderedFrame near_f, near2_f, far_f;
+  Eigen::Isometry3d near_pose, near2_pose, far_pose;
+  Views() {
+    near_pose = w.CameraPose(RobotPose{Eigen::Vector2d(2.2, 2.0), 0.0});   // mug ~1.1 m
+    near2_pose = w.CameraPose(RobotPose{Eigen::Vector2d(2.22, 2.01), 0.01});  // the same viewpoint cell
+    far_pose = w.CameraPose(RobotPose{Eigen::Vector2d(0.3, 2.0), 0.0});   // mug ~3 m
+    r.Render(w, near_pose, &near_f);
+    r.Render(w, near2_pose, &near2_f);
+    r.Render(w, far_pose, &far_f);
+  }
+  std::vector<Detection> Run(const RenderedFrame& f, const Eigen::Isometry3d& pose, const DetectorOptions& o, Rng& rng) {
+    std::vector<uint16_t> mask;
+    return Detect(w, r.ids(), f, r.camera(), pose, o, rng, &mask);
+  }
+};
+
+const Detection* Of(const std::vector<Detection>& dets, int object) {
+  for (const auto& d : dets) {
+    if (d.object == object) return &d;
+  }
+  return nullptr;
+}
+
+TEST(Detector, MissesGrowWithDistanceAndPersistWithinAViewpoint) {
+  Views v;
+  DetectorOptions o;
+  o.phantoms_per_room = 0;
   Rng rng(2);
-  std::vector<uint16_t> mask;
-  int near_hits = 0, far_hits = 0, cups = 0;
-  constexpr int kTrials = 400;
-  for (int k = 0; k < kTrials; ++k) {
-    for (const auto& d : Detect(w, r.ids(), near_f, faulty, rng, &mask)) {
-      if (d.object == 0) {
-        ++near_hits;
-        cups += d.label == "Cup";
-      }
-    }
-    for (const auto& d : Detect(w, r.ids(), far_f, faulty, rng, &mask)) far_hits += d.object == 0;
+  int near_hits = 0, far_hits = 0, same = 0;
+  constexpr int kHomes = 400;
+  for (int k = 0; k < kHomes; ++k) {
+    o.seed = k;
+    const auto da = v.Run(v.near_f, v.near_pose, o, rng), db = v.Run(v.near2_f, v.near2_pose, o, rng);
+    const auto df = v.Run(v.far_f, v.far_pose, o, rng);
+    const auto *a = Of(da, 0), *b = Of(db, 0);
+    near_hits += a != nullptr;
+    far_hits += Of(df, 0) != nullptr;
+    same += (a != nullptr) == (b != nullptr) && (!a || a->label == b->label);
   }
-  EXPECT_GT(near_hits, 0.85 * kTrials);
-  EXPECT_LT(far_hits, near_hits - 0.15 * kTrials);
-  EXPECT_NEAR(static_cast<double>(cups) / near_hits, 0.10, 0.05);
+  EXPECT_GT(near_hits, 0.80 * kHomes);
+  EXPECT_LT(far_hits, near_hits - 0.15 * kHomes);
+  EXPECT_EQ(same, kHomes) << "a miss or a confusion must persist over neighbouring frames";
+  // Repeating one frame changes nothing but the score's noise.
+  o.seed = 7;
+  const auto x = v.Run(v.near_f, v.near_pose, o, rng), y = v.Run(v.near_f, v.near_pose, o, rng);
+  ASSERT_EQ(x.size(), y.size());
+  for (size_t i = 0; i < x.size(); ++i) EXPECT_EQ(x[i].label, y[i].label);
 }
 
-TEST(Detector, SpuriousDetectionsAppearAtTheConfiguredRate) {
-  const Home h = TinyHome();
-  World w(h);
-  Renderer r(h, CameraModel::Kinect(320, 240));
-  RenderedFrame f;
-  r.Render(w, w.CameraPose(RobotPose{Eigen::Vector2d(2.2, 2.0), 0.0}), &f);
-  DetectorOptions faulty;
-  faulty.miss_near = faulty.miss_far = 0;
-  faulty.spurious_per_frame = 1.0;
+TEST(Detector, ConfusionsArePerInstanceAndAlwaysTheSameLookAlike) {
+  Views v;
+  DetectorOptions o;
+  o.phantoms_per_room = 0;
+  o.miss_near = o.miss_far = o.small_miss = o.occlusion_miss = 0;
   Rng rng(3);
-  std::vector<uint16_t> mask;
-  int spurious = 0;
-  for (int k = 0; k < 100; ++k) {
-    for (const auto& d : Detect(w, r.ids(), f, faulty, rng, &mask)) spurious += d.object < 0;
+  int hits = 0, cups = 0, other = 0;
+  double score_right = 0, score_confused = 0;
+  for (int k = 0; k < 800; ++k) {
+    o.seed = k;
+    const auto dets = v.Run(v.near_f, v.near_pose, o, rng);
+    const auto* d = Of(dets, 0);
+    if (!d) continue;
+    ++hits;
+    if (d->label == "Cup") {
+      ++cups;
+      score_confused += d->score;
+    } else if (d->label == "Mug") {
+      score_right += d->score;
+    } else {
+      ++other;
+    }
   }
-  EXPECT_GT(spurious, 50);  // a patch needs enough furniture pixels under it
+  ASSERT_GT(hits, 700);
+  EXPECT_NEAR(static_cast<double>(cups) / hits, o.confusion, 0.04);
+  EXPECT_EQ(other, 0);  // a mug is confused only with its look-alike
+  // The score is informative: confused detections score lower on average.
+  EXPECT_LT(score_confused / std::max(cups, 1), score_right / (hits - cups) - 0.1);
+}
+
+TEST(Detector, MasksBleedOntoTheirSurroundings) {
+  Views v;
+  DetectorOptions o;
+  o.phantoms_per_room = 0;
+  o.miss_near = o.miss_far = o.small_miss = o.occlusion_miss = 0;
+  o.bleed_share = 1.0;
+  Rng rng(4);
+  std::vector<uint16_t> mask;
+  const auto dets = Detect(v.w, v.r.ids(), v.near_f, v.r.camera(), v.near_pose, o, rng, &mask);
+  const auto* d = Of(dets, 0);
+  ASSERT_TRUE(d);
+  int own = 0, bled = 0;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (mask[i] != d->mask_value) continue;
+    (v.r.ids().ObjectOf(v.near_f.instance[i]) == 0 ? own : bled) += 1;
+  }
+  EXPECT_GT(own, 20);
+  EXPECT_GT(bled, 50) << "the rim lies on the table and the wall, not on the mug";
+}
+
+TEST(Detector, PhantomsSitAtFixedPlacesOfTheHome) {
+  Views v;
+  DetectorOptions o;
+  o.phantoms_per_room = 6;
+  o.phantom_rate = 1.0;
+  o.seed = 11;
+  const auto sites = PhantomSites(v.h, o);
+  ASSERT_EQ(sites.size(), 6u);
+  const auto again = PhantomSites(v.h, o);
+  for (size_t k = 0; k < sites.size(); ++k) EXPECT_EQ(sites[k].position, again[k].position);
+  // Seen from two poses, a phantom back-projects to the same site.
+  Rng rng(5);
+  int found = 0;
+  for (const auto& [f, pose] : {std::pair{&v.near_f, v.near_pose}, std::pair{&v.far_f, v.far_pose}}) {
+    std::vector<uint16_t> mask;
+    const auto dets = Detect(v.w, v.r.ids(), *f, v.r.camera(), pose, o, rng, &mask);
+    for (const auto& d : dets) {
+      if (d.object >= 0) continue;
+      const int u = (d.u_min + d.u_max) / 2, vv = (d.v_min + d.v_max) / 2;
+      const double z = f->depth_mm[vv * f->width + u] * 0.001;
+      const auto& cam = v.r.camera();
+      const Eigen::Vector3d p = pose * Eigen::Vector3d((u - cam.cx) * z / cam.fx, (vv - cam.cy) * z / cam.fy, z);
+      double best = 1e9;
+      for (const auto& s : sites) best = std::min(best, (s.position - p).norm());
+      EXPECT_LT(best, 0.25);  // the patch lies on the surface under the site, seen at an angle
+      ++found;
+    }
+  }
+  EXPECT_GT(found, 0) << "no phantom site in view of either pose";
 }
 
 TEST(Noise, DepthNoiseGrowsWithDistanceAsSpecified) {

@@ -23,7 +23,7 @@ struct Options {
   std::string train_seeds = "10000-10199";
   double person_rate = 0.0;
   std::string strategy = "lsp";
-  std::vector<std::string> detectors = {"gt", "faulty"};
+  std::vector<std::string> detectors = {"gt", "faulty", "hard"};
   std::string likelihood = "privileged-count";
   bool verbose = false;
 };
@@ -155,7 +155,7 @@ int Main(const Options& o) {
   }
   if (!file.empty()) unlink(file.c_str());
   if (!all_ok) return 1;
-  out["targets"] = {{"success_ground_truth", 0.9}, {"success_faulty", 0.75}, {"frames_lost", 0}};
+  out["targets"] = {{"success_ground_truth", 0.9}, {"success_faulty", 0.75}, {"success_hard", "reported"}, {"frames_lost", 0}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -171,7 +171,7 @@ void AddTasksBench(CLI::App& bench, int* exit_code) {
   cmd->add_option("--strategy", o->strategy, "lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
-  cmd->add_option("--detectors", o->detectors, "gt and/or faulty")->capture_default_str()->check(CLI::IsMember({"gt", "faulty"}));
+  cmd->add_option("--detectors", o->detectors, "any of gt, faulty, hard (comma-separated)")->delimiter(',')->capture_default_str()->check(CLI::IsMember({"gt", "faulty", "hard"}));
   cmd->add_option("--likelihood", o->likelihood, "privileged-count | uniform")
       ->capture_default_str()
       ->check(CLI::IsMember({"privileged-count", "uniform"}));

@@ -58,7 +58,7 @@ nlohmann::json BenchResolution(int width, int height, const Options& o, uint64_t
     const auto pose = w->CameraPose(views[k].second);
     render_ms.push_back(TimeMs([&] { r->Render(*w, pose, &f); }));
     pipeline_ms.push_back(render_ms.back() + TimeMs([&] {
-                            world::Detect(*w, r->ids(), f, faulty, rng, &mask);
+                            world::Detect(*w, r->ids(), f, r->camera(), pose, faulty, rng, &mask);
                             world::ApplyDepthNoise(noise, rng, &f.depth_mm);
                           }));
     if (static_cast<int>(raycast_ms.size()) < o.baseline_frames && k % 7 == 0) {

@@ -101,14 +101,14 @@ int DrawFrame(uint64_t seed, const std::string& prefix, int width, int height, c
   size_t best = out.views.size() - 1, best_n = 0;
   for (size_t k = out.views.size() >= 8 ? out.views.size() - 8 : 0; k < out.views.size(); ++k) {
     renderer.Render(w, w.CameraPose(out.views[k]), &frame);
-    const size_t n = world::Detect(w, renderer.ids(), frame, gt, rng, &mask).size();
+    const size_t n = world::Detect(w, renderer.ids(), frame, renderer.camera(), w.CameraPose(out.views[k]), gt, rng, &mask).size();
     if (n > best_n) {
       best_n = n;
       best = k;
     }
   }
   renderer.Render(w, w.CameraPose(out.views[best]), &frame);
-  const auto dets = world::Detect(w, renderer.ids(), frame, world::DetectorOptions{}, rng, &mask);
+  const auto dets = world::Detect(w, renderer.ids(), frame, renderer.camera(), w.CameraPose(out.views[best]), world::DetectorOptions{}, rng, &mask);
   cv::Mat rgb(height, width, CV_8UC3, frame.rgb.data());
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);

@@ -21,7 +21,8 @@ struct Options {
   std::string seeds = "0-2";
   int domain = -1;  // -1: lease a free one
   std::string robot_id = "robot_0";
-  bool ground_truth_detector = false;
+  std::string detector = "faulty";
+  bool gt_detector = false;  // --gt-detector: shorthand for --detector gt
   double person_rate = 0.0;
   std::string log_level = "warn";
   std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner)
@@ -41,12 +42,21 @@ nlohmann::json PipelineFigures(Stack& stack) {
   auto get = [&](const char* service, const char* counter) -> int64_t {
     return c.contains(service) && c[service].contains(counter) ? c[service][counter].get<int64_t>() : 0;
   };
+  // Every "rejected/<topic>/<field>" counter of a service for one topic, summed.
+  auto rejected = [&](const char* service, const std::string& topic) -> int64_t {
+    int64_t n = 0;
+    if (!c.contains(service)) return n;
+    for (const auto& [name, v] : c[service].items()) {
+      if (name.rfind("rejected/" + topic + "/", 0) == 0) n += v.get<int64_t>();
+    }
+    return n;
+  };
   return {{"frames_published", get("camera_source", "frames")},
           {"frames_consumed_by_memory", get("memory", "frames")},
           {"frames_lost", get("memory", "frames_lost")},
           {"frames_dropped", get("memory", "frames_dropped")},
           {"frames_before_map", get("memory", "frames_before_map")},
-          {"frames_rejected", get("memory", "frames_rejected")},
+          {"frames_rejected", rejected("memory", "mnemo/camera/frames")},
           {"memory_ack_timeouts", get("camera_source", "memory_ack_timeouts")},
           {"planner_memory_wait_timeouts", get("planner", "memory_wait_timeouts")},
           {"inputs_rejected", {{"camera_source", get("camera_source", "inputs_rejected")},
@@ -96,7 +106,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   }
   const double n = static_cast<double>(success.size());
   nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
-                        {"detector", o.ground_truth_detector ? "ground_truth" : "faulty"},
+                        {"detector", o.detector},
                         {"likelihood", "uniform (no trained model is given to mnemo run)"},
                         {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
                                     {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
@@ -178,7 +188,7 @@ int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"frames", ms ? ms->frame_seq() : 0}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs}});
   }
   nlohmann::json out = {{"job", "run"}, {"mode", "explore"}, {"domain", stack.domain()},
-                        {"detector", o.ground_truth_detector ? "ground_truth" : "faulty"},
+                        {"detector", o.detector},
                         {"pipeline", PipelineFigures(stack)}, {"episodes", episodes}};
   std::cout << out.dump(2) << std::endl;
   return stack.Stop() == 0 ? 0 : 1;
@@ -194,7 +204,7 @@ int Run(const Options& o) {
   StackOptions so;
   so.domain = o.domain;
   so.robot_id = o.robot_id;
-  so.detector = o.ground_truth_detector ? "gt" : "faulty";
+  so.detector = o.detector;
   so.person_rate = o.person_rate;
   so.planner = o.mode == "tasks";
   so.strategy = o.strategy;
@@ -216,7 +226,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--seeds", o->seeds, "home seeds, A-B inclusive")->capture_default_str();
   cmd->add_option("--domain", o->domain, "DDS domain (default: a free one)")->check(CLI::Range(0, 232));
   cmd->add_option("--robot-id", o->robot_id)->capture_default_str();
-  cmd->add_flag("--gt-detector", o->ground_truth_detector, "use the ground-truth detector instead of the faulty one");
+  cmd->add_option("--detector", o->detector, "simulated detector: gt | faulty | hard")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"gt", "faulty", "hard"}));
+  cmd->add_flag("--gt-detector", o->gt_detector, "shorthand for --detector gt");
   cmd->add_option("--person-rate", o->person_rate, "chance per skill that the simulated person moves an object")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
@@ -229,7 +242,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
-  cmd->callback([o, exit_code] { *exit_code = Run(*o); });
+  cmd->callback([o, exit_code] {
+    if (o->gt_detector) o->detector = "gt";
+    *exit_code = Run(*o);
+  });
 }
 
 }  // namespace mnemo::tools

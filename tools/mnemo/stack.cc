@@ -82,11 +82,10 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     if (!s->lease_) return nullptr;
     s->domain_ = s->lease_->domain_id();
   }
-  const std::string gt = options.detector == "gt" ? "true" : "false";
   // The memory first: the camera's very first frame then already has its consumer (back-pressure
   // holds it until the memory has the map), so not even that one is lost.
   if (!s->StartService("memory", {}, error) ||
-      !s->StartService("camera_source", {"--set", "robot_id=" + options.robot_id, "--set", "sim.ground_truth_detector=" + gt,
+      !s->StartService("camera_source", {"--set", "robot_id=" + options.robot_id, "--set", "sim.detector=" + options.detector,
                                          "--set", "sim.person_rate=" + std::to_string(options.person_rate)},
                        error)) {
     return nullptr;
@@ -175,6 +174,25 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   if (!s->assignments_->WaitForMatched(1, 20s) || !s->actions_->WaitForMatched(2, 20s) ||  // camera_source and memory
       !s->tasks_->WaitForMatched(task_readers, 20s)) {
     *error = "the services did not match the CLI's writers within 20 s";
+    return nullptr;
+  }
+  // ...and the CLI hears everything an episode says from its first sample on.
+  std::vector<std::pair<const char*, dds::ReaderBase*>> readers = {
+      {"static map", s->maps_.get()}, {"ground truth", s->truth_.get()}, {"memory state", s->memory_.get()},
+      {"memory updates", s->updates_.get()}, {"action results", s->results_.get()},
+      {"step feedback", s->step_feedback_.get()}, {"task feedback", s->task_feedback_.get()}};
+  if (options.planner) {
+    readers.push_back({"actions", s->action_reader_.get()});
+    readers.push_back({"task status", s->status_.get()});
+  }
+  for (const auto& [what, r] : readers) {
+    if (!r->WaitForMatched(1, 20s)) {
+      *error = std::string("the CLI's ") + what + " reader matched no service within 20 s";
+      return nullptr;
+    }
+  }
+  if (!s->health_reader_->WaitForMatched(s->services_.size(), 20s)) {
+    *error = "not every service's health writer matched within 20 s";
     return nullptr;
   }
   return s;

@@ -35,7 +35,7 @@ namespace mnemo::tools {
 struct StackOptions {
   int domain = -1;                 ///< -1: lease a free one
   std::string robot_id = "robot_0";
-  std::string detector = "faulty"; ///< camera_source sim.ground_truth_detector: "gt" | "faulty"
+  std::string detector = "faulty"; ///< camera_source sim.detector: "gt" | "faulty" | "hard"
   double person_rate = 0;
   bool planner = true;             ///< false: camera_source and memory only (exploration tours)
   std::string strategy = "lsp";

@@ -31,7 +31,7 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   const std::string domain = std::to_string(test::TestDomain());
   const std::string state_dir = test::TempDir("memory-state");
   auto camera = test::StartReady({"camera_source", "--domain", domain, "--set", "sim.home_seed=1", "--set",
-                                  "sim.ground_truth_detector=true"});
+                                  "sim.detector=gt"});
   auto memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir});
   ASSERT_TRUE(camera && memory);
 

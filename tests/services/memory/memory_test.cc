@@ -2,6 +2,10 @@
 
 #include <cstdio>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include <gtest/gtest.h>
 
 #include "centroid_refiner.h"
@@ -147,7 +151,7 @@ TEST(MemoryStore, RestartResumesWhereItWasAndRefusesBadFiles) {
   ASSERT_TRUE(SaveMemory(path, m, {"robot_0", "ep1", 77}, &error)) << error;
   Memory back;
   StoredMemory meta;
-  ASSERT_TRUE(LoadMemory(path, &back, &meta, &error)) << error;
+  ASSERT_TRUE(LoadMemory(path, "robot_0", &back, &meta, &error)) << error;
   EXPECT_EQ(meta.episode_id, "ep1");
   EXPECT_EQ(meta.frame_seq, 77u);
   EXPECT_EQ(back.version(), m.version());
@@ -165,10 +169,75 @@ TEST(MemoryStore, RestartResumesWhereItWasAndRefusesBadFiles) {
   std::fclose(junk);
   Memory untouched;
   untouched.Reset(OneTable());
-  EXPECT_FALSE(LoadMemory(path + ".junk", &untouched, &meta, &error));
+  EXPECT_FALSE(LoadMemory(path + ".junk", "robot_0", &untouched, &meta, &error));
   EXPECT_NE(error.find(".junk"), std::string::npos);
   EXPECT_EQ(untouched.entities().size(), 2u);
-  EXPECT_FALSE(LoadMemory(path + ".missing", &untouched, &meta, &error));
+  EXPECT_FALSE(LoadMemory(path + ".missing", "robot_0", &untouched, &meta, &error));
+  // Another robot's file is not this robot's memory.
+  EXPECT_FALSE(LoadMemory(path, "robot_1", &untouched, &meta, &error));
+  EXPECT_NE(error.find("robot_0"), std::string::npos) << error;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream b;
+  b << in.rdbuf();
+  return b.str();
+}
+
+void WriteAll(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+// A bit flip that would still parse is caught by the checksum; the file is moved aside (never
+// overwritten) and the last good copy is resumed instead.
+TEST(MemoryStore, CorruptFilesAreQuarantinedAndTheLastGoodCopyIsUsed) {
+  Memory m;
+  m.Reset(OneTable());
+  TestFrame f;
+  std::vector<Op> ops;
+  std::string error;
+  const std::string dir = test::TempDir("memstore_q");
+  const std::string path = dir + "/robot_0.memory.pb";
+  ASSERT_TRUE(SaveMemory(path, m, {"robot_0", "ep1", 1}, &error)) << error;  // becomes .prev
+  ASSERT_TRUE(ParseOps("Add (31,23):Mug, on table_1", &ops, &error));
+  ASSERT_TRUE(m.Apply(&ops, f.view, &error));
+  ASSERT_TRUE(SaveMemory(path, m, {"robot_0", "ep1", 2}, &error)) << error;
+  std::string bytes = ReadAll(path);
+  bytes[bytes.size() - 20] ^= 0x10;  // inside a double: still parses as a protobuf
+  WriteAll(path, bytes);
+  Memory back;
+  StoredMemory meta;
+  EXPECT_FALSE(LoadMemory(path, "robot_0", &back, &meta, &error));
+  EXPECT_NE(error.find("checksum"), std::string::npos) << error;
+  std::vector<std::string> notes;
+  ASSERT_TRUE(LoadOrRecover(path, "robot_0", &back, &meta, &notes));
+  EXPECT_EQ(meta.frame_seq, 1u) << "the last good copy";
+  ASSERT_GE(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("moved aside"), std::string::npos) << notes[0];
+  // The corrupt bytes are kept, under another name, untouched.
+  bool kept = false;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().string().find(".quarantined.") != std::string::npos) kept = ReadAll(entry.path().string()) == bytes;
+  }
+  EXPECT_TRUE(kept);
+}
+
+// Contents are validated, not only parsed: a 1e300 centroid or a duplicate id is refused.
+TEST(MemoryStore, ImplausibleContentsAreRefused) {
+  const std::string dir = test::TempDir("memstore_v");
+  const std::string path = dir + "/robot_0.memory.pb";
+  std::string error;
+  Memory huge;
+  std::vector<Furniture> far = OneTable();
+  far[0].box = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e7, 1, 1));
+  huge.Reset(far);
+  ASSERT_TRUE(SaveMemory(path, huge, {"robot_0", "ep", 0}, &error));
+  Memory back;
+  StoredMemory meta;
+  EXPECT_FALSE(LoadMemory(path, "robot_0", &back, &meta, &error));
+  EXPECT_NE(error.find("bad box"), std::string::npos) << error;
 }
 
 TEST(PerceptionMetrics, MatchesByNameAndDistanceOneToOne) {
