@@ -48,11 +48,16 @@ RefineSummary RefineCentroid(const std::vector<PointObservation>& obs, const Ref
     return out;
   }
   double c[3];
+  const Eigen::Vector3d mean = MeanCentroid(obs);
   for (int k = 0; k < 3; ++k) {
+    if (!options.start_from_median) {
+      c[k] = mean[k];
+      continue;
+    }
     std::vector<double> v;
     v.reserve(obs.size());
     for (const auto& o : obs) v.push_back(o.point[k]);
-    c[k] = Median(v);  // robust start: the mean would begin in the outliers' pull
+    c[k] = Median(v);
   }
   ceres::Problem::Options po;
   // Loss functions are created per problem and owned by it.

@@ -2,8 +2,11 @@
 // Robust centroid estimation with Ceres: each entity keeps its recent observed segment centroids
 // p_i with a depth-dependent uncertainty sigma_i; the centroid c minimises
 //   sum_i rho(|c - p_i|^2 / sigma_i^2)  [+ ((c_z - z_support) / sigma_support)^2]
-// with a Huber or Cauchy loss rho, starting from the component-wise median. The optional support
-// prior says an object resting on a surface has its centre a little above the top.
+// with a Huber or Cauchy loss rho. The points are a view's back-projected mask points (mask bleed
+// onto the background and the support surface makes outliers of some), each with its depth and
+// pose uncertainty. The solve starts from the plain mean, not from a robust estimate: the loss
+// does the work. The optional support prior says an object resting on a surface has its centre a
+// little above the top.
 #include <string>
 #include <vector>
 
@@ -24,6 +27,7 @@ struct RefineOptions {
   double support_z = 0;         ///< expected centre height, metres (top + half height)
   double support_sigma = 0.05;  ///< metres
   int max_iterations = 25;
+  bool start_from_median = false;  ///< start at the coordinate-wise median instead of the mean
 };
 
 struct RefineSummary {

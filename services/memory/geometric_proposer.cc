@@ -78,15 +78,32 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
     out->center += ray * (options_.depth_offset_share * width_m);
   }
   out->sigma = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
+  // The view's evidence for the refinement: points spread evenly over the mask, moved by the
+  // same offset as the centre, each with its own depth and pose uncertainty.
+  const Eigen::Vector3d shift = out->center - Eigen::Vector3d(Median(xs), Median(ys), Median(zs));
+  const size_t n = std::min(pts.size(), static_cast<size_t>(std::max(1, options_.points_per_view)));
+  out->points.clear();
+  for (size_t k = 0; k < n; ++k) {
+    const auto& p = pts[k * pts.size() / n];
+    const double sd = options_.sigma_a_m + options_.sigma_b_per_m * p.z * p.z;
+    const double sp = options_.pose_sigma_m + options_.pose_sigma_rad * p.z;
+    out->points.push_back({p.p + shift, std::sqrt(sd * sd + sp * sp)});
+  }
   return true;
 }
 
 void GeometricProposer::Observe(Track* t, const Segment& s) {
-  t->observations.push_back({s.center, s.sigma});
-  if (static_cast<int>(t->observations.size()) > options_.max_observations) t->observations.erase(t->observations.begin());
+  t->observations.insert(t->observations.end(), s.points.begin(), s.points.end());
+  t->view_sizes.push_back(static_cast<int>(s.points.size()));
+  if (static_cast<int>(t->view_sizes.size()) > options_.max_observations) {
+    t->observations.erase(t->observations.begin(), t->observations.begin() + t->view_sizes.front());
+    t->view_sizes.erase(t->view_sizes.begin());
+  }
   t->votes[s.label] += 1.0 / std::max(0.3, s.depth);  // a closer view is more trustworthy
   t->apparent_size = s.extent_px * s.depth;
-  t->mean = (t->mean * t->mean_n + s.center) / (t->mean_n + 1);
+  // The baseline's running mean: of each view's plain point mean (no robustness anywhere).
+  const Eigen::Vector3d view_mean = s.points.empty() ? s.center : MeanCentroid(s.points);
+  t->mean = (t->mean * t->mean_n + view_mean) / (t->mean_n + 1);
   ++t->mean_n;
 }
 
@@ -160,9 +177,10 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
                                      const uint16_t* mask, FrameReport* report, std::string* error) {
   *report = FrameReport{};
   std::vector<Segment> segs;
-  for (const auto& d : detections) {
+  for (size_t k = 0; k < detections.size(); ++k) {
     Segment s;
-    if (ExtractSegment(frame, d, mask, &s)) segs.push_back(s);
+    s.detection = static_cast<int>(k);
+    if (ExtractSegment(frame, detections[k], mask, &s)) segs.push_back(s);
   }
   report->segments = static_cast<int>(segs.size());
 
@@ -186,12 +204,14 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   // After the batch is applied: per entity id, the centroid to set; per Add op index, the track.
   std::map<uint32_t, Eigen::Vector3d> refined;
   std::map<size_t, Track> new_tracks;
+  std::map<size_t, int> add_detection;  // Add op index -> detection index
   std::set<uint32_t> matched;
   for (size_t i = 0; i < segs.size(); ++i) {
     if (assign[i] < 0) continue;
     const Entity& e = *ents[assign[i]];
     matched.insert(e.id);
     ++report->matched;
+    report->detection_entity.push_back({segs[i].detection, e.id});
     Track& t = tracks_[e.id];
     const bool moved = (segs[i].center - e.centroid).norm() > options_.moved_m;
     if (moved) t = Track{};
@@ -236,19 +256,14 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
       ++c->sightings;
       c->last_frame = frame.seq;
       c->segment = segs[i];
-      c->observations.push_back({segs[i].center, segs[i].sigma});
+      c->views.push_back(segs[i]);
     } else {
-      candidates_.push_back({segs[i], 1, frame.seq, {{segs[i].center, segs[i].sigma}}});
+      candidates_.push_back({segs[i], 1, frame.seq, {segs[i]}});
       c = &candidates_.back();
     }
     if (c->sightings < options_.min_sightings) continue;
     Track t;
-    for (const auto& o : c->observations) {
-      Segment s = segs[i];
-      s.center = o.point;
-      s.sigma = o.sigma;
-      Observe(&t, s);
-    }
+    for (const auto& view : c->views) Observe(&t, view);
     uint32_t moved_id = 0;
     int most = 0;
     for (const auto& [id, misses] : missing) {
@@ -263,12 +278,14 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     InferRelation(*memory, est, &rel, &target);
     const std::string desc = FormatDescription({segs[i].label, "", rel, target});
     if (moved_id) {
+      report->detection_entity.push_back({segs[i].detection, moved_id});
       moved_here.insert(moved_id);
       tracks_[moved_id] = t;
       refined[moved_id] = est;
       ops.push_back({OpKind::kUpdate, moved_id, segs[i].u, segs[i].v, desc});
     } else {
       new_tracks[ops.size()] = t;
+      add_detection[ops.size()] = segs[i].detection;
       ops.push_back({OpKind::kAdd, 0, segs[i].u, segs[i].v, desc});
     }
     c->sightings = -1;  // consumed
@@ -286,6 +303,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   for (size_t k = 0; k < ops.size(); ++k) {
     if (ops[k].kind == OpKind::kRemove) tracks_.erase(ops[k].id);
     if (ops[k].kind == OpKind::kAdd) {
+      report->detection_entity.push_back({add_detection[k], ops[k].id});
       tracks_[ops[k].id] = new_tracks[k];
       refined[ops[k].id] = Estimate(*memory, new_tracks[k]);
     }
@@ -350,6 +368,17 @@ void GeometricProposer::OnRobotPose(Memory* memory, const Eigen::Isometry3d& wor
   }
   // The gripper holds things ahead of the base at arm height.
   for (uint32_t id : held) memory->SetCentroid(id, world_T_base * Eigen::Vector3d(0.3, 0.0, 0.8));
+}
+
+bool GeometricProposer::MedianCentroidOf(uint32_t id, Eigen::Vector3d* out) const {
+  auto it = tracks_.find(id);
+  if (it == tracks_.end() || it->second.observations.empty()) return false;
+  std::vector<double> c[3];
+  for (const auto& o : it->second.observations) {
+    for (int k = 0; k < 3; ++k) c[k].push_back(o.point[k]);
+  }
+  *out = Eigen::Vector3d(Median(c[0]), Median(c[1]), Median(c[2]));
+  return true;
 }
 
 bool GeometricProposer::MeanCentroidOf(uint32_t id, Eigen::Vector3d* out) const {

@@ -37,7 +37,11 @@ struct ProposerOptions {
   double min_expected_px = 20;       ///< expected smaller than this in the image: no evidence
   double occlusion_margin_m = 0.15;
   int max_observations = 30;
-  double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< observation sigma = a + b z^2
+  double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< depth sigma of a point = a + b z^2
+  /// Localisation uncertainty of a point seen at range z: pose_sigma_m + pose_sigma_rad * z.
+  double pose_sigma_m = 0.05, pose_sigma_rad = 0.035;
+  /// Back-projected mask points kept per view for the centroid refinement.
+  int points_per_view = 16;
   bool refine = true;                ///< Ceres; false: the running mean
   /// Objects resting on a surface: a prior that the centre is `support_offset_m` above its top.
   /// A camera sees an object's front: push the segment centre this share of its apparent width
@@ -53,6 +57,9 @@ struct FrameReport {
   std::vector<Op> ops;   ///< what was applied (Add ops carry their new ids)
   int segments = 0;
   int matched = 0;
+  /// (detection index, entity id) for every detection that updated or added an entity: which
+  /// entity each detection went into (evaluation matches entities to objects by it).
+  std::vector<std::pair<int, uint32_t>> detection_entity;
 };
 
 class GeometricProposer {
@@ -80,6 +87,8 @@ class GeometricProposer {
 
   /// The running-mean centroid kept beside the refined one (for the benchmark's comparison).
   bool MeanCentroidOf(uint32_t id, Eigen::Vector3d* out) const;
+  /// Baseline: the coordinate-wise median of the entity's kept points.
+  bool MedianCentroidOf(uint32_t id, Eigen::Vector3d* out) const;
 
   /// The furniture an object at `p` rests on or in, by geometry; "" when none.
   static void InferRelation(const Memory& memory, const Eigen::Vector3d& p, std::string* relation, std::string* target);
@@ -92,9 +101,14 @@ class GeometricProposer {
     double depth = 0;        // metres
     double extent_px = 0;
     double sigma = 0.02;
+    /// Back-projected mask points of this view (bleed included), each with its depth and
+    /// pose uncertainty: what the refinement fits.
+    std::vector<PointObservation> points;
+    int detection = -1;  // index in the frame's detections
   };
   struct Track {
-    std::vector<PointObservation> observations;
+    std::vector<PointObservation> observations;  // points of the last max_observations views
+    std::vector<int> view_sizes;                 // points per kept view, oldest first
     std::map<std::string, double> votes;  // label -> sum of 1/distance
     int misses = 0;
     double apparent_size = 0;  // extent_px * depth: expected pixels at distance z = this / z
@@ -105,7 +119,7 @@ class GeometricProposer {
     Segment segment;
     int sightings = 1;
     uint64_t last_frame = 0;
-    std::vector<PointObservation> observations;
+    std::vector<Segment> views;
   };
 
   bool ExtractSegment(const FrameView& frame, const DetectionView& d, const uint16_t* mask, Segment* out) const;

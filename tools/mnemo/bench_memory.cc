@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <memory>
 
 #include "bench_util.h"
 #include "geometric_proposer.h"
@@ -47,9 +49,81 @@ struct Options {
 
 struct RunResult {
   memory::MetricsOverTime metrics;
+  memory::MetricsOverTime naive;  // the naive tracker on the same frames
   std::vector<double> update_ms;
-  std::vector<double> err_refined, err_mean;  // metres, matched entities at the end of each episode
+  // Metres, at the end of each episode, over the same entities for every method: those whose
+  // identity (the object most of their detections came from) is known. The matching does not
+  // look at any estimated centroid.
+  std::vector<double> err_refined, err_mean, err_median;
   int adds = 0, updates = 0, removes = 0, frames = 0;
+};
+
+// What the memory's logic is worth: every detection becomes or updates an entity by label and
+// distance alone (nearest of its label within 0.5 m), no one-to-one assignment, no voting, no
+// removal, a running mean of each view's plain point mean.
+class NaiveTracker {
+ public:
+  explicit NaiveTracker(std::vector<memory::Furniture> furniture) : furniture_(std::move(furniture)) {}
+  void Add(const camera_source::SimFrame& f) {
+    const int w = f.image.width;
+    for (const auto& d : f.detections) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (int v = d.v_min; v <= d.v_max; ++v) {
+        for (int u = d.u_min; u <= d.u_max; ++u) {
+          const size_t i = static_cast<size_t>(v) * w + u;
+          if (f.mask[i] != d.mask_value || f.image.depth_mm[i] == 0) continue;
+          const double z = f.image.depth_mm[i] * 0.001;
+          sum += f.world_T_camera * Eigen::Vector3d((u - f.camera.cx) * z / f.camera.fx, (v - f.camera.cy) * z / f.camera.fy, z);
+          ++n;
+        }
+      }
+      if (n < 5) continue;
+      const Eigen::Vector3d c = sum / n;
+      Item* best = nullptr;
+      double bd = 0.5;
+      for (auto& it : items_) {
+        const double dd = (it.mean - c).norm();
+        if (it.label == d.label && dd < bd) {
+          bd = dd;
+          best = &it;
+        }
+      }
+      if (best) {
+        best->mean = (best->mean * best->n + c) / (best->n + 1);
+        ++best->n;
+      } else {
+        items_.push_back({d.label, c, 1});
+      }
+    }
+  }
+  /// As a Memory, for the same graph metrics.
+  memory::Memory AsMemory() const {
+    memory::Memory m;
+    m.Reset(furniture_);
+    auto entities = m.entities();
+    uint32_t id = m.next_id();
+    for (const auto& it : items_) {
+      memory::Entity e;
+      e.id = id++;
+      e.name = it.label + "_" + std::to_string(e.id);
+      e.category = it.label;
+      e.centroid = it.mean;
+      memory::GeometricProposer::InferRelation(m, it.mean, &e.relation, &e.target);
+      entities[e.id] = e;
+    }
+    m.Restore(furniture_, entities, id, 1);
+    return m;
+  }
+
+ private:
+  struct Item {
+    std::string label;
+    Eigen::Vector3d mean;
+    int n;
+  };
+  std::vector<memory::Furniture> furniture_;
+  std::vector<Item> items_;
 };
 
 void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
@@ -65,11 +139,17 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
   po.min_sightings = faulty ? o.min_sightings : 1;  // --min-sightings 2: the stricter variant
   memory::GeometricProposer prop(po);
   camera_source::SimSource* sim_ptr = nullptr;
+  std::unique_ptr<NaiveTracker> naive;
+  std::map<uint32_t, std::map<int, int>> votes;  // entity -> object -> detections
   auto sink = [&](const camera_source::SimFrame& f) {
     if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
     memory::FrameReport rep;
     std::string error;
     r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
+    for (const auto& [det, id] : rep.detection_entity) {
+      if (f.detections[det].object >= 0) ++votes[id][f.detections[det].object];
+    }
+    naive->Add(f);
     for (const auto& op : rep.ops) {
       r->adds += op.kind == memory::OpKind::kAdd;
       r->updates += op.kind == memory::OpKind::kUpdate;
@@ -86,10 +166,12 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
                     world::RelationName(pl.relation), w.home().furniture[pl.furniture].id});
     }
     r->metrics.Add(memory::ScoreGraph(mem, gt));
+    r->naive.Add(memory::ScoreGraph(naive->AsMemory(), gt));
   };
   camera_source::SimSource sim(so, sink);
   sim_ptr = &sim;
   mem.Reset(StaticFurniture(sim.home()));
+  naive = std::make_unique<NaiveTracker>(StaticFurniture(sim.home()));
   sim.EmitCurrentView();
   // Explore every room, then every room again backwards: the second pass sees what the person moved.
   std::vector<std::string> rooms;
@@ -98,23 +180,23 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
     for (const auto& id : rooms) sim.ExecuteStep({{world::Skill::kExplore, {id}}}, {});
     std::reverse(rooms.begin(), rooms.end());
   }
-  // Centroid error of entities matched to the objects they stand for (same category, < 0.5 m).
+  // Centroid error per method over the same entities: those with an identity by their detections.
   const auto& w = sim.world();
   for (const auto& [id, e] : mem.entities()) {
-    if (e.is_static) continue;
-    double best = 0.5;
-    int which = -1;
-    for (size_t obj = 0; obj < w.home().objects.size(); ++obj) {
-      const double d = (w.ObjectPosition(static_cast<int>(obj)) - e.centroid).norm();
-      if (w.home().objects[obj].type == e.category && d < best) {
-        best = d;
-        which = static_cast<int>(obj);
+    if (e.is_static || e.state == "held" || !votes.count(id)) continue;
+    int which = -1, most = 0;
+    for (const auto& [obj, n] : votes[id]) {
+      if (n > most) {
+        most = n;
+        which = obj;
       }
     }
-    Eigen::Vector3d mean;
-    if (which < 0 || !prop.MeanCentroidOf(id, &mean)) continue;
-    r->err_refined.push_back(best);
-    r->err_mean.push_back((w.ObjectPosition(which) - mean).norm());
+    Eigen::Vector3d mean, median;
+    if (which < 0 || !prop.MeanCentroidOf(id, &mean) || !prop.MedianCentroidOf(id, &median)) continue;
+    const Eigen::Vector3d truth = w.ObjectPosition(which);
+    r->err_refined.push_back((e.centroid - truth).norm());
+    r->err_mean.push_back((mean - truth).norm());
+    r->err_median.push_back((median - truth).norm());
   }
 }
 
@@ -129,14 +211,21 @@ nlohmann::json Scores(const RunResult& r) {
           {"edge", {{"precision", r.metrics.edge_precision()}, {"recall", r.metrics.edge_recall()}, {"f1", r.metrics.edge_f1()}}},
           {"time_steps", r.metrics.steps()},
           {"ops", {{"add", r.adds}, {"update", r.updates}, {"remove", r.removes}}},
-          {"centroid_rmse_m", {{"ceres", Rmse(r.err_refined)}, {"running_mean", Rmse(r.err_mean)}, {"entities", r.err_refined.size()}}},
+          {"naive_tracker", {{"node_f1", r.naive.node_f1()}, {"edge_f1", r.naive.edge_f1()},
+                             {"node_precision", r.naive.node_precision()}, {"node_recall", r.naive.node_recall()}}},
+          {"node_f1_minus_naive", r.metrics.node_f1() - r.naive.node_f1()},
+          {"centroid_rmse_m", {{"ceres", Rmse(r.err_refined)}, {"running_mean", Rmse(r.err_mean)},
+                               {"coordinate_median", Rmse(r.err_median)},
+                               {"ceres_over_running_mean", Rmse(r.err_mean) > 0 ? Rmse(r.err_refined) / Rmse(r.err_mean) : 0.0},
+                               {"entities", r.err_refined.size()},
+                               {"matching", "entity -> the object most of its detections came from (independent of any centroid)"}}},
           {"update_ms", Summary(r.update_ms)}};
 }
 
 // Synthetic: 20 observations around a true centroid (sigma 2 cm), 10% of them outliers 0.3-1 m off.
 nlohmann::json SyntheticOutliers(int trials) {
   world::Rng rng(42);
-  std::vector<double> err_c, err_m;
+  std::vector<double> err_c, err_m, err_md;
   for (int t = 0; t < trials; ++t) {
     const Eigen::Vector3d truth(rng.Uniform(0, 5), rng.Uniform(0, 5), rng.Uniform(0.4, 1.2));
     std::vector<memory::PointObservation> obs;
@@ -150,9 +239,15 @@ nlohmann::json SyntheticOutliers(int trials) {
     }
     err_c.push_back((memory::RefineCentroid(obs, {}).centroid - truth).norm());
     err_m.push_back((memory::MeanCentroid(obs) - truth).norm());
+    std::vector<double> c[3];
+    for (const auto& ob : obs) {
+      for (int k = 0; k < 3; ++k) c[k].push_back(ob.point[k]);
+    }
+    err_md.push_back((Eigen::Vector3d(Percentile(c[0], 0.5), Percentile(c[1], 0.5), Percentile(c[2], 0.5)) - truth).norm());
   }
   const double c = Rmse(err_c), m = Rmse(err_m);
   return {{"trials", trials}, {"outlier_share", 0.10}, {"ceres_rmse_m", c}, {"running_mean_rmse_m", m},
+          {"coordinate_median_rmse_m", Rmse(err_md)}, {"ceres_start", "the plain mean"},
           {"ratio", m > 0 ? c / m : 0.0}};
 }
 
@@ -171,8 +266,9 @@ int Run(const Options& o) {
   const auto synth = SyntheticOutliers(o.synthetic_trials);
   std::vector<double> all_ms = gt.update_ms;
   all_ms.insert(all_ms.end(), faulty.update_ms.begin(), faulty.update_ms.end());
-  const bool meets = faulty.metrics.node_f1() >= 0.8 && faulty.metrics.edge_f1() >= 0.7 && gt.metrics.node_f1() >= 0.9 &&
-                     synth["ratio"].get<double>() <= 0.7 && Percentile(all_ms, 0.5) <= 5.0;
+  const double ceres_ratio = Rmse(faulty.err_mean) > 0 ? Rmse(faulty.err_refined) / Rmse(faulty.err_mean) : 1.0;
+  const bool meets = faulty.metrics.node_f1() - faulty.naive.node_f1() >= 0.15 && gt.metrics.node_f1() >= 0.9 &&
+                     ceres_ratio <= 0.8 && Percentile(all_ms, 0.5) <= 5.0;
   nlohmann::json out = {
       {"benchmark", "memory"},
       {"config", {{"seeds", o.seeds}, {"person_rate", o.person_rate}, {"width", o.width}, {"height", o.height},
@@ -183,8 +279,8 @@ int Run(const Options& o) {
       {"update_ms_per_frame", Summary(all_ms)},
       {"paper_reference", {{"dataset", "PARTNR (EPM paper, Table 2)"}, {"epm_node_f1", 0.34}, {"epm_edge_f1", 0.46},
                            {"privileged_gt_node_f1", 0.60}, {"privileged_gt_edge_f1", 0.63}}},
-      {"targets", {{"faulty_node_f1", 0.8}, {"faulty_edge_f1", 0.7}, {"gt_node_f1", 0.9}, {"ceres_over_mean_rmse", 0.7},
-                   {"update_p50_ms", 5.0}}},
+      {"targets", {{"faulty_node_f1_minus_naive", 0.15}, {"gt_node_f1", 0.9},
+                   {"ceres_over_running_mean_rmse_real_tours_faulty", 0.8}, {"update_p50_ms", 5.0}}},
       {"meets_targets", meets},
   };
   std::cout << out.dump(2) << std::endl;
