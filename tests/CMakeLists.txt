@@ -34,8 +34,8 @@ mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
   LIBS mnemo::dds mnemo::service)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
-  SOURCES system/cli_test.cc system/transport_bench_test.cc
-  LIBS mnemo::dds nlohmann_json::nlohmann_json)
+  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc
+  LIBS mnemo::dds mnemo::world nlohmann_json::nlohmann_json)
 add_dependencies(system_test mnemo camera_source memory planner)
 
 add_subdirectory(services)

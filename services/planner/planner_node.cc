@@ -45,6 +45,7 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
   if (!(c.search_cost_m() >= 0)) return fail("search_cost_m", "must be >= 0");
   if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");
   if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
+  if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   return true;
 }
 
@@ -121,6 +122,16 @@ bool PlannerNode::Init(std::string* error) {
     if (!policy_) return false;
   }
   return maps_ && memory_ && robots_ && tasks_ && results_;
+}
+
+PlannerNode::Tenant* PlannerNode::TenantFor(const std::string& robot) {
+  auto it = tenants_.find(robot);
+  if (it != tenants_.end()) return &it->second;
+  if (tenants_.size() >= static_cast<size_t>(config_.max_robots())) {
+    rt_.Reject("robots_refused", "robot " + robot, "already serving max_robots=" + std::to_string(config_.max_robots()));
+    return nullptr;
+  }
+  return &tenants_[robot];
 }
 
 void PlannerNode::Push(Input in) {
@@ -284,7 +295,9 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
 void PlannerNode::Handle(Input& in) {
   switch (in.kind) {
     case Input::kMap: {
-      Tenant& t = tenants_[in.map.robot_id()];
+      Tenant* tp = TenantFor(in.map.robot_id());
+      if (!tp) break;
+      Tenant& t = *tp;
       if (t.static_map && t.episode == in.map.episode_id()) break;
       const auto& g = in.map.grid();
       if (g.cells().size() != size_t(g.width()) * g.height() || !(g.resolution_m() > 0)) {
@@ -303,7 +316,9 @@ void PlannerNode::Handle(Input& in) {
       break;
     }
     case Input::kRobot: {
-      Tenant& t = tenants_[in.robot.robot_id()];
+      Tenant* tp = TenantFor(in.robot.robot_id());
+      if (!tp) break;
+      Tenant& t = *tp;
       const auto& p = in.robot.world_T_base().position();
       if (std::isfinite(p.x()) && std::isfinite(p.y())) {
         t.robot_xy = Eigen::Vector2d(p.x(), p.y());
@@ -315,7 +330,9 @@ void PlannerNode::Handle(Input& in) {
       break;
     }
     case Input::kMemory: {
-      Tenant& t = tenants_[in.memory.robot_id()];
+      Tenant* tp = TenantFor(in.memory.robot_id());
+      if (!tp) break;
+      Tenant& t = *tp;
       if (in.memory.episode_id() != t.episode) break;
       if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;
       t.memory = in.memory;
@@ -323,7 +340,9 @@ void PlannerNode::Handle(Input& in) {
       break;
     }
     case Input::kTask: {
-      Tenant& t = tenants_[in.task.robot_id()];
+      Tenant* tp = TenantFor(in.task.robot_id());
+      if (!tp) break;
+      Tenant& t = *tp;
       t.pending = in.task;  // starts once its episode's map and robot pose are in (maybe now)
       MaybeStartPending(in.task.robot_id(), t);
       break;

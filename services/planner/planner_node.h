@@ -63,6 +63,8 @@ class PlannerNode {
   bool Init(std::string* error);
   void Push(Input in);
   void Handle(Input& in);
+  /// The robot's tenant, made on first use; nullptr (refused, counted) past max_robots.
+  Tenant* TenantFor(const std::string& robot);
   void StartTask(const std::string& robot, Tenant& t, const msg::Task& task);
   bool BuildMap(Tenant& t);
   /// Starts the pending task once its episode's map and robot pose are both in.

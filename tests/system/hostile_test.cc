@@ -1,0 +1,206 @@
+// A hostile or buggy peer on the domain of a running stack: it publishes the probe's inputs with
+// the generated types. Each is rejected and counted, no service crashes or exits, nothing is
+// written outside the memory's state_dir, and a normal episode still succeeds afterwards.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "core/inbox.h"
+#include "dds/convert.h"
+#include "dds/endpoint.h"
+#include "dds_test_support.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "test_support.h"
+#include "world/home.h"
+#include "world/tasks.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+int64_t Counter(const msg::Health& h, const std::string& name) {
+  for (const auto& c : h.counters()) {
+    if (c.name() == name) return c.value();
+  }
+  return 0;
+}
+
+int64_t CountersWithPrefix(const msg::Health& h, const std::string& prefix) {
+  int64_t n = 0;
+  for (const auto& c : h.counters()) {
+    if (c.name().rfind(prefix, 0) == 0) n += c.value();
+  }
+  return n;
+}
+
+msg::Task TaskFor(const std::string& robot, const std::string& episode, const world::Task& t) {
+  msg::Task m;
+  m.robot_id(robot);
+  m.episode_id(episode);
+  m.task_id(episode);
+  m.instruction(t.instruction);
+  for (const auto& g : t.goals) {
+    msg::GoalPredicate p;
+    p.predicate(g.predicate);
+    p.subject(g.subject);
+    p.target(g.target);
+    p.all(g.all);
+    m.goals().push_back(p);
+  }
+  return m;
+}
+
+TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string state_dir = test::TempDir("hostile_state");
+  const std::string outside = std::filesystem::path(state_dir).parent_path().string() + "/x";
+  auto memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir, "--set",
+                                  "service.health_period_s=0.2"});
+  auto camera = test::StartReady({"camera_source", "--domain", domain, "--set", "sim.detector=gt", "--set",
+                                  "service.health_period_s=0.2"});
+  auto planner = test::StartReady({"planner", "--domain", domain, "--set", "service.health_period_s=0.2"});
+  ASSERT_TRUE(memory && camera && planner);
+  auto p = test::TestParticipant("mnemo/hostile");
+  ASSERT_TRUE(p);
+  std::string error;
+  using namespace dds::topics;
+  Inbox<msg::Health> health;
+  Inbox<msg::TaskFeedback> outcomes;
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(*p, kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto outcome_reader = dds::Reader<msg::TaskFeedbackPubSubType>::Create(*p, kTaskFeedback, [&](const auto& f) { outcomes.Push(f); }, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, kActions, &error);
+  auto results = dds::Writer<msg::ActionResultPubSubType>::Create(*p, kActionResults, &error);
+  auto frames = dds::Writer<msg::FramePubSubType>::Create(*p, kFrames, &error);
+  auto maps = dds::Writer<msg::StaticMapPubSubType>::Create(*p, kStaticMap, &error);
+  auto tasks = dds::Writer<msg::TaskPubSubType>::Create(*p, kTasks, &error);
+  auto robots = dds::Writer<msg::RobotStatePubSubType>::Create(*p, kRobotState, &error);
+  auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, kAssignments, &error);
+  ASSERT_TRUE(health_reader && outcome_reader && actions && results && frames && maps && tasks && robots && assignments) << error;
+  ASSERT_TRUE(actions->WaitForMatched(2, 20s) && results->WaitForMatched(2, 20s) && frames->WaitForMatched(1, 20s) &&
+              maps->WaitForMatched(2, 20s) && tasks->WaitForMatched(2, 20s) && robots->WaitForMatched(2, 20s) &&
+              assignments->WaitForMatched(1, 20s) && outcome_reader->WaitForMatched(1, 20s));
+
+  // 1. An Action with an empty action_id, and a result with an empty action_id while no step is
+  //    in flight (the planner used to match "" and crash on a null TaskPlanner).
+  msg::Action a;
+  a.robot_id("robot_0");
+  msg::SkillCall wait_call;
+  wait_call.skill(msg::SKILL_WAIT);
+  a.calls().push_back(wait_call);
+  ASSERT_TRUE(actions->Write(a));
+  msg::ActionResult r;
+  r.robot_id("robot_0");
+  r.success(true);
+  ASSERT_TRUE(results->Write(r));
+  // 2. A frame whose principal point is NaN (the memory used to turn it into INT_MIN pixels).
+  msg::Frame f;
+  f.robot_id("robot_0");
+  f.episode_id("episode_0");
+  f.seq(999999);
+  msg::CameraIntrinsics k;
+  k.width(8);
+  k.height(8);
+  k.fx(10);
+  k.fy(10);
+  k.cx(std::nan(""));
+  k.cy(4);
+  k.depth_scale(0.001);
+  f.intrinsics(k);
+  f.world_T_camera(dds::ToMsg(Eigen::Isometry3d::Identity()));
+  f.depth().assign(128, 0);
+  ASSERT_TRUE(frames->Write(f));
+  // 3. A static map whose robot id walks out of the state directory.
+  msg::StaticMap m;
+  m.robot_id("../../../x/pwned");
+  m.episode_id("e1");
+  ASSERT_TRUE(maps->Write(m));
+  // 4. A 1e7 m furniture box (the planner used to spin in ReceptacleMap).
+  msg::StaticMap huge;
+  huge.robot_id("robot_9");
+  huge.episode_id("e1");
+  msg::Furniture box;
+  box.id("table_1");
+  box.type("DiningTable");
+  box.size(dds::ToMsg(Eigen::Vector3d(1e7, 1, 1)));
+  huge.furniture().push_back(box);
+  huge.grid().resolution_m(0.05);
+  ASSERT_TRUE(maps->Write(huge));
+  // 5. A 1 MB instruction, and a task for a robot id that is not an id.
+  msg::Task big;
+  big.robot_id("robot_0");
+  big.episode_id("e2");
+  big.task_id("t_big");
+  big.instruction(std::string(1 << 20, 'x'));
+  msg::GoalPredicate g;
+  g.predicate("on");
+  g.subject("Mug");
+  g.target("CounterTop");
+  big.goals().push_back(g);
+  ASSERT_TRUE(tasks->Write(big));
+  msg::Task nobody = big;
+  nobody.robot_id("robot 0; rm -rf /");
+  nobody.instruction("x");
+  ASSERT_TRUE(tasks->Write(nobody));
+  // 6. A NaN robot pose.
+  msg::RobotState s;
+  s.robot_id("robot_0");
+  s.world_T_base(dds::ToMsg(Eigen::Isometry3d::Identity()));
+  s.world_T_camera(dds::ToMsg(Eigen::Isometry3d::Identity()));
+  auto pose = s.world_T_base();
+  pose.position().x(std::nan(""));
+  s.world_T_base(pose);
+  ASSERT_TRUE(robots->Write(s));
+
+  // Each refusal is counted where it was refused.
+  auto counted = [&](const std::string& service, const std::string& prefix, int64_t at_least) {
+    return health.WaitFor(
+        [&](const msg::Health& h) { return h.service() == service && CountersWithPrefix(h, prefix) >= at_least; }, 20s);
+  };
+  EXPECT_TRUE(counted("camera_source", "rejected/mnemo/planner/actions/", 1)) << "empty action_id";
+  EXPECT_TRUE(counted("planner", "rejected/mnemo/robot/action_results/action_id", 1)) << "empty result id";
+  EXPECT_TRUE(counted("memory", "rejected/mnemo/camera/frames/principal", 1)) << "NaN cx";
+  EXPECT_TRUE(counted("memory", "rejected/mnemo/world/static_map/robot_id", 1)) << "path traversal";
+  EXPECT_TRUE(counted("memory", "rejected/mnemo/world/static_map/furniture", 1)) << "1e7 m box (memory)";
+  EXPECT_TRUE(counted("planner", "rejected/mnemo/world/static_map/furniture", 1)) << "1e7 m box (planner)";
+  EXPECT_TRUE(counted("planner", "rejected/mnemo/planner/tasks/instruction", 1)) << "1 MB instruction";
+  EXPECT_TRUE(counted("planner", "rejected/mnemo/planner/tasks/robot_id", 1)) << "bad robot id";
+  EXPECT_TRUE(counted("memory", "rejected/mnemo/robot/state/world_T_base", 1)) << "NaN pose";
+  EXPECT_FALSE(std::filesystem::exists(outside)) << "something was written outside state_dir";
+  for (auto* proc : {memory.get(), camera.get(), planner.get()}) {
+    EXPECT_FALSE(proc->Wait(0ms).has_value()) << "a service exited";
+  }
+
+  // A normal episode afterwards: the judge says success.
+  const uint64_t seed = 0;
+  const world::Home home = world::GenerateHome(seed);
+  world::Rng rng(seed * 31 + 7);
+  world::Task wt;
+  ASSERT_TRUE(world::GenerateTask(home, world::TaskKind::kRearrange, rng, &wt));
+  const msg::Task t = TaskFor("robot_0", "after_probe", wt);
+  msg::EpisodeAssignment asg;
+  asg.robot_id("robot_0");
+  asg.assignment_id("after_probe");
+  asg.episode_id("after_probe");
+  asg.home_seed(seed);
+  asg.task(t);
+  ASSERT_TRUE(assignments->Write(asg));
+  ASSERT_TRUE(tasks->Write(t));
+  const auto done = outcomes.WaitFor([](const msg::TaskFeedback& fb) { return fb.episode_id() == "after_probe"; }, 120s);
+  ASSERT_TRUE(done) << "no verdict for the normal episode";
+  EXPECT_TRUE(done->success()) << done->percent_complete();
+  EXPECT_EQ(planner->Stop(), 0);
+  EXPECT_EQ(camera->Stop(), 0);
+  EXPECT_EQ(memory->Stop(), 0);
+}
+
+}  // namespace
+}  // namespace mnemo
