@@ -1,5 +1,6 @@
 #include "planning/object_search.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -95,6 +96,22 @@ SearchPlan SolveExpectedCost(const SearchProblem& pr) {
     a = b;
   }
   return plan;
+}
+
+std::vector<int> CandidateSet(const std::vector<Receptacle>& unsearched, const SearchPolicyOptions& options) {
+  std::vector<int> idx(unsearched.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+  // Ties broken by index: the set does not depend on the sort's implementation.
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+    return unsearched[a].from_robot != unsearched[b].from_robot ? unsearched[a].from_robot < unsearched[b].from_robot : a < b;
+  });
+  const size_t near = std::min(idx.size(), static_cast<size_t>(std::max(0, options.nearest)));
+  std::vector<int> chosen(idx.begin(), idx.begin() + near);
+  std::vector<int> rest(idx.begin() + near, idx.end());
+  std::sort(rest.begin(), rest.end(), [&](int a, int b) { return unsearched[a].p != unsearched[b].p ? unsearched[a].p > unsearched[b].p : a < b; });
+  for (size_t k = 0; k < rest.size() && k < static_cast<size_t>(std::max(0, options.most_likely)); ++k) chosen.push_back(rest[k]);
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
 }
 
 }  // namespace mnemo::planning

@@ -47,6 +47,11 @@ struct SearchPolicyOptions {
 
 /// The next receptacle to search. `between(i, j)` gives D between receptacles by their ids.
 /// `truth` (oracle only): ids that hold the object. -1 when `unsearched` is empty.
+/// The receptacles the exact search considers (indices into `unsearched`, ascending): the
+/// `nearest` nearest, plus the `most_likely` most likely of the rest, as in the LLM-LSP paper, so
+/// there are min(n, nearest + most_likely) of them.
+std::vector<int> CandidateSet(const std::vector<Receptacle>& unsearched, const SearchPolicyOptions& options);
+
 template <class Between>
 int NextReceptacle(SearchStrategy strategy, const std::vector<Receptacle>& unsearched, Between&& between,
                    const std::vector<int>& truth, const SearchPolicyOptions& options, SearchPlan* plan_out = nullptr);

@@ -34,15 +34,7 @@ int NextReceptacle(SearchStrategy strategy, const std::vector<Receptacle>& unsea
     case SearchStrategy::kLsp:
       break;
   }
-  // Candidate set: the nearest and the most likely.
-  std::vector<int> idx(unsearched.size());
-  for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
-  std::set<int> chosen;
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) { return unsearched[a].from_robot < unsearched[b].from_robot; });
-  for (int k = 0; k < options.nearest && k < static_cast<int>(idx.size()); ++k) chosen.insert(idx[k]);
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) { return unsearched[a].p > unsearched[b].p; });
-  for (int k = 0; k < options.most_likely && k < static_cast<int>(idx.size()); ++k) chosen.insert(idx[k]);
-  const std::vector<int> cand(chosen.begin(), chosen.end());
+  const std::vector<int> cand = CandidateSet(unsearched, options);
   SearchProblem prob;
   for (int c : cand) {
     prob.p.push_back(unsearched[c].p);

@@ -218,18 +218,26 @@ int World::ResolveObject(const SkillCall& call) const {
     category.resize(us);
   }
   const Eigen::Vector3d where = MapToTrue(*call.target_position);
-  int best = -1;
-  double best_d = options_.pick_radius_m;
+  // The nearest one the camera sees from here wins; one it does not see is still returned (the
+  // pick then fails saying so) when no seen one is near.
+  int best = -1, best_seen = -1;
+  double best_d = options_.pick_radius_m, best_seen_d = options_.pick_radius_m;
   for (size_t o = 0; o < home_.objects.size(); ++o) {
-    if (static_cast<int>(o) != state_.held && !ObjectExposed(static_cast<int>(o))) continue;
+    const int oi = static_cast<int>(o);
+    if (oi != state_.held && !ObjectExposed(oi)) continue;
     if (SnakeCase(home_.objects[o].type) != category) continue;
-    const double d = (ObjectPosition(static_cast<int>(o)) - where).norm();
+    const double d = (ObjectPosition(oi) - where).norm();
     if (d <= best_d) {
       best_d = d;
-      best = static_cast<int>(o);
+      best = oi;
+    }
+    const bool seen = !in_view_ || std::find(in_view_->begin(), in_view_->end(), oi) != in_view_->end();
+    if (seen && d <= best_seen_d) {
+      best_seen_d = d;
+      best_seen = oi;
     }
   }
-  return best;
+  return best_seen >= 0 ? best_seen : best;
 }
 
 SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed, bool slack) {

@@ -14,6 +14,7 @@ TaskPlanner::TaskPlanner(const planning::ReceptacleMap& map, const planning::Lik
 void TaskPlanner::Reset(const std::vector<Goal>& goals) {
   goals_ = goals;
   searched_.clear();
+  fetch_failures_.clear();
   pass_ = 1;
   unreachable_objects_.clear();
   steps_ = failures_ = 0;
@@ -174,8 +175,14 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       Step s;
       s.kind = "fetch";
       s.object = best->name;
-      s.calls.push_back({"navigate", {best->name}, best->centroid});
       const int r = map_.Find(best->target);
+      // A second try after a failed pick comes from the receptacle's own approach point: the
+      // first stood where the object was believed to be, and saw nothing there.
+      if (fetch_failures_.count(best->name) && r >= 0) {
+        s.calls.push_back({"navigate", {best->target}});
+      } else {
+        s.calls.push_back({"navigate", {best->name}, best->centroid});
+      }
       if (r >= 0 && map_.receptacles()[r].container && best->relation == "in") {
         auto it = m.open.find(best->target);
         if (it == m.open.end() || !it->second) s.calls.push_back({"open", {best->target}});
@@ -211,7 +218,9 @@ void TaskPlanner::OnResult(const Step& step, bool success, const std::string& re
   }
   ++failures_;
   reason_ = reason;
-  if (step.kind == "fetch" && !step.object.empty()) unreachable_objects_.insert(step.object);
+  if (step.kind == "fetch" && !step.object.empty()) {
+    if (++fetch_failures_[step.object] >= options_.fetch_attempts) unreachable_objects_.insert(step.object);
+  }
 }
 
 }  // namespace mnemo::planner

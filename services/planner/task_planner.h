@@ -62,6 +62,8 @@ struct PlannerOptions {
   /// more (a second look is no re-search of a place known empty, just of one looked at badly).
   int search_passes = 2;
   int max_steps = 60;
+  /// Fetches of one object before it is given up (the second comes from its receptacle's side).
+  int fetch_attempts = 2;
   int max_consecutive_failures = 6;
 };
 
@@ -96,7 +98,8 @@ class TaskPlanner {
   std::vector<Goal> goals_;
   std::set<int> searched_;
   int pass_ = 1;
-  std::set<std::string> unreachable_objects_;  // picks that failed
+  std::set<std::string> unreachable_objects_;  // picks that failed fetch_attempts times
+  std::map<std::string, int> fetch_failures_;
   std::map<std::string, std::vector<int>> truth_;
   int steps_ = 0, failures_ = 0;
   bool done_ = false;

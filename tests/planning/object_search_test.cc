@@ -82,6 +82,29 @@ TEST(ObjectSearch, SixteenCandidatesAreSolvedAndLargerSetsRefused) {
   EXPECT_THROW(SolveExpectedCost(Random(21, 1)), std::invalid_argument);
 }
 
+// The paper's candidate set: the 8 nearest, plus the 8 most likely *of the rest* -- not the
+// union of two overlapping top-8 lists, which would leave fewer than 16 when they overlap.
+TEST(ObjectSearch, CandidatesAreTheEightNearestPlusTheEightMostLikelyOfTheRest) {
+  std::vector<Receptacle> r;
+  // 30 receptacles: the nearest ones are also the most likely ones (they overlap fully).
+  for (int i = 0; i < 30; ++i) r.push_back({i, 0.9 - 0.02 * i, 0.5, 1.0 + i});
+  SearchPolicyOptions o;
+  const auto c = CandidateSet(r, o);
+  ASSERT_EQ(c.size(), 16u);
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(c[i], i);  // 0-7 nearest; 8-15 the most likely of the rest
+  // Far but likely ones come in over near unlikely ones once the nearest 8 are in.
+  r[25].p = 0.99;
+  r[29].p = 0.98;
+  const auto d = CandidateSet(r, o);
+  ASSERT_EQ(d.size(), 16u);
+  EXPECT_TRUE(std::count(d.begin(), d.end(), 25) && std::count(d.begin(), d.end(), 29));
+  EXPECT_FALSE(std::count(d.begin(), d.end(), 15)) << "the least likely of the rest drops out";
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(std::count(d.begin(), d.end(), i)) << "nearest " << i;
+  // Fewer receptacles than slots: all of them.
+  r.resize(5);
+  EXPECT_EQ(CandidateSet(r, o).size(), 5u);
+}
+
 TEST(Likelihood, LearnedCountsBackOffToCoarserLevels) {
   LearnedLikelihood m;
   for (int k = 0; k < 40; ++k) m.Observe("kitchen", "CounterTop", "Mug", k < 30);  // 75% in kitchens

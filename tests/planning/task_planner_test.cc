@@ -98,9 +98,15 @@ TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
   ASSERT_EQ(s.kind, "fetch");
-  tp.OnResult(s, false, "pick: no object like 'apple_5' where it was expected");
+  EXPECT_EQ(s.calls[0].args[0], "apple_5");  // first: where the memory believes the apple is
+  tp.OnResult(s, false, "pick: apple_5 is not in view from here");
+  const Step again = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(again.kind, "fetch");
+  EXPECT_EQ(again.calls[0].args[0], "counter_top_1") << "the second try approaches from the receptacle's side";
+  EXPECT_EQ(again.calls.back().name, "pick");
+  tp.OnResult(again, false, "pick: apple_5 is not in view from here");
   const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(next.kind, "search");  // it looks elsewhere instead
+  EXPECT_EQ(next.kind, "search");  // then it looks elsewhere instead
 }
 
 }  // namespace

@@ -8,7 +8,10 @@
 
 #include <google/protobuf/text_format.h>
 
+#include <set>
+
 #include "bench_util.h"
+#include "dds/convert.h"
 #include "core/shutdown.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "stack.h"
@@ -59,6 +62,29 @@ nlohmann::json Aggregate(const std::vector<Sample>& samples, bool multi_only, bo
           {"episode_wall_s", Summary(seconds)}};
 }
 
+// Why an episode failed, from the judge's truth: every object the goal is about, where it is,
+// whether the camera ever saw it, and the nearest memory entity of its category.
+nlohmann::json GoalObjects(const world::Task& task, const EpisodeResult& r) {
+  nlohmann::json out = nlohmann::json::array();
+  if (!r.final_truth || task.goals.empty()) return out;
+  const auto& g = task.goals[0];
+  std::set<std::string> observed(r.final_truth->observed_ids().begin(), r.final_truth->observed_ids().end());
+  for (const auto& o : r.final_truth->objects()) {
+    if (o.type() != g.subject) continue;
+    double nearest = -1;
+    if (r.final_memory) {
+      for (const auto& e : r.final_memory->entities()) {
+        if (e.category() != o.type()) continue;
+        const double d = (dds::FromMsg(e.centroid()) - dds::FromMsg(o.position())).norm();
+        if (nearest < 0 || d < nearest) nearest = d;
+      }
+    }
+    out.push_back({{"object", o.id()}, {"parent", o.parent_id()}, {"relation", static_cast<int>(o.relation())},
+                   {"ever_seen", observed.count(o.id()) > 0}, {"nearest_memory_entity_m", nearest}});
+  }
+  return out;
+}
+
 nlohmann::json RunDetector(const Options& o, const std::string& detector, const std::string& likelihood_file, uint64_t first,
                            uint64_t last, bool* ok) {
   StackOptions so;
@@ -99,7 +125,8 @@ nlohmann::json RunDetector(const Options& o, const std::string& detector, const 
           if (!l.success) last_fail = l.program + ": " + l.failure_reason;
         }
         failures.push_back({{"episode", id}, {"instruction", task.instruction}, {"percent_complete", s.r.outcome.percent_complete()},
-                            {"planner", s.r.planner_belief}, {"last_failed_step", last_fail}});
+                            {"planner", s.r.planner_belief}, {"last_failed_step", last_fail},
+                            {"goal_objects", GoalObjects(task, s.r)}});
       }
       samples.push_back(std::move(s));
     }

@@ -310,6 +310,8 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   if (ep_.status) out.planner_belief = ep_.status->message();
   out.memory_updates = ep_.updates;
   out.op_stream_hash = ep_.hash;
+  out.final_truth = ep_.truth;
+  out.final_memory = ep_.memory;
   return out;
 }
 

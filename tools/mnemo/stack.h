@@ -65,6 +65,8 @@ struct EpisodeResult {
   uint64_t memory_updates = 0;
   uint64_t op_stream_hash = 0;    ///< FNV-1a over every op of the episode, in order
   double seconds = 0;
+  std::optional<msg::GroundTruth> final_truth;   ///< the judge's truth after the last step
+  std::optional<msg::MemoryState> final_memory;  ///< the memory's newest state
 };
 
 class Stack {
