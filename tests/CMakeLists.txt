@@ -28,7 +28,7 @@ function(mnemo_add_test)
 endfunction()
 
 mnemo_add_test(NAME core_test LABELS unit
-  SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc
+  SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc core/ownership_test.cc
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc

@@ -102,8 +102,29 @@ void ReaderBase::on_subscription_matched(eprosima::fastdds::dds::DataReader*,
   {
     std::lock_guard<std::mutex> lock(mutex_);
     matched_ = static_cast<size_t>(status.current_count);
+    // Which writers are matched (Fast DDS 2.9 has no get_matched_publications): ownership of
+    // per-robot state passes on when its owner's writer is gone.
+    const std::string writer = WriterIdOf(status.last_publication_handle);
+    if (status.current_count_change > 0) matched_writers_.insert(writer);
+    if (status.current_count_change < 0) matched_writers_.erase(writer);
   }
   cv_.notify_all();
+}
+
+bool ReaderBase::WriterMatched(const std::string& writer) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return matched_writers_.count(writer) > 0;
+}
+
+std::string WriterIdOf(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) {
+  static const char* kHex = "0123456789abcdef";
+  std::string out;
+  out.reserve(32);
+  for (int k = 0; k < 16; ++k) {
+    out.push_back(kHex[handle.value[k] >> 4]);
+    out.push_back(kHex[handle.value[k] & 0xf]);
+  }
+  return out;
 }
 
 void ReaderBase::on_sample_lost(eprosima::fastdds::dds::DataReader*,

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -21,6 +22,15 @@
 #include "dds/participant.h"
 
 namespace mnemo::dds {
+
+/// A writer's identity as readers see it (its GUID as 32 hex digits): the sample's
+/// publication_handle and the matched status's last_publication_handle.
+std::string WriterIdOf(const eprosima::fastrtps::rtps::InstanceHandle_t& handle);
+
+/// What a reader knows about a sample besides its data.
+struct SampleMeta {
+  std::string writer;  ///< WriterIdOf(publication_handle)
+};
 
 class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
  public:
@@ -75,6 +85,8 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
   size_t matched() const;
   /// Samples delivered to the callback.
   int64_t received() const { return received_.load(); }
+  /// True while the writer with this id (SampleMeta::writer) is matched: it has not gone away.
+  bool WriterMatched(const std::string& writer) const;
   /// Samples Fast DDS reported lost or rejected (resource limits), plus callback failures.
   int64_t lost() const { return lost_.load(); }
   const TopicSpec& spec() const { return spec_; }
@@ -107,6 +119,7 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   size_t matched_ = 0;
+  std::set<std::string> matched_writers_;
 };
 
 template <class PubSubType>
@@ -115,9 +128,15 @@ class Reader : public ReaderBase {
   using Message = typename PubSubType::type;
   /// Gets each valid sample; the reference is valid only during the call.
   using Callback = std::function<void(const Message&)>;
+  using MetaCallback = std::function<void(const Message&, const SampleMeta&)>;
 
   static std::unique_ptr<Reader> Create(Participant& participant, const TopicSpec& spec, Callback callback,
                                         std::string* error) {
+    return CreateWithMeta(participant, spec, [cb = std::move(callback)](const Message& m, const SampleMeta&) { cb(m); }, error);
+  }
+  /// As Create, with who wrote each sample.
+  static std::unique_ptr<Reader> CreateWithMeta(Participant& participant, const TopicSpec& spec, MetaCallback callback,
+                                                std::string* error) {
     std::unique_ptr<Reader> r(new Reader(std::move(callback)));
     if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
     return r;
@@ -126,19 +145,21 @@ class Reader : public ReaderBase {
   ~Reader() override { Close(); }
 
  private:
-  explicit Reader(Callback cb) : callback_(std::move(cb)) {}
+  explicit Reader(MetaCallback cb) : callback_(std::move(cb)) {}
 
   void TakeAvailable(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;  // disposal/unregistration notices carry no data
       ++received_;
-      callback_(sample_);
+      meta_.writer = WriterIdOf(info.publication_handle);
+      callback_(sample_, meta_);
     }
   }
 
-  Callback callback_;
+  MetaCallback callback_;
   Message sample_;  // reused: frames are megabytes, reallocating them per sample is waste
+  SampleMeta meta_;
 };
 
 }  // namespace mnemo::dds

@@ -11,7 +11,10 @@
 #include <spdlog/spdlog.h>
 
 #include "core/config.h"
+#include <atomic>
+
 #include "core/counters.h"
+#include "core/ownership.h"
 #include "core/rate_limited_log.h"
 #include "dds/endpoint.h"
 #include "dds/health_publisher.h"
@@ -78,6 +81,41 @@ class ServiceRuntime {
           on_valid(m);
         },
         error);
+  }
+
+  /// As Subscribe, with who wrote each sample (SampleMeta::writer), for ownership checks.
+  template <class PubSubType, class F>
+  std::unique_ptr<dds::Reader<PubSubType>> SubscribeWithMeta(const dds::TopicSpec& topic, F on_valid, std::string* error) {
+    return dds::Reader<PubSubType>::CreateWithMeta(
+        participant(), topic,
+        [this, topic, on_valid](const typename PubSubType::type& m, const dds::SampleMeta& meta) {
+          const std::string why = dds::Check(m);
+          if (!why.empty()) {
+            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
+            return;
+          }
+          on_valid(m, meta);
+        },
+        error);
+  }
+
+  /// Ownership of per-robot state (core/ownership.h): true when `writer` may speak for `key` on
+  /// `topic`. A foreign sample is counted as "foreign/<topic>" (and in inputs_rejected) and
+  /// logged. `reader` tells whether the current owner's writer is still matched (null while the
+  /// reader is being made: the owner counts as alive). `took_over` is set when `writer` just
+  /// replaced an owner that is gone (its versions start again).
+  bool Owns(Ownership& table, const std::atomic<const dds::ReaderBase*>& reader, std::string_view topic_name,
+            const std::string& key, const std::string& writer, bool* took_over = nullptr) {
+    const std::string topic(topic_name);
+    const auto verdict = table.Check(key, writer, [&](const std::string& owner) {
+      const dds::ReaderBase* r = reader.load();
+      return !r || r->WriterMatched(owner);
+    });
+    if (took_over) *took_over = verdict == Ownership::Verdict::kNewOwner;
+    if (verdict != Ownership::Verdict::kForeign) return true;
+    Reject("foreign/" + topic, topic + " sample for " + key,
+           "written by " + writer.substr(0, 12) + "..., not by the owner of " + key + " (still alive)");
+    return false;
   }
 
   /// Marks the service RUNNING and prints "mnemo-ready <service> domain=<id>" on stdout: the line

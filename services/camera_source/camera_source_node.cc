@@ -216,9 +216,11 @@ bool CameraSourceNode::Init(std::string* error) {
   if (!actions_ || !tasks_ || !assignments_) return false;
   if (config_.sim().backpressure() && frames_) {
     // The memory's state is its acknowledgment: which episode it has and which frame it consumed.
-    memory_acks_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState,
-        [this, me](const msg::MemoryState& m) {
+    memory_acks_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState,
+        [this, me](const msg::MemoryState& m, const dds::SampleMeta& meta) {
           if (m.robot_id() != me) return;
+          // Only the memory that serves this robot acknowledges its frames.
+          if (!rt_.Owns(ack_owners_, ack_reader_, kMemoryState.name, me, meta.writer)) return;
           {
             std::lock_guard<std::mutex> lock(ack_mutex_);
             ack_episode_ = m.episode_id();
@@ -228,6 +230,7 @@ bool CameraSourceNode::Init(std::string* error) {
         },
         error);
     if (!memory_acks_) return false;
+    ack_reader_ = memory_acks_.get();
   }
   return true;
 }

@@ -94,6 +94,8 @@ class CameraSourceNode {
   std::string ack_episode_;  // the memory's, for this robot
   uint64_t ack_frame_ = 0;
   RateLimitedLog ack_log_;
+  Ownership ack_owners_;  // touched only by memory_acks_' callback
+  std::atomic<const dds::ReaderBase*> ack_reader_{nullptr};
   std::chrono::steady_clock::time_point next_frame_{};
 };
 

@@ -128,9 +128,16 @@ bool MemoryNode::Init(std::string* error) {
   state_ = dds::Writer<msg::MemoryStatePubSubType>::Create(p, kMemoryState, error);
   if (!updates_ || !state_) return false;
   Resume();
-  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m) { Push(m); }, error);
+  // A robot's map and pose are its camera_source's: a foreign map must not reset its memory.
+  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, const dds::SampleMeta& meta) {
+    if (rt_.Owns(map_owners_, map_reader_, kStaticMap.name, m.robot_id(), meta.writer)) Push(m);
+  }, error);
+  map_reader_ = maps_.get();
   frames_ = rt_.Subscribe<msg::FramePubSubType>(kFrames, [this](const msg::Frame& f) { Push(f); }, error);
-  robot_states_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, [this](const auto& s) { Push(s); }, error);
+  robot_states_ = rt_.SubscribeWithMeta<msg::RobotStatePubSubType>(kRobotState, [this](const auto& s, const dds::SampleMeta& meta) {
+    if (rt_.Owns(state_owners_, state_reader_, kRobotState.name, s.robot_id(), meta.writer)) Push(s);
+  }, error);
+  state_reader_ = robot_states_.get();
   actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, [this](const auto& a) { Push(a); }, error);
   results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, [this](const auto& r) { Push(r); }, error);
   return maps_ && frames_ && robot_states_ && actions_ && results_;

@@ -88,6 +88,9 @@ class MemoryNode {
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_states_;
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
+  // Each touched only by its reader's callback.
+  Ownership map_owners_, state_owners_;
+  std::atomic<const dds::ReaderBase*> map_reader_{nullptr}, state_reader_{nullptr};
 };
 
 }  // namespace mnemo::memory

@@ -92,12 +92,19 @@ bool PlannerNode::Init(std::string* error) {
   actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
   status_ = dds::Writer<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, error);
   if (!actions_ || !status_) return false;
-  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m) { Push({Input::kMap, m}); }, error);
-  memory_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m) {
+  // The robot's map is its camera_source's, its memory state its memory's: only the owner of a
+  // robot's state may change it.
+  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, const dds::SampleMeta& meta) {
+    if (rt_.Owns(map_owners_, map_reader_, kStaticMap.name, m.robot_id(), meta.writer)) Push({Input::kMap, m});
+  }, error);
+  map_reader_ = maps_.get();
+  memory_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m, const dds::SampleMeta& meta) {
     Input in{Input::kMemory};
+    if (!rt_.Owns(memory_owners_, memory_reader_, kMemoryState.name, m.robot_id(), meta.writer, &in.new_owner)) return;
     in.memory = m;
     Push(std::move(in));
   }, error);
+  memory_reader_ = memory_.get();
   robots_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, [this](const auto& r) {
     Input in{Input::kRobot};
     in.robot = r;
@@ -334,6 +341,8 @@ void PlannerNode::Handle(Input& in) {
       if (!tp) break;
       Tenant& t = *tp;
       if (in.memory.episode_id() != t.episode) break;
+      // Versions move only forward from the owner; a new owner (a restarted memory) starts again.
+      if (in.new_owner) t.memory.reset();
       if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;
       t.memory = in.memory;
       PlanIfReady(in.memory.robot_id(), t);

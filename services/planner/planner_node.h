@@ -58,6 +58,7 @@ class PlannerNode {
     msg::Task task;
     msg::ActionResult result;
     msg::PolicyUpdate policy;
+    bool new_owner = false;  // kMemory: from a writer that just took the robot's memory over
   };
   PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {}
   bool Init(std::string* error);
@@ -94,6 +95,9 @@ class PlannerNode {
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;
+  // Each touched only by its reader's callback (one at a time per reader).
+  Ownership map_owners_, memory_owners_;
+  std::atomic<const dds::ReaderBase*> map_reader_{nullptr}, memory_reader_{nullptr};
 };
 
 }  // namespace mnemo::planner

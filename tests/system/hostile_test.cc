@@ -14,6 +14,7 @@
 #include "dds_test_support.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -84,7 +85,9 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   auto tasks = dds::Writer<msg::TaskPubSubType>::Create(*p, kTasks, &error);
   auto robots = dds::Writer<msg::RobotStatePubSubType>::Create(*p, kRobotState, &error);
   auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, kAssignments, &error);
-  ASSERT_TRUE(health_reader && outcome_reader && actions && results && frames && maps && tasks && robots && assignments) << error;
+  auto memory_states = dds::Writer<msg::MemoryStatePubSubType>::Create(*p, kMemoryState, &error);
+  ASSERT_TRUE(health_reader && outcome_reader && actions && results && frames && maps && tasks && robots && assignments &&
+              memory_states) << error;
   ASSERT_TRUE(actions->WaitForMatched(2, 20s) && results->WaitForMatched(2, 20s) && frames->WaitForMatched(1, 20s) &&
               maps->WaitForMatched(2, 20s) && tasks->WaitForMatched(2, 20s) && robots->WaitForMatched(2, 20s) &&
               assignments->WaitForMatched(1, 20s) && outcome_reader->WaitForMatched(1, 20s));
@@ -159,6 +162,22 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   pose.position().x(std::nan(""));
   s.world_T_base(pose);
   ASSERT_TRUE(robots->Write(s));
+  // 7. Foreign samples for a robot whose owners are alive: a memory state with version 2^62 (the
+  //    planner used to ignore every real update after it) and a static map with a new episode
+  //    (it used to reset robot_0's memory and overwrite its file).
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "memory" && Counter(h, "episodes") >= 1; }, 20s));
+  ASSERT_TRUE(memory_states->WaitForMatched(2, 20s));
+  msg::MemoryState forged;
+  forged.robot_id("robot_0");
+  forged.episode_id("episode_0");
+  forged.version(1ull << 62);
+  forged.frame_seq(1ull << 62);
+  ASSERT_TRUE(memory_states->Write(forged));
+  msg::StaticMap hijack;
+  hijack.robot_id("robot_0");
+  hijack.episode_id("hijacked");
+  hijack.grid().resolution_m(0.05);
+  ASSERT_TRUE(maps->Write(hijack));
 
   // Each refusal is counted where it was refused.
   auto counted = [&](const std::string& service, const std::string& prefix, int64_t at_least) {
@@ -174,6 +193,13 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   EXPECT_TRUE(counted("planner", "rejected/mnemo/planner/tasks/instruction", 1)) << "1 MB instruction";
   EXPECT_TRUE(counted("planner", "rejected/mnemo/planner/tasks/robot_id", 1)) << "bad robot id";
   EXPECT_TRUE(counted("memory", "rejected/mnemo/robot/state/world_T_base", 1)) << "NaN pose";
+  EXPECT_TRUE(counted("planner", "foreign/mnemo/memory/state", 1)) << "forged memory state (planner)";
+  EXPECT_TRUE(counted("camera_source", "foreign/mnemo/memory/state", 1)) << "forged memory state (camera)";
+  EXPECT_TRUE(counted("memory", "foreign/mnemo/world/static_map", 1)) << "foreign map (memory)";
+  EXPECT_TRUE(counted("planner", "foreign/mnemo/world/static_map", 1)) << "foreign map (planner)";
+  const auto mem_health = health.WaitFor([](const msg::Health& h) { return h.service() == "memory"; }, 5s);
+  ASSERT_TRUE(mem_health);
+  EXPECT_EQ(Counter(*mem_health, "episodes"), 1) << "the foreign map reset the memory";
   EXPECT_FALSE(std::filesystem::exists(outside)) << "something was written outside state_dir";
   for (auto* proc : {memory.get(), camera.get(), planner.get()}) {
     EXPECT_FALSE(proc->Wait(0ms).has_value()) << "a service exited";

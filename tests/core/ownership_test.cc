@@ -1,0 +1,57 @@
+#include "core/ownership.h"
+
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/ids.h"
+#include "core/rate_limited_log.h"
+
+namespace mnemo {
+namespace {
+
+TEST(Ownership, TheFirstWriterOwnsAKeyUntilItIsGone) {
+  Ownership o;
+  std::set<std::string> alive = {"camera_a", "intruder"};
+  auto is_alive = [&](const std::string& w) { return alive.count(w) > 0; };
+  EXPECT_EQ(o.Check("robot_0", "camera_a", is_alive), Ownership::Verdict::kNewOwner);
+  EXPECT_EQ(o.Check("robot_0", "camera_a", is_alive), Ownership::Verdict::kOwner);
+  EXPECT_EQ(o.Check("robot_0", "intruder", is_alive), Ownership::Verdict::kForeign);
+  EXPECT_EQ(o.Check("robot_1", "intruder", is_alive), Ownership::Verdict::kNewOwner) << "keys are owned apart";
+  alive.erase("camera_a");  // the owner's process died
+  EXPECT_EQ(o.Check("robot_0", "camera_b", is_alive), Ownership::Verdict::kNewOwner);
+  alive.insert("camera_b");
+  EXPECT_EQ(o.Check("robot_0", "camera_b", is_alive), Ownership::Verdict::kOwner);
+  EXPECT_EQ(o.Check("robot_0", "intruder", is_alive), Ownership::Verdict::kForeign);
+  o.Forget("robot_0");
+  EXPECT_EQ(o.Check("robot_0", "intruder", is_alive), Ownership::Verdict::kNewOwner);
+}
+
+TEST(Ids, OnlySafeBoundedIdsPass) {
+  std::string why;
+  EXPECT_TRUE(ValidRobotId("robot_0", &why));
+  EXPECT_TRUE(ValidId("home3_task/4", &why));
+  for (const std::string& bad : std::vector<std::string>{"", "../../../x/pwned", "robot 0", "a/b", std::string(64, 'a'), ".hidden", "r\n0"}) {
+    EXPECT_FALSE(ValidRobotId(bad, &why)) << bad;
+  }
+  EXPECT_FALSE(ValidId("../etc/passwd", &why));
+  EXPECT_FALSE(ValidId("/abs", &why));
+  EXPECT_NE(why.find("'"), std::string::npos);
+}
+
+TEST(RateLimitedLog, CutsLongFieldsAndCountsWhatItHoldsBack) {
+  const std::string cut = RateLimitedLog::Cut(std::string(1 << 20, 'x'), 100);
+  EXPECT_LT(cut.size(), 140u);
+  EXPECT_NE(cut.find("more bytes"), std::string::npos);
+  EXPECT_EQ(RateLimitedLog::Cut("short", 100), "short");
+  RateLimitedLog log(std::chrono::hours(1));
+  auto logger = spdlog::default_logger();
+  log.Warn(*logger, "first");
+  log.Warn(*logger, "second");
+  log.Warn(*logger, "third");
+  EXPECT_EQ(log.suppressed(), 2u);
+}
+
+}  // namespace
+}  // namespace mnemo
