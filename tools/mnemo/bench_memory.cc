@@ -277,7 +277,7 @@ int Run(const Options& o) {
       {"faulty_detector", Scores(faulty)},
       {"synthetic_centroid_outliers", synth},
       {"update_ms_per_frame", Summary(all_ms)},
-      {"paper_reference", {{"dataset", "PARTNR (EPM paper, Table 2)"}, {"epm_node_f1", 0.34}, {"epm_edge_f1", 0.46},
+      {"paper_reference_different_data", {{"dataset", "PARTNR (EPM paper, Table 2)"}, {"epm_node_f1", 0.34}, {"epm_edge_f1", 0.46},
                            {"privileged_gt_node_f1", 0.60}, {"privileged_gt_edge_f1", 0.63}}},
       {"targets", {{"faulty_node_f1_minus_naive", 0.15}, {"gt_node_f1", 0.9},
                    {"ceres_over_running_mean_rmse_real_tours_faulty", 0.8}, {"update_p50_ms", 5.0}}},

@@ -93,9 +93,17 @@ int Run(const Options& o) {
   auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
   nlohmann::json per = nlohmann::json::object();
   for (const auto& [name, r] : results) {
-    per[name] = {{"mean_cost_m", mean(r.cost)}, {"mean_travel_m", mean(r.travel)}, {"mean_searches", mean(r.searches)},
-                 {"decision_ms", Summary(r.decision_ms)}};
+    per[name] = {{"mean_cost_m", mean(r.cost)}, {"cost_m", MeanWithCi(r.cost)}, {"mean_travel_m", mean(r.travel)},
+                 {"mean_searches", mean(r.searches)}, {"decision_ms", Summary(r.decision_ms)}};
   }
+  // Paired per-home differences (lsp minus a baseline, metres): negative means lsp is cheaper.
+  auto paired = [&](const std::string& base) {
+    std::vector<double> d;
+    const auto& a = results["lsp"].cost;
+    const auto& b = results[base].cost;
+    for (size_t k = 0; k < a.size() && k < b.size(); ++k) d.push_back(a[k] - b[k]);
+    return MeanWithCi(d);
+  };
   const double lsp = mean(results["lsp"].cost), opt = mean(results["myopic-optimistic"].cost),
                ml = mean(results["myopic-learned"].cost);
   const double red_opt = opt > 0 ? 1 - lsp / opt : 0, red_ml = ml > 0 ? 1 - lsp / ml : 0;
@@ -111,8 +119,10 @@ int Run(const Options& o) {
       {"strategies", per},
       {"lsp_reduction_vs_optimistic", red_opt},
       {"lsp_reduction_vs_myopic_learned", red_ml},
-      {"paper_reference", {{"lsp_m", 11.7}, {"optimistic_m", 16.1}, {"myopic_learned_m", 16.8},
-                           {"reduction_vs_optimistic", 0.271}, {"reduction_vs_myopic_learned", 0.303}}},
+      {"paired_cost_difference_m", {{"lsp_minus_optimistic", paired("myopic-optimistic")},
+                                    {"lsp_minus_myopic_learned", paired("myopic-learned")}}},
+      {"paper_reference_different_data", {{"lsp_m", 11.7}, {"optimistic_m", 16.1}, {"myopic_learned_m", 16.8},
+                                          {"reduction_vs_optimistic", 0.271}, {"reduction_vs_myopic_learned", 0.303}}},
       {"targets", {{"reduction_vs_optimistic", 0.27}, {"reduction_vs_myopic_learned", 0.10}, {"decision_p50_ms", 10.0}}},
       {"meets_targets", red_opt >= 0.27 && red_ml >= 0.10 && p50 <= 10.0},
   };
