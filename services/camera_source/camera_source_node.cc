@@ -277,6 +277,9 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
     next_frame_ = std::max(now, next_frame_) + period;
   }
   rt_.counters().Add("frames");
+  // A frame written while no reader is matched reaches nobody; it is not lost between camera
+  // and memory (there is no memory yet, e.g. the view at start-up), but it is counted.
+  if (frames_ && frames_->matched() == 0) rt_.counters().Add("frames_without_reader");
   last_frame_seq_ = f.seq;
   const int w = f.image.width, h = f.image.height;
   msg::CameraIntrinsics k;
@@ -588,13 +591,17 @@ int CameraSourceNode::RunReplay() {
   auto next = std::chrono::steady_clock::now();
   uint64_t n = 0;
   TumImages img;
+  auto backoff = std::chrono::seconds(1);
   do {
+    uint64_t good = 0;
     for (const auto& e : seq.entries) {
       if (ShutdownRequested()) return kExitOk;
       if (!LoadTumImages(e, &img, &error)) {
-        Reject("replay frame", error);
+        rt_.Reject("replay_frames_unreadable", "replay frame", error);
+        std::this_thread::sleep_until(next += period);  // a bad frame takes its slot, no more
         continue;
       }
+      ++good;
       SimFrame f;
       f.seq = n++;
       f.world_T_camera = e.world_T_camera;
@@ -620,6 +627,18 @@ int CameraSourceNode::RunReplay() {
       s.world_T_camera(dds::ToMsg(e.world_T_camera));
       robot_state_->Write(s);
       std::this_thread::sleep_until(next += period);  // the recording's frame clock
+    }
+    if (good == 0 && config_.replay().loop()) {
+      // Nothing readable in a whole pass: try again later, each time later (at most a minute).
+      rt_.log().error("replay: no readable frame in {}; retrying in {} s", config_.replay().path(), backoff.count());
+      for (auto until = std::chrono::steady_clock::now() + backoff; std::chrono::steady_clock::now() < until;) {
+        if (ShutdownRequested()) return kExitOk;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      backoff = std::min(backoff * 2, std::chrono::seconds(60));
+      next = std::chrono::steady_clock::now();
+    } else {
+      backoff = std::chrono::seconds(1);
     }
   } while (config_.replay().loop());
   rt_.log().info("replay finished after {} frames", n);

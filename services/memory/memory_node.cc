@@ -222,6 +222,12 @@ void MemoryNode::OnStaticMap(const msg::StaticMap& m) {
   rt_.log().info("{}: episode {} with {} receptacles", m.robot_id(), t.episode, furniture.size());
   Publish(m.robot_id(), t, {}, "");
   Save(m.robot_id(), t);
+  // Frames of this episode that overtook the map, in their order; others are of no episode now.
+  std::deque<msg::Frame> early;
+  early.swap(t.early_frames);
+  for (const auto& f : early) {
+    if (f.episode_id().to_string() == t.episode) OnFrame(f);
+  }
 }
 
 void MemoryNode::OnFrame(const msg::Frame& f) {
@@ -230,8 +236,16 @@ void MemoryNode::OnFrame(const msg::Frame& f) {
   if (!tp) return;
   Tenant& t = *tp;
   if (!t.have_map || f.episode_id().to_string() != t.episode) {
-    // M^0 comes first. A simulated camera waits for it; a live one may not: counted, not silent.
+    // M^0 comes first, but topics are not ordered with each other: a frame may overtake its
+    // episode's map (a camera that started before this memory's acks matched it). Hold a few
+    // until the map comes; past that the oldest is dropped and counted.
     rt_.counters().Add("frames_before_map");
+    if (t.early_frames.size() >= kMaxEarlyFrames) {
+      t.early_frames.pop_front();
+      rt_.counters().Add("frames_dropped");
+      drop_log_.Warn(rt_.log(), robot + ": dropped a frame that came before its episode's map");
+    }
+    t.early_frames.push_back(f);
     return;
   }
   if (t.any_frame && f.seq() > t.frame_seq + 1) {

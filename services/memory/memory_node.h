@@ -51,7 +51,9 @@ class MemoryNode {
     int frames_since_save = 0;
     std::map<std::string, msg::Action> actions;          // by action_id, until their result
     std::map<std::string, msg::ActionResult> early;      // results that came before their action
+    std::deque<msg::Frame> early_frames;                 // frames that came before their map
   };
+  static constexpr size_t kMaxEarlyFrames = 8;
   using Input = std::variant<msg::StaticMap, msg::Frame, msg::RobotState, msg::Action, msg::ActionResult>;
 
   MemoryNode(const config::MemoryConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {}

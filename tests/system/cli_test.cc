@@ -172,7 +172,11 @@ TEST(Cli, TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame) {
   for (const auto* run : {&a, &b}) {
     const auto& p = (*run)["pipeline"];
     EXPECT_GT(p["frames_published"].get<int>(), 50) << p.dump();
-    EXPECT_EQ(p["frames_published"], p["frames_consumed_by_memory"]) << p.dump();
+    // Every frame published to a matched memory was consumed (one published before any reader
+    // matched, the start-up view, reaches nobody and is counted apart).
+    EXPECT_EQ(p["frames_published"].get<int>() - p["frames_published_without_reader"].get<int>(),
+              p["frames_consumed_by_memory"].get<int>()) << p.dump();
+    EXPECT_LE(p["frames_published_without_reader"].get<int>(), 1) << p.dump();
     EXPECT_EQ(p["frames_lost"], 0) << p.dump();
     EXPECT_EQ(p["frames_dropped"], 0) << p.dump();
     EXPECT_EQ(p["memory_ack_timeouts"], 0) << p.dump();

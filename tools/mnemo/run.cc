@@ -52,6 +52,7 @@ nlohmann::json PipelineFigures(Stack& stack) {
     return n;
   };
   return {{"frames_published", get("camera_source", "frames")},
+          {"frames_published_without_reader", get("camera_source", "frames_without_reader")},
           {"frames_consumed_by_memory", get("memory", "frames")},
           {"frames_lost", get("memory", "frames_lost")},
           {"frames_dropped", get("memory", "frames_dropped")},

@@ -1,9 +1,13 @@
 // The real camera_source process on the test's own domain: static map and frames arrive, a
 // Navigate step is executed and judged, bad actions get a failure result, bad configs and a
 // malformed replay folder exit with status 2.
+#include <unistd.h>
+
 #include <condition_variable>
 #include <fstream>
 #include <mutex>
+#include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -145,6 +149,39 @@ TEST(CameraSourceSystem, BadConfigAndMalformedReplayExitWithStatus2) {
                           "replay.path=" + dir});
   EXPECT_EQ(rc2, 2);
   EXPECT_NE(out2.find("rgb.txt:2"), std::string::npos) << out2;
+}
+
+double CpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  std::getline(in, line);
+  std::istringstream rest(line.substr(line.rfind(')') + 2));
+  std::string field;
+  double ticks = 0;
+  for (int k = 3; k <= 15 && rest >> field; ++k) {
+    if (k == 14 || k == 15) ticks += std::stod(field);  // utime, stime
+  }
+  return ticks / sysconf(_SC_CLK_TCK);
+}
+
+// A looping replay whose images cannot be read neither burns a core nor floods the log: each bad
+// frame takes its slot of the frame clock, rejections are logged at most once a second, and a
+// pass with nothing readable backs off. Measured over a fixed window: a rate, not an event.
+TEST(CameraSourceSystem, AnUnreadableLoopingReplayBacksOff) {
+  const std::string dir = test::TempDir("unreadable-replay");
+  std::ofstream(dir + "/rgb.txt") << "1.0 rgb/a.png\n1.1 rgb/b.png\n";
+  std::ofstream(dir + "/depth.txt") << "1.0 depth/a.png\n1.1 depth/b.png\n";
+  std::ofstream(dir + "/groundtruth.txt") << "1.0 0 0 0 0 0 0 1\n1.1 0 0 0 0 0 0 1\n";
+  auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set", "backend=REPLAY",
+                                "--set", "replay.path=" + dir, "--set", "replay.loop=true", "--set", "replay.rate_hz=1000"});
+  ASSERT_TRUE(proc);
+  const double cpu0 = CpuSeconds(proc->pid());
+  std::this_thread::sleep_for(3s);
+  const double cpu = CpuSeconds(proc->pid()) - cpu0;
+  size_t lines = proc->Lines().size();
+  EXPECT_LT(cpu, 1.0) << "a core was burnt";
+  EXPECT_LT(lines, 30u) << "the log was flooded";
+  EXPECT_EQ(proc->Stop(), 0);
 }
 
 }  // namespace
