@@ -34,7 +34,7 @@ mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
   LIBS mnemo::dds mnemo::service)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
-  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc
+  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/delivery_test.cc
   LIBS mnemo::dds mnemo::world nlohmann_json::nlohmann_json)
 add_dependencies(system_test mnemo camera_source memory planner)
 
@@ -46,3 +46,8 @@ mnemo_add_test(NAME world_test LABELS unit
 mnemo_add_test(NAME planning_test LABELS unit
   SOURCES planning/object_search_test.cc planning/program_test.cc planning/task_planner_test.cc
   LIBS mnemo::planning mnemo::planner_core mnemo::world)
+
+# A short-lived command writer for the delivery test (write, wait for the ack, exit).
+add_executable(send_action system/send_action.cc)
+target_link_libraries(send_action PRIVATE mnemo::dds mnemo::warnings)
+add_dependencies(system_test send_action)

@@ -1,0 +1,50 @@
+// A command written right after matching by a peer that exits as soon as it is acknowledged
+// must reach its reader: 100 short-lived writers in a row, each Action executed by camera_source.
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/inbox.h"
+#include "dds/endpoint.h"
+#include "dds_test_support.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(Delivery, ACommandWrittenThenExitedIsDeliveredHundredTimesInARow) {
+  const std::string domain = std::to_string(test::TestDomain());
+  auto camera = test::StartReady({"camera_source", "--domain", domain, "--set", "sim.backpressure=false"});
+  ASSERT_TRUE(camera);
+  auto p = test::TestParticipant("mnemo/delivery");
+  ASSERT_TRUE(p);
+  std::string error;
+  Inbox<std::string> results;
+  auto reader = dds::Reader<msg::ActionResultPubSubType>::Create(
+      *p, dds::topics::kActionResults, [&](const msg::ActionResult& r) { results.Push(r.action_id()); }, &error);
+  ASSERT_TRUE(reader && reader->WaitForMatched(1, 20s)) << error;
+  const std::string helper = std::string(MNEMO_TEST_BUILD_DIR) + "/tests/send_action";
+  // One writer at a time, as a script would run them (about a second each: most of it is the
+  // helper's own discovery).
+  int delivered = 0, written = 0;
+  constexpr int kRuns = 100;
+  for (int k = 0; k < kRuns; ++k) {
+    const std::string id = "cmd_" + std::to_string(k);
+    Subprocess::Options o;
+    o.argv = {helper, domain, "robot_0", id};
+    auto proc = Subprocess::Start(o, &error);
+    ASSERT_TRUE(proc) << error;
+    written += proc->Wait(30s).value_or(-1) == 0;
+    delivered += results.WaitFor([&](const std::string& r) { return r == id; }, 5s).has_value();
+  }
+  EXPECT_EQ(written, kRuns);
+  EXPECT_EQ(delivered, kRuns) << "acknowledged commands that never reached camera_source";
+  EXPECT_EQ(camera->Stop(), 0);
+}
+
+}  // namespace
+}  // namespace mnemo
