@@ -27,7 +27,9 @@ uint64_t ViewpointKey(const Eigen::Isometry3d& world_T_camera, const DetectorOpt
   const int64_t by = static_cast<int64_t>(std::floor(p.y() / o.viewpoint_cell_m));
   const int64_t byaw = static_cast<int64_t>(std::floor((yaw + 180) / o.viewpoint_yaw_deg));
   const int64_t bpitch = static_cast<int64_t>(std::floor(std::asin(std::clamp(-z.z(), -1.0, 1.0)) / 0.3));
-  return static_cast<uint64_t>(((bx * 1315423911ll + by) * 2654435761ll + byaw) * 40503ll + bpitch);
+  // Unsigned: the mixing wraps by design (signed overflow would be undefined).
+  const auto u = [](int64_t v) { return static_cast<uint64_t>(v); };
+  return ((u(bx) * 1315423911ull + u(by)) * 2654435761ull + u(byaw)) * 40503ull + u(bpitch);
 }
 
 struct Stats {

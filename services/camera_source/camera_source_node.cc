@@ -221,6 +221,7 @@ bool CameraSourceNode::Init(std::string* error) {
           if (m.robot_id() != me) return;
           // Only the memory that serves this robot acknowledges its frames.
           if (!rt_.Owns(ack_owners_, ack_reader_, kMemoryState.name, me, meta.writer)) return;
+          rt_.counters().Add("memory_acks");
           {
             std::lock_guard<std::mutex> lock(ack_mutex_);
             ack_episode_ = m.episode_id();

@@ -101,6 +101,7 @@ bool PlannerNode::Init(std::string* error) {
   memory_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m, const dds::SampleMeta& meta) {
     Input in{Input::kMemory};
     if (!rt_.Owns(memory_owners_, memory_reader_, kMemoryState.name, m.robot_id(), meta.writer, &in.new_owner)) return;
+    rt_.counters().Add("memory_states");
     in.memory = m;
     Push(std::move(in));
   }, error);

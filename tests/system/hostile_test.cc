@@ -165,7 +165,10 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   // 7. Foreign samples for a robot whose owners are alive: a memory state with version 2^62 (the
   //    planner used to ignore every real update after it) and a static map with a new episode
   //    (it used to reset robot_0's memory and overwrite its file).
+  // First writer wins: the forgery comes only after the real memory has spoken to both readers.
   ASSERT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "memory" && Counter(h, "episodes") >= 1; }, 20s));
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "planner" && Counter(h, "memory_states") >= 1; }, 20s));
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "camera_source" && Counter(h, "memory_acks") >= 1; }, 20s));
   ASSERT_TRUE(memory_states->WaitForMatched(2, 20s));
   msg::MemoryState forged;
   forged.robot_id("robot_0");
