@@ -28,12 +28,20 @@ struct HeightPrior {
   double z_, inv_sigma_;
 };
 
+}  // namespace
+
 double Median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
 
-}  // namespace
+Eigen::Vector3d MedianCentroid(const std::vector<PointObservation>& obs) {
+  std::vector<double> c[3];
+  for (const auto& o : obs) {
+    for (int k = 0; k < 3; ++k) c[k].push_back(o.point[k]);
+  }
+  return obs.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(Median(c[0]), Median(c[1]), Median(c[2]));
+}
 
 Eigen::Vector3d MeanCentroid(const std::vector<PointObservation>& obs) {
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
@@ -47,18 +55,8 @@ RefineSummary RefineCentroid(const std::vector<PointObservation>& obs, const Ref
     out.message = "no observations";
     return out;
   }
-  double c[3];
-  const Eigen::Vector3d mean = MeanCentroid(obs);
-  for (int k = 0; k < 3; ++k) {
-    if (!options.start_from_median) {
-      c[k] = mean[k];
-      continue;
-    }
-    std::vector<double> v;
-    v.reserve(obs.size());
-    for (const auto& o : obs) v.push_back(o.point[k]);
-    c[k] = Median(v);
-  }
+  const Eigen::Vector3d start = options.start_from_median ? MedianCentroid(obs) : MeanCentroid(obs);
+  double c[3] = {start.x(), start.y(), start.z()};
   ceres::Problem::Options po;
   // Loss functions are created per problem and owned by it.
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;

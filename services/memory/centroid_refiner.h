@@ -42,5 +42,9 @@ RefineSummary RefineCentroid(const std::vector<PointObservation>& observations, 
 
 /// The baseline: the plain mean of the observations.
 Eigen::Vector3d MeanCentroid(const std::vector<PointObservation>& observations);
+/// The other baseline: the coordinate-wise median (upper median for an even count).
+Eigen::Vector3d MedianCentroid(const std::vector<PointObservation>& observations);
+/// Upper median of a non-empty sample (shared by the proposer's per-view segment centres).
+double Median(std::vector<double> v);
 
 }  // namespace mnemo::memory

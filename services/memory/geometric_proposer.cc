@@ -10,11 +10,6 @@
 namespace mnemo::memory {
 namespace {
 
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 std::string ArgMax(const std::map<std::string, double>& votes) {
   std::string best;
   double w = -1;
@@ -60,7 +55,8 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
     ds.push_back(p.z);
   }
   out->label = d.label;
-  out->center = Eigen::Vector3d(Median(xs), Median(ys), Median(zs));
+  const Eigen::Vector3d median(Median(xs), Median(ys), Median(zs));
+  out->center = median;
   double best = std::numeric_limits<double>::infinity();
   for (const auto& p : pts) {
     const double dd = (p.p - out->center).squaredNorm();
@@ -80,7 +76,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   out->sigma = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
   // The view's evidence for the refinement: points spread evenly over the mask, moved by the
   // same offset as the centre, each with its own depth and pose uncertainty.
-  const Eigen::Vector3d shift = out->center - Eigen::Vector3d(Median(xs), Median(ys), Median(zs));
+  const Eigen::Vector3d shift = out->center - median;
   const size_t n = std::min(pts.size(), static_cast<size_t>(std::max(1, options_.points_per_view)));
   out->points.clear();
   for (size_t k = 0; k < n; ++k) {
@@ -373,11 +369,7 @@ void GeometricProposer::OnRobotPose(Memory* memory, const Eigen::Isometry3d& wor
 bool GeometricProposer::MedianCentroidOf(uint32_t id, Eigen::Vector3d* out) const {
   auto it = tracks_.find(id);
   if (it == tracks_.end() || it->second.observations.empty()) return false;
-  std::vector<double> c[3];
-  for (const auto& o : it->second.observations) {
-    for (int k = 0; k < 3; ++k) c[k].push_back(o.point[k]);
-  }
-  *out = Eigen::Vector3d(Median(c[0]), Median(c[1]), Median(c[2]));
+  *out = MedianCentroid(it->second.observations);
   return true;
 }
 
