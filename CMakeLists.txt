@@ -45,3 +45,9 @@ if(MNEMO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# tools/fuzz: clang with libFuzzer builds the fuzz targets alone (preset "fuzz").
+option(MNEMO_LIBFUZZER "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(MNEMO_LIBFUZZER)
+  add_subdirectory(tests/fuzz tests-fuzz)
+endif()

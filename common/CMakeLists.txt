@@ -43,3 +43,8 @@ add_library(mnemo_planning planning/likelihood.cc planning/object_search.cc plan
 add_library(mnemo::planning ALIAS mnemo_planning)
 target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto PRIVATE mnemo::warnings)
+
+# mnemo_world_msg: world task types <-> their DDS messages (for the CLI, camera_source, feedback).
+add_library(mnemo_world_msg dds/world_msg.cc)
+add_library(mnemo::world_msg ALIAS mnemo_world_msg)
+target_link_libraries(mnemo_world_msg PUBLIC mnemo::dds mnemo::world PRIVATE mnemo::warnings)

@@ -2,3 +2,4 @@
 add_subdirectory(camera_source)
 add_subdirectory(memory)
 add_subdirectory(planner)
+add_subdirectory(feedback)

@@ -33,12 +33,14 @@ mnemo_add_test(NAME core_test LABELS unit
 mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
   LIBS mnemo::dds mnemo::service)
+find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/delivery_test.cc
-  LIBS mnemo::dds mnemo::world nlohmann_json::nlohmann_json)
-add_dependencies(system_test mnemo camera_source memory planner)
+  LIBS mnemo::dds mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
+add_dependencies(system_test mnemo camera_source memory planner feedback)
 
 add_subdirectory(services)
+add_subdirectory(fuzz)
 mnemo_add_test(NAME world_test LABELS unit
   SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
     world/tasks_test.cc world/renderer_test.cc

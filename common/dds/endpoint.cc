@@ -49,6 +49,11 @@ bool WriterBase::WaitForMatched(size_t count, std::chrono::milliseconds timeout)
   return WaitMatched(mutex_, cv_, matched_, count, timeout);
 }
 
+bool WriterBase::WaitForMatchedAtMost(size_t count, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return cv_.wait_for(lock, timeout, [&] { return matched_ <= count; });
+}
+
 size_t WriterBase::matched() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return matched_;
@@ -57,6 +62,10 @@ size_t WriterBase::matched() const {
 bool WriterBase::WaitForAcknowledgments(std::chrono::milliseconds timeout) {
   eprosima::fastrtps::Duration_t d(static_cast<double>(timeout.count()) / 1000.0);
   return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+}
+
+bool WriterBase::DisposeRaw(void* sample) {
+  return writer_->dispose(sample, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK;
 }
 
 bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,

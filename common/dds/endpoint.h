@@ -37,6 +37,9 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   ~WriterBase() override;
   /// Blocks until at least `count` readers matched or `timeout` passed; true when matched.
   bool WaitForMatched(size_t count, std::chrono::milliseconds timeout);
+  /// Blocks until at most `count` readers are matched (a dead one is dropped once its lease ran
+  /// out) or `timeout` passed; true when so.
+  bool WaitForMatchedAtMost(size_t count, std::chrono::milliseconds timeout);
   size_t matched() const;
   /// Blocks until every matched reliable reader acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
@@ -50,6 +53,7 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   bool Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
             std::string* error);
   bool WriteRaw(void* sample) { return writer_->write(sample); }
+  bool DisposeRaw(void* sample);
 
  private:
   Participant* participant_ = nullptr;
@@ -73,6 +77,9 @@ class Writer : public WriterBase {
 
   /// False when Fast DDS refused the sample (e.g. history full past max_blocking_time).
   bool Write(const Message& message) { return WriteRaw(const_cast<Message*>(&message)); }
+  /// Disposes the instance of `message`'s key: a keyed transient-local topic then stops handing
+  /// it to late joiners (a finished task is not the current one any more).
+  bool Dispose(const Message& message) { return DisposeRaw(const_cast<Message*>(&message)); }
 
  private:
   Writer() = default;

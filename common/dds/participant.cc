@@ -75,6 +75,11 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     return nullptr;
   }
   qos.name(options.name);
+  if (options.lease_duration_s > 0) {
+    auto& d = qos.wire_protocol().builtin.discovery_config;
+    d.leaseDuration = eprosima::fastrtps::Duration_t(options.lease_duration_s);
+    d.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(options.lease_duration_s / 3);
+  }
   p->participant_ = factory->create_participant(options.domain_id, qos);
   if (!p->participant_) {
     *error = "Fast DDS could not create a participant on domain " + std::to_string(options.domain_id);

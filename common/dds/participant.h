@@ -27,6 +27,9 @@ struct ParticipantOptions {
   /// False: every endpoint gets Fast DDS's default QoS instead of the class's profile, and the
   /// participant its default QoS too. Only the transport benchmark's baseline wants this.
   bool use_qos_profiles = true;
+  /// How long peers keep this participant after it stops announcing itself (a crash, a cut
+  /// link), seconds; it announces every third of it. 0: the profile's (Fast DDS: 20 s).
+  double lease_duration_s = 0;
 };
 
 /// $MNEMO_DDS_PROFILES, else the deploy/fastdds/mnemo_profiles.xml of this build's source tree

@@ -45,7 +45,9 @@ inline constexpr TopicSpec kMemoryUpdates{"mnemo/memory/updates", "mnemo::msg::M
                                           "memory", "planner, monitors"};
 inline constexpr TopicSpec kMemoryState{"mnemo/memory/state", "mnemo::msg::MemoryState", QosClass::kState,
                                         "memory", "planner"};
-inline constexpr TopicSpec kTasks{"mnemo/planner/tasks", "mnemo::msg::Task", QosClass::kEvent,
+// The current task per robot (keyed by robot_id), transient-local so a planner or judge that
+// starts or restarts after the task was sent still gets it; its writer disposes it once it ended.
+inline constexpr TopicSpec kTasks{"mnemo/planner/tasks", "mnemo::msg::Task", QosClass::kState,
                                   "trainer, mnemo CLI", "planner, feedback, camera_source (the judge)"};
 inline constexpr TopicSpec kActions{"mnemo/planner/actions", "mnemo::msg::Action", QosClass::kEvent, "planner",
                                     "camera_source, memory, feedback"};

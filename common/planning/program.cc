@@ -42,6 +42,21 @@ int EditDistance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+// An argument names an entity, a room or a relation, and its text form must parse back to it
+// (found by fuzzing: an unquoted `a"b` was accepted and then formatted as an unparseable `"a"b"`).
+// "" when `arg` is fine, else why not.
+constexpr size_t kMaxArgument = 128;
+std::string BadArgument(const std::string& arg) {
+  if (arg.size() > kMaxArgument) return "is longer than " + std::to_string(kMaxArgument) + " characters";
+  if (std::isspace(static_cast<unsigned char>(arg.front())) || std::isspace(static_cast<unsigned char>(arg.back())))
+    return "has surrounding spaces";
+  for (unsigned char c : arg) {
+    if (c < 0x20 || c == 0x7f) return "has a control character";
+    if (c == '"' || c == ',' || c == ';' || c == '(' || c == ')') return std::string("has a '") + char(c) + "'";
+  }
+  return "";
+}
+
 bool Parse(const std::string& text, const std::map<std::string, int>& vocabulary, const char* what,
            std::vector<Call>* out, std::string* error) {
   std::vector<Call> calls;
@@ -93,6 +108,10 @@ bool Parse(const std::string& text, const std::map<std::string, int>& vocabulary
         }
         if (arg.empty()) {
           *error = where + " (" + name + "): empty argument";
+          return false;
+        }
+        if (const std::string why = BadArgument(arg); !why.empty()) {
+          *error = where + " (" + name + "): argument " + std::to_string(c.args.size() + 1) + " " + why;
           return false;
         }
         c.args.push_back(arg);

@@ -42,6 +42,11 @@ bool ValidateServiceOptions(const config::ServiceOptions& o, const google::proto
     *error = loader.ErrorAt(root, prefix + ".log.level", "unknown level '" + o.log().level() + "'");
     return false;
   }
+  const double lease = o.dds().lease_duration_s();
+  if (!(lease == 0 || (lease >= 0.5 && lease <= 3600))) {
+    *error = loader.ErrorAt(root, prefix + ".dds.lease_duration_s", "must be 0 (the profile's) or in [0.5, 3600] seconds");
+    return false;
+  }
   if (!(o.health_period_s() > 0.0 && o.health_period_s() <= 60.0)) {
     *error = loader.ErrorAt(root, prefix + ".health_period_s", "must be in (0, 60] seconds");
     return false;
@@ -59,6 +64,7 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   po.domain_id = options.dds().domain_id();
   po.profiles_file = options.dds().profiles_file();
   po.profile = options.dds().participant_profile();
+  po.lease_duration_s = options.dds().lease_duration_s();
   po.name = "mnemo/" + service;
   rt->participant_ = dds::Participant::Create(po, error);
   if (!rt->participant_) return nullptr;

@@ -67,9 +67,9 @@ std::unique_ptr<HouseholdStats> HouseholdStats::Load(const std::string& dir, std
         const auto& v = placement.at(kRoomKeys[r]);
         if (v.contains(type) && v[type].is_number()) info.room_affinity[r] = v[type].get<int>();
       }
-      auto flag = [&](const char* key) {
+      auto flag = [&, &t = info.type](const char* key) {  // C++17 lambdas cannot capture a binding
         const auto& v = placement.at(key);
-        return v.contains(type) && v[type].is_boolean() && v[type].get<bool>();
+        return v.contains(t) && v[t].is_boolean() && v[t].get<bool>();
       };
       info.pickupable = flag("isPickupable");
       info.multiple_per_room = flag("multiplePerRoom");

@@ -5,6 +5,11 @@
     compressed  JPEG/PNG frames for off-board links and DDS tools: best effort
     state       latest value per key, late joiners get it: reliable, transient local, keep last 1
     event       nothing silently dropped: reliable, volatile, keep all
+  State and event histories allocate each sample as it comes (DYNAMIC_REUSABLE): preallocating
+  at the type's maximum size, as frames do, reserves gigabytes for nested unbounded types (an
+  EpisodeRecord's bound is 100 nodes x 100 calls x 100 strings), and a process that reserved them
+  can no longer fork (measured: "fork: Cannot allocate memory" in a test with an EpisodeRecord
+  reader).
   Resource limits of 0 mean unlimited (measured on Fast DDS 2.9: -1 is accepted by the parser but
   every write then fails, and the default max_instances of 10 would cap robots per topic).
   Participant profiles:
@@ -110,7 +115,13 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <times>
+        <!-- Acknowledgments answer heartbeats: the default 3 s period made every "written and
+             acknowledged" wait last up to 3 s (commands, episode events). Periodic heartbeats go
+             out only while samples are unacknowledged, so an idle writer sends none. -->
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="mnemo.state.reader">
       <topic>
@@ -126,7 +137,7 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
     <data_writer profile_name="mnemo.event.writer">
@@ -146,7 +157,13 @@
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <times>
+        <!-- Acknowledgments answer heartbeats: the default 3 s period made every "written and
+             acknowledged" wait last up to 3 s (commands, episode events). Periodic heartbeats go
+             out only while samples are unacknowledged, so an idle writer sends none. -->
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="mnemo.event.reader">
       <topic>
@@ -162,7 +179,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
   </profiles>
 </dds>

@@ -7,4 +7,4 @@ target_link_libraries(camera_source_core PUBLIC mnemo::world PRIVATE opencv_core
 
 # The DDS node and main.
 add_executable(camera_source main.cc camera_source_node.cc)
-target_link_libraries(camera_source PRIVATE camera_source_core mnemo::service mnemo::dds mnemo::warnings)
+target_link_libraries(camera_source PRIVATE camera_source_core mnemo::service mnemo::dds mnemo::world_msg mnemo::warnings)

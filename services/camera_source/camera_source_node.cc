@@ -9,6 +9,7 @@
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
+#include "dds/world_msg.h"
 #include "frame_codec.h"
 
 namespace mnemo::camera_source {
@@ -29,12 +30,6 @@ bool ToWorld(msg::Skill s, world::Skill* out) {
   const auto skill = name ? world::ParseSkillName(name) : std::nullopt;
   if (skill) *out = *skill;
   return skill.has_value();
-}
-
-std::vector<world::Predicate> ToWorld(const std::vector<msg::GoalPredicate>& goals) {
-  std::vector<world::Predicate> out;
-  for (const auto& g : goals) out.push_back({g.predicate(), g.subject(), g.target(), g.all()});
-  return out;
 }
 
 msg::Vector2 V2(const Eigen::Vector2d& v) {
@@ -480,7 +475,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
     r.failure_reason = "malformed action: " + malformed;
     r.target_reason = r.failure_reason;
   } else {
-    r = sim_->ExecuteStep(calls, ToWorld(a.target_state()));
+    r = sim_->ExecuteStep(calls, dds::GoalsToWorld(a.target_state()));
     rt_.counters().Add(r.success ? "steps_succeeded" : "steps_failed");
     WaitForMemory(last_frame_seq_, false);  // the result follows the step's last frame
   }
@@ -530,7 +525,7 @@ void CameraSourceNode::Handle(Input& in) {
       world::Task t;
       t.id = in.task.task_id();
       t.instruction = in.task.instruction();
-      t.goals = ToWorld(in.task.goals());
+      t.goals = dds::GoalsToWorld(in.task.goals());
       if (t.goals.empty()) {
         Reject("task '" + t.id + "'", "no goal predicates");
         break;
@@ -565,7 +560,7 @@ void CameraSourceNode::Handle(Input& in) {
         world::Task t;
         t.id = a.task().task_id();
         t.instruction = a.task().instruction();
-        t.goals = ToWorld(a.task().goals());
+        t.goals = dds::GoalsToWorld(a.task().goals());
         task_id_ = t.id;
         sim_->SetTask(t);
       }

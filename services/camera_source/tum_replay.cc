@@ -13,6 +13,9 @@
 namespace mnemo::camera_source {
 namespace {
 
+// Lines quoted in errors are cut: a list may be any file.
+std::string Clip(const std::string& s) { return s.size() <= 80 ? s : s.substr(0, 80) + "..."; }
+
 struct Stamped {
   double t;
   std::string file;
@@ -23,7 +26,13 @@ bool ReadList(const std::string& path, std::vector<Stamped>* out, std::string* e
     std::istringstream ss(line);
     Stamped s{0, ""};
     if (!(ss >> s.t >> s.file) || !std::isfinite(s.t)) {
-      *why = "expected 'timestamp filename', got '" + line + "'";
+      *why = "expected 'timestamp filename', got '" + Clip(line) + "'";
+      return false;
+    }
+    // A list names images inside its own folder ("rgb/1305031102.175304.png"): an absolute path
+    // or a ".." component would make a replay read files it was never given.
+    if (s.file[0] == '/' || ("/" + s.file + "/").find("/../") != std::string::npos) {
+      *why = "image path '" + Clip(s.file) + "' leaves the sequence folder";
       return false;
     }
     out->push_back(s);

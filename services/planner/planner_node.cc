@@ -353,6 +353,9 @@ void PlannerNode::Handle(Input& in) {
       Tenant* tp = TenantFor(in.task.robot_id());
       if (!tp) break;
       Tenant& t = *tp;
+      // The current task is transient-local: a task already taken up may be seen again (a
+      // reconnect); it is not restarted.
+      if (t.task && t.task->task_id() == in.task.task_id() && t.task->episode_id() == in.task.episode_id()) break;
       t.pending = in.task;  // starts once its episode's map and robot pose are in (maybe now)
       MaybeStartPending(in.task.robot_id(), t);
       break;

@@ -7,8 +7,7 @@ mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
   LIBS mnemo::dds mnemo::camera_source_core)
 add_dependencies(camera_source_system_test camera_source)
 mnemo_add_test(NAME memory_test LABELS unit
-  SOURCES memory/ops_test.cc memory/memory_test.cc memory/geometric_proposer_test.cc memory/fuzz_ops.cc
-    memory/fuzz_corpus_test.cc
+  SOURCES memory/ops_test.cc memory/memory_test.cc memory/geometric_proposer_test.cc
   LIBS mnemo::memory_core)
 mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
   SOURCES memory/memory_system_test.cc
@@ -18,3 +17,11 @@ mnemo_add_test(NAME planner_system_test LABELS system TIMEOUT 120
   SOURCES planner/planner_system_test.cc
   LIBS mnemo::dds mnemo::planning)
 add_dependencies(planner_system_test planner)
+find_package(SQLite3 REQUIRED)
+mnemo_add_test(NAME feedback_test LABELS unit
+  SOURCES feedback/collector_test.cc
+  LIBS mnemo::feedback_core SQLite::SQLite3)
+mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
+  SOURCES feedback/feedback_system_test.cc
+  LIBS mnemo::dds mnemo::feedback_core SQLite::SQLite3)
+add_dependencies(feedback_system_test feedback)

@@ -2,9 +2,12 @@
 #include <dirent.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <thread>
+
+#include <sqlite3.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -118,10 +121,15 @@ namespace mnemo {
 namespace {
 
 // Output of `mnemo run`: the JSON object after the progress lines.
-nlohmann::json RunJson(const std::vector<std::string>& args) {
+// `log` gets what the run printed besides its JSON (progress, the services' warnings).
+nlohmann::json RunJson(const std::vector<std::string>& args, std::string* log = nullptr) {
   Subprocess::Options o;
   o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain())};
   o.argv.insert(o.argv.end(), args.begin(), args.end());
+  // Each run its own feedback database unless the test names one (never the working directory's).
+  if (std::find(args.begin(), args.end(), "--db") == args.end()) {
+    o.argv.insert(o.argv.end(), {"--db", test::TempDir("run_db") + "/feedback.db"});
+  }
   std::string error;
   auto p = Subprocess::Start(o, &error);
   EXPECT_TRUE(p) << error;
@@ -131,6 +139,7 @@ nlohmann::json RunJson(const std::vector<std::string>& args) {
   for (const auto& l : p->Lines()) {
     if (l == "{") in = true;
     if (in) json += l + "\n";
+    else if (log) *log += l + "\n";
     if (l == "}") in = false;
   }
   return json.empty() ? nlohmann::json() : nlohmann::json::parse(json);
@@ -154,8 +163,9 @@ TEST(Cli, RunCompletesARearrangementWithTheRealServices) {
 // published reaches the memory, nobody waits out a timeout, and two runs of the same seeds give
 // the same outcomes and the same memory op streams, bit for bit.
 TEST(Cli, TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame) {
-  const auto a = RunJson({"--seeds", "1-2"});
-  const auto b = RunJson({"--seeds", "1-2"});
+  std::string log_a, log_b;
+  const auto a = RunJson({"--seeds", "1-2"}, &log_a);
+  const auto b = RunJson({"--seeds", "1-2"}, &log_b);
   ASSERT_TRUE(a.is_object() && b.is_object());
   ASSERT_EQ(a["episodes"].size(), 2u);
   ASSERT_EQ(b["episodes"].size(), 2u);
@@ -180,7 +190,7 @@ TEST(Cli, TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame) {
     EXPECT_EQ(p["frames_lost"], 0) << p.dump();
     EXPECT_EQ(p["frames_dropped"], 0) << p.dump();
     EXPECT_EQ(p["memory_ack_timeouts"], 0) << p.dump();
-    EXPECT_EQ(p["planner_memory_wait_timeouts"], 0) << p.dump();
+    EXPECT_EQ(p["planner_memory_wait_timeouts"], 0) << p.dump() << "\n" << (run == &a ? log_a : log_b);
   }
 }
 
@@ -197,6 +207,35 @@ TEST(Cli, RunRefusesBadArgumentsWithStatus2) {
   }
 }
 
+// mnemo run with the feedback service: every episode is stored once, complete, as a tree whose
+// nodes are the steps the run printed, and the database answers the README's queries.
+TEST(Cli, RunStoresEveryEpisodeInTheFeedbackDatabase) {
+  const std::string db = test::TempDir("run_feedback") + "/feedback.db";
+  const auto j = RunJson({"--seeds", "4-5", "--db", db});
+  ASSERT_TRUE(j.is_object());
+  ASSERT_EQ(j["episodes"].size(), 2u);
+  EXPECT_EQ(j["feedback_db"], db);
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  for (const auto& e : j["episodes"]) {
+    ASSERT_TRUE(e["feedback_record"].is_object()) << e.dump();
+    sqlite3_stmt* q = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT complete, success, steps, (SELECT COUNT(*) FROM steps s WHERE s.episode_id = e.episode_id) "
+                                    "FROM episodes e WHERE episode_id = ?", -1, &q, nullptr), SQLITE_OK);
+    const std::string id = e["episode"];
+    sqlite3_bind_text(q, 1, id.c_str(), -1, SQLITE_TRANSIENT);
+    ASSERT_EQ(sqlite3_step(q), SQLITE_ROW) << id << " not stored";
+    EXPECT_EQ(sqlite3_column_int(q, 0), 1) << id << " stored as incomplete";
+    EXPECT_EQ(sqlite3_column_int(q, 1) != 0, e["success"].get<bool>()) << id;
+    EXPECT_EQ(sqlite3_column_int(q, 2), e["feedback_record"]["nodes"].get<int>()) << id;
+    EXPECT_EQ(sqlite3_column_int(q, 3), e["feedback_record"]["nodes"].get<int>()) << id;
+    EXPECT_GT(sqlite3_column_int(q, 2), 0) << id;
+    EXPECT_NE(sqlite3_step(q), SQLITE_ROW) << id << " stored twice";
+    sqlite3_finalize(q);
+  }
+  sqlite3_close(h);
+}
+
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});
@@ -204,7 +243,7 @@ TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   ASSERT_EQ(j["episodes"].size(), 1u);
   const auto& e = j["episodes"][0];
   EXPECT_EQ(e["failed_steps"], 0);
-  EXPECT_GT(e["frames"].get<int>(), 10);
+  EXPECT_GT(e["last_frame_seq"].get<int>(), 10);
   EXPECT_GT(e["objects_observed"].get<int>(), 0);
   ASSERT_TRUE(e["memory"].is_object()) << e.dump();
   EXPECT_GE(e["memory"]["node_f1"].get<double>(), 0.6);

@@ -11,6 +11,7 @@
 #include "core/inbox.h"
 #include "dds/convert.h"
 #include "dds/endpoint.h"
+#include "dds/world_msg.h"
 #include "dds_test_support.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
@@ -41,23 +42,6 @@ int64_t CountersWithPrefix(const msg::Health& h, const std::string& prefix) {
     if (c.name().rfind(prefix, 0) == 0) n += c.value();
   }
   return n;
-}
-
-msg::Task TaskFor(const std::string& robot, const std::string& episode, const world::Task& t) {
-  msg::Task m;
-  m.robot_id(robot);
-  m.episode_id(episode);
-  m.task_id(episode);
-  m.instruction(t.instruction);
-  for (const auto& g : t.goals) {
-    msg::GoalPredicate p;
-    p.predicate(g.predicate);
-    p.subject(g.subject);
-    p.target(g.target);
-    p.all(g.all);
-    m.goals().push_back(p);
-  }
-  return m;
 }
 
 TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
@@ -214,7 +198,7 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   world::Rng rng(seed * 31 + 7);
   world::Task wt;
   ASSERT_TRUE(world::GenerateTask(home, world::TaskKind::kRearrange, rng, &wt));
-  const msg::Task t = TaskFor("robot_0", "after_probe", wt);
+  const msg::Task t = dds::TaskToMsg(wt, "robot_0", "after_probe");
   msg::EpisodeAssignment asg;
   asg.robot_id("robot_0");
   asg.assignment_id("after_probe");

@@ -110,7 +110,7 @@ nlohmann::json RunDetector(const Options& o, const std::string& detector, const 
       world::Task task;
       if (!world::GenerateTask(home, kind, rng, &task)) continue;
       const bool multi = kind == world::TaskKind::kMultiObject;
-      const std::string id = "home" + std::to_string(seed) + (multi ? "_multi" : "_rearrange");
+      const std::string id = stack->EpisodeId("home" + std::to_string(seed) + (multi ? "_multi" : "_rearrange"));
       Sample s{id, multi, stack->RunTask(seed, id, task)};
       if (!s.r.finished) {
         std::fprintf(stderr, "bench tasks: %s\n", s.r.error.c_str());

@@ -27,6 +27,7 @@ struct Options {
   std::string log_level = "warn";
   std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner)
   std::string strategy = "lsp";
+  std::string db = "mnemo-feedback.db";  // the feedback service's SQLite file; "" runs none
 };
 
 std::string Hex(uint64_t h) {
@@ -78,7 +79,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     world::Task task;
     const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
     if (!world::GenerateTask(home, kind, rng, &task)) continue;
-    const std::string episode = "home" + std::to_string(seed) + "_task";
+    const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_task");
     std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1), static_cast<unsigned long long>(total),
                  task.instruction.c_str());
     const auto r = stack.RunTask(seed, episode, task, [](const StepLine& l) {
@@ -99,16 +100,25 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s)\n",
                  fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
                  r.planner_belief.c_str());
+    nlohmann::json stored = nullptr;
+    if (r.stored) {
+      size_t failed = 0;
+      for (const auto& n : r.stored->nodes()) failed += !n.step_value();
+      stored = {{"nodes", r.stored->nodes().size()}, {"failed_steps", failed}};
+    } else if (!o.db.empty()) {
+      std::fprintf(stderr, "mnemo run: %s: the feedback service stored no record of it within 10 s\n", episode.c_str());
+    }
     episodes.push_back({{"episode", episode}, {"home_seed", seed}, {"instruction", task.instruction}, {"success", fb.success()},
                         {"percent_complete", fb.percent_complete()}, {"sim_steps", fb.sim_steps()},
                         {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
                         {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
-                        {"op_stream_hash", Hex(r.op_stream_hash)}, {"seconds", r.seconds}});
+                        {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"seconds", r.seconds}});
   }
   const double n = static_cast<double>(success.size());
   nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
                         {"detector", o.detector},
                         {"likelihood", "uniform (no trained model is given to mnemo run)"},
+                        {"feedback_db", o.db.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.db)},
                         {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
                                     {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
                                     {"planning_cycles", n ? cycles / n : 0.0},
@@ -126,7 +136,7 @@ int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   const uint64_t total = last - first + 1;
   for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
     const uint64_t seed = first + k;
-    const std::string episode = "home" + std::to_string(seed) + "_explore";
+    const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_explore");
     stack.BeginEpisode(episode);
     msg::EpisodeAssignment a;
     a.robot_id(o.robot_id);
@@ -186,7 +196,7 @@ int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     episodes.push_back({{"memory", mem}, {"episode", episode}, {"home_seed", seed}, {"rooms", map->rooms().size()},
                         {"receptacles", map->furniture().size()},
                         {"objects", gt ? gt->objects().size() : 0}, {"objects_observed", gt ? gt->observed_ids().size() : 0},
-                        {"frames", ms ? ms->frame_seq() : 0}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs}});
+                        {"last_frame_seq", ms ? ms->frame_seq() : 0}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs}});
   }
   nlohmann::json out = {{"job", "run"}, {"mode", "explore"}, {"domain", stack.domain()},
                         {"detector", o.detector},
@@ -210,6 +220,7 @@ int Run(const Options& o) {
   so.planner = o.mode == "tasks";
   so.strategy = o.strategy;
   so.log_level = o.log_level;
+  if (o.mode == "tasks") so.feedback_db = o.db;  // an exploration tour has no task to judge
   std::string error;
   auto stack = Stack::Start(so, &error);
   if (!stack) {
@@ -243,6 +254,8 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
+  cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service")
+      ->capture_default_str();
   cmd->callback([o, exit_code] {
     if (o->gt_detector) o->detector = "gt";
     *exit_code = Run(*o);

@@ -5,6 +5,7 @@
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/topics.h"
+#include "dds/world_msg.h"
 
 namespace mnemo::tools {
 namespace {
@@ -30,23 +31,6 @@ void Mix(uint64_t* h, const std::string& s) {
 }
 
 }  // namespace
-
-msg::Task TaskMessage(const world::Task& task, const std::string& robot, const std::string& episode) {
-  msg::Task t;
-  t.robot_id(robot);
-  t.episode_id(episode);
-  t.task_id(episode);
-  t.instruction(task.instruction);
-  for (const auto& g : task.goals) {
-    msg::GoalPredicate mg;
-    mg.predicate(g.predicate);
-    mg.subject(g.subject);
-    mg.target(g.target);
-    mg.all(g.all);
-    t.goals().push_back(mg);
-  }
-  return t;
-}
 
 bool Stack::StartService(const std::string& name, std::vector<std::string> args, std::string* error) {
   Subprocess::Options o;
@@ -81,6 +65,13 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     s->lease_ = DomainLease::Acquire(error);
     if (!s->lease_) return nullptr;
     s->domain_ = s->lease_->domain_id();
+  }
+  s->run_id_ = "r" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
+                                         std::chrono::system_clock::now().time_since_epoch()).count()) +
+               "-" + std::to_string(getpid());
+  // The feedback collector first, so it hears every episode from its first event.
+  if (!options.feedback_db.empty() && !s->StartService("feedback", {"--set", "database=" + options.feedback_db}, error)) {
+    return nullptr;
   }
   // The memory first: the camera's very first frame then already has its consumer (back-pressure
   // holds it until the memory has the map), so not even that one is lost.
@@ -162,6 +153,14 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     self->health_[h.service()] = h;  // one process per service in this stack
     self->cv_.notify_all();
   }, error);
+  if (!options.feedback_db.empty()) {
+    s->records_ = dds::Reader<msg::EpisodeRecordPubSubType>::Create(p, kEpisodeRecords, [=](const msg::EpisodeRecord& r) {
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      if (r.robot_id() == robot && r.episode_id() == self->ep_.id) self->ep_.stored = r;
+      self->cv_.notify_all();
+    }, error);
+    if (!s->records_) return nullptr;
+  }
   s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
   s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
   s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
@@ -170,8 +169,10 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     return nullptr;
   }
   // Commands go out only once their readers matched: a sample written before that is lost.
-  const size_t task_readers = options.planner ? 2 : 1;  // the planner, and camera_source (the judge)
-  if (!s->assignments_->WaitForMatched(1, 20s) || !s->actions_->WaitForMatched(2, 20s) ||  // camera_source and memory
+  const size_t feedback = options.feedback_db.empty() ? 0 : 1;
+  const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback
+  if (!s->assignments_->WaitForMatched(1 + feedback, 20s) ||
+      !s->actions_->WaitForMatched(2 + feedback, 20s) ||  // camera_source and memory (and feedback)
       !s->tasks_->WaitForMatched(task_readers, 20s)) {
     *error = "the services did not match the CLI's writers within 20 s";
     return nullptr;
@@ -181,6 +182,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
       {"static map", s->maps_.get()}, {"ground truth", s->truth_.get()}, {"memory state", s->memory_.get()},
       {"memory updates", s->updates_.get()}, {"action results", s->results_.get()},
       {"step feedback", s->step_feedback_.get()}, {"task feedback", s->task_feedback_.get()}};
+  if (s->records_) readers.push_back({"episode records", s->records_.get()});
   if (options.planner) {
     readers.push_back({"actions", s->action_reader_.get()});
     readers.push_back({"task status", s->status_.get()});
@@ -256,7 +258,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.episode_id = episode_id;
   out.instruction = task.instruction;
   BeginEpisode(episode_id);
-  const msg::Task t = TaskMessage(task, options_.robot_id, episode_id);
+  const msg::Task t = dds::TaskToMsg(task, options_.robot_id, episode_id);
   msg::EpisodeAssignment a;
   a.robot_id(options_.robot_id);
   a.assignment_id(episode_id);
@@ -299,6 +301,9 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   }
   // The planner's last status follows its Done step; give it a moment to arrive.
   WaitUntil(1s, [&] { return ep_.status && (ep_.status->state() == msg::TASK_SUCCEEDED || ep_.status->state() == msg::TASK_FAILED); });
+  tasks_->Dispose(t);  // no longer the robot's current task: a planner started later must not take it up
+  // The feedback service stores the episode once its last step value is in.
+  if (records_ && ep_.outcome.has_value()) WaitUntil(10s, [&] { return ep_.stored.has_value(); });
   std::lock_guard<std::mutex> lock(mutex_);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ep_.outcome) {
@@ -312,6 +317,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.op_stream_hash = ep_.hash;
   out.final_truth = ep_.truth;
   out.final_memory = ep_.memory;
+  out.stored = ep_.stored;
   return out;
 }
 

@@ -42,6 +42,8 @@ struct StackOptions {
   std::string likelihood_file;     ///< a LikelihoodModel (text format) for the planner; "" uniform
   std::string log_level = "warn";
   bool echo_services = true;       ///< services' log lines on stderr, prefixed
+  /// The feedback service's SQLite database; "" runs no feedback service.
+  std::string feedback_db;
   std::chrono::seconds episode_timeout{180};
 };
 
@@ -67,6 +69,8 @@ struct EpisodeResult {
   double seconds = 0;
   std::optional<msg::GroundTruth> final_truth;   ///< the judge's truth after the last step
   std::optional<msg::MemoryState> final_memory;  ///< the memory's newest state
+  /// The feedback service's stored record of the episode (with a feedback service).
+  std::optional<msg::EpisodeRecord> stored;
 };
 
 class Stack {
@@ -77,6 +81,9 @@ class Stack {
   ~Stack();
 
   int domain() const { return domain_; }
+  /// Episode ids of this run are "<run id>/<name>": unique across runs, so a feedback database
+  /// that outlives runs stores each episode once and never mistakes a new one for a replay.
+  std::string EpisodeId(const std::string& name) const { return run_id_ + "/" + name; }
   /// Runs `task` in home `seed` as episode `episode_id` until the judge's verdict (or the
   /// timeout). `on_step` sees each step as its result comes in.
   EpisodeResult RunTask(uint64_t seed, const std::string& episode_id, const world::Task& task,
@@ -108,6 +115,7 @@ class Stack {
     std::optional<msg::MemoryState> memory;
     std::optional<msg::TaskFeedback> outcome;
     std::optional<msg::TaskStatus> status;
+    std::optional<msg::EpisodeRecord> stored;
     std::map<std::string, std::string> programs;   // action_id -> program text
     std::map<std::string, msg::ActionResult> results;
     std::map<std::string, bool> target_reached;
@@ -121,6 +129,7 @@ class Stack {
   StackOptions options_;
   std::unique_ptr<DomainLease> lease_;
   int domain_ = -1;
+  std::string run_id_;
   std::vector<std::pair<std::string, std::unique_ptr<Subprocess>>> services_;
   std::unique_ptr<dds::Participant> participant_;
   std::mutex mutex_;
@@ -140,9 +149,8 @@ class Stack {
   std::unique_ptr<dds::Reader<msg::TaskFeedbackPubSubType>> task_feedback_;
   std::unique_ptr<dds::Reader<msg::TaskStatusPubSubType>> status_;
   std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_reader_;
+  std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
 };
 
-/// The Task message of a world task for `robot` in `episode`.
-msg::Task TaskMessage(const world::Task& task, const std::string& robot, const std::string& episode);
 
 }  // namespace mnemo::tools

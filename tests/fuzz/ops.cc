@@ -1,25 +1,22 @@
-// libFuzzer entry point for the ops parser and Memory::Apply: no input may crash them, and a
-// rejected batch must leave the memory untouched. Built as a fuzzer with clang
-// (tools/fuzz-memory-ops); its regression corpus runs in the normal test suite (fuzz_corpus_test).
-#include <cstddef>
-#include <cstdint>
-#include <cstdlib>
+// The EPM ops parser and Memory::Apply: no input may crash them, and a rejected batch must leave
+// the memory untouched.
 #include <string>
 #include <vector>
 
 #include "memory.h"
 #include "ops.h"
+#include "fuzz_entry.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+MNEMO_FUZZ_TARGET(ops) {
   using namespace mnemo::memory;
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<Op> ops;
   std::string error;
   if (!ParseOps(text, &ops, &error)) {
-    if (error.empty()) std::abort();  // a rejection must say why
+    MNEMO_FUZZ_CHECK(!error.empty());  // a rejection must say why
     return 0;
   }
-  if (FormatOps(ops).empty()) std::abort();
+  MNEMO_FUZZ_CHECK(!FormatOps(ops).empty());
   static std::vector<uint16_t> depth(32 * 24, 1500);
   depth[5] = 0;
   FrameView f;
@@ -33,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   m.Reset({{"table_1", "DiningTable", "kitchen_1", Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1)), false, false}});
   const auto before = m.entities().size();
   if (!m.Apply(&ops, f, &error)) {
-    if (m.entities().size() != before || m.version() != 0 || error.empty()) std::abort();  // no partial apply
+    MNEMO_FUZZ_CHECK(m.entities().size() == before && m.version() == 0 && !error.empty());  // no partial apply
   }
   return 0;
 }

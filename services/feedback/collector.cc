@@ -1,0 +1,185 @@
+#include "collector.h"
+
+#include <algorithm>
+
+namespace mnemo::feedback {
+
+void BuildTree(records::EpisodeRecord* record) {
+  auto* steps = record->mutable_steps();
+  std::stable_sort(steps->begin(), steps->end(),
+                   [](const records::StepRecord& a, const records::StepRecord& b) { return a.node_id() < b.node_id(); });
+  const bool success = record->has_outcome() && record->outcome().success();
+  int32_t parent = -1;  // the newest step that reached its target: the state the next step starts from
+  for (auto& s : *steps) {
+    s.set_parent_node_id(parent);
+    s.set_task_value(success && s.step_value());
+    if (s.step_value()) parent = static_cast<int32_t>(s.node_id());
+  }
+}
+
+std::string Missing(const records::EpisodeRecord& record) {
+  if (!record.has_outcome()) return "no task feedback (the judge's verdict)";
+  if (record.task_id().empty()) return "no task";
+  for (const auto& s : record.steps()) {
+    if (s.program().empty()) return "no action for the result of " + s.action_id();
+    if (!s.has_result()) return "no result for " + s.action_id();
+    if (!s.has_step_feedback()) return "no step feedback for " + s.action_id();
+  }
+  return "";
+}
+
+Collector::Entry* Collector::EntryFor(double now, const std::string& robot, const std::string& episode,
+                                      std::string* why) {
+  if (episode.empty()) {
+    *why = "no episode_id";
+    return nullptr;
+  }
+  auto it = episodes_.find(episode);
+  if (it == episodes_.end()) {
+    if (episodes_.size() >= options_.max_in_flight) {
+      *why = "already collecting max_in_flight=" + std::to_string(options_.max_in_flight) + " episodes";
+      return nullptr;
+    }
+    it = episodes_.emplace(episode, Entry{}).first;
+    it->second.record.set_episode_id(episode);
+    it->second.record.set_robot_id(robot);
+    it->second.record.set_first_event_unix_s(now);
+  } else if (it->second.record.robot_id() != robot) {
+    *why = "episode " + episode + " belongs to " + it->second.record.robot_id() + ", not " + robot;
+    return nullptr;
+  }
+  it->second.last_event = now;
+  it->second.record.set_last_event_unix_s(now);
+  return &it->second;
+}
+
+records::StepRecord* Collector::StepFor(Entry& e, const std::string& action_id, std::string* why) {
+  if (action_id.empty()) {
+    *why = "no action_id";
+    return nullptr;
+  }
+  auto it = e.step_by_action.find(action_id);
+  if (it != e.step_by_action.end()) return e.record.mutable_steps(it->second);
+  if (e.step_by_action.size() >= options_.max_steps) {
+    *why = "episode " + e.record.episode_id() + " has max_steps=" + std::to_string(options_.max_steps) + " steps";
+    return nullptr;
+  }
+  auto* s = e.record.add_steps();
+  s->set_action_id(action_id);
+  e.step_by_action[action_id] = e.record.steps_size() - 1;
+  return s;
+}
+
+bool Collector::OnTask(double now, const std::string& robot, const std::string& episode, const std::string& task_id,
+                       const std::string& instruction, const std::vector<records::GoalRecord>& goals, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  e->record.set_task_id(task_id);
+  e->record.set_instruction(instruction);
+  e->record.clear_goals();
+  for (const auto& g : goals) *e->record.add_goals() = g;
+  return true;
+}
+
+bool Collector::OnAssignment(double now, const std::string& robot, const std::string& episode, uint64_t home_seed,
+                             std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  e->record.set_home_seed(home_seed);
+  return true;
+}
+
+bool Collector::OnAction(double now, const std::string& robot, const std::string& episode, uint32_t step_index,
+                         const records::StepRecord& step, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  records::StepRecord* s = StepFor(*e, step.action_id(), why);
+  if (!s) return false;
+  s->set_node_id(step_index);
+  s->set_program(step.program());
+  s->mutable_calls()->CopyFrom(step.calls());
+  s->mutable_target_state()->CopyFrom(step.target_state());
+  s->set_policy_version(step.policy_version());
+  e->record.set_policy_version(std::max(e->record.policy_version(), step.policy_version()));
+  return true;
+}
+
+bool Collector::OnResult(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
+                         bool executed, uint32_t calls_executed, const std::string& failure_reason, double travel_m,
+                         uint32_t sim_steps, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  records::StepRecord* s = StepFor(*e, action_id, why);
+  if (!s) return false;
+  s->set_has_result(true);
+  s->set_executed(executed);
+  s->set_calls_executed(calls_executed);
+  s->set_failure_reason(failure_reason);
+  s->set_travel_m(travel_m);
+  s->set_sim_steps(sim_steps);
+  return true;
+}
+
+bool Collector::OnStepFeedback(double now, const std::string& robot, const std::string& episode,
+                               const std::string& action_id, bool reached, const std::string& reason, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  records::StepRecord* s = StepFor(*e, action_id, why);
+  if (!s) return false;
+  s->set_has_step_feedback(true);
+  s->set_step_value(reached);
+  s->set_step_reason(reason);
+  return true;
+}
+
+bool Collector::OnTaskFeedback(double now, const std::string& robot, const std::string& episode,
+                               const records::OutcomeRecord& o, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  *e->record.mutable_outcome() = o;
+  e->verdict_at = now;
+  return true;
+}
+
+std::vector<records::EpisodeRecord> Collector::TakeFinished(double now) {
+  std::vector<records::EpisodeRecord> out;
+  for (auto it = episodes_.begin(); it != episodes_.end();) {
+    Entry& e = it->second;
+    const std::string missing = Missing(e.record);
+    const bool complete = missing.empty();
+    const bool grace_over = e.verdict_at >= 0 && now - e.verdict_at >= options_.completion_grace_s;
+    const bool stale = e.verdict_at < 0 && now - e.last_event >= options_.stale_after_s;
+    if (!complete && !grace_over && !stale) {
+      ++it;
+      continue;
+    }
+    e.record.set_complete(complete);
+    if (!complete) {
+      e.record.set_incomplete_reason(stale ? missing + " after " + std::to_string(static_cast<int>(options_.stale_after_s)) +
+                                                 " s without an event"
+                                           : missing);
+    }
+    BuildTree(&e.record);
+    out.push_back(std::move(e.record));
+    it = episodes_.erase(it);
+  }
+  return out;
+}
+
+const records::EpisodeRecord* Collector::InFlight(const std::string& episode) const {
+  auto it = episodes_.find(episode);
+  return it == episodes_.end() ? nullptr : &it->second.record;
+}
+
+void Collector::Resume(records::EpisodeRecord record, double now) {
+  Entry e;
+  record.set_restarts(record.restarts() + 1);
+  for (int k = 0; k < record.steps_size(); ++k) e.step_by_action[record.steps(k).action_id()] = k;
+  // The verdict's grace and the staleness clock restart now: the collector was down, not the robot.
+  e.verdict_at = record.has_outcome() ? now : -1;
+  e.last_event = now;
+  e.record = std::move(record);
+  episodes_[e.record.episode_id()] = std::move(e);
+}
+
+}  // namespace mnemo::feedback

@@ -1,0 +1,79 @@
+#pragma once
+// The feedback collector's core (no DDS, no SQLite): joins one robot episode's task, steps,
+// results and the judge's step and task feedback into a records::EpisodeRecord, builds its
+// feedback tree, and decides when it is complete.
+//
+// Events of one episode may arrive in any order across topics (a result before its action, the
+// verdict before the last step value); the collector keys everything by episode_id and action_id.
+// It is driven by one thread; times are seconds of the caller's clock (Unix time in the service).
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mnemo/records/episode.pb.h"
+
+namespace mnemo::feedback {
+
+struct CollectorOptions {
+  double completion_grace_s = 5.0;  ///< after the verdict, wait this long for missing parts
+  double stale_after_s = 900.0;     ///< no event and no verdict this long: stored incomplete
+  size_t max_in_flight = 256;
+  size_t max_steps = 1000;
+};
+
+/// Builds the tree of `record` in place: node ids by step order, parents (the newest earlier step
+/// that reached its target, else -1), task values (step value and task success). Steps are sorted
+/// by node_id first.
+void BuildTree(records::EpisodeRecord* record);
+
+/// What is still missing for `record` to be complete ("" when nothing is): the verdict, a step's
+/// action, result or step value.
+std::string Missing(const records::EpisodeRecord& record);
+
+class Collector {
+ public:
+  explicit Collector(CollectorOptions options) : options_(options) {}
+
+  // Each On* returns false with `why` when the event is refused (too many episodes or steps, an
+  // episode another robot started). Events of episodes already finished are refused too: the
+  // store decides about those before calling (idempotency), this is the in-memory backstop.
+  bool OnTask(double now, const std::string& robot, const std::string& episode, const std::string& task_id,
+              const std::string& instruction, const std::vector<records::GoalRecord>& goals, std::string* why);
+  bool OnAssignment(double now, const std::string& robot, const std::string& episode, uint64_t home_seed, std::string* why);
+  /// `step` has action_id, program, calls, target_state and policy_version set; `step_index` orders it.
+  bool OnAction(double now, const std::string& robot, const std::string& episode, uint32_t step_index,
+                const records::StepRecord& step, std::string* why);
+  bool OnResult(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
+                bool executed, uint32_t calls_executed, const std::string& failure_reason, double travel_m,
+                uint32_t sim_steps, std::string* why);
+  bool OnStepFeedback(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
+                      bool reached, const std::string& reason, std::string* why);
+  bool OnTaskFeedback(double now, const std::string& robot, const std::string& episode, const records::OutcomeRecord& o,
+                      std::string* why);
+
+  /// Episodes that are done now: complete ones, ones whose grace after the verdict ran out, and
+  /// stale ones (incomplete, with the reason). Their trees are built; they leave the collector.
+  std::vector<records::EpisodeRecord> TakeFinished(double now);
+
+  /// The in-flight record of `episode` (for the journal), or nullptr.
+  const records::EpisodeRecord* InFlight(const std::string& episode) const;
+  /// Resumes an episode from the journal after a restart (its restart count goes up by one).
+  void Resume(records::EpisodeRecord record, double now);
+  size_t in_flight() const { return episodes_.size(); }
+
+ private:
+  struct Entry {
+    records::EpisodeRecord record;
+    std::map<std::string, int> step_by_action;  // action_id -> index in record.steps
+    double verdict_at = -1;                     // when the verdict came (collector clock)
+    double last_event = 0;
+  };
+  Entry* EntryFor(double now, const std::string& robot, const std::string& episode, std::string* why);
+  records::StepRecord* StepFor(Entry& e, const std::string& action_id, std::string* why);
+
+  CollectorOptions options_;
+  std::map<std::string, Entry> episodes_;  // by episode_id
+};
+
+}  // namespace mnemo::feedback

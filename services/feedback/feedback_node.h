@@ -1,0 +1,59 @@
+#pragma once
+// The feedback service's DDS edge. Subscribes tasks, assignments, actions, action results and the
+// judge's step and task feedback; keeps each in-flight episode in the collector and its journal
+// row; stores each finished episode once (by episode_id) and publishes it on
+// mnemo/feedback/episodes for the trainer.
+//
+// Threads: every reader callback takes one lock, updates the collector and journals the episode
+// to SQLite before it returns, so an event Fast DDS has handed over survives a SIGKILL right
+// after. The main thread stores episodes whose verdict grace or staleness ran out.
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "collector.h"
+#include "dds/endpoint.h"
+#include "feedback_store.h"
+#include "mnemo/config/feedback.pb.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
+#include "service/service_runtime.h"
+
+namespace mnemo::feedback {
+
+bool ValidateConfig(const config::FeedbackConfig& c, const ConfigLoader& loader, ConfigError* error);
+
+/// The EpisodeRecord message of a stored record (what the trainer reads).
+msg::EpisodeRecord ToMsg(const records::EpisodeRecord& r);
+
+class FeedbackNode {
+ public:
+  static std::unique_ptr<FeedbackNode> Create(const config::FeedbackConfig& config, ServiceRuntime& runtime,
+                                              std::string* error);
+  int Run();
+
+ private:
+  FeedbackNode(const config::FeedbackConfig& c, ServiceRuntime& rt);
+  bool Init(std::string* error);
+  // Runs `apply` on the collector for `episode` under the lock, unless the episode is stored
+  // already (then counted as a duplicate), and journals the episode after it.
+  template <class F>
+  void OnEvent(const char* topic, const std::string& robot, const std::string& episode, F apply);
+  void StoreFinished(double now);  // lock held
+
+  config::FeedbackConfig config_;
+  ServiceRuntime& rt_;
+  std::mutex mutex_;
+  Collector collector_;
+  std::unique_ptr<FeedbackStore> store_;
+  std::unique_ptr<dds::Writer<msg::EpisodeRecordPubSubType>> records_;
+  std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
+  std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignments_;
+  std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
+  std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
+  std::unique_ptr<dds::Reader<msg::StepFeedbackPubSubType>> step_feedback_;
+  std::unique_ptr<dds::Reader<msg::TaskFeedbackPubSubType>> task_feedback_;
+};
+
+}  // namespace mnemo::feedback

@@ -1,0 +1,54 @@
+#pragma once
+// The feedback database: SQLite in WAL mode, one row per stored episode (indexed columns for the
+// sqlite3 shell, plus the whole record as a protobuf blob), one row per step, and a journal of
+// episodes still in flight so a restarted collector picks them up. Schema: README, "Feedback
+// database". Not thread-safe: one thread owns a store.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mnemo/records/episode.pb.h"
+
+struct sqlite3;
+
+namespace mnemo::feedback {
+
+class FeedbackStore {
+ public:
+  /// Opens (creating when missing) the database at `path`. Null with `error` naming the path and
+  /// SQLite's reason; a database of another schema version is refused, not migrated.
+  static std::unique_ptr<FeedbackStore> Open(const std::string& path, std::string* error);
+  ~FeedbackStore();
+
+  /// Whether `episode_id` is stored already (replays and duplicates are not stored twice).
+  bool Has(const std::string& episode_id);
+
+  /// Stores a finished episode in one transaction (episode row, its steps, its journal entry
+  /// removed). `inserted` false when it was stored already: nothing changes then.
+  bool Commit(const records::EpisodeRecord& record, double now_unix_s, bool* inserted, std::string* error);
+
+  /// Writes the in-flight record of an episode to the journal (replacing its previous one).
+  bool Journal(const records::EpisodeRecord& record, double now_unix_s, std::string* error);
+
+  /// The journal: episodes in flight when the last collector stopped. A row that does not parse
+  /// is reported in `bad` (episode id and reason) and left in place.
+  std::vector<records::EpisodeRecord> InFlight(std::vector<std::string>* bad);
+
+  /// Every stored episode, oldest first; `visit` returns false to stop. False with `error` when a
+  /// stored record does not parse (naming the episode).
+  bool ForEachEpisode(const std::function<bool(const records::EpisodeRecord&)>& visit, std::string* error);
+
+  int64_t episode_count();
+  const std::string& path() const { return path_; }
+
+ private:
+  FeedbackStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  bool Exec(const char* sql, std::string* error);
+  std::string Error(const std::string& what) const;
+
+  sqlite3* db_;
+  std::string path_;
+};
+
+}  // namespace mnemo::feedback

@@ -1,0 +1,240 @@
+// The feedback collector's core: trees, completion, limits, resume; and the SQLite store.
+#include <sqlite3.h>
+
+#include <gtest/gtest.h>
+
+#include "collector.h"
+#include "feedback_store.h"
+#include "test_support.h"
+
+namespace mnemo::feedback {
+namespace {
+
+records::StepRecord Step(const std::string& action_id, const std::string& program) {
+  records::StepRecord s;
+  s.set_action_id(action_id);
+  s.set_program(program);
+  s.add_calls()->set_skill(program.substr(0, program.find('(')));
+  return s;
+}
+
+records::OutcomeRecord Outcome(bool success) {
+  records::OutcomeRecord o;
+  o.set_success(success);
+  o.set_percent_complete(success ? 1.0 : 0.5);
+  return o;
+}
+
+// An episode of `reached.size()` steps, step k reaching its target when reached[k].
+void Feed(Collector& c, double t, const std::string& ep, const std::vector<bool>& reached, bool success) {
+  std::string why;
+  ASSERT_TRUE(c.OnTask(t, "robot_0", ep, ep, "Put the mug on the table", {}, &why)) << why;
+  for (size_t k = 0; k < reached.size(); ++k) {
+    const std::string id = ep + "_a" + std::to_string(k);
+    ASSERT_TRUE(c.OnAction(t, "robot_0", ep, k, Step(id, "pick(\"mug_1\")"), &why)) << why;
+    ASSERT_TRUE(c.OnResult(t, "robot_0", ep, id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, &why));
+    ASSERT_TRUE(c.OnStepFeedback(t, "robot_0", ep, id, reached[k], "", &why));
+  }
+  ASSERT_TRUE(c.OnTaskFeedback(t, "robot_0", ep, Outcome(success), &why));
+}
+
+TEST(FeedbackTree, AFailedStepIsALeafAndTheRetryFromTheSameStateItsSibling) {
+  Collector c({});
+  // ok, fail, fail, ok, ok: steps 1, 2 and 3 are tried from the state step 0 reached.
+  Feed(c, 0, "ep", {true, false, false, true, true}, true);
+  const auto done = c.TakeFinished(0);
+  ASSERT_EQ(done.size(), 1u);
+  const auto& r = done[0];
+  EXPECT_TRUE(r.complete()) << r.incomplete_reason();
+  ASSERT_EQ(r.steps_size(), 5);
+  const std::vector<int> parents = {-1, 0, 0, 0, 3};
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.steps(k).parent_node_id(), parents[k]) << k;
+  // Task values: positive only on reached steps of a successful task.
+  const std::vector<bool> task_values = {true, false, false, true, true};
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.steps(k).task_value(), task_values[k]) << k;
+}
+
+TEST(FeedbackTree, AFailedTaskLabelsEveryNodeNegative) {
+  Collector c({});
+  Feed(c, 0, "ep", {true, true, false}, false);
+  const auto done = c.TakeFinished(0);
+  ASSERT_EQ(done.size(), 1u);
+  for (const auto& s : done[0].steps()) EXPECT_FALSE(s.task_value());
+  EXPECT_TRUE(done[0].steps(0).step_value());  // the step value is the step's own
+}
+
+TEST(FeedbackTree, EventsInAnyOrderGiveTheSameTree) {
+  Collector in_order({}), shuffled({});
+  Feed(in_order, 0, "ep", {true, false, true}, true);
+  std::string why;
+  // Verdict first, then results before their actions, step values last, steps backwards.
+  ASSERT_TRUE(shuffled.OnTaskFeedback(0, "robot_0", "ep", Outcome(true), &why));
+  const std::vector<bool> reached = {true, false, true};
+  for (int k = 2; k >= 0; --k) {
+    const std::string id = "ep_a" + std::to_string(k);
+    ASSERT_TRUE(shuffled.OnResult(0, "robot_0", "ep", id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, &why));
+    ASSERT_TRUE(shuffled.OnAction(0, "robot_0", "ep", k, Step(id, "pick(\"mug_1\")"), &why));
+  }
+  EXPECT_TRUE(shuffled.TakeFinished(0).empty());  // no step values and no task yet
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(shuffled.OnStepFeedback(0, "robot_0", "ep", "ep_a" + std::to_string(k), reached[k], "", &why));
+  ASSERT_TRUE(shuffled.OnTask(0, "robot_0", "ep", "ep", "Put the mug on the table", {}, &why));
+  const auto a = in_order.TakeFinished(0), b = shuffled.TakeFinished(0);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  ASSERT_EQ(a[0].steps_size(), b[0].steps_size());
+  for (int k = 0; k < a[0].steps_size(); ++k) {
+    EXPECT_EQ(a[0].steps(k).action_id(), b[0].steps(k).action_id());
+    EXPECT_EQ(a[0].steps(k).parent_node_id(), b[0].steps(k).parent_node_id());
+    EXPECT_EQ(a[0].steps(k).task_value(), b[0].steps(k).task_value());
+  }
+}
+
+TEST(FeedbackCollector, AMissingStepValueWaitsForTheGraceThenStoresIncompleteSayingWhat) {
+  Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/100.0});
+  std::string why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
+  ASSERT_TRUE(c.OnAction(0, "robot_0", "ep", 0, Step("a0", "done()"), &why));
+  ASSERT_TRUE(c.OnResult(0, "robot_0", "ep", "a0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(c.OnTaskFeedback(1, "robot_0", "ep", Outcome(true), &why));
+  EXPECT_TRUE(c.TakeFinished(5.9).empty());
+  const auto done = c.TakeFinished(6.0);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_FALSE(done[0].complete());
+  EXPECT_EQ(done[0].incomplete_reason(), "no step feedback for a0");
+  EXPECT_EQ(c.in_flight(), 0u);
+}
+
+TEST(FeedbackCollector, AnEpisodeWithoutAVerdictGoesStale) {
+  Collector c({5.0, /*stale_after_s=*/60.0});
+  std::string why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
+  EXPECT_TRUE(c.TakeFinished(59).empty());
+  const auto done = c.TakeFinished(60);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_FALSE(done[0].complete());
+  EXPECT_NE(done[0].incomplete_reason().find("no task feedback"), std::string::npos) << done[0].incomplete_reason();
+}
+
+TEST(FeedbackCollector, RefusesAnotherRobotsEventsAndTooManyEpisodesOrSteps) {
+  Collector c({5.0, 60.0, /*max_in_flight=*/2, /*max_steps=*/2});
+  std::string why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "a", "a", "x", {}, &why));
+  EXPECT_FALSE(c.OnTask(0, "robot_1", "a", "a", "x", {}, &why));
+  EXPECT_NE(why.find("belongs to robot_0"), std::string::npos) << why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "b", "b", "x", {}, &why));
+  EXPECT_FALSE(c.OnTask(0, "robot_0", "c", "c", "x", {}, &why));
+  EXPECT_NE(why.find("max_in_flight=2"), std::string::npos) << why;
+  ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 0, Step("a0", "done()"), &why));
+  ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 1, Step("a1", "done()"), &why));
+  EXPECT_FALSE(c.OnAction(0, "robot_0", "a", 2, Step("a2", "done()"), &why));
+  EXPECT_FALSE(c.OnResult(0, "robot_0", "a", "", true, 1, "", 0, 1, &why));  // no action id
+}
+
+TEST(FeedbackCollector, AResumedEpisodeCompletesAndCountsTheRestart) {
+  Collector before({});
+  std::string why;
+  ASSERT_TRUE(before.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
+  ASSERT_TRUE(before.OnAction(0, "robot_0", "ep", 0, Step("a0", "done()"), &why));
+  records::EpisodeRecord journal = *before.InFlight("ep");
+  Collector after({});
+  after.Resume(journal, 100);
+  ASSERT_TRUE(after.OnResult(101, "robot_0", "ep", "a0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(after.OnStepFeedback(101, "robot_0", "ep", "a0", true, "", &why));
+  ASSERT_TRUE(after.OnTaskFeedback(101, "robot_0", "ep", Outcome(true), &why));
+  const auto done = after.TakeFinished(101);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_TRUE(done[0].complete());
+  EXPECT_EQ(done[0].restarts(), 1u);
+  EXPECT_EQ(done[0].steps(0).program(), "done()");
+}
+
+records::EpisodeRecord Finished(const std::string& ep, const std::vector<bool>& reached, bool success) {
+  Collector c({});
+  Feed(c, 0, ep, reached, success);
+  auto done = c.TakeFinished(0);
+  return done.at(0);
+}
+
+TEST(FeedbackStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
+  const std::string path = test::TempDir("feedback_store") + "/fb.db";
+  std::string error;
+  auto store = FeedbackStore::Open(path, &error);
+  ASSERT_TRUE(store) << error;
+  const auto r = Finished("ep_1", {true, false, true}, true);
+  ASSERT_TRUE(store->Journal(r, 1, &error)) << error;
+  bool inserted = false;
+  ASSERT_TRUE(store->Commit(r, 2, &inserted, &error)) << error;
+  EXPECT_TRUE(inserted);
+  ASSERT_TRUE(store->Commit(r, 3, &inserted, &error)) << error;
+  EXPECT_FALSE(inserted);  // idempotent by episode_id
+  EXPECT_EQ(store->episode_count(), 1);
+  EXPECT_TRUE(store->Has("ep_1"));
+  std::vector<std::string> bad;
+  EXPECT_TRUE(store->InFlight(&bad).empty());  // the journal entry went with the commit
+  store.reset();
+
+  // What a user's sqlite3 shell sees (a second connection, WAL mode).
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  auto scalar = [&](const char* sql) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &s, nullptr), SQLITE_OK) << sql;
+    std::string v = sqlite3_step(s) == SQLITE_ROW && sqlite3_column_text(s, 0)
+                        ? reinterpret_cast<const char*>(sqlite3_column_text(s, 0)) : "";
+    sqlite3_finalize(s);
+    return v;
+  };
+  EXPECT_EQ(scalar("PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(scalar("SELECT success || ',' || steps || ',' || failed_steps FROM episodes WHERE episode_id='ep_1'"), "1,3,1");
+  EXPECT_EQ(scalar("SELECT COUNT(*) FROM steps WHERE episode_id='ep_1' AND parent_node_id=0"), "2");
+  EXPECT_EQ(scalar("SELECT skill FROM steps WHERE node_id=1"), "pick");
+  sqlite3_close(db);
+
+  store = FeedbackStore::Open(path, &error);
+  ASSERT_TRUE(store) << error;
+  int n = 0;
+  ASSERT_TRUE(store->ForEachEpisode([&](const records::EpisodeRecord& e) {
+    EXPECT_EQ(e.steps_size(), 3);
+    return ++n > 0;
+  }, &error)) << error;
+  EXPECT_EQ(n, 1);
+}
+
+TEST(FeedbackStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
+  const std::string path = test::TempDir("feedback_journal") + "/fb.db";
+  std::string error;
+  {
+    auto store = FeedbackStore::Open(path, &error);
+    ASSERT_TRUE(store) << error;
+    auto r = Finished("ep_2", {true}, true);
+    r.clear_outcome();
+    ASSERT_TRUE(store->Journal(r, 1, &error));
+    r.add_steps()->set_action_id("a_late");
+    ASSERT_TRUE(store->Journal(r, 2, &error));  // replaces, not appends
+  }
+  auto store = FeedbackStore::Open(path, &error);
+  ASSERT_TRUE(store) << error;
+  std::vector<std::string> bad;
+  const auto in_flight = store->InFlight(&bad);
+  ASSERT_EQ(in_flight.size(), 1u);
+  EXPECT_TRUE(bad.empty());
+  EXPECT_EQ(in_flight[0].steps_size(), 2);
+  EXPECT_FALSE(in_flight[0].has_outcome());
+}
+
+TEST(FeedbackStore, RefusesADatabaseOfAnotherSchemaOrAnUnwritablePath) {
+  const std::string dir = test::TempDir("feedback_schema");
+  std::string error;
+  { ASSERT_TRUE(FeedbackStore::Open(dir + "/fb.db", &error)) << error; }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir + "/fb.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value='99' WHERE key='schema_version'", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_FALSE(FeedbackStore::Open(dir + "/fb.db", &error));
+  EXPECT_NE(error.find("schema version 99"), std::string::npos) << error;
+  EXPECT_FALSE(FeedbackStore::Open(dir + "/no/such/dir/fb.db", &error));
+  EXPECT_NE(error.find("no/such/dir/fb.db"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace mnemo::feedback

@@ -1,0 +1,220 @@
+// The feedback process, killed with SIGKILL in the middle of a stream of episodes and restarted
+// on the same database: every completed episode is stored exactly once, the one in flight at the
+// kill is picked up from the journal, and a replayed stream stores nothing twice.
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "core/inbox.h"
+#include "dds/endpoint.h"
+#include "dds/topics.h"
+#include "dds_test_support.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+using namespace dds::topics;
+
+// The judge's and the planner's side of episodes, written from this process.
+struct Streams {
+  std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks;
+  std::unique_ptr<dds::Writer<msg::ActionPubSubType>> actions;
+  std::unique_ptr<dds::Writer<msg::ActionResultPubSubType>> results;
+  std::unique_ptr<dds::Writer<msg::StepFeedbackPubSubType>> steps;
+  std::unique_ptr<dds::Writer<msg::TaskFeedbackPubSubType>> verdicts;
+
+  std::vector<dds::WriterBase*> all() { return {tasks.get(), actions.get(), results.get(), steps.get(), verdicts.get()}; }
+  // After a crash: the dead reader is dropped once its lease ran out.
+  bool Unmatched() {
+    for (auto* w : all())
+      if (!w->WaitForMatchedAtMost(0, 20s)) return false;
+    return true;
+  }
+  bool Matched() {
+    for (auto* w : all())
+      if (!w->WaitForMatched(1, 20s)) return false;
+    return true;
+  }
+  // Written and acknowledged by the reader: from here on the sample is the collector's.
+  template <class W, class M>
+  static void Send(W& w, const M& m) {
+    ASSERT_TRUE(w->Write(m));
+    ASSERT_TRUE(w->WaitForAcknowledgments(10s));
+  }
+};
+
+constexpr int kSteps = 3;
+
+// Event `k` of episode `ep` (0: task, 1..3*kSteps: action/result/step value, last: verdict).
+void SendEvent(Streams& s, const std::string& ep, int k) {
+  const int n_events = 2 + 3 * kSteps;
+  ASSERT_LT(k, n_events);
+  if (k == 0) {
+    msg::Task t;
+    t.robot_id("robot_0");
+    t.episode_id(ep);
+    t.task_id(ep);
+    t.instruction("Put the mug on the table");
+    msg::GoalPredicate g;
+    g.predicate("on");
+    g.subject("Mug");
+    g.target("DiningTable");
+    t.goals().push_back(g);
+    Streams::Send(s.tasks, t);
+    return;
+  }
+  if (k == n_events - 1) {
+    msg::TaskFeedback f;
+    f.robot_id("robot_0");
+    f.episode_id(ep);
+    f.task_id(ep);
+    f.success(true);
+    f.percent_complete(1.0);
+    Streams::Send(s.verdicts, f);
+    return;
+  }
+  const int step = (k - 1) / 3;
+  const std::string id = ep + "_a" + std::to_string(step);
+  const bool reached = step != 1;  // the middle step fails: the last one is its sibling
+  switch ((k - 1) % 3) {
+    case 0: {
+      msg::Action a;
+      a.robot_id("robot_0");
+      a.episode_id(ep);
+      a.task_id(ep);
+      a.action_id(id);
+      a.step_index(step);
+      a.program(step == kSteps - 1 ? "done()" : "pick(\"mug_1\")");
+      msg::SkillCall c;
+      c.skill(step == kSteps - 1 ? msg::SKILL_DONE : msg::SKILL_PICK);
+      if (step != kSteps - 1) c.args().push_back("mug_1");
+      a.calls().push_back(c);
+      Streams::Send(s.actions, a);
+      break;
+    }
+    case 1: {
+      msg::ActionResult r;
+      r.robot_id("robot_0");
+      r.episode_id(ep);
+      r.action_id(id);
+      r.success(reached);
+      r.calls_executed(1);
+      r.failure_reason(reached ? "" : "no Mug in view near the commanded position");
+      Streams::Send(s.results, r);
+      break;
+    }
+    default: {
+      msg::StepFeedback f;
+      f.robot_id("robot_0");
+      f.episode_id(ep);
+      f.action_id(id);
+      f.target_reached(reached);
+      Streams::Send(s.steps, f);
+      break;
+    }
+  }
+}
+
+std::map<std::string, std::pair<int, int>> StoredEpisodes(const std::string& path) {
+  std::map<std::string, std::pair<int, int>> out;  // episode -> (rows, restarts)
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, "SELECT episode_id, restarts, complete FROM episodes", -1, &q, nullptr), SQLITE_OK);
+  while (q && sqlite3_step(q) == SQLITE_ROW) {
+    auto& e = out[reinterpret_cast<const char*>(sqlite3_column_text(q, 0))];
+    ++e.first;
+    e.second = sqlite3_column_int(q, 1);
+    EXPECT_EQ(sqlite3_column_int(q, 2), 1) << "stored as incomplete";
+  }
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+  return out;
+}
+
+TEST(FeedbackSystem, SigkillMidStreamLosesNoAcknowledgedEventAndStoresEachEpisodeOnce) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string db = test::TempDir("feedback_sigkill") + "/feedback.db";
+  const std::vector<std::string> argv = {"feedback", "--domain", domain, "--set", "database=" + db,
+                                         "--set", "service.health_period_s=0.2",
+                                         // peers drop the killed process after 1.5 s, not 20 s
+                                         "--set", "service.dds.lease_duration_s=1.5"};
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
+  std::string error;
+  Streams s;
+  s.tasks = dds::Writer<msg::TaskPubSubType>::Create(*p, kTasks, &error);
+  s.actions = dds::Writer<msg::ActionPubSubType>::Create(*p, kActions, &error);
+  s.results = dds::Writer<msg::ActionResultPubSubType>::Create(*p, kActionResults, &error);
+  s.steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(*p, kStepFeedback, &error);
+  s.verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(*p, kTaskFeedback, &error);
+  Inbox<msg::EpisodeRecord> published;
+  Inbox<msg::Health> health;
+  auto records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
+      *p, kEpisodeRecords, [&](const msg::EpisodeRecord& r) { published.Push(r); }, &error);
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(
+      *p, kHealth, [&](const msg::Health& h) { if (h.service() == "feedback") health.Push(h); }, &error);
+  ASSERT_TRUE(s.tasks && s.actions && s.results && s.steps && s.verdicts && records && health_reader) << error;
+
+  auto feedback = test::StartReady(argv);
+  ASSERT_TRUE(feedback);
+  ASSERT_TRUE(s.Matched());
+  ASSERT_TRUE(records->WaitForMatched(1, 20s));
+
+  constexpr int kEpisodes = 8;
+  constexpr int kKillEpisode = 4, kKillAfterEvent = 4;  // mid-episode: step 1's action is in
+  const int n_events = 2 + 3 * kSteps;
+  for (int e = 0; e < kEpisodes; ++e) {
+    const std::string ep = "ep_" + std::to_string(e);
+    for (int k = 0; k < n_events; ++k) {
+      SendEvent(s, ep, k);
+      if (e == kKillEpisode && k == kKillAfterEvent) {
+        feedback->Signal(SIGKILL);
+        feedback->Wait(10s);
+        ASSERT_TRUE(s.Unmatched());
+        feedback = test::StartReady(argv);
+        ASSERT_TRUE(feedback);
+        ASSERT_TRUE(s.Matched());
+      }
+    }
+  }
+  ASSERT_TRUE(records->WaitForMatched(1, 20s));
+  // Every episode stored: the ones of the first process and of the second (records are events:
+  // the ones published before the kill may or may not have reached us first, so the database
+  // is the judge).
+  ASSERT_TRUE(published.WaitFor([](const msg::EpisodeRecord& r) { return r.episode_id() == "ep_7"; }, 30s));
+
+  // A duplicated stream: episode 2 again, whole. Nothing new is stored; the events are counted.
+  for (int k = 0; k < n_events; ++k) SendEvent(s, "ep_2", k);
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) {
+    for (const auto& c : h.counters())
+      if (c.name() == "events_of_stored_episodes" && c.value() >= n_events - 1) return true;
+    return false;
+  }, 20s));
+
+  const auto stored = StoredEpisodes(db);
+  EXPECT_EQ(stored.size(), static_cast<size_t>(kEpisodes));
+  for (int e = 0; e < kEpisodes; ++e) {
+    const auto it = stored.find("ep_" + std::to_string(e));
+    ASSERT_NE(it, stored.end()) << "ep_" << e << " not stored";
+    EXPECT_EQ(it->second.first, 1) << "ep_" << e;
+    EXPECT_EQ(it->second.second, e == kKillEpisode ? 1 : 0) << "ep_" << e << " restarts";
+  }
+  const auto ep4 = published.WaitFor([](const msg::EpisodeRecord& r) { return r.episode_id() == "ep_4"; }, 5s);
+  ASSERT_TRUE(ep4);
+  ASSERT_EQ(ep4->nodes().size(), static_cast<size_t>(kSteps));
+  EXPECT_EQ(ep4->nodes()[2].parent_node_id(), 0);  // the failed step 1 and the retry are siblings
+  EXPECT_FALSE(ep4->nodes()[1].step_value());
+  EXPECT_EQ(feedback->Stop(), 0);
+}
+
+}  // namespace
+}  // namespace mnemo
