@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.22)
 project(mnemo VERSION 0.1.0 LANGUAGES CXX)
 
-# C++17: fastddsgen's -typeobject output does not build as C++20.
+# C++17: the baseline of Debian 12's toolchain and of fastddsgen 2.3's generated code.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

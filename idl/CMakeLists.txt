@@ -8,23 +8,28 @@ set(idl_sources)
 set(idl_outputs)
 foreach(name IN LISTS MNEMO_IDL_FILES)
   list(APPEND idl_sources ${MNEMO_IDL_DIR}/${name}.idl)
-  foreach(suffix .cxx PubSubTypes.cxx TypeObject.cxx)
+  foreach(suffix .cxx PubSubTypes.cxx)
     list(APPEND idl_outputs ${MNEMO_IDL_OUT}/${name}${suffix})
   endforeach()
 endforeach()
 
-# -cs: case-sensitive IDL (`Pose pose;`). -typeobject: types carry TypeObject information so
-# generic DDS tools can introspect them. One run for all files: each depends on common.idl.
+# -cs: case-sensitive IDL (`Pose pose;`). No -typeobject, on purpose: Fast DDS 2.9 then sends
+# TypeObject/TypeInformation in discovery, which makes Cyclone DDS 0.10 drop every mnemo endpoint
+# and crashes Fast DDS participants that lack the types (the stock discovery server included,
+# Fast-DDS#3296); and its generated constructors re-register every type on each construction,
+# unsynchronised: two threads building messages at once corrupted the heap (measured: "free():
+# invalid pointer" in TypeObjectFactory from a reader thread copying an EpisodeRecord). One
+# run for all files: each depends on common.idl.
 add_custom_command(
   OUTPUT ${idl_outputs}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${MNEMO_IDL_OUT}
-  COMMAND ${MNEMO_FASTDDSGEN} -cs -typeobject -replace -d ${MNEMO_IDL_OUT} -I ${MNEMO_IDL_DIR} ${idl_sources}
+  COMMAND ${MNEMO_FASTDDSGEN} -cs -replace -d ${MNEMO_IDL_OUT} -I ${MNEMO_IDL_DIR} ${idl_sources}
           > ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen.log
   DEPENDS ${idl_sources}
   COMMENT "fastddsgen: generating mnemo::msg types"
   VERBATIM)
 
-add_library(mnemo_msgs ${idl_outputs} register_types.cc)
+add_library(mnemo_msgs ${idl_outputs})
 add_library(mnemo::msgs ALIAS mnemo_msgs)
 # Users include "mnemo/msg/sensor.h"; the generated files include each other as "common.h".
 target_include_directories(mnemo_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated ${MNEMO_IDL_OUT}

@@ -10,7 +10,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
-#include "register_types.h"
 
 #ifndef MNEMO_SOURCE_PROFILES
 #define MNEMO_SOURCE_PROFILES ""
@@ -61,7 +60,6 @@ std::string DefaultProfilesFile() {
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {
-  msg::RegisterAllTypeObjects();
   std::unique_ptr<Participant> p(new Participant(options));
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos = factory->get_default_participant_qos();

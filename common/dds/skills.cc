@@ -25,4 +25,14 @@ bool ParseSkill(const std::string& name, msg::Skill* out) {
   return false;
 }
 
+std::string RoomTypeName(msg::RoomType t) {
+  switch (t) {
+    case msg::ROOM_KITCHEN: return "kitchen";
+    case msg::ROOM_LIVING_ROOM: return "living_room";
+    case msg::ROOM_BEDROOM: return "bedroom";
+    case msg::ROOM_BATHROOM: return "bathroom";
+    default: return "room";
+  }
+}
+
 }  // namespace mnemo::dds

@@ -1,10 +1,12 @@
 #pragma once
-// The skill vocabulary of mnemo/planner/actions (msg::Skill) and its text names, in one place:
+// The skill vocabulary of mnemo/planner/actions (msg::Skill) and its text names, in one place
+// (and the room types' names, which learned models key on):
 // the planner writes calls by name, the memory reads what a call implies by name, camera_source
 // maps them onto the world's skills by name.
 #include <string>
 
 #include "mnemo/msg/planning.h"
+#include "mnemo/msg/world.h"
 
 namespace mnemo::dds {
 
@@ -13,5 +15,9 @@ namespace mnemo::dds {
 const char* SkillName(msg::Skill skill);
 /// The inverse; false for an unknown name.
 bool ParseSkill(const std::string& name, msg::Skill* out);
+
+/// The room type's name as likelihood models key it: "kitchen", "living_room", "bedroom",
+/// "bathroom"; "room" for any other value.
+std::string RoomTypeName(msg::RoomType type);
 
 }  // namespace mnemo::dds

@@ -197,6 +197,13 @@ std::string Check(const msg::StepFeedback& m) {
   return CheckText(m.reason(), Limits::kMaxText, "reason");
 }
 
+std::string Check(const msg::EpisodeRecord& m) {
+  MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), true));
+  if (m.nodes().size() > 100000) return "nodes more than 100000";
+  if (m.record().size() > Limits::kMaxPayload) return "record larger than 16 MB";
+  return "";
+}
+
 std::string Check(const msg::TaskFeedback& m) {
   MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), false));
   MNEMO_TRY(CheckId(m.task_id(), "task_id", false));

@@ -45,6 +45,7 @@ std::string Check(const msg::EpisodeAssignment& m);
 std::string Check(const msg::PolicyUpdate& m);
 std::string Check(const msg::StepFeedback& m);
 std::string Check(const msg::TaskFeedback& m);
+std::string Check(const msg::EpisodeRecord& m);
 
 /// Pieces, for callers with their own messages.
 std::string CheckPose(const msg::Pose& p, const char* field);

@@ -132,6 +132,28 @@ bool Collector::OnStepFeedback(double now, const std::string& robot, const std::
   return true;
 }
 
+bool Collector::OnStaticMap(double now, const std::string& robot, const std::string& episode,
+                            const std::vector<records::FurnitureRecord>& furniture, std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  e->record.clear_furniture();
+  for (const auto& f : furniture) *e->record.add_furniture() = f;
+  return true;
+}
+
+bool Collector::OnMemoryAfter(double now, const std::string& robot, const std::string& episode,
+                              const std::string& action_id, const std::vector<records::Sighting>& sightings,
+                              std::string* why) {
+  Entry* e = EntryFor(now, robot, episode, why);
+  if (!e) return false;
+  records::StepRecord* s = StepFor(*e, action_id, why);
+  if (!s) return false;
+  if (s->has_memory_after()) return true;
+  s->set_has_memory_after(true);
+  for (const auto& x : sightings) *s->add_memory_after() = x;
+  return true;
+}
+
 bool Collector::OnTaskFeedback(double now, const std::string& robot, const std::string& episode,
                                const records::OutcomeRecord& o, std::string* why) {
   Entry* e = EntryFor(now, robot, episode, why);

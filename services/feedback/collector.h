@@ -49,6 +49,14 @@ class Collector {
                 uint32_t sim_steps, std::string* why);
   bool OnStepFeedback(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
                       bool reached, const std::string& reason, std::string* why);
+  /// The episode's furniture (from its static map); replaces what was there.
+  bool OnStaticMap(double now, const std::string& robot, const std::string& episode,
+                   const std::vector<records::FurnitureRecord>& furniture, std::string* why);
+  /// The memory's state once it included `action_id`'s result; only the first such state per
+  /// step is kept (later ones already include the next step's frames). False with `why` only
+  /// when refused; a state for a step not seen yet creates it, like a result would.
+  bool OnMemoryAfter(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
+                     const std::vector<records::Sighting>& sightings, std::string* why);
   bool OnTaskFeedback(double now, const std::string& robot, const std::string& episode, const records::OutcomeRecord& o,
                       std::string* why);
 

@@ -111,6 +111,9 @@ msg::EpisodeRecord ToMsg(const records::EpisodeRecord& r) {
   o.rearrangements(r.outcome().rearrangements());
   o.extraneous_actions(r.outcome().extraneous_actions());
   o.travel_m(r.outcome().travel_m());
+  std::string bytes;
+  r.SerializeToString(&bytes);
+  m.record(std::vector<uint8_t>(bytes.begin(), bytes.end()));
   return m;
 }
 
@@ -202,7 +205,47 @@ bool FeedbackNode::Init(std::string* error) {
       return collector_.OnTaskFeedback(now, f.robot_id(), f.episode_id(), o, why);
     });
   }, error);
-  return tasks_ && assignments_ && actions_ && results_ && step_feedback_ && task_feedback_;
+  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m) {
+    std::map<std::string, std::string> room_type;
+    for (const auto& r : m.rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
+    std::vector<records::FurnitureRecord> furniture;
+    for (const auto& f : m.furniture()) {
+      records::FurnitureRecord fr;
+      fr.set_id(f.id());
+      fr.set_type(f.type());
+      fr.set_room_id(f.room_id());
+      fr.set_room_type(room_type.count(f.room_id()) ? room_type[f.room_id()] : "room");
+      furniture.push_back(fr);
+    }
+    OnEvent("static map", m.robot_id(), m.episode_id(), [&](double now, std::string* why) {
+      return collector_.OnStaticMap(now, m.robot_id(), m.episode_id(), furniture, why);
+    });
+  }, error);
+  memory_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState, [this](const msg::MemoryState& m) {
+    // The memory publishes a state per frame too; only the first one that includes a new step's
+    // result is the step's "memory after".
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (m.last_action_id().empty() || memory_step_[m.robot_id()] == m.last_action_id()) return;
+      memory_step_[m.robot_id()] = m.last_action_id();
+    }
+    std::vector<records::Sighting> seen;
+    for (const auto& e : m.entities()) {
+      if (e.is_static()) continue;
+      for (const auto& rel : e.relations()) {
+        records::Sighting x;
+        x.set_category(e.category());
+        x.set_relation(rel.predicate());
+        x.set_target(rel.target());
+        x.set_observations(e.observations());
+        seen.push_back(x);
+      }
+    }
+    OnEvent("memory state", m.robot_id(), m.episode_id(), [&](double now, std::string* why) {
+      return collector_.OnMemoryAfter(now, m.robot_id(), m.episode_id(), m.last_action_id(), seen, why);
+    });
+  }, error);
+  return tasks_ && assignments_ && actions_ && results_ && step_feedback_ && task_feedback_ && maps_ && memory_;
 }
 
 template <class F>

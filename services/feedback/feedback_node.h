@@ -7,6 +7,7 @@
 // Threads: every reader callback takes one lock, updates the collector and journals the episode
 // to SQLite before it returns, so an event Fast DDS has handed over survives a SIGKILL right
 // after. The main thread stores episodes whose verdict grace or staleness ran out.
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -16,6 +17,8 @@
 #include "feedback_store.h"
 #include "mnemo/config/feedback.pb.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "service/service_runtime.h"
@@ -54,6 +57,9 @@ class FeedbackNode {
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::StepFeedbackPubSubType>> step_feedback_;
   std::unique_ptr<dds::Reader<msg::TaskFeedbackPubSubType>> task_feedback_;
+  std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
+  std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
+  std::map<std::string, std::string> memory_step_;  // robot -> last_action_id already attached
 };
 
 }  // namespace mnemo::feedback

@@ -11,20 +11,6 @@
 #include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::planner {
-namespace {
-
-std::string RoomTypeName(msg::RoomType t) {
-  switch (t) {
-    case msg::ROOM_KITCHEN: return "kitchen";
-    case msg::ROOM_LIVING_ROOM: return "living_room";
-    case msg::ROOM_BEDROOM: return "bedroom";
-    case msg::ROOM_BATHROOM: return "bathroom";
-    default: return "room";
-  }
-}
-
-}  // namespace
-
 bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, ConfigError* error) {
   auto fail = [&](const std::string& f, const std::string& why) {
     *error = loader.ErrorAt(c, f, why);
@@ -181,7 +167,7 @@ bool PlannerNode::BuildMap(Tenant& t) {
     for (uint32_t j = 0; j < g.width(); ++j) grid.Set(i, j, g.cells()[i * g.width() + j] != 0);
   }
   std::map<std::string, std::string> room_type;
-  for (const auto& r : m.rooms()) room_type[r.id()] = RoomTypeName(r.type());
+  for (const auto& r : m.rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
   std::vector<planning::ReceptacleInfo> rec;
   for (const auto& f : m.furniture()) {
     const Eigen::Vector3d c = dds::FromMsg(f.center()), s = dds::FromMsg(f.size());

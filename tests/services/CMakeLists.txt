@@ -25,3 +25,6 @@ mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
   SOURCES feedback/feedback_system_test.cc
   LIBS mnemo::dds mnemo::feedback_core SQLite::SQLite3)
 add_dependencies(feedback_system_test feedback)
+mnemo_add_test(NAME trainer_test LABELS unit
+  SOURCES trainer/trainer_test.cc
+  LIBS mnemo::trainer_core)

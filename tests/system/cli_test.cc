@@ -236,6 +236,22 @@ TEST(Cli, RunStoresEveryEpisodeInTheFeedbackDatabase) {
   sqlite3_close(h);
 }
 
+// mnemo run --learn: the trainer fits likelihoods from the run's own stored episodes and the
+// planner takes each new version up from its next episode.
+TEST(Cli, RunWithLearnPlansLaterEpisodesWithTheTrainersVersions) {
+  const auto j = RunJson({"--seeds", "0-2", "--learn"});
+  ASSERT_TRUE(j.is_object());
+  ASSERT_EQ(j["episodes"].size(), 3u);
+  EXPECT_EQ(j["episodes"][0]["policy_version"], 0);  // nothing learned before the first episode
+  uint32_t last = 0;
+  for (const auto& e : j["episodes"]) {
+    EXPECT_GE(e["policy_version"].get<uint32_t>(), last) << e.dump();  // versions only move forward
+    last = e["policy_version"].get<uint32_t>();
+    EXPECT_TRUE(e["feedback_record"].is_object()) << e.dump();
+  }
+  EXPECT_GE(last, 1u) << "the planner never used a learned version";
+}
+
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});

@@ -28,6 +28,8 @@ struct Options {
   std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner)
   std::string strategy = "lsp";
   std::string db = "mnemo-feedback.db";  // the feedback service's SQLite file; "" runs none
+  bool learn = false;                    // --learn: the trainer, and the planner on its models
+  int round_episodes = 1;
 };
 
 std::string Hex(uint64_t h) {
@@ -80,8 +82,8 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
     if (!world::GenerateTask(home, kind, rng, &task)) continue;
     const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_task");
-    std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1), static_cast<unsigned long long>(total),
-                 task.instruction.c_str());
+    std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1),
+                 static_cast<unsigned long long>(total), task.instruction.c_str());
     const auto r = stack.RunTask(seed, episode, task, [](const StepLine& l) {
       std::fprintf(stderr, "  step %-3u %-64s %s%s\n", l.index, l.program.c_str(), l.success ? "ok" : "FAILED: ",
                    l.success ? "" : l.failure_reason.c_str());
@@ -97,9 +99,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     cycles += fb.planning_cycles();
     rearr += fb.rearrangements();
     extra += fb.extraneous_actions();
-    std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s)\n",
+    std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s; policy version %u)\n",
                  fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
-                 r.planner_belief.c_str());
+                 r.planner_belief.c_str(), r.policy_version);
     nlohmann::json stored = nullptr;
     if (r.stored) {
       size_t failed = 0;
@@ -112,12 +114,14 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"percent_complete", fb.percent_complete()}, {"sim_steps", fb.sim_steps()},
                         {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
                         {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
-                        {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"seconds", r.seconds}});
+                        {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
+                        {"seconds", r.seconds}});
   }
   const double n = static_cast<double>(success.size());
   nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
                         {"detector", o.detector},
-                        {"likelihood", "uniform (no trained model is given to mnemo run)"},
+                        {"likelihood", o.learn ? "learned: the trainer's versions, fitted from this run's own episodes"
+                                               : "uniform (--learn runs the trainer)"},
                         {"feedback_db", o.db.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.db)},
                         {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
                                     {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
@@ -221,6 +225,12 @@ int Run(const Options& o) {
   so.strategy = o.strategy;
   so.log_level = o.log_level;
   if (o.mode == "tasks") so.feedback_db = o.db;  // an exploration tour has no task to judge
+  so.learn = o.learn && o.mode == "tasks";
+  so.round_episodes = o.round_episodes;
+  if (so.learn && so.feedback_db.empty()) {
+    std::fprintf(stderr, "mnemo run: --learn needs the feedback service (a --db)\n");
+    return 2;
+  }
   std::string error;
   auto stack = Stack::Start(so, &error);
   if (!stack) {
@@ -256,6 +266,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
   cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service")
       ->capture_default_str();
+  cmd->add_flag("--learn", o->learn, "run the trainer: the planner uses likelihoods learned from this run's episodes");
+  cmd->add_option("--round-episodes", o->round_episodes, "with --learn: episodes per fitting round")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->callback([o, exit_code] {
     if (o->gt_detector) o->detector = "gt";
     *exit_code = Run(*o);

@@ -81,9 +81,14 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
                        error)) {
     return nullptr;
   }
+  if (options.planner && options.learn && !s->StartService("trainer", {"--set", "round_episodes=" + std::to_string(options.round_episodes)}, error)) {
+    return nullptr;
+  }
   if (options.planner) {
     std::vector<std::string> args = {"--set", "strategy=" + options.strategy};
-    if (!options.likelihood_file.empty()) {
+    if (options.learn) {
+      args.insert(args.end(), {"--set", "likelihood=learned"});  // from the trainer's policy updates
+    } else if (!options.likelihood_file.empty()) {
       args.insert(args.end(), {"--set", "likelihood=learned", "--set", "likelihood_file=" + options.likelihood_file});
     }
     if (!s->StartService("planner", args, error)) return nullptr;
@@ -125,7 +130,10 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   }, error);
   s->action_reader_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [=](const msg::Action& a) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(a) && self->ep_.programs.size() < 10000) self->ep_.programs[a.action_id()] = a.program();
+    if (mine(a) && self->ep_.programs.size() < 10000) {
+      self->ep_.programs[a.action_id()] = a.program();
+      self->ep_.policy_version = std::max(self->ep_.policy_version, a.policy_version());
+    }
   }, error);
   s->results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [=](const msg::ActionResult& r) {
     std::lock_guard<std::mutex> lock(self->mutex_);
@@ -318,6 +326,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.final_truth = ep_.truth;
   out.final_memory = ep_.memory;
   out.stored = ep_.stored;
+  out.policy_version = ep_.policy_version;
   return out;
 }
 

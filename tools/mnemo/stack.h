@@ -44,6 +44,9 @@ struct StackOptions {
   bool echo_services = true;       ///< services' log lines on stderr, prefixed
   /// The feedback service's SQLite database; "" runs no feedback service.
   std::string feedback_db;
+  /// Runs the trainer too, and the planner on its published likelihoods (needs feedback_db).
+  bool learn = false;
+  int round_episodes = 1;          ///< the trainer refits after this many episodes
   std::chrono::seconds episode_timeout{180};
 };
 
@@ -71,6 +74,7 @@ struct EpisodeResult {
   std::optional<msg::MemoryState> final_memory;  ///< the memory's newest state
   /// The feedback service's stored record of the episode (with a feedback service).
   std::optional<msg::EpisodeRecord> stored;
+  uint32_t policy_version = 0;    ///< the newest policy version the planner's steps carried
 };
 
 class Stack {
@@ -116,6 +120,7 @@ class Stack {
     std::optional<msg::TaskFeedback> outcome;
     std::optional<msg::TaskStatus> status;
     std::optional<msg::EpisodeRecord> stored;
+    uint32_t policy_version = 0;
     std::map<std::string, std::string> programs;   // action_id -> program text
     std::map<std::string, msg::ActionResult> results;
     std::map<std::string, bool> target_reached;

@@ -148,6 +148,24 @@ TEST(FeedbackCollector, AResumedEpisodeCompletesAndCountsTheRestart) {
   EXPECT_EQ(done[0].steps(0).program(), "done()");
 }
 
+TEST(FeedbackCollector, TheMemoryAfterAStepIsTheFirstStateThatIncludesIt) {
+  Collector c({});
+  std::string why;
+  records::Sighting mug;
+  mug.set_category("Mug");
+  mug.set_relation("on");
+  mug.set_target("counter_top_1");
+  records::Sighting bowl = mug;
+  bowl.set_category("Bowl");
+  ASSERT_TRUE(c.OnMemoryAfter(0, "robot_0", "ep", "a0", {mug}, &why)) << why;
+  ASSERT_TRUE(c.OnMemoryAfter(0, "robot_0", "ep", "a0", {mug, bowl}, &why));  // a later frame's state: ignored
+  const auto* r = c.InFlight("ep");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->steps_size(), 1);
+  ASSERT_EQ(r->steps(0).memory_after_size(), 1);
+  EXPECT_EQ(r->steps(0).memory_after(0).category(), "Mug");
+}
+
 records::EpisodeRecord Finished(const std::string& ep, const std::vector<bool>& reached, bool success) {
   Collector c({});
   Feed(c, 0, ep, reached, success);

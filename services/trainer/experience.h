@@ -1,0 +1,21 @@
+#pragma once
+// Likelihoods P_S learned from the robot's own experience: what its searches and views revealed,
+// as the feedback collector recorded it (the memory after each step), never the simulator's
+// truth. A step that navigated to a piece of furniture and got there is a search of it: every
+// object category the memory then believed on or in it counts as found there, and every object
+// type the task was looking for that it did not hold counts as not found.
+#include "mnemo/records/episode.pb.h"
+#include "planning/likelihood.h"
+
+namespace mnemo::trainer {
+
+struct ExperienceCounts {
+  int searches = 0;   ///< furniture visits read
+  int found = 0;      ///< (furniture, category) found observations
+  int not_found = 0;  ///< (furniture, goal type) not-found observations
+};
+
+/// Adds `record`'s searches to `model`.
+ExperienceCounts LearnFromRecord(const records::EpisodeRecord& record, planning::LearnedLikelihood* model);
+
+}  // namespace mnemo::trainer

@@ -1,0 +1,148 @@
+// The trainer's core: DDAFT's sampler and the likelihoods learned from recorded experience.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ddaft.h"
+#include "experience.h"
+
+namespace mnemo::trainer {
+namespace {
+
+std::vector<EpisodeSpec> Specs(size_t n) {
+  std::vector<EpisodeSpec> out;
+  for (size_t i = 0; i < n; ++i) out.push_back({i, 0});
+  return out;
+}
+
+TEST(Ddaft, ProbabilitiesAreTheSoftmaxOfFailureRatesOverTheTemperature) {
+  EpisodePool pool(Specs(3), {Sampling::kDdaft, 0.5});
+  // Episode 0: never tried (f = 1). Episode 1: 1 of 2 (f = 0.5). Episode 2: 3 of 4 (f = 0.25).
+  pool.Record(1, true);
+  pool.Record(1, false);
+  for (bool s : {true, true, true, false}) pool.Record(2, s);
+  EXPECT_DOUBLE_EQ(pool.FailureRate(0), 1.0);
+  EXPECT_DOUBLE_EQ(pool.FailureRate(1), 0.5);
+  EXPECT_DOUBLE_EQ(pool.FailureRate(2), 0.25);
+  const double z = std::exp(1.0 / 0.5) + std::exp(0.5 / 0.5) + std::exp(0.25 / 0.5);
+  const auto p = pool.Probabilities();
+  EXPECT_NEAR(p[0], std::exp(2.0) / z, 1e-12);
+  EXPECT_NEAR(p[1], std::exp(1.0) / z, 1e-12);
+  EXPECT_NEAR(p[2], std::exp(0.5) / z, 1e-12);
+}
+
+TEST(Ddaft, AnEpisodeTriedButNeverSolvedRanksWithTheUntried) {
+  EpisodePool pool(Specs(3), {Sampling::kDdaft, 0.2});
+  for (int k = 0; k < 5; ++k) pool.Record(0, false);  // tried 5 times, never solved
+  pool.Record(1, true);                                // solved at once
+  const auto p = pool.Probabilities();
+  EXPECT_DOUBLE_EQ(p[0], p[2]);  // episode 2 never tried: both f = 1
+  EXPECT_GT(p[0], 100 * p[1]);
+}
+
+TEST(Ddaft, TemperatureMovesBetweenUniformAndTheWorstEpisode) {
+  for (double tau : {1e3, 1e-3}) {
+    EpisodePool pool(Specs(4), {Sampling::kDdaft, tau});
+    for (size_t i = 1; i < 4; ++i) pool.Record(i, true);  // only episode 0 lacks a success
+    const auto p = pool.Probabilities();
+    if (tau > 1) {
+      for (double x : p) EXPECT_NEAR(x, 0.25, 1e-3);
+    } else {
+      EXPECT_NEAR(p[0], 1.0, 1e-9);
+    }
+  }
+}
+
+TEST(Ddaft, UniformSamplingIgnoresTheCounts) {
+  EpisodePool pool(Specs(4), {Sampling::kUniform, 0.1});
+  for (int k = 0; k < 9; ++k) pool.Record(2, false);
+  for (double x : pool.Probabilities()) EXPECT_DOUBLE_EQ(x, 0.25);
+}
+
+TEST(Ddaft, WorkersReplayingOneEpisodeAllCount) {
+  EpisodePool pool(Specs(2), {});
+  // Two workers were handed episode 1 in the same round; both results count.
+  pool.Record(1, true);
+  pool.Record(1, false);
+  EXPECT_EQ(pool.attempts(1), 2u);
+  EXPECT_EQ(pool.successes(1), 1u);
+  EXPECT_DOUBLE_EQ(pool.FailureRate(1), 0.5);
+}
+
+TEST(Ddaft, DrawsFollowTheProbabilities) {
+  EpisodePool pool(Specs(3), {Sampling::kDdaft, 0.5});
+  pool.Record(1, true);
+  pool.Record(2, true);
+  pool.Record(2, false);
+  const auto p = pool.Probabilities();
+  std::mt19937_64 rng(7);
+  const auto draws = pool.Sample(40000, &rng);
+  std::vector<double> freq(3, 0);
+  for (size_t i : draws) freq[i] += 1.0 / draws.size();
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(freq[i], p[i], 0.01) << i;
+}
+
+TEST(Ddaft, RefusesANonPositiveTemperature) {
+  EXPECT_THROW(EpisodePool(Specs(2), {Sampling::kDdaft, 0.0}), std::invalid_argument);
+}
+
+// Records of visits to two furniture types, where a mug is on a CounterTop with p = 0.8 and on
+// a Sofa with p = 0.1: what the memory saw after each visit is drawn from those.
+records::EpisodeRecord Visits(int n, std::mt19937_64* rng) {
+  records::EpisodeRecord r;
+  auto* goal = r.add_goals();
+  goal->set_predicate("on");
+  goal->set_subject("Mug");
+  goal->set_target("DiningTable");
+  for (auto [id, type] : {std::pair<const char*, const char*>{"counter_top_1", "CounterTop"}, {"sofa_1", "Sofa"}}) {
+    auto* f = r.add_furniture();
+    f->set_id(id);
+    f->set_type(type);
+    f->set_room_type("kitchen");
+  }
+  std::bernoulli_distribution on_counter(0.8), on_sofa(0.1);
+  for (int k = 0; k < n; ++k) {
+    const bool counter = k % 2 == 0;
+    auto* s = r.add_steps();
+    auto* c = s->add_calls();
+    c->set_skill("navigate");
+    c->add_args(counter ? "counter_top_1" : "sofa_1");
+    s->set_has_result(true);
+    s->set_calls_executed(1);
+    s->set_has_memory_after(true);
+    if (counter ? on_counter(*rng) : on_sofa(*rng)) {
+      auto* x = s->add_memory_after();
+      x->set_category("Mug");
+      x->set_relation("on");
+      x->set_target(counter ? "counter_top_1" : "sofa_1");
+    }
+    auto* other = s->add_memory_after();  // something seen elsewhere is no evidence here
+    other->set_category("Mug");
+    other->set_target("bed_1");
+  }
+  return r;
+}
+
+TEST(Experience, LearnedLikelihoodsRecoverTheRatesTheViewsRevealed) {
+  std::mt19937_64 rng(3);
+  planning::LearnedLikelihood model;
+  const auto n = LearnFromRecord(Visits(2000, &rng), &model);
+  EXPECT_EQ(n.searches, 2000);
+  EXPECT_NEAR(model.P("kitchen", "CounterTop", "Mug"), 0.8, 0.04);
+  EXPECT_NEAR(model.P("kitchen", "Sofa", "Mug"), 0.1, 0.04);
+  EXPECT_EQ(n.found + n.not_found, 2000);
+}
+
+TEST(Experience, OnlyReachedFurnitureWithAMemoryReadCountsAsASearch) {
+  std::mt19937_64 rng(3);
+  auto r = Visits(4, &rng);
+  r.mutable_steps(0)->set_calls_executed(0);           // navigation failed: no view of it
+  r.mutable_steps(1)->set_has_memory_after(false);      // no memory read after it
+  r.mutable_steps(2)->mutable_calls(0)->set_args(0, "mug_3");  // an object, not furniture
+  planning::LearnedLikelihood model;
+  EXPECT_EQ(LearnFromRecord(r, &model).searches, 1);
+}
+
+}  // namespace
+}  // namespace mnemo::trainer
