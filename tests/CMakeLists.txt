@@ -23,9 +23,19 @@ function(mnemo_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} mnemo::test_support GTest::gtest_main mnemo::warnings)
+  # Unit tests that need no DDS build fast under the sanitizers: CI runs them there too.
+  # (One label per test: gtest_discover_tests splits a list of them. `ctest -L unit` matches both.)
+  set(labels ${T_LABELS})
+  if("unit" IN_LIST T_LABELS AND NOT "mnemo::service" IN_LIST T_LIBS AND NOT "mnemo::dds" IN_LIST T_LIBS)
+    add_dependencies(mnemo_unit_tests ${T_NAME})
+    set(labels unit-nodds)
+  endif()
   gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}")
 endfunction()
+# The unit-test binaries that link no DDS (label "unit-nodds"), and nothing else: what
+# `tools/test-debug --unit` builds and runs.
+add_custom_target(mnemo_unit_tests)
 
 mnemo_add_test(NAME core_test LABELS unit
   SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc core/ownership_test.cc
