@@ -47,7 +47,7 @@ find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/delivery_test.cc
   LIBS mnemo::dds mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
-add_dependencies(system_test mnemo camera_source memory planner feedback)
+add_dependencies(system_test mnemo camera_source memory planner feedback trainer)
 
 add_subdirectory(services)
 add_subdirectory(fuzz)

@@ -20,7 +20,7 @@ add_dependencies(planner_system_test planner)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME feedback_test LABELS unit
   SOURCES feedback/collector_test.cc
-  LIBS mnemo::feedback_core SQLite::SQLite3)
+  LIBS mnemo::feedback_core SQLite::SQLite3 nlohmann_json::nlohmann_json)
 mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
   SOURCES feedback/feedback_system_test.cc
   LIBS mnemo::dds mnemo::feedback_core SQLite::SQLite3)

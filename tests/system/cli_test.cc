@@ -252,6 +252,38 @@ TEST(Cli, RunWithLearnPlansLaterEpisodesWithTheTrainersVersions) {
   EXPECT_GE(last, 1u) << "the planner never used a learned version";
 }
 
+// bench train, as small as it goes: both samplers run a round through the five services, the
+// trainer publishes a version learned from it, and the held-out evaluation reports it beside the
+// uniform and privileged-count baselines.
+TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "bench", "train", "--rounds", "1", "--round-episodes", "2",
+            "--train-seeds", "200-201", "--eval-seeds", "300-300"};
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_EQ(p->Wait(std::chrono::seconds(200)).value_or(-1), 0) << Joined(p->Lines());
+  std::string json;
+  bool in = false;
+  for (const auto& l : p->Lines()) {
+    if (l == "{") in = true;
+    if (in) json += l + "\n";
+    if (l == "}") in = false;
+  }
+  const auto j = nlohmann::json::parse(json);
+  EXPECT_EQ(j["held_out_baselines"]["uniform"]["episodes"], 1);
+  EXPECT_EQ(j["held_out_baselines"]["privileged_count"]["episodes"], 1);
+  for (const char* s : {"ddaft", "uniform"}) {
+    ASSERT_EQ(j[s]["rounds"].size(), 1u) << j.dump();
+    const auto& r = j[s]["rounds"][0];
+    EXPECT_EQ(r["rollouts"], 2);
+    EXPECT_GE(r["policy_version"].get<int>(), 1);
+    EXPECT_GT(r["model_counts"].get<int>(), 0) << "nothing learned from two rollouts";
+    EXPECT_EQ(r["held_out"]["episodes"], 1);
+    EXPECT_GT(j[s]["rollouts_per_minute"].get<double>(), 0);
+  }
+}
+
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});

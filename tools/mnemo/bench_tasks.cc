@@ -154,18 +154,12 @@ int Main(const Options& o) {
   if (o.likelihood == "privileged-count") {
     size_t obs = 0;
     const auto lik = TrainFromHomes(tfirst, tlast, &obs);
-    records::LikelihoodModel model;
-    lik.ToProto(&model);
-    std::string text;
-    google::protobuf::TextFormat::PrintToString(model, &text);
-    char path[] = "/tmp/mnemo-bench-tasks-XXXXXX";
-    const int fd = mkstemp(path);
-    if (fd < 0 || write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
-      std::fprintf(stderr, "bench tasks: cannot write the likelihood model to %s\n", path);
+    std::string error;
+    file = WriteModelFile(lik, &error);
+    if (file.empty()) {
+      std::fprintf(stderr, "bench tasks: %s\n", error.c_str());
       return 1;
     }
-    close(fd);
-    file = path;
   }
   nlohmann::json out = {
       {"benchmark", "tasks"},

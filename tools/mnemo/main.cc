@@ -8,9 +8,11 @@
 #include "bench_memory.h"
 #include "bench_search.h"
 #include "bench_tasks.h"
+#include "bench_train.h"
 #include "bench_world.h"
 #include "core/shutdown.h"
 #include "draw.h"
+#include "export.h"
 #include "monitor.h"
 #include "run.h"
 #include "service/cli_parse.h"
@@ -28,9 +30,11 @@ int main(int argc, char** argv) {
   mnemo::tools::AddMemoryBench(*bench, &exit_code);
   mnemo::tools::AddSearchBench(*bench, &exit_code);
   mnemo::tools::AddTasksBench(*bench, &exit_code);
+  mnemo::tools::AddTrainBench(*bench, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);
+  mnemo::tools::AddExportCommand(app, &exit_code);
 
   int parse_rc = 0;
   if (!mnemo::ParseCommandLine(app, argc, argv, &parse_rc)) return parse_rc;

@@ -169,6 +169,16 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     }, error);
     if (!s->records_) return nullptr;
   }
+  if (options.learn) {
+    s->policy_ = dds::Reader<msg::PolicyUpdatePubSubType>::Create(p, kPolicy, [=](const msg::PolicyUpdate& u) {
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      if (u.model() == "likelihood" && (!self->latest_policy_ || u.version() > self->latest_policy_->version())) {
+        self->latest_policy_ = u;
+      }
+      self->cv_.notify_all();
+    }, error);
+    if (!s->policy_) return nullptr;
+  }
   s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
   s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
   s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
@@ -328,6 +338,12 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.stored = ep_.stored;
   out.policy_version = ep_.policy_version;
   return out;
+}
+
+std::optional<msg::PolicyUpdate> Stack::WaitForPolicy(uint32_t min_version, std::chrono::milliseconds timeout) {
+  if (!WaitUntil(timeout, [&] { return latest_policy_ && latest_policy_->version() >= min_version; })) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return latest_policy_;
 }
 
 nlohmann::json Stack::ServiceCounters(std::chrono::milliseconds wait) {

@@ -88,6 +88,8 @@ class Stack {
   /// Episode ids of this run are "<run id>/<name>": unique across runs, so a feedback database
   /// that outlives runs stores each episode once and never mistakes a new one for a replay.
   std::string EpisodeId(const std::string& name) const { return run_id_ + "/" + name; }
+  /// With `learn`: the trainer's newest likelihood version once it is at least `min_version`.
+  std::optional<msg::PolicyUpdate> WaitForPolicy(uint32_t min_version, std::chrono::milliseconds timeout);
   /// Runs `task` in home `seed` as episode `episode_id` until the judge's verdict (or the
   /// timeout). `on_step` sees each step as its result comes in.
   EpisodeResult RunTask(uint64_t seed, const std::string& episode_id, const world::Task& task,
@@ -155,6 +157,8 @@ class Stack {
   std::unique_ptr<dds::Reader<msg::TaskStatusPubSubType>> status_;
   std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_reader_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
+  std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;
+  std::optional<msg::PolicyUpdate> latest_policy_;
 };
 
 

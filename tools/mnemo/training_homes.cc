@@ -1,8 +1,30 @@
 #include "training_homes.h"
 
+#include <unistd.h>
+
 #include <set>
 
+#include <google/protobuf/text_format.h>
+
+#include "mnemo/records/likelihood.pb.h"
+
 namespace mnemo::tools {
+
+std::string WriteModelFile(const planning::LearnedLikelihood& model, std::string* error) {
+  records::LikelihoodModel proto;
+  model.ToProto(&proto);
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(proto, &text);
+  char path[] = "/tmp/mnemo-likelihood-XXXXXX";
+  const int fd = mkstemp(path);
+  const bool ok = fd >= 0 && write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  if (fd >= 0) close(fd);
+  if (!ok) {
+    *error = std::string("cannot write a likelihood model to ") + path;
+    return "";
+  }
+  return path;
+}
 
 planning::ReceptacleMap ReceptacleMapOf(const world::Home& h) {
   std::vector<planning::ReceptacleInfo> rec;

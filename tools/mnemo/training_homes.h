@@ -4,6 +4,7 @@
 // trainer fits the same model from rollouts).
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "planning/likelihood.h"
 #include "planning/receptacle_map.h"
@@ -12,6 +13,9 @@
 namespace mnemo::tools {
 
 planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations);
+/// Writes `model` as a LikelihoodModel in protobuf text format to a new temporary file (what the
+/// planner's likelihood_file reads); its path, or "" with `error`. The caller removes it.
+std::string WriteModelFile(const planning::LearnedLikelihood& model, std::string* error);
 /// The planner's receptacle map of a home: from its static map only (grid, furniture).
 planning::ReceptacleMap ReceptacleMapOf(const world::Home& home);
 

@@ -1,9 +1,14 @@
 // The feedback collector's core: trees, completion, limits, resume; and the SQLite store.
 #include <sqlite3.h>
 
+#include <fstream>
+#include <set>
+
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "collector.h"
+#include "datasets.h"
 #include "feedback_store.h"
 #include "test_support.h"
 
@@ -252,6 +257,92 @@ TEST(FeedbackStore, RefusesADatabaseOfAnotherSchemaOrAnUnwritablePath) {
   EXPECT_NE(error.find("schema version 99"), std::string::npos) << error;
   EXPECT_FALSE(FeedbackStore::Open(dir + "/no/such/dir/fb.db", &error));
   EXPECT_NE(error.find("no/such/dir/fb.db"), std::string::npos) << error;
+}
+
+// Every line of `path` parsed; fails the test on a line that is not JSON.
+std::vector<nlohmann::json> ReadJsonl(const std::string& path) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  std::string line;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << path << ": " << line;
+    out.push_back(j);
+  }
+  return out;
+}
+
+// A conversational message list: [{role, content}...] with the given last role.
+void ExpectMessages(const nlohmann::json& m, const std::string& last_role) {
+  ASSERT_TRUE(m.is_array() && !m.empty()) << m.dump();
+  for (const auto& x : m) {
+    ASSERT_TRUE(x.is_object() && x.size() == 2 && x["role"].is_string() && x["content"].is_string()) << x.dump();
+  }
+  EXPECT_EQ(m.back()["role"], last_role);
+}
+
+std::set<std::string> Keys(const nlohmann::json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
+}
+
+TEST(Datasets, EachFileFollowsItsSchemaAndItsRowsMatchTheDatabase) {
+  const std::string dir = test::TempDir("datasets");
+  std::string error;
+  auto store = FeedbackStore::Open(dir + "/fb.db", &error);
+  ASSERT_TRUE(store) << error;
+  bool inserted = false;
+  // A success with two failed siblings before the retry that worked, a failure with one, and an
+  // incomplete episode that is left out.
+  ASSERT_TRUE(store->Commit(Finished("a", {true, false, false, true, true}, true), 1, &inserted, &error)) << error;
+  ASSERT_TRUE(store->Commit(Finished("b", {true, false, true}, false), 2, &inserted, &error)) << error;
+  auto c = Finished("c", {true}, true);
+  c.set_complete(false);
+  ASSERT_TRUE(store->Commit(c, 3, &inserted, &error)) << error;
+  ExportCounts n;
+  ASSERT_TRUE(ExportDatasets(*store, dir, &n, &error)) << error;
+  EXPECT_EQ(n.episodes, 2);
+  EXPECT_EQ(n.skipped_incomplete, 1);
+
+  const auto sft = ReadJsonl(dir + "/sft.jsonl");
+  const auto rft = ReadJsonl(dir + "/rft.jsonl");
+  const auto pref = ReadJsonl(dir + "/preference.jsonl");
+  const auto step = ReadJsonl(dir + "/stepwise.jsonl");
+  const auto unp = ReadJsonl(dir + "/unpaired.jsonl");
+  // Against the records: reached steps 3 + 2, task-positive steps 3 + 0, pairs 2 + 1, episodes 2,
+  // steps 5 + 3.
+  EXPECT_EQ(sft.size(), 5u);
+  EXPECT_EQ(rft.size(), 3u);
+  EXPECT_EQ(pref.size(), 3u);
+  EXPECT_EQ(step.size(), 2u);
+  EXPECT_EQ(unp.size(), 8u);
+  EXPECT_EQ(static_cast<int>(sft.size()), n.sft);
+  EXPECT_EQ(static_cast<int>(unp.size()), n.unpaired);
+  for (const auto& j : sft) {
+    EXPECT_EQ(Keys(j), (std::set<std::string>{"prompt", "completion"}));
+    ExpectMessages(j["prompt"], "user");
+    ExpectMessages(j["completion"], "assistant");
+  }
+  for (const auto& j : pref) {
+    EXPECT_EQ(Keys(j), (std::set<std::string>{"prompt", "chosen", "rejected"}));
+    ExpectMessages(j["chosen"], "assistant");
+    ExpectMessages(j["rejected"], "assistant");
+  }
+  for (const auto& j : unp) {
+    EXPECT_EQ(Keys(j), (std::set<std::string>{"prompt", "completion", "label"}));
+    EXPECT_TRUE(j["label"].is_boolean());
+  }
+  for (const auto& j : step) {
+    EXPECT_EQ(Keys(j), (std::set<std::string>{"prompt", "completions", "labels"}));
+    EXPECT_TRUE(j["prompt"].is_string());
+    EXPECT_EQ(j["completions"].size(), j["labels"].size());
+  }
+  EXPECT_EQ(step[0]["labels"], nlohmann::json::array({true, false, false, true, true}));
+  // A later step's prompt carries the earlier steps and their errors.
+  const std::string p = unp[2]["prompt"][1]["content"];
+  EXPECT_NE(p.find("1. pick(\"mug_1\") -> failed: not in view"), std::string::npos) << p;
 }
 
 }  // namespace

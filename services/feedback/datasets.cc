@@ -1,0 +1,112 @@
+#include "datasets.h"
+
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+namespace mnemo::feedback {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kSystem =
+    "You control a home robot. Answer with the next step as a program of skill calls: navigate(x), "
+    "explore(room), open(x), close(x), pick(x), place(x, on|within, y), wait(), done().";
+
+std::string MemoryText(const records::EpisodeRecord& r, int k) {
+  // The memory a planner had before step k: the newest memory read of an earlier step.
+  const records::StepRecord* last = nullptr;
+  for (int j = k - 1; j >= 0 && !last; --j)
+    if (r.steps(j).has_memory_after()) last = &r.steps(j);
+  if (!last || last->memory_after_size() == 0) return "Memory: nothing seen yet.";
+  std::map<std::string, std::set<std::string>> on;  // furniture -> "relation Category"
+  for (const auto& x : last->memory_after()) on[x.target()].insert(x.category() + " (" + x.relation() + ")");
+  std::string out = "Memory:";
+  for (const auto& [target, what] : on) {
+    out += "\n- " + target + ":";
+    for (const auto& w : what) out += " " + w + ";";
+  }
+  return out;
+}
+
+json User(const std::string& text) { return json::array({{{"role", "system"}, {"content", kSystem}}, {{"role", "user"}, {"content", text}}}); }
+json Assistant(const std::string& text) { return json::array({{{"role", "assistant"}, {"content", text}}}); }
+
+}  // namespace
+
+std::string StepPrompt(const records::EpisodeRecord& r, int k) {
+  std::string out = MemoryText(r, k) + "\nTask: " + r.instruction() + "\nPrevious steps:";
+  if (k == 0) out += " none.";
+  for (int j = 0; j < k; ++j) {
+    const auto& s = r.steps(j);
+    out += "\n" + std::to_string(j) + ". " + s.program() + " -> ";
+    out += s.step_value() ? "ok" : "failed: " + (s.failure_reason().empty() ? s.step_reason() : s.failure_reason());
+  }
+  return out + "\nNext step:";
+}
+
+bool ExportDatasets(FeedbackStore& store, const std::string& dir, ExportCounts* n, std::string* error) {
+  *n = {};
+  const char* names[] = {"sft", "preference", "stepwise", "unpaired", "rft"};
+  std::map<std::string, std::ofstream> out;
+  for (const char* name : names) {
+    const std::string path = dir + "/" + name + ".jsonl";
+    out[name].open(path, std::ios::trunc);
+    if (!out[name]) {
+      *error = path + ": cannot write";
+      return false;
+    }
+  }
+  auto line = [&](const char* file, const json& j) { out[file] << j.dump() << "\n"; };
+  const bool ok = store.ForEachEpisode([&](const records::EpisodeRecord& r) {
+    if (!r.complete() || r.steps_size() == 0) {
+      ++n->skipped_incomplete;
+      return true;
+    }
+    ++n->episodes;
+    json completions = json::array(), labels = json::array();
+    for (int k = 0; k < r.steps_size(); ++k) {
+      const auto& s = r.steps(k);
+      const json prompt = User(StepPrompt(r, k));
+      if (s.step_value()) {
+        line("sft", {{"prompt", prompt}, {"completion", Assistant(s.program())}});
+        ++n->sft;
+      }
+      if (s.task_value()) {
+        line("rft", {{"prompt", prompt}, {"completion", Assistant(s.program())}});
+        ++n->rft;
+      }
+      line("unpaired", {{"prompt", prompt}, {"completion", Assistant(s.program())}, {"label", s.step_value()}});
+      ++n->unpaired;
+      completions.push_back(s.program());
+      labels.push_back(s.step_value());
+      // A failed step and the first later sibling (same parent) that reached its target.
+      if (!s.step_value()) {
+        for (int j = k + 1; j < r.steps_size(); ++j) {
+          const auto& b = r.steps(j);
+          if (b.parent_node_id() != s.parent_node_id()) break;
+          if (!b.step_value()) continue;
+          line("preference", {{"prompt", prompt}, {"chosen", Assistant(b.program())}, {"rejected", Assistant(s.program())}});
+          ++n->preference;
+          break;
+        }
+      }
+    }
+    line("stepwise", {{"prompt", std::string(kSystem) + "\n" + StepPrompt(r, 0)}, {"completions", completions}, {"labels", labels}});
+    ++n->stepwise;
+    return true;
+  }, error);
+  if (!ok) return false;
+  for (auto& [name, f] : out) {
+    f.flush();
+    if (!f) {
+      *error = dir + "/" + name + ".jsonl: write failed";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace mnemo::feedback
