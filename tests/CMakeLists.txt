@@ -14,10 +14,11 @@ target_compile_definitions(mnemo_test_support PUBLIC
   MNEMO_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}"
   MNEMO_TEST_SOURCE_DIR="${MNEMO_SOURCE_DIR}")
 
-# mnemo_add_test(NAME name SOURCES ... LIBS ... [LABELS ...]): one gtest binary, each test case
-# its own ctest test (so `ctest -j2` spreads them and each gets its own process and domain).
+# mnemo_add_test(NAME name SOURCES ... LIBS ... [LABELS ...] [SERIAL]): one gtest binary, each test
+# case its own ctest test (so `ctest -j2` spreads them and each gets its own process and domain).
+# SERIAL: its tests run alone (RUN_SERIAL), for a test whose load would starve its neighbours.
 function(mnemo_add_test)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
@@ -30,8 +31,12 @@ function(mnemo_add_test)
     add_dependencies(mnemo_unit_tests ${T_NAME})
     set(labels unit-nodds)
   endif()
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}")
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}" RUN_SERIAL ${serial})
 endfunction()
 # The unit-test binaries that link no DDS (label "unit-nodds"), and nothing else: what
 # `tools/test-debug --unit` builds and runs.
@@ -45,9 +50,16 @@ mnemo_add_test(NAME dds_test LABELS dds
   LIBS mnemo::dds mnemo::service)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
-  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/delivery_test.cc
+  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc
   LIBS mnemo::dds mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(system_test mnemo camera_source memory planner feedback trainer)
+# The delivery test starts 100 processes back to back (one a second or faster): run beside the
+# episode tests on 2 cores it starved them into planner wait timeouts (seen 2 times in about 12
+# runs of Cli.TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame, each time beside it). Alone.
+mnemo_add_test(NAME delivery_test LABELS system TIMEOUT 300 SERIAL
+  SOURCES system/delivery_test.cc
+  LIBS mnemo::dds)
+add_dependencies(delivery_test camera_source send_action)
 
 add_subdirectory(services)
 add_subdirectory(fuzz)
@@ -62,4 +74,4 @@ mnemo_add_test(NAME planning_test LABELS unit
 # A short-lived command writer for the delivery test (write, wait for the ack, exit).
 add_executable(send_action system/send_action.cc)
 target_link_libraries(send_action PRIVATE mnemo::dds mnemo::warnings)
-add_dependencies(system_test send_action)
+

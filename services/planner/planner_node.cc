@@ -302,6 +302,8 @@ void PlannerNode::Handle(Input& in) {
       t.map.reset();
       t.episode = in.map.episode_id();
       t.memory.reset();
+      if (t.next_memory && t.next_memory->episode_id() == t.episode) t.memory = t.next_memory;
+      t.next_memory.reset();
       t.task.reset();
       t.planner.reset();
       t.action_id.clear();
@@ -327,7 +329,14 @@ void PlannerNode::Handle(Input& in) {
       Tenant* tp = TenantFor(in.memory.robot_id());
       if (!tp) break;
       Tenant& t = *tp;
-      if (in.memory.episode_id() != t.episode) break;
+      if (in.memory.episode_id() != t.episode) {
+        // The memory's first state of a new episode can overtake the episode's map (it comes
+        // camera -> memory -> planner, the map camera -> planner): it is kept for the map, not
+        // dropped, or the first step would wait out memory_wait_s for a state that never comes
+        // again (the camera renders nothing more until that step).
+        t.next_memory = in.memory;
+        break;
+      }
       // Versions move only forward from the owner; a new owner (a restarted memory) starts again.
       if (in.new_owner) t.memory.reset();
       if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;

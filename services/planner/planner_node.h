@@ -38,6 +38,7 @@ class PlannerNode {
     std::unique_ptr<planning::ReceptacleMap> map;  // built at task start, from where the robot is
     std::string episode;
     std::optional<msg::MemoryState> memory;
+    std::optional<msg::MemoryState> next_memory;  // of an episode whose map has not come yet
     Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
     std::string robot_episode;           // the episode robot_xy belongs to
     std::optional<msg::Task> task;       // the task being worked on
