@@ -120,6 +120,20 @@ TEST(Cli, KillingTheParentStopsItsChildren) {
 namespace mnemo {
 namespace {
 
+// The JSON object a mnemo command printed after its progress lines ("{" to "}" at line starts);
+// the other lines go to `log`.
+nlohmann::json JsonOf(const std::vector<std::string>& lines, std::string* log = nullptr) {
+  std::string json;
+  bool in = false;
+  for (const auto& l : lines) {
+    if (l == "{") in = true;
+    if (in) json += l + "\n";
+    else if (log) *log += l + "\n";
+    if (l == "}") in = false;
+  }
+  return json.empty() ? nlohmann::json() : nlohmann::json::parse(json);
+}
+
 // Output of `mnemo run`: the JSON object after the progress lines.
 // `log` gets what the run printed besides its JSON (progress, the services' warnings).
 nlohmann::json RunJson(const std::vector<std::string>& args, std::string* log = nullptr) {
@@ -134,15 +148,7 @@ nlohmann::json RunJson(const std::vector<std::string>& args, std::string* log = 
   auto p = Subprocess::Start(o, &error);
   EXPECT_TRUE(p) << error;
   EXPECT_EQ(p->Wait(std::chrono::seconds(150)).value_or(-1), 0);
-  std::string json;
-  bool in = false;
-  for (const auto& l : p->Lines()) {
-    if (l == "{") in = true;
-    if (in) json += l + "\n";
-    else if (log) *log += l + "\n";
-    if (l == "}") in = false;
-  }
-  return json.empty() ? nlohmann::json() : nlohmann::json::parse(json);
+  return JsonOf(p->Lines(), log);
 }
 
 // The README's main job end to end: camera_source, memory and planner as real processes complete
@@ -263,14 +269,8 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
   auto p = Subprocess::Start(o, &error);
   ASSERT_TRUE(p) << error;
   ASSERT_EQ(p->Wait(std::chrono::seconds(200)).value_or(-1), 0) << Joined(p->Lines());
-  std::string json;
-  bool in = false;
-  for (const auto& l : p->Lines()) {
-    if (l == "{") in = true;
-    if (in) json += l + "\n";
-    if (l == "}") in = false;
-  }
-  const auto j = nlohmann::json::parse(json);
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
   EXPECT_EQ(j["held_out_baselines"]["uniform"]["episodes"], 1);
   EXPECT_EQ(j["held_out_baselines"]["privileged_count"]["episodes"], 1);
   for (const char* s : {"ddaft", "uniform"}) {

@@ -31,14 +31,6 @@ struct Options {
   bool verbose = false;
 };
 
-// One task per home, of the kind `mnemo run` gives it (rearrangement on even seeds).
-bool TaskOf(uint64_t seed, world::Task* task) {
-  const world::Home home = world::GenerateHome(seed);
-  world::Rng rng(seed * 31 + 7);
-  const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
-  return world::GenerateTask(home, kind, rng, task);
-}
-
 struct Eval {
   nlohmann::json json;
   double success = 0, travel = 0;
@@ -62,7 +54,7 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
   std::vector<double> success, complete, travel, steps;
   for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
     world::Task task;
-    if (!TaskOf(seed, &task)) continue;
+    if (!TaskForHome(seed, &task)) continue;
     const auto r = stack->RunTask(seed, stack->EpisodeId("eval_home" + std::to_string(seed)), task);
     if (!r.finished) {
       std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
@@ -89,7 +81,7 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
   std::vector<world::Task> tasks;
   for (uint64_t s = tfirst; s <= tlast; ++s) {
     world::Task t;
-    if (!TaskOf(s, &t)) continue;
+    if (!TaskForHome(s, &t)) continue;
     specs.push_back({s, static_cast<int>(t.kind)});
     tasks.push_back(t);
   }

@@ -76,11 +76,8 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   const uint64_t total = last - first + 1;
   for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
     const uint64_t seed = first + k;
-    const world::Home home = world::GenerateHome(seed);
-    world::Rng rng(seed * 31 + 7);
     world::Task task;
-    const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
-    if (!world::GenerateTask(home, kind, rng, &task)) continue;
+    if (!TaskForHome(seed, &task)) continue;
     const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_task");
     std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1),
                  static_cast<unsigned long long>(total), task.instruction.c_str());

@@ -6,6 +6,7 @@
 #include "dds/convert.h"
 #include "dds/topics.h"
 #include "dds/world_msg.h"
+#include "world/home.h"
 
 namespace mnemo::tools {
 namespace {
@@ -55,6 +56,13 @@ bool Stack::StartService(const std::string& name, std::vector<std::string> args,
   }
   services_.emplace_back(name, std::move(p));
   return true;
+}
+
+bool TaskForHome(uint64_t seed, world::Task* task) {
+  const world::Home home = world::GenerateHome(seed);
+  world::Rng rng(seed * 31 + 7);
+  const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
+  return world::GenerateTask(home, kind, rng, task);
 }
 
 std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* error) {

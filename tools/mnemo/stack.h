@@ -77,6 +77,10 @@ struct EpisodeResult {
   uint32_t policy_version = 0;    ///< the newest policy version the planner's steps carried
 };
 
+/// The task `mnemo run` gives home `seed`: a rearrangement on even seeds, an "all the X" task on
+/// odd ones, drawn from the seed. False when the home offers no such task.
+bool TaskForHome(uint64_t seed, world::Task* task);
+
 class Stack {
  public:
   /// Starts the processes and waits until each is ready and matched. nullptr with `error` (which
