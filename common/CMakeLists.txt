@@ -6,12 +6,35 @@ add_library(mnemo::core ALIAS mnemo_core)
 target_include_directories(mnemo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_core PUBLIC mnemo::proto spdlog::spdlog Threads::Threads PRIVATE mnemo::warnings)
 
+# mnemo_idl: IDL schemas and CDR -> JSON without compiled types (no DDS), and mnemo's own IDL
+# text embedded at build time for the mnemo/types topic, recordings and `mnemo echo`.
+set(idl_text_cc ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cc)
+set(idl_text_deps)
+foreach(name IN LISTS MNEMO_IDL_FILES)
+  list(APPEND idl_text_deps ${MNEMO_IDL_DIR}/${name}.idl)
+endforeach()
+add_custom_command(OUTPUT ${idl_text_cc}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${idl_text_cc} -DIDL_DIR=${MNEMO_IDL_DIR} "-DFILES=${MNEMO_IDL_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/idl/embed_idl.cmake
+  DEPENDS ${idl_text_deps} ${CMAKE_CURRENT_SOURCE_DIR}/idl/embed_idl.cmake
+  COMMENT "embedding the IDL text" VERBATIM)
+add_library(mnemo_idl idl/schema.cc idl/cdr_json.cc idl/builtin.cc ${idl_text_cc})
+add_library(mnemo::idl ALIAS mnemo_idl)
+target_include_directories(mnemo_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_idl PUBLIC nlohmann_json::nlohmann_json PRIVATE mnemo::warnings)
+
+# mnemo_mcap: MCAP recordings (write, read, CRC-checked; no DDS).
+add_library(mnemo_mcap record/mcap.cc)
+add_library(mnemo::mcap ALIAS mnemo_mcap)
+target_include_directories(mnemo_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_mcap PRIVATE ZLIB::ZLIB mnemo::warnings)
+
 # mnemo_dds: the Fast DDS edge: participant, typed endpoints, conversions, health.
 add_library(mnemo_dds dds/participant.cc dds/endpoint.cc dds/topics.cc dds/convert.cc dds/health_publisher.cc dds/validate.cc
-  dds/skills.cc)
+  dds/skills.cc dds/raw_type.cc dds/type_announcer.cc)
 add_library(mnemo::dds ALIAS mnemo_dds)
 target_include_directories(mnemo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fastrtps PRIVATE mnemo::warnings)
+target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fastrtps PRIVATE mnemo::idl mnemo::warnings)
 target_compile_definitions(mnemo_dds PRIVATE
   MNEMO_SOURCE_PROFILES="${MNEMO_SOURCE_DIR}/deploy/fastdds/mnemo_profiles.xml"
   MNEMO_INSTALL_PROFILES="${CMAKE_INSTALL_PREFIX}/share/mnemo/fastdds/mnemo_profiles.xml"

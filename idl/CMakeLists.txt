@@ -1,7 +1,10 @@
 # DDS types (fastddsgen) and protobuf schemas (protoc), generated into the build tree at build time.
 
 set(MNEMO_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/msg)
-set(MNEMO_IDL_FILES common sensor world memory planning feedback training health)
+set(MNEMO_IDL_FILES common sensor world memory planning feedback training health types)
+# common/ embeds the same files (mnemo::idl, for tools and recordings).
+set(MNEMO_IDL_FILES ${MNEMO_IDL_FILES} PARENT_SCOPE)
+set(MNEMO_IDL_DIR ${MNEMO_IDL_DIR} PARENT_SCOPE)
 set(MNEMO_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mnemo/msg)
 
 set(idl_sources)

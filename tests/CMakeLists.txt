@@ -47,12 +47,12 @@ mnemo_add_test(NAME core_test LABELS unit
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
-  LIBS mnemo::dds mnemo::service)
+  LIBS mnemo::dds mnemo::service mnemo::idl)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
-  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc
-  LIBS mnemo::dds mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
-add_dependencies(system_test mnemo camera_source memory planner feedback trainer)
+  SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/tools_test.cc
+  LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
+add_dependencies(system_test mnemo camera_source memory planner feedback trainer bare_participant)
 # The delivery test starts 100 processes back to back (one a second or faster): run beside the
 # episode tests on 2 cores it starved them into planner wait timeouts (seen 2 times in about 12
 # runs of Cli.TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame, each time beside it). Alone.
@@ -63,6 +63,9 @@ add_dependencies(delivery_test camera_source send_action)
 
 add_subdirectory(services)
 add_subdirectory(fuzz)
+mnemo_add_test(NAME record_test LABELS unit
+  SOURCES record/idl_schema_test.cc record/mcap_test.cc
+  LIBS mnemo::idl mnemo::mcap)
 mnemo_add_test(NAME world_test LABELS unit
   SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
     world/tasks_test.cc world/renderer_test.cc
@@ -70,6 +73,10 @@ mnemo_add_test(NAME world_test LABELS unit
 mnemo_add_test(NAME planning_test LABELS unit
   SOURCES planning/object_search_test.cc planning/program_test.cc planning/task_planner_test.cc
   LIBS mnemo::planning mnemo::planner_core mnemo::world)
+
+# A Fast DDS participant that is not mnemo's (no mnemo type, default QoS): the peer mnemo must not break.
+add_executable(bare_participant system/bare_participant.cc)
+target_link_libraries(bare_participant PRIVATE fastrtps mnemo::warnings)
 
 # A short-lived command writer for the delivery test (write, wait for the ack, exit).
 add_executable(send_action system/send_action.cc)

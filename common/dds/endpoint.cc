@@ -29,6 +29,7 @@ bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
              std::string(WriterProfile(spec.qos)) + ")";
     return false;
   }
+  if (spec.name != topics::kTypes.name) participant.AnnounceType(spec.type);
   return true;
 }
 
@@ -69,14 +70,14 @@ bool WriterBase::DisposeRaw(void* sample) {
 }
 
 bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
-                      std::string* error) {
+                      std::string* error, const eprosima::fastdds::dds::DataReaderQos* qos) {
   participant_ = &participant;
   spec_ = spec;
   auto* topic = participant.GetTopic(spec, type, error);
   if (!topic) return false;
   const StatusMask mask = StatusMask::data_available() << StatusMask::subscription_matched()
                           << StatusMask::sample_lost() << StatusMask::sample_rejected();
-  reader_ = participant.subscriber()->create_datareader(topic, participant.ReaderQos(spec.qos), this, mask);
+  reader_ = participant.subscriber()->create_datareader(topic, qos ? *qos : participant.ReaderQos(spec.qos), this, mask);
   if (!reader_) {
     *error = "could not create a reader on " + std::string(spec.name) + " (QoS profile " +
              std::string(ReaderProfile(spec.qos)) + ")";

@@ -107,8 +107,9 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
                           const eprosima::fastdds::dds::SampleRejectedStatus& status) override;
 
  protected:
+  /// `qos`: instead of the topic class's reader profile (tools' observer readers).
   bool Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
-            std::string* error);
+            std::string* error, const eprosima::fastdds::dds::DataReaderQos* qos = nullptr);
   /// Deletes the DataReader after any callback in flight returned. Derived classes call it from
   /// their destructor, while their TakeAvailable() is still valid.
   void Close();

@@ -1,6 +1,7 @@
 #include "dds/participant.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <set>
@@ -53,6 +54,21 @@ bool LoadProfilesOnce(const std::string& file, std::string* error) {
 
 }  // namespace
 
+ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data) {
+  ParticipantOrigin o;
+  const std::string s(user_data.begin(), user_data.end());
+  size_t start = 0;
+  while (start < s.size()) {
+    size_t end = s.find(';', start);
+    if (end == std::string::npos) end = s.size();
+    const std::string field = s.substr(start, end - start);
+    if (field.rfind("host=", 0) == 0) o.host = field.substr(5);
+    if (field.rfind("pid=", 0) == 0) o.pid = std::atoi(field.c_str() + 4);
+    start = end + 1;
+  }
+  return o;
+}
+
 std::string DefaultProfilesFile() {
   if (const char* env = std::getenv("MNEMO_DDS_PROFILES"); env && *env) return env;
   if (FileExists(MNEMO_INSTALL_PROFILES)) return MNEMO_INSTALL_PROFILES;
@@ -73,12 +89,29 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     return nullptr;
   }
   qos.name(options.name);
+  {
+    char host[256] = {0};
+    gethostname(host, sizeof(host) - 1);
+    const std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid());
+    qos.user_data().data_vec(std::vector<uint8_t>(origin.begin(), origin.end()));
+  }
   if (options.lease_duration_s > 0) {
     auto& d = qos.wire_protocol().builtin.discovery_config;
     d.leaseDuration = eprosima::fastrtps::Duration_t(options.lease_duration_s);
     d.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(options.lease_duration_s / 3);
   }
-  p->participant_ = factory->create_participant(options.domain_id, qos);
+  if (options.statistics) {
+    // Every statistics topic Fast DDS 2.9 has (fastdds/statistics/topic_names.hpp).
+    qos.properties().properties().emplace_back(
+        "fastdds.statistics",
+        "HISTORY_LATENCY_TOPIC;NETWORK_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC;SUBSCRIPTION_THROUGHPUT_TOPIC;"
+        "RTPS_SENT_TOPIC;RTPS_LOST_TOPIC;HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;"
+        "GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
+        "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC");
+  }
+  p->participant_ = factory->create_participant(options.domain_id, qos, options.listener,
+                                                options.listener ? eprosima::fastdds::dds::StatusMask::none()
+                                                                 : eprosima::fastdds::dds::StatusMask::all());
   if (!p->participant_) {
     *error = "Fast DDS could not create a participant on domain " + std::to_string(options.domain_id);
     return nullptr;
@@ -106,6 +139,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
 }
 
 Participant::~Participant() {
+  announcer_.reset();  // its writer before the entities it lives in
   if (!participant_) return;
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -116,6 +150,11 @@ eprosima::fastdds::dds::Topic* Participant::GetTopic(const TopicSpec& spec,
                                                      std::string* error) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (auto it = topics_.find(spec.name); it != topics_.end()) return it->second;
+  // Never put XTypes TypeObject/TypeInformation on the wire (Fast-DDS#2926's workaround): Fast
+  // DDS 2.9's makes Cyclone DDS 0.10 drop every endpoint and crashes Fast DDS participants that
+  // lack the types (Fast-DDS#3296). Tools get the IDL from mnemo/types instead.
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     *error = "could not register type " + std::string(spec.type);
     return nullptr;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -15,6 +16,12 @@
 #include "dds/topics.h"
 
 namespace mnemo::dds {
+
+class TypeAnnouncer;
+/// Defined with TypeAnnouncer (type_announcer.cc), so this header need not know it.
+struct TypeAnnouncerDeleter {
+  void operator()(TypeAnnouncer* a) const;
+};
 
 struct ParticipantOptions {
   int domain_id = 0;
@@ -30,11 +37,26 @@ struct ParticipantOptions {
   /// How long peers keep this participant after it stops announcing itself (a crash, a cut
   /// link), seconds; it announces every third of it. 0: the profile's (Fast DDS: 20 s).
   double lease_duration_s = 0;
+  /// Fast DDS statistics writers (every _fastdds_statistics_* topic), for Fast DDS Monitor.
+  bool statistics = false;
+  /// Publish the IDL of each type this participant writes on mnemo/types (see topics.h).
+  bool announce_types = true;
+  /// Told of every participant, writer and reader discovered (`mnemo topics`). Borrowed: it
+  /// must outlive the Participant. Set at creation so that no discovery is missed.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
 /// $MNEMO_DDS_PROFILES, else the deploy/fastdds/mnemo_profiles.xml of this build's source tree
 /// or install prefix.
 std::string DefaultProfilesFile();
+
+/// Who runs a participant, as mnemo participants announce it in their USER_DATA QoS
+/// ("host=<hostname>;pid=<pid>", readable by any DDS tool). Empty fields when absent.
+struct ParticipantOrigin {
+  std::string host;
+  int pid = 0;
+};
+ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data);
 
 class Participant {
  public:
@@ -53,6 +75,11 @@ class Participant {
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosClass qos) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosClass qos) const;
 
+  /// Publishes `type_name`'s IDL on mnemo/types once (transient-local, so tools that join later
+  /// get it). Writers call it when they are made; failures are logged, never fatal: the type
+  /// description is for tools, the data flows without it.
+  void AnnounceType(std::string_view type_name);
+
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
@@ -68,6 +95,8 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*, std::less<>> topics_;
+  std::mutex types_mutex_;  // not mutex_: announcing makes a writer, which takes mutex_
+  std::unique_ptr<TypeAnnouncer, TypeAnnouncerDeleter> announcer_;
 };
 
 }  // namespace mnemo::dds

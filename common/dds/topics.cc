@@ -32,4 +32,11 @@ std::string_view ReaderProfile(QosClass c) {
   return "";
 }
 
+const TopicSpec* topics::Find(std::string_view name) {
+  for (const auto& t : kAll) {
+    if (t.name == name) return &t;
+  }
+  return nullptr;
+}
+
 }  // namespace mnemo::dds

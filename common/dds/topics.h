@@ -66,9 +66,18 @@ inline constexpr TopicSpec kPolicy{"mnemo/trainer/policy", "mnemo::msg::PolicyUp
 inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClass::kState, "every service",
                                    "mnemo CLI, monitors"};
 
-inline constexpr std::array<TopicSpec, 17> kAll{
+// The IDL of every type written on the domain, one sample per type: mnemo sends no XTypes type
+// objects in discovery, so this is where tools (mnemo echo, recorders) learn the types.
+inline constexpr TopicSpec kTypes{"mnemo/types", "mnemo::msg::TypeDescription", QosClass::kState,
+                                  "every participant (the types it writes)", "mnemo CLI, recorders, DDS tools"};
+
+inline constexpr std::array<TopicSpec, 18> kAll{
     kFrames, kCompressedFrames, kRobotState, kStaticMap, kGroundTruth, kActionResults, kMemoryUpdates, kMemoryState,
-    kTasks, kActions, kTaskStatus, kStepFeedback, kTaskFeedback, kEpisodeRecords, kAssignments, kPolicy, kHealth};
+    kTasks, kActions, kTaskStatus, kStepFeedback, kTaskFeedback, kEpisodeRecords, kAssignments, kPolicy, kHealth,
+    kTypes};
+
+/// The topic named `name` in kAll; nullptr if none.
+const TopicSpec* Find(std::string_view name);
 }  // namespace topics
 
 }  // namespace mnemo::dds

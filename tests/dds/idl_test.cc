@@ -4,7 +4,11 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include "dds/raw_type.h"
 #include "dds/skills.h"
+#include "idl/builtin.h"
+#include "idl/cdr_json.h"
+#include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -90,6 +94,111 @@ TEST(Idl, TaskAndEpisodeRecordRoundTrip) {
   ASSERT_EQ(r2.nodes().size(), 1u);
   EXPECT_EQ(r2.nodes()[0].action().calls()[0].args()[2], "drawer_2");
   EXPECT_EQ(r2.nodes()[0].parent_node_id(), -1);
+}
+
+// The schema-driven decoder (mnemo echo, recordings) against what Fast CDR really writes: the
+// generated serializer's alignment, padding and enum widths, sample by sample.
+template <class PST>
+nlohmann::json DecodeGenerated(const typename PST::type& in, const char* type_name, const idl::DecodeOptions& o = {}) {
+  PST type;
+  auto* sample = const_cast<typename PST::type*>(&in);
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(sample)());
+  EXPECT_TRUE(type.serialize(sample, &payload));
+  nlohmann::json j;
+  std::string error;
+  EXPECT_TRUE(idl::DecodeCdr(idl::BuiltinSchema(), type_name, payload.data, payload.length, o, &j, &error))
+      << type_name << ": " << error;
+  return j;
+}
+
+TEST(Idl, SchemaDecoderReadsWhatFastCdrWrites) {
+  Health h;
+  h.service("memory");
+  h.instance("memory@host:7");
+  h.state(SERVICE_DEGRADED);
+  h.stamp().sec(1700000000);
+  h.stamp().nanosec(123);
+  h.uptime_s(2.5);
+  Counter c;
+  c.name("frames_in");
+  c.value(-5);
+  h.counters().push_back(c);
+  h.last_error("late");
+  auto j = DecodeGenerated<HealthPubSubType>(h, "mnemo::msg::Health");
+  EXPECT_EQ(j["instance"], "memory@host:7");
+  EXPECT_EQ(j["state"], "SERVICE_DEGRADED");
+  EXPECT_EQ(j["stamp"]["sec"], 1700000000);
+  EXPECT_EQ(j["counters"][0]["value"], -5);
+  EXPECT_EQ(j["last_error"], "late");
+
+  MemoryState m;
+  m.robot_id("r1");
+  m.version(9);
+  m.frame_seq(77);
+  for (int i = 0; i < 3; ++i) {
+    Entity e;
+    e.id(static_cast<uint32_t>(i));
+    e.name("mug_" + std::to_string(i));
+    e.centroid().x(0.5 * i);
+    e.centroid().z(0.75);
+    EntityRelation r;
+    r.predicate("on");
+    r.target("table_1");
+    if (i == 1) e.relations().push_back(r);
+    e.is_static(i == 2);
+    e.observations(3);
+    m.entities().push_back(e);
+  }
+  j = DecodeGenerated<MemoryStatePubSubType>(m, "mnemo::msg::MemoryState");
+  ASSERT_EQ(j["entities"].size(), 3u);
+  EXPECT_EQ(j["version"], 9);
+  EXPECT_EQ(j["entities"][2]["name"], "mug_2");
+  EXPECT_DOUBLE_EQ(j["entities"][2]["centroid"]["x"].get<double>(), 1.0);
+  EXPECT_EQ(j["entities"][1]["relations"][0]["target"], "table_1");
+  EXPECT_EQ(j["entities"][2]["is_static"], true);
+
+  TaskStatus t;
+  t.robot_id("r1");
+  t.task_id("t3");
+  t.state(TASK_SUCCEEDED);
+  t.planning_cycles(4);
+  j = DecodeGenerated<TaskStatusPubSubType>(t, "mnemo::msg::TaskStatus");
+  EXPECT_EQ(j["state"], "TASK_SUCCEEDED");
+  EXPECT_EQ(j["planning_cycles"], 4);
+
+  CompressedFrame f;
+  f.robot_id("r1");
+  f.seq(12);
+  f.intrinsics().width(640);
+  f.intrinsics().fx(525.0);
+  f.color(std::vector<uint8_t>(1000, 0xAB));
+  f.depth({1, 2, 3});
+  Detection d;
+  d.label("mug");
+  d.score(0.5f);
+  d.u_max(17);
+  d.mask_value(3);
+  f.detections().push_back(d);
+  j = DecodeGenerated<CompressedFramePubSubType>(f, "mnemo::msg::CompressedFrame");
+  EXPECT_EQ(j["color"]["size"], 1000);    // long blobs: their size only
+  EXPECT_EQ(j["depth"], "AQID");          // short ones: base64
+  EXPECT_DOUBLE_EQ(j["intrinsics"]["fx"].get<double>(), 525.0);
+  EXPECT_EQ(j["detections"][0]["u_max"], 17);
+  EXPECT_FLOAT_EQ(j["detections"][0]["score"].get<float>(), 0.5f);
+}
+
+TEST(Idl, EveryTopicTypeHasItsIdlAndARawTypeOfTheSameShape) {
+  for (const auto& t : dds::topics::kAll) {
+    EXPECT_NE(idl::BuiltinSchema().FindStruct(t.type), nullptr) << t.type;
+    EXPECT_FALSE(idl::BuiltinSchemaText(t.type).empty()) << t.type;
+    auto generated = dds::GeneratedType(t.type);
+    auto raw = dds::RawPubSubType::Create(t.type);
+    ASSERT_TRUE(generated && raw) << t.type;
+    EXPECT_STREQ(raw->getName(), generated->getName());
+    EXPECT_EQ(raw->m_isGetKeyDefined, generated->m_isGetKeyDefined) << t.type;
+    EXPECT_EQ(raw->is_bounded(), generated->is_bounded()) << t.type;
+  }
+  EXPECT_EQ(dds::RawPubSubType::Create("mnemo::msg::NoSuchType"), nullptr);
 }
 
 TEST(Idl, EverySkillHasANameThatParsesBack) {

@@ -28,7 +28,21 @@ int TestDomain() {
 
 std::string BinaryPath(const std::string& name) {
   if (name == "mnemo") return MNEMO_TEST_BIN_MNEMO;
-  return std::string(MNEMO_TEST_BUILD_DIR) + "/services/" + name + "/" + name;
+  const std::string service = std::string(MNEMO_TEST_BUILD_DIR) + "/services/" + name + "/" + name;
+  struct stat st;
+  if (stat(service.c_str(), &st) == 0) return service;
+  return std::string(MNEMO_TEST_BUILD_DIR) + "/tests/" + name;  // the suite's own helper programs
+}
+
+std::unique_ptr<Subprocess> Start(std::vector<std::string> argv, std::vector<std::pair<std::string, std::string>> env) {
+  argv[0] = BinaryPath(argv[0]);
+  Subprocess::Options o;
+  o.argv = std::move(argv);
+  o.env = std::move(env);
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  if (!p) ADD_FAILURE() << "could not start " << o.argv[0] << ": " << error;
+  return p;
 }
 
 std::string SourcePath(const std::string& relative) { return std::string(MNEMO_TEST_SOURCE_DIR) + "/" + relative; }

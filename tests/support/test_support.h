@@ -14,8 +14,14 @@ namespace mnemo::test {
 /// share one. The same id for the whole process.
 int TestDomain();
 
-/// Absolute path of a binary built by this tree ("mnemo", "camera_source", ...).
+/// Absolute path of a binary built by this tree ("mnemo", "camera_source", ...; the suite's
+/// helper programs, "bare_participant", by their name too).
 std::string BinaryPath(const std::string& name);
+
+/// Starts `argv` (argv[0] a name for BinaryPath) with `env` added; fails the test and returns
+/// nullptr when it cannot start.
+std::unique_ptr<Subprocess> Start(std::vector<std::string> argv,
+                                  std::vector<std::pair<std::string, std::string>> env = {});
 
 /// Absolute path below the source tree.
 std::string SourcePath(const std::string& relative);

@@ -21,13 +21,8 @@ namespace {
 using namespace std::chrono_literals;
 
 std::unique_ptr<Subprocess> RunMnemo(std::vector<std::string> argv) {
-  argv.insert(argv.begin(), test::BinaryPath("mnemo"));
-  Subprocess::Options o;
-  o.argv = argv;
-  std::string error;
-  auto p = Subprocess::Start(o, &error);
-  EXPECT_TRUE(p) << error;
-  return p;
+  argv.insert(argv.begin(), "mnemo");
+  return test::Start(std::move(argv));
 }
 
 std::string Joined(const std::vector<std::string>& lines) {
@@ -37,7 +32,7 @@ std::string Joined(const std::vector<std::string>& lines) {
 }
 
 TEST(Cli, TopicsJsonIsTheContract) {
-  auto p = RunMnemo({"topics", "--json"});
+  auto p = RunMnemo({"topics", "--contract", "--json"});
   ASSERT_EQ(p->Wait(30s).value_or(-1), 0);
   const auto j = nlohmann::json::parse(Joined(p->Lines()));
   ASSERT_EQ(j.size(), dds::topics::kAll.size());

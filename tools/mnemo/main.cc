@@ -13,6 +13,7 @@
 #include "core/shutdown.h"
 #include "draw.h"
 #include "export.h"
+#include "introspect.h"
 #include "monitor.h"
 #include "run.h"
 #include "service/cli_parse.h"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   mnemo::tools::AddSearchBench(*bench, &exit_code);
   mnemo::tools::AddTasksBench(*bench, &exit_code);
   mnemo::tools::AddTrainBench(*bench, &exit_code);
+  mnemo::tools::AddIntrospectionCommands(app, &exit_code);
+  mnemo::tools::AddRecordCommands(app, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);

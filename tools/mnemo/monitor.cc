@@ -15,33 +15,6 @@
 namespace mnemo::tools {
 namespace {
 
-std::string_view QosSummary(dds::QosClass c) {
-  switch (c) {
-    case dds::QosClass::kFrames: return "reliable, volatile, keep last 4, data-sharing";
-    case dds::QosClass::kCompressed: return "best effort, volatile, keep last 2";
-    case dds::QosClass::kState: return "reliable, transient local, keep last 1 per key";
-    case dds::QosClass::kEvent: return "reliable, volatile, keep all";
-  }
-  return "";
-}
-
-void PrintTopics(bool json) {
-  if (json) {
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& t : dds::topics::kAll) {
-      out.push_back({{"name", t.name}, {"type", t.type}, {"qos", dds::QosClassName(t.qos)},
-                     {"publishers", t.publishers}, {"subscribers", t.subscribers}});
-    }
-    std::cout << out.dump(2) << std::endl;
-    return;
-  }
-  std::cout << "| topic | type | QoS | published by | read by |\n|---|---|---|---|---|\n";
-  for (const auto& t : dds::topics::kAll) {
-    std::cout << "| `" << t.name << "` | `" << t.type << "` | " << dds::QosClassName(t.qos) << ": " << QosSummary(t.qos)
-              << " | " << t.publishers << " | " << t.subscribers << " |\n";
-  }
-}
-
 const char* StateName(msg::ServiceState s) {
   switch (s) {
     case msg::SERVICE_STARTING: return "starting";
@@ -90,14 +63,6 @@ int EchoHealth(int domain, double seconds, int count, const std::string& profile
 }  // namespace
 
 void AddMonitorCommands(CLI::App& app, int* exit_code) {
-  auto json = std::make_shared<bool>(false);
-  auto* topics = app.add_subcommand("topics", "the topic contract: name, type, QoS, publishers, subscribers");
-  topics->add_flag("--json", *json, "JSON instead of a Markdown table");
-  topics->callback([json, exit_code] {
-    PrintTopics(*json);
-    *exit_code = 0;
-  });
-
   struct HealthOpts {
     int domain = 0;
     double seconds = 5.0;

@@ -3,7 +3,7 @@
 
 namespace mnemo::tools {
 
-/// `mnemo topics` (the topic contract as a table) and `mnemo health` (service health as JSON).
+/// `mnemo health` (service health as JSON lines).
 void AddMonitorCommands(CLI::App& app, int* exit_code);
 
 }  // namespace mnemo::tools

@@ -30,6 +30,9 @@ struct Options {
   std::string db = "mnemo-feedback.db";  // the feedback service's SQLite file; "" runs none
   bool learn = false;                    // --learn: the trainer, and the planner on its models
   int round_episodes = 1;
+  bool compressed = false;
+  std::string participant_profile;
+  bool statistics = false;
 };
 
 std::string Hex(uint64_t h) {
@@ -221,6 +224,9 @@ int Run(const Options& o) {
   so.planner = o.mode == "tasks";
   so.strategy = o.strategy;
   so.log_level = o.log_level;
+  so.compressed = o.compressed;
+  so.participant_profile = o.participant_profile;
+  so.statistics = o.statistics;
   if (o.mode == "tasks") so.feedback_db = o.db;  // an exploration tour has no task to judge
   so.learn = o.learn && o.mode == "tasks";
   so.round_episodes = o.round_episodes;
@@ -267,6 +273,14 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--round-episodes", o->round_episodes, "with --learn: episodes per fitting round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--compressed", o->compressed,
+                "camera_source also publishes JPEG/PNG frames on mnemo/camera/frames_compressed (remote viewers, recordings)");
+  cmd->add_option("--participant-profile", o->participant_profile,
+                  "every process's Fast DDS participant profile: mnemo.participant.local (default: one host, SHM) | "
+                  "mnemo.participant.network (UDP: other hosts, other vendors' tools, a discovery server named by "
+                  "ROS_DISCOVERY_SERVER)");
+  cmd->add_flag("--statistics", o->statistics,
+                "every service publishes Fast DDS statistics (_fastdds_statistics_* topics) for Fast DDS Monitor");
   cmd->callback([o, exit_code] {
     if (o->gt_detector) o->detector = "gt";
     *exit_code = Run(*o);

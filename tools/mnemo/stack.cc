@@ -38,6 +38,10 @@ bool Stack::StartService(const std::string& name, std::vector<std::string> args,
   o.argv = {SelfDir() + "/../services/" + name + "/" + name, "--domain", std::to_string(domain_), "--log-level",
             options_.log_level};
   o.argv.insert(o.argv.end(), args.begin(), args.end());
+  if (!options_.participant_profile.empty()) {
+    o.argv.insert(o.argv.end(), {"--set", "service.dds.participant_profile=" + options_.participant_profile});
+  }
+  if (options_.statistics) o.argv.insert(o.argv.end(), {"--set", "service.dds.statistics=true"});
   if (options_.echo_services) o.echo_prefix = "[" + name + "] ";
   auto p = Subprocess::Start(o, error);
   if (!p) {
@@ -85,7 +89,8 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   // holds it until the memory has the map), so not even that one is lost.
   if (!s->StartService("memory", {}, error) ||
       !s->StartService("camera_source", {"--set", "robot_id=" + options.robot_id, "--set", "sim.detector=" + options.detector,
-                                         "--set", "sim.person_rate=" + std::to_string(options.person_rate)},
+                                         "--set", "sim.person_rate=" + std::to_string(options.person_rate),
+                                         "--set", std::string("publish_compressed=") + (options.compressed ? "true" : "false")},
                        error)) {
     return nullptr;
   }
@@ -104,6 +109,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   dds::ParticipantOptions po;
   po.domain_id = s->domain_;
   po.name = "mnemo/cli";
+  if (!options.participant_profile.empty()) po.profile = options.participant_profile;
   s->participant_ = dds::Participant::Create(po, error);
   if (!s->participant_) return nullptr;
   auto& p = *s->participant_;

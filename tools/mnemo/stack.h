@@ -48,6 +48,14 @@ struct StackOptions {
   bool learn = false;
   int round_episodes = 1;          ///< the trainer refits after this many episodes
   std::chrono::seconds episode_timeout{180};
+  /// camera_source also publishes mnemo/camera/frames_compressed (JPEG + PNG: for remote viewers).
+  bool compressed = false;
+  /// Fast DDS participant profile of every service and of the CLI; "" the services' default
+  /// (mnemo.participant.local). mnemo.participant.network reaches other hosts and vendors, and a
+  /// discovery server named by ROS_DISCOVERY_SERVER.
+  std::string participant_profile;
+  /// Every service publishes Fast DDS statistics (for Fast DDS Monitor).
+  bool statistics = false;
 };
 
 /// One step as the CLI saw it: the planner's program and the world's verdict.

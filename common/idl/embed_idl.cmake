@@ -1,0 +1,10 @@
+# Writes a C++ source holding the text of every IDL file (cmake -P, at build time):
+#   -DOUT=<file.cc> -DIDL_DIR=<dir> -DFILES=<name;name;...>  (names without .idl, dependencies first)
+set(body "// Generated from idl/mnemo/msg by common/idl/embed_idl.cmake. Do not edit.\n#include \"idl/builtin.h\"\n\nnamespace mnemo::idl {\nconst std::vector<IdlFile>& BuiltinFiles() {\n  static const std::vector<IdlFile> files = {\n")
+foreach(name IN LISTS FILES)
+  file(READ ${IDL_DIR}/${name}.idl text)
+  string(APPEND body "    {\"${name}.idl\", R\"mnemo_idl(${text})mnemo_idl\"},\n")
+endforeach()
+string(APPEND body "  };\n  return files;\n}\n}  // namespace mnemo::idl\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)

@@ -1,0 +1,574 @@
+// `mnemo topics`, `mnemo echo`, `mnemo hz`, `mnemo shm-clean`: the DDS tools a user reaches for.
+// Debian 12 ships no generic DDS command line (no ros2, no python cyclonedds; `fastdds` has only
+// `discovery` and `shm`), and since mnemo sends no XTypes type objects on the wire (they break
+// Cyclone DDS 0.10 and crash Fast DDS 2.9 peers, see participant.cc), these decode with the IDL
+// compiled in (common/idl), the same text the mnemo/types topic and recordings carry.
+#include "introspect.h"
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/shutdown.h"
+#include "dds/raw_type.h"
+#include "dds/topics.h"
+#include "idl/builtin.h"
+#include "idl/cdr_json.h"
+
+namespace mnemo::tools {
+
+using eprosima::fastdds::dds::DomainParticipant;
+using eprosima::fastdds::dds::DomainParticipantListener;
+using eprosima::fastrtps::rtps::GuidPrefix_t;
+using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+using eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+using eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+
+void AddDdsOptions(CLI::App& cmd, DdsOptions* o) {
+  cmd.add_option("--domain", o->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  cmd.add_option("--participant-profile", o->profile,
+                 "Fast DDS participant profile: mnemo.participant.local (this host) | mnemo.participant.network")
+      ->capture_default_str();
+}
+
+std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const std::string& name,
+                                                      DomainParticipantListener* listener, std::string* error) {
+  dds::ParticipantOptions po;
+  po.domain_id = o.domain;
+  po.profile = o.profile;
+  po.name = name;
+  po.listener = listener;
+  return dds::Participant::Create(po, error);
+}
+
+const dds::TopicSpec* FindTopicOrExplain(const std::string& command, const std::string& name) {
+  if (const auto* t = dds::topics::Find(name)) return t;
+  std::cerr << "mnemo " << command << ": unknown topic '" << name << "'. mnemo's topics are:\n";
+  for (const auto& t : dds::topics::kAll) std::cerr << "  " << t.name << "\n";
+  return nullptr;
+}
+
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+
+std::string_view QosSummary(dds::QosClass c) {
+  switch (c) {
+    case dds::QosClass::kFrames: return "reliable, volatile, keep last 4, data-sharing";
+    case dds::QosClass::kCompressed: return "best effort, volatile, keep last 2";
+    case dds::QosClass::kState: return "reliable, transient local, keep last 1 per key";
+    case dds::QosClass::kEvent: return "reliable, volatile, keep all";
+  }
+  return "";
+}
+
+void PrintContract(bool json) {
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& t : dds::topics::kAll) {
+      out.push_back({{"name", t.name}, {"type", t.type}, {"qos", dds::QosClassName(t.qos)},
+                     {"publishers", t.publishers}, {"subscribers", t.subscribers}});
+    }
+    std::cout << out.dump(2) << std::endl;
+    return;
+  }
+  std::cout << "| topic | type | QoS | published by | read by |\n|---|---|---|---|---|\n";
+  for (const auto& t : dds::topics::kAll) {
+    std::cout << "| `" << t.name << "` | `" << t.type << "` | " << dds::QosClassName(t.qos) << ": " << QosSummary(t.qos)
+              << " | " << t.publishers << " | " << t.subscribers << " |\n";
+  }
+}
+
+std::string Hex(const uint8_t* p, size_t n) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string s;
+  for (size_t i = 0; i < n; ++i) {
+    s += kDigits[p[i] >> 4];
+    s += kDigits[p[i] & 15];
+  }
+  return s;
+}
+
+std::string VendorName(const eprosima::fastrtps::rtps::VendorId_t& v) {
+  // The RTPS vendor ids of the implementations one meets (OMG's registry).
+  if (v[0] == 0x01 && v[1] == 0x0F) return "eProsima Fast DDS";
+  if (v[0] == 0x01 && v[1] == 0x10) return "Eclipse Cyclone DDS";
+  if (v[0] == 0x01 && v[1] == 0x01) return "RTI Connext";
+  if (v[0] == 0x01 && v[1] == 0x12) return "OpenDDS";
+  return "vendor " + Hex(v.data(), 2);
+}
+
+// What discovery told us: participants by GUID prefix, endpoints by GUID. Fast DDS calls the
+// listener from its discovery thread; the command reads it after the listening window.
+class DiscoveryCollector : public DomainParticipantListener {
+ public:
+  struct ParticipantInfo {
+    std::string name, vendor, host;
+    int pid = 0;
+  };
+  struct EndpointInfo {
+    bool writer = true;
+    std::string topic, type, participant_prefix, reliability, durability;
+  };
+
+  void on_participant_discovery(DomainParticipant*, ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string prefix = Hex(info.info.m_guid.guidPrefix.value, 12);
+    if (info.status == ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
+        info.status == ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
+      ParticipantInfo p;
+      p.name = info.info.m_participantName.to_string();
+      p.vendor = VendorName(info.info.m_VendorId);
+      const auto origin = dds::ParseOrigin(info.info.m_userData.data_vec());
+      p.host = origin.host;
+      p.pid = origin.pid;
+      participants_[prefix] = p;
+    } else {
+      participants_.erase(prefix);
+      for (auto it = endpoints_.begin(); it != endpoints_.end();) {
+        it = it->second.participant_prefix == prefix ? endpoints_.erase(it) : std::next(it);
+      }
+    }
+  }
+
+  void on_publisher_discovery(DomainParticipant*, WriterDiscoveryInfo&& info) override {
+    const auto& d = info.info;
+    Endpoint(info.status == WriterDiscoveryInfo::REMOVED_WRITER, true, d.guid(), d.topicName().to_string(),
+             d.typeName().to_string(), d.m_qos.m_reliability.kind, d.m_qos.m_durability.kind);
+  }
+
+  void on_subscriber_discovery(DomainParticipant*, ReaderDiscoveryInfo&& info) override {
+    const auto& d = info.info;
+    Endpoint(info.status == ReaderDiscoveryInfo::REMOVED_READER, false, d.guid(), d.topicName().to_string(),
+             d.typeName().to_string(), d.m_qos.m_reliability.kind, d.m_qos.m_durability.kind);
+  }
+
+  nlohmann::json Snapshot(const GuidPrefix_t& self) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string own = Hex(self.value, 12);
+    std::map<std::string, nlohmann::json> by_topic;
+    for (const auto& [guid, e] : endpoints_) {
+      if (e.participant_prefix == own) continue;
+      auto& t = by_topic[e.topic];
+      if (t.is_null()) {
+        t = {{"topic", e.topic}, {"type", e.type}, {"writers", nlohmann::json::array()},
+             {"readers", nlohmann::json::array()}};
+        const auto* spec = dds::topics::Find(e.topic);
+        t["mnemo_topic"] = spec != nullptr;
+      }
+      nlohmann::json ep = {{"guid", guid}, {"reliability", e.reliability}, {"durability", e.durability}};
+      if (e.type != t["type"].get<std::string>()) ep["type"] = e.type;  // a type mismatch: say so
+      if (auto it = participants_.find(e.participant_prefix); it != participants_.end()) {
+        ep["participant"] = it->second.name;
+        ep["vendor"] = it->second.vendor;
+        if (!it->second.host.empty()) ep["host"] = it->second.host;
+        if (it->second.pid) ep["pid"] = it->second.pid;
+      }
+      t[e.writer ? "writers" : "readers"].push_back(ep);
+    }
+    nlohmann::json out = nlohmann::json::array();
+    for (auto& [name, t] : by_topic) out.push_back(std::move(t));
+    return out;
+  }
+
+ private:
+  void Endpoint(bool removed, bool writer, const eprosima::fastrtps::rtps::GUID_t& guid, std::string topic,
+                std::string type, eprosima::fastdds::dds::ReliabilityQosPolicyKind rel,
+                eprosima::fastdds::dds::DurabilityQosPolicyKind dur) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string id = Hex(guid.guidPrefix.value, 12) + Hex(guid.entityId.value, 4);
+    if (removed) {
+      endpoints_.erase(id);
+      return;
+    }
+    EndpointInfo e;
+    e.writer = writer;
+    e.topic = std::move(topic);
+    e.type = std::move(type);
+    e.participant_prefix = Hex(guid.guidPrefix.value, 12);
+    e.reliability = rel == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best effort";
+    switch (dur) {
+      case eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS: e.durability = "volatile"; break;
+      case eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS: e.durability = "transient local"; break;
+      case eprosima::fastdds::dds::TRANSIENT_DURABILITY_QOS: e.durability = "transient"; break;
+      case eprosima::fastdds::dds::PERSISTENT_DURABILITY_QOS: e.durability = "persistent"; break;
+    }
+    endpoints_[id] = std::move(e);
+  }
+
+  std::mutex mutex_;
+  std::map<std::string, ParticipantInfo> participants_;
+  std::map<std::string, EndpointInfo> endpoints_;
+};
+
+std::string Who(const nlohmann::json& ep) {
+  std::string s = ep.value("participant", std::string("?"));
+  if (ep.contains("host")) s += "@" + ep["host"].get<std::string>();
+  if (ep.contains("pid")) s += ":" + std::to_string(ep["pid"].get<int>());
+  if (ep.value("vendor", std::string()) != "eProsima Fast DDS" && ep.contains("vendor")) {
+    s += " (" + ep["vendor"].get<std::string>() + ")";
+  }
+  return s;
+}
+
+int ListLiveTopics(const DdsOptions& o, double seconds, bool json) {
+  DiscoveryCollector collector;
+  std::string error;
+  auto participant = OpenToolParticipant(o, "mnemo/cli topics", &collector, &error);
+  if (!participant) {
+    std::cerr << "mnemo topics: " << error << "\n";
+    return 1;
+  }
+  // Discovery has no "done": listen for a window. Announcements repeat, and a participant
+  // answers a new one at once, so a second or two sees every live endpoint on a LAN.
+  WaitForShutdown(std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+  const nlohmann::json topics = collector.Snapshot(participant->raw()->guid().guidPrefix);
+  participant.reset();
+  if (json) {
+    std::cout << topics.dump(2) << std::endl;
+    return 0;
+  }
+  if (topics.empty()) {
+    std::cout << "no topics discovered on domain " << o.domain << " in " << seconds
+              << " s (is the stack running, on this domain and --participant-profile?)\n";
+    return 0;
+  }
+  for (const auto& t : topics) {
+    std::cout << t["topic"].get<std::string>() << "  [" << t["type"].get<std::string>() << "]"
+              << (t["mnemo_topic"].get<bool>() ? "" : "  (not a mnemo topic)") << "\n";
+    for (const char* side : {"writers", "readers"}) {
+      for (const auto& ep : t[side]) {
+        std::cout << "  " << (side[0] == 'w' ? "writer " : "reader ") << Who(ep) << "  "
+                  << ep["reliability"].get<std::string>() << ", " << ep["durability"].get<std::string>()
+                  << (ep.contains("type") ? "  TYPE MISMATCH: " + ep["type"].get<std::string>() : "") << "\n";
+      }
+    }
+  }
+  return 0;
+}
+
+struct EchoOptions {
+  DdsOptions dds;
+  std::string topic;
+  int count = 0;
+  double seconds = 0;
+  size_t max_inline_bytes = 64;
+  bool enum_numbers = false;
+  bool meta = false;
+};
+
+int Echo(const EchoOptions& o) {
+  const auto* spec = FindTopicOrExplain("echo", o.topic);
+  if (!spec) return 2;
+  const idl::Schema& schema = idl::BuiltinSchema();
+  idl::DecodeOptions decode;
+  decode.max_inline_bytes = o.max_inline_bytes;
+  decode.enum_names = !o.enum_numbers;
+  std::string error;
+  auto participant = OpenToolParticipant(o.dds, "mnemo/cli echo", nullptr, &error);
+  if (!participant) {
+    std::cerr << "mnemo echo: " << error << "\n";
+    return 1;
+  }
+  std::mutex m;
+  int printed = 0;
+  int64_t undecodable = 0;
+  auto reader = dds::RawReader::Create(
+      *participant, *spec,
+      [&](const dds::RawSample& s, const dds::RawMeta& meta) {
+        if (!meta.valid_data) return;
+        nlohmann::json data;
+        std::string why;
+        std::lock_guard<std::mutex> lock(m);
+        if (o.count > 0 && printed >= o.count) return;
+        if (!idl::DecodeCdr(schema, spec->type, s.bytes.data(), s.bytes.size(), decode, &data, &why)) {
+          ++undecodable;
+          std::cerr << "mnemo echo: a sample on " << spec->name << " does not decode as " << spec->type << ": " << why
+                    << "\n";
+          return;
+        }
+        if (o.meta) {
+          data = {{"topic", spec->name}, {"writer", meta.writer}, {"source_time", meta.source_ns * 1e-9},
+                  {"receive_time", NowNs() * 1e-9}, {"data", std::move(data)}};
+        }
+        std::cout << data.dump() << std::endl;
+        if (o.count > 0 && ++printed >= o.count) RequestShutdown();
+      },
+      &error, /*observer=*/true);
+  if (!reader) {
+    std::cerr << "mnemo echo: " << error << "\n";
+    return 1;
+  }
+  if (o.seconds > 0) {
+    WaitForShutdown(std::chrono::milliseconds(static_cast<int64_t>(o.seconds * 1000)));
+  } else {
+    WaitForShutdown();
+  }
+  reader.reset();
+  if (undecodable > 0) return 1;
+  return (o.count > 0 && printed < o.count) ? 1 : 0;
+}
+
+struct HzOptions {
+  DdsOptions dds;
+  std::string topic;
+  double period = 1.0;
+  double seconds = 0;
+  bool json = false;
+};
+
+// One reporting period's samples.
+struct Window {
+  int64_t samples = 0, bytes = 0;
+  std::vector<double> latency_ms;
+  int64_t first_ns = 0, last_ns = 0;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+}
+
+nlohmann::json Stats(const Window& w, double period_s) {
+  nlohmann::json j = {{"samples", w.samples}, {"rate_hz", w.samples / period_s}, {"bandwidth_Bps", w.bytes / period_s}};
+  if (w.samples > 0) j["mean_size_B"] = static_cast<double>(w.bytes) / w.samples;
+  if (!w.latency_ms.empty()) {
+    double sum = 0;
+    for (double l : w.latency_ms) sum += l;
+    j["latency_ms"] = {{"mean", sum / w.latency_ms.size()}, {"p50", Percentile(w.latency_ms, 0.5)},
+                       {"p95", Percentile(w.latency_ms, 0.95)},
+                       {"max", *std::max_element(w.latency_ms.begin(), w.latency_ms.end())}};
+  }
+  return j;
+}
+
+std::string HumanBytes(double b) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1);
+  if (b >= 1e6) s << b / 1e6 << " MB";
+  else if (b >= 1e3) s << b / 1e3 << " kB";
+  else s << b << " B";
+  return s.str();
+}
+
+int Hz(const HzOptions& o) {
+  const auto* spec = FindTopicOrExplain("hz", o.topic);
+  if (!spec) return 2;
+  if (o.period <= 0) {
+    std::cerr << "mnemo hz: --period must be positive\n";
+    return 2;
+  }
+  std::string error;
+  auto participant = OpenToolParticipant(o.dds, "mnemo/cli hz", nullptr, &error);
+  if (!participant) {
+    std::cerr << "mnemo hz: " << error << "\n";
+    return 1;
+  }
+  std::mutex m;
+  Window window, total;
+  auto reader = dds::RawReader::Create(
+      *participant, *spec,
+      [&](const dds::RawSample& s, const dds::RawMeta& meta) {
+        if (!meta.valid_data) return;
+        const int64_t now = NowNs();
+        std::lock_guard<std::mutex> lock(m);
+        for (Window* w : {&window, &total}) {
+          ++w->samples;
+          w->bytes += static_cast<int64_t>(s.bytes.size());
+          // Latency: writer's source timestamp to now, both CLOCK_REALTIME (meaningful on one
+          // host, or across hosts as far as their clocks agree).
+          if (meta.source_ns > 0) w->latency_ms.push_back((now - meta.source_ns) * 1e-6);
+          if (!w->first_ns) w->first_ns = now;
+          w->last_ns = now;
+        }
+      },
+      &error, /*observer=*/true);
+  if (!reader) {
+    std::cerr << "mnemo hz: " << error << "\n";
+    return 1;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const auto period = std::chrono::milliseconds(static_cast<int64_t>(o.period * 1000));
+  while (!ShutdownRequested()) {
+    if (WaitForShutdown(period)) break;
+    Window w;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      std::swap(w, window);
+    }
+    nlohmann::json j = Stats(w, o.period);
+    j["topic"] = spec->name;
+    if (o.json) {
+      std::cout << j.dump() << std::endl;
+    } else if (w.samples == 0) {
+      std::cout << spec->name << ": no samples in the last " << o.period << " s\n" << std::flush;
+    } else {
+      std::cout << spec->name << ": " << std::fixed << std::setprecision(2) << j["rate_hz"].get<double>() << " Hz  "
+                << HumanBytes(j["bandwidth_Bps"].get<double>()) << "/s  ";
+      if (j.contains("latency_ms")) {
+        std::cout << "latency mean " << std::setprecision(2) << j["latency_ms"]["mean"].get<double>() << " ms, p95 "
+                  << j["latency_ms"]["p95"].get<double>() << " ms";
+      }
+      std::cout << "  (" << w.samples << " samples)\n" << std::flush;
+    }
+    if (o.seconds > 0 &&
+        std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(static_cast<int64_t>(o.seconds * 1000))) {
+      break;
+    }
+  }
+  reader.reset();
+  std::lock_guard<std::mutex> lock(m);
+  const double span_s = total.samples > 1 ? (total.last_ns - total.first_ns) * 1e-9 : 0;
+  nlohmann::json summary = {{"topic", spec->name}, {"summary", true}, {"samples", total.samples}};
+  if (span_s > 0) {
+    // Rate over the samples' own span: (n-1) intervals, not the listening time.
+    summary["rate_hz"] = (total.samples - 1) / span_s;
+    summary["bandwidth_Bps"] = total.bytes / span_s;
+  }
+  if (!total.latency_ms.empty()) summary["latency_ms"] = Stats(total, 1.0)["latency_ms"];
+  if (o.json) std::cout << summary.dump() << std::endl;
+  return 0;
+}
+
+// Every process that maps `path` (from /proc/*/maps), except ourselves.
+bool MappedByAnyone(const std::set<std::string>& wanted, std::set<std::string>* mapped) {
+  DIR* d = opendir("/proc");
+  if (!d) return false;
+  while (dirent* e = readdir(d)) {
+    if (!std::isdigit(static_cast<unsigned char>(e->d_name[0]))) continue;
+    std::ifstream maps(std::string("/proc/") + e->d_name + "/maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const size_t slash = line.find("/dev/shm/");
+      if (slash == std::string::npos) continue;
+      std::string file = line.substr(slash + 9);
+      if (const size_t del = file.find(" (deleted)"); del != std::string::npos) file.resize(del);
+      if (wanted.count(file)) mapped->insert(file);
+    }
+  }
+  closedir(d);
+  return true;
+}
+
+int ShmClean(bool dry_run) {
+  // 1. Fast DDS's own cleaner: SHM transport ports and segments whose lock no process holds.
+  int rc = 0;
+  if (!dry_run) {
+    rc = std::system("fastdds shm clean >/dev/null 2>&1");
+    if (rc != 0) std::cerr << "mnemo shm-clean: `fastdds shm clean` failed (is fastdds-tools installed?)\n";
+  }
+  // 2. What it leaves: the data-sharing pools (fast_datasharing_<writer guid>). A pool is in use
+  // exactly while a process maps it (writers and readers mmap the file for their life), so one
+  // that no process maps is stale. (A pool being created this very instant is not mapped yet:
+  // do not run this while a stack starts.)
+  std::set<std::string> pools;
+  if (DIR* d = opendir("/dev/shm")) {
+    while (dirent* e = readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.rfind("fast_datasharing_", 0) == 0) pools.insert(name);
+    }
+    closedir(d);
+  }
+  std::set<std::string> mapped;
+  if (!MappedByAnyone(pools, &mapped)) {
+    std::cerr << "mnemo shm-clean: cannot read /proc\n";
+    return 1;
+  }
+  int removed = 0, kept = 0;
+  int64_t freed = 0;
+  for (const auto& p : pools) {
+    if (mapped.count(p)) {
+      ++kept;
+      continue;
+    }
+    const std::string path = "/dev/shm/" + p;
+    struct stat st {};
+    if (stat(path.c_str(), &st) == 0) freed += st.st_size;
+    if (dry_run) {
+      std::cout << "stale: " << path << "\n";
+      ++removed;
+    } else if (unlink(path.c_str()) == 0) {
+      ++removed;
+    } else {
+      std::cerr << "mnemo shm-clean: cannot remove " << path << ": " << std::strerror(errno) << "\n";
+      rc = 1;
+    }
+  }
+  std::cout << (dry_run ? "would remove " : "removed ") << removed << " stale data-sharing pool(s) ("
+            << HumanBytes(static_cast<double>(freed)) << "), kept " << kept << " in use\n";
+  return rc == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void AddIntrospectionCommands(CLI::App& app, int* exit_code) {
+  struct TopicsOpts {
+    DdsOptions dds;
+    bool json = false, contract = false;
+    double seconds = 2.0;
+  };
+  auto t = std::make_shared<TopicsOpts>();
+  auto* topics = app.add_subcommand(
+      "topics", "the topics live on a domain: type, writers and readers with their hosts, processes and QoS");
+  AddDdsOptions(*topics, &t->dds);
+  topics->add_flag("--json", t->json, "JSON for machines");
+  topics->add_flag("--contract", t->contract,
+                   "print mnemo's topic contract (name, type, QoS, who publishes and reads) instead of discovering");
+  topics->add_option("--seconds", t->seconds, "listen to discovery this long")->capture_default_str()->check(
+      CLI::PositiveNumber);
+  topics->callback([t, exit_code] {
+    if (t->contract) {
+      PrintContract(t->json);
+      *exit_code = 0;
+      return;
+    }
+    *exit_code = ListLiveTopics(t->dds, t->seconds, t->json);
+  });
+
+  auto e = std::make_shared<EchoOptions>();
+  auto* echo = app.add_subcommand("echo", "print a topic's samples as JSON lines (decoded by mnemo's IDL)");
+  echo->add_option("topic", e->topic, "topic name, e.g. mnemo/health")->required();
+  AddDdsOptions(*echo, &e->dds);
+  echo->add_option("--count", e->count, "stop after this many samples (exit 1 if fewer came)");
+  echo->add_option("--seconds", e->seconds, "stop after this long (0: at Ctrl-C)");
+  echo->add_option("--bytes", e->max_inline_bytes, "octet sequences up to this long print as base64, longer as their size")
+      ->capture_default_str();
+  echo->add_flag("--enum-numbers", e->enum_numbers, "enums as numbers, not names");
+  echo->add_flag("--meta", e->meta, "wrap each sample with its topic, writer and source/receive times");
+  echo->callback([e, exit_code] { *exit_code = Echo(*e); });
+
+  auto h = std::make_shared<HzOptions>();
+  auto* hz = app.add_subcommand("hz", "a topic's rate, bandwidth and latency (writer's source timestamp to receipt)");
+  hz->add_option("topic", h->topic, "topic name")->required();
+  AddDdsOptions(*hz, &h->dds);
+  hz->add_option("--period", h->period, "report every this many seconds")->capture_default_str();
+  hz->add_option("--seconds", h->seconds, "stop after this long (0: at Ctrl-C)");
+  hz->add_flag("--json", h->json, "JSON lines, and a summary line at the end");
+  hz->callback([h, exit_code] { *exit_code = Hz(*h); });
+
+  auto dry = std::make_shared<bool>(false);
+  auto* clean = app.add_subcommand(
+      "shm-clean", "remove the shared-memory files crashed Fast DDS processes left in /dev/shm, data-sharing pools "
+                   "included (which `fastdds shm clean` leaves)");
+  clean->add_flag("--dry-run", *dry, "list the stale data-sharing pools, remove nothing");
+  clean->callback([dry, exit_code] { *exit_code = ShmClean(*dry); });
+}
+
+}  // namespace mnemo::tools

@@ -1,0 +1,33 @@
+#pragma once
+// The DDS tools of the mnemo CLI: topics, echo, hz, record, play, shm-clean.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "dds/participant.h"
+
+namespace mnemo::tools {
+
+/// Where a tool joins: domain and Fast DDS participant profile.
+struct DdsOptions {
+  int domain = 0;
+  std::string profile = "mnemo.participant.local";
+};
+void AddDdsOptions(CLI::App& cmd, DdsOptions* o);
+/// A participant for a tool (`listener`: optional, borrowed). nullptr and `error` on failure.
+std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const std::string& name,
+                                                      eprosima::fastdds::dds::DomainParticipantListener* listener,
+                                                      std::string* error);
+/// The mnemo topic named `name`; nullptr after telling the user (stderr) which topics exist.
+const dds::TopicSpec* FindTopicOrExplain(const std::string& command, const std::string& name);
+/// CLOCK_REALTIME, ns since the Unix epoch (DDS source timestamps use the same clock).
+int64_t NowNs();
+
+/// `mnemo topics`, `echo`, `hz`, `shm-clean`.
+void AddIntrospectionCommands(CLI::App& app, int* exit_code);
+/// `mnemo record`, `mnemo play` (MCAP).
+void AddRecordCommands(CLI::App& app, int* exit_code);
+
+}  // namespace mnemo::tools

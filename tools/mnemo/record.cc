@@ -1,0 +1,242 @@
+// `mnemo record` and `mnemo play`: topics to MCAP and back, with their timing. Each channel's
+// schema is the type's self-contained IDL text (schema encoding `omgidl`) and each message the
+// sample's CDR payload as it travelled (message encoding `cdr`, encapsulation header included),
+// which is what Foxglove and the MCAP reference readers decode (tests/system checks that with
+// @mcap/core and @foxglove/omgidl-serialization).
+#include <algorithm>
+#include <atomic>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "core/shutdown.h"
+#include "dds/raw_type.h"
+#include "dds/topics.h"
+#include "idl/builtin.h"
+#include "introspect.h"
+#include "record/mcap.h"
+
+namespace mnemo::tools {
+namespace {
+
+struct RecordOptions {
+  DdsOptions dds;
+  std::string out;
+  std::vector<std::string> topics;
+  std::vector<std::string> exclude;
+  double seconds = 0;
+  bool quiet = false;
+};
+
+int Record(const RecordOptions& o) {
+  std::vector<const dds::TopicSpec*> specs;
+  if (o.topics.empty()) {
+    for (const auto& t : dds::topics::kAll) specs.push_back(&t);
+  } else {
+    for (const auto& name : o.topics) {
+      const auto* t = FindTopicOrExplain("record", name);
+      if (!t) return 2;
+      specs.push_back(t);
+    }
+  }
+  for (const auto& name : o.exclude) {
+    const auto* t = FindTopicOrExplain("record", name);
+    if (!t) return 2;
+    specs.erase(std::remove(specs.begin(), specs.end(), t), specs.end());
+  }
+  std::string error;
+  auto writer = mcap::Writer::Create(o.out, mcap::WriterOptions{}, &error);
+  if (!writer) {
+    std::cerr << "mnemo record: " << error << "\n";
+    return 1;
+  }
+  // One schema per type, one channel per topic, all declared up front.
+  std::map<std::string, uint16_t, std::less<>> schema_ids;
+  std::map<std::string, uint16_t, std::less<>> channel_ids;
+  for (const auto* t : specs) {
+    auto& sid = schema_ids[std::string(t->type)];
+    if (!sid) sid = writer->AddSchema(std::string(t->type), "omgidl", idl::BuiltinSchemaText(t->type));
+    channel_ids[std::string(t->name)] =
+        writer->AddChannel(sid, std::string(t->name), "cdr", {{"qos", std::string(dds::QosClassName(t->qos))}});
+  }
+  auto participant = OpenToolParticipant(o.dds, "mnemo/cli record", nullptr, &error);
+  if (!participant) {
+    std::cerr << "mnemo record: " << error << "\n";
+    return 1;
+  }
+  // Reader callbacks come from several Fast DDS threads; the file takes one message at a time.
+  std::mutex m;
+  std::map<uint16_t, uint32_t> sequence;
+  std::atomic<bool> failed{false};
+  std::vector<std::unique_ptr<dds::RawReader>> readers;
+  for (const auto* t : specs) {
+    const uint16_t channel = channel_ids.find(t->name)->second;
+    auto r = dds::RawReader::Create(
+        *participant, *t,
+        [&, channel](const dds::RawSample& s, const dds::RawMeta& meta) {
+          if (!meta.valid_data) return;
+          const uint64_t now = static_cast<uint64_t>(NowNs());
+          std::lock_guard<std::mutex> lock(m);
+          if (failed) return;
+          std::string why;
+          const uint64_t publish = meta.source_ns > 0 ? static_cast<uint64_t>(meta.source_ns) : now;
+          if (!writer->Write(channel, sequence[channel]++, now, publish, s.bytes.data(), s.bytes.size(), &why)) {
+            std::cerr << "mnemo record: " << why << "\n";
+            failed = true;
+            RequestShutdown();
+          }
+        },
+        &error, /*observer=*/true);
+    if (!r) {
+      std::cerr << "mnemo record: " << error << "\n";
+      return 1;
+    }
+    readers.push_back(std::move(r));
+  }
+  if (!o.quiet) std::cerr << "mnemo record: recording " << specs.size() << " topic(s) to " << o.out << "\n";
+  // Until the end, say when a topic's writers come and go: a user sees what is being recorded,
+  // and a script can wait for "writer(s) on T" before it publishes (best-effort samples written
+  // before the reader matched are lost).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o.seconds * 1000));
+  std::vector<size_t> matched(readers.size(), 0);
+  while (!WaitForShutdown(std::chrono::milliseconds(100))) {
+    for (size_t i = 0; i < readers.size(); ++i) {
+      const size_t n = readers[i]->matched();
+      if (n != matched[i] && !o.quiet) {
+        std::cerr << "mnemo record: " << n << " writer(s) on " << specs[i]->name << "\n";
+      }
+      matched[i] = n;
+    }
+    if (o.seconds > 0 && std::chrono::steady_clock::now() >= deadline) break;
+  }
+  readers.clear();  // no callback runs after this
+  participant.reset();
+  if (!writer->Close(&error)) {
+    std::cerr << "mnemo record: " << error << "\n";
+    return 1;
+  }
+  if (!o.quiet) {
+    std::cerr << "mnemo record: " << writer->message_count() << " messages, " << writer->bytes_written()
+              << " bytes in " << o.out << "\n";
+  }
+  return failed ? 1 : 0;
+}
+
+struct PlayOptions {
+  DdsOptions dds;
+  std::string in;
+  double rate = 1.0;
+  double wait_readers_s = 0;
+  std::vector<std::string> topics;
+};
+
+struct Pending {
+  uint16_t channel;
+  uint64_t log_time;
+  std::vector<uint8_t> data;
+};
+
+int Play(const PlayOptions& o) {
+  if (o.rate <= 0) {
+    std::cerr << "mnemo play: --rate must be positive\n";
+    return 2;
+  }
+  for (const auto& name : o.topics) {
+    if (!FindTopicOrExplain("play", name)) return 2;
+  }
+  // Read it all first: a bad file is refused before anything is published.
+  std::map<uint16_t, mcap::Channel> channels;
+  std::map<uint16_t, std::string> schema_names;
+  std::vector<Pending> messages;
+  mcap::ReadCallbacks cb;
+  cb.on_schema = [&](const mcap::Schema& s) { schema_names[s.id] = s.name; };
+  cb.on_channel = [&](const mcap::Channel& c) { channels[c.id] = c; };
+  cb.on_message = [&](const mcap::Message& msg) {
+    messages.push_back({msg.channel_id, msg.log_time, std::vector<uint8_t>(msg.data, msg.data + msg.size)});
+    return true;
+  };
+  mcap::ReadSummary summary;
+  std::string error;
+  if (!mcap::ReadFile(o.in, cb, /*allow_truncated=*/true, &summary, &error)) {
+    std::cerr << "mnemo play: " << error << "\n";
+    return 1;
+  }
+  if (!summary.complete) std::cerr << "mnemo play: " << o.in << " is truncated; playing its complete part\n";
+  auto participant = OpenToolParticipant(o.dds, "mnemo/cli play", nullptr, &error);
+  if (!participant) {
+    std::cerr << "mnemo play: " << error << "\n";
+    return 1;
+  }
+  std::map<uint16_t, std::unique_ptr<dds::RawWriter>> writers;
+  for (const auto& [id, c] : channels) {
+    const auto* spec = dds::topics::Find(c.topic);
+    if (!o.topics.empty() && std::find(o.topics.begin(), o.topics.end(), c.topic) == o.topics.end()) continue;
+    if (!spec || c.message_encoding != "cdr" || schema_names[c.schema_id] != spec->type) {
+      std::cerr << "mnemo play: skipping channel " << c.topic << ": not a mnemo topic of this version\n";
+      continue;
+    }
+    auto w = dds::RawWriter::Create(*participant, *spec, &error);
+    if (!w) {
+      std::cerr << "mnemo play: " << error << "\n";
+      return 1;
+    }
+    writers[id] = std::move(w);
+  }
+  if (o.wait_readers_s > 0) {
+    for (auto& [id, w] : writers) {
+      w->WaitForMatched(1, std::chrono::milliseconds(static_cast<int64_t>(o.wait_readers_s * 1000)));
+    }
+  }
+  std::stable_sort(messages.begin(), messages.end(),
+                   [](const Pending& a, const Pending& b) { return a.log_time < b.log_time; });
+  const auto start = std::chrono::steady_clock::now();
+  const uint64_t t0 = messages.empty() ? 0 : messages.front().log_time;
+  int64_t played = 0, refused = 0;
+  dds::RawSample sample;
+  for (const auto& msg : messages) {
+    if (ShutdownRequested()) break;
+    auto it = writers.find(msg.channel);
+    if (it == writers.end()) continue;
+    // The recorded spacing, scaled by --rate.
+    const auto due = start + std::chrono::nanoseconds(static_cast<int64_t>((msg.log_time - t0) / o.rate));
+    std::this_thread::sleep_until(due);
+    sample.bytes = msg.data;
+    if (it->second->Write(sample)) {
+      ++played;
+    } else {
+      ++refused;
+    }
+  }
+  for (auto& [id, w] : writers) w->WaitForAcknowledgments(std::chrono::seconds(5));
+  std::cerr << "mnemo play: " << played << " messages played"
+            << (refused ? ", " + std::to_string(refused) + " refused by DDS" : "") << "\n";
+  return refused ? 1 : 0;
+}
+
+}  // namespace
+
+void AddRecordCommands(CLI::App& app, int* exit_code) {
+  auto r = std::make_shared<RecordOptions>();
+  auto* record = app.add_subcommand("record", "record topics to an MCAP file (Foxglove and MCAP tools open it)");
+  record->add_option("-o,--out", r->out, "the .mcap file to write")->required();
+  record->add_option("--topic", r->topics, "a topic to record (repeat; default: every mnemo topic)");
+  record->add_option("--exclude", r->exclude, "a topic not to record (repeat), e.g. mnemo/camera/frames");
+  record->add_option("--seconds", r->seconds, "stop after this long (0: at Ctrl-C)");
+  record->add_flag("--quiet", r->quiet, "no progress on stderr");
+  AddDdsOptions(*record, &r->dds);
+  record->callback([r, exit_code] { *exit_code = Record(*r); });
+
+  auto p = std::make_shared<PlayOptions>();
+  auto* play = app.add_subcommand("play", "publish a recording's messages again, with their recorded timing");
+  play->add_option("file", p->in, "the .mcap file")->required()->check(CLI::ExistingFile);
+  play->add_option("--rate", p->rate, "speed factor (2: twice as fast)")->capture_default_str();
+  play->add_option("--topic", p->topics, "play only this topic (repeat)");
+  play->add_option("--wait-readers", p->wait_readers_s,
+                   "before playing, wait up to this long for a reader on each topic (volatile topics lose what is "
+                   "written before a reader matched)");
+  AddDdsOptions(*play, &p->dds);
+  play->callback([p, exit_code] { *exit_code = Play(*p); });
+}
+
+}  // namespace mnemo::tools
