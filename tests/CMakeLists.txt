@@ -51,7 +51,8 @@ mnemo_add_test(NAME dds_test LABELS dds
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/tools_test.cc
-  LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3)
+  LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3
+    opencv_core opencv_imgcodecs)
 add_dependencies(system_test mnemo camera_source memory planner feedback trainer bare_participant)
 # The delivery test starts 100 processes back to back (one a second or faster): run beside the
 # episode tests on 2 cores it starved them into planner wait timeouts (seen 2 times in about 12

@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "dds/topics.h"
 #include "test_support.h"
 
@@ -139,6 +141,8 @@ nlohmann::json RunJson(const std::vector<std::string>& args, std::string* log = 
   if (std::find(args.begin(), args.end(), "--db") == args.end()) {
     o.argv.insert(o.argv.end(), {"--db", test::TempDir("run_db") + "/feedback.db"});
   }
+  // No report unless the test asks for one (never into the working directory, which runs share).
+  if (std::find(args.begin(), args.end(), "--report") == args.end()) o.argv.insert(o.argv.end(), {"--report", ""});
   std::string error;
   auto p = Subprocess::Start(o, &error);
   EXPECT_TRUE(p) << error;
@@ -306,6 +310,65 @@ TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {
     for (const auto& l : p->Lines()) out += l;
     EXPECT_NE(out.find(arg.substr(0, arg.find('='))), std::string::npos) << out;
   }
+}
+
+// The main job ends with a report a person can open: metrics, curves and maps in one offline
+// page, the same numbers in report.json. Headless Chromium (Debian's) loads the page: every map
+// loads, and the rendered page is a picture, not a blank.
+TEST(Cli, RunEndsWithAReportThatRendersInHeadlessChromium) {
+  const std::string dir = test::TempDir("report") + "/report";
+  const auto j = RunJson({"--seeds", "0-1", "--db", "", "--report", dir});
+  ASSERT_TRUE(j.is_object());
+  std::ifstream in(dir + "/report.json");
+  ASSERT_TRUE(in) << dir << "/report.json missing";
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["partnr"], j["partnr"]);
+  ASSERT_EQ(report["episodes"].size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_TRUE(report["episodes"][k]["memory"].is_object()) << "no memory F1 for episode " << k;
+    const cv::Mat map = cv::imread(dir + "/maps/episode" + std::to_string(k + 1) + "_home" + std::to_string(k) + ".png");
+    ASSERT_FALSE(map.empty()) << "map " << k;
+    // The robot's path is on it (its orange, BGR 0,140,255), and more than a few pixels of it.
+    int path_px = 0;
+    for (int r = 0; r < map.rows; ++r) {
+      for (int c = 0; c < map.cols; ++c) path_px += map.at<cv::Vec3b>(r, c) == cv::Vec3b(0, 140, 255);
+    }
+    EXPECT_GT(path_px, 200) << "map " << k << " shows no path";
+  }
+  // Chromium: every image loaded (the page's own check, in its DOM), then a screenshot.
+  const std::string url = "file://" + dir + "/index.html";
+  const std::string profile = test::TempDir("chromium-profile");
+  auto chromium = [&](std::vector<std::string> extra) {
+    Subprocess::Options o;
+    o.argv = {"/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+              "--user-data-dir=" + profile};
+    o.argv.insert(o.argv.end(), extra.begin(), extra.end());
+    o.argv.push_back(url);
+    std::string error;
+    auto p = Subprocess::Start(o, &error);
+    EXPECT_TRUE(p) << error;
+    EXPECT_EQ(p ? p->Wait(90s).value_or(-1) : -1, 0);
+    return p;
+  };
+  auto dom = chromium({"--dump-dom"});
+  ASSERT_TRUE(dom);
+  EXPECT_NE(Joined(dom->Lines()).find("data-images-loaded=\"2/2\""), std::string::npos)
+      << "not every map loaded in Chromium";
+  const std::string shot = dir + "/screenshot.png";
+  auto s = chromium({"--window-size=1200,2400", "--screenshot=" + shot});
+  ASSERT_TRUE(s);
+  const cv::Mat page = cv::imread(shot);
+  ASSERT_FALSE(page.empty()) << "no screenshot";
+  int ink = 0, path_px = 0;
+  for (int r = 0; r < page.rows; ++r) {
+    for (int c = 0; c < page.cols; ++c) {
+      const auto& p = page.at<cv::Vec3b>(r, c);
+      ink += p[0] < 200 || p[1] < 200 || p[2] < 200;
+      path_px += std::abs(p[0] - 0) < 30 && std::abs(p[1] - 140) < 30 && p[2] > 220;
+    }
+  }
+  EXPECT_GT(ink, page.rows * page.cols / 50) << "the rendered report is (nearly) blank";
+  EXPECT_GT(path_px, 100) << "no map (robot path) in the rendered page";
 }
 
 }  // namespace

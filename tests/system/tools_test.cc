@@ -384,7 +384,7 @@ TEST(DdsTools, EveryCommandExitsTwoOnAnUnknownTopicOrABadArgument) {
 TEST(Peers, ABareFastDdsParticipantSurvivesARunningStack) {
   auto bare = test::StartReady({"bare_participant", D(), "12", "120"});
   ASSERT_TRUE(bare);
-  auto run = Mnemo({"run", "--seeds", "0-0", "--domain", D(), "--db", ""});
+  auto run = Mnemo({"run", "--seeds", "0-0", "--domain", D(), "--db", "", "--report", ""});
   ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Tail(*run);
   const auto rc = bare->Wait(150s);
   ASSERT_EQ(rc.value_or(-1), 0) << "the bare participant died (status " << rc.value_or(-1) << "):\n" << Tail(*bare);
@@ -406,7 +406,7 @@ TEST(Peers, TheStockDiscoveryServerCarriesAFullEpisode) {
   ASSERT_TRUE(server) << error;
   ASSERT_TRUE(server->WaitForLine("Server Addresses", 30s)) << Tail(*server);
   const std::string address = "127.0.0.1:" + std::to_string(port);
-  auto run = test::Start({"mnemo", "run", "--seeds", "0-0", "--domain", D(), "--db", "", "--participant-profile",
+  auto run = test::Start({"mnemo", "run", "--seeds", "0-0", "--domain", D(), "--db", "", "--report", "", "--participant-profile",
                           "mnemo.participant.network"},
                          {{"ROS_DISCOVERY_SERVER", address}});
   ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Tail(*run);

@@ -1,5 +1,7 @@
 #include "draw.h"
 
+#include "home_map.h"
+
 #include <cstdio>
 #include <iostream>
 
@@ -16,16 +18,6 @@ namespace {
 
 using world::Home;
 
-cv::Scalar RoomColor(world::RoomType t) {
-  switch (t) {
-    case world::RoomType::kKitchen: return {200, 235, 250};
-    case world::RoomType::kLivingRoom: return {210, 245, 215};
-    case world::RoomType::kBedroom: return {245, 225, 215};
-    case world::RoomType::kBathroom: return {250, 245, 200};
-  }
-  return {240, 240, 240};
-}
-
 // A tour that explores every room in order: the robot's path for the picture.
 std::vector<Eigen::Vector2d> Tour(world::World& w) {
   std::vector<Eigen::Vector2d> path{w.state().robot.xy};
@@ -39,40 +31,11 @@ std::vector<Eigen::Vector2d> Tour(world::World& w) {
 int DrawHome(uint64_t seed, const std::string& out_path, int px_per_m, bool tour) {
   const Home home = world::GenerateHome(seed);
   world::World w(home);
-  const double margin = 0.5;
-  const int W = static_cast<int>((home.bounds.sizes().x() + 2 * margin) * px_per_m);
-  const int H = static_cast<int>((home.bounds.sizes().y() + 2 * margin) * px_per_m);
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  // World (x east, y north) -> image (column right, row down).
-  auto P = [&](const Eigen::Vector2d& p) {
-    return cv::Point(static_cast<int>((p.x() + margin) * px_per_m), static_cast<int>(H - (p.y() + margin) * px_per_m));
-  };
-  for (const auto& r : home.rooms) {
-    cv::rectangle(img, P(r.box.min()), P(r.box.max()), RoomColor(r.type), cv::FILLED);
-  }
-  for (const auto& wall : home.walls) {
-    cv::rectangle(img, P(wall.box.min().head<2>()), P(wall.box.max().head<2>()), cv::Scalar(60, 60, 60), cv::FILLED);
-  }
-  for (const auto& f : home.furniture) {
-    const bool container = f.kind == world::ReceptacleKind::kContainer;
-    cv::rectangle(img, P(f.box.min().head<2>()), P(f.box.max().head<2>()), cv::Scalar(150, 150, 150), cv::FILLED);
-    cv::rectangle(img, P(f.box.min().head<2>()), P(f.box.max().head<2>()),
-                  container ? cv::Scalar(200, 40, 40) : cv::Scalar(90, 90, 90), container ? 3 : 1);
-    cv::putText(img, f.id, P(Eigen::Vector2d(f.box.min().x(), f.box.max().y())) + cv::Point(2, 10),
-                cv::FONT_HERSHEY_PLAIN, 0.7, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  }
-  for (size_t o = 0; o < home.objects.size(); ++o) {
-    cv::circle(img, P(home.initial[o].position.head<2>()), 3, cv::Scalar(30, 30, 220), cv::FILLED, cv::LINE_AA);
-  }
-  for (const auto& r : home.rooms) {
-    cv::putText(img, r.id, P(Eigen::Vector2d(r.box.min().x() + 0.15, r.box.min().y() + 0.2)), cv::FONT_HERSHEY_SIMPLEX,
-                0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  }
-  if (tour) {
-    const auto path = Tour(w);
-    for (size_t k = 1; k < path.size(); ++k) cv::line(img, P(path[k - 1]), P(path[k]), cv::Scalar(220, 120, 0), 2, cv::LINE_AA);
-  }
-  cv::circle(img, P(home.start), 6, cv::Scalar(0, 160, 0), cv::FILLED, cv::LINE_AA);
+  MapLayers layers;
+  layers.px_per_m = px_per_m;
+  layers.title = home.id + (tour ? ": an exploration tour of every room" : "");
+  if (tour) layers.path = Tour(w);
+  const cv::Mat img = DrawHomeMap(home, layers);
   if (!cv::imwrite(out_path, img)) {
     std::cerr << "mnemo draw home: cannot write " << out_path << "\n";
     return 1;

@@ -1,6 +1,7 @@
 #include "run.h"
 
 #include <cstdio>
+#include <numeric>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -8,6 +9,7 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "memory_msg.h"
+#include "report.h"
 #include "stack.h"
 #include "world/home.h"
 #include "world/tasks.h"
@@ -33,6 +35,7 @@ struct Options {
   bool compressed = false;
   std::string participant_profile;
   bool statistics = false;
+  std::string report = "mnemo-report";  // the report folder; "" writes none
 };
 
 std::string Hex(uint64_t h) {
@@ -73,6 +76,7 @@ nlohmann::json PipelineFigures(Stack& stack) {
 
 int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
+  std::vector<ReportEpisode> report;
   std::vector<double> success, complete;
   double steps_sum = 0, cycles = 0;
   uint64_t rearr = 0, extra = 0;
@@ -102,6 +106,11 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s; policy version %u)\n",
                  fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
                  r.planner_belief.c_str(), r.policy_version);
+    nlohmann::json mem = nullptr;
+    if (r.final_memory && r.final_truth) {
+      const auto sc = memory::ScoreMemoryState(*r.final_memory, *r.final_truth);
+      mem = {{"entities", r.final_memory->entities().size()}, {"node_f1", sc.node_f1()}, {"edge_f1", sc.edge_f1()}};
+    }
     nlohmann::json stored = nullptr;
     if (r.stored) {
       size_t failed = 0;
@@ -115,7 +124,13 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
                         {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
                         {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
-                        {"seconds", r.seconds}});
+                        {"memory", mem}, {"seconds", r.seconds}});
+    report.push_back({episodes.back(), seed, r.path, r.final_memory, r.final_truth});
+    // Progress: a bar and the running success rate.
+    const size_t done = success.size(), width = 30, filled = done * width / total;
+    const double rate = std::accumulate(success.begin(), success.end(), 0.0) / done;
+    std::fprintf(stderr, "  [%s%s] %zu/%llu episodes, success so far %.0f%%\n", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, static_cast<unsigned long long>(total), 100 * rate);
   }
   const double n = static_cast<double>(success.size());
   nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
@@ -130,7 +145,17 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"pipeline", PipelineFigures(stack)},
                         {"episodes", episodes}};
   std::cout << out.dump(2) << std::endl;
-  return stack.Stop() == 0 ? 0 : 1;
+  const int rc = stack.Stop() == 0 ? 0 : 1;
+  if (!o.report.empty()) {
+    std::string error;
+    if (!WriteReport(o.report, out, report, &error)) {
+      std::fprintf(stderr, "mnemo run: report: %s\n", error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "mnemo run: report: %s/index.html (open it in a browser; numbers in %s/report.json)\n",
+                 o.report.c_str(), o.report.c_str());
+  }
+  return rc;
 }
 
 // An exploration tour: Explore every room, then Done; the memory is scored against the ground
@@ -281,6 +306,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
                   "ROS_DISCOVERY_SERVER)");
   cmd->add_flag("--statistics", o->statistics,
                 "every service publishes Fast DDS statistics (_fastdds_statistics_* topics) for Fast DDS Monitor");
+  cmd->add_option("--report", o->report,
+                  "write the run's report here: index.html (metrics, training curves, maps; opens offline), "
+                  "report.json, maps/*.png; \"\" for none")
+      ->capture_default_str();
   cmd->callback([o, exit_code] {
     if (o->gt_detector) o->detector = "gt";
     *exit_code = Run(*o);

@@ -125,7 +125,13 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   }, error);
   s->truth_ = dds::Reader<msg::GroundTruthPubSubType>::Create(p, kGroundTruth, [=](const auto& m) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(m)) self->ep_.truth = m;
+    if (mine(m)) {
+      self->ep_.truth = m;
+      const Eigen::Vector2d xy(m.true_world_T_base().position().x(), m.true_world_T_base().position().y());
+      // Bounded: a point per 5 cm moved, at most 20000 (1 km) per episode.
+      auto& path = self->ep_.path;
+      if ((path.empty() || (path.back() - xy).norm() >= 0.05) && path.size() < 20000) path.push_back(xy);
+    }
     self->cv_.notify_all();
   }, error);
   s->memory_ = dds::Reader<msg::MemoryStatePubSubType>::Create(p, kMemoryState, [=](const auto& m) {
@@ -349,6 +355,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.op_stream_hash = ep_.hash;
   out.final_truth = ep_.truth;
   out.final_memory = ep_.memory;
+  out.path = ep_.path;
   out.stored = ep_.stored;
   out.policy_version = ep_.policy_version;
   return out;

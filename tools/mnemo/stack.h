@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "core/domain_lease.h"
@@ -83,6 +84,8 @@ struct EpisodeResult {
   /// The feedback service's stored record of the episode (with a feedback service).
   std::optional<msg::EpisodeRecord> stored;
   uint32_t policy_version = 0;    ///< the newest policy version the planner's steps carried
+  /// Where the robot really went (the judge's truth; world frame, metres), for the report's maps.
+  std::vector<Eigen::Vector2d> path;
 };
 
 /// The task `mnemo run` gives home `seed`: a rearrangement on even seeds, an "all the X" task on
@@ -141,6 +144,7 @@ class Stack {
     std::vector<std::string> result_order;
     uint64_t updates = 0;
     uint64_t hash = 1469598103934665603ull;
+    std::vector<Eigen::Vector2d> path;  // the robot's true xy (world, m), a point per 5 cm moved
   };
   template <class P>
   bool WaitUntil(std::chrono::milliseconds timeout, P pred);
