@@ -467,51 +467,63 @@ bool MappedByAnyone(const std::set<std::string>& wanted, std::set<std::string>* 
   return true;
 }
 
+// Fast DDS's files in /dev/shm: SHM transport ports ("fastrtps_port<N>") and segments
+// ("fastrtps_<id>"), their semaphores ("sem.fastrtps_..."), lock files ("..._el") and
+// data-sharing pools ("fast_datasharing_<writer guid>").
+bool IsFastDdsFile(const std::string& name) {
+  return name.rfind("fast_datasharing_", 0) == 0 || name.rfind("fastrtps_", 0) == 0 ||
+         name.rfind("sem.fastrtps_", 0) == 0;
+}
+
 int ShmClean(bool dry_run) {
-  // 1. Fast DDS's own cleaner: SHM transport ports and segments whose lock no process holds.
+  // 1. Fast DDS's own cleaner: the segments and ports whose lock no process holds.
   int rc = 0;
   if (!dry_run) {
     rc = std::system("fastdds shm clean >/dev/null 2>&1");
     if (rc != 0) std::cerr << "mnemo shm-clean: `fastdds shm clean` failed (is fastdds-tools installed?)\n";
   }
-  // 2. What it leaves: the data-sharing pools (fast_datasharing_<writer guid>). A pool is in use
-  // exactly while a process maps it (writers and readers mmap the file for their life), so one
-  // that no process maps is stale. (A pool being created this very instant is not mapped yet:
-  // do not run this while a stack starts.)
-  std::set<std::string> pools;
+  // 2. What it leaves: data-sharing pools (a SIGKILLed camera_source leaves 10.8 MB), port files
+  // and their semaphores. Such a file is in use exactly while a process maps it (writers and
+  // readers map their pools, participants their ports and semaphores, for as long as they use
+  // them), so one that no process maps is stale; a lock file goes with the file it locks. (A
+  // file being created this very instant is not mapped yet: do not run this while a stack
+  // starts.)
+  std::set<std::string> files;
   if (DIR* d = opendir("/dev/shm")) {
     while (dirent* e = readdir(d)) {
       const std::string name = e->d_name;
-      if (name.rfind("fast_datasharing_", 0) == 0) pools.insert(name);
+      if (IsFastDdsFile(name)) files.insert(name);
     }
     closedir(d);
   }
   std::set<std::string> mapped;
-  if (!MappedByAnyone(pools, &mapped)) {
+  if (!MappedByAnyone(files, &mapped)) {
     std::cerr << "mnemo shm-clean: cannot read /proc\n";
     return 1;
   }
   int removed = 0, kept = 0;
   int64_t freed = 0;
-  for (const auto& p : pools) {
-    if (mapped.count(p)) {
+  for (const auto& f : files) {
+    const bool lock_file = f.size() > 3 && f.compare(f.size() - 3, 3, "_el") == 0;
+    const std::string locked = lock_file ? f.substr(0, f.size() - 3) : "";
+    if (mapped.count(f) || (lock_file && mapped.count(locked))) {
       ++kept;
       continue;
     }
-    const std::string path = "/dev/shm/" + p;
+    const std::string path = "/dev/shm/" + f;
     struct stat st {};
     if (stat(path.c_str(), &st) == 0) freed += st.st_size;
     if (dry_run) {
       std::cout << "stale: " << path << "\n";
       ++removed;
-    } else if (unlink(path.c_str()) == 0) {
+    } else if (unlink(path.c_str()) == 0 || errno == ENOENT) {
       ++removed;
     } else {
       std::cerr << "mnemo shm-clean: cannot remove " << path << ": " << std::strerror(errno) << "\n";
       rc = 1;
     }
   }
-  std::cout << (dry_run ? "would remove " : "removed ") << removed << " stale data-sharing pool(s) ("
+  std::cout << (dry_run ? "would remove " : "removed ") << removed << " stale Fast DDS file(s) ("
             << HumanBytes(static_cast<double>(freed)) << "), kept " << kept << " in use\n";
   return rc == 0 ? 0 : 1;
 }
@@ -565,9 +577,9 @@ void AddIntrospectionCommands(CLI::App& app, int* exit_code) {
 
   auto dry = std::make_shared<bool>(false);
   auto* clean = app.add_subcommand(
-      "shm-clean", "remove the shared-memory files crashed Fast DDS processes left in /dev/shm, data-sharing pools "
-                   "included (which `fastdds shm clean` leaves)");
-  clean->add_flag("--dry-run", *dry, "list the stale data-sharing pools, remove nothing");
+      "shm-clean", "remove the shared-memory files Fast DDS processes left in /dev/shm (data-sharing pools, ports, "
+                   "semaphores: what `fastdds shm clean` leaves) that no live process maps");
+  clean->add_flag("--dry-run", *dry, "list the stale files, remove nothing");
   clean->callback([dry, exit_code] { *exit_code = ShmClean(*dry); });
 }
 

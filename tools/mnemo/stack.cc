@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cstdio>
+
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/topics.h"
@@ -33,7 +35,8 @@ void Mix(uint64_t* h, const std::string& s) {
 
 }  // namespace
 
-bool Stack::StartService(const std::string& name, std::vector<std::string> args, std::string* error) {
+std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::vector<std::string>& args,
+                                          std::string* error) {
   Subprocess::Options o;
   o.argv = {SelfDir() + "/../services/" + name + "/" + name, "--domain", std::to_string(domain_), "--log-level",
             options_.log_level};
@@ -46,7 +49,7 @@ bool Stack::StartService(const std::string& name, std::vector<std::string> args,
   auto p = Subprocess::Start(o, error);
   if (!p) {
     *error = name + " did not start: " + *error;
-    return false;
+    return nullptr;
   }
   if (!p->WaitForLine("mnemo-ready", 30s)) {
     // Its own words say why (a bad option, a config error): they belong in our message.
@@ -56,11 +59,60 @@ bool Stack::StartService(const std::string& name, std::vector<std::string> args,
     const auto rc = p->Wait(2s);
     *error = name + " did not become ready" + (rc ? " (exit status " + std::to_string(*rc) + ")" : "") +
              (tail.empty() ? std::string(": it printed nothing") : ":" + tail);
-    return false;
+    return nullptr;
   }
-  services_.emplace_back(name, std::move(p));
+  return p;
+}
+
+bool Stack::StartService(const std::string& name, std::vector<std::string> args, std::string* error) {
+  auto p = Launch(name, args, error);
+  if (!p) return false;
+  std::lock_guard<std::mutex> lock(services_mutex_);
+  services_.push_back({name, std::move(args), std::move(p), 0});
   return true;
 }
+
+void Stack::Supervise() {
+  // A service that dies is started again with its own arguments after a backoff that doubles per
+  // restart (0.5 s to 8 s), and given up after kMaxRestarts: a crash loop must not spin. The
+  // episode in flight may fail (its process's state is gone); the run goes on with the next.
+  constexpr int kMaxRestarts = 5;
+  std::unique_lock<std::mutex> lock(services_mutex_);
+  while (!stopping_) {
+    supervisor_cv_.wait_for(lock, 250ms, [&] { return stopping_; });
+    for (size_t i = 0; i < services_.size() && !stopping_; ++i) {
+      auto& svc = services_[i];
+      if (!svc.proc) continue;
+      const auto rc = svc.proc->Wait(0ms);
+      if (!rc) continue;
+      if (ShutdownRequested()) return;  // Ctrl-C reached the services too: they are meant to stop
+      if (svc.restarts >= kMaxRestarts) {
+        std::fprintf(stderr, "mnemo run: %s exited (status %d) after %d restarts; not restarting it again\n",
+                     svc.name.c_str(), *rc, svc.restarts);
+        svc.proc.reset();
+        continue;
+      }
+      const auto backoff = std::chrono::milliseconds(500 << std::min(svc.restarts, 4));
+      std::fprintf(stderr, "mnemo run: %s exited (status %d); restarting it in %.1f s (restart %d of at most %d)\n",
+                   svc.name.c_str(), *rc, backoff.count() / 1000.0, svc.restarts + 1, kMaxRestarts);
+      ++svc.restarts;
+      if (supervisor_cv_.wait_for(lock, backoff, [&] { return stopping_; })) break;
+      const std::string name = svc.name;
+      const std::vector<std::string> args = svc.args;
+      lock.unlock();  // a start takes seconds; the run reads services_ meanwhile
+      std::string error;
+      auto p = Launch(name, args, &error);
+      lock.lock();
+      if (!p) {
+        std::fprintf(stderr, "mnemo run: restarting %s failed: %s\n", name.c_str(), error.c_str());
+        continue;  // tried again on the next pass, with the next backoff
+      }
+      std::fprintf(stderr, "mnemo run: restarted %s (pid %d)\n", name.c_str(), static_cast<int>(p->pid()));
+      services_[i].proc = std::move(p);
+    }
+  }
+}
+
 
 bool TaskForHome(uint64_t seed, world::Task* task) {
   const world::Home home = world::GenerateHome(seed);
@@ -235,20 +287,29 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     *error = "not every service's health writer matched within 20 s";
     return nullptr;
   }
+  // From here on, it is the supervisor's to start a service that died: started from its thread,
+  // which lives until Stop(), as Subprocess's PR_SET_PDEATHSIG needs.
+  s->supervisor_ = std::thread([self] { self->Supervise(); });
   return s;
 }
 
 Stack::~Stack() { Stop(); }
 
 int Stack::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(services_mutex_);
+    stopping_ = true;
+  }
+  supervisor_cv_.notify_all();
+  if (supervisor_.joinable()) supervisor_.join();
   assignments_.reset();
   tasks_.reset();
   actions_.reset();
   int rc = 0;
   // Reverse start order: the planner stops commanding before the robot goes away.
   for (auto it = services_.rbegin(); it != services_.rend(); ++it) {
-    if (it->second && it->second->Stop() != 0) rc = 1;
-    it->second.reset();
+    if (it->proc && it->proc->Stop() != 0) rc = 1;
+    it->proc.reset();
   }
   services_.clear();
   return rc;
@@ -370,8 +431,13 @@ std::optional<msg::PolicyUpdate> Stack::WaitForPolicy(uint32_t min_version, std:
 nlohmann::json Stack::ServiceCounters(std::chrono::milliseconds wait) {
   const auto now = dds::NowTime();
   // Health goes out once a second: wait for a sample of each service stamped after `now`.
+  std::vector<std::string> names;
+  {
+    std::lock_guard<std::mutex> lock(services_mutex_);
+    for (const auto& svc : services_) names.push_back(svc.name);
+  }
   WaitUntil(wait, [&] {
-    for (const auto& [name, proc] : services_) {
+    for (const auto& name : names) {
       auto it = health_.find(name);
       if (it == health_.end() || it->second.stamp().sec() < now.sec() ||
           (it->second.stamp().sec() == now.sec() && it->second.stamp().nanosec() < now.nanosec())) {

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -153,7 +154,19 @@ class Stack {
   std::unique_ptr<DomainLease> lease_;
   int domain_ = -1;
   std::string run_id_;
-  std::vector<std::pair<std::string, std::unique_ptr<Subprocess>>> services_;
+  struct Service {
+    std::string name;
+    std::vector<std::string> args;     // as started, for a restart
+    std::unique_ptr<Subprocess> proc;  // null once given up on
+    int restarts = 0;
+  };
+  std::unique_ptr<Subprocess> Launch(const std::string& name, const std::vector<std::string>& args, std::string* error);
+  void Supervise();
+  std::mutex services_mutex_;  // services_ and stopping_: the supervisor replaces dead processes
+  std::vector<Service> services_;
+  bool stopping_ = false;
+  std::condition_variable supervisor_cv_;
+  std::thread supervisor_;
   std::unique_ptr<dds::Participant> participant_;
   std::mutex mutex_;
   std::condition_variable cv_;
