@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <map>
 #include <set>
 
@@ -183,6 +184,97 @@ bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task) {
   }
   task->goals.push_back({within ? "within" : "on", subject, target, kind == TaskKind::kMultiObject});
   return true;
+}
+
+namespace {
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool Strip(std::string* s, const std::string& prefix) {
+  if (s->rfind(prefix, 0) != 0) return false;
+  s->erase(0, prefix.size());
+  return true;
+}
+
+// The type in `types` whose words (singular, or plural when `plural`) are `words`.
+std::string MatchType(const std::set<std::string>& types, const std::string& words, bool plural) {
+  for (const auto& t : types) {
+    if (Lower(plural ? PluralWords(t) : TypeWords(t)) == words) return t;
+  }
+  return "";
+}
+
+std::string Known(const std::set<std::string>& types, bool plural) {
+  std::string out;
+  for (const auto& t : types) out += (out.empty() ? "" : ", ") + Lower(plural ? PluralWords(t) : TypeWords(t));
+  return out;
+}
+
+}  // namespace
+
+bool ParseInstruction(const Home& home, const std::string& instruction, Task* task, std::string* error) {
+  std::set<std::string> objects, surfaces, containers;
+  for (const auto& o : home.objects) objects.insert(o.type);
+  for (const auto& f : home.furniture) (f.kind == ReceptacleKind::kContainer ? containers : surfaces).insert(f.type);
+  std::set<std::string> receptacles = surfaces;
+  receptacles.insert(containers.begin(), containers.end());
+  std::string s = Lower(instruction);
+  while (!s.empty() && (s.back() == '.' || std::isspace(static_cast<unsigned char>(s.back())))) s.pop_back();
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(0, 1);
+  auto object = [&](const std::string& words, bool plural, std::string* type) {
+    *type = MatchType(objects, words, plural);
+    if (type->empty()) *error = "no object \"" + words + "\" in " + home.id + " (it has: " + Known(objects, plural) + ")";
+    return !type->empty();
+  };
+  auto receptacle = [&](const std::string& words, std::string* type) {
+    *type = MatchType(receptacles, words, false);
+    if (type->empty()) *error = "no receptacle \"" + words + "\" in " + home.id + " (it has: " + Known(receptacles, false) + ")";
+    return !type->empty();
+  };
+  task->instruction = instruction;
+  task->goals.clear();
+  std::string subject, target;
+  if (Strip(&s, "find a ") || Strip(&s, "find an ") || Strip(&s, "find the ")) {
+    if (!object(s, false, &subject)) return false;
+    task->kind = TaskKind::kSearch;
+    task->goals.push_back({"found", subject, "", false});
+    return true;
+  }
+  if (Strip(&s, "move the ")) {
+    const size_t to = s.rfind(" to the ");
+    if (to == std::string::npos) {
+      *error = "\"Move the <object> to the <receptacle>\": no \" to the \" in \"" + instruction + "\"";
+      return false;
+    }
+    if (!object(s.substr(0, to), false, &subject) || !receptacle(s.substr(to + 8), &target)) return false;
+    task->kind = TaskKind::kRearrange;
+    task->goals.push_back({containers.count(target) ? "within" : "on", subject, target, false});
+    return true;
+  }
+  if (Strip(&s, "put all the ")) {
+    size_t at = std::string::npos, len = 0;
+    for (const char* prep : {" on the ", " in the "}) {
+      const size_t k = s.rfind(prep);
+      if (k != std::string::npos && (at == std::string::npos || k > at)) {
+        at = k;
+        len = std::strlen(prep);
+      }
+    }
+    if (at == std::string::npos) {
+      *error = "\"Put all the <objects> on|in the <receptacle>\": no \" on the \" or \" in the \" in \"" + instruction + "\"";
+      return false;
+    }
+    if (!object(s.substr(0, at), true, &subject) || !receptacle(s.substr(at + len), &target)) return false;
+    task->kind = TaskKind::kMultiObject;
+    task->goals.push_back({containers.count(target) ? "within" : "on", subject, target, true});
+    return true;
+  }
+  *error = "\"" + instruction + "\" is none of: \"Find a <object>.\", \"Move the <object> to the <receptacle>.\", "
+           "\"Put all the <objects> on|in the <receptacle>.\"";
+  return false;
 }
 
 }  // namespace mnemo::world

@@ -40,6 +40,13 @@ Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates
 /// A task of `kind` drawn for `home`; false when the home has nothing to build one from.
 bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task);
 
+/// The task an instruction asks for in `home`, in the phrasings tasks are generated with: "Find a
+/// <object>.", "Move the <object> to the <receptacle>.", "Put all the <objects> on|in the
+/// <receptacle>." (any case, the final period optional). Types are matched by their words in this
+/// home ("counter top" -> CounterTop, "knives" -> Knife). False with what did not match in
+/// `error` (and the types the home has) otherwise.
+bool ParseInstruction(const Home& home, const std::string& instruction, Task* task, std::string* error);
+
 /// "CounterTop" -> "counter top"; an acronym stays as it is ("CD").
 std::string TypeWords(const std::string& type);
 /// The plural for an instruction: "Knife" -> "knives", "Box" -> "boxes", "Bread" -> "loaves of bread".

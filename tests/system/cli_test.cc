@@ -371,5 +371,67 @@ TEST(Cli, RunEndsWithAReportThatRendersInHeadlessChromium) {
   EXPECT_GT(path_px, 100) << "no map (robot path) in the rendered page";
 }
 
+// `mnemo eval` scores episodes already run, from a recording of the judge's verdicts and from the
+// feedback database, and both agree with what `mnemo run` printed.
+TEST(Cli, EvalScoresARunFromItsRecordingAndItsDatabaseAlike) {
+  const std::string dir = test::TempDir("eval");
+  const std::string domain = std::to_string(test::TestDomain());
+  auto rec = RunMnemo({"record", "-o", dir + "/run.mcap", "--domain", domain, "--topic", "mnemo/feedback/task"});
+  ASSERT_TRUE(rec->WaitForLine("recording 1 topic", 30s));
+  const auto run = RunJson({"--seeds", "0-1", "--db", dir + "/feedback.db"});
+  ASSERT_TRUE(run.is_object());
+  rec->Signal(SIGINT);
+  ASSERT_EQ(rec->Wait(30s).value_or(-1), 0);
+  for (const std::vector<std::string>& source : {std::vector<std::string>{"--recording", dir + "/run.mcap"},
+                                                 std::vector<std::string>{"--db", dir + "/feedback.db"}}) {
+    std::vector<std::string> args = {"eval"};
+    args.insert(args.end(), source.begin(), source.end());
+    auto p = RunMnemo(args);
+    ASSERT_EQ(p->Wait(60s).value_or(-1), 0) << Joined(p->Lines());
+    const auto j = JsonOf(p->Lines());
+    ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
+    EXPECT_EQ(j["partnr"]["episodes"], 2) << source[0];
+    EXPECT_DOUBLE_EQ(j["partnr"]["success_rate"]["mean"].get<double>(), run["partnr"]["success_rate"]["mean"].get<double>());
+    EXPECT_DOUBLE_EQ(j["partnr"]["sim_steps"].get<double>(), run["partnr"]["sim_steps"].get<double>()) << source[0];
+    EXPECT_DOUBLE_EQ(j["partnr"]["percent_complete"]["mean"].get<double>(),
+                     run["partnr"]["percent_complete"]["mean"].get<double>());
+  }
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"eval"},
+                                              std::vector<std::string>{"eval", "--db", dir + "/missing.db"},
+                                              std::vector<std::string>{"eval", "--db", dir + "/feedback.db", "--recording",
+                                                                       dir + "/run.mcap"}}) {
+    auto p = RunMnemo(bad);
+    EXPECT_EQ(p->Wait(30s).value_or(-1), 2) << Joined(p->Lines());
+  }
+}
+
+// `mnemo up` keeps the stack running; `mnemo task` gives it tasks one at a time, in words, and
+// prints the judge's verdict.
+TEST(Cli, UpKeepsTheStackRunningAndTaskGivesItTasksInWords) {
+  const std::string domain = std::to_string(test::TestDomain());
+  auto up = RunMnemo({"up", "--domain", domain, "--db", "", "--detector", "gt"});
+  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 90s)) << Joined(up->Lines());
+  struct Case {
+    const char* home;
+    const char* instruction;
+    const char* goal;
+  };
+  for (const Case& c : {Case{"0", "Move the toilet paper to the counter top.", "on(ToiletPaper, CounterTop)"},
+                        Case{"1", "put all the bowls on the TV stand", "on(Bowl*, TVStand)"}}) {
+    auto t = RunMnemo({"task", c.instruction, "--home", c.home, "--domain", domain});
+    ASSERT_EQ(t->Wait(200s).value_or(-1), 0) << Joined(t->Lines());
+    const auto j = JsonOf(t->Lines());
+    ASSERT_TRUE(j.is_object()) << Joined(t->Lines());
+    EXPECT_EQ(j["goal"], c.goal);
+    EXPECT_TRUE(j["success"].is_boolean());
+    EXPECT_GT(j["sim_steps"].get<int>(), 0);
+  }
+  auto bad = RunMnemo({"task", "Move the unicorn to the bed.", "--home", "1", "--domain", domain});
+  EXPECT_EQ(bad->Wait(30s).value_or(-1), 2);
+  EXPECT_NE(Joined(bad->Lines()).find("unicorn"), std::string::npos);
+  up->Signal(SIGINT);
+  EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());
+}
+
 }  // namespace
 }  // namespace mnemo

@@ -111,5 +111,43 @@ TEST(Tasks, PluralsIncludeIrregularOnes) {
   EXPECT_EQ(TypeWords("CounterTop"), "counter top");
 }
 
+// What a user types is parsed back into the goals the judge checks: every generated task's own
+// instruction, in every kind, over many homes, gives back exactly its goals.
+TEST(Tasks, EveryGeneratedInstructionParsesBackToItsGoals) {
+  int parsed = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const Home home = GenerateHome(seed);
+    for (auto kind : {TaskKind::kSearch, TaskKind::kRearrange, TaskKind::kMultiObject}) {
+      Rng rng(seed * 7 + static_cast<uint64_t>(kind));
+      Task generated;
+      if (!GenerateTask(home, kind, rng, &generated)) continue;
+      Task back;
+      std::string error;
+      ASSERT_TRUE(ParseInstruction(home, generated.instruction, &back, &error))
+          << home.id << ": " << generated.instruction << ": " << error;
+      ASSERT_EQ(back.goals.size(), generated.goals.size());
+      EXPECT_EQ(FormatPredicate(back.goals[0]), FormatPredicate(generated.goals[0])) << generated.instruction;
+      EXPECT_EQ(back.kind, generated.kind);
+      ++parsed;
+    }
+  }
+  EXPECT_GT(parsed, 100);
+}
+
+TEST(Tasks, AnInstructionThatNamesNothingHereSaysWhat) {
+  const Home home = GenerateHome(0);
+  Task t;
+  std::string error;
+  EXPECT_FALSE(ParseInstruction(home, "Move the unicorn to the counter top.", &t, &error));
+  EXPECT_NE(error.find("unicorn"), std::string::npos) << error;
+  EXPECT_NE(error.find("it has"), std::string::npos) << error;
+  EXPECT_FALSE(ParseInstruction(home, "Dance.", &t, &error));
+  EXPECT_NE(error.find("none of"), std::string::npos) << error;
+  EXPECT_FALSE(ParseInstruction(home, "Move the toilet paper somewhere.", &t, &error));
+  // Case and the final period do not matter.
+  ASSERT_TRUE(ParseInstruction(home, "move the TOILET PAPER to the counter top", &t, &error)) << error;
+  EXPECT_EQ(FormatPredicate(t.goals[0]), "on(ToiletPaper, CounterTop)");
+}
+
 }  // namespace
 }  // namespace mnemo::world

@@ -12,10 +12,12 @@
 #include "bench_world.h"
 #include "core/shutdown.h"
 #include "draw.h"
+#include "eval.h"
 #include "export.h"
 #include "introspect.h"
 #include "monitor.h"
 #include "run.h"
+#include "task.h"
 #include "service/cli_parse.h"
 
 int main(int argc, char** argv) {
@@ -38,6 +40,8 @@ int main(int argc, char** argv) {
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);
   mnemo::tools::AddExportCommand(app, &exit_code);
+  mnemo::tools::AddEvalCommand(app, &exit_code);
+  mnemo::tools::AddTaskCommands(app, &exit_code);
 
   int parse_rc = 0;
   if (!mnemo::ParseCommandLine(app, argc, argv, &parse_rc)) return parse_rc;

@@ -121,6 +121,35 @@ bool TaskForHome(uint64_t seed, world::Task* task) {
   return world::GenerateTask(home, kind, rng, task);
 }
 
+bool Stack::StartServices(std::string* error) {
+  // The feedback collector first, so it hears every episode from its first event.
+  if (!options_.feedback_db.empty() && !StartService("feedback", {"--set", "database=" + options_.feedback_db}, error)) {
+    return false;
+  }
+  // The memory first: the camera's very first frame then already has its consumer (back-pressure
+  // holds it until the memory has the map), so not even that one is lost.
+  if (!StartService("memory", {}, error) ||
+      !StartService("camera_source", {"--set", "robot_id=" + options_.robot_id, "--set", "sim.detector=" + options_.detector,
+                                         "--set", "sim.person_rate=" + std::to_string(options_.person_rate),
+                                         "--set", std::string("publish_compressed=") + (options_.compressed ? "true" : "false")},
+                       error)) {
+    return false;
+  }
+  if (options_.planner && options_.learn && !StartService("trainer", {"--set", "round_episodes=" + std::to_string(options_.round_episodes)}, error)) {
+    return false;
+  }
+  if (options_.planner) {
+    std::vector<std::string> args = {"--set", "strategy=" + options_.strategy};
+    if (options_.learn) {
+      args.insert(args.end(), {"--set", "likelihood=learned"});  // from the trainer's policy updates
+    } else if (!options_.likelihood_file.empty()) {
+      args.insert(args.end(), {"--set", "likelihood=learned", "--set", "likelihood_file=" + options_.likelihood_file});
+    }
+    if (!StartService("planner", args, error)) return false;
+  }
+  return true;
+}
+
 std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* error) {
   std::unique_ptr<Stack> s(new Stack());
   s->options_ = options;
@@ -133,31 +162,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   s->run_id_ = "r" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
                                          std::chrono::system_clock::now().time_since_epoch()).count()) +
                "-" + std::to_string(getpid());
-  // The feedback collector first, so it hears every episode from its first event.
-  if (!options.feedback_db.empty() && !s->StartService("feedback", {"--set", "database=" + options.feedback_db}, error)) {
-    return nullptr;
-  }
-  // The memory first: the camera's very first frame then already has its consumer (back-pressure
-  // holds it until the memory has the map), so not even that one is lost.
-  if (!s->StartService("memory", {}, error) ||
-      !s->StartService("camera_source", {"--set", "robot_id=" + options.robot_id, "--set", "sim.detector=" + options.detector,
-                                         "--set", "sim.person_rate=" + std::to_string(options.person_rate),
-                                         "--set", std::string("publish_compressed=") + (options.compressed ? "true" : "false")},
-                       error)) {
-    return nullptr;
-  }
-  if (options.planner && options.learn && !s->StartService("trainer", {"--set", "round_episodes=" + std::to_string(options.round_episodes)}, error)) {
-    return nullptr;
-  }
-  if (options.planner) {
-    std::vector<std::string> args = {"--set", "strategy=" + options.strategy};
-    if (options.learn) {
-      args.insert(args.end(), {"--set", "likelihood=learned"});  // from the trainer's policy updates
-    } else if (!options.likelihood_file.empty()) {
-      args.insert(args.end(), {"--set", "likelihood=learned", "--set", "likelihood_file=" + options.likelihood_file});
-    }
-    if (!s->StartService("planner", args, error)) return nullptr;
-  }
+  if (!options.attach && !s->StartServices(error)) return nullptr;
   dds::ParticipantOptions po;
   po.domain_id = s->domain_;
   po.name = "mnemo/cli";

@@ -58,6 +58,8 @@ struct StackOptions {
   std::string participant_profile;
   /// Every service publishes Fast DDS statistics (for Fast DDS Monitor).
   bool statistics = false;
+  /// Start no service: join the ones already running on `domain` (`mnemo task` beside `mnemo up`).
+  bool attach = false;
 };
 
 /// One step as the CLI saw it: the planner's program and the world's verdict.
@@ -162,6 +164,7 @@ class Stack {
   };
   std::unique_ptr<Subprocess> Launch(const std::string& name, const std::vector<std::string>& args, std::string* error);
   void Supervise();
+  bool StartServices(std::string* error);
   std::mutex services_mutex_;  // services_ and stopping_: the supervisor replaces dead processes
   std::vector<Service> services_;
   bool stopping_ = false;
