@@ -363,7 +363,7 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
       if (const Entity* e = t.memory.Find(op.id)) m.position(dds::ToMsg(e->centroid));
       u.ops().push_back(m);
     }
-    updates_->Write(u);
+    if (!updates_->Write(u)) WriteFailed(robot, dds::topics::kMemoryUpdates.name);
   }
   msg::MemoryState s;
   s.robot_id(robot);
@@ -389,7 +389,14 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
     me.observations(e.observations);
     s.entities().push_back(me);
   }
-  state_->Write(s);
+  if (!state_->Write(s)) WriteFailed(robot, dds::topics::kMemoryState.name);
+}
+
+void MemoryNode::WriteFailed(const std::string& robot, std::string_view topic) {
+  // Fast DDS refused the sample (its history full past max_blocking_time): readers miss it.
+  // Counted and logged, never silent.
+  rt_.counters().Add("writes_failed/" + std::string(topic));
+  write_log_.Warn(rt_.log(), robot + ": DDS refused a sample on " + std::string(topic));
 }
 
 int MemoryNode::Run() {

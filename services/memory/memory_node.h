@@ -82,6 +82,8 @@ class MemoryNode {
   std::deque<Input> queue_;
   size_t queued_frames_ = 0;
   RateLimitedLog drop_log_;
+  RateLimitedLog write_log_;
+  void WriteFailed(const std::string& robot, std::string_view topic);
 
   std::unique_ptr<dds::Writer<msg::MemoryUpdatePubSubType>> updates_;
   std::unique_ptr<dds::Writer<msg::MemoryStatePubSubType>> state_;

@@ -433,5 +433,29 @@ TEST(Cli, UpKeepsTheStackRunningAndTaskGivesItTasksInWords) {
   EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());
 }
 
+// The launcher restarts a service that dies (with a log line), and the stack goes on taking tasks.
+TEST(Cli, UpRestartsAServiceThatDiesAndStillTakesTasks) {
+  const std::string domain = std::to_string(test::TestDomain());
+  auto up = RunMnemo({"up", "--domain", domain, "--db", "", "--detector", "gt"});
+  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 90s)) << Joined(up->Lines());
+  pid_t planner = 0;
+  for (pid_t c : ChildrenOf(up->pid())) {
+    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
+    std::string argv0;
+    std::getline(cmdline, argv0, '\0');
+    if (argv0.size() >= 8 && argv0.compare(argv0.size() - 8, 8, "/planner") == 0) planner = c;
+  }
+  ASSERT_GT(planner, 0) << "no planner process under mnemo up";
+  kill(planner, SIGKILL);
+  std::string line;
+  ASSERT_TRUE(up->WaitForLine("restarted planner", 60s, &line)) << Joined(up->Lines());
+  EXPECT_NE(Joined(up->Lines()).find("planner exited (status 137); restarting it in 0.5 s"), std::string::npos);
+  auto t = RunMnemo({"task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain});
+  ASSERT_EQ(t->Wait(200s).value_or(-1), 0) << Joined(t->Lines());
+  EXPECT_TRUE(JsonOf(t->Lines())["success"].is_boolean());
+  up->Signal(SIGINT);
+  EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());
+}
+
 }  // namespace
 }  // namespace mnemo

@@ -85,15 +85,15 @@ void Stack::Supervise() {
       if (!svc.proc) continue;
       const auto rc = svc.proc->Wait(0ms);
       if (!rc) continue;
-      if (ShutdownRequested()) return;  // Ctrl-C reached the services too: they are meant to stop
+      if (ShutdownRequested()) break;  // Ctrl-C reached the services too: they are meant to stop
       if (svc.restarts >= kMaxRestarts) {
-        std::fprintf(stderr, "mnemo run: %s exited (status %d) after %d restarts; not restarting it again\n",
+        std::fprintf(stderr, "mnemo stack: %s exited (status %d) after %d restarts; not restarting it again\n",
                      svc.name.c_str(), *rc, svc.restarts);
         svc.proc.reset();
         continue;
       }
       const auto backoff = std::chrono::milliseconds(500 << std::min(svc.restarts, 4));
-      std::fprintf(stderr, "mnemo run: %s exited (status %d); restarting it in %.1f s (restart %d of at most %d)\n",
+      std::fprintf(stderr, "mnemo stack: %s exited (status %d); restarting it in %.1f s (restart %d of at most %d)\n",
                    svc.name.c_str(), *rc, backoff.count() / 1000.0, svc.restarts + 1, kMaxRestarts);
       ++svc.restarts;
       if (supervisor_cv_.wait_for(lock, backoff, [&] { return stopping_; })) break;
@@ -104,13 +104,15 @@ void Stack::Supervise() {
       auto p = Launch(name, args, &error);
       lock.lock();
       if (!p) {
-        std::fprintf(stderr, "mnemo run: restarting %s failed: %s\n", name.c_str(), error.c_str());
+        std::fprintf(stderr, "mnemo stack: restarting %s failed: %s\n", name.c_str(), error.c_str());
         continue;  // tried again on the next pass, with the next backoff
       }
-      std::fprintf(stderr, "mnemo run: restarted %s (pid %d)\n", name.c_str(), static_cast<int>(p->pid()));
+      std::fprintf(stderr, "mnemo stack: restarted %s (pid %d)\n", name.c_str(), static_cast<int>(p->pid()));
       services_[i].proc = std::move(p);
     }
   }
+  lock.unlock();
+  StopServices();
 }
 
 
@@ -306,10 +308,22 @@ int Stack::Stop() {
     stopping_ = true;
   }
   supervisor_cv_.notify_all();
-  if (supervisor_.joinable()) supervisor_.join();
   assignments_.reset();
   tasks_.reset();
   actions_.reset();
+  // The supervisor stops the services itself (StopServices) before its thread ends: a service it
+  // restarted is tied to that thread by PR_SET_PDEATHSIG and would otherwise get a SIGTERM
+  // while being stopped.
+  if (supervisor_.joinable()) {
+    supervisor_.join();
+  } else {
+    StopServices();
+  }
+  return stop_rc_;
+}
+
+void Stack::StopServices() {
+  std::lock_guard<std::mutex> lock(services_mutex_);
   int rc = 0;
   // Reverse start order: the planner stops commanding before the robot goes away.
   for (auto it = services_.rbegin(); it != services_.rend(); ++it) {
@@ -317,7 +331,7 @@ int Stack::Stop() {
     it->proc.reset();
   }
   services_.clear();
-  return rc;
+  stop_rc_ = rc;
 }
 
 void Stack::BeginEpisode(const std::string& episode_id) {

@@ -165,6 +165,8 @@ class Stack {
   std::unique_ptr<Subprocess> Launch(const std::string& name, const std::vector<std::string>& args, std::string* error);
   void Supervise();
   bool StartServices(std::string* error);
+  void StopServices();  // stop_rc_: 0 when each exited cleanly
+  int stop_rc_ = 0;
   std::mutex services_mutex_;  // services_ and stopping_: the supervisor replaces dead processes
   std::vector<Service> services_;
   bool stopping_ = false;
