@@ -300,22 +300,18 @@ TEST(DdsTools, EchoPrintsSamplesAsJsonAndHzMeasuresThem) {
   EXPECT_EQ(lines[0]["data"]["message"], "could not find the mug");
   EXPECT_GT(lines[0]["source_time"].get<double>(), 1.6e9);
 
-  // hz: a 50 Hz writer, measured by the tool for two periods.
+  // hz: a 50 Hz writer for 2.5 s, measured by the tool until Ctrl-C (its summary line then).
   ASSERT_TRUE(status->WaitForMatchedAtMost(0, 30s));  // echo's reader gone
-  auto hz = Mnemo({"hz", "mnemo/planner/task_status", "--domain", D(), "--period", "1", "--seconds", "2", "--json"});
-  ASSERT_TRUE(status->WaitForMatched(1, 30s));
-  std::atomic<bool> stop{false};
-  std::thread writer([&] {
-    auto next = std::chrono::steady_clock::now();
-    while (!stop) {
-      status->Write(SomeStatus());
-      next += 20ms;
-      std::this_thread::sleep_until(next);  // the rate under test: a clock, not a wait for an event
-    }
-  });
+  auto hz = Mnemo({"hz", "mnemo/planner/task_status", "--domain", D(), "--period", "1", "--json"});
+  ASSERT_TRUE(status->WaitForMatched(1, 30s)) << Tail(*hz);
+  const auto until = std::chrono::steady_clock::now() + 2500ms;
+  for (auto next = std::chrono::steady_clock::now(); next < until; next += 20ms) {
+    status->Write(SomeStatus());
+    std::this_thread::sleep_until(next);  // the rate under test: a clock, not a wait for an event
+  }
+  EXPECT_TRUE(status->WaitForAcknowledgments(20s));
+  hz->Signal(SIGINT);
   const auto rc = hz->Wait(60s);
-  stop = true;
-  writer.join();
   ASSERT_EQ(rc.value_or(-1), 0) << Tail(*hz);
   const auto reports = JsonLines(*hz);
   ASSERT_FALSE(reports.empty());
