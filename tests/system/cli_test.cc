@@ -450,8 +450,9 @@ TEST(Cli, UpRestartsAServiceThatDiesAndStillTakesTasks) {
   std::string line;
   ASSERT_TRUE(up->WaitForLine("restarted planner", 60s, &line)) << Joined(up->Lines());
   EXPECT_NE(Joined(up->Lines()).find("planner exited (status 137); restarting it in 0.5 s"), std::string::npos);
-  auto t = RunMnemo({"task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain});
-  ASSERT_EQ(t->Wait(200s).value_or(-1), 0) << Joined(t->Lines());
+  auto t = RunMnemo({"task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain,
+                     "--timeout", "60"});
+  ASSERT_EQ(t->Wait(200s).value_or(-1), 0) << Joined(t->Lines()) << "\nmnemo up:\n" << Joined(up->Lines());
   EXPECT_TRUE(JsonOf(t->Lines())["success"].is_boolean());
   up->Signal(SIGINT);
   EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());

@@ -332,7 +332,7 @@ TEST(DdsTools, TopicsShowsLiveEndpointsWithTheirProcesses) {
   auto reader = dds::Reader<msg::TaskStatusPubSubType>::Create(
       *participant, dds::topics::kTaskStatus, [](const msg::TaskStatus&) {}, &error);
   ASSERT_TRUE(health && reader) << error;
-  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "3"});
+  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "6"});
   ASSERT_EQ(topics->Wait(60s).value_or(-1), 0) << Tail(*topics);
   std::string text;
   for (const auto& l : topics->Lines()) text += l + "\n";
@@ -421,7 +421,16 @@ TEST(Peers, FastDdsStatisticsTopicsAppearWhenSwitchedOn) {
                               "service.dds.statistics=true"});
   auto off = test::StartReady({"camera_source", "--domain", D(), "--log-level", "warn"});
   ASSERT_TRUE(on && off);
-  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "3"});
+  {
+    // Both are up and discoverable (their health writers matched ours) before the tool listens.
+    auto participant = test::TestParticipant("mnemo/test");
+    std::string error;
+    auto health = dds::Reader<msg::HealthPubSubType>::Create(*participant, dds::topics::kHealth,
+                                                            [](const msg::Health&) {}, &error);
+    ASSERT_TRUE(health) << error;
+    ASSERT_TRUE(health->WaitForMatched(2, 60s));
+  }
+  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "6"});
   ASSERT_EQ(topics->Wait(60s).value_or(-1), 0) << Tail(*topics);
   std::string text;
   for (const auto& l : topics->Lines()) text += l + "\n";
