@@ -447,7 +447,7 @@ int Hz(const HzOptions& o) {
   return 0;
 }
 
-// Every process that maps `path` (from /proc/*/maps), except ourselves.
+// Which of `wanted` (names in /dev/shm) some process maps, from /proc/*/maps.
 bool MappedByAnyone(const std::set<std::string>& wanted, std::set<std::string>* mapped) {
   DIR* d = opendir("/proc");
   if (!d) return false;
@@ -490,17 +490,17 @@ int PoolPidLow16(const std::string& name) {
   return static_cast<int>(lo | (hi << 8));
 }
 
-// Whether a live process's pid has these low 16 bits (a reused pid keeps a pool: conservative).
-bool LivePidWithLow16(int low16) {
-  bool found = false;
+// The low 16 bits of every live pid: a pool whose maker's bits are here is kept (a reused pid
+// keeps a stale pool: conservative).
+std::set<int> LivePidsLow16() {
+  std::set<int> out;
   if (DIR* d = opendir("/proc")) {
     while (dirent* e = readdir(d)) {
-      if (!std::isdigit(static_cast<unsigned char>(e->d_name[0]))) continue;
-      if ((std::atoi(e->d_name) & 0xffff) == low16) found = true;
+      if (std::isdigit(static_cast<unsigned char>(e->d_name[0]))) out.insert(std::atoi(e->d_name) & 0xffff);
     }
     closedir(d);
   }
-  return found;
+  return out;
 }
 
 int ShmClean(bool dry_run, bool ports) {
@@ -530,6 +530,7 @@ int ShmClean(bool dry_run, bool ports) {
     std::cerr << "mnemo shm-clean: cannot read /proc\n";
     return 1;
   }
+  const std::set<int> live = LivePidsLow16();
   int removed = 0, kept = 0;
   int64_t freed = 0;
   for (const auto& f : files) {
@@ -538,7 +539,7 @@ int ShmClean(bool dry_run, bool ports) {
     bool in_use = mapped.count(f) || (lock_file && mapped.count(locked));
     if (IsPool(f) && !in_use) {
       const int owner = PoolPidLow16(f);
-      in_use = owner == 0 || LivePidWithLow16(owner);
+      in_use = owner == 0 || live.count(owner) > 0;
     }
     if (in_use) {
       ++kept;

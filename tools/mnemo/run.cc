@@ -88,10 +88,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_task");
     std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1),
                  static_cast<unsigned long long>(total), task.instruction.c_str());
-    const auto r = stack.RunTask(seed, episode, task, [](const StepLine& l) {
-      std::fprintf(stderr, "  step %-3u %-64s %s%s\n", l.index, l.program.c_str(), l.success ? "ok" : "FAILED: ",
-                   l.success ? "" : l.failure_reason.c_str());
-    });
+    const auto r = stack.RunTask(seed, episode, task, PrintStepLine);
     if (!r.finished) {
       std::fprintf(stderr, "mnemo run: %s\n", r.error.c_str());
       return 1;

@@ -116,6 +116,11 @@ void Stack::Supervise() {
 }
 
 
+void PrintStepLine(const StepLine& l) {
+  std::fprintf(stderr, "  step %-3u %-64s %s%s\n", l.index, l.program.c_str(), l.success ? "ok" : "FAILED: ",
+               l.success ? "" : l.failure_reason.c_str());
+}
+
 bool TaskForHome(uint64_t seed, world::Task* task) {
   const world::Home home = world::GenerateHome(seed);
   world::Rng rng(seed * 31 + 7);

@@ -91,6 +91,9 @@ struct EpisodeResult {
   std::vector<Eigen::Vector2d> path;
 };
 
+/// Prints one step as `mnemo run` and `mnemo task` show it (stderr): index, program, verdict.
+void PrintStepLine(const StepLine& l);
+
 /// The task `mnemo run` gives home `seed`: a rearrangement on even seeds, an "all the X" task on
 /// odd ones, drawn from the seed. False when the home offers no such task.
 bool TaskForHome(uint64_t seed, world::Task* task);

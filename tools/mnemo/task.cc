@@ -83,10 +83,7 @@ int GiveTask(const TaskOptions& o) {
   const std::string episode = stack->EpisodeId("home" + std::to_string(o.home) + "_cli");
   std::fprintf(stderr, "mnemo task: %s -> %s in home %llu\n", o.instruction.c_str(), world::FormatPredicate(task.goals[0]).c_str(),
                static_cast<unsigned long long>(o.home));
-  const auto r = stack->RunTask(o.home, episode, task, [](const StepLine& l) {
-    std::fprintf(stderr, "  step %-3u %-64s %s%s\n", l.index, l.program.c_str(), l.success ? "ok" : "FAILED: ",
-                 l.success ? "" : l.failure_reason.c_str());
-  });
+  const auto r = stack->RunTask(o.home, episode, task, PrintStepLine);
   if (!r.finished) {
     std::fprintf(stderr, "mnemo task: %s\n", r.error.c_str());
     return 1;
