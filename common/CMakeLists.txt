@@ -62,12 +62,26 @@ target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core mnemo::geomet
 target_compile_definitions(mnemo_world PRIVATE MNEMO_PROCTHOR_DIR="${CMAKE_CURRENT_SOURCE_DIR}/world/data/procthor")
 
 # mnemo_planning: what planner and trainer share: likelihood models, object search, programs.
-add_library(mnemo_planning planning/likelihood.cc planning/object_search.cc planning/receptacle_map.cc planning/program.cc)
+add_library(mnemo_planning planning/likelihood.cc planning/llm_likelihood.cc planning/object_search.cc planning/receptacle_map.cc
+  planning/program.cc planning/prompts.cc)
 add_library(mnemo::planning ALIAS mnemo_planning)
 target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto PRIVATE mnemo::warnings)
+target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto mnemo::llm PRIVATE mnemo::warnings)
 
 # mnemo_world_msg: world task types <-> their DDS messages (for the CLI, camera_source, feedback).
 add_library(mnemo_world_msg dds/world_msg.cc)
 add_library(mnemo::world_msg ALIAS mnemo_world_msg)
 target_link_libraries(mnemo_world_msg PUBLIC mnemo::dds mnemo::world PRIVATE mnemo::warnings)
+
+# mnemo_llm: the OpenAI-compatible chat-completions client the model backends share (no DDS).
+# cpp-httplib from Debian (built with OpenSSL, so https endpoints work), nlohmann-json, SQLite
+# for the response cache, OpenSSL's SHA-256 for its keys.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_package(OpenSSL REQUIRED)
+find_package(SQLite3 REQUIRED)
+add_library(mnemo_llm llm/chat_client.cc)
+add_library(mnemo::llm ALIAS mnemo_llm)
+target_include_directories(mnemo_llm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_llm PUBLIC mnemo::proto mnemo::core Threads::Threads
+  PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto SQLite::SQLite3 nlohmann_json::nlohmann_json mnemo::warnings)

@@ -83,3 +83,18 @@ target_link_libraries(bare_participant PRIVATE fastrtps mnemo::warnings)
 add_executable(send_action system/send_action.cc)
 target_link_libraries(send_action PRIVATE mnemo::dds mnemo::warnings)
 
+
+# The fake OpenAI-compatible server (recorded replies and faults), as a library for unit tests and
+# as a process for the system tests.
+add_library(mnemo_fake_llm support/fake_llm.cc)
+target_include_directories(mnemo_fake_llm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(mnemo_fake_llm PUBLIC nlohmann_json::nlohmann_json Threads::Threads PRIVATE PkgConfig::HTTPLIB)
+add_executable(fake_llm_server support/fake_llm_server.cc)
+target_link_libraries(fake_llm_server PRIVATE mnemo_fake_llm mnemo::core CLI11::CLI11 mnemo::warnings)
+mnemo_add_test(NAME llm_test LABELS unit
+  SOURCES llm/chat_client_test.cc llm/backends_test.cc
+  LIBS mnemo::llm mnemo_fake_llm mnemo::planning mnemo::planner_core mnemo::memory_core)
+mnemo_add_test(NAME model_backends_test LABELS system TIMEOUT 300
+  SOURCES system/model_backends_test.cc
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(model_backends_test mnemo camera_source memory planner fake_llm_server)

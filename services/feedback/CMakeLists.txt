@@ -4,7 +4,7 @@ find_package(SQLite3 REQUIRED)
 add_library(feedback_core collector.cc feedback_store.cc datasets.cc)
 add_library(mnemo::feedback_core ALIAS feedback_core)
 target_include_directories(feedback_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(feedback_core PUBLIC mnemo::proto PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json mnemo::warnings)
+target_link_libraries(feedback_core PUBLIC mnemo::proto PRIVATE mnemo::planning SQLite::SQLite3 nlohmann_json::nlohmann_json mnemo::warnings)
 
 add_executable(feedback main.cc feedback_node.cc)
 target_link_libraries(feedback PRIVATE feedback_core mnemo::service mnemo::dds mnemo::warnings)

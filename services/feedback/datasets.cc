@@ -6,45 +6,39 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planning/prompts.h"
+
 namespace mnemo::feedback {
 namespace {
 
 using nlohmann::json;
 
-constexpr const char* kSystem =
-    "You control a home robot. Answer with the next step as a program of skill calls: navigate(x), "
-    "explore(room), open(x), close(x), pick(x), place(x, on|within, y), wait(), done().";
-
-std::string MemoryText(const records::EpisodeRecord& r, int k) {
+std::vector<planning::PromptObject> MemoryBefore(const records::EpisodeRecord& r, int k) {
   // The memory a planner had before step k: the newest memory read of an earlier step.
-  const records::StepRecord* last = nullptr;
-  for (int j = k - 1; j >= 0 && !last; --j)
-    if (r.steps(j).has_memory_after()) last = &r.steps(j);
-  if (!last || last->memory_after_size() == 0) return "Memory: nothing seen yet.";
-  std::map<std::string, std::set<std::string>> on;  // furniture -> "relation Category"
-  for (const auto& x : last->memory_after()) on[x.target()].insert(x.category() + " (" + x.relation() + ")");
-  std::string out = "Memory:";
-  for (const auto& [target, what] : on) {
-    out += "\n- " + target + ":";
-    for (const auto& w : what) out += " " + w + ";";
+  std::vector<planning::PromptObject> out;
+  for (int j = k - 1; j >= 0; --j) {
+    if (!r.steps(j).has_memory_after()) continue;
+    for (const auto& x : r.steps(j).memory_after()) out.push_back({x.name(), x.category(), x.relation(), x.target(), x.state()});
+    break;
   }
   return out;
 }
 
-json User(const std::string& text) { return json::array({{{"role", "system"}, {"content", kSystem}}, {{"role", "user"}, {"content", text}}}); }
+json User(const std::string& text) { return json::array({{{"role", "system"}, {"content", planning::PlannerSystemPrompt()}}, {{"role", "user"}, {"content", text}}}); }
 json Assistant(const std::string& text) { return json::array({{{"role", "assistant"}, {"content", text}}}); }
 
 }  // namespace
 
 std::string StepPrompt(const records::EpisodeRecord& r, int k) {
-  std::string out = MemoryText(r, k) + "\nTask: " + r.instruction() + "\nPrevious steps:";
-  if (k == 0) out += " none.";
+  std::vector<planning::PromptStep> steps;
   for (int j = 0; j < k; ++j) {
     const auto& s = r.steps(j);
-    out += "\n" + std::to_string(j) + ". " + s.program() + " -> ";
-    out += s.step_value() ? "ok" : "failed: " + (s.failure_reason().empty() ? s.step_reason() : s.failure_reason());
+    steps.push_back({s.program(), s.step_value(), s.failure_reason().empty() ? s.step_reason() : s.failure_reason()});
   }
-  return out + "\nNext step:";
+  std::vector<planning::PromptFurniture> house;
+  for (const auto& f : r.furniture()) house.push_back({f.id(), f.room_id(), f.room_type()});
+  return planning::PlannerPrompt(planning::PlannerHouseText(house), planning::PlannerMemoryText(MemoryBefore(r, k)), r.instruction(),
+                                 steps);
 }
 
 bool ExportDatasets(FeedbackStore& store, const std::string& dir, ExportCounts* n, std::string* error) {
@@ -94,7 +88,7 @@ bool ExportDatasets(FeedbackStore& store, const std::string& dir, ExportCounts* 
         }
       }
     }
-    line("stepwise", {{"prompt", std::string(kSystem) + "\n" + StepPrompt(r, 0)}, {"completions", completions}, {"labels", labels}});
+    line("stepwise", {{"prompt", planning::PlannerSystemPrompt() + "\n" + StepPrompt(r, 0)}, {"completions", completions}, {"labels", labels}});
     ++n->stepwise;
     return true;
   }, error);

@@ -7,9 +7,9 @@
 //   stepwise.jsonl    prompt / completions / labels   whole episodes, a label per step value
 //   unpaired.jsonl    prompt / completion / label     every step with its step value
 //   rft.jsonl         prompt / completion       steps of successful episodes only (task value)
-// A step's prompt is what a planner knew before it: the memory (objects on furniture, after the
-// previous step), the task, and the previous steps with their errors. Incomplete episodes are
-// left out.
+// A step's prompt is the llm program planner's (common/planning/prompts.h): the house, the memory
+// after the previous step, the task, and the previous steps with their errors, so a model tuned
+// on these files is served the prompt it learnt. Incomplete episodes are left out.
 #include <string>
 
 #include "feedback_store.h"

@@ -232,9 +232,19 @@ bool FeedbackNode::Init(std::string* error) {
     std::vector<records::Sighting> seen;
     for (const auto& e : m.entities()) {
       if (e.is_static()) continue;
+      if (e.relations().empty() && e.state() == "held") {
+        records::Sighting x;
+        x.set_category(e.category());
+        x.set_name(e.name());
+        x.set_state("held");
+        x.set_observations(e.observations());
+        seen.push_back(x);
+      }
       for (const auto& rel : e.relations()) {
         records::Sighting x;
         x.set_category(e.category());
+        x.set_name(e.name());
+        x.set_state(e.state());
         x.set_relation(rel.predicate());
         x.set_target(rel.target());
         x.set_observations(e.observations());

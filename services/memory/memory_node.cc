@@ -25,6 +25,14 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (!(c.association_gate_m() > 0 && c.association_gate_m() <= 2)) return fail("association_gate_m", "must be in (0, 2] metres");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
+  if (c.proposer() != "geometric" && c.proposer() != "vlm") return fail("proposer", "must be geometric or vlm");
+  if (c.vlm_every_frames() < 1) return fail("vlm_every_frames", "must be >= 1");
+  if (c.proposer() == "vlm") {
+    if (!c.has_vlm() || c.vlm().endpoint().empty()) return fail("proposer", "vlm needs vlm { endpoint: ... model: ... }");
+    llm::ClientOptions o;
+    std::string why;
+    if (!llm::OptionsFromConfig(c.vlm(), &o, &why)) return fail("vlm." + why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
+  }
   if (!c.state_dir().empty()) {
     struct stat st;
     if (stat(c.state_dir().c_str(), &st) != 0 && mkdir(c.state_dir().c_str(), 0755) != 0) {
@@ -73,6 +81,13 @@ MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   po.refine = config_.refine_centroids();
   po.same_label_gate_m = config_.association_gate_m();
   t.proposer = std::make_unique<GeometricProposer>(po);
+  if (vlm_client_) {
+    VlmOptions vo;
+    vo.send_detections = config_.vlm_send_detections();
+    vo.every_frames = config_.vlm_every_frames();
+    vo.refine = config_.refine_centroids();
+    t.vlm = std::make_unique<VlmProposer>(vlm_client_, vo);
+  }
   return &t;
 }
 
@@ -122,6 +137,13 @@ void MemoryNode::Resume() {
 }
 
 bool MemoryNode::Init(std::string* error) {
+  if (config_.proposer() == "vlm") {
+    llm::ClientOptions o;
+    if (!llm::OptionsFromConfig(config_.vlm(), &o, error)) return false;
+    vlm_client_ = llm::ChatClient::Create(o, error);
+    if (!vlm_client_) return false;
+    rt_.log().info("vlm proposer: {} ({}){}", o.endpoint, o.model, o.cache_file.empty() ? "" : ", response cache " + o.cache_file);
+  }
   auto& p = rt_.participant();
   using namespace dds::topics;
   updates_ = dds::Writer<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, error);
@@ -276,6 +298,10 @@ void MemoryNode::OnFrame(const msg::Frame& f) {
   FrameReport report;
   std::string why;
   const auto t0 = std::chrono::steady_clock::now();
+  if (t.vlm) {
+    OnFrameVlm(robot, t, f, view, dets);
+    return;
+  }
   const bool ok = t.proposer->ProcessFrame(&t.memory, view, dets, mask, &report, &why);
   t.frame_seq = f.seq();  // consumed either way: an ack must not wait for a frame that was refused
   t.any_frame = true;
@@ -287,6 +313,36 @@ void MemoryNode::OnFrame(const msg::Frame& f) {
   rt_.counters().Add("frames");
   rt_.counters().Add("update_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
   Publish(robot, t, report.ops, FormatOps(report.ops));
+  if (++t.frames_since_save >= config_.save_every_frames()) Save(robot, t);
+}
+
+void MemoryNode::OnFrameVlm(const std::string& robot, Tenant& t, const msg::Frame& f, const FrameView& view,
+                            const std::vector<DetectionView>& dets) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool rgb = f.color_encoding() == "rgb8" && f.color().size() == size_t(view.width) * view.height * 3;
+  if (!rgb) Reject("frame " + std::to_string(f.seq()) + " of " + robot, "vlm needs rgb8 colour of width*height*3 bytes");
+  FrameReport report;
+  const VlmResult r = t.vlm->ProcessFrame(&t.memory, view, rgb ? f.color().data() : nullptr, dets, &report);
+  t.frame_seq = f.seq();  // consumed either way, as with the geometric proposer
+  t.any_frame = true;
+  if (r.endpoint_failed) {
+    rt_.counters().Add("vlm_endpoint_failures");
+    vlm_log_.Warn(rt_.log(), robot + ": frame " + std::to_string(f.seq()) + " has no ops: " + r.error);
+    rt_.health().SetLastError("vlm: " + r.error);
+  } else if (r.rejected) {
+    // The model's reply changed nothing: counted, logged with the reason and (shortened) reply.
+    std::string shown = r.reply.substr(0, 160);
+    for (auto& c : shown) {
+      if (c == '\n') c = '|';
+    }
+    rt_.Reject("vlm_replies_rejected", "vlm reply for frame " + std::to_string(f.seq()) + " of " + robot + " ('" + shown + "')",
+               r.error);
+  }
+  if (r.asked) rt_.counters().Add("vlm_frames_asked");
+  rt_.counters().Add("frames");
+  rt_.counters().Add("update_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+  llm::ExportStats(vlm_client_->stats(), "vlm_", &rt_.counters());
+  Publish(robot, t, report.ops, report.ops.empty() ? "" : FormatOps(report.ops));
   if (++t.frames_since_save >= config_.save_every_frames()) Save(robot, t);
 }
 

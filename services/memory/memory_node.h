@@ -22,6 +22,7 @@
 #include "dds/endpoint.h"
 #include "geometric_proposer.h"
 #include "memory.h"
+#include "vlm_proposer.h"
 #include "mnemo/config/memory.pb.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -42,7 +43,8 @@ class MemoryNode {
  private:
   struct Tenant {
     Memory memory;
-    std::unique_ptr<GeometricProposer> proposer;
+    std::unique_ptr<GeometricProposer> proposer;  // frames (geometric), and always the robot's own actions
+    std::unique_ptr<VlmProposer> vlm;             // frames, when proposer is vlm
     std::string episode;
     bool have_map = false;
     uint64_t frame_seq = 0;              // newest frame consumed in this episode (0: none yet)
@@ -64,6 +66,8 @@ class MemoryNode {
   Tenant* TenantFor(const std::string& robot);
   void OnStaticMap(const msg::StaticMap& m);
   void OnFrame(const msg::Frame& f);
+  void OnFrameVlm(const std::string& robot, Tenant& t, const msg::Frame& f, const FrameView& view,
+                  const std::vector<DetectionView>& dets);
   void OnRobotState(const msg::RobotState& s);
   void OnAction(const msg::Action& a);
   void OnResult(const msg::ActionResult& r);
@@ -83,6 +87,8 @@ class MemoryNode {
   size_t queued_frames_ = 0;
   RateLimitedLog drop_log_;
   RateLimitedLog write_log_;
+  RateLimitedLog vlm_log_;
+  std::shared_ptr<llm::ChatClient> vlm_client_;  // proposer vlm; shared by every robot's VlmProposer
   void WriteFailed(const std::string& robot, std::string_view topic);
 
   std::unique_ptr<dds::Writer<msg::MemoryUpdatePubSubType>> updates_;

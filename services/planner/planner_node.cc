@@ -8,6 +8,8 @@
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
+#include "llm_planner.h"
+#include "planning/llm_likelihood.h"
 #include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::planner {
@@ -20,8 +22,17 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
   if (!planning::ParseStrategy(c.strategy(), &s) || s == planning::SearchStrategy::kOracle) {
     return fail("strategy", "must be lsp, myopic-optimistic or myopic-learned");
   }
-  if (c.likelihood() != "learned" && c.likelihood() != "table" && c.likelihood() != "uniform") {
-    return fail("likelihood", "must be learned, table or uniform");
+  if (c.likelihood() != "learned" && c.likelihood() != "table" && c.likelihood() != "uniform" && c.likelihood() != "llm") {
+    return fail("likelihood", "must be learned, table, uniform or llm");
+  }
+  if (c.program_planner() != "model" && c.program_planner() != "llm") return fail("program_planner", "must be model or llm");
+  if (c.likelihood() == "llm" || c.program_planner() == "llm") {
+    if (!c.has_llm() || c.llm().endpoint().empty()) {
+      return fail(c.likelihood() == "llm" ? "likelihood" : "program_planner", "llm needs llm { endpoint: ... model: ... }");
+    }
+    llm::ClientOptions o;
+    std::string why;
+    if (!llm::OptionsFromConfig(c.llm(), &o, &why)) return fail("llm." + why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
   }
   if (c.likelihood() == "table" && c.likelihood_file().empty()) return fail("likelihood_file", "is required for table");
   if (!c.likelihood_file().empty() && !std::ifstream(c.likelihood_file())) {
@@ -58,7 +69,7 @@ bool PlannerNode::Init(std::string* error) {
     auto t = planning::TableLikelihood::Load(config_.likelihood_file(), 0.02, error);
     if (!t) return false;
     likelihood_ = std::move(t);
-  } else if (config_.likelihood() == "learned" && !config_.likelihood_file().empty()) {
+  } else if ((config_.likelihood() == "learned" || config_.likelihood() == "llm") && !config_.likelihood_file().empty()) {
     std::ifstream in(config_.likelihood_file());
     std::stringstream buf;
     buf << in.rdbuf();
@@ -72,6 +83,17 @@ bool PlannerNode::Init(std::string* error) {
   } else {
     // Learned without a file starts uniform until the trainer's first policy update.
     likelihood_ = std::make_shared<planning::UniformLikelihood>(config_.uniform_p());
+  }
+  if (config_.likelihood() == "llm" || config_.program_planner() == "llm") {
+    llm::ClientOptions o;
+    if (!llm::OptionsFromConfig(config_.llm(), &o, error)) return false;
+    llm_ = llm::ChatClient::Create(o, error);
+    if (!llm_) return false;
+    rt_.log().info("model server {} ({}){}", o.endpoint, o.model, o.cache_file.empty() ? "" : ", response cache " + o.cache_file);
+  }
+  if (config_.likelihood() == "llm") {
+    llm_likelihood_ = planning::LlmLikelihood::MakeShared(llm_, {config_.llm_logprobs(), 30.0});
+    likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, likelihood_);
   }
   auto& p = rt_.participant();
   using namespace dds::topics;
@@ -107,7 +129,7 @@ bool PlannerNode::Init(std::string* error) {
     in.result = r;
     Push(std::move(in));
   }, error);
-  if (config_.likelihood() == "learned") {
+  if (config_.likelihood() == "learned" || config_.likelihood() == "llm") {
     policy_ = rt_.Subscribe<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u) {
       Input in{Input::kPolicy};
       in.policy = u;
@@ -201,7 +223,19 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
   }
   t.task = task;
   t.likelihood = likelihood_;  // a newer policy applies from the next episode on
-  t.planner = std::make_unique<TaskPlanner>(*t.map, *t.likelihood, options_);
+  if (config_.program_planner() == "llm") {
+    std::map<std::string, std::string> room_type;
+    for (const auto& r : t.static_map->rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
+    std::vector<planning::PromptFurniture> house;
+    for (const auto& f : t.static_map->furniture()) house.push_back({f.id(), f.room_id(), room_type[f.room_id()]});
+    LlmPlannerOptions lo;
+    lo.max_steps = options_.max_steps;
+    lo.max_consecutive_failures = options_.max_consecutive_failures;
+    t.planner = std::make_unique<LlmPlanner>(*t.map, std::move(house), llm_, task.instruction(), lo);
+    t.llm_seen = {};
+  } else {
+    t.planner = std::make_unique<TaskPlanner>(*t.map, *t.likelihood, options_);
+  }
   t.planner->Reset(goals);
   t.step_index = 0;
   t.action_id.clear();
@@ -251,6 +285,7 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   const auto t0 = std::chrono::steady_clock::now();
   t.step = t.planner->Next(view, t.robot_xy);
   rt_.counters().Add("decision_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+  ExportModelCounters(t);
   msg::Action a;
   a.robot_id(robot);
   a.episode_id(t.episode);
@@ -284,6 +319,27 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   rt_.counters().Add("steps");
   rt_.log().debug("{}: {}", robot, a.program());
   actions_->Write(a);
+}
+
+void PlannerNode::ExportModelCounters(Tenant& t) {
+  if (!llm_) return;
+  llm::ExportStats(llm_->stats(), "llm_", &rt_.counters());
+  if (llm_likelihood_) {
+    rt_.counters().Get("llm_likelihood_asked") = llm_likelihood_->asked.load();
+    rt_.counters().Get("llm_likelihood_fallbacks") = llm_likelihood_->fallbacks.load();
+    rt_.counters().Get("llm_likelihood_unparsable") = llm_likelihood_->unparsable.load();
+  }
+  if (const auto* p = dynamic_cast<const LlmPlanner*>(t.planner.get())) {
+    // Per task; the totals over tasks are the sums of what each planner added since the last look.
+    const LlmPlannerCounts& c = p->counts();
+    LlmPlannerCounts& seen = t.llm_seen;
+    rt_.counters().Add("llm_planner_steps", c.steps - seen.steps);
+    rt_.counters().Add("llm_planner_reprompts", c.reprompts - seen.reprompts);
+    rt_.counters().Add("llm_planner_rejected_steps", c.rejected_steps - seen.rejected_steps);
+    rt_.counters().Add("llm_planner_endpoint_failures", c.endpoint_failures - seen.endpoint_failures);
+    if (c.rejected_steps > seen.rejected_steps) rt_.log().warn("model program rejected: {}", p->last_reason());
+    seen = c;
+  }
 }
 
 void PlannerNode::Handle(Input& in) {
@@ -390,6 +446,7 @@ void PlannerNode::Handle(Input& in) {
         break;
       }
       likelihood_ = learned;
+      if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
       policy_version_ = in.policy.version();
       rt_.counters().Get("policy_version") = policy_version_;
       rt_.log().info("policy version {} ({} counts) from the next episode on", policy_version_, learned->size());

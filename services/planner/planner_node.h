@@ -20,6 +20,8 @@
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "service/service_runtime.h"
 #include "step_gate.h"
+#include "llm_planner.h"
+#include "planning/llm_likelihood.h"
 #include "task_planner.h"
 
 namespace mnemo::planner {
@@ -43,7 +45,8 @@ class PlannerNode {
     std::string robot_episode;           // the episode robot_xy belongs to
     std::optional<msg::Task> task;       // the task being worked on
     std::optional<msg::Task> pending;    // arrived before the map
-    std::unique_ptr<TaskPlanner> planner;
+    std::unique_ptr<StepPlanner> planner;   // TaskPlanner, or LlmPlanner (program_planner: llm)
+    LlmPlannerCounts llm_seen;             // of `planner`, already added to the counters
     std::shared_ptr<const planning::LikelihoodProvider> likelihood;  // fixed for the episode
     std::optional<RobotProgress> robot;  // of the newest robot state
     Step step;                           // in flight
@@ -78,11 +81,15 @@ class PlannerNode {
   void PlanIfReady(const std::string& robot, Tenant& t);
   void Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message);
   void Reject(const std::string& what, const std::string& why);
+  /// The model client's and planner's counts into health.
+  void ExportModelCounters(Tenant& t);
 
   config::PlannerConfig config_;
   ServiceRuntime& rt_;
   PlannerOptions options_;
   std::shared_ptr<const planning::LikelihoodProvider> likelihood_;  // the newest
+  std::shared_ptr<llm::ChatClient> llm_;                            // likelihood or program_planner llm
+  std::shared_ptr<planning::LlmLikelihood::Shared> llm_likelihood_;  // likelihood llm: answers across policies
   uint32_t policy_version_ = 0;
   std::map<std::string, Tenant> tenants_;
   std::mutex mutex_;

@@ -42,13 +42,17 @@ int TaskPlanner::NearestOfType(const std::string& type, const std::vector<double
   return best;
 }
 
-Step TaskPlanner::Done(const std::string& why) {
-  done_ = true;
-  reason_ = why;
+Step DoneStep() {
   Step s;
   s.kind = "done";
   s.calls = {{"done", {}}};
   return s;
+}
+
+Step TaskPlanner::Done(const std::string& why) {
+  done_ = true;
+  reason_ = why;
+  return DoneStep();
 }
 
 std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot) {

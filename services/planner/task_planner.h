@@ -67,21 +67,38 @@ struct PlannerOptions {
   int max_consecutive_failures = 6;
 };
 
-class TaskPlanner {
+/// The step that ends a task: done().
+Step DoneStep();
+
+/// What the planner service drives per robot: the model-based TaskPlanner or the llm program
+/// planner (llm_planner.h).
+class StepPlanner {
+ public:
+  virtual ~StepPlanner() = default;
+  virtual void Reset(const std::vector<Goal>& goals) = 0;
+  /// The next step; a Done step when the goals hold (per memory) or nothing is left to try.
+  virtual Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy) = 0;
+  /// The outcome of the last step from Next().
+  virtual void OnResult(const Step& step, bool success, const std::string& reason) = 0;
+  virtual int steps() const = 0;
+  virtual bool done() const = 0;
+  /// "goals hold" when the planner believes the task done, else why it stopped or last failed.
+  virtual const std::string& last_reason() const = 0;
+};
+
+class TaskPlanner : public StepPlanner {
  public:
   /// `map` and `likelihood` are borrowed and must outlive the planner.
   TaskPlanner(const planning::ReceptacleMap& map, const planning::LikelihoodProvider& likelihood,
               const PlannerOptions& options = {});
 
-  void Reset(const std::vector<Goal>& goals);
-  /// The next step; a Done step when the goals hold (per memory) or nothing is left to try.
-  Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy);
-  /// The outcome of the last step from Next().
-  void OnResult(const Step& step, bool success, const std::string& reason);
+  void Reset(const std::vector<Goal>& goals) override;
+  Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy) override;
+  void OnResult(const Step& step, bool success, const std::string& reason) override;
 
-  int steps() const { return steps_; }
-  bool done() const { return done_; }
-  const std::string& last_reason() const { return reason_; }
+  int steps() const override { return steps_; }
+  bool done() const override { return done_; }
+  const std::string& last_reason() const override { return reason_; }
   /// Oracle search needs the truth: receptacle indices holding each object type.
   void SetOracleTruth(std::map<std::string, std::vector<int>> truth) { truth_ = std::move(truth); }
 

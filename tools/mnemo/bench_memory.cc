@@ -6,18 +6,19 @@
 #include <map>
 #include <memory>
 
+#include "bench_llm.h"
 #include "bench_util.h"
 #include "geometric_proposer.h"
 #include "perception_metrics.h"
 #include "sim_source.h"
+#include "vlm_proposer.h"
 
 namespace mnemo::tools {
 namespace {
 
 // This benchmark measures the memory core on tours (no planner, no DDS); the episodes users run
 // are measured through the real services by `bench tasks`.
-bool FeedFrame(const camera_source::SimFrame& f, memory::Memory* memory, memory::GeometricProposer* proposer,
-               memory::FrameReport* report, std::string* error) {
+memory::FrameView ViewOf(const camera_source::SimFrame& f) {
   memory::FrameView view;
   view.width = f.image.width;
   view.height = f.image.height;
@@ -28,9 +29,18 @@ bool FeedFrame(const camera_source::SimFrame& f, memory::Memory* memory, memory:
   view.depth = f.image.depth_mm.data();
   view.world_T_camera = f.world_T_camera;  // the localisation estimate, as the robot believes
   view.seq = f.seq;
+  return view;
+}
+
+std::vector<memory::DetectionView> DetectionsOf(const camera_source::SimFrame& f) {
   std::vector<memory::DetectionView> dets;
   for (const auto& d : f.detections) dets.push_back({d.label, d.score, d.u_min, d.v_min, d.u_max, d.v_max, d.mask_value});
-  return proposer->ProcessFrame(memory, view, dets, f.mask.data(), report, error);
+  return dets;
+}
+
+bool FeedFrame(const camera_source::SimFrame& f, memory::Memory* memory, memory::GeometricProposer* proposer,
+               memory::FrameReport* report, std::string* error) {
+  return proposer->ProcessFrame(memory, ViewOf(f), DetectionsOf(f), f.mask.data(), report, error);
 }
 
 std::vector<memory::Furniture> StaticFurniture(const world::Home& home) {
@@ -45,6 +55,7 @@ struct Options {
   int width = 320, height = 240;
   int synthetic_trials = 300;
   int min_sightings = 1;  // for the faulty detector
+  LlmBenchOptions llm;
 };
 
 struct RunResult {
@@ -56,6 +67,7 @@ struct RunResult {
   // look at any estimated centroid.
   std::vector<double> err_refined, err_mean, err_median;
   int adds = 0, updates = 0, removes = 0, frames = 0;
+  int vlm_asked = 0, vlm_rejected = 0, vlm_failed = 0;  // with the vlm proposer
 };
 
 // What the memory's logic is worth: every detection becomes or updates an entity by label and
@@ -126,7 +138,8 @@ class NaiveTracker {
   std::vector<Item> items_;
 };
 
-void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
+/// `vlm`: the model writes the ops instead of the geometric proposer (same frames, same scoring).
+void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memory::VlmProposer* vlm = nullptr) {
   camera_source::SimOptions so;
   so.home_seed = seed;
   so.width = o.width;
@@ -145,7 +158,15 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r) {
     if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
     memory::FrameReport rep;
     std::string error;
-    r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
+    if (vlm) {
+      memory::VlmResult vr;
+      r->update_ms.push_back(TimeMs([&] { vr = vlm->ProcessFrame(&mem, ViewOf(f), f.image.rgb.data(), DetectionsOf(f), &rep); }));
+      r->vlm_asked += vr.asked;
+      r->vlm_rejected += vr.rejected;
+      r->vlm_failed += vr.endpoint_failed;
+    } else {
+      r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
+    }
     for (const auto& [det, id] : rep.detection_entity) {
       if (f.detections[det].object >= 0) ++votes[id][f.detections[det].object];
     }
@@ -283,6 +304,31 @@ int Run(const Options& o) {
                    {"ceres_over_running_mean_rmse_real_tours_faulty", 0.8}, {"update_p50_ms", 5.0}}},
       {"meets_targets", meets},
   };
+  if (o.llm.enabled()) {
+    // EPM with a model: the same tours and faulty detector, the model writing the ops.
+    std::string error;
+    auto client = MakeLlmClient(o.llm, &error);
+    if (!client) {
+      std::fprintf(stderr, "bench memory: %s\n", error.c_str());
+      return 2;
+    }
+    RunResult vr;
+    for (uint64_t s = first; s <= last; ++s) {
+      std::fprintf(stderr, "bench memory: home %lu with the vlm proposer\n", static_cast<unsigned long>(s));
+      memory::VlmProposer vlm(client, {});
+      RunEpisode(s, true, o, &vr, &vlm);
+    }
+    nlohmann::json row = Scores(vr);
+    row.erase("centroid_rmse_m");  // the model's ops carry no tracks to compare
+    row["replies"] = {{"asked", vr.vlm_asked}, {"rejected", vr.vlm_rejected}, {"endpoint_failures", vr.vlm_failed}};
+    row["update_ms"] = Summary(vr.update_ms);
+    row["model"] = LlmModelJson(o.llm, client->stats(), vr.vlm_asked);
+    row["node_f1_minus_geometric"] = vr.metrics.node_f1() - faulty.metrics.node_f1();
+    out["vlm_faulty_detector"] = row;
+  } else {
+    std::fprintf(stderr, "bench memory: no --llm-endpoint given: the model's rows are left out\n");
+    out["vlm_faulty_detector"] = NoLlmEndpoint();
+  }
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -298,6 +344,7 @@ void AddMemoryBench(CLI::App& bench, int* exit_code) {
   cmd->add_option("--height", o->height)->capture_default_str();
   cmd->add_option("--synthetic-trials", o->synthetic_trials)->capture_default_str();
   cmd->add_option("--min-sightings", o->min_sightings, "sightings before Add with the faulty detector")->capture_default_str();
+  AddLlmBenchOptions(cmd, &o->llm);
   cmd->callback([o, exit_code] { *exit_code = Run(*o); });
 }
 

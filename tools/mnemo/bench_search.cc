@@ -4,9 +4,11 @@
 #include <iostream>
 #include <set>
 
+#include "bench_llm.h"
 #include "bench_util.h"
 #include "training_homes.h"
 #include "planning/likelihood.h"
+#include "planning/llm_likelihood.h"
 #include "planning/object_search.h"
 #include "planning/receptacle_map.h"
 #include "world/home.h"
@@ -20,11 +22,13 @@ struct Options {
   std::string train_seeds = "10000-10199";
   double search_cost = 0.5;  // metres-equivalent per receptacle searched (look, open)
   int nearest = 8, most_likely = 8;
+  LlmBenchOptions llm;
 };
 
 struct StrategyResult {
   std::vector<double> cost, travel, searches;
   std::vector<double> decision_ms;
+  int decisions = 0;
 };
 
 int Run(const Options& o) {
@@ -37,9 +41,35 @@ int Run(const Options& o) {
   size_t train_obs = 0;
   planning::LearnedLikelihood model;
   const double train_ms = TimeMs([&] { model = TrainFromHomes(tfirst, tlast, &train_obs); });
-  const planning::SearchStrategy strategies[] = {planning::SearchStrategy::kMyopicOptimistic,
-                                                 planning::SearchStrategy::kMyopicLearned, planning::SearchStrategy::kLsp,
-                                                 planning::SearchStrategy::kOracle};
+  struct Variant {
+    std::string name;
+    planning::SearchStrategy strategy;
+    const planning::LikelihoodProvider* likelihood;
+  };
+  std::vector<Variant> variants;
+  for (auto st : {planning::SearchStrategy::kMyopicOptimistic, planning::SearchStrategy::kMyopicLearned,
+                  planning::SearchStrategy::kLsp, planning::SearchStrategy::kOracle}) {
+    variants.push_back({planning::StrategyName(st), st, &model});
+  }
+  // With a model server: LLM-LSP, lsp on the model's likelihoods (the learned model answers where
+  // the model cannot), beside lsp on the learned ones, on the same homes.
+  std::shared_ptr<llm::ChatClient> client;
+  std::shared_ptr<planning::LlmLikelihood::Shared> llm_shared;
+  std::unique_ptr<planning::LlmLikelihood> llm_likelihood;
+  if (o.llm.enabled()) {
+    std::string error;
+    client = MakeLlmClient(o.llm, &error);
+    if (!client) {
+      std::fprintf(stderr, "bench search: %s\n", error.c_str());
+      return 2;
+    }
+    llm_shared = planning::LlmLikelihood::MakeShared(client, {});
+    llm_likelihood = std::make_unique<planning::LlmLikelihood>(
+        llm_shared, std::shared_ptr<const planning::LikelihoodProvider>(&model, [](const planning::LikelihoodProvider*) {}));
+    variants.push_back({"lsp-llm", planning::SearchStrategy::kLsp, llm_likelihood.get()});
+  } else {
+    std::fprintf(stderr, "bench search: no --llm-endpoint given: the model's rows are left out\n");
+  }
   std::map<std::string, StrategyResult> results;
   std::vector<double> map_ms;
   int episodes = 0;
@@ -60,8 +90,9 @@ int Run(const Options& o) {
     if (truth.empty()) continue;
     ++episodes;
     const std::vector<double> from_start = map->FromPoint(h.start);
-    for (auto strategy : strategies) {
-      auto& r = results[planning::StrategyName(strategy)];
+    for (const auto& variant : variants) {
+      const auto strategy = variant.strategy;
+      auto& r = results[variant.name];
       std::set<int> searched;
       int at = -1;  // -1: the start
       double travel = 0;
@@ -71,10 +102,11 @@ int Run(const Options& o) {
         for (int i = 0; i < map->size(); ++i) {
           if (!map->reachable(i) || searched.count(i)) continue;
           const auto& ri = map->receptacles()[i];
-          unsearched.push_back({i, model.P(ri.room_type, ri.type, target), o.search_cost,
+          unsearched.push_back({i, variant.likelihood->P(ri.room_type, ri.type, target), o.search_cost,
                                 at < 0 ? from_start[i] : map->Between(at, i)});
         }
         int next = -1;
+        ++r.decisions;
         r.decision_ms.push_back(TimeMs([&] {
           next = planning::NextReceptacle(strategy, unsearched, [&](int a, int b) { return map->Between(a, b); }, truth, po);
         }));
@@ -126,6 +158,21 @@ int Run(const Options& o) {
       {"targets", {{"reduction_vs_optimistic", 0.27}, {"reduction_vs_myopic_learned", 0.10}, {"decision_p50_ms", 10.0}}},
       {"meets_targets", red_opt >= 0.27 && red_ml >= 0.10 && p50 <= 10.0},
   };
+  if (client) {
+    // Decision time of lsp-llm includes the model's answers (each type triple asked once).
+    out["llm"] = LlmModelJson(o.llm, client->stats(), results["lsp-llm"].decisions);
+    out["llm"]["fallbacks_to_learned"] = llm_shared->fallbacks.load();
+    out["llm"]["unparsable_answers"] = llm_shared->unparsable.load();
+    out["llm"]["lsp_llm_minus_lsp_m"] = [&] {
+      std::vector<double> d;
+      const auto& a = results["lsp-llm"].cost;
+      const auto& b = results["lsp"].cost;
+      for (size_t k = 0; k < a.size() && k < b.size(); ++k) d.push_back(a[k] - b[k]);
+      return MeanWithCi(d);
+    }();
+  } else {
+    out["llm"] = NoLlmEndpoint();
+  }
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -140,6 +187,7 @@ void AddSearchBench(CLI::App& bench, int* exit_code) {
   cmd->add_option("--search-cost", o->search_cost, "metres-equivalent per search")->capture_default_str();
   cmd->add_option("--nearest", o->nearest, "candidates by distance")->capture_default_str();
   cmd->add_option("--most-likely", o->most_likely, "candidates by likelihood")->capture_default_str();
+  AddLlmBenchOptions(cmd, &o->llm);
   cmd->callback([o, exit_code] { *exit_code = Run(*o); });
 }
 

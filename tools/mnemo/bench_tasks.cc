@@ -10,6 +10,7 @@
 
 #include <set>
 
+#include "bench_llm.h"
 #include "bench_util.h"
 #include "dds/convert.h"
 #include "core/shutdown.h"
@@ -29,6 +30,7 @@ struct Options {
   std::vector<std::string> detectors = {"gt", "faulty", "hard"};
   std::string likelihood = "privileged-count";
   bool verbose = false;
+  LlmBenchOptions llm;
 };
 
 struct Sample {
@@ -86,8 +88,9 @@ nlohmann::json GoalObjects(const world::Task& task, const EpisodeResult& r) {
 }
 
 nlohmann::json RunDetector(const Options& o, const std::string& detector, const std::string& likelihood_file, uint64_t first,
-                           uint64_t last, bool* ok) {
+                           uint64_t last, bool* ok, const std::vector<std::string>& overrides = {}) {
   StackOptions so;
+  so.service_overrides = overrides;
   so.detector = detector;
   so.person_rate = o.person_rate;
   so.strategy = o.strategy;
@@ -176,6 +179,35 @@ int Main(const Options& o) {
   }
   if (!file.empty()) unlink(file.c_str());
   if (!all_ok) return 1;
+  if (o.llm.enabled()) {
+    // The model's rows, with the faulty detector: the llm program planner (its prompt is the
+    // exported datasets'), and lsp on the llm likelihoods (LLM-LSP), through the real services.
+    std::string error;
+    if (!MakeLlmClient(o.llm, &error)) {
+      std::fprintf(stderr, "bench tasks: %s\n", error.c_str());
+      return 2;
+    }
+    for (const std::string variant : {"llm_planner", "llm_likelihood"}) {
+      std::fprintf(stderr, "bench tasks: faulty detector, %s\n", variant.c_str());
+      std::vector<std::string> sets = LlmServiceOverrides(o.llm, "planner", "llm");
+      sets.push_back(variant == "llm_planner" ? "planner.program_planner=llm" : "planner.likelihood=llm");
+      bool ok = true;
+      nlohmann::json row = RunDetector(o, "faulty", file, first, last, &ok, sets);
+      if (!ok) break;
+      const auto& c = row["service_counters"]["planner"];
+      auto counter = [&](const char* name) { return c.is_object() && c.contains(name) ? c[name].get<double>() : 0.0; };
+      const double decisions = variant == "llm_planner" ? counter("llm_planner_steps") : counter("llm_calls");
+      row["model"] = {{"endpoint", o.llm.endpoint}, {"model", o.llm.model}, {"calls", counter("llm_calls")},
+                      {"cache_hits", counter("llm_cache_hits")}, {"failures", counter("llm_failures")},
+                      {"latency_s", {{"p50", counter("llm_latency_p50_us") / 1e6}, {"p99", counter("llm_latency_p99_us") / 1e6}}},
+                      {"decisions", decisions},
+                      {"tokens_per_decision", decisions > 0 ? (counter("llm_prompt_tokens") + counter("llm_completion_tokens")) / decisions : 0.0}};
+      out[variant + "_faulty_detector"] = row;
+    }
+  } else {
+    std::fprintf(stderr, "bench tasks: no --llm-endpoint given: the model's rows are left out\n");
+    out["llm"] = NoLlmEndpoint();
+  }
   out["targets"] = {{"success_ground_truth", 0.9}, {"success_faulty", 0.75}, {"success_hard", "reported"}, {"frames_lost", 0}};
   std::cout << out.dump(2) << std::endl;
   return 0;
@@ -197,6 +229,7 @@ void AddTasksBench(CLI::App& bench, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::IsMember({"privileged-count", "uniform"}));
   cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
+  AddLlmBenchOptions(cmd, &o->llm);
   cmd->callback([o, exit_code] { *exit_code = Main(*o); });
 }
 

@@ -36,6 +36,7 @@ struct Options {
   std::string participant_profile;
   bool statistics = false;
   std::string report = "mnemo-report";  // the report folder; "" writes none
+  std::vector<std::string> service_configs, service_sets;  // --config SERVICE=FILE, --set SERVICE.field=value
 };
 
 std::string Hex(uint64_t h) {
@@ -130,10 +131,14 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                  std::string(width - filled, '.').c_str(), done, static_cast<unsigned long long>(total), 100 * rate);
   }
   const double n = static_cast<double>(success.size());
+  // A user's --config or --set may have chosen other backends: say so rather than the defaults.
+  std::string likelihood = o.learn ? "learned: the trainer's versions, fitted from this run's own episodes"
+                                   : "uniform (--learn runs the trainer)";
+  if (!o.service_configs.empty() || !o.service_sets.empty()) likelihood += "; or as the --config/--set given set it";
   nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
                         {"detector", o.detector},
-                        {"likelihood", o.learn ? "learned: the trainer's versions, fitted from this run's own episodes"
-                                               : "uniform (--learn runs the trainer)"},
+                        {"likelihood", likelihood},
+                        {"service_settings", {{"config", o.service_configs}, {"set", o.service_sets}}},
                         {"feedback_db", o.db.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.db)},
                         {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
                                     {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
@@ -252,6 +257,11 @@ int Run(const Options& o) {
   if (o.mode == "tasks") so.feedback_db = o.db;  // an exploration tour has no task to judge
   so.learn = o.learn && o.mode == "tasks";
   so.round_episodes = o.round_episodes;
+  std::string settings_error;
+  if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &settings_error)) {
+    std::fprintf(stderr, "mnemo run: %s\n", settings_error.c_str());
+    return 2;
+  }
   if (so.learn && so.feedback_db.empty()) {
     std::fprintf(stderr, "mnemo run: --learn needs the feedback service (a --db)\n");
     return 2;
@@ -307,6 +317,7 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
                   "write the run's report here: index.html (metrics, training curves, maps; opens offline), "
                   "report.json, maps/*.png; \"\" for none")
       ->capture_default_str();
+  AddServiceSettings(cmd, &o->service_configs, &o->service_sets);
   cmd->callback([o, exit_code] {
     if (o->gt_detector) o->detector = "gt";
     *exit_code = Run(*o);

@@ -2,7 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
+
+#include <CLI/CLI.hpp>
 
 #include "core/shutdown.h"
 #include "dds/convert.h"
@@ -35,6 +39,40 @@ void Mix(uint64_t* h, const std::string& s) {
 
 }  // namespace
 
+bool ParseServiceSettings(const std::vector<std::string>& configs, const std::vector<std::string>& sets, StackOptions* so,
+                          std::string* error) {
+  static const char* kServices[] = {"camera_source", "memory", "planner", "feedback", "trainer"};
+  auto known = [](const std::string& s) { return std::find(std::begin(kServices), std::end(kServices), s) != std::end(kServices); };
+  for (const auto& c : configs) {
+    const size_t eq = c.find('=');
+    if (eq == std::string::npos || !known(c.substr(0, eq))) {
+      *error = "--config '" + c + "': takes SERVICE=FILE, SERVICE one of camera_source, memory, planner, feedback, trainer";
+      return false;
+    }
+    if (!std::ifstream(c.substr(eq + 1))) {
+      *error = "--config '" + c + "': cannot open " + c.substr(eq + 1);
+      return false;
+    }
+    so->service_configs[c.substr(0, eq)] = c.substr(eq + 1);
+  }
+  for (const auto& s : sets) {
+    const size_t dot = s.find('.'), eq = s.find('=');
+    if (dot == std::string::npos || eq == std::string::npos || eq < dot || !known(s.substr(0, dot))) {
+      *error = "--set '" + s + "': takes SERVICE.field=value, SERVICE one of camera_source, memory, planner, feedback, trainer";
+      return false;
+    }
+    so->service_overrides.push_back(s);
+  }
+  return true;
+}
+
+void AddServiceSettings(CLI::App* cmd, std::vector<std::string>* configs, std::vector<std::string>* sets) {
+  cmd->add_option("--config", *configs,
+                  "a service's config file, SERVICE=FILE (protobuf text format; deploy/config/ has examples), repeatable");
+  cmd->add_option("--set", *sets,
+                  "a service's config field, SERVICE.field=value, e.g. planner.likelihood=llm (after --config), repeatable");
+}
+
 std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::vector<std::string>& args,
                                           std::string* error) {
   Subprocess::Options o;
@@ -45,6 +83,11 @@ std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::ve
     o.argv.insert(o.argv.end(), {"--set", "service.dds.participant_profile=" + options_.participant_profile});
   }
   if (options_.statistics) o.argv.insert(o.argv.end(), {"--set", "service.dds.statistics=true"});
+  auto config = options_.service_configs.find(name);
+  if (config != options_.service_configs.end()) o.argv.insert(o.argv.end(), {"-c", config->second});
+  for (const auto& set : options_.service_overrides) {
+    if (set.compare(0, name.size() + 1, name + ".") == 0) o.argv.insert(o.argv.end(), {"--set", set.substr(name.size() + 1)});
+  }
   if (options_.echo_services) o.echo_prefix = "[" + name + "] ";
   auto p = Subprocess::Start(o, error);
   if (!p) {

@@ -32,6 +32,10 @@
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "world/tasks.h"
 
+namespace CLI {
+class App;
+}
+
 namespace mnemo::tools {
 
 struct StackOptions {
@@ -60,7 +64,19 @@ struct StackOptions {
   bool statistics = false;
   /// Start no service: join the ones already running on `domain` (`mnemo task` beside `mnemo up`).
   bool attach = false;
+  /// A user's config file per service ("planner" -> planner.pbtxt) and field overrides
+  /// ("planner.likelihood=llm"): how a backend is switched on from the config alone. Applied
+  /// after the stack's own settings, so they win.
+  std::map<std::string, std::string> service_configs;
+  std::vector<std::string> service_overrides;
 };
+
+/// Checks `--config SERVICE=FILE` and `--set SERVICE.field=value` arguments and fills `so`;
+/// false with `error` naming the argument (an unknown service, a missing '=', no such file).
+bool ParseServiceSettings(const std::vector<std::string>& configs, const std::vector<std::string>& sets, StackOptions* so,
+                          std::string* error);
+/// The --config and --set options of `mnemo run` and `mnemo up`.
+void AddServiceSettings(CLI::App* cmd, std::vector<std::string>* configs, std::vector<std::string>* sets);
 
 /// One step as the CLI saw it: the planner's program and the world's verdict.
 struct StepLine {

@@ -24,6 +24,7 @@ struct UpOptions {
   std::string participant_profile;
   std::string log_level = "warn";
   bool compressed = false, statistics = false;
+  std::vector<std::string> service_configs, service_sets;
 };
 
 int Up(const UpOptions& o) {
@@ -37,6 +38,10 @@ int Up(const UpOptions& o) {
   so.compressed = o.compressed;
   so.statistics = o.statistics;
   std::string error;
+  if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &error)) {
+    std::fprintf(stderr, "mnemo up: %s\n", error.c_str());
+    return 2;
+  }
   auto stack = Stack::Start(so, &error);
   if (!stack) {
     std::fprintf(stderr, "mnemo up: %s\n", error.c_str());
@@ -115,6 +120,7 @@ void AddTaskCommands(CLI::App& app, int* exit_code) {
   up->add_option("--log-level", u->log_level, "services' log level")->capture_default_str();
   up->add_flag("--compressed", u->compressed, "camera_source also publishes compressed frames");
   up->add_flag("--statistics", u->statistics, "Fast DDS statistics for Fast DDS Monitor");
+  AddServiceSettings(up, &u->service_configs, &u->service_sets);
   up->callback([u, exit_code] { *exit_code = Up(*u); });
 
   auto t = std::make_shared<TaskOptions>();
