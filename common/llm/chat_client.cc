@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <regex>
 #include <thread>
 
@@ -128,8 +129,9 @@ bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::st
   *out = {};
   out->endpoint = c.endpoint();
   out->model = c.model();
+  out->api_key = c.api_key();
   if (!c.api_key_env().empty()) {
-    if (const char* k = std::getenv(c.api_key_env().c_str())) out->api_key = k;
+    if (const char* k = std::getenv(c.api_key_env().c_str()); k && *k) out->api_key = k;
   }
   out->timeout_s = c.timeout_s();
   out->max_retries = c.max_retries();
@@ -138,6 +140,7 @@ bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::st
   out->cache_file = c.cache_file();
   out->max_tokens = c.max_tokens();
   out->temperature = c.temperature();
+  out->ca_cert_file = c.ca_cert_file();
   return true;
 }
 
@@ -146,6 +149,10 @@ std::unique_ptr<ChatClient> ChatClient::Create(const ClientOptions& options, std
   if (!SplitUrl(options.endpoint, &c->scheme_host_port_, &c->path_, error)) return nullptr;
   if (options.model.empty()) {
     *error = "no model given for " + options.endpoint;
+    return nullptr;
+  }
+  if (!options.ca_cert_file.empty() && !std::ifstream(options.ca_cert_file)) {
+    *error = "ca_cert_file: cannot open '" + options.ca_cert_file + "'";
     return nullptr;
   }
   if (options.max_concurrency < 1) {
@@ -251,6 +258,8 @@ Reply ChatClient::Send(const std::string& body) {
   http.set_connection_timeout(sec, usec);
   http.set_read_timeout(sec, usec);
   http.set_write_timeout(sec, usec);
+  if (!options_.ca_cert_file.empty()) http.set_ca_cert_path(options_.ca_cert_file);
+  http.enable_server_certificate_verification(true);
   httplib::Headers headers;
   if (!options_.api_key.empty()) headers.emplace("Authorization", "Bearer " + options_.api_key);
   std::string last;

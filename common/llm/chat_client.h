@@ -40,6 +40,7 @@ struct ClientOptions {
   std::string cache_file;  ///< empty: no cache
   int max_tokens = 256;
   double temperature = 0;
+  std::string ca_cert_file;  ///< https with a private CA; empty: the system's store
 };
 
 /// From the config; the key from the environment variable it names. False with `error` naming

@@ -327,5 +327,63 @@ TEST_F(VlmTest, EveryNthFrameOnly) {
   EXPECT_EQ(server_.requests().size(), 2u);
 }
 
+// ---- every fault, every backend ----
+
+struct Fault {
+  const char* name;
+  const char* reply;  // one recorded reply, repeated
+};
+
+class EveryFault : public ::testing::TestWithParam<Fault> {};
+
+TEST_P(EveryFault, EachBackendFailsSafelyAndSaysWhy) {
+  test::FakeLlmServer s;
+  std::string error;
+  const json reply = json::parse(GetParam().reply);
+  ASSERT_TRUE(s.Start(json::array({{{"contains", ""}, {"replies", json::array({reply})}}}), 0, &error)) << error;
+  auto client = ClientFor(s, 0.3);
+  // llm likelihood: the fallback answers.
+  auto shared = planning::LlmLikelihood::MakeShared(client, {});
+  planning::LlmLikelihood p(shared, std::make_shared<planning::UniformLikelihood>(0.123));
+  EXPECT_DOUBLE_EQ(p.P("kitchen", "Fridge", "Apple"), 0.123);
+  EXPECT_EQ(shared->fallbacks.load(), 1);
+  // llm planner: the task ends with the endpoint's error, nothing is executed.
+  geometry::OccupancyGrid grid(Eigen::Vector2d(0, 0), 0.05, 80, 80);
+  planning::ReceptacleMap map(grid, {{"table_1", "DiningTable", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(2, 2, 0.8)), false}},
+                              Eigen::Vector2d(3, 3));
+  planner::LlmPlanner planner(map, {{"table_1", "room_0", "kitchen"}}, client, "Find an apple.");
+  planner.Reset({{"found", "Apple", "", false}});
+  const planner::Step step = planner.Next({}, Eigen::Vector2d(3, 3));
+  EXPECT_EQ(step.kind, "done");
+  EXPECT_NE(planner.last_reason().find("model endpoint failed: "), std::string::npos) << planner.last_reason();
+  // vlm: the frame gets no ops, the memory is unchanged.
+  std::vector<uint16_t> depth(32 * 24, 1500);
+  std::vector<uint8_t> rgb(32 * 24 * 3, 90);
+  memory::FrameView frame;
+  frame.width = 32;
+  frame.height = 24;
+  frame.fx = frame.fy = 30;
+  frame.cx = 16;
+  frame.cy = 12;
+  frame.depth = depth.data();
+  memory::Memory m;
+  m.Reset({});
+  memory::VlmProposer vlm(client, {});
+  memory::FrameReport report;
+  const auto r = vlm.ProcessFrame(&m, frame, rgb.data(), {}, &report);
+  EXPECT_TRUE(r.endpoint_failed) << GetParam().name;
+  EXPECT_FALSE(r.error.empty());
+  EXPECT_TRUE(report.ops.empty());
+  EXPECT_EQ(m.version(), 0u);
+  EXPECT_EQ(client->stats().failures, 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, EveryFault,
+    ::testing::Values(Fault{"timeout", R"js({"delay_s": 1.0, "content": "late"})js"}, Fault{"http429", R"js({"status": 429, "retry_after": 0})js"},
+                      Fault{"http500", R"js({"status": 500})js"}, Fault{"malformed_json", R"js({"raw": "{\"choices\": [ oops"})js"},
+                      Fault{"no_choices", R"js({"raw": "{\"object\": \"error\"}"})js"}),
+    [](const ::testing::TestParamInfo<Fault>& fault) { return std::string(fault.param.name); });
+
 }  // namespace
 }  // namespace mnemo

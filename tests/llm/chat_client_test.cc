@@ -236,6 +236,41 @@ TEST(ChatClient, AtMostMaxConcurrencyRequestsAreInFlight) {
   EXPECT_GE(s, 0.6) << "three 0.2 s requests overlapped with max_concurrency 1";
 }
 
+TEST(ChatClient, SpeaksHttpsVerifyingTheServersCertificate) {
+  // A private CA's self-signed certificate for 127.0.0.1, made now (openssl is a test dependency).
+  const std::string dir = TempPath("tls");
+  const std::string cert = dir + "_cert.pem", key = dir + "_key.pem";
+  const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -keyout " + key + " -out " + cert +
+                          " -days 1 -subj /CN=127.0.0.1 -addext subjectAltName=IP:127.0.0.1 >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  test::FakeLlmServer server;
+  std::string error;
+  ASSERT_TRUE(server.Start(json::parse(R"js([{"contains": "q", "replies": [{"content": "over tls"}]}])js"), 0, &error, cert, key)) << error;
+  ASSERT_EQ(server.url().rfind("https://", 0), 0u);
+  ClientOptions o = Fast();
+  o.endpoint = server.url();
+  o.model = "m";
+  o.max_retries = 0;
+  o.ca_cert_file = cert;
+  auto trusted = ChatClient::Create(o, &error);
+  ASSERT_TRUE(trusted) << error;
+  const Reply r = trusted->Complete(Ask("q"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.content, "over tls");
+  // The system's store does not know this CA: the connection is refused, not made unverified.
+  o.ca_cert_file.clear();
+  auto strict = ChatClient::Create(o, &error);
+  ASSERT_TRUE(strict) << error;
+  const Reply refused = strict->Complete(Ask("q"));
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(server.requests().size(), 1u);
+  o.ca_cert_file = dir + "_missing.pem";
+  EXPECT_FALSE(ChatClient::Create(o, &error));
+  EXPECT_NE(error.find("ca_cert_file"), std::string::npos) << error;
+  std::remove(cert.c_str());
+  std::remove(key.c_str());
+}
+
 TEST(ChatClient, ConfigErrorsNameTheFieldAndTheKeyComesFromTheEnvironment) {
   config::LlmEndpoint c;
   ClientOptions o;

@@ -47,7 +47,7 @@ bool FakeLlmServer::LoadScript(const std::string& path, json* script, std::strin
   return true;
 }
 
-bool FakeLlmServer::Start(const json& script, int port, std::string* error) {
+bool FakeLlmServer::Start(const json& script, int port, std::string* error, const std::string& tls_cert, const std::string& tls_key) {
   if (!script.is_array()) {
     *error = "the script must be a JSON list of rules";
     return false;
@@ -59,7 +59,17 @@ bool FakeLlmServer::Start(const json& script, int port, std::string* error) {
     }
     rules_.push_back({r.value("contains", ""), r["replies"].get<std::vector<json>>(), 0});
   }
-  server_ = std::make_unique<httplib::Server>();
+  if (!tls_cert.empty()) {
+    auto ssl = std::make_unique<httplib::SSLServer>(tls_cert.c_str(), tls_key.c_str());
+    if (!ssl->is_valid()) {
+      *error = "cannot load the certificate " + tls_cert + " or key " + tls_key;
+      return false;
+    }
+    server_ = std::move(ssl);
+    tls_ = true;
+  } else {
+    server_ = std::make_unique<httplib::Server>();
+  }
   server_->Post(R"(.*/chat/completions)", [this](const httplib::Request& req, httplib::Response& res) {
     const json body = json::parse(req.body, nullptr, false);
     json reply;

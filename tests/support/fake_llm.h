@@ -30,11 +30,13 @@ class FakeLlmServer {
  public:
   FakeLlmServer();
   ~FakeLlmServer();
-  /// Listens on 127.0.0.1 (port 0: any free one). False with `error` on a bad script.
-  bool Start(const nlohmann::json& script, int port, std::string* error);
+  /// Listens on 127.0.0.1 (port 0: any free one); https when `tls_cert` and `tls_key` (PEM files)
+  /// are given. False with `error` on a bad script or certificate.
+  bool Start(const nlohmann::json& script, int port, std::string* error, const std::string& tls_cert = "",
+             const std::string& tls_key = "");
   static bool LoadScript(const std::string& path, nlohmann::json* script, std::string* error);
   int port() const { return port_; }
-  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
+  std::string url() const { return (tls_ ? "https" : "http") + std::string("://127.0.0.1:") + std::to_string(port_) + "/v1"; }
   void Stop();
   /// Request bodies received so far, in order.
   std::vector<nlohmann::json> requests() const;
@@ -49,6 +51,7 @@ class FakeLlmServer {
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
   int port_ = 0;
+  bool tls_ = false;
   mutable std::mutex mutex_;
   std::vector<Rule> rules_;
   std::vector<nlohmann::json> requests_;
