@@ -12,7 +12,8 @@ target_link_libraries(mnemo_test_support PUBLIC mnemo::core mnemo::proto GTest::
 target_compile_definitions(mnemo_test_support PUBLIC
   MNEMO_TEST_BIN_MNEMO="$<TARGET_FILE:mnemo>"
   MNEMO_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}"
-  MNEMO_TEST_SOURCE_DIR="${MNEMO_SOURCE_DIR}")
+  MNEMO_TEST_SOURCE_DIR="${MNEMO_SOURCE_DIR}"
+  MNEMO_TEST_VERSION="${PROJECT_VERSION}")
 
 # mnemo_add_test(NAME name SOURCES ... LIBS ... [LABELS ...] [SERIAL]): one gtest binary, each test
 # case its own ctest test (so `ctest -j2` spreads them and each gets its own process and domain).
@@ -53,7 +54,7 @@ mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/tools_test.cc
   LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3
     opencv_core opencv_imgcodecs)
-add_dependencies(system_test mnemo camera_source memory planner feedback trainer bare_participant)
+add_dependencies(system_test mnemo camera_source memory planner feedback trainer bare_participant cyclone_peer)
 # The delivery test starts 100 processes back to back (one a second or faster): run beside the
 # episode tests on 2 cores it starved them into planner wait timeouts (seen 2 times in about 12
 # runs of Cli.TwoRunsOfTheSameSeedsAreIdenticalAndLoseNoFrame, each time beside it). Alone.
@@ -76,6 +77,13 @@ mnemo_add_test(NAME planning_test LABELS unit
   LIBS mnemo::planning mnemo::planner_core mnemo::world)
 
 # A Fast DDS participant that is not mnemo's (no mnemo type, default QoS): the peer mnemo must not break.
+# Another vendor's peer: Cyclone DDS with types its own idlc generates from idl/ (test-only).
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET cyclone_mnemo_types FILES ${MNEMO_IDL_DIR}/common.idl ${MNEMO_IDL_DIR}/health.idl ${MNEMO_IDL_DIR}/sensor.idl
+  INCLUDES ${MNEMO_IDL_DIR} DEFAULT_EXTENSIBILITY final WARNINGS no-implicit-extensibility)
+add_executable(cyclone_peer system/cyclone_peer.c)
+target_link_libraries(cyclone_peer PRIVATE cyclone_mnemo_types CycloneDDS::ddsc)
 add_executable(bare_participant system/bare_participant.cc)
 target_link_libraries(bare_participant PRIVATE fastrtps mnemo::warnings)
 

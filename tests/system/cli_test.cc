@@ -458,5 +458,70 @@ TEST(Cli, UpRestartsAServiceThatDiesAndStillTakesTasks) {
   EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());
 }
 
+// The launch descriptions shipped in deploy/launch load, and say which process runs where.
+TEST(Cli, LaunchDescriptionsInDeployNameEachHostsProcesses) {
+  auto plan = [](const std::vector<std::string>& args, int* rc) {
+    std::vector<std::string> argv = {"up", "--dry-run"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    auto p = RunMnemo(argv);
+    *rc = p->Wait(30s).value_or(-1);
+    return JsonOf(p->Lines());
+  };
+  auto services = [](const nlohmann::json& j) {
+    std::vector<std::string> out;
+    for (const auto& p : j["processes"]) out.push_back(p["service"]);
+    return out;
+  };
+  int rc = -1;
+  const std::string split = test::SourcePath("deploy/launch/robot_offboard.pbtxt");
+  auto robot = plan({"--launch", split, "--host", "robot"}, &rc);
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(services(robot), (std::vector<std::string>{"camera_source", "memory"}));
+  EXPECT_EQ(robot["participant_profile"], "mnemo.participant.network");
+  EXPECT_FALSE(robot["runs_discovery_server"].get<bool>());
+  auto offboard = plan({"--launch", split, "--host", "offboard"}, &rc);
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(services(offboard), (std::vector<std::string>{"planner", "feedback", "trainer"}));
+  EXPECT_TRUE(offboard["runs_discovery_server"].get<bool>());
+  EXPECT_EQ(offboard["discovery_server"], robot["discovery_server"]);
+  auto local = plan({"--launch", test::SourcePath("deploy/launch/local.pbtxt")}, &rc);
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(services(local).size(), 4u);
+  auto bad = RunMnemo({"up", "--launch", split, "--host", "kitchen", "--dry-run"});
+  EXPECT_EQ(bad->Wait(30s).value_or(-1), 2);
+  EXPECT_NE(Joined(bad->Lines()).find("no process runs on host 'kitchen' (hosts: offboard, robot)"), std::string::npos)
+      << Joined(bad->Lines());
+}
+
+// Two "hosts" of the robot + off-board description on one machine, each its own `mnemo up`, over
+// UDP through the discovery server the off-board host runs; a task given from a third process
+// runs through the split.
+TEST(Cli, TheTwoHostsOfALaunchDescriptionRunATaskThroughTheDiscoveryServer) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string server = "127.0.0.1:" + std::to_string(24500 + test::TestDomain());
+  const std::string split = test::SourcePath("deploy/launch/robot_offboard.pbtxt");
+  const std::string db = test::TempDir("launch_split") + "/feedback.db";
+  auto offboard = RunMnemo({"up", "--launch", split, "--host", "offboard", "--domain", domain, "--discovery-server", server,
+                            "--set", "feedback.database=" + db});
+  ASSERT_TRUE(offboard->WaitForLine("mnemo-ready launch host=offboard", 90s)) << Joined(offboard->Lines());
+  auto robot = RunMnemo({"up", "--launch", split, "--host", "robot", "--domain", domain, "--discovery-server", server,
+                         "--set", "camera_source.sim.detector=gt"});
+  ASSERT_TRUE(robot->WaitForLine("mnemo-ready launch host=robot", 90s)) << Joined(robot->Lines());
+  auto t = test::Start({"mnemo", "task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain,
+                        "--participant-profile", "mnemo.participant.network"},
+                       {{"ROS_DISCOVERY_SERVER", server}});
+  ASSERT_EQ(t->Wait(200s).value_or(-1), 0) << Joined(t->Lines()) << "\nrobot:\n" << Joined(robot->Lines()) << "\noffboard:\n"
+                                           << Joined(offboard->Lines());
+  const auto j = JsonOf(t->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(t->Lines());
+  EXPECT_EQ(j["goal"], "on(ToiletPaper, CounterTop)");
+  EXPECT_TRUE(j["success"].is_boolean());
+  EXPECT_GT(j["sim_steps"].get<int>(), 0);
+  robot->Signal(SIGINT);
+  EXPECT_EQ(robot->Wait(60s).value_or(-1), 0) << Joined(robot->Lines());
+  offboard->Signal(SIGINT);
+  EXPECT_EQ(offboard->Wait(60s).value_or(-1), 0) << Joined(offboard->Lines());
+}
+
 }  // namespace
 }  // namespace mnemo

@@ -391,6 +391,42 @@ TEST(Peers, ABareFastDdsParticipantSurvivesARunningStack) {
   EXPECT_EQ(lines[0]["with_type_object"], 0);
 }
 
+// Another vendor's peer: Cyclone DDS 0.10 with types its own idlc generated from idl/ reads a
+// running stack's health and raw frames over UDP (the stack on the network profile) and decodes
+// them to the values mnemo published. Before mnemo stopped sending TypeInformation, Cyclone
+// dropped every mnemo endpoint ("pid 75 (TYPE_INFORMATION) invalid").
+TEST(Peers, ACycloneDdsReaderDecodesHealthAndRawFrames) {
+  auto health = test::Start({"cyclone_peer", D(), "health", "6", "120"});
+  auto frames = test::Start({"cyclone_peer", D(), "frames", "3", "120"});
+  ASSERT_TRUE(health && frames);
+  ASSERT_TRUE(health->WaitForLine("cyclone-ready", 20s)) << Tail(*health);
+  ASSERT_TRUE(frames->WaitForLine("cyclone-ready", 20s)) << Tail(*frames);
+  auto run = Mnemo({"run", "--seeds", "0-0", "--domain", D(), "--db", "", "--report", "", "--participant-profile",
+                    "mnemo.participant.network"});
+  ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Tail(*run);
+  ASSERT_EQ(health->Wait(60s).value_or(-1), 0) << Tail(*health);
+  ASSERT_EQ(frames->Wait(60s).value_or(-1), 0) << Tail(*frames);
+  std::set<std::string> services;
+  int with_counters = 0;  // a service's first health (starting) may have none yet
+  for (const auto& l : health->Lines()) {
+    if (l.rfind("health ", 0) != 0) continue;
+    services.insert(l.substr(15, l.find(' ', 15) - 15));
+    EXPECT_NE(l.find(" version=" MNEMO_TEST_VERSION), std::string::npos) << l;
+    with_counters += l.find(" counters=0 ") == std::string::npos;
+  }
+  EXPECT_GE(services.size(), 2u) << Tail(*health);
+  EXPECT_GE(with_counters, 1) << "no counters decoded:\n" << Tail(*health);
+  int decoded = 0;
+  for (const auto& l : frames->Lines()) {
+    if (l.rfind("frame ", 0) != 0) continue;
+    ++decoded;
+    // The simulated camera's default 320x240: rgb8 and 16-bit depth, every byte of both.
+    EXPECT_NE(l.find("robot=robot_0 "), std::string::npos) << l;
+    EXPECT_NE(l.find(" 320x240 color=230400 depth=153600 "), std::string::npos) << l;
+  }
+  EXPECT_EQ(decoded, 3) << Tail(*frames);
+}
+
 // The README's robot + off-board planner setup: every process is a client of the stock Fast DDS
 // discovery server (Debian's fastdds tool), on the network profile; a full episode runs through.
 TEST(Peers, TheStockDiscoveryServerCarriesAFullEpisode) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 
@@ -88,6 +89,7 @@ std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::ve
   for (const auto& set : options_.service_overrides) {
     if (set.compare(0, name.size() + 1, name + ".") == 0) o.argv.insert(o.argv.end(), {"--set", set.substr(name.size() + 1)});
   }
+  o.env = options_.env;
   if (options_.echo_services) o.echo_prefix = "[" + name + "] ";
   auto p = Subprocess::Start(o, error);
   if (!p) {
@@ -171,7 +173,35 @@ bool TaskForHome(uint64_t seed, world::Task* task) {
   return world::GenerateTask(home, kind, rng, task);
 }
 
+bool Stack::StartDiscoveryServer(std::string* error) {
+  const std::string& listen = options_.discovery_server_listen;
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos) {
+    *error = "discovery server address '" + listen + "' is not ip:port";
+    return false;
+  }
+  Subprocess::Options o;
+  o.argv = {"/usr/bin/env", "fastdds", "discovery", "-i", "0", "-l", listen.substr(0, colon), "-p", listen.substr(colon + 1)};
+  if (options_.echo_services) o.echo_prefix = "[discovery] ";
+  discovery_server_ = Subprocess::Start(o, error);
+  if (!discovery_server_) return false;
+  if (!discovery_server_->WaitForLine("Server Addresses", 30s)) {
+    std::string tail;
+    for (const auto& l : discovery_server_->Lines()) tail += "\n  " + l;
+    *error = "the discovery server on " + listen + " did not start:" + tail;
+    return false;
+  }
+  return true;
+}
+
 bool Stack::StartServices(std::string* error) {
+  if (!options_.discovery_server_listen.empty() && !StartDiscoveryServer(error)) return false;
+  if (!options_.launch.empty()) {
+    for (const auto& p : options_.launch) {
+      if (!StartService(p.service, p.args, error)) return false;
+    }
+    return true;
+  }
   // The feedback collector first, so it hears every episode from its first event.
   if (!options_.feedback_db.empty() && !StartService("feedback", {"--set", "database=" + options_.feedback_db}, error)) {
     return false;
@@ -213,6 +243,12 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
                                          std::chrono::system_clock::now().time_since_epoch()).count()) +
                "-" + std::to_string(getpid());
   if (!options.attach && !s->StartServices(error)) return nullptr;
+  if (!options.launch.empty()) {
+    // A host's share of a deployment: supervise it; the CLI's readers would wait for services
+    // that run on other hosts.
+    s->supervisor_ = std::thread([self = s.get()] { self->Supervise(); });
+    return s;
+  }
   dds::ParticipantOptions po;
   po.domain_id = s->domain_;
   po.name = "mnemo/cli";
@@ -366,6 +402,11 @@ int Stack::Stop() {
     supervisor_.join();
   } else {
     StopServices();
+  }
+  if (discovery_server_) {
+    discovery_server_->Signal(SIGINT);  // fastdds discovery stops on SIGINT
+    if (!discovery_server_->Wait(10s)) discovery_server_->Stop();
+    discovery_server_.reset();
   }
   return stop_rc_;
 }

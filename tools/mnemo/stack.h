@@ -69,6 +69,18 @@ struct StackOptions {
   /// after the stack's own settings, so they win.
   std::map<std::string, std::string> service_configs;
   std::vector<std::string> service_overrides;
+  /// A launch description's processes for this host (launch.h): exactly these are started, each
+  /// with its own arguments, and the stack is only a supervisor (no CLI participant: the rest of
+  /// the deployment may run elsewhere). Empty: the usual services of mnemo run / mnemo up.
+  struct Process {
+    std::string service;
+    std::vector<std::string> args;
+  };
+  std::vector<Process> launch;
+  /// Added to every service's environment (ROS_DISCOVERY_SERVER for a discovery-server client).
+  std::vector<std::pair<std::string, std::string>> env;
+  /// "ip:port": this stack also runs the Fast DDS discovery server (`fastdds discovery`) there.
+  std::string discovery_server_listen;
 };
 
 /// Checks `--config SERVICE=FILE` and `--set SERVICE.field=value` arguments and fills `so`;
@@ -182,6 +194,8 @@ class Stack {
     int restarts = 0;
   };
   std::unique_ptr<Subprocess> Launch(const std::string& name, const std::vector<std::string>& args, std::string* error);
+  bool StartDiscoveryServer(std::string* error);
+  std::unique_ptr<Subprocess> discovery_server_;
   void Supervise();
   bool StartServices(std::string* error);
   void StopServices();  // stop_rc_: 0 when each exited cleanly

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/shutdown.h"
+#include "launch.h"
 #include "stack.h"
 #include "world/home.h"
 #include "world/tasks.h"
@@ -25,9 +26,40 @@ struct UpOptions {
   std::string log_level = "warn";
   bool compressed = false, statistics = false;
   std::vector<std::string> service_configs, service_sets;
+  LaunchRequest launch;  // --launch: one host's share of a launch description
+  bool dry_run = false;
 };
 
+int UpLaunch(const UpOptions& o) {
+  StackOptions so;
+  so.log_level = o.log_level;
+  so.statistics = o.statistics;
+  LaunchRequest r = o.launch;
+  r.domain = o.domain;
+  std::string error;
+  if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &error) || !LoadLaunch(r, &so, &error)) {
+    std::fprintf(stderr, "mnemo up: %s\n", error.c_str());
+    return 2;
+  }
+  if (o.dry_run) {
+    std::cout << DescribeLaunch(r, so).dump(2) << std::endl;
+    return 0;
+  }
+  auto stack = Stack::Start(so, &error);
+  if (!stack) {
+    std::fprintf(stderr, "mnemo up: %s\n", error.c_str());
+    return 1;
+  }
+  std::printf("mnemo-ready launch host=%s domain=%d\n", r.host.empty() ? "*" : r.host.c_str(), stack->domain());
+  std::fflush(stdout);
+  std::fprintf(stderr, "mnemo up: %zu processes of %s%s run on domain %d; Ctrl-C stops them.\n", so.launch.size(), r.path.c_str(),
+               r.host.empty() ? "" : (" for host " + r.host).c_str(), stack->domain());
+  WaitForShutdown();
+  return stack->Stop() == 0 ? 0 : 1;
+}
+
 int Up(const UpOptions& o) {
+  if (!o.launch.path.empty()) return UpLaunch(o);
   StackOptions so;
   so.domain = o.domain;
   so.detector = o.detector;
@@ -121,6 +153,12 @@ void AddTaskCommands(CLI::App& app, int* exit_code) {
   up->add_flag("--compressed", u->compressed, "camera_source also publishes compressed frames");
   up->add_flag("--statistics", u->statistics, "Fast DDS statistics for Fast DDS Monitor");
   AddServiceSettings(up, &u->service_configs, &u->service_sets);
+  up->add_option("--launch", u->launch.path,
+                 "a launch description (deploy/launch/*.pbtxt): start the processes it puts on --host")
+      ->check(CLI::ExistingFile);
+  up->add_option("--host", u->launch.host, "with --launch: this host's name in the description (default: every process)");
+  up->add_option("--discovery-server", u->launch.discovery_server, "with --launch: override its discovery_server, ip:port");
+  up->add_flag("--dry-run", u->dry_run, "with --launch: print what would start on this host (JSON) and exit");
   up->callback([u, exit_code] { *exit_code = Up(*u); });
 
   auto t = std::make_shared<TaskOptions>();
