@@ -315,6 +315,34 @@ TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {
 // The main job ends with a report a person can open: metrics, curves and maps in one offline
 // page, the same numbers in report.json. Headless Chromium (Debian's) loads the page: every map
 // loads, and the rendered page is a picture, not a blank.
+// An exploration tour has no task to judge: its report holds the memory's scores, the path and the
+// map, and no PARTNR rows.
+TEST(Cli, AnExplorationRunWritesItsReportToo) {
+  const std::string dir = test::TempDir("explore_report") + "/report";
+  const auto j = RunJson({"--mode", "explore", "--seeds", "0-0", "--report", dir});
+  ASSERT_TRUE(j.is_object());
+  std::ifstream in(dir + "/report.json");
+  ASSERT_TRUE(in) << dir << "/report.json missing";
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["mode"], "explore");
+  EXPECT_EQ(report["episodes"], j["episodes"]);
+  const cv::Mat map = cv::imread(dir + "/maps/episode1_home0.png");
+  ASSERT_FALSE(map.empty());
+  int path_px = 0;
+  for (int r = 0; r < map.rows; ++r) {
+    for (int c = 0; c < map.cols; ++c) path_px += map.at<cv::Vec3b>(r, c) == cv::Vec3b(0, 140, 255);
+  }
+  EXPECT_GT(path_px, 200) << "the tour's path is not on the map";
+  std::ifstream page(dir + "/index.html");
+  std::stringstream html;
+  html << page.rdbuf();
+  const double f1 = j["episodes"][0]["memory"]["node_f1"].get<double>();
+  char shown[64];
+  std::snprintf(shown, sizeof shown, "memory node F1</td><td class=n>%.2f", f1);
+  EXPECT_NE(html.str().find(shown), std::string::npos) << "the page does not show the run's node F1 " << f1;
+  EXPECT_EQ(html.str().find(">success</td>"), std::string::npos) << "an exploration has no success row";
+}
+
 TEST(Cli, RunEndsWithAReportThatRendersInHeadlessChromium) {
   const std::string dir = test::TempDir("report") + "/report";
   const auto j = RunJson({"--seeds", "0-1", "--db", "", "--report", dir});

@@ -103,6 +103,9 @@ std::string Chart(const std::string& title, const std::vector<double>& a, const 
 bool WriteReport(const std::string& dir, const nlohmann::json& run, const std::vector<ReportEpisode>& episodes,
                  std::string* error) {
   if (!MakeDir(dir, error) || !MakeDir(dir + "/maps", error)) return false;
+  // An exploration tour has no task: no judge's verdict, no PARTNR metrics; the memory's scores,
+  // the path and the maps are the report.
+  const bool explore = run.value("mode", std::string("tasks")) == "explore";
   {
     std::ofstream j(dir + "/report.json");
     j << run.dump(2) << "\n";
@@ -131,7 +134,8 @@ bool WriteReport(const std::string& dir, const nlohmann::json& run, const std::v
       }
     }
     const bool ok = e.metrics.value("success", false);
-    layers.title = "episode " + std::to_string(i + 1) + ", " + home.id + ": " + (ok ? "SUCCESS" : "FAILED");
+    layers.title = "episode " + std::to_string(i + 1) + ", " + home.id + ": " +
+                   (explore ? "exploration tour" : ok ? "SUCCESS" : "FAILED");
     const std::string file = "maps/episode" + std::to_string(i + 1) + "_home" + std::to_string(e.home_seed) + ".png";
     if (!cv::imwrite(dir + "/" + file, DrawHomeMap(home, layers))) {
       *error = "cannot write " + dir + "/" + file;
@@ -149,6 +153,7 @@ bool WriteReport(const std::string& dir, const nlohmann::json& run, const std::v
 
   const nlohmann::json partnr = run.value("partnr", nlohmann::json::object());
   std::ostringstream h;
+  const char* kNoJudge = "–";
   h << R"(<!doctype html>
 <html lang=en><head><meta charset=utf-8><title>mnemo report</title>
 <style>
@@ -173,13 +178,15 @@ figure{margin:14px 0} figcaption{color:#444;margin-top:4px} img{max-width:100%;b
   auto row = [&](const std::string& name, const std::string& value, const std::string& what) {
     h << "<tr><td>" << name << "</td><td class=n>" << value << "</td><td>" << what << "</td></tr>\n";
   };
-  row("success", Stat(partnr.value("success_rate", nlohmann::json())),
-      "share of episodes the judge found every goal satisfied (mean, bootstrap 95% interval)");
-  row("percent complete", Stat(partnr.value("percent_complete", nlohmann::json())), "share of goal predicates satisfied");
-  row("sim steps", Stat(partnr.value("sim_steps", nlohmann::json()), 1), "skill executions per episode");
-  row("planning cycles", Stat(partnr.value("planning_cycles", nlohmann::json()), 1), "planner programs per episode");
-  row("extraneous actions", Stat(partnr.value("extraneous_actions", nlohmann::json())),
-      "moves of objects no goal named, per rearrangement");
+  if (!explore) {
+    row("success", Stat(partnr.value("success_rate", nlohmann::json())),
+        "share of episodes the judge found every goal satisfied (mean, bootstrap 95% interval)");
+    row("percent complete", Stat(partnr.value("percent_complete", nlohmann::json())), "share of goal predicates satisfied");
+    row("sim steps", Stat(partnr.value("sim_steps", nlohmann::json()), 1), "skill executions per episode");
+    row("planning cycles", Stat(partnr.value("planning_cycles", nlohmann::json()), 1), "planner programs per episode");
+    row("extraneous actions", Stat(partnr.value("extraneous_actions", nlohmann::json())),
+        "moves of objects no goal named, per rearrangement");
+  }
   row("search cost", Fixed(Mean(travel), 1) + " m", "distance travelled per episode (what the search minimises)");
   row("memory node F1", node_f1.empty() ? "–" : Fixed(Mean(node_f1), 2),
       "memory entities against the objects seen so far (name, category, position within 0.5 m)");
@@ -193,8 +200,8 @@ figure{margin:14px 0} figcaption{color:#444;margin-top:4px} img{max-width:100%;b
     const bool ok = m.value("success", false);
     const bool has_mem = m.contains("memory") && m["memory"].is_object();
     h << "<tr><td class=n>" << i + 1 << "</td><td>home " << episodes[i].home_seed << "</td><td>"
-      << Escape(m.value("instruction", std::string())) << "</td><td class=" << (ok ? "ok>success" : "bad>failed")
-      << "</td><td class=n>" << Fixed(100 * m.value("percent_complete", 0.0), 0) << "%</td><td class=n>"
+      << Escape(m.value("instruction", std::string())) << "</td><td class="
+      << (explore ? std::string("muted>") + kNoJudge : ok ? "ok>success" : "bad>failed") << "</td><td class=n>" << Fixed(100 * m.value("percent_complete", 0.0), 0) << "%</td><td class=n>"
       << m.value("sim_steps", 0) << "</td><td class=n>" << Fixed(m.value("travel_m", 0.0), 1) << " m</td><td class=n>"
       << (has_mem ? Fixed(m["memory"].value("node_f1", 0.0), 2) : "–") << "</td><td class=n>v"
       << m.value("policy_version", 0) << "</td></tr>\n";

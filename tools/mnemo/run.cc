@@ -75,6 +75,19 @@ nlohmann::json PipelineFigures(Stack& stack) {
                                {"planner", get("planner", "inputs_rejected")}}}};
 }
 
+/// Writes the run's report when one was asked for; false (after saying why) when it could not be.
+bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::vector<ReportEpisode>& report) {
+  if (o.report.empty()) return true;
+  std::string error;
+  if (!WriteReport(o.report, out, report, &error)) {
+    std::fprintf(stderr, "mnemo run: report: %s\n", error.c_str());
+    return false;
+  }
+  std::fprintf(stderr, "mnemo run: report: %s/index.html (open it in a browser; numbers in %s/report.json)\n",
+               o.report.c_str(), o.report.c_str());
+  return true;
+}
+
 int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
   std::vector<ReportEpisode> report;
@@ -148,22 +161,14 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"episodes", episodes}};
   std::cout << out.dump(2) << std::endl;
   const int rc = stack.Stop() == 0 ? 0 : 1;
-  if (!o.report.empty()) {
-    std::string error;
-    if (!WriteReport(o.report, out, report, &error)) {
-      std::fprintf(stderr, "mnemo run: report: %s\n", error.c_str());
-      return 1;
-    }
-    std::fprintf(stderr, "mnemo run: report: %s/index.html (open it in a browser; numbers in %s/report.json)\n",
-                 o.report.c_str(), o.report.c_str());
-  }
-  return rc;
+  return MaybeWriteReport(o, out, report) ? rc : 1;
 }
 
 // An exploration tour: Explore every room, then Done; the memory is scored against the ground
 // truth of what was observable (EPM metrics).
 int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
+  std::vector<ReportEpisode> report;
   const uint64_t total = last - first + 1;
   for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
     const uint64_t seed = first + k;
@@ -227,13 +232,16 @@ int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     episodes.push_back({{"memory", mem}, {"episode", episode}, {"home_seed", seed}, {"rooms", map->rooms().size()},
                         {"receptacles", map->furniture().size()},
                         {"objects", gt ? gt->objects().size() : 0}, {"objects_observed", gt ? gt->observed_ids().size() : 0},
-                        {"last_frame_seq", ms ? ms->frame_seq() : 0}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs}});
+                        {"last_frame_seq", ms ? ms->frame_seq() : 0}, {"travel_m", travel}, {"failed_steps", failed}, {"seconds", secs},
+                        {"instruction", "exploration tour of " + std::to_string(rooms.size() - 1) + " rooms"}});
+    report.push_back({episodes.back(), seed, stack.Path(), ms, gt});
   }
   nlohmann::json out = {{"job", "run"}, {"mode", "explore"}, {"domain", stack.domain()},
                         {"detector", o.detector},
                         {"pipeline", PipelineFigures(stack)}, {"episodes", episodes}};
   std::cout << out.dump(2) << std::endl;
-  return stack.Stop() == 0 ? 0 : 1;
+  const int rc = stack.Stop() == 0 ? 0 : 1;
+  return MaybeWriteReport(o, out, report) ? rc : 1;
 }
 
 int Run(const Options& o) {

@@ -423,6 +423,11 @@ void Stack::StopServices() {
   stop_rc_ = rc;
 }
 
+std::vector<Eigen::Vector2d> Stack::Path() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ep_.path;
+}
+
 void Stack::BeginEpisode(const std::string& episode_id) {
   std::lock_guard<std::mutex> lock(mutex_);
   ep_ = Episode{};

@@ -153,6 +153,8 @@ class Stack {
   dds::Writer<msg::ActionPubSubType>& actions() { return *actions_; }
   /// Starts collecting samples of `episode_id` (dropping the previous episode's).
   void BeginEpisode(const std::string& episode_id);
+  /// The robot's true path in the current episode so far (world xy, m; a point per 5 cm).
+  std::vector<Eigen::Vector2d> Path();
   std::optional<msg::StaticMap> WaitForMap(std::chrono::milliseconds timeout);
   std::optional<msg::ActionResult> WaitForResult(const std::string& action_id, std::chrono::milliseconds timeout);
   std::optional<msg::GroundTruth> WaitForGroundTruth(std::chrono::milliseconds timeout);
