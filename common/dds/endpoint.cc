@@ -22,7 +22,7 @@ bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
   spec_ = spec;
   auto* topic = participant.GetTopic(spec, type, error);
   if (!topic) return false;
-  writer_ = participant.publisher()->create_datawriter(topic, participant.WriterQos(spec.qos), this,
+  writer_ = participant.PublisherFor(spec)->create_datawriter(topic, participant.WriterQos(spec.qos), this,
                                                        StatusMask::publication_matched());
   if (!writer_) {
     *error = "could not create a writer on " + std::string(spec.name) + " (QoS profile " +
@@ -34,7 +34,7 @@ bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
 }
 
 WriterBase::~WriterBase() {
-  if (writer_) participant_->publisher()->delete_datawriter(writer_);
+  if (writer_) participant_->PublisherFor(spec_)->delete_datawriter(writer_);
 }
 
 void WriterBase::on_publication_matched(eprosima::fastdds::dds::DataWriter*,
@@ -77,7 +77,7 @@ bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
   if (!topic) return false;
   const StatusMask mask = StatusMask::data_available() << StatusMask::subscription_matched()
                           << StatusMask::sample_lost() << StatusMask::sample_rejected();
-  reader_ = participant.subscriber()->create_datareader(topic, qos ? *qos : participant.ReaderQos(spec.qos), this, mask);
+  reader_ = participant.SubscriberFor(spec)->create_datareader(topic, qos ? *qos : participant.ReaderQos(spec.qos), this, mask);
   if (!reader_) {
     *error = "could not create a reader on " + std::string(spec.name) + " (QoS profile " +
              std::string(ReaderProfile(spec.qos)) + ")";
@@ -90,7 +90,7 @@ void ReaderBase::Close() {
   if (!reader_) return;
   reader_->set_listener(nullptr);
   { std::lock_guard<std::mutex> wait_for_callback(callback_mutex_); }
-  participant_->subscriber()->delete_datareader(reader_);
+  participant_->SubscriberFor(spec_)->delete_datareader(reader_);
   reader_ = nullptr;
 }
 

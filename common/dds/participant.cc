@@ -69,10 +69,24 @@ ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data) {
   return o;
 }
 
+std::string LocalFramesPartition() {
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  return "mnemo.host." + std::string(host);
+}
+
 std::string DefaultProfilesFile() {
   if (const char* env = std::getenv("MNEMO_DDS_PROFILES"); env && *env) return env;
   if (FileExists(MNEMO_INSTALL_PROFILES)) return MNEMO_INSTALL_PROFILES;
   return MNEMO_SOURCE_PROFILES;
+}
+
+eprosima::fastdds::dds::Publisher* Participant::PublisherFor(const TopicSpec& spec) {
+  return spec.qos == QosClass::kFrames ? frames_publisher_ : publisher_;
+}
+
+eprosima::fastdds::dds::Subscriber* Participant::SubscriberFor(const TopicSpec& spec) {
+  return spec.qos == QosClass::kFrames ? frames_subscriber_ : subscriber_;
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {
@@ -118,7 +132,21 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   }
   p->publisher_ = p->participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
   p->subscriber_ = p->participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
-  if (!p->publisher_ || !p->subscriber_) {
+  // Raw frames in a partition of their host's: measured on two network namespaces joined by a
+  // veth pair, an off-board reader in the default partition matches no raw-frame writer and pulls
+  // nothing across the link, while the robot's own memory (same host, same partition) still gets
+  // them by data-sharing. A partition is a filter, not a wall: with DDS-Security's permissions it
+  // becomes one (governance can restrict partitions per subject).
+  if (p->options_.frames_partition.empty()) p->options_.frames_partition = LocalFramesPartition();
+  {
+    eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+    pq.partition().push_back(p->options_.frames_partition.c_str());
+    eprosima::fastdds::dds::SubscriberQos sq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(p->options_.frames_partition.c_str());
+    p->frames_publisher_ = p->participant_->create_publisher(pq);
+    p->frames_subscriber_ = p->participant_->create_subscriber(sq);
+  }
+  if (!p->publisher_ || !p->subscriber_ || !p->frames_publisher_ || !p->frames_subscriber_) {
     *error = "Fast DDS could not create a publisher/subscriber";
     return nullptr;
   }

@@ -41,10 +41,18 @@ struct ParticipantOptions {
   bool statistics = false;
   /// Publish the IDL of each type this participant writes on mnemo/types (see topics.h).
   bool announce_types = true;
+  /// The DDS partition raw frames (mnemo/camera/frames) are written and read in; every other
+  /// topic uses the default partition. Empty: LocalFramesPartition(), this host's own, so raw
+  /// frames reach only readers on the same host unless a reader elsewhere names the robot's
+  /// partition on purpose (compressed frames are what crosses hosts).
+  std::string frames_partition;
   /// Told of every participant, writer and reader discovered (`mnemo topics`). Borrowed: it
   /// must outlive the Participant. Set at creation so that no discovery is missed.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
+
+/// "mnemo.host.<hostname>": the raw frames partition of this host.
+std::string LocalFramesPartition();
 
 /// $MNEMO_DDS_PROFILES, else the deploy/fastdds/mnemo_profiles.xml of this build's source tree
 /// or install prefix.
@@ -83,6 +91,10 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
+  /// The publisher / subscriber for `spec`: raw frames get the frames partition's.
+  eprosima::fastdds::dds::Publisher* PublisherFor(const TopicSpec& spec);
+  eprosima::fastdds::dds::Subscriber* SubscriberFor(const TopicSpec& spec);
+  const std::string& frames_partition() const { return options_.frames_partition; }
   int domain_id() const { return options_.domain_id; }
   const ParticipantOptions& options() const { return options_; }
 
@@ -93,6 +105,8 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::Publisher* frames_publisher_ = nullptr;    // in the frames partition
+  eprosima::fastdds::dds::Subscriber* frames_subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*, std::less<>> topics_;
   std::mutex types_mutex_;  // not mutex_: announcing makes a writer, which takes mutex_

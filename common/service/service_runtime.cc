@@ -66,6 +66,7 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   po.profile = options.dds().participant_profile();
   po.lease_duration_s = options.dds().lease_duration_s();
   po.statistics = options.dds().statistics();
+  po.frames_partition = options.dds().frames_partition();
   po.name = "mnemo/" + service;
   rt->participant_ = dds::Participant::Create(po, error);
   if (!rt->participant_) return nullptr;

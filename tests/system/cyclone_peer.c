@@ -4,12 +4,14 @@
  *   cyclone_peer DOMAIN health|frames COUNT TIMEOUT_S
  *   health service=memory state=1 counters=12 version=0.1.0
  *   frame robot=robot_0 seq=3 320x240 color=230400 depth=153600 detections=2
- * Prints "cyclone-ready" once its reader exists; exits 0 after COUNT samples, 1 on timeout.
+ * Prints "cyclone-ready" once its reader exists and "cyclone-matched" once it matched a writer;
+ * exits 0 after COUNT samples, 1 on timeout.
  * Its reader is reliable (a best-effort one lost whole frames under load: one lost UDP fragment of
  * the ~9 of a 320x240 frame loses the sample) and volatile, which matches every mnemo writer. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <dds/dds.h>
 
@@ -44,7 +46,18 @@ int main(int argc, char** argv) {
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 8);
-  dds_entity_t reader = dds_create_reader(pp, topic, qos, NULL);
+  /* mnemo writes raw frames in the partition of their host, "mnemo.host.<hostname>". */
+  dds_entity_t parent = pp;
+  if (!health) {
+    char host[256] = {0}, partition[300];
+    gethostname(host, sizeof host - 1);
+    snprintf(partition, sizeof partition, "mnemo.host.%s", host);
+    dds_qos_t* sq = dds_create_qos();
+    dds_qset_partition1(sq, partition);
+    parent = dds_create_subscriber(pp, sq, NULL);
+    dds_delete_qos(sq);
+  }
+  dds_entity_t reader = dds_create_reader(parent, topic, qos, NULL);
   dds_delete_qos(qos);
   if (reader < 0) {
     fprintf(stderr, "cyclone_peer: dds_create_reader: %s\n", dds_strretcode(-reader));
@@ -55,12 +68,21 @@ int main(int argc, char** argv) {
   dds_waitset_attach(ws, rc, reader);
   printf("cyclone-ready\n");
   fflush(stdout);
-  int got = 0;
+  int got = 0, matched = 0;
   const dds_time_t deadline = dds_time() + timeout;
   while (got < count) {
     const dds_time_t now = dds_time();
     if (now >= deadline) break;
-    if (dds_waitset_wait(ws, NULL, 0, deadline - now) <= 0) continue;
+    if (!matched) {
+      dds_subscription_matched_status_t st;
+      if (dds_get_subscription_matched_status(reader, &st) == DDS_RETCODE_OK && st.current_count > 0) {
+        matched = 1;
+        printf("cyclone-matched\n");
+        fflush(stdout);
+      }
+    }
+    const dds_time_t slice = DDS_MSECS(100) < deadline - now ? DDS_MSECS(100) : deadline - now;
+    if (dds_waitset_wait(ws, NULL, 0, slice) <= 0) continue;
     void* samples[4] = {NULL, NULL, NULL, NULL};
     dds_sample_info_t infos[4];
     const dds_return_t n = dds_take(reader, samples, infos, 4, 4);

@@ -396,16 +396,23 @@ TEST(Peers, ABareFastDdsParticipantSurvivesARunningStack) {
 // them to the values mnemo published. Before mnemo stopped sending TypeInformation, Cyclone
 // dropped every mnemo endpoint ("pid 75 (TYPE_INFORMATION) invalid").
 TEST(Peers, ACycloneDdsReaderDecodesHealthAndRawFrames) {
-  auto health = test::Start({"cyclone_peer", D(), "health", "6", "120"});
-  auto frames = test::Start({"cyclone_peer", D(), "frames", "3", "120"});
+  auto health = test::Start({"cyclone_peer", D(), "health", "6", "150"});
+  auto frames = test::Start({"cyclone_peer", D(), "frames", "3", "150"});
   ASSERT_TRUE(health && frames);
   ASSERT_TRUE(health->WaitForLine("cyclone-ready", 20s)) << Tail(*health);
   ASSERT_TRUE(frames->WaitForLine("cyclone-ready", 20s)) << Tail(*frames);
-  auto run = Mnemo({"run", "--seeds", "0-0", "--domain", D(), "--db", "", "--report", "", "--participant-profile",
-                    "mnemo.participant.network"});
-  ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Tail(*run);
+  // The stack first, then a task once Cyclone matched the camera's writer: frames flow only
+  // during a task, so none is sent before the other vendor can take it.
+  auto up = Mnemo({"up", "--domain", D(), "--db", "", "--detector", "gt", "--participant-profile", "mnemo.participant.network"});
+  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 90s)) << Tail(*up);
+  ASSERT_TRUE(frames->WaitForLine("cyclone-matched", 60s)) << "Cyclone never matched mnemo's raw frame writer\n" << Tail(*frames);
+  auto task = Mnemo({"task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", D(), "--participant-profile",
+                     "mnemo.participant.network"});
+  ASSERT_EQ(task->Wait(200s).value_or(-1), 0) << Tail(*task);
   ASSERT_EQ(health->Wait(60s).value_or(-1), 0) << Tail(*health);
   ASSERT_EQ(frames->Wait(60s).value_or(-1), 0) << Tail(*frames);
+  up->Signal(SIGINT);
+  EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Tail(*up);
   std::set<std::string> services;
   int with_counters = 0;  // a service's first health (starting) may have none yet
   for (const auto& l : health->Lines()) {

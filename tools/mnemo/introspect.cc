@@ -42,6 +42,9 @@ void AddDdsOptions(CLI::App& cmd, DdsOptions* o) {
   cmd.add_option("--participant-profile", o->profile,
                  "Fast DDS participant profile: mnemo.participant.local (this host) | mnemo.participant.network")
       ->capture_default_str();
+  cmd.add_option("--frames-partition", o->frames_partition,
+                 "the DDS partition of raw frames: default this host's (mnemo.host.<hostname>); name a robot's to read its "
+                 "raw frames from another host");
 }
 
 std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const std::string& name,
@@ -51,6 +54,7 @@ std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const
   po.profile = o.profile;
   po.name = name;
   po.listener = listener;
+  po.frames_partition = o.frames_partition;
   return dds::Participant::Create(po, error);
 }
 

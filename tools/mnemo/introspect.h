@@ -14,6 +14,7 @@ namespace mnemo::tools {
 struct DdsOptions {
   int domain = 0;
   std::string profile = "mnemo.participant.local";
+  std::string frames_partition;  ///< raw frames' partition; empty: this host's
 };
 void AddDdsOptions(CLI::App& cmd, DdsOptions* o);
 /// A participant for a tool (`listener`: optional, borrowed). nullptr and `error` on failure.
