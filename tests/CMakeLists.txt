@@ -106,3 +106,7 @@ mnemo_add_test(NAME model_backends_test LABELS system TIMEOUT 300
   SOURCES system/model_backends_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(model_backends_test mnemo camera_source memory planner fake_llm_server)
+mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300
+  SOURCES system/netns_test.cc
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
