@@ -334,6 +334,8 @@ struct Fault {
   const char* reply;  // one recorded reply, repeated
 };
 
+void PrintTo(const Fault& f, std::ostream* os) { *os << f.name; }
+
 class EveryFault : public ::testing::TestWithParam<Fault> {};
 
 TEST_P(EveryFault, EachBackendFailsSafelyAndSaysWhy) {

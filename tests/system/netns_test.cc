@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -194,6 +195,25 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
   task("0", &pulled);
   const int64_t named_samples = samples(*named);
   EXPECT_GT(named_samples, 0) << Joined(*named);
+
+  // 4. A network outage mid-episode: the link goes down for 3 s once the first step ran, then
+  // comes back; the episode still completes (3 s is inside the participants' lease, so nobody is
+  // dropped; reliable samples are resent).
+  {
+    const int64_t before = link.Bytes();
+    auto t = InNamespace(link.offboard_ns, link.offboard_shm, "offboard",
+                         {"mnemo", "task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain,
+                          "--participant-profile", "mnemo.participant.network", "--timeout", "120"},
+                         client);
+    ASSERT_TRUE(t->WaitForLine("step 0", 60s)) << Joined(*t);
+    ASSERT_EQ(Sh("ip -n " + link.offboard_ns + " link set " + link.offboard_if + " down"), 0);
+    std::this_thread::sleep_for(3s);  // the outage itself, not a wait for anything
+    ASSERT_EQ(Sh("ip -n " + link.offboard_ns + " link set " + link.offboard_if + " up"), 0);
+    EXPECT_EQ(t->Wait(200s).value_or(-1), 0) << "the split did not recover from the outage:\n" << Joined(*t);
+    const auto j = LastJson(*t);
+    EXPECT_TRUE(j.is_object() && j["success"].is_boolean()) << Joined(*t);
+    EXPECT_GT(link.Bytes() - before, 0);
+  }
 
   std::printf("{\"split_bytes_per_episode\": {\"no_monitor\": %lld, \"compressed_and_raw_monitors\": %lld, "
               "\"raw_frames_pulled_on_purpose\": %lld}, \"offboard_samples\": {\"compressed\": %lld, \"raw_default\": %lld, "
