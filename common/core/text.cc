@@ -4,6 +4,12 @@
 
 namespace mnemo {
 
+std::string Trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return std::string(s);
+}
+
 std::string SnakeCase(const std::string& type) {
   std::string out;
   for (size_t i = 0; i < type.size(); ++i) {

@@ -113,12 +113,20 @@ class ResponseCache {
 };
 
 bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::string* error) {
+  std::string field, why;
+  if (OptionsFromConfig(c, out, &field, &why)) return true;
+  *error = field + ": " + why;
+  return false;
+}
+
+bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::string* field_out, std::string* why_out) {
   auto fail = [&](const std::string& field, const std::string& why) {
-    *error = field + ": " + why;
+    *field_out = field;
+    *why_out = why;
     return false;
   };
-  std::string a, b;
-  if (!SplitUrl(c.endpoint(), &a, &b, error)) return fail("endpoint", *error);
+  std::string a, b, url_error;
+  if (!SplitUrl(c.endpoint(), &a, &b, &url_error)) return fail("endpoint", url_error);
   if (c.model().empty()) return fail("model", "is required with an endpoint");
   if (!(c.timeout_s() > 0 && c.timeout_s() <= 600)) return fail("timeout_s", "must be in (0, 600]");
   if (c.max_retries() < 0 || c.max_retries() > 10) return fail("max_retries", "must be in [0, 10]");
@@ -250,7 +258,7 @@ bool ParseBody(const std::string& body, Reply* r, std::string* error) {
 
 }  // namespace
 
-Reply ChatClient::Send(const std::string& body) {
+Reply ChatClient::Send(const std::string& body, const std::string& key) {
   Reply r;
   httplib::Client http(scheme_host_port_);
   const auto sec = static_cast<time_t>(options_.timeout_s);
@@ -273,7 +281,7 @@ Reply ChatClient::Send(const std::string& body) {
       std::string why;
       if (ParseBody(res->body, &r, &why)) {
         r.ok = true;
-        if (cache_) cache_->Put(Sha256Hex(options_.model + "\n" + body), options_.model, res->body);
+        if (cache_) cache_->Put(key, options_.model, res->body);
         return r;
       }
       // A server that answers 200 with something else will answer the same again: final.
@@ -293,10 +301,12 @@ Reply ChatClient::Send(const std::string& body) {
       }
     }
     if (attempt < options_.max_retries) {
-      std::lock_guard<std::mutex> lock(stats_mutex_);
-      ++stats_.retries;
+      {
+        std::lock_guard<std::mutex> lock(stats_mutex_);
+        ++stats_.retries;
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
     }
-    if (attempt < options_.max_retries) std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
   }
   r.error = Scrub(options_.endpoint + ": " + last + " (after " + std::to_string(r.attempts) + " attempts)");
   return r;
@@ -324,7 +334,7 @@ Reply ChatClient::Complete(const Request& request) {
     slots_cv_.wait(lock, [this] { return in_flight_ < options_.max_concurrency; });
     ++in_flight_;
   }
-  r = Send(body);
+  r = Send(body, key);
   {
     std::lock_guard<std::mutex> lock(slots_mutex_);
     --in_flight_;

@@ -43,8 +43,11 @@ struct ClientOptions {
   std::string ca_cert_file;  ///< https with a private CA; empty: the system's store
 };
 
-/// From the config; the key from the environment variable it names. False with `error` naming
-/// the field (an endpoint that is no http(s) URL, no model, bad numbers).
+/// From the config; the key from the environment variable it names. False with `field` (the
+/// LlmEndpoint field at fault: an endpoint that is no http(s) URL, no model, bad numbers) and
+/// `why`.
+bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::string* field, std::string* why);
+/// The same, with `error` = "field: why".
 bool OptionsFromConfig(const config::LlmEndpoint& c, ClientOptions* out, std::string* error);
 
 struct Part {
@@ -103,7 +106,8 @@ class ChatClient {
 
  private:
   explicit ChatClient(const ClientOptions& options);
-  Reply Send(const std::string& body);
+  /// The HTTP exchange with its retries; `key` is the body's cache key (stored under it on success).
+  Reply Send(const std::string& body, const std::string& key);
   std::string Scrub(std::string text) const;
   void Record(const Reply& r);
 

@@ -30,8 +30,8 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.proposer() == "vlm") {
     if (!c.has_vlm() || c.vlm().endpoint().empty()) return fail("proposer", "vlm needs vlm { endpoint: ... model: ... }");
     llm::ClientOptions o;
-    std::string why;
-    if (!llm::OptionsFromConfig(c.vlm(), &o, &why)) return fail("vlm." + why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
+    std::string field, why;
+    if (!llm::OptionsFromConfig(c.vlm(), &o, &field, &why)) return fail("vlm." + field, why);
   }
   if (!c.state_dir().empty()) {
     struct stat st;
@@ -295,13 +295,13 @@ void MemoryNode::OnFrame(const msg::Frame& f) {
   }
   const uint16_t* mask = f.mask().empty() ? nullptr : reinterpret_cast<const uint16_t*>(f.mask().data());
   if (!mask) dets.clear();  // without a mask a box is no segment
-  FrameReport report;
-  std::string why;
-  const auto t0 = std::chrono::steady_clock::now();
   if (t.vlm) {
     OnFrameVlm(robot, t, f, view, dets);
     return;
   }
+  FrameReport report;
+  std::string why;
+  const auto t0 = std::chrono::steady_clock::now();
   const bool ok = t.proposer->ProcessFrame(&t.memory, view, dets, mask, &report, &why);
   t.frame_seq = f.seq();  // consumed either way: an ack must not wait for a frame that was refused
   t.any_frame = true;
@@ -338,10 +338,12 @@ void MemoryNode::OnFrameVlm(const std::string& robot, Tenant& t, const msg::Fram
     rt_.Reject("vlm_replies_rejected", "vlm reply for frame " + std::to_string(f.seq()) + " of " + robot + " ('" + shown + "')",
                r.error);
   }
-  if (r.asked) rt_.counters().Add("vlm_frames_asked");
+  if (r.asked) {
+    rt_.counters().Add("vlm_frames_asked");
+    llm::ExportStats(vlm_client_->stats(), "vlm_", &rt_.counters());  // only what a request changed
+  }
   rt_.counters().Add("frames");
   rt_.counters().Add("update_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
-  llm::ExportStats(vlm_client_->stats(), "vlm_", &rt_.counters());
   Publish(robot, t, report.ops, report.ops.empty() ? "" : FormatOps(report.ops));
   if (++t.frames_since_save >= config_.save_every_frames()) Save(robot, t);
 }

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/text.h"
+
 namespace mnemo::memory {
 namespace {
 
@@ -27,19 +29,13 @@ std::string Fmt(const char* f, double a, double b, double c) {
   return buf;
 }
 
-std::string StripFences(std::string s) {
-  auto trim = [](std::string& t) {
-    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
-    size_t i = 0;
-    while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i]))) ++i;
-    t.erase(0, i);
-  };
-  trim(s);
+std::string StripFences(const std::string& reply) {
+  std::string s = Trim(reply);
   if (s.rfind("```", 0) == 0) {
     const size_t nl = s.find('\n');
     s = nl == std::string::npos ? "" : s.substr(nl + 1);
     if (s.size() >= 3 && s.compare(s.size() - 3, 3, "```") == 0) s.resize(s.size() - 3);
-    trim(s);
+    s = Trim(s);
   }
   return s;
 }

@@ -31,8 +31,8 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
       return fail(c.likelihood() == "llm" ? "likelihood" : "program_planner", "llm needs llm { endpoint: ... model: ... }");
     }
     llm::ClientOptions o;
-    std::string why;
-    if (!llm::OptionsFromConfig(c.llm(), &o, &why)) return fail("llm." + why.substr(0, why.find(':')), why.substr(why.find(':') + 2));
+    std::string field, why;
+    if (!llm::OptionsFromConfig(c.llm(), &o, &field, &why)) return fail("llm." + field, why);
   }
   if (c.likelihood() == "table" && c.likelihood_file().empty()) return fail("likelihood_file", "is required for table");
   if (!c.likelihood_file().empty() && !std::ifstream(c.likelihood_file())) {
