@@ -110,3 +110,8 @@ mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300
   SOURCES system/netns_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
+# DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders.
+mnemo_add_test(NAME security_test LABELS system TIMEOUT 300
+  SOURCES system/security_test.cc
+  LIBS mnemo::dds mnemo::idl nlohmann_json::nlohmann_json)
+add_dependencies(security_test mnemo camera_source memory planner)

@@ -14,6 +14,12 @@ bool WaitMatched(std::mutex& m, std::condition_variable& cv, const size_t& match
   std::unique_lock<std::mutex> lock(m);
   return cv.wait_for(lock, timeout, [&] { return matched >= count; });
 }
+// With security on, the usual reason an endpoint is refused is the identity's permissions.
+std::string SecurityHint(const Participant& p, const char* verb) {
+  if (p.options().security_keystore.empty()) return "";
+  return ": with security on, identity '" + p.options().security_identity + "' may not " + verb +
+         " it (its permissions.xml in keystore '" + p.options().security_keystore + "')";
+}
 }  // namespace
 
 bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
@@ -26,7 +32,7 @@ bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
                                                        StatusMask::publication_matched());
   if (!writer_) {
     *error = "could not create a writer on " + std::string(spec.name) + " (QoS profile " +
-             std::string(WriterProfile(spec.qos)) + ")";
+             std::string(WriterProfile(spec.qos)) + ")" + SecurityHint(participant, "publish");
     return false;
   }
   if (spec.name != topics::kTypes.name) participant.AnnounceType(spec.type);
@@ -80,7 +86,7 @@ bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
   reader_ = participant.SubscriberFor(spec)->create_datareader(topic, qos ? *qos : participant.ReaderQos(spec.qos), this, mask);
   if (!reader_) {
     *error = "could not create a reader on " + std::string(spec.name) + " (QoS profile " +
-             std::string(ReaderProfile(spec.qos)) + ")";
+             std::string(ReaderProfile(spec.qos)) + ")" + SecurityHint(participant, "subscribe to");
     return false;
   }
   return true;

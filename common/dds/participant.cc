@@ -5,11 +5,14 @@
 
 #include <cstdlib>
 #include <set>
+#include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/utils/IPLocator.h>
 
 
 #ifndef MNEMO_SOURCE_PROFILES
@@ -81,6 +84,72 @@ std::string DefaultProfilesFile() {
   return MNEMO_SOURCE_PROFILES;
 }
 
+bool ParseInitialPeers(const std::string& peers, std::vector<std::pair<std::string, uint16_t>>* out, std::string* error) {
+  size_t start = 0;
+  while (start <= peers.size()) {
+    size_t end = peers.find_first_of(",;", start);
+    if (end == std::string::npos) end = peers.size();
+    std::string entry = peers.substr(start, end - start);
+    entry.erase(0, entry.find_first_not_of(" \t"));
+    entry.erase(entry.find_last_not_of(" \t") + 1);
+    start = end + 1;
+    if (entry.empty()) continue;
+    std::string ip = entry;
+    long port = 0;
+    if (const size_t colon = entry.find(':'); colon != std::string::npos) {
+      ip = entry.substr(0, colon);
+      char* rest = nullptr;
+      port = std::strtol(entry.c_str() + colon + 1, &rest, 10);
+      if (*rest != '\0' || port < 1 || port > 65535) {
+        *error = "initial peer '" + entry + "': the port must be a number in [1, 65535]";
+        return false;
+      }
+    }
+    if (!eprosima::fastrtps::rtps::IPLocator::isIPv4(ip)) {
+      *error = "initial peer '" + entry + "' is not an IPv4 address (ip or ip:port)";
+      return false;
+    }
+    out->emplace_back(ip, static_cast<uint16_t>(port));
+  }
+  return true;
+}
+
+std::string ToolSecurityIdentity(const std::string& fallback) {
+  if (const char* env = std::getenv("MNEMO_SECURITY_IDENTITY"); env && *env) return env;
+  return fallback;
+}
+
+bool SecurityProperties(const std::string& keystore, const std::string& identity,
+                        std::vector<std::pair<std::string, std::string>>* properties, std::string* error) {
+  if (identity.empty() || identity.find('/') != std::string::npos || identity == "..") {
+    *error = "security identity must be a plain name, got '" + identity + "'";
+    return false;
+  }
+  const std::string id_dir = keystore + "/identities/" + identity;
+  const std::pair<const char*, std::string> files[] = {
+      {"identity_ca", keystore + "/ca.cert.pem"},          {"identity_certificate", id_dir + "/cert.pem"},
+      {"private_key", id_dir + "/key.pem"},                {"permissions_ca", keystore + "/ca.cert.pem"},
+      {"governance", keystore + "/governance.p7s"},        {"permissions", id_dir + "/permissions.p7s"}};
+  for (const auto& [what, path] : files) {
+    if (!FileExists(path)) {
+      *error = "security keystore '" + keystore + "' has no " + what + " for identity '" + identity + "': '" + path +
+               "' is missing (make one with tools/make-keystore)";
+      return false;
+    }
+  }
+  auto put = [&](std::string k, std::string v) { properties->emplace_back(std::move(k), std::move(v)); };
+  put("dds.sec.auth.plugin", "builtin.PKI-DH");
+  put("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + files[0].second);
+  put("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + files[1].second);
+  put("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + files[2].second);
+  put("dds.sec.access.plugin", "builtin.Access-Permissions");
+  put("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + files[3].second);
+  put("dds.sec.access.builtin.Access-Permissions.governance", "file://" + files[4].second);
+  put("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + files[5].second);
+  put("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return true;
+}
+
 eprosima::fastdds::dds::Publisher* Participant::PublisherFor(const TopicSpec& spec) {
   return spec.qos == QosClass::kFrames ? frames_publisher_ : publisher_;
 }
@@ -123,11 +192,47 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
         "GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
         "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC");
   }
+  if (p->options_.security_keystore.empty() && options.security_from_env) {
+    if (const char* env = std::getenv("MNEMO_SECURITY_KEYSTORE"); env && *env) p->options_.security_keystore = env;
+  }
+  if (!p->options_.security_keystore.empty()) {
+    if (options.statistics) {
+      // Measured: the _fastdds_statistics_* writers match no governance rule, Fast DDS 2.9 logs
+      // that for each and then crashes (SIGSEGV) in the participant.
+      *error = "Fast DDS statistics cannot be used with security on (its topics have no access rule; Fast DDS 2.9 "
+               "crashes on them): switch off service.dds.statistics / --statistics";
+      return nullptr;
+    }
+    if (p->options_.security_identity.empty()) p->options_.security_identity = ToolSecurityIdentity();
+    std::vector<std::pair<std::string, std::string>> props;
+    if (!SecurityProperties(p->options_.security_keystore, p->options_.security_identity, &props, error)) return nullptr;
+    for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
+  }
+  std::string peers = options.initial_peers;
+  if (const char* env = std::getenv("MNEMO_INITIAL_PEERS"); peers.empty() && env) peers = env;
+  if (!peers.empty()) {
+    std::vector<std::pair<std::string, uint16_t>> list;
+    if (!ParseInitialPeers(peers, &list, error)) return nullptr;
+    auto& initial = qos.wire_protocol().builtin.initialPeersList;
+    initial.clear();
+    for (const auto& [ip, port] : list) {
+      eprosima::fastrtps::rtps::Locator_t l;
+      l.kind = LOCATOR_KIND_UDPv4;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(l, ip);
+      l.port = port;
+      initial.push_back(l);
+    }
+  }
   p->participant_ = factory->create_participant(options.domain_id, qos, options.listener,
                                                 options.listener ? eprosima::fastdds::dds::StatusMask::none()
                                                                  : eprosima::fastdds::dds::StatusMask::all());
   if (!p->participant_) {
     *error = "Fast DDS could not create a participant on domain " + std::to_string(options.domain_id);
+    if (!p->options_.security_keystore.empty()) {
+      *error += " with identity '" + p->options_.security_identity + "' of keystore '" + p->options_.security_keystore +
+                "' (Fast DDS's log above says which check failed: a certificate or permissions not signed by the "
+                "keystore's CA, expired, or for another subject)";
+    }
     return nullptr;
   }
   p->publisher_ = p->participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
@@ -177,7 +282,18 @@ eprosima::fastdds::dds::Topic* Participant::GetTopic(const TopicSpec& spec,
                                                      eprosima::fastdds::dds::TypeSupport type,
                                                      std::string* error) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (auto it = topics_.find(spec.name); it != topics_.end()) return it->second;
+  if (auto it = topics_.find(spec.name); it != topics_.end()) {
+    // One type support per type name and participant: a raw (bytes) endpoint on a topic this
+    // participant already uses with the generated type, or the reverse, would decode one into
+    // the other's sample (seen: a crash in a RawReader on mnemo/types beside the type announcer).
+    const auto registered = participant_->find_type(std::string(spec.type));
+    if (registered.get() && typeid(*registered.get()) != typeid(*type.get())) {
+      *error = "topic " + std::string(spec.name) + " is already used with another type support of " +
+               std::string(spec.type) + " in this participant (raw and typed endpoints cannot share a participant)";
+      return nullptr;
+    }
+    return it->second;
+  }
   // Never put XTypes TypeObject/TypeInformation on the wire (Fast-DDS#2926's workaround): Fast
   // DDS 2.9's makes Cyclone DDS 0.10 drop every endpoint and crashes Fast DDS participants that
   // lack the types (Fast-DDS#3296). Tools get the IDL from mnemo/types instead.

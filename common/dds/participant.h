@@ -2,10 +2,13 @@
 // One DomainParticipant per process (Fast DDS discovery and transport threads are per
 // participant; more of them only cost memory and discovery traffic). QoS comes from the XML
 // profiles in deploy/fastdds/, looked up by the topic's QoS class.
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -46,6 +49,21 @@ struct ParticipantOptions {
   /// frames reach only readers on the same host unless a reader elsewhere names the robot's
   /// partition on purpose (compressed frames are what crosses hosts).
   std::string frames_partition;
+  /// DDS-Security keystore (made by tools/make-keystore). Empty: $MNEMO_SECURITY_KEYSTORE; both
+  /// empty: no security. With one, the participant authenticates (PKI-DH), is held to its
+  /// identity's signed permissions and encrypts mnemo's topics (AES-GCM-GMAC), and it talks only
+  /// to participants that do the same.
+  std::string security_keystore;
+  /// False: an empty security_keystore means security off even when the variable is set.
+  bool security_from_env = true;
+  /// The identity in the keystore (identities/<name>/): whose certificate and permissions this
+  /// participant uses. A service sets its name; empty: ToolSecurityIdentity().
+  std::string security_identity;
+  /// Unicast discovery peers, "ip[:port]" separated by commas: where to look for other
+  /// participants instead of multicast (the secured split: Fast DDS 2.9's discovery server has no
+  /// security). A bare ip covers the first participants of each host (profile
+  /// mnemo.participant.peers: 16 per host). Empty: $MNEMO_INITIAL_PEERS; both empty: the profile's.
+  std::string initial_peers;
   /// Told of every participant, writer and reader discovered (`mnemo topics`). Borrowed: it
   /// must outlive the Participant. Set at creation so that no discovery is missed.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
@@ -53,6 +71,21 @@ struct ParticipantOptions {
 
 /// "mnemo.host.<hostname>": the raw frames partition of this host.
 std::string LocalFramesPartition();
+
+/// The identity a tool's participant takes with security on: $MNEMO_SECURITY_IDENTITY, else
+/// `fallback` ("monitor": read everything, publish nothing). Services never read the variable:
+/// they inherit their launcher's environment, and one identity for all would defeat the
+/// permissions.
+std::string ToolSecurityIdentity(const std::string& fallback = "monitor");
+
+/// The Fast DDS properties that switch on DDS-Security's builtin plugins for `identity` of
+/// `keystore`; false with `error` naming the missing file.
+bool SecurityProperties(const std::string& keystore, const std::string& identity,
+                        std::vector<std::pair<std::string, std::string>>* properties, std::string* error);
+
+/// Parses an initial_peers list into UDPv4 locators (port 0: the peer's first participants);
+/// false with `error` naming the bad entry.
+bool ParseInitialPeers(const std::string& peers, std::vector<std::pair<std::string, uint16_t>>* out, std::string* error);
 
 /// $MNEMO_DDS_PROFILES, else the deploy/fastdds/mnemo_profiles.xml of this build's source tree
 /// or install prefix.

@@ -67,6 +67,9 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   po.lease_duration_s = options.dds().lease_duration_s();
   po.statistics = options.dds().statistics();
   po.frames_partition = options.dds().frames_partition();
+  po.security_keystore = options.dds().security_keystore();
+  po.initial_peers = options.dds().initial_peers();
+  po.security_identity = options.dds().security_identity().empty() ? service : options.dds().security_identity();
   po.name = "mnemo/" + service;
   rt->participant_ = dds::Participant::Create(po, error);
   if (!rt->participant_) return nullptr;

@@ -18,6 +18,10 @@
                                deployment want)
     mnemo.participant.network  all interfaces (robot + off-board); set ROS_DISCOVERY_SERVER to
                                use a Fast DDS discovery server instead of multicast
+    mnemo.participant.peers    all interfaces, discovery by unicast initial peers
+                               (service.dds.initial_peers or MNEMO_INITIAL_PEERS): a bare peer
+                               address covers its host's first 16 participants (Fast DDS's
+                               default is 4). What the secured split uses.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -32,6 +36,11 @@
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>mnemo_udp_peers</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>16</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -48,6 +57,16 @@
     <participant profile_name="mnemo.participant.network">
       <rtps>
         <useBuiltinTransports>true</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="mnemo.participant.peers">
+      <rtps>
+        <userTransports>
+          <transport_id>mnemo_shm</transport_id>
+          <transport_id>mnemo_udp_peers</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

@@ -74,4 +74,22 @@ std::string TempDir(const std::string& name) {
   return dir;
 }
 
+std::string MakeKeystore(const std::string& name, const std::vector<std::string>& extra) {
+  const std::string dir = TempDir(name);
+  Subprocess::Options o;
+  o.argv = {"/bin/bash", SourcePath("tools/make-keystore"), dir};
+  o.argv.insert(o.argv.end(), extra.begin(), extra.end());
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  if (!p) {
+    ADD_FAILURE() << "could not run tools/make-keystore: " << error;
+    return dir;
+  }
+  const auto rc = p->Wait(std::chrono::seconds(60));
+  std::string out;
+  for (const auto& l : p->Lines()) out += l + "\n";
+  EXPECT_EQ(rc.value_or(-1), 0) << "tools/make-keystore failed:\n" << out;
+  return dir;
+}
+
 }  // namespace mnemo::test

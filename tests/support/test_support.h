@@ -34,4 +34,8 @@ std::unique_ptr<Subprocess> StartReady(std::vector<std::string> argv,
 /// A fresh directory under the build's test temp folder, removed by nobody (kept for debugging).
 std::string TempDir(const std::string& name);
 
+/// A DDS-Security keystore made by tools/make-keystore in a fresh TempDir(name), `extra` its
+/// further arguments; fails the test when the script fails.
+std::string MakeKeystore(const std::string& name, const std::vector<std::string>& extra = {});
+
 }  // namespace mnemo::test

@@ -124,11 +124,26 @@ nlohmann::json LastJson(const Subprocess& p) {
   return out;
 }
 
-TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
-  if (Sh("unshare -n -m true") != 0 || Sh("ip netns list") != 0) {
-    GTEST_SKIP() << "this machine forbids network or mount namespaces (unshare -n -m, ip netns): the split test needs "
-                    "CAP_NET_ADMIN and CAP_SYS_ADMIN";
+/// Empty where this machine lets the test make network and mount namespaces; else why not.
+std::string NamespacesForbidden() {
+  if (Sh("unshare -n -m true") == 0 && Sh("ip netns list") == 0) return "";
+  return "this machine forbids network or mount namespaces (unshare -n -m, ip netns): the split test needs "
+         "CAP_NET_ADMIN and CAP_SYS_ADMIN";
+}
+
+/// Stops a `mnemo hz --json` process; the samples its summary line counted (-1: no summary).
+int64_t HzSamples(Subprocess& m) {
+  m.Signal(SIGINT);
+  m.Wait(30s);
+  for (const auto& l : m.Lines()) {
+    const auto j = nlohmann::json::parse(l, nullptr, false);
+    if (j.is_object() && j.value("summary", false)) return j["samples"].get<int64_t>();
   }
+  return -1;
+}
+
+TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
+  if (const std::string why = NamespacesForbidden(); !why.empty()) GTEST_SKIP() << why;
   const int d = test::TestDomain();
   Link link(d);
   ASSERT_TRUE(link.ok) << "could not make the namespaces and their veth pair";
@@ -163,15 +178,6 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
     argv.insert(argv.end(), extra.begin(), extra.end());
     return InNamespace(link.offboard_ns, link.offboard_shm, "offboard", argv, client);
   };
-  auto samples = [](Subprocess& m) {
-    m.Signal(SIGINT);
-    m.Wait(30s);
-    for (const auto& l : m.Lines()) {
-      const auto j = nlohmann::json::parse(l, nullptr, false);
-      if (j.is_object() && j.value("summary", false)) return j["samples"].get<int64_t>();
-    }
-    return int64_t{-1};
-  };
 
   // 1. No monitor.
   int64_t plain = 0;
@@ -186,14 +192,14 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
   int64_t monitored = 0;
   const auto second = task("0", &monitored);
   EXPECT_TRUE(second["success"].is_boolean());
-  const int64_t compressed_samples = samples(*compressed), raw_samples = samples(*raw);
+  const int64_t compressed_samples = HzSamples(*compressed), raw_samples = HzSamples(*raw);
   EXPECT_GT(compressed_samples, 0) << Joined(*compressed);
   EXPECT_EQ(raw_samples, 0) << "raw frames crossed to an off-board reader by default:\n" << Joined(*raw);
   // 3. A reader that names the robot's frames partition on purpose does get them.
   auto named = monitor("mnemo/camera/frames", {"--frames-partition", "mnemo.host.robot"});
   int64_t pulled = 0;
   task("0", &pulled);
-  const int64_t named_samples = samples(*named);
+  const int64_t named_samples = HzSamples(*named);
   EXPECT_GT(named_samples, 0) << Joined(*named);
 
   // 4. A network outage mid-episode: the link goes down for 3 s once the first step ran, then
@@ -223,6 +229,62 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
               static_cast<long long>(named_samples));
   EXPECT_GT(plain, 0);
   EXPECT_GT(pulled, monitored) << "pulling raw frames should cost more than compressed ones";
+  robot->Signal(SIGINT);
+  EXPECT_EQ(robot->Wait(60s).value_or(-1), 0) << Joined(*robot);
+  offboard->Signal(SIGINT);
+  EXPECT_EQ(offboard->Wait(60s).value_or(-1), 0) << Joined(*offboard);
+}
+
+// The same split with DDS-Security (deploy/launch/robot_offboard_secure.pbtxt): discovery by
+// unicast initial peers, since Fast DDS 2.9's discovery server has no security. A task given
+// off-board completes; off-board, a monitor with the keystore's monitor identity gets the
+// compressed frames while a reader without credentials, on the same peers, gets nothing.
+TEST(Split, TheSecuredSplitRunsATaskOverInitialPeersAndAnOffboardStrangerGetsNothing) {
+  if (const std::string why = NamespacesForbidden(); !why.empty()) GTEST_SKIP() << why;
+  const int d = test::TestDomain();
+  Link link(d);
+  ASSERT_TRUE(link.ok) << "could not make the namespaces and their veth pair";
+  const std::string keystore = test::MakeKeystore("split_keystore");
+  const std::string domain = std::to_string(d);
+  const std::string peers = link.robot_ip + "," + link.offboard_ip;
+  const std::vector<std::pair<std::string, std::string>> client = {{"MNEMO_INITIAL_PEERS", peers}};
+  const std::string split = test::SourcePath("deploy/launch/robot_offboard_secure.pbtxt");
+  const std::string dir = test::TempDir("netns_secure_split");
+  auto offboard = InNamespace(link.offboard_ns, link.offboard_shm, "offboard",
+                              {"mnemo", "--security", keystore, "up", "--launch", split, "--host", "offboard", "--domain", domain,
+                               "--initial-peers", peers, "--set", "feedback.database=" + dir + "/feedback.db"});
+  ASSERT_TRUE(offboard && offboard->WaitForLine("mnemo-ready launch host=offboard", 90s)) << Joined(*offboard);
+  auto robot = InNamespace(link.robot_ns, link.robot_shm, "robot",
+                           {"mnemo", "--security", keystore, "up", "--launch", split, "--host", "robot", "--domain", domain,
+                            "--initial-peers", peers, "--set", "camera_source.sim.detector=gt"});
+  ASSERT_TRUE(robot && robot->WaitForLine("mnemo-ready launch host=robot", 90s)) << Joined(*robot);
+
+  auto hz = [&](bool secured) {
+    std::vector<std::string> argv = {"mnemo", "hz", "mnemo/camera/frames_compressed", "--json", "--period", "1", "--domain",
+                                     domain, "--participant-profile", "mnemo.participant.peers"};
+    if (secured) argv.insert(argv.begin() + 1, {"--security", keystore});
+    return InNamespace(link.offboard_ns, link.offboard_shm, "offboard", argv, client);
+  };
+  auto monitor = hz(true);
+  auto stranger = hz(false);
+  const int64_t before = link.Bytes();
+  auto t = InNamespace(link.offboard_ns, link.offboard_shm, "offboard",
+                       {"mnemo", "--security", keystore, "task", "Move the toilet paper to the counter top.", "--home", "0",
+                        "--domain", domain, "--participant-profile", "mnemo.participant.peers", "--timeout", "120"},
+                       client);
+  const int rc = t->Wait(200s).value_or(-1);
+  const int64_t bytes = link.Bytes() - before;
+  ASSERT_EQ(rc, 0) << Joined(*t) << "\nrobot:\n" << Joined(*robot) << "\noffboard:\n" << Joined(*offboard);
+  const auto verdict = LastJson(*t);
+  ASSERT_TRUE(verdict.is_object()) << Joined(*t);
+  EXPECT_TRUE(verdict["success"].is_boolean());
+  EXPECT_GT(verdict["sim_steps"].get<int>(), 0);
+  const int64_t monitor_samples = HzSamples(*monitor), stranger_samples = HzSamples(*stranger);
+  EXPECT_GT(monitor_samples, 0) << Joined(*monitor);
+  EXPECT_EQ(stranger_samples, 0) << "a reader without credentials got compressed frames:\n" << Joined(*stranger);
+  std::printf("{\"secured_split\": {\"bytes_per_episode_with_monitor\": %lld, \"monitor_samples\": %lld, "
+              "\"stranger_samples\": %lld}}\n",
+              static_cast<long long>(bytes), static_cast<long long>(monitor_samples), static_cast<long long>(stranger_samples));
   robot->Signal(SIGINT);
   EXPECT_EQ(robot->Wait(60s).value_or(-1), 0) << Joined(*robot);
   offboard->Signal(SIGINT);

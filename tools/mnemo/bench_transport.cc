@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <atomic>
 #include <cstdio>
 #include <iostream>
@@ -47,6 +48,7 @@ struct Variant {
   bool project_qos;  // QoS from mnemo_profiles.xml (else Fast DDS defaults)
   bool bounded;      // the real Frame type (else the same bytes in an unbounded type)
   std::string description;
+  bool secured = false;  // DDS-Security on, from $MNEMO_SECURITY_KEYSTORE (`mnemo --security DIR`)
 };
 
 bool FindVariant(const std::string& name, Variant* v) {
@@ -55,6 +57,9 @@ bool FindVariant(const std::string& name, Variant* v) {
       {"fastdds_defaults", false, true, "same topic and type, Fast DDS default QoS"},
       {"fastdds_defaults_unbounded", false, false,
        "same bytes in an unbounded type (CompressedFrame), Fast DDS default QoS: fragmented over SHM/UDP"},
+      {"project_secured", true, true,
+       "as project, with DDS-Security (PKI-DH, permissions, AES-GCM payload encryption) from `mnemo --security DIR`",
+       true},
   };
   for (const auto& k : kVariants) {
     if (k.name == name) {
@@ -67,6 +72,10 @@ bool FindVariant(const std::string& name, Variant* v) {
 
 dds::ParticipantOptions MakeParticipantOptions(const Variant& v, int domain, const std::string& name) {
   dds::ParticipantOptions po;
+  // The secured variant plays the real writer and reader of raw frames; the others stay plain
+  // even when the keystore variable is set, so that one run compares both.
+  po.security_from_env = v.secured;
+  po.security_identity = name == "mnemo/bench-publisher" ? "camera_source" : "memory";
   po.domain_id = domain;
   po.profile = "mnemo.participant.local";
   po.use_qos_profiles = v.project_qos;
@@ -260,6 +269,11 @@ int RunBench(const Options& o) {
   bool meets = false;
   for (const auto& name : o.variants) {
     Variant v;
+    if (FindVariant(name, &v) && v.secured && !std::getenv("MNEMO_SECURITY_KEYSTORE")) {
+      std::fprintf(stderr, "bench transport: variant '%s' needs a keystore: mnemo --security DIR bench transport ... "
+                   "(tools/make-keystore DIR makes one)\n", name.c_str());
+      return 2;
+    }
     if (!FindVariant(name, &v)) {
       std::fprintf(stderr, "bench transport: unknown variant '%s'\n", name.c_str());
       return 2;

@@ -1,10 +1,12 @@
 #include "launch.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 
 #include "core/config.h"
+#include "dds/participant.h"
 #include "mnemo/config/launch.pb.h"
 
 namespace mnemo::tools {
@@ -75,6 +77,14 @@ bool LoadLaunch(const LaunchRequest& request, StackOptions* so, std::string* err
     so->env.push_back({"ROS_DISCOVERY_SERVER", server});
     if (request.host.empty() || request.host == d.discovery_server_host()) so->discovery_server_listen = server;
   }
+  const std::string peers = request.initial_peers.empty() ? d.initial_peers() : request.initial_peers;
+  if (!peers.empty()) {
+    if (!server.empty()) return fail("initial_peers", "and discovery_server exclude each other: choose one discovery");
+    std::vector<std::pair<std::string, uint16_t>> list;
+    std::string why;
+    if (!dds::ParseInitialPeers(peers, &list, &why)) return fail("initial_peers", why);
+    so->env.push_back({"MNEMO_INITIAL_PEERS", peers});
+  }
   if (so->launch.empty() && so->discovery_server_listen.empty()) {
     *error = request.path + ": nothing to start on host '" + request.host + "'";
     return false;
@@ -85,9 +95,10 @@ bool LoadLaunch(const LaunchRequest& request, StackOptions* so, std::string* err
 nlohmann::json DescribeLaunch(const LaunchRequest& request, const StackOptions& so) {
   nlohmann::json processes = nlohmann::json::array();
   for (const auto& p : so.launch) processes.push_back({{"service", p.service}, {"args", p.args}});
-  std::string server;
+  std::string server, peers;
   for (const auto& [k, v] : so.env) {
     if (k == "ROS_DISCOVERY_SERVER") server = v;
+    if (k == "MNEMO_INITIAL_PEERS") peers = v;
   }
   return {{"launch", request.path},
           {"host", request.host.empty() ? nlohmann::json("(every host)") : nlohmann::json(request.host)},
@@ -95,6 +106,9 @@ nlohmann::json DescribeLaunch(const LaunchRequest& request, const StackOptions& 
           {"participant_profile", so.participant_profile},
           {"discovery_server", server.empty() ? nlohmann::json(nullptr) : nlohmann::json(server)},
           {"runs_discovery_server", !so.discovery_server_listen.empty()},
+          {"initial_peers", peers.empty() ? nlohmann::json(nullptr) : nlohmann::json(peers)},
+          {"security_keystore", std::getenv("MNEMO_SECURITY_KEYSTORE") ? nlohmann::json(std::getenv("MNEMO_SECURITY_KEYSTORE"))
+                                                                      : nlohmann::json(nullptr)},
           {"processes", processes}};
 }
 

@@ -15,6 +15,7 @@ struct LaunchRequest {
   std::string host;              ///< empty: every process of the file, on this machine
   int domain = -1;               ///< >= 0 overrides the file's domain_id
   std::string discovery_server;  ///< overrides the file's discovery_server ("ip:port")
+  std::string initial_peers;     ///< overrides the file's initial_peers ("ip[:port],...")
 };
 
 /// Reads and checks the description and fills `so` with this host's processes. False with

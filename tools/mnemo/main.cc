@@ -1,6 +1,8 @@
 // The mnemo command line: monitors, benchmarks and helpers. Every `mnemo bench` command prints
 // one JSON object on stdout and exits non-zero when it could not run.
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 
 #include <CLI/CLI.hpp>
 
@@ -25,6 +27,19 @@ int main(int argc, char** argv) {
   CLI::App app{"mnemo: embodied planning stack tools"};
   app.require_subcommand(1);
   int exit_code = 0;
+  // Before the subcommand, and set as the variable so that every participant of this process and
+  // of the services it starts (they inherit the environment, each with its own identity) sees it.
+  app.add_option_function<std::string>(
+         "--security",
+         [](const std::string& dir) {
+           char real[PATH_MAX];
+           if (!realpath(dir.c_str(), real)) throw CLI::ValidationError("--security", "no such keystore: " + dir);
+           setenv("MNEMO_SECURITY_KEYSTORE", real, 1);
+         },
+         "DDS-Security keystore made by tools/make-keystore (sets MNEMO_SECURITY_KEYSTORE): every process "
+         "authenticates, is held to its identity's permissions and encrypts mnemo's topics")
+      ->check(CLI::ExistingDirectory)
+      ->trigger_on_parse();
 
   auto* bench = app.add_subcommand("bench", "benchmarks (JSON on stdout)");
   bench->require_subcommand(1);

@@ -252,6 +252,9 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   dds::ParticipantOptions po;
   po.domain_id = s->domain_;
   po.name = "mnemo/cli";
+  // The driver hands out episodes and tasks, the trainer's job, so with security on it takes the
+  // trainer's identity (the only one allowed to publish them).
+  po.security_identity = dds::ToolSecurityIdentity("trainer");
   if (!options.participant_profile.empty()) po.profile = options.participant_profile;
   s->participant_ = dds::Participant::Create(po, error);
   if (!s->participant_) return nullptr;
@@ -344,16 +347,19 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   }
   s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
   s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
-  s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
+  // Only a tour without a planner needs the CLI to act (with security on, only the planner's
+  // identity may publish actions, so a tour is then refused here with that reason).
+  if (!options.planner) s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
   if (!s->maps_ || !s->truth_ || !s->memory_ || !s->updates_ || !s->action_reader_ || !s->results_ || !s->step_feedback_ ||
-      !s->task_feedback_ || !s->status_ || !s->health_reader_ || !s->assignments_ || !s->tasks_ || !s->actions_) {
+      !s->task_feedback_ || !s->status_ || !s->health_reader_ || !s->assignments_ || !s->tasks_ ||
+      (!options.planner && !s->actions_)) {
     return nullptr;
   }
   // Commands go out only once their readers matched: a sample written before that is lost.
   const size_t feedback = options.feedback_db.empty() ? 0 : 1;
   const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback
   if (!s->assignments_->WaitForMatched(1 + feedback, 20s) ||
-      !s->actions_->WaitForMatched(2 + feedback, 20s) ||  // camera_source and memory (and feedback)
+      (s->actions_ && !s->actions_->WaitForMatched(2 + feedback, 20s)) ||  // camera_source, memory (and feedback)
       !s->tasks_->WaitForMatched(task_readers, 20s)) {
     *error = "the services did not match the CLI's writers within 20 s";
     return nullptr;

@@ -158,6 +158,8 @@ void AddTaskCommands(CLI::App& app, int* exit_code) {
       ->check(CLI::ExistingFile);
   up->add_option("--host", u->launch.host, "with --launch: this host's name in the description (default: every process)");
   up->add_option("--discovery-server", u->launch.discovery_server, "with --launch: override its discovery_server, ip:port");
+  up->add_option("--initial-peers", u->launch.initial_peers,
+                 "with --launch: override its initial_peers, ip[:port],... (unicast discovery, no server)");
   up->add_flag("--dry-run", u->dry_run, "with --launch: print what would start on this host (JSON) and exit");
   up->callback([u, exit_code] { *exit_code = Up(*u); });
 

@@ -1,0 +1,254 @@
+// DDS-Security with the builtin plugins, end to end: a keystore made by tools/make-keystore, the
+// stack started with `mnemo --security DIR up` (each service with its own identity), a task given
+// with `mnemo --security DIR task`, and three peers in this process that try what an intruder
+// would: one without credentials, one with a certificate of another CA, and a monitor whose
+// credentials are valid but whose permissions let it read only.
+#include <gtest/gtest.h>
+
+#include <condition_variable>
+#include <fstream>
+#include <mutex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "dds/endpoint.h"
+#include "dds/participant.h"
+#include "dds/raw_type.h"
+#include "dds/topics.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/typesPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+const char* const kIdentities[] = {"camera_source", "memory", "planner", "feedback", "trainer", "monitor"};
+
+std::unique_ptr<dds::Participant> Peer(const std::string& keystore, const std::string& identity, std::string* error) {
+  dds::ParticipantOptions o;
+  o.domain_id = test::TestDomain();
+  o.name = "mnemo/test-" + (identity.empty() ? std::string("stranger") : identity);
+  o.security_from_env = false;
+  o.security_keystore = keystore;
+  o.security_identity = identity;
+  return dds::Participant::Create(o, error);
+}
+
+// Who the topic table (topics.h, the README's table) says publishes `spec`, as keystore
+// identities: "every service" is each but the monitor, "mnemo CLI" / "mnemo run" is the driver,
+// which acts as the trainer.
+bool TableLetsPublish(const dds::TopicSpec& spec, const std::string& identity) {
+  const std::string who(spec.publishers);
+  if (identity == "monitor") return false;
+  if (who.find("every") != std::string::npos) return true;
+  return who.find(identity) != std::string::npos;
+}
+
+// Each identity may create a writer on exactly the topics the table gives it, and a reader on
+// every topic but raw frames, which only the memory and monitors read. These are Fast DDS's local
+// checks of the signed permissions; the remote side checks the same permissions when it matches.
+TEST(Security, EachIdentityMayPublishExactlyWhatTheTopicTableGivesIt) {
+  const std::string keystore = test::MakeKeystore("keystore");
+  for (const std::string id : kIdentities) {
+    std::string error;
+    auto p = Peer(keystore, id, &error);
+    ASSERT_TRUE(p) << id << ": " << error;
+    for (const auto& spec : dds::topics::kAll) {
+      // mnemo/types is written by each participant's type announcer with the generated type; a
+      // raw endpoint cannot share it (the two writers below already announced theirs).
+      if (spec.name == dds::topics::kTypes.name) continue;
+      std::string werr;
+      auto w = dds::RawWriter::Create(*p, spec, &werr);
+      EXPECT_EQ(w != nullptr, TableLetsPublish(spec, id)) << id << " writer on " << spec.name << ": " << werr;
+      if (!w) EXPECT_NE(werr.find("may not publish"), std::string::npos) << werr;
+      std::string rerr;
+      auto r = dds::RawReader::Create(*p, spec, [](const dds::RawSample&, const dds::RawMeta&) {}, &rerr);
+      const bool may_read = spec.name != dds::topics::kFrames.name || id == "memory" || id == "monitor";
+      EXPECT_EQ(r != nullptr, may_read) << id << " reader on " << spec.name << ": " << rerr;
+    }
+    std::string terr;
+    auto types = dds::Writer<msg::TypeDescriptionPubSubType>::Create(*p, dds::topics::kTypes, &terr);
+    EXPECT_EQ(types != nullptr, TableLetsPublish(dds::topics::kTypes, id)) << id << " on mnemo/types: " << terr;
+  }
+  // A missing file is named, not left to Fast DDS's log.
+  std::string error;
+  EXPECT_FALSE(Peer(keystore, "nobody", &error));
+  EXPECT_NE(error.find("identities/nobody/cert.pem"), std::string::npos) << error;
+}
+
+// What one peer saw during the secured episode.
+struct Seen {
+  std::mutex m;
+  std::condition_variable cv;
+  int64_t frames = 0, health = 0, tasks = 0, results = 0;
+  std::string episode;                 // the current task's episode, once a task was read
+  std::set<std::string> result_ids;    // action ids the world answered
+};
+
+struct Watcher {
+  Seen seen;
+  std::vector<std::unique_ptr<dds::ReaderBase>> readers;
+};
+
+// Readers on frames, health, tasks and action results; false with `error` when one cannot be made.
+bool Watch(dds::Participant& p, Watcher* w, std::string* error) {
+  Seen* s = &w->seen;
+  auto frames = dds::Reader<msg::FramePubSubType>::Create(p, dds::topics::kFrames, [s](const msg::Frame&) {
+    std::lock_guard<std::mutex> l(s->m);
+    ++s->frames;
+  }, error);
+  auto health = dds::RawReader::Create(p, dds::topics::kHealth, [s](const dds::RawSample&, const dds::RawMeta&) {
+    std::lock_guard<std::mutex> l(s->m);
+    ++s->health;
+    s->cv.notify_all();
+  }, error);
+  auto tasks = dds::Reader<msg::TaskPubSubType>::Create(p, dds::topics::kTasks, [s](const msg::Task& t) {
+    std::lock_guard<std::mutex> l(s->m);
+    ++s->tasks;
+    s->episode = t.episode_id();
+    s->cv.notify_all();
+  }, error);
+  auto results = dds::Reader<msg::ActionResultPubSubType>::Create(p, dds::topics::kActionResults,
+                                                                 [s](const msg::ActionResult& r) {
+    std::lock_guard<std::mutex> l(s->m);
+    ++s->results;
+    s->result_ids.insert(r.action_id());
+  }, error);
+  if (!frames || !health || !tasks || !results) return false;
+  w->readers.push_back(std::move(frames));
+  w->readers.push_back(std::move(health));
+  w->readers.push_back(std::move(tasks));
+  w->readers.push_back(std::move(results));
+  return true;
+}
+
+TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
+  const std::string keystore = test::MakeKeystore("keystore");
+  const std::string foreign = test::MakeKeystore("foreign_keystore");  // another CA: valid-looking, not ours
+  const std::string domain = std::to_string(test::TestDomain());
+  auto up = test::Start({"mnemo", "--security", keystore, "up", "--domain", domain, "--db", ""});
+  ASSERT_TRUE(up);
+  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 60s));
+
+  std::string error;
+  auto monitor = Peer(keystore, "monitor", &error);
+  ASSERT_TRUE(monitor) << error;
+  auto stranger = Peer("", "", &error);  // no security plugins at all
+  ASSERT_TRUE(stranger) << error;
+  // Our services' names, signed by another CA: the memory's to read, the planner's to act.
+  auto impostor = Peer(foreign, "memory", &error);
+  ASSERT_TRUE(impostor) << error;
+  auto impostor_planner = Peer(foreign, "planner", &error);
+  ASSERT_TRUE(impostor_planner) << error;
+  Watcher seen_by_monitor, seen_by_stranger, seen_by_impostor;
+  ASSERT_TRUE(Watch(*monitor, &seen_by_monitor, &error)) << error;
+  ASSERT_TRUE(Watch(*stranger, &seen_by_stranger, &error)) << error;
+  ASSERT_TRUE(Watch(*impostor, &seen_by_impostor, &error)) << error;
+  auto stranger_actions = dds::Writer<msg::ActionPubSubType>::Create(*stranger, dds::topics::kActions, &error);
+  ASSERT_TRUE(stranger_actions) << error;
+  auto impostor_actions = dds::Writer<msg::ActionPubSubType>::Create(*impostor_planner, dds::topics::kActions, &error);
+  ASSERT_TRUE(impostor_actions) << error;  // its own (foreign) permissions allow it: only ours are refused
+
+  // The monitor authenticated: it hears the services' health.
+  {
+    std::unique_lock<std::mutex> l(seen_by_monitor.seen.m);
+    ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 30s, [&] { return seen_by_monitor.seen.health > 0; }));
+  }
+  // Valid credentials, no permission: none of the writers that command a robot can be made, so the
+  // hardening's validation never even gets a sample to judge. (A second monitor participant: the
+  // first reads some of these topics with their generated types, which a raw writer cannot share.)
+  auto monitor_writer = Peer(keystore, "monitor", &error);
+  ASSERT_TRUE(monitor_writer) << error;
+  for (const auto* spec : {&dds::topics::kActions, &dds::topics::kTasks, &dds::topics::kAssignments,
+                           &dds::topics::kPolicy, &dds::topics::kRobotState, &dds::topics::kMemoryState,
+                           &dds::topics::kFrames}) {
+    std::string werr;
+    EXPECT_FALSE(dds::RawWriter::Create(*monitor_writer, *spec, &werr)) << spec->name;
+    EXPECT_NE(werr.find("identity 'monitor' may not publish"), std::string::npos) << werr;
+  }
+
+  auto task = test::Start({"mnemo", "--security", keystore, "task", "Move the toilet paper to the counter top.", "--home",
+                           "0", "--domain", domain, "--timeout", "150"});
+  ASSERT_TRUE(task);
+  // Once the task is out, the intruders send the step a planner would: with the real episode id
+  // (read by the monitor, which may read), so only security stands between it and the robot.
+  std::string episode;
+  {
+    std::unique_lock<std::mutex> l(seen_by_monitor.seen.m);
+    ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 60s, [&] { return !seen_by_monitor.seen.episode.empty(); }))
+        << "no task seen; mnemo task said:\n" << [&] {
+             std::string out;
+             for (const auto& line : task->Lines()) out += line + "\n";
+             return out;
+           }();
+    episode = seen_by_monitor.seen.episode;
+  }
+  for (int i = 0; i < 5; ++i) {
+    msg::Action a;
+    a.robot_id("robot_0");
+    a.episode_id(episode);
+    a.action_id("intruder-" + std::to_string(i));
+    a.program("done()");
+    EXPECT_TRUE(stranger_actions->Write(a));
+    a.action_id("impostor-" + std::to_string(i));
+    EXPECT_TRUE(impostor_actions->Write(a));
+  }
+  ASSERT_EQ(task->Wait(180s).value_or(-1), 0);
+  std::string text;
+  bool in = false;
+  for (const auto& l : task->Lines()) {
+    if (l == "{") in = true;
+    if (in) text += l + "\n";
+    if (l == "}") in = false;
+  }
+  const json verdict = json::parse(text);
+  EXPECT_GT(verdict["sim_steps"].get<int>(), 0) << verdict.dump();  // the judge ran the planner's steps
+
+  // The monitor saw the episode: frames (by data-sharing, in the robot's partition), health, the
+  // task and the world's answers to the planner's steps, and none to the intruders'.
+  {
+    std::lock_guard<std::mutex> l(seen_by_monitor.seen.m);
+    EXPECT_GT(seen_by_monitor.seen.frames, 0);
+    EXPECT_GT(seen_by_monitor.seen.results, 0);
+    for (const auto& id : seen_by_monitor.seen.result_ids) {
+      EXPECT_EQ(id.rfind("intruder-", 0), std::string::npos) << id;
+      EXPECT_EQ(id.rfind("impostor-", 0), std::string::npos) << id;
+    }
+  }
+  // Neither intruder matched anyone or received anything.
+  for (auto* w : {&seen_by_stranger, &seen_by_impostor}) {
+    std::lock_guard<std::mutex> l(w->seen.m);
+    EXPECT_EQ(w->seen.frames, 0);
+    EXPECT_EQ(w->seen.health, 0);
+    EXPECT_EQ(w->seen.tasks, 0);
+    EXPECT_EQ(w->seen.results, 0);
+  }
+  EXPECT_EQ(stranger_actions->matched(), 0u);
+  EXPECT_EQ(impostor_actions->matched(), 0u);
+  for (const auto& r : seen_by_stranger.readers) EXPECT_EQ(r->matched(), 0u) << r->spec().name;
+  for (const auto& r : seen_by_impostor.readers) EXPECT_EQ(r->matched(), 0u) << r->spec().name;
+  up->Stop();
+}
+
+// A keystore's files are checked before Fast DDS sees them: a missing one is named, and a
+// service refuses to start with it, saying so.
+TEST(Security, AServiceWithoutItsCredentialsDoesNotStartAndSaysWhichFileIsMissing) {
+  const std::string keystore = test::MakeKeystore("keystore");
+  std::remove((keystore + "/identities/planner/permissions.p7s").c_str());
+  auto p = test::Start({"planner", "--domain", std::to_string(test::TestDomain()), "--set",
+                        "service.dds.security_keystore=" + keystore});
+  ASSERT_TRUE(p);
+  EXPECT_NE(p->Wait(30s).value_or(0), 0);
+  std::string out;
+  for (const auto& l : p->Lines()) out += l + "\n";
+  EXPECT_NE(out.find("identities/planner/permissions.p7s"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace mnemo
