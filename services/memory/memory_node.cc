@@ -25,6 +25,11 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (!(c.association_gate_m() > 0 && c.association_gate_m() <= 2)) return fail("association_gate_m", "must be in (0, 2] metres");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
+  {
+    RobotSet robots;
+    std::string bad;
+    if (!robots.Parse(c.robots(), &bad)) return fail("robots", bad);
+  }
   if (c.proposer() != "geometric" && c.proposer() != "vlm") return fail("proposer", "must be geometric or vlm");
   if (c.vlm_every_frames() < 1) return fail("vlm_every_frames", "must be >= 1");
   if (c.proposer() == "vlm") {
@@ -65,6 +70,10 @@ std::string MemoryNode::StatePath(const std::string& robot) const {
 MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   auto it = tenants_.find(robot);
   if (it != tenants_.end()) return &it->second;
+  if (!served_.Serves(robot)) {
+    rt_.counters().Add("other_robots_skipped");  // another worker's robot: its own memory/planner serve it
+    return nullptr;
+  }
   std::string why;
   if (!ValidRobotId(robot, &why)) {
     Reject("input", "robot_id " + why);

@@ -18,6 +18,7 @@
 #include <string>
 #include <variant>
 
+#include "service/robot_set.h"
 #include "core/rate_limited_log.h"
 #include "dds/endpoint.h"
 #include "geometric_proposer.h"
@@ -58,7 +59,10 @@ class MemoryNode {
   static constexpr size_t kMaxEarlyFrames = 8;
   using Input = std::variant<msg::StaticMap, msg::Frame, msg::RobotState, msg::Action, msg::ActionResult>;
 
-  MemoryNode(const config::MemoryConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {}
+  MemoryNode(const config::MemoryConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {
+    std::string ignored;  // validated with the config: ValidateConfig
+    served_.Parse(config_.robots(), &ignored);
+  }
   bool Init(std::string* error);
   void Resume();
   void Push(Input in);
@@ -78,6 +82,7 @@ class MemoryNode {
   std::string StatePath(const std::string& robot) const;
 
   config::MemoryConfig config_;
+  RobotSet served_;  // config_.robots(), parsed once (validated with the config)
   ServiceRuntime& rt_;
   std::map<std::string, Tenant> tenants_;  // worker thread only
 

@@ -43,6 +43,11 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
   if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");
   if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
+  {
+    RobotSet robots;
+    std::string bad;
+    if (!robots.Parse(c.robots(), &bad)) return fail("robots", bad);
+  }
   return true;
 }
 
@@ -143,6 +148,10 @@ bool PlannerNode::Init(std::string* error) {
 PlannerNode::Tenant* PlannerNode::TenantFor(const std::string& robot) {
   auto it = tenants_.find(robot);
   if (it != tenants_.end()) return &it->second;
+  if (!served_.Serves(robot)) {
+    rt_.counters().Add("other_robots_skipped");  // another worker's robot: its own memory/planner serve it
+    return nullptr;
+  }
   if (tenants_.size() >= static_cast<size_t>(config_.max_robots())) {
     rt_.Reject("robots_refused", "robot " + robot, "already serving max_robots=" + std::to_string(config_.max_robots()));
     return nullptr;

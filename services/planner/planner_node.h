@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "service/robot_set.h"
 #include "dds/endpoint.h"
 #include "mnemo/config/planner.pb.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
@@ -64,7 +65,10 @@ class PlannerNode {
     msg::PolicyUpdate policy;
     bool new_owner = false;  // kMemory: from a writer that just took the robot's memory over
   };
-  PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {}
+  PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {
+    std::string ignored;  // validated with the config: ValidateConfig
+    served_.Parse(config_.robots(), &ignored);
+  }
   bool Init(std::string* error);
   void Push(Input in);
   void Handle(Input& in);
@@ -85,6 +89,7 @@ class PlannerNode {
   void ExportModelCounters(Tenant& t);
 
   config::PlannerConfig config_;
+  RobotSet served_;  // config_.robots(), parsed once (validated with the config)
   ServiceRuntime& rt_;
   PlannerOptions options_;
   std::shared_ptr<const planning::LikelihoodProvider> likelihood_;  // the newest

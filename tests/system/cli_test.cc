@@ -283,6 +283,45 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
   }
 }
 
+// Many rollout workers: two simulated robots (two camera_source processes) share one memory and
+// one planner (multi-tenant), one feedback collector and one trainer, and both robots' episodes
+// complete side by side; every service's CPU and memory is reported.
+void ExpectScaleRows(const std::string& deployment) {
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "bench", "scale", "--workers", "1", "2", "--episodes", "1", "--deployment", deployment};
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_EQ(p->Wait(std::chrono::seconds(200)).value_or(-1), 0) << Joined(p->Lines());
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object() && j["results"].size() == 2) << Joined(p->Lines());
+  for (int k = 0; k < 2; ++k) {
+    const auto& r = j["results"][k];
+    const int workers = k + 1;
+    EXPECT_EQ(r["workers"], workers);
+    EXPECT_EQ(r["episodes"], workers) << r.dump();
+    EXPECT_EQ(r["unfinished"], 0) << r.dump();
+    EXPECT_EQ(r["max_planners_per_robot"], 1) << r.dump();
+    EXPECT_GT(r["episodes_per_minute"].get<double>(), 0);
+    EXPECT_EQ(r["services"]["camera_source"]["processes"], workers);
+    const int tenants = deployment == "shared" ? 1 : workers;
+    EXPECT_EQ(r["services"]["memory"]["processes"], tenants);
+    EXPECT_EQ(r["services"]["planner"]["processes"], tenants);
+    for (const char* s : {"memory", "planner", "feedback", "trainer"}) {
+      if (std::string(s) == "feedback" || std::string(s) == "trainer") EXPECT_EQ(r["services"][s]["processes"], 1) << s;
+      EXPECT_GT(r["services"][s]["rss_mb"].get<double>(), 0) << s;
+    }
+    for (const char* s : {"camera_source", "memory", "planner"}) EXPECT_GT(r["services"][s]["cpu_s"].get<double>(), 0) << s;
+  }
+}
+
+TEST(Cli, BenchScaleRunsTwoRobotsAgainstOneMemoryPlannerFeedbackAndTrainer) { ExpectScaleRows("shared"); }
+
+// The rollout-worker pods' layout: each robot with a memory and planner of its own (config
+// `robots`), all on one domain; a planner that also took the other robot's task would show as a
+// second writer of that robot's actions (measured without the setting: 2).
+TEST(Cli, BenchScaleRunsTwoWorkersEachWithItsOwnMemoryAndPlanner) { ExpectScaleRows("per-worker"); }
+
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});

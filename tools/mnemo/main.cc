@@ -8,6 +8,7 @@
 
 #include "bench_transport.h"
 #include "bench_memory.h"
+#include "bench_scale.h"
 #include "bench_search.h"
 #include "bench_tasks.h"
 #include "bench_train.h"
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddSearchBench(*bench, &exit_code);
   mnemo::tools::AddTasksBench(*bench, &exit_code);
   mnemo::tools::AddTrainBench(*bench, &exit_code);
+  mnemo::tools::AddScaleBench(*bench, &exit_code);
   mnemo::tools::AddIntrospectionCommands(app, &exit_code);
   mnemo::tools::AddRecordCommands(app, &exit_code);
   mnemo::tools::AddMonitorCommands(app, &exit_code);

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
@@ -294,11 +295,13 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
                                op.description());
     }
   }, error);
-  s->action_reader_ = dds::Reader<msg::ActionPubSubType>::Create(p, kActions, [=](const msg::Action& a) {
+  s->action_reader_ = dds::Reader<msg::ActionPubSubType>::CreateWithMeta(p, kActions, [=](const msg::Action& a,
+                                                                                         const dds::SampleMeta& meta) {
     std::lock_guard<std::mutex> lock(self->mutex_);
     if (mine(a) && self->ep_.programs.size() < 10000) {
       self->ep_.programs[a.action_id()] = a.program();
       self->ep_.policy_version = std::max(self->ep_.policy_version, a.policy_version());
+      if (self->ep_.action_writers.size() < 16) self->ep_.action_writers.insert(meta.writer);
     }
   }, error);
   s->results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [=](const msg::ActionResult& r) {
@@ -415,6 +418,39 @@ int Stack::Stop() {
     discovery_server_.reset();
   }
   return stop_rc_;
+}
+
+std::vector<Stack::Usage> Stack::ServiceUsage() {
+  std::vector<Usage> out;
+  std::lock_guard<std::mutex> lock(services_mutex_);
+  const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+  for (const auto& svc : services_) {
+    if (!svc.proc) continue;
+    Usage u;
+    u.service = svc.name;
+    u.pid = static_cast<int>(svc.proc->pid());
+    // /proc/PID/stat: fields 14 and 15 are utime and stime in clock ticks; the command name (field
+    // 2) is in parentheses and may hold spaces, so count from its closing one.
+    std::ifstream stat("/proc/" + std::to_string(u.pid) + "/stat");
+    std::string line;
+    if (std::getline(stat, line)) {
+      std::istringstream rest(line.substr(line.rfind(')') + 2));
+      std::string field;
+      double utime = 0, stime = 0;
+      for (int k = 3; k <= 15 && rest >> field; ++k) {
+        if (k == 14) utime = std::atof(field.c_str());
+        if (k == 15) stime = std::atof(field.c_str());
+      }
+      u.cpu_s = (utime + stime) / tick;
+    }
+    std::ifstream status("/proc/" + std::to_string(u.pid) + "/status");
+    while (std::getline(status, line)) {
+      if (line.rfind("VmRSS:", 0) == 0) u.rss_mb = std::atof(line.c_str() + 6) / 1024.0;
+      if (line.rfind("VmHWM:", 0) == 0) u.peak_rss_mb = std::atof(line.c_str() + 6) / 1024.0;
+    }
+    out.push_back(u);
+  }
+  return out;
 }
 
 void Stack::StopServices() {
@@ -538,6 +574,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   out.path = ep_.path;
   out.stored = ep_.stored;
   out.policy_version = ep_.policy_version;
+  out.action_writers = ep_.action_writers.size();
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -115,6 +116,8 @@ struct EpisodeResult {
   /// The feedback service's stored record of the episode (with a feedback service).
   std::optional<msg::EpisodeRecord> stored;
   uint32_t policy_version = 0;    ///< the newest policy version the planner's steps carried
+  /// Distinct writers of this robot's actions in the episode: 1 when one planner commanded it.
+  size_t action_writers = 0;
   /// Where the robot really went (the judge's truth; world frame, metres), for the report's maps.
   std::vector<Eigen::Vector2d> path;
 };
@@ -148,6 +151,17 @@ class Stack {
   /// Stops the services; 0 when each exited cleanly.
   int Stop();
 
+  /// What one of the services this stack started has used so far, from /proc (Linux).
+  struct Usage {
+    std::string service;
+    int pid = 0;
+    double cpu_s = 0;      ///< user + system CPU time since it started, seconds
+    double rss_mb = 0;     ///< resident set now, MiB
+    double peak_rss_mb = 0;  ///< its high-water mark (VmHWM), MiB
+  };
+  /// One entry per running service, in start order.
+  std::vector<Usage> ServiceUsage();
+
   // Lower-level access for the exploration tour.
   dds::Writer<msg::EpisodeAssignmentPubSubType>& assignments() { return *assignments_; }
   dds::Writer<msg::ActionPubSubType>& actions() { return *actions_; }
@@ -175,6 +189,7 @@ class Stack {
     std::optional<msg::EpisodeRecord> stored;
     uint32_t policy_version = 0;
     std::map<std::string, std::string> programs;   // action_id -> program text
+    std::set<std::string> action_writers;          // who commanded the robot (at most 16 kept)
     std::map<std::string, msg::ActionResult> results;
     std::map<std::string, bool> target_reached;
     std::vector<std::string> result_order;

@@ -1,0 +1,52 @@
+# Rollout workers: one simulated robot per pod (camera_source), with its own memory and planner in
+# the same pod, which serve only that robot (`robots`: the pod's name) although every pod shares
+# the domain (`mnemo bench scale --deployment per-worker` measures this layout). The three share the pod's /dev/shm (an in-memory emptyDir), so raw frames go by
+# data-sharing and stay in the pod: the frames partition is the pod's hostname. The robot id is
+# the pod's name. Scale with the replica count: `kubectl -n mnemo scale deployment
+# mnemo-rollout-worker --replicas=N` (README "Scaling rollout workers": measured cost per worker).
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: mnemo-rollout-worker
+  namespace: mnemo
+  labels: {app.kubernetes.io/name: mnemo, app.kubernetes.io/component: rollout-worker}
+spec:
+  replicas: 4  # the worker count
+  selector:
+    matchLabels: {app.kubernetes.io/name: mnemo, app.kubernetes.io/component: rollout-worker}
+  template:
+    metadata:
+      labels: {app.kubernetes.io/name: mnemo, app.kubernetes.io/component: rollout-worker}
+    spec:
+      containers:
+        - name: camera-source
+          image: mnemo:latest
+          command: ["/bin/sh", "-c", "exec /opt/mnemo/build/services/camera_source/camera_source -c /opt/mnemo/deploy/config/camera_source.pbtxt --set robot_id=$(POD_NAME) --set service.instance=$(POD_NAME) --set service.dds.participant_profile=mnemo.participant.network"]
+          env: &worker_env
+            - name: POD_NAME
+              valueFrom: {fieldRef: {fieldPath: metadata.name}}
+            - {name: ROS_DISCOVERY_SERVER, value: "mnemo-discovery.mnemo.svc.cluster.local:11811"}
+          volumeMounts: &shm
+            - {name: shm, mountPath: /dev/shm}
+          resources:  # measured: about 0.6-0.9 cores and 70 MiB per simulated robot (bench scale)
+            requests: {cpu: 700m, memory: 128Mi}
+            limits: {memory: 512Mi}
+        - name: memory
+          image: mnemo:latest
+          command: ["/bin/sh", "-c", "exec /opt/mnemo/build/services/memory/memory -c /opt/mnemo/deploy/config/memory.pbtxt --set robots=$(POD_NAME) --set service.instance=$(POD_NAME) --set service.dds.participant_profile=mnemo.participant.network"]
+          env: *worker_env
+          volumeMounts: *shm
+          resources:
+            requests: {cpu: 200m, memory: 128Mi}
+            limits: {memory: 512Mi}
+        - name: planner
+          image: mnemo:latest
+          command: ["/bin/sh", "-c", "exec /opt/mnemo/build/services/planner/planner -c /opt/mnemo/deploy/config/planner.pbtxt --set likelihood=learned --set robots=$(POD_NAME) --set service.instance=$(POD_NAME) --set service.dds.participant_profile=mnemo.participant.network"]
+          env: *worker_env
+          volumeMounts: *shm
+          resources:
+            requests: {cpu: 400m, memory: 64Mi}
+            limits: {memory: 512Mi}
+      volumes:
+        - name: shm
+          emptyDir: {medium: Memory, sizeLimit: 512Mi}

@@ -1,0 +1,128 @@
+// The Kubernetes manifests in deploy/k8s/: valid against the Kubernetes API schemas (the
+// kubernetes-models package, generated from Kubernetes' OpenAPI spec, run by node; not mnemo's
+// code), and the deployment the README describes: a discovery-server Service, trainer and
+// feedback Deployments, a rollout-worker Deployment whose replica count is the worker count, and
+// only config files and binaries this tree has.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace mnemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::vector<std::string> Manifests() {
+  std::vector<std::string> out;
+  const std::string dir = test::SourcePath("deploy/k8s");
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.size() > 5 && name.substr(name.size() - 5) == ".yaml") out.push_back(dir + "/" + name);
+    }
+    closedir(d);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Validation {
+  int rc = -1;
+  std::string output;
+  nlohmann::json result;
+};
+
+Validation Validate(const std::vector<std::string>& files) {
+  Subprocess::Options o;
+  o.argv = {"/usr/bin/env", "node", test::SourcePath("tools/k8s-validate/validate.mjs")};
+  o.argv.insert(o.argv.end(), files.begin(), files.end());
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  Validation v;
+  if (!p) {
+    v.output = error;
+    return v;
+  }
+  v.rc = p->Wait(60s).value_or(-1);
+  for (const auto& l : p->Lines()) {
+    v.output += l + "\n";
+    const auto j = nlohmann::json::parse(l, nullptr, false);
+    if (j.is_object() && j.contains("valid")) v.result = j;
+  }
+  return v;
+}
+
+TEST(Deploy, KubernetesManifestsPassTheApiSchemasAndMakeTheRolloutDeployment) {
+  const auto files = Manifests();
+  ASSERT_GE(files.size(), 4u);
+  const auto v = Validate(files);
+  ASSERT_EQ(v.rc, 0) << v.output;
+  std::map<std::string, nlohmann::json> by_name;  // "Kind/name"
+  for (const auto& o : v.result["objects"]) by_name[o["kind"].get<std::string>() + "/" + o["name"].get<std::string>()] = o;
+  ASSERT_TRUE(by_name.count("Service/mnemo-discovery")) << v.output;
+  EXPECT_EQ(by_name["Service/mnemo-discovery"]["ports"][0], "11811/UDP");
+  for (const char* d : {"Deployment/mnemo-trainer", "Deployment/mnemo-feedback", "Deployment/mnemo-discovery"}) {
+    ASSERT_TRUE(by_name.count(d)) << d;
+    EXPECT_EQ(by_name[d]["replicas"], 1) << d << ": one of it per deployment";
+  }
+  ASSERT_TRUE(by_name.count("Deployment/mnemo-rollout-worker"));
+  const auto& worker = by_name["Deployment/mnemo-rollout-worker"];
+  EXPECT_GE(worker["replicas"].get<int>(), 1);
+  EXPECT_EQ(worker["containers"], nlohmann::json({"camera-source", "memory", "planner"}));
+
+  // Every config file and binary the commands name is one of this tree's (/opt/mnemo is the
+  // image's copy of it), and each per-worker memory and planner is kept to its pod's robot.
+  const std::regex config(R"(/opt/mnemo/(deploy/config/[a-z_]+\.pbtxt))");
+  const std::regex binary(R"(/opt/mnemo/build/services/([a-z_]+)/([a-z_]+))");
+  int configs = 0;
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (std::sregex_iterator it(text.begin(), text.end(), config), end; it != end; ++it, ++configs) {
+      EXPECT_TRUE(std::ifstream(test::SourcePath((*it)[1].str()))) << f << " names " << (*it)[1].str();
+    }
+    for (std::sregex_iterator it(text.begin(), text.end(), binary), end; it != end; ++it) {
+      EXPECT_EQ((*it)[1].str(), (*it)[2].str()) << f;
+      EXPECT_TRUE(std::ifstream(test::BinaryPath((*it)[1].str()))) << f << " runs " << (*it)[0].str();
+    }
+    if (f.find("rollout-worker") != std::string::npos) {
+      const std::regex kept(R"(/(memory|planner) -c [^"]*--set robots=\$\(POD_NAME\))");
+      EXPECT_EQ(std::distance(std::sregex_iterator(text.begin(), text.end(), kept), std::sregex_iterator()), 2) << text;
+    }
+  }
+  EXPECT_GE(configs, 5);
+}
+
+// The validator can fail: a replica count that is not an integer and a container without an
+// image are refused, naming the file and the field.
+TEST(Deploy, TheManifestValidatorRefusesABrokenDeployment) {
+  const std::string dir = test::TempDir("k8s_broken");
+  std::ifstream in(test::SourcePath("deploy/k8s/rollout-worker.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string good = "replicas: 4";
+  const size_t at = text.find(good);
+  ASSERT_NE(at, std::string::npos);
+  const std::string bad_replicas = dir + "/replicas.yaml";
+  std::ofstream(bad_replicas) << std::string(text).replace(at, good.size(), "replicas: four");
+  auto v = Validate({bad_replicas});
+  EXPECT_EQ(v.rc, 1) << v.output;
+  EXPECT_NE(v.output.find("replicas"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("replicas.yaml"), std::string::npos) << v.output;
+
+  const std::string bad_image = dir + "/image.yaml";
+  std::ofstream(bad_image) << std::regex_replace(text, std::regex("image: mnemo:latest"), "image: 42");
+  v = Validate({bad_image});
+  EXPECT_EQ(v.rc, 1) << v.output;
+  EXPECT_NE(v.output.find("image"), std::string::npos) << v.output;
+}
+
+}  // namespace
+}  // namespace mnemo

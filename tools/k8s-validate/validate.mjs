@@ -1,0 +1,49 @@
+// Test-only: validates Kubernetes manifests against the API's JSON schemas (kubernetes-models,
+// generated from the Kubernetes OpenAPI spec; not mnemo's code) and checks that the files make
+// the deployment the README describes. Usage: node validate.mjs FILE.yaml... ; prints one JSON
+// line, exits 1 naming the file, document and field on the first invalid one.
+import { readFileSync } from "node:fs";
+import { parseAllDocuments } from "yaml";
+import * as apps from "kubernetes-models/apps/v1";
+import * as core from "kubernetes-models/v1";
+
+const kinds = {
+  "apps/v1/Deployment": apps.Deployment,
+  "v1/Service": core.Service,
+  "v1/PersistentVolumeClaim": core.PersistentVolumeClaim,
+  "v1/Namespace": core.Namespace,
+  "v1/ConfigMap": core.ConfigMap,
+};
+const objects = [];
+for (const file of process.argv.slice(2)) {
+  const docs = parseAllDocuments(readFileSync(file, "utf8"));
+  docs.forEach((doc, i) => {
+    if (doc.errors.length) {
+      console.error(`${file}: document ${i + 1}: YAML: ${doc.errors[0].message}`);
+      process.exit(1);
+    }
+    const obj = doc.toJS();
+    if (obj === null) return;
+    const Kind = kinds[`${obj.apiVersion}/${obj.kind}`];
+    if (!Kind) {
+      console.error(`${file}: document ${i + 1}: no schema here for ${obj.apiVersion} ${obj.kind}`);
+      process.exit(1);
+    }
+    try {
+      new Kind(obj).validate();
+    } catch (e) {
+      console.error(`${file}: document ${i + 1} (${obj.kind} ${obj.metadata?.name}): ${e.message}`);
+      process.exit(1);
+    }
+    objects.push({ file, obj });
+  });
+}
+const summary = objects.map(({ file, obj }) => ({
+  file: file.split("/").pop(),
+  kind: obj.kind,
+  name: obj.metadata?.name,
+  replicas: obj.spec?.replicas,
+  containers: obj.spec?.template?.spec?.containers?.map((c) => c.name),
+  ports: obj.spec?.ports?.map((p) => `${p.port}/${p.protocol}`),
+}));
+console.log(JSON.stringify({ valid: true, objects: summary }));

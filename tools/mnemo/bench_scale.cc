@@ -1,0 +1,238 @@
+// `mnemo bench scale`: rollout throughput against the number of simulated robots. For each worker
+// count W it starts the real processes the way a rollout deployment does: W camera_source
+// instances (robots robot_0 .. robot_{W-1}), one multi-tenant memory and planner serving them
+// all, one feedback collector and one trainer. W drivers (one per robot, each the `mnemo task`
+// path) then run episodes at the same time. It reports episodes per minute, each service's CPU
+// and memory, and where the CPU went. One worker is the baseline of the same run.
+#include "bench_scale.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_util.h"
+#include "core/domain_lease.h"
+#include "core/shutdown.h"
+#include "stack.h"
+
+namespace mnemo::tools {
+namespace {
+
+struct Options {
+  std::vector<int> workers = {1, 2, 4};
+  int episodes = 4;  ///< per worker
+  uint64_t first_seed = 400;  // seeds no test uses
+  std::string detector = "faulty";
+  /// shared: one multi-tenant memory and planner serve every robot (what `mnemo run` scales to);
+  /// per-worker: each robot has its own memory and planner, restricted to it with `robots`
+  /// (deploy/k8s/rollout-worker.yaml's pods).
+  std::string deployment = "shared";
+  bool verbose = false;
+};
+
+double SelfCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
+}
+
+// One worker count: the stack, W drivers, the figures. False with `error` when the stack or a
+// driver could not start.
+bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::json* out, std::string* error) {
+  StackOptions so;
+  so.echo_services = o.verbose;
+  so.log_level = "warn";
+  so.launch.push_back({"feedback", {"--set", "database=" + db}});
+  so.launch.push_back({"trainer", {}});
+  if (o.deployment == "shared") {
+    so.launch.push_back({"memory", {}});
+    so.launch.push_back({"planner", {}});
+  }
+  for (int k = 0; k < workers; ++k) {
+    const std::string robot = "robot_" + std::to_string(k);
+    if (o.deployment == "per-worker") {
+      so.launch.push_back({"memory", {"--set", "robots=" + robot, "--set", "service.instance=" + robot}});
+      so.launch.push_back({"planner", {"--set", "robots=" + robot, "--set", "service.instance=" + robot}});
+    }
+    so.launch.push_back({"camera_source", {"--set", "robot_id=" + robot, "--set", "sim.detector=" + o.detector,
+                                           "--set", "service.instance=" + robot}});
+  }
+  auto stack = Stack::Start(so, error);
+  if (!stack) return false;
+  std::vector<std::unique_ptr<Stack>> drivers;
+  for (int k = 0; k < workers; ++k) {
+    StackOptions d;
+    d.attach = true;
+    d.domain = stack->domain();
+    d.robot_id = "robot_" + std::to_string(k);
+    d.feedback_db = db;  // attached: only says that a feedback collector is there to wait for
+    d.echo_services = false;
+    auto driver = Stack::Start(d, error);
+    if (!driver) {
+      *error = "driver of robot_" + std::to_string(k) + ": " + *error;
+      return false;
+    }
+    drivers.push_back(std::move(driver));
+  }
+  const auto before = stack->ServiceUsage();
+  const double self_before = SelfCpuSeconds();
+  std::mutex m;
+  std::vector<double> seconds, success;
+  int unfinished = 0;
+  size_t max_action_writers = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int k = 0; k < workers; ++k) {
+    threads.emplace_back([&, k] {
+      uint64_t seed = o.first_seed + static_cast<uint64_t>(k) * 1000;
+      for (int e = 0; e < o.episodes && !ShutdownRequested(); ++e) {
+        world::Task task;
+        while (!TaskForHome(seed, &task)) ++seed;
+        const std::string id = drivers[k]->EpisodeId("scale_w" + std::to_string(workers) + "_r" + std::to_string(k) +
+                                                     "_home" + std::to_string(seed));
+        const auto r = drivers[k]->RunTask(seed, id, task);
+        ++seed;
+        std::lock_guard<std::mutex> lock(m);
+        if (!r.finished) {
+          ++unfinished;
+          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", id.c_str(), r.error.c_str());
+          continue;
+        }
+        seconds.push_back(r.seconds);
+        max_action_writers = std::max(max_action_writers, r.action_writers);
+        success.push_back(r.outcome.success() ? 1 : 0);
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double driver_cpu = SelfCpuSeconds() - self_before;
+  const auto after = stack->ServiceUsage();
+  drivers.clear();
+  const int stop_rc = stack->Stop();
+
+  // CPU per service over the batch (several camera_sources summed under one name).
+  std::map<std::string, double> cpu_before;
+  for (const auto& u : before) cpu_before[u.service + "#" + std::to_string(u.pid)] = u.cpu_s;
+  struct PerService {
+    double cpu_s = 0, rss_mb = 0, peak_rss_mb = 0;
+    int processes = 0;
+  };
+  std::map<std::string, PerService> per;
+  double total_cpu = driver_cpu;
+  for (const auto& u : after) {
+    const auto it = cpu_before.find(u.service + "#" + std::to_string(u.pid));
+    auto& p = per[u.service];
+    const double used = u.cpu_s - (it == cpu_before.end() ? 0.0 : it->second);  // a restarted one: all its own
+    p.cpu_s += used;
+    p.rss_mb += u.rss_mb;
+    p.peak_rss_mb = std::max(p.peak_rss_mb, u.peak_rss_mb);
+    ++p.processes;
+    total_cpu += used;
+  }
+  const size_t done = seconds.size();
+  nlohmann::json services = nlohmann::json::object();
+  for (const auto& [name, p] : per) {
+    services[name] = {{"processes", p.processes},
+                      {"cpu_s", p.cpu_s},
+                      {"cpu_s_per_episode", done ? p.cpu_s / done : 0.0},
+                      {"cpu_share", total_cpu > 0 ? p.cpu_s / total_cpu : 0.0},
+                      {"cores_busy", wall_s > 0 ? p.cpu_s / wall_s : 0.0},
+                      {"rss_mb", p.rss_mb},
+                      {"peak_rss_mb_per_process", p.peak_rss_mb}};
+  }
+  services["drivers"] = {{"processes", 1}, {"cpu_s", driver_cpu}, {"cpu_s_per_episode", done ? driver_cpu / done : 0.0},
+                         {"cpu_share", total_cpu > 0 ? driver_cpu / total_cpu : 0.0},
+                         {"cores_busy", wall_s > 0 ? driver_cpu / wall_s : 0.0}};
+  const double cores = static_cast<double>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
+  *out = {{"workers", workers},
+          {"episodes", done},
+          {"unfinished", unfinished},
+          // 1: every robot was commanded by one planner only (per-worker planners keep to theirs).
+          {"max_planners_per_robot", max_action_writers},
+          {"wall_s", wall_s},
+          {"episodes_per_minute", wall_s > 0 ? 60.0 * done / wall_s : 0.0},
+          {"episode_seconds", MeanWithCi(seconds)},
+          {"success_rate", MeanWithCi(success)},
+          {"cpu_s_total", total_cpu},
+          {"machine_cpu_utilisation", wall_s > 0 ? total_cpu / (wall_s * cores) : 0.0},
+          {"services", services},
+          {"clean_stop", stop_rc == 0}};
+  return true;
+}
+
+int Main(const Options& o) {
+  if (o.workers.empty() || o.episodes < 1) {
+    std::fprintf(stderr, "bench scale: need --workers (>= 1 each) and --episodes >= 1\n");
+    return 2;
+  }
+  for (int w : o.workers) {
+    if (w < 1 || w > 64) {
+      std::fprintf(stderr, "bench scale: a worker count must be in [1, 64], got %d\n", w);
+      return 2;
+    }
+  }
+  char dir_template[] = "/tmp/mnemo-bench-scale-XXXXXX";
+  const char* dir = mkdtemp(dir_template);
+  if (!dir) {
+    std::perror("bench scale: mkdtemp");
+    return 1;
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  double baseline_rate = 0;
+  for (int w : o.workers) {
+    std::fprintf(stderr, "bench scale: %d worker(s), %d episodes each ...\n", w, o.episodes);
+    nlohmann::json row;
+    std::string error;
+    const std::string db = std::string(dir) + "/feedback_w" + std::to_string(w) + ".db";
+    if (!RunCount(o, w, db, &row, &error)) {
+      std::fprintf(stderr, "bench scale: %d workers: %s\n", w, error.c_str());
+      return 1;
+    }
+    if (w == o.workers.front()) baseline_rate = row["episodes_per_minute"].get<double>() / w;
+    row["speedup_vs_first"] = baseline_rate > 0 ? row["episodes_per_minute"].get<double>() / (baseline_rate * o.workers.front()) : 0.0;
+    row["ideal_speedup"] = static_cast<double>(w) / o.workers.front();
+    rows.push_back(row);
+    if (ShutdownRequested()) break;
+  }
+  const nlohmann::json out = {
+      {"benchmark", "scale"},
+      {"config", {{"episodes_per_worker", o.episodes}, {"detector", o.detector}, {"first_seed", o.first_seed},
+                  {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
+                  {"deployment", o.deployment},
+                  {"processes", o.deployment == "shared"
+                                    ? "W camera_source (one per robot) + one multi-tenant memory and planner + feedback + trainer"
+                                    : "W x (camera_source + memory + planner serving only that robot) + feedback + trainer"},
+                  {"drivers", "W, in this process (the `mnemo task` path, one per robot)"}}},
+      {"baseline", "the first worker count (1): speedup_vs_first against ideal_speedup"},
+      {"results", rows}};
+  std::cout << out.dump(2) << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void AddScaleBench(CLI::App& bench, int* exit_code) {
+  auto o = std::make_shared<Options>();
+  auto* cmd = bench.add_subcommand("scale", "rollout throughput for 1, 2, 4 simulated robots through the real services");
+  cmd->add_option("--workers", o->workers, "worker (robot) counts to measure")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episodes per worker")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--first-seed", o->first_seed, "first home seed (worker k uses first + 1000 k onwards)")->capture_default_str();
+  cmd->add_option("--detector", o->detector, "gt | faulty | hard")->capture_default_str()->check(CLI::IsMember({"gt", "faulty", "hard"}));
+  cmd->add_option("--deployment", o->deployment,
+                  "shared (one multi-tenant memory and planner) | per-worker (a memory and planner per robot)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"shared", "per-worker"}));
+  cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
+  cmd->callback([o, exit_code] { *exit_code = Main(*o); });
+}
+
+}  // namespace mnemo::tools
