@@ -106,7 +106,11 @@ mnemo_add_test(NAME model_backends_test LABELS system TIMEOUT 300
   SOURCES system/model_backends_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(model_backends_test mnemo camera_source memory planner fake_llm_server)
-mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300
+# Alone (SERIAL): the secured split failed once in a full parallel `ctest -j2` (its planner never
+# authenticated with the robot's memory: no memory state for 120 s) and passed 7 of 7 runs alone,
+# with two CPU hogs beside it too. A DDS-Security handshake that Fast DDS 2.9 does not recover;
+# see the README's security section.
+mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300 SERIAL
   SOURCES system/netns_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
