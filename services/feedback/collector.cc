@@ -40,6 +40,13 @@ Collector::Entry* Collector::EntryFor(double now, const std::string& robot, cons
       *why = "already collecting max_in_flight=" + std::to_string(options_.max_in_flight) + " episodes";
       return nullptr;
     }
+    // A robot runs one episode at a time: one still waiting for its verdict is over.
+    for (auto& [id, other] : episodes_) {
+      if (other.record.robot_id() == robot && other.verdict_at < 0 && other.superseded_by.empty()) {
+        other.superseded_by = episode;
+        other.superseded_at = now;
+      }
+    }
     it = episodes_.emplace(episode, Entry{}).first;
     it->second.record.set_episode_id(episode);
     it->second.record.set_robot_id(robot);
@@ -171,15 +178,18 @@ std::vector<records::EpisodeRecord> Collector::TakeFinished(double now) {
     const bool complete = missing.empty();
     const bool grace_over = e.verdict_at >= 0 && now - e.verdict_at >= options_.completion_grace_s;
     const bool stale = e.verdict_at < 0 && now - e.last_event >= options_.stale_after_s;
-    if (!complete && !grace_over && !stale) {
+    // The grace lets a verdict that crossed the next episode's first event still arrive.
+    const bool superseded = e.verdict_at < 0 && e.superseded_at >= 0 && now - e.superseded_at >= options_.completion_grace_s;
+    if (!complete && !grace_over && !stale && !superseded) {
       ++it;
       continue;
     }
     e.record.set_complete(complete);
     if (!complete) {
-      e.record.set_incomplete_reason(stale ? missing + " after " + std::to_string(static_cast<int>(options_.stale_after_s)) +
-                                                 " s without an event"
-                                           : missing);
+      e.record.set_incomplete_reason(
+          superseded ? missing + ": " + e.record.robot_id() + " started episode " + e.superseded_by + " before its verdict"
+          : stale    ? missing + " after " + std::to_string(static_cast<int>(options_.stale_after_s)) + " s without an event"
+                     : missing);
     }
     BuildTree(&e.record);
     out.push_back(std::move(e.record));

@@ -77,6 +77,10 @@ class Collector {
     std::map<std::string, int> step_by_action;  // action_id -> index in record.steps
     double verdict_at = -1;                     // when the verdict came (collector clock)
     double last_event = 0;
+    // The robot started another episode before this one's verdict (its camera_source was
+    // restarted, or the run moved on): this one is stored, incomplete, after the grace.
+    std::string superseded_by;
+    double superseded_at = -1;
   };
   Entry* EntryFor(double now, const std::string& robot, const std::string& episode, std::string* why);
   records::StepRecord* StepFor(Entry& e, const std::string& action_id, std::string* why);

@@ -408,6 +408,9 @@ void MemoryNode::ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionR
   }
   t.last_action_id = r.action_id();
   Publish(r.robot_id(), t, ops, "");  // always: the state is the result's acknowledgment
+  // Each step's end is saved too (not only every save_every_frames frames): a memory restarted
+  // mid-episode then resumes from the last step the planner saw acknowledged.
+  Save(r.robot_id(), t);
 }
 
 void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<Op>& ops, const std::string& text) {

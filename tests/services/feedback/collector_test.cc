@@ -120,6 +120,31 @@ TEST(FeedbackCollector, AnEpisodeWithoutAVerdictGoesStale) {
   EXPECT_NE(done[0].incomplete_reason().find("no task feedback"), std::string::npos) << done[0].incomplete_reason();
 }
 
+// A robot whose episode never got its verdict (its camera_source died and was restarted) and
+// that starts the next one: the first is stored, incomplete, saying so, after the grace; a verdict
+// that comes within the grace still completes it; another robot's episode is not touched.
+TEST(FeedbackCollector, AnEpisodeWithoutAVerdictIsOverWhenItsRobotStartsTheNext) {
+  Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/900.0});
+  std::string why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "killed", "killed", "x", {}, &why));
+  ASSERT_TRUE(c.OnTask(0, "robot_1", "other", "other", "x", {}, &why));
+  ASSERT_TRUE(c.OnTask(0, "robot_2", "late", "late", "x", {}, &why));
+  ASSERT_TRUE(c.OnTask(10, "robot_0", "next", "next", "x", {}, &why));   // supersedes "killed"
+  ASSERT_TRUE(c.OnTask(10, "robot_2", "after", "after", "x", {}, &why)); // supersedes "late"...
+  ASSERT_TRUE(c.OnTaskFeedback(12, "robot_2", "late", Outcome(true), &why));  // ...whose verdict crossed it
+  const auto verdicts = c.TakeFinished(14.9);
+  ASSERT_EQ(verdicts.size(), 1u);  // "late" has all it needs: stored complete, not as superseded
+  EXPECT_EQ(verdicts[0].episode_id(), "late");
+  EXPECT_TRUE(verdicts[0].complete()) << verdicts[0].incomplete_reason();
+  const auto done = c.TakeFinished(15);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].episode_id(), "killed");
+  EXPECT_FALSE(done[0].complete());
+  EXPECT_NE(done[0].incomplete_reason().find("robot_0 started episode next before its verdict"), std::string::npos)
+      << done[0].incomplete_reason();
+  EXPECT_NE(c.InFlight("other"), nullptr);  // another robot's episode is not touched
+}
+
 TEST(FeedbackCollector, RefusesAnotherRobotsEventsAndTooManyEpisodesOrSteps) {
   Collector c({5.0, 60.0, /*max_in_flight=*/2, /*max_steps=*/2});
   std::string why;
