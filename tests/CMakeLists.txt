@@ -114,8 +114,11 @@ mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300 SERIAL
   SOURCES system/netns_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
-# DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders.
-mnemo_add_test(NAME security_test LABELS system TIMEOUT 300
+# DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders. Alone
+# (SERIAL): in 2 of about 6 full parallel `ctest -j2` runs the monitor never authenticated with the
+# new `mnemo task` participant within 60 s (never alone); the same stuck handshake as the secured
+# split's, an open bug (README, security section).
+mnemo_add_test(NAME security_test LABELS system TIMEOUT 300 SERIAL
   SOURCES system/security_test.cc
   LIBS mnemo::dds mnemo::idl nlohmann_json::nlohmann_json)
 add_dependencies(security_test mnemo camera_source memory planner)
