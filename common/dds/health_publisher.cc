@@ -55,6 +55,11 @@ void HealthPublisher::SetLastError(const std::string& error) {
   last_error_ = error;
 }
 
+void HealthPublisher::SetRobotId(const std::string& robot_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  robot_id_ = robot_id;
+}
+
 void HealthPublisher::PublishNow() {
   msg::Health h;
   h.service(service_);
@@ -66,6 +71,7 @@ void HealthPublisher::PublishNow() {
     std::lock_guard<std::mutex> lock(mutex_);
     h.state(state_);
     h.last_error(last_error_);
+    h.robot_id(robot_id_);
   }
   if (counters_) {
     for (const auto& [name, value] : counters_->Snapshot()) {

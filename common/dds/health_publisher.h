@@ -27,6 +27,8 @@ class HealthPublisher {
 
   void SetState(msg::ServiceState state);
   void SetLastError(const std::string& error);
+  /// The robot this process is (camera_source): how the trainer discovers its rollout workers.
+  void SetRobotId(const std::string& robot_id);
   const std::string& instance() const { return instance_; }
   /// Publishes now (also done every period).
   void PublishNow();
@@ -46,6 +48,7 @@ class HealthPublisher {
   bool stop_ = false;
   msg::ServiceState state_ = msg::SERVICE_STARTING;
   std::string last_error_;
+  std::string robot_id_;
   std::thread thread_;
 };
 

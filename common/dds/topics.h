@@ -36,7 +36,7 @@ inline constexpr TopicSpec kCompressedFrames{"mnemo/camera/frames_compressed", "
 inline constexpr TopicSpec kRobotState{"mnemo/robot/state", "mnemo::msg::RobotState", QosClass::kState,
                                        "camera_source", "memory, planner"};
 inline constexpr TopicSpec kStaticMap{"mnemo/world/static_map", "mnemo::msg::StaticMap", QosClass::kState,
-                                      "camera_source", "memory, planner"};
+                                      "camera_source", "memory, planner, feedback, trainer (an episode started)"};
 inline constexpr TopicSpec kGroundTruth{"mnemo/world/ground_truth", "mnemo::msg::GroundTruth", QosClass::kState,
                                         "camera_source (sim only)", "evaluation (benchmarks, feedback)"};
 inline constexpr TopicSpec kActionResults{"mnemo/robot/action_results", "mnemo::msg::ActionResult",
@@ -60,11 +60,12 @@ inline constexpr TopicSpec kTaskFeedback{"mnemo/feedback/task", "mnemo::msg::Tas
 inline constexpr TopicSpec kEpisodeRecords{"mnemo/feedback/episodes", "mnemo::msg::EpisodeRecord",
                                            QosClass::kEvent, "feedback", "trainer"};
 inline constexpr TopicSpec kAssignments{"mnemo/trainer/assignments", "mnemo::msg::EpisodeAssignment",
-                                        QosClass::kEvent, "trainer, mnemo run", "camera_source"};
+                                        QosClass::kEvent, "trainer (mnemo CLI without one)",
+                                        "camera_source, feedback, mnemo run"};
 inline constexpr TopicSpec kPolicy{"mnemo/trainer/policy", "mnemo::msg::PolicyUpdate", QosClass::kState, "trainer",
                                    "planner"};
 inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClass::kState, "every service",
-                                   "mnemo CLI, monitors"};
+                                   "trainer (its rollout workers), mnemo CLI, monitors"};
 
 // The IDL of every type written on the domain, one sample per type: mnemo sends no XTypes type
 // objects in discovery, so this is where tools (mnemo echo, recorders) learn the types.

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "world/home.h"
 #include "world/household_stats.h"
 
 namespace mnemo::world {
@@ -275,6 +276,13 @@ bool ParseInstruction(const Home& home, const std::string& instruction, Task* ta
   *error = "\"" + instruction + "\" is none of: \"Find a <object>.\", \"Move the <object> to the <receptacle>.\", "
            "\"Put all the <objects> on|in the <receptacle>.\"";
   return false;
+}
+
+bool TaskForHome(uint64_t seed, Task* task) {
+  const Home home = GenerateHome(seed);
+  Rng rng(seed * 31 + 7);
+  const auto kind = (seed % 2 == 0) ? TaskKind::kRearrange : TaskKind::kMultiObject;
+  return GenerateTask(home, kind, rng, task);
 }
 
 }  // namespace mnemo::world

@@ -40,6 +40,11 @@ Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates
 /// A task of `kind` drawn for `home`; false when the home has nothing to build one from.
 bool GenerateTask(const Home& home, TaskKind kind, Rng& rng, Task* task);
 
+/// The task a training or evaluation episode gives home `seed` (`mnemo run`, the trainer's
+/// pool, the benches): a rearrangement on even seeds, an "all the X" task on odd ones, drawn from
+/// the seed. False when the home offers no such task.
+bool TaskForHome(uint64_t seed, Task* task);
+
 /// The task an instruction asks for in `home`, in the phrasings tasks are generated with: "Find a
 /// <object>.", "Move the <object> to the <receptacle>.", "Put all the <objects> on|in the
 /// <receptacle>." (any case, the final period optional). Types are matched by their words in this

@@ -168,6 +168,9 @@ bool CameraSourceNode::Init(std::string* error) {
   }
   if (!(robot_state_ = dds::Writer<msg::RobotStatePubSubType>::Create(p, kRobotState, error))) return false;
   if (config_.backend() == config::CameraSourceConfig::REPLAY) return true;
+  // The simulated robot takes episode assignments: it is a rollout worker, and its health says
+  // which robot it is so the trainer can find it.
+  rt_.health().SetRobotId(config_.robot_id());
 
   if (!(static_map_ = dds::Writer<msg::StaticMapPubSubType>::Create(p, kStaticMap, error)) ||
       !(results_ = dds::Writer<msg::ActionResultPubSubType>::Create(p, kActionResults, error)) ||
@@ -205,7 +208,15 @@ bool CameraSourceNode::Init(std::string* error) {
       error);
   assignments_ = rt_.Subscribe<msg::EpisodeAssignmentPubSubType>(kAssignments,
       [this, me](const msg::EpisodeAssignment& a) {
-        if (a.robot_id() == me) Push({Input::kAssignment, {}, {}, a});
+        if (a.robot_id() != me) return;
+        {
+          // A new episode is waiting: the step in flight (a stale one, if this robot hung) stops
+          // waiting for the memory, so the assignment is not held up behind it.
+          std::lock_guard<std::mutex> lock(ack_mutex_);
+          ++assignments_waiting_;
+        }
+        ack_cv_.notify_all();
+        Push({Input::kAssignment, {}, {}, a});
       },
       error);
   if (!actions_ || !tasks_ || !assignments_) return false;
@@ -236,8 +247,13 @@ bool CameraSourceNode::WaitForMemory(uint64_t frame_seq, bool any_frame) {
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(config_.sim().memory_ack_timeout_s() * 1000));
   std::unique_lock<std::mutex> lock(ack_mutex_);
   const bool ok = ack_cv_.wait_for(lock, timeout, [&] {
-    return ShutdownRequested() || (ack_episode_ == episode_id_ && (any_frame || ack_frame_ >= frame_seq));
+    return ShutdownRequested() || assignments_waiting_ > 0 ||
+           (ack_episode_ == episode_id_ && (any_frame || ack_frame_ >= frame_seq));
   });
+  if (ok && assignments_waiting_ > 0) {
+    rt_.counters().Add("memory_waits_cut_by_assignment");
+    return false;
+  }
   if (!ok) {
     rt_.counters().Add("memory_ack_timeouts");
     ack_log_.Warn(rt_.log(), "memory did not consume frame " + std::to_string(frame_seq) + " of " + episode_id_ +
@@ -442,9 +458,12 @@ void CameraSourceNode::StartEpisodeView() {
 }
 
 void CameraSourceNode::HandleAction(const msg::Action& a) {
+  // The answer belongs to the action's episode: a stale action (one sent to an episode this robot
+  // has left, e.g. while it hung) is refused under its own episode, never counted in the new one.
+  const std::string answered = a.episode_id().empty() ? episode_id_ : a.episode_id();
   msg::ActionResult res;
   res.robot_id(config_.robot_id());
-  res.episode_id(episode_id_);
+  res.episode_id(answered);
   res.action_id(a.action_id());
   std::vector<world::SkillCall> calls;
   std::string malformed;
@@ -491,7 +510,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
   results_->Write(res);
   msg::StepFeedback fb;
   fb.robot_id(config_.robot_id());
-  fb.episode_id(episode_id_);
+  fb.episode_id(answered);
   fb.action_id(a.action_id());
   fb.target_reached(r.target_reached);
   fb.reason(r.target_reason);
@@ -544,6 +563,10 @@ void CameraSourceNode::Handle(Input& in) {
       break;
     }
     case Input::kAssignment: {
+      {
+        std::lock_guard<std::mutex> lock(ack_mutex_);
+        --assignments_waiting_;
+      }
       const auto& a = in.assignment;
       if (!a.snapshot().empty()) {
         // Snapshots cross DDS as world.proto records; restoring from them lands with the trainer.

@@ -91,6 +91,7 @@ class CameraSourceNode {
   uint64_t episode_first_seq_ = 0;
   std::mutex ack_mutex_;
   std::condition_variable ack_cv_;
+  int assignments_waiting_ = 0;  // received, not yet handled (ack_mutex_)
   std::string ack_episode_;  // the memory's, for this robot
   uint64_t ack_frame_ = 0;
   RateLimitedLog ack_log_;

@@ -307,6 +307,9 @@ int FeedbackNode::Run() {
   while (!WaitForShutdown(std::chrono::milliseconds(200))) {
     std::lock_guard<std::mutex> lock(mutex_);
     StoreFinished(UnixNow());
+    // Readers this writer knows (its side of the match): a launcher waits on it before any
+    // episode starts, since a volatile record written before then never reaches that reader.
+    rt_.counters().Get("record_readers") = static_cast<int64_t>(records_->matched());
   }
   return kExitOk;
 }

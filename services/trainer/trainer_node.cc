@@ -1,11 +1,17 @@
 #include "trainer_node.h"
 
+#include <unistd.h>
+
+#include <chrono>
+
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/topics.h"
+#include "dds/world_msg.h"
 #include "experience.h"
 #include "mnemo/records/episode.pb.h"
 #include "mnemo/records/likelihood.pb.h"
+#include "world/tasks.h"
 
 namespace mnemo::trainer {
 
@@ -17,6 +23,26 @@ bool ValidateConfig(const config::TrainerConfig& c, const ConfigLoader& loader, 
   if (!(c.backoff_strength() > 0 && c.backoff_strength() <= 1000)) {
     *error = loader.ErrorAt(c, "backoff_strength", "must be in (0, 1000]");
     return false;
+  }
+  if (!c.has_episodes()) return true;
+  const auto& e = c.episodes();
+  auto fail = [&](const char* field, const std::string& why) {
+    *error = loader.ErrorAt(e, field, why);
+    return false;
+  };
+  if (!e.has_first_seed() || !e.has_last_seed()) return fail(e.has_first_seed() ? "last_seed" : "first_seed", "must be set");
+  if (e.last_seed() < e.first_seed()) return fail("last_seed", "must be >= first_seed");
+  if (e.last_seed() - e.first_seed() >= 100000) return fail("last_seed", "at most 100000 homes in the pool");
+  if (e.sampling() != "ddaft" && e.sampling() != "uniform" && e.sampling() != "sequential") {
+    return fail("sampling", "must be \"ddaft\", \"uniform\" or \"sequential\", not \"" + e.sampling() + "\"");
+  }
+  if (!(e.temperature() > 0 && e.temperature() <= 1000)) return fail("temperature", "must be in (0, 1000]");
+  if (!(e.worker_lost_s() > 0 && e.worker_lost_s() <= 3600)) return fail("worker_lost_s", "must be in (0, 3600]");
+  if (!(e.start_timeout_s() > 0 && e.start_timeout_s() <= 3600)) return fail("start_timeout_s", "must be in (0, 3600]");
+  if (!(e.episode_timeout_s() > 0 && e.episode_timeout_s() <= 86400)) return fail("episode_timeout_s", "must be in (0, 86400]");
+  if (e.max_retries() > 100) return fail("max_retries", "must be at most 100");
+  if (e.run_id().size() > 64 || e.run_id().find('/') != std::string::npos) {
+    return fail("run_id", "must be at most 64 characters, without '/'");
   }
   return true;
 }
@@ -38,7 +64,118 @@ bool TrainerNode::Init(std::string* error) {
   records_ = rt_.Subscribe<msg::EpisodeRecordPubSubType>(kEpisodeRecords, [this](const msg::EpisodeRecord& r) {
     OnRecord(r);
   }, error);
-  return records_ != nullptr;
+  if (!records_) return false;
+  return !config_.has_episodes() || InitEpisodes(error);
+}
+
+namespace {
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+bool TrainerNode::InitEpisodes(std::string* error) {
+  using namespace dds::topics;
+  const auto& e = config_.episodes();
+  std::vector<EpisodeSpec> specs;
+  for (uint64_t seed = e.first_seed(); seed <= e.last_seed(); ++seed) {
+    world::Task task;
+    if (!world::TaskForHome(seed, &task)) continue;  // a home without a task of its kind
+    specs.push_back({seed, static_cast<int>(task.kind)});
+    pool_tasks_.push_back(dds::TaskToMsg(task, "", ""));
+  }
+  if (specs.empty()) {
+    *error = "episodes: no home in seeds " + std::to_string(e.first_seed()) + "-" + std::to_string(e.last_seed()) +
+             " has a task";
+    return false;
+  }
+  SamplerOptions so;
+  so.sampling = e.sampling() == "uniform" ? Sampling::kUniform : Sampling::kDdaft;
+  so.temperature = e.temperature();
+  pool_ = std::make_unique<EpisodePool>(std::move(specs), so);
+  AssignerOptions ao;
+  ao.run_id = e.run_id();
+  if (ao.run_id.empty()) {
+    ao.run_id = "t" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
+                                         std::chrono::system_clock::now().time_since_epoch()).count()) +
+                "-" + std::to_string(getpid());
+  }
+  ao.sequential = e.sampling() == "sequential";
+  ao.max_rollouts = e.max_rollouts();
+  ao.worker_lost_s = e.worker_lost_s();
+  ao.start_timeout_s = e.start_timeout_s();
+  ao.episode_timeout_s = e.episode_timeout_s();
+  ao.max_retries = e.max_retries();
+  assigner_ = std::make_unique<Assigner>(pool_.get(), ao, e.rng_seed());
+  readers_waited_ = e.wait_for_readers() == 0;
+  auto& p = rt_.participant();
+  assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
+  if (!assignments_) return false;
+  tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
+  if (!tasks_) return false;
+  // Workers: a simulated camera_source's health names its robot; its instance changes when it restarts.
+  // (Health has no entry in the validation layer: only these two short strings are used, bounded here.)
+  health_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [this](const msg::Health& h) {
+    if (h.service() != "camera_source" || h.robot_id().empty() || h.robot_id().size() > 63 || h.instance().size() > 256) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    assigner_->Heard(h.robot_id(), h.instance(), h.state() == msg::SERVICE_STOPPING, SteadySeconds());
+  }, error);
+  if (!health_) return false;
+  // An episode started when its worker published its static map.
+  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    assigner_->Started(m.robot_id(), m.episode_id(), SteadySeconds());
+  }, error);
+  if (!maps_) return false;
+  rt_.log().info("handing out episodes: {} homes with a task in seeds {}-{}, sampling {}, run id {}", pool_->size(),
+                 e.first_seed(), e.last_seed(), e.sampling(), ao.run_id);
+  return true;
+}
+
+void TrainerNode::HandOut(double now_s) {
+  if (!readers_waited_) {
+    if (assignments_->matched() < config_.episodes().wait_for_readers()) return;
+    readers_waited_ = true;
+  }
+  std::vector<std::string> events;
+  const auto out = assigner_->Poll(now_s, &events);
+  for (const auto& line : events) rt_.log().warn("{}", line);
+  for (const auto& h : out) {
+    msg::Task t = pool_tasks_[h.index];
+    t.robot_id(h.robot_id);
+    t.episode_id(h.episode_id);
+    t.task_id(h.episode_id);  // one task per episode, as `mnemo run` names them
+    msg::EpisodeAssignment a;
+    a.robot_id(h.robot_id);
+    a.assignment_id(h.episode_id);
+    a.episode_id(h.episode_id);
+    a.home_seed(pool_->episode(h.index).home_seed);
+    a.task(t);
+    a.policy_version(version_);
+    // The assignment first: camera_source takes a task for an episode it does not know as a new
+    // episode in the home it is in (`mnemo task`), so the task must find the new home already set.
+    assignments_->Write(a);
+    tasks_->Write(t);
+    current_task_[h.robot_id] = t;
+    rt_.log().info("{} {} to {}: home {}: {}", h.resend ? "sent again" : "handed out", h.episode_id, h.robot_id,
+                   a.home_seed(), t.instruction());
+  }
+  CountAssigner();
+}
+
+void TrainerNode::CountAssigner() {
+  const auto c = assigner_->counts();
+  auto& n = rt_.counters();
+  n.Get("workers") = static_cast<int64_t>(c.workers);
+  n.Get("episodes_handed_out") = static_cast<int64_t>(c.handed_out);
+  n.Get("episodes_finished") = static_cast<int64_t>(c.finished);
+  n.Get("episodes_given_back") = static_cast<int64_t>(c.given_back);
+  n.Get("episodes_in_flight") = static_cast<int64_t>(c.in_flight);
+  n.Get("episodes_dropped") = static_cast<int64_t>(c.dropped);
+  n.Get("assignments_resent") = static_cast<int64_t>(c.resent);
+  n.Get("episodes_done") = assigner_->Done() ? 1 : 0;
 }
 
 void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
@@ -61,6 +198,19 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
   if (++in_round_ >= config_.round_episodes()) {
     in_round_ = 0;
     Publish();
+  }
+  // After the refit: the worker's next episode is planned with the version this record made.
+  if (assigner_) {
+    const std::string robot = assigner_->HolderOf(r.episode_id());
+    if (assigner_->Finished(r.episode_id(), r.complete(), r.outcome().success(), r.incomplete_reason(), SteadySeconds())) {
+      // Its episode is over: a planner that starts later must not take its task up.
+      auto it = current_task_.find(robot);
+      if (it != current_task_.end() && it->second.episode_id() == r.episode_id()) {
+        tasks_->Dispose(it->second);
+        current_task_.erase(it);
+      }
+      HandOut(SteadySeconds());  // its next episode now, not at the next tick
+    }
   }
 }
 
@@ -86,7 +236,18 @@ void TrainerNode::Publish() {
 
 int TrainerNode::Run() {
   rt_.AnnounceReady();
-  WaitForShutdown();
+  if (!assigner_) {
+    WaitForShutdown();
+    return kExitOk;
+  }
+  // Lost workers, timeouts and idle workers are checked five times a second.
+  while (!ShutdownRequested()) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      HandOut(SteadySeconds());
+    }
+    WaitForShutdown(std::chrono::milliseconds(200));
+  }
   return kExitOk;
 }
 

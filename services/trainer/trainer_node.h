@@ -5,16 +5,27 @@
 // mnemo/trainer/policy (transient-local: a planner that starts later gets the newest). Planners
 // switch to a new version between episodes.
 //
-// Not yet here (issue 10): handing out episode assignments (DDAFT's pool in ddaft.h is ready for
-// it), the step-success and stopping models, demonstrations.
+// With `episodes` configured it also hands out the episodes (assigner.h): it finds the rollout
+// workers by their health, sends each an EpisodeAssignment and its Task on mnemo/trainer/assignments
+// and mnemo/planner/tasks, counts each stored record into the DDAFT pool, and gives a lost worker's
+// episode to the next idle one.
+//
+// Not yet here (issue 10): the step-success and stopping models, demonstrations.
 #include <memory>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "dds/endpoint.h"
 #include "mnemo/config/trainer.pb.h"
+#include "assigner.h"
+#include "ddaft.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "planning/likelihood.h"
 #include "service/service_runtime.h"
@@ -34,6 +45,9 @@ class TrainerNode {
   bool Init(std::string* error);
   void OnRecord(const msg::EpisodeRecord& r);
   void Publish();  // lock held
+  bool InitEpisodes(std::string* error);
+  void HandOut(double now_s);  // lock held
+  void CountAssigner();        // lock held
 
   config::TrainerConfig config_;
   ServiceRuntime& rt_;
@@ -44,6 +58,17 @@ class TrainerNode {
   uint32_t version_ = 0;
   std::unique_ptr<dds::Writer<msg::PolicyUpdatePubSubType>> policy_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
+  // Handing out episodes (config `episodes`): the pool, its tasks by pool index, the assigner,
+  // and each robot's current Task (disposed when its episode is over).
+  std::unique_ptr<EpisodePool> pool_;
+  std::vector<msg::Task> pool_tasks_;
+  std::unique_ptr<Assigner> assigner_;
+  std::map<std::string, msg::Task> current_task_;
+  bool readers_waited_ = false;
+  std::unique_ptr<dds::Writer<msg::EpisodeAssignmentPubSubType>> assignments_;
+  std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks_;
+  std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_;
+  std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
 };
 
 }  // namespace mnemo::trainer

@@ -108,6 +108,7 @@ Payload HealthPayload() {
   p.Str("memory").Str("memory@h:1").U32(1).Str("0.1").I64(12).U32(500).F64(3.5);
   p.U32(1).Str("frames").I64(42);  // counters
   p.Str("");                       // last_error
+  p.Str("robot_0");                // robot_id
   return p;
 }
 
@@ -125,6 +126,7 @@ TEST(CdrJson, DecodesAHandBuiltHealthSample) {
   ASSERT_EQ(j["counters"].size(), 1u);
   EXPECT_EQ(j["counters"][0]["name"], "frames");
   EXPECT_EQ(j["counters"][0]["value"], 42);
+  EXPECT_EQ(j["robot_id"], "robot_0");
   DecodeOptions numbers;
   numbers.enum_names = false;
   ASSERT_TRUE(DecodeCdr(BuiltinSchema(), "mnemo::msg::Health", p.bytes().data(), p.bytes().size(), numbers, &j,
@@ -175,7 +177,7 @@ TEST(CdrJson, RefusesHostileCountsEnumsAndHeaders) {
 
 TEST(CdrJson, BigEndianDecodesTheSame) {
   Payload le;
-  le.Str("a").Str("b").U32(2).Str("v").I64(-3).U32(7).F64(1.25).U32(0).Str("err");
+  le.Str("a").Str("b").U32(2).Str("v").I64(-3).U32(7).F64(1.25).U32(0).Str("err").Str("r");
   // The same sample big-endian: swap each value in place.
   std::vector<uint8_t> be = {0x00, 0x00, 0x00, 0x00};
   auto put32 = [&](uint32_t v) {
@@ -195,7 +197,7 @@ TEST(CdrJson, BigEndianDecodesTheSame) {
   double d = 1.25;
   uint64_t bits;
   std::memcpy(&bits, &d, 8);
-  put64(bits); put32(0); str("err");
+  put64(bits); put32(0); str("err"); str("r");
   nlohmann::json a, b;
   std::string error;
   ASSERT_TRUE(DecodeCdr(BuiltinSchema(), "mnemo::msg::Health", le.bytes().data(), le.bytes().size(), {}, &a, &error))

@@ -26,5 +26,5 @@ mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
   LIBS mnemo::dds mnemo::feedback_core SQLite::SQLite3)
 add_dependencies(feedback_system_test feedback)
 mnemo_add_test(NAME trainer_test LABELS unit
-  SOURCES trainer/trainer_test.cc
+  SOURCES trainer/trainer_test.cc trainer/assigner_test.cc
   LIBS mnemo::trainer_core)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -81,6 +82,19 @@ std::vector<pid_t> ChildrenOf(pid_t parent) {
   }
   closedir(d);
   return out;
+}
+
+/// The child of `parent` running the binary `name` (argv[0] ends in "/name"), or 0.
+pid_t ChildNamed(pid_t parent, const std::string& name) {
+  for (pid_t c : ChildrenOf(parent)) {
+    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
+    std::string argv0;
+    std::getline(cmdline, argv0, '\0');
+    if (argv0.size() > name.size() && argv0.compare(argv0.size() - name.size() - 1, std::string::npos, "/" + name) == 0) {
+      return c;
+    }
+  }
+  return 0;
 }
 
 bool Alive(pid_t pid) {
@@ -508,13 +522,7 @@ TEST(Cli, UpRestartsAServiceThatDiesAndStillTakesTasks) {
   const std::string domain = std::to_string(test::TestDomain());
   auto up = RunMnemo({"up", "--domain", domain, "--db", "", "--detector", "gt"});
   ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 90s)) << Joined(up->Lines());
-  pid_t planner = 0;
-  for (pid_t c : ChildrenOf(up->pid())) {
-    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
-    std::string argv0;
-    std::getline(cmdline, argv0, '\0');
-    if (argv0.size() >= 8 && argv0.compare(argv0.size() - 8, 8, "/planner") == 0) planner = c;
-  }
+  const pid_t planner = ChildNamed(up->pid(), "planner");
   ASSERT_GT(planner, 0) << "no planner process under mnemo up";
   kill(planner, SIGKILL);
   std::string line;
@@ -548,15 +556,7 @@ void KillMidBatch(const std::string& service) {
   auto first = RunMnemo({"task", "Move the toilet paper to the counter top.", "--home", "0", "--domain", domain,
                          "--timeout", "60"});
   ASSERT_TRUE(first->WaitForLine("step 1 ", 90s)) << Joined(first->Lines());
-  pid_t victim = 0;
-  for (pid_t c : ChildrenOf(up->pid())) {
-    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
-    std::string argv0;
-    std::getline(cmdline, argv0, '\0');
-    if (argv0.size() > service.size() && argv0.compare(argv0.size() - service.size() - 1, std::string::npos, "/" + service) == 0) {
-      victim = c;
-    }
-  }
+  const pid_t victim = ChildNamed(up->pid(), service);
   ASSERT_GT(victim, 0) << "no " << service << " under mnemo up";
   kill(victim, SIGKILL);
   ASSERT_TRUE(up->WaitForLine("restarted " + service, 60s)) << Joined(up->Lines());
@@ -650,6 +650,63 @@ TEST(Kill, CameraSourceKilledMidBatchIsRestartedAndTheBatchCompletes) {
 TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) {
   SkipUnlessKnownBugsRun();
   if (!IsSkipped()) KillMidBatch("feedback");
+}
+
+// The trainer hands out mnemo run's episodes. A rollout worker that hangs mid-episode (SIGSTOP:
+// its health stops, its process stays) loses its episode: after worker_lost_s the trainer gives
+// it back, and once the worker is heard again hands it out again under a new id; the batch
+// completes, each home is stored complete exactly once, and the episode given up is stored as
+// incomplete with the reason.
+TEST(Trainer, AWorkerThatHangsMidEpisodeLosesItToARetryAndTheBatchCompletes) {
+  const std::string db = test::TempDir("trainer_hang") + "/feedback.db";
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain()), "--seeds", "0-1",
+            "--gt-detector", "--db", db, "--report", "", "--set", "trainer.episodes.worker_lost_s=3",
+            "--set", "feedback.completion_grace_s=1"};
+  std::string error;
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  ASSERT_TRUE(run->WaitForLine("step 1 ", 120s)) << Joined(run->Lines());
+  const pid_t camera = ChildNamed(run->pid(), "camera_source");
+  ASSERT_GT(camera, 0) << "no camera_source under mnemo run";
+  kill(camera, SIGSTOP);
+  const bool given_back = run->WaitForLine("goes back to be handed out again", 60s);
+  kill(camera, SIGCONT);
+  ASSERT_TRUE(given_back) << Joined(run->Lines());
+  ASSERT_EQ(run->Wait(150s).value_or(-1), 0) << Joined(run->Lines());
+  const auto j = JsonOf(run->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(run->Lines());
+  EXPECT_EQ(j["episodes_handed_out_by"], "trainer");
+  EXPECT_EQ(j["episodes_reassigned"], 1) << Joined(run->Lines());
+  ASSERT_EQ(j["episodes"].size(), 2u);
+  const std::string first = j["episodes"][0]["episode"];
+  EXPECT_EQ(first.substr(first.size() - std::string("home0_task_retry1").size()), "home0_task_retry1") << first;
+  EXPECT_EQ(j["episodes"][0]["home_seed"], 0);
+  EXPECT_EQ(j["episodes"][1]["home_seed"], 1);
+  const std::string given_up = first.substr(0, first.size() - std::string("_retry1").size());
+  // The collector stores the given-up episode once the retry began and its grace ran out; a commit
+  // to another process's file has no event to wait on, so the database is read once the run ended.
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT episode_id, complete, COALESCE(incomplete_reason, '') FROM episodes", -1, &q, nullptr),
+            SQLITE_OK);
+  std::map<std::string, std::pair<int, std::string>> rows;
+  while (sqlite3_step(q) == SQLITE_ROW) {
+    rows[reinterpret_cast<const char*>(sqlite3_column_text(q, 0))] = {sqlite3_column_int(q, 1),
+                                                                       reinterpret_cast<const char*>(sqlite3_column_text(q, 2))};
+  }
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  std::string all;
+  for (const auto& [id, r] : rows) all += id + " " + std::to_string(r.first) + " " + r.second + "\n";
+  for (const auto& e : j["episodes"]) {
+    ASSERT_TRUE(rows.count(e["episode"])) << e["episode"] << " not stored:\n" << all;
+    EXPECT_EQ(rows[e["episode"]].first, 1) << all;
+  }
+  ASSERT_TRUE(rows.count(given_up)) << "the episode given up was lost:\n" << all;
+  EXPECT_EQ(rows[given_up].first, 0) << all;
+  EXPECT_NE(rows[given_up].second.find("before its verdict"), std::string::npos) << all;
 }
 
 // The launch descriptions shipped in deploy/launch load, and say which process runs where.

@@ -120,7 +120,18 @@ bool Watch(dds::Participant& p, Watcher* w, std::string* error) {
     ++s->results;
     s->result_ids.insert(r.action_id());
   }, error);
-  if (!frames || !health || !tasks || !results) return false;
+  // The episode also shows in the robot's static map, from camera_source, a participant the
+  // monitor authenticated with long before: the task comes from `mnemo task`, a participant that
+  // lives for one episode, and the handshake with it sometimes finished only after the task was
+  // disposed (2 runs in about 6 under load), so the test no longer hangs on that one handshake.
+  auto maps = dds::Reader<msg::StaticMapPubSubType>::Create(p, dds::topics::kStaticMap, [s](const msg::StaticMap& m) {
+    std::lock_guard<std::mutex> l(s->m);
+    if (m.episode_id() == "episode_0") return;  // camera_source's idle start-up world
+    s->episode = m.episode_id();
+    s->cv.notify_all();
+  }, error);
+  if (!frames || !health || !tasks || !results || !maps) return false;
+  w->readers.push_back(std::move(maps));
   w->readers.push_back(std::move(frames));
   w->readers.push_back(std::move(health));
   w->readers.push_back(std::move(tasks));

@@ -9,6 +9,7 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "memory_msg.h"
+#include "mnemo/records/episode.pb.h"
 #include "report.h"
 #include "stack.h"
 #include "world/home.h"
@@ -36,6 +37,8 @@ struct Options {
   std::string participant_profile;
   bool statistics = false;
   std::string report = "mnemo-report";  // the report folder; "" writes none
+  /// The trainer hands out the episodes (it learns when they end from the feedback records).
+  bool trainer_assigns() const { return mode == "tasks" && !db.empty(); }
   std::vector<std::string> service_configs, service_sets;  // --config SERVICE=FILE, --set SERVICE.field=value
 };
 
@@ -94,15 +97,54 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   std::vector<double> success, complete;
   double steps_sum = 0, cycles = 0;
   uint64_t rearr = 0, extra = 0;
-  const uint64_t total = last - first + 1;
-  for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
-    const uint64_t seed = first + k;
+  // The homes that have a task: the trainer hands out exactly these, in order.
+  std::vector<std::pair<uint64_t, world::Task>> homes;
+  for (uint64_t seed = first; seed <= last; ++seed) {
     world::Task task;
-    if (!TaskForHome(seed, &task)) continue;
-    const std::string episode = stack.EpisodeId("home" + std::to_string(seed) + "_task");
-    std::fprintf(stderr, "[home %llu/%llu] %s\n", static_cast<unsigned long long>(k + 1),
-                 static_cast<unsigned long long>(total), task.instruction.c_str());
-    const auto r = stack.RunTask(seed, episode, task, PrintStepLine);
+    if (TaskForHome(seed, &task)) homes.emplace_back(seed, task);
+  }
+  const uint64_t total = homes.size();
+  size_t reassigned = 0;
+  for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
+    const auto header = [&](uint64_t seed, const std::string& instruction) {
+      std::fprintf(stderr, "[home %llu, %llu/%llu] %s\n", static_cast<unsigned long long>(seed),
+                   static_cast<unsigned long long>(k + 1), static_cast<unsigned long long>(total), instruction.c_str());
+    };
+    EpisodeResult r;
+    if (o.trainer_assigns()) {
+      // The trainer hands the episodes out; one its worker lost comes again under a new id.
+      auto next = stack.FollowNext(60s, PrintStepLine, header);
+      if (!next) {
+        std::fprintf(stderr, "mnemo run: the trainer handed out no episode within 60 s (%llu of %llu done)\n",
+                     static_cast<unsigned long long>(k), static_cast<unsigned long long>(total));
+        return 1;
+      }
+      r = std::move(*next);
+      if (!r.superseded_by.empty()) {
+        std::fprintf(stderr, "  the trainer gave %s up before its verdict and handed it out again as %s\n",
+                     r.episode_id.c_str(), r.superseded_by.c_str());
+        ++reassigned;
+        --k;  // the same home again
+        continue;
+      }
+      // A verdict whose record the collector stored as incomplete is not a rollout to the trainer
+      // either: it hands the home out again.
+      records::EpisodeRecord stored;
+      if (r.stored && stored.ParseFromArray(r.stored->record().data(), static_cast<int>(r.stored->record().size())) &&
+          !stored.complete()) {
+        std::fprintf(stderr, "  %s was stored incomplete (%s); the trainer hands it out again\n", r.episode_id.c_str(),
+                     stored.incomplete_reason().c_str());
+        ++reassigned;
+        --k;
+        continue;
+      }
+    } else {
+      const auto& [seed, task] = homes[k];
+      header(seed, task.instruction);
+      r = stack.RunTask(seed, stack.EpisodeId("home" + std::to_string(seed) + "_task"), task, PrintStepLine);
+    }
+    const uint64_t seed = r.home_seed;
+    const std::string& episode = r.episode_id;
     if (!r.finished) {
       std::fprintf(stderr, "mnemo run: %s\n", r.error.c_str());
       return 1;
@@ -130,7 +172,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     } else if (!o.db.empty()) {
       std::fprintf(stderr, "mnemo run: %s: the feedback service stored no record of it within 10 s\n", episode.c_str());
     }
-    episodes.push_back({{"episode", episode}, {"home_seed", seed}, {"instruction", task.instruction}, {"success", fb.success()},
+    episodes.push_back({{"episode", episode}, {"home_seed", seed}, {"instruction", r.instruction}, {"success", fb.success()},
                         {"percent_complete", fb.percent_complete()}, {"sim_steps", fb.sim_steps()},
                         {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
                         {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
@@ -158,6 +200,8 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                                     {"planning_cycles", n ? cycles / n : 0.0},
                                     {"extraneous_actions", rearr ? double(extra) / rearr : 0.0}}},
                         {"pipeline", PipelineFigures(stack)},
+                        {"episodes_handed_out_by", o.trainer_assigns() ? "trainer" : "mnemo run"},
+                        {"episodes_reassigned", reassigned},
                         {"episodes", episodes}};
   std::cout << out.dump(2) << std::endl;
   const int rc = stack.Stop() == 0 ? 0 : 1;
@@ -265,6 +309,9 @@ int Run(const Options& o) {
   if (o.mode == "tasks") so.feedback_db = o.db;  // an exploration tour has no task to judge
   so.learn = o.learn && o.mode == "tasks";
   so.round_episodes = o.round_episodes;
+  so.trainer_assigns = o.trainer_assigns();
+  so.first_seed = first;
+  so.last_seed = last;
   std::string settings_error;
   if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &settings_error)) {
     std::fprintf(stderr, "mnemo run: %s\n", settings_error.c_str());

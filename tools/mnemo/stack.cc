@@ -167,13 +167,6 @@ void PrintStepLine(const StepLine& l) {
                l.success ? "" : l.failure_reason.c_str());
 }
 
-bool TaskForHome(uint64_t seed, world::Task* task) {
-  const world::Home home = world::GenerateHome(seed);
-  world::Rng rng(seed * 31 + 7);
-  const auto kind = (seed % 2 == 0) ? world::TaskKind::kRearrange : world::TaskKind::kMultiObject;
-  return world::GenerateTask(home, kind, rng, task);
-}
-
 bool Stack::StartDiscoveryServer(std::string* error) {
   const std::string& listen = options_.discovery_server_listen;
   const size_t colon = listen.rfind(':');
@@ -193,6 +186,22 @@ bool Stack::StartDiscoveryServer(std::string* error) {
     return false;
   }
   return true;
+}
+
+std::vector<std::string> Stack::TrainerArgs() const {
+  std::vector<std::string> args = {"--set", "round_episodes=" + std::to_string(options_.round_episodes)};
+  if (options_.trainer_assigns) {
+    // Each home once, in order, under this run's episode ids; nothing goes out before the
+    // camera_source, the feedback collector and the CLI all listen.
+    for (const std::string& kv : {"episodes.first_seed=" + std::to_string(options_.first_seed),
+                                  "episodes.last_seed=" + std::to_string(options_.last_seed),
+                                  std::string("episodes.sampling=sequential"), "episodes.run_id=" + run_id_,
+                                  std::string("episodes.wait_for_readers=3"),
+                                  "episodes.episode_timeout_s=" + std::to_string(options_.episode_timeout.count())}) {
+      args.insert(args.end(), {"--set", kv});
+    }
+  }
+  return args;
 }
 
 bool Stack::StartServices(std::string* error) {
@@ -216,7 +225,8 @@ bool Stack::StartServices(std::string* error) {
                        error)) {
     return false;
   }
-  if (options_.planner && options_.learn && !StartService("trainer", {"--set", "round_episodes=" + std::to_string(options_.round_episodes)}, error)) {
+  // A trainer that hands out episodes starts last, from Start(), once the CLI listens.
+  if (options_.planner && options_.learn && !options_.trainer_assigns && !StartService("trainer", TrainerArgs(), error)) {
     return false;
   }
   if (options_.planner) {
@@ -262,67 +272,71 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   auto& p = *s->participant_;
   Stack* self = s.get();
   const std::string robot = options.robot_id;
-  // Every callback keeps only this robot's samples of the current episode.
-  auto mine = [self, robot](const auto& m) { return m.robot_id() == robot && m.episode_id() == self->ep_.id; };
+  // Every callback keeps only this robot's samples of the current episode, or of one the trainer
+  // already handed out that the CLI will follow next.
+  auto find = [self, robot](const auto& m) { return self->Find(m.robot_id(), m.episode_id()); };
   using namespace dds::topics;
   s->maps_ = dds::Reader<msg::StaticMapPubSubType>::Create(p, kStaticMap, [=](const auto& m) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(m)) self->ep_.map = m;
+    if (auto* e = find(m)) e->map = m;
     self->cv_.notify_all();
   }, error);
   s->truth_ = dds::Reader<msg::GroundTruthPubSubType>::Create(p, kGroundTruth, [=](const auto& m) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(m)) {
-      self->ep_.truth = m;
+    if (auto* e = find(m)) {
+      e->truth = m;
       const Eigen::Vector2d xy(m.true_world_T_base().position().x(), m.true_world_T_base().position().y());
       // Bounded: a point per 5 cm moved, at most 20000 (1 km) per episode.
-      auto& path = self->ep_.path;
+      auto& path = e->path;
       if ((path.empty() || (path.back() - xy).norm() >= 0.05) && path.size() < 20000) path.push_back(xy);
     }
     self->cv_.notify_all();
   }, error);
   s->memory_ = dds::Reader<msg::MemoryStatePubSubType>::Create(p, kMemoryState, [=](const auto& m) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(m)) self->ep_.memory = m;
+    if (auto* e = find(m)) e->memory = m;
     self->cv_.notify_all();
   }, error);
   s->updates_ = dds::Reader<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, [=](const msg::MemoryUpdate& u) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (!mine(u)) return;
-    ++self->ep_.updates;
+    auto* e = find(u);
+    if (!e) return;
+    ++e->updates;
     for (const auto& op : u.ops()) {
-      Mix(&self->ep_.hash, std::to_string(static_cast<int>(op.kind())) + " " + std::to_string(op.entity_id()) + " " +
-                               op.description());
+      Mix(&e->hash, std::to_string(static_cast<int>(op.kind())) + " " + std::to_string(op.entity_id()) + " " + op.description());
     }
   }, error);
   s->action_reader_ = dds::Reader<msg::ActionPubSubType>::CreateWithMeta(p, kActions, [=](const msg::Action& a,
                                                                                          const dds::SampleMeta& meta) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(a) && self->ep_.programs.size() < 10000) {
-      self->ep_.programs[a.action_id()] = a.program();
-      self->ep_.policy_version = std::max(self->ep_.policy_version, a.policy_version());
-      if (self->ep_.action_writers.size() < 16) self->ep_.action_writers.insert(meta.writer);
+    auto* e = find(a);
+    if (e && e->programs.size() < 10000) {
+      e->programs[a.action_id()] = a.program();
+      e->policy_version = std::max(e->policy_version, a.policy_version());
+      if (e->action_writers.size() < 16) e->action_writers.insert(meta.writer);
     }
   }, error);
   s->results_ = dds::Reader<msg::ActionResultPubSubType>::Create(p, kActionResults, [=](const msg::ActionResult& r) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (!mine(r) || self->ep_.results.size() >= 10000) return;
-    if (!self->ep_.results.count(r.action_id())) self->ep_.result_order.push_back(r.action_id());
-    self->ep_.results[r.action_id()] = r;
+    auto* e = find(r);
+    if (!e || e->results.size() >= 10000) return;
+    if (!e->results.count(r.action_id())) e->result_order.push_back(r.action_id());
+    e->results[r.action_id()] = r;
     self->cv_.notify_all();
   }, error);
   s->step_feedback_ = dds::Reader<msg::StepFeedbackPubSubType>::Create(p, kStepFeedback, [=](const msg::StepFeedback& f) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(f) && self->ep_.target_reached.size() < 10000) self->ep_.target_reached[f.action_id()] = f.target_reached();
+    auto* e = find(f);
+    if (e && e->target_reached.size() < 10000) e->target_reached[f.action_id()] = f.target_reached();
   }, error);
   s->task_feedback_ = dds::Reader<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, [=](const auto& f) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(f)) self->ep_.outcome = f;
+    if (auto* e = find(f)) e->outcome = f;
     self->cv_.notify_all();
   }, error);
   s->status_ = dds::Reader<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, [=](const auto& st) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    if (mine(st)) self->ep_.status = st;
+    if (auto* e = find(st)) e->status = st;
     self->cv_.notify_all();
   }, error);
   s->health_reader_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [=](const msg::Health& h) {
@@ -333,7 +347,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   if (!options.feedback_db.empty()) {
     s->records_ = dds::Reader<msg::EpisodeRecordPubSubType>::Create(p, kEpisodeRecords, [=](const msg::EpisodeRecord& r) {
       std::lock_guard<std::mutex> lock(self->mutex_);
-      if (r.robot_id() == robot && r.episode_id() == self->ep_.id) self->ep_.stored = r;
+      if (auto* e = self->Find(r.robot_id(), r.episode_id())) e->stored = r;
       self->cv_.notify_all();
     }, error);
     if (!s->records_) return nullptr;
@@ -348,22 +362,43 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     }, error);
     if (!s->policy_) return nullptr;
   }
-  s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
-  s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
+  if (options.trainer_assigns) {
+    // The trainer hands out the episodes: the CLI follows its robot's, in the order they come.
+    s->assignment_reader_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments,
+        [=](const msg::EpisodeAssignment& a) {
+          std::lock_guard<std::mutex> lock(self->mutex_);
+          // A re-sent assignment (same id) or one of another robot is not a new episode.
+          if (a.robot_id() != robot || a.episode_id().empty() || a.episode_id() == self->ep_.id ||
+              self->early_.count(a.episode_id())) {
+            return;
+          }
+          if (self->queued_.size() >= 16) {  // bounded: a CLI that stopped following keeps the newest
+            self->early_.erase(self->queued_.front().episode_id());
+            self->queued_.pop_front();
+          }
+          self->early_[a.episode_id()].id = a.episode_id();
+          self->queued_.push_back(a);
+          self->cv_.notify_all();
+        }, error);
+    if (!s->assignment_reader_) return nullptr;
+  } else {
+    s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
+    s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
+    if (!s->assignments_ || !s->tasks_) return nullptr;
+  }
   // Only a tour without a planner needs the CLI to act (with security on, only the planner's
   // identity may publish actions, so a tour is then refused here with that reason).
   if (!options.planner) s->actions_ = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
   if (!s->maps_ || !s->truth_ || !s->memory_ || !s->updates_ || !s->action_reader_ || !s->results_ || !s->step_feedback_ ||
-      !s->task_feedback_ || !s->status_ || !s->health_reader_ || !s->assignments_ || !s->tasks_ ||
-      (!options.planner && !s->actions_)) {
+      !s->task_feedback_ || !s->status_ || !s->health_reader_ || (!options.planner && !s->actions_)) {
     return nullptr;
   }
   // Commands go out only once their readers matched: a sample written before that is lost.
   const size_t feedback = options.feedback_db.empty() ? 0 : 1;
   const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback
-  if (!s->assignments_->WaitForMatched(1 + feedback, 20s) ||
+  if ((s->assignments_ && !s->assignments_->WaitForMatched(1 + feedback, 20s)) ||
       (s->actions_ && !s->actions_->WaitForMatched(2 + feedback, 20s)) ||  // camera_source, memory (and feedback)
-      !s->tasks_->WaitForMatched(task_readers, 20s)) {
+      (s->tasks_ && !s->tasks_->WaitForMatched(task_readers, 20s))) {
     *error = "the services did not match the CLI's writers within 20 s";
     return nullptr;
   }
@@ -380,6 +415,27 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   for (const auto& [what, r] : readers) {
     if (!r->WaitForMatched(1, 20s)) {
       *error = std::string("the CLI's ") + what + " reader matched no service within 20 s";
+      return nullptr;
+    }
+  }
+  if (options.trainer_assigns) {
+    // The episodes start as soon as the trainer hands them out, so everything the CLI reports
+    // must reach it from then on: its readers matched (above) and, for the one writer that says
+    // so, the writer's side too (a volatile record written before it knew the CLI is not sent).
+    if (!s->WaitUntil(20s, [&] {
+          auto it = s->health_.find("feedback");
+          if (it == s->health_.end()) return false;
+          for (const auto& c : it->second.counters()) {
+            if (c.name() == "record_readers") return c.value() >= 1;
+          }
+          return false;
+        })) {
+      *error = "the feedback service's record writer did not match the CLI within 20 s";
+      return nullptr;
+    }
+    if (!s->StartService("trainer", s->TrainerArgs(), error)) return nullptr;
+    if (!s->assignment_reader_->WaitForMatched(1, 20s)) {
+      *error = "the trainer's assignment writer did not match the CLI within 20 s";
       return nullptr;
     }
   }
@@ -403,6 +459,7 @@ int Stack::Stop() {
   supervisor_cv_.notify_all();
   assignments_.reset();
   tasks_.reset();
+  assignment_reader_.reset();
   actions_.reset();
   // The supervisor stops the services itself (StopServices) before its thread ends: a service it
   // restarted is tied to that thread by PR_SET_PDEATHSIG and would otherwise get a SIGTERM
@@ -472,8 +529,21 @@ std::vector<Eigen::Vector2d> Stack::Path() {
 
 void Stack::BeginEpisode(const std::string& episode_id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  ep_ = Episode{};
-  ep_.id = episode_id;
+  auto it = early_.find(episode_id);
+  if (it != early_.end()) {
+    ep_ = std::move(it->second);  // what it said before the CLI turned to it
+    early_.erase(it);
+  } else {
+    ep_ = Episode{};
+    ep_.id = episode_id;
+  }
+}
+
+Stack::Episode* Stack::Find(const std::string& robot_id, const std::string& episode_id) {
+  if (robot_id != options_.robot_id || episode_id.empty()) return nullptr;
+  if (episode_id == ep_.id) return &ep_;
+  auto it = early_.find(episode_id);
+  return it == early_.end() ? nullptr : &it->second;
 }
 
 template <class P>
@@ -511,6 +581,7 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   EpisodeResult out;
   out.episode_id = episode_id;
   out.instruction = task.instruction;
+  out.home_seed = seed;
   BeginEpisode(episode_id);
   const msg::Task t = dds::TaskToMsg(task, options_.robot_id, episode_id);
   msg::EpisodeAssignment a;
@@ -522,14 +593,47 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
   const auto t0 = std::chrono::steady_clock::now();
   assignments_->Write(a);
   tasks_->Write(t);
+  Follow(t0, on_step, &out);
+  tasks_->Dispose(t);  // no longer the robot's current task: a planner started later must not take it up
+  Collect(t0, &out);
+  return out;
+}
+
+std::optional<EpisodeResult> Stack::FollowNext(std::chrono::milliseconds wait,
+                                               const std::function<void(const StepLine&)>& on_step,
+                                               const std::function<void(uint64_t, const std::string&)>& on_begin) {
+  if (!WaitUntil(wait, [&] { return !queued_.empty(); })) return std::nullopt;
+  msg::EpisodeAssignment a;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    a = queued_.front();
+    queued_.pop_front();
+  }
+  EpisodeResult out;
+  out.episode_id = a.episode_id();
+  out.instruction = a.task().instruction();
+  out.home_seed = a.home_seed();
+  BeginEpisode(a.episode_id());
+  if (on_begin) on_begin(out.home_seed, out.instruction);
+  const auto t0 = std::chrono::steady_clock::now();
+  Follow(t0, on_step, &out);
+  Collect(t0, &out);
+  return out;
+}
+
+void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function<void(const StepLine&)>& on_step,
+                   EpisodeResult* out) {
   size_t reported = 0;
+  std::optional<std::chrono::steady_clock::time_point> next_seen;  // when a next episode was handed out
   const auto deadline = t0 + options_.episode_timeout;
   while (!ShutdownRequested()) {
     std::vector<StepLine> fresh;
-    bool done = false;
+    bool done = false, superseded = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait_for(lock, 200ms, [&] { return ep_.outcome.has_value() || ep_.result_order.size() > reported; });
+      cv_.wait_for(lock, 200ms, [&] {
+        return ep_.outcome.has_value() || ep_.result_order.size() > reported || (!queued_.empty() && !next_seen);
+      });
       for (; reported < ep_.result_order.size(); ++reported) {
         const auto& id = ep_.result_order[reported];
         const auto& r = ep_.results[id];
@@ -542,40 +646,55 @@ EpisodeResult Stack::RunTask(uint64_t seed, const std::string& episode_id, const
         fresh.push_back(line);
       }
       done = ep_.outcome.has_value();
+      // The trainer handed this robot another episode before this one's verdict: it gave this one
+      // up (its worker was lost) and hands it out again under a new id. The verdict and the next
+      // assignment come from different writers, so the verdict gets a few seconds to catch up.
+      if (!done && !queued_.empty()) {
+        if (!next_seen) next_seen = std::chrono::steady_clock::now();
+        if (std::chrono::steady_clock::now() - *next_seen > 3s) {
+          superseded = true;
+          out->superseded_by = queued_.front().episode_id();
+        }
+      }
     }
     for (const auto& l : fresh) {
-      out.steps.push_back(l);
+      out->steps.push_back(l);
       if (on_step) on_step(l);
     }
     if (done) break;
+    if (superseded) {
+      out->error = out->episode_id + " was given up by the trainer and handed out again as " + out->superseded_by;
+      return;
+    }
     if (std::chrono::steady_clock::now() > deadline) {
-      out.error = episode_id + " did not finish in " + std::to_string(options_.episode_timeout.count()) + " s";
+      out->error = out->episode_id + " did not finish in " + std::to_string(options_.episode_timeout.count()) + " s";
       break;
     }
   }
   // The planner's last status follows its Done step; give it a moment to arrive.
   WaitUntil(1s, [&] { return ep_.status && (ep_.status->state() == msg::TASK_SUCCEEDED || ep_.status->state() == msg::TASK_FAILED); });
-  tasks_->Dispose(t);  // no longer the robot's current task: a planner started later must not take it up
+}
+
+void Stack::Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out) {
   // The feedback service stores the episode once its last step value is in.
   if (records_ && ep_.outcome.has_value()) WaitUntil(10s, [&] { return ep_.stored.has_value(); });
   std::lock_guard<std::mutex> lock(mutex_);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ep_.outcome) {
-    out.finished = true;
-    out.outcome = *ep_.outcome;
-  } else if (out.error.empty()) {
-    out.error = "stopped";
+    out->finished = true;
+    out->outcome = *ep_.outcome;
+  } else if (out->error.empty()) {
+    out->error = "stopped";
   }
-  if (ep_.status) out.planner_belief = ep_.status->message();
-  out.memory_updates = ep_.updates;
-  out.op_stream_hash = ep_.hash;
-  out.final_truth = ep_.truth;
-  out.final_memory = ep_.memory;
-  out.path = ep_.path;
-  out.stored = ep_.stored;
-  out.policy_version = ep_.policy_version;
-  out.action_writers = ep_.action_writers.size();
-  return out;
+  if (ep_.status) out->planner_belief = ep_.status->message();
+  out->memory_updates = ep_.updates;
+  out->op_stream_hash = ep_.hash;
+  out->final_truth = ep_.truth;
+  out->final_memory = ep_.memory;
+  out->path = ep_.path;
+  out->stored = ep_.stored;
+  out->policy_version = ep_.policy_version;
+  out->action_writers = ep_.action_writers.size();
 }
 
 std::optional<msg::PolicyUpdate> Stack::WaitForPolicy(uint32_t min_version, std::chrono::milliseconds timeout) {

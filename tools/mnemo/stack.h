@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -54,6 +55,10 @@ struct StackOptions {
   /// Runs the trainer too, and the planner on its published likelihoods (needs feedback_db).
   bool learn = false;
   int round_episodes = 1;          ///< the trainer refits after this many episodes
+  /// The trainer hands out the episodes (homes first_seed..last_seed, each once, in order) and the
+  /// CLI follows them (FollowNext); needs feedback_db. Otherwise the CLI does (RunTask).
+  bool trainer_assigns = false;
+  uint64_t first_seed = 0, last_seed = 0;
   std::chrono::seconds episode_timeout{180};
   /// camera_source also publishes mnemo/camera/frames_compressed (JPEG + PNG: for remote viewers).
   bool compressed = false;
@@ -103,7 +108,11 @@ struct StepLine {
 struct EpisodeResult {
   std::string episode_id;
   std::string instruction;
+  uint64_t home_seed = 0;
   bool finished = false;          ///< the judge's TaskFeedback arrived
+  /// With the trainer handing out episodes: the id it handed this episode out again under, when
+  /// it gave it up before a verdict (its worker was lost). Empty otherwise.
+  std::string superseded_by;
   std::string error;              ///< why not, when not
   msg::TaskFeedback outcome;      ///< the judge's verdict
   std::string planner_belief;     ///< the planner's final status message ("believes goals hold")
@@ -125,9 +134,7 @@ struct EpisodeResult {
 /// Prints one step as `mnemo run` and `mnemo task` show it (stderr): index, program, verdict.
 void PrintStepLine(const StepLine& l);
 
-/// The task `mnemo run` gives home `seed`: a rearrangement on even seeds, an "all the X" task on
-/// odd ones, drawn from the seed. False when the home offers no such task.
-bool TaskForHome(uint64_t seed, world::Task* task);
+using world::TaskForHome;  // the task each home's episode gives (world/tasks.h)
 
 class Stack {
  public:
@@ -146,6 +153,13 @@ class Stack {
   /// timeout). `on_step` sees each step as its result comes in.
   EpisodeResult RunTask(uint64_t seed, const std::string& episode_id, const world::Task& task,
                         const std::function<void(const StepLine&)>& on_step = {});
+  /// With trainer_assigns: follows the next episode the trainer hands this robot, waiting up to
+  /// `wait` for it to be handed out (nullopt if none was), until its verdict, the timeout, or
+  /// the trainer giving it up (then `superseded_by` names the episode it became).
+  /// `on_begin` sees its home seed and instruction as it starts.
+  std::optional<EpisodeResult> FollowNext(std::chrono::milliseconds wait,
+                                          const std::function<void(const StepLine&)>& on_step = {},
+                                          const std::function<void(uint64_t, const std::string&)>& on_begin = {});
   /// The newest health counters of each service (waits up to `wait` for samples newer than now).
   nlohmann::json ServiceCounters(std::chrono::milliseconds wait = std::chrono::milliseconds(2500));
   /// Stops the services; 0 when each exited cleanly.
@@ -177,6 +191,7 @@ class Stack {
  private:
   Stack() = default;
   bool StartService(const std::string& name, std::vector<std::string> args, std::string* error);
+  std::vector<std::string> TrainerArgs() const;
 
   // The current episode's samples, filled by reader callbacks.
   struct Episode {
@@ -199,6 +214,14 @@ class Stack {
   };
   template <class P>
   bool WaitUntil(std::chrono::milliseconds timeout, P pred);
+  /// The episode a sample of (robot, episode) belongs to: the current one or one handed out
+  /// already but not yet followed; nullptr for anything else. mutex_ held.
+  Episode* Find(const std::string& robot_id, const std::string& episode_id);
+  /// Reports the current episode's steps until its verdict, the timeout or it was superseded.
+  void Follow(std::chrono::steady_clock::time_point t0, const std::function<void(const StepLine&)>& on_step,
+              EpisodeResult* out);
+  /// Waits for the stored record and copies what the current episode said into `out`.
+  void Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out);
 
   StackOptions options_;
   std::unique_ptr<DomainLease> lease_;
@@ -226,6 +249,11 @@ class Stack {
   std::mutex mutex_;
   std::condition_variable cv_;
   Episode ep_;
+  // trainer_assigns: episodes handed out to this robot but not yet followed, in order, and what
+  // they said so far (the CLI may still be finishing the one before). At most 16.
+  std::deque<msg::EpisodeAssignment> queued_;
+  std::map<std::string, Episode> early_;
+  std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignment_reader_;
   std::map<std::string, msg::Health> health_;  // by service name: the newest
   std::unique_ptr<dds::Writer<msg::EpisodeAssignmentPubSubType>> assignments_;
   std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks_;

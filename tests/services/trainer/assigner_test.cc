@@ -1,0 +1,178 @@
+// The assigner: which worker rolls out what, and what happens to the episode of a worker that
+// dies, restarts or never starts it.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "assigner.h"
+
+namespace mnemo::trainer {
+namespace {
+
+std::vector<EpisodeSpec> Homes(int n) {
+  std::vector<EpisodeSpec> v;
+  for (int i = 0; i < n; ++i) v.push_back({static_cast<uint64_t>(10 + i), i % 2});
+  return v;
+}
+
+AssignerOptions Sequential() {
+  AssignerOptions o;
+  o.run_id = "run";
+  o.sequential = true;
+  o.worker_lost_s = 5;
+  o.start_timeout_s = 10;
+  return o;
+}
+
+std::vector<Handout> Poll(Assigner& a, double now) {
+  std::vector<std::string> events;
+  return a.Poll(now, &events);
+}
+
+TEST(Assigner, SequentialHandsEachHomeOnceInOrderAndIsDoneWhenEveryRecordIsIn) {
+  EpisodePool pool(Homes(3), {});
+  Assigner a(&pool, Sequential(), 1);
+  EXPECT_TRUE(Poll(a, 0).empty());  // no worker yet
+  a.Heard("robot_0", "cs@h:1", false, 0);
+  std::vector<std::string> ids;
+  for (int k = 0; k < 3; ++k) {
+    const auto out = Poll(a, k);
+    ASSERT_EQ(out.size(), 1u) << k;
+    EXPECT_EQ(out[0].robot_id, "robot_0");
+    EXPECT_EQ(out[0].index, static_cast<size_t>(k));
+    EXPECT_TRUE(Poll(a, k + 0.5).empty()) << "one episode at a time per worker";
+    a.Heard("robot_0", "cs@h:1", false, k + 0.5);
+    a.Started("robot_0", out[0].episode_id, k + 0.5);
+    EXPECT_FALSE(a.Done());
+    EXPECT_TRUE(a.Finished(out[0].episode_id, true, k != 1, "", k + 0.9));
+    ids.push_back(out[0].episode_id);
+  }
+  EXPECT_EQ(ids[0], "run/home10_task");
+  EXPECT_EQ(ids[2], "run/home12_task");
+  EXPECT_TRUE(Poll(a, 3).empty());
+  EXPECT_TRUE(a.Done());
+  EXPECT_EQ(pool.attempts(1), 1u);
+  EXPECT_EQ(pool.successes(1), 0u);
+  EXPECT_EQ(pool.successes(2), 1u);
+  EXPECT_FALSE(a.Finished("run/home12_task", true, true, "", 4)) << "a record counts once";
+  EXPECT_EQ(pool.attempts(2), 1u);
+}
+
+TEST(Assigner, ALostWorkersEpisodeGoesToTheNextIdleWorkerUnderANewId) {
+  EpisodePool pool(Homes(2), {});
+  Assigner a(&pool, Sequential(), 1);
+  a.Heard("robot_0", "cs0", false, 0);
+  a.Heard("robot_1", "cs1", false, 0);
+  const auto first = Poll(a, 0);
+  ASSERT_EQ(first.size(), 2u);
+  a.Started("robot_0", first[0].episode_id, 1);
+  a.Started("robot_1", first[1].episode_id, 1);
+  // robot_1 finishes and keeps talking; robot_0 goes silent.
+  a.Heard("robot_1", "cs1", false, 4);
+  ASSERT_TRUE(a.Finished(first[1].episode_id, true, true, "", 4));
+  EXPECT_TRUE(Poll(a, 4).empty()) << "the pool is handed out; robot_0 is not lost yet";
+  a.Heard("robot_1", "cs1", false, 6);
+  std::vector<std::string> events;
+  const auto again = a.Poll(6, &events);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].robot_id, "robot_1");
+  EXPECT_EQ(again[0].index, first[0].index);
+  EXPECT_EQ(again[0].retry, 1u);
+  EXPECT_NE(again[0].episode_id, first[0].episode_id);
+  EXPECT_EQ(again[0].episode_id, first[0].episode_id + "_retry1");
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_NE(events[0].find("robot_0 is lost"), std::string::npos) << events[0];
+  EXPECT_FALSE(a.Done());
+  // The dead episode's incomplete record is not ours any more; the re-assigned one's is.
+  EXPECT_FALSE(a.Finished(first[0].episode_id, false, false, "superseded", 7));
+  EXPECT_TRUE(a.Finished(again[0].episode_id, true, false, "", 8));
+  EXPECT_TRUE(a.Done());
+  EXPECT_EQ(pool.attempts(first[0].index), 1u) << "the lost rollout is not counted";
+  EXPECT_EQ(a.counts().given_back, 1u);
+}
+
+TEST(Assigner, AWorkerThatRestartsLosesItsEpisodeAndGetsItBack) {
+  EpisodePool pool(Homes(1), {});
+  Assigner a(&pool, Sequential(), 1);
+  a.Heard("robot_0", "cs@h:100", false, 0);
+  const auto first = Poll(a, 0);
+  ASSERT_EQ(first.size(), 1u);
+  a.Started("robot_0", first[0].episode_id, 0.5);
+  a.Heard("robot_0", "cs@h:200", false, 2);  // a new process: its world was reset
+  std::vector<std::string> events;
+  const auto again = a.Poll(2, &events);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].robot_id, "robot_0");
+  EXPECT_EQ(again[0].retry, 1u);
+  ASSERT_FALSE(events.empty());
+  EXPECT_NE(events[0].find("another process"), std::string::npos) << events[0];
+}
+
+TEST(Assigner, AnAssignmentNotStartedInTimeIsSentAgainWithTheSameId) {
+  EpisodePool pool(Homes(1), {});
+  Assigner a(&pool, Sequential(), 1);
+  a.Heard("robot_0", "cs", false, 0);
+  const auto first = Poll(a, 0);
+  ASSERT_EQ(first.size(), 1u);
+  a.Heard("robot_0", "cs", false, 9);
+  EXPECT_TRUE(Poll(a, 9).empty());
+  a.Heard("robot_0", "cs", false, 11);
+  const auto again = Poll(a, 11);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_TRUE(again[0].resend);
+  EXPECT_EQ(again[0].episode_id, first[0].episode_id);
+  a.Started("robot_0", first[0].episode_id, 12);
+  a.Heard("robot_0", "cs", false, 25);
+  EXPECT_TRUE(Poll(a, 25).empty()) << "started: not sent again";
+  EXPECT_EQ(a.counts().resent, 1u);
+}
+
+TEST(Assigner, AnEpisodeGivenBackTooOftenIsDropped) {
+  EpisodePool pool(Homes(1), {});
+  auto o = Sequential();
+  o.max_retries = 1;
+  Assigner a(&pool, o, 1);
+  double t = 0;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    a.Heard("robot_0", "cs" + std::to_string(attempt), false, t);
+    const auto out = Poll(a, t);
+    ASSERT_EQ(out.size(), 1u) << attempt;
+    a.Started("robot_0", out[0].episode_id, t);
+    ASSERT_TRUE(a.Finished(out[0].episode_id, false, false, "no verdict", t + 1));
+    t += 2;
+  }
+  std::vector<std::string> events;
+  EXPECT_TRUE(a.Poll(t, &events).empty());
+  ASSERT_FALSE(events.empty());
+  EXPECT_NE(events.back().find("dropped after 2 attempts"), std::string::npos) << events.back();
+  EXPECT_EQ(a.counts().dropped, 1u);
+  EXPECT_TRUE(a.Done()) << "nothing more to hand out";
+}
+
+TEST(Assigner, DrawnEpisodesFavourFailuresAndStopAtTheBudget) {
+  EpisodePool pool(Homes(2), {Sampling::kDdaft, 0.1});
+  for (int k = 0; k < 5; ++k) pool.Record(0, true);  // home 10 always solved
+  pool.Record(1, false);                               // home 11 never
+  AssignerOptions o = Sequential();
+  o.sequential = false;
+  o.max_rollouts = 20;
+  Assigner a(&pool, o, 7);
+  a.Heard("robot_0", "cs", false, 0);
+  std::set<std::string> ids;
+  int hard = 0;
+  for (int k = 0; k < 20; ++k) {
+    const auto out = Poll(a, k);
+    ASSERT_EQ(out.size(), 1u) << k;
+    hard += out[0].index == 1;
+    EXPECT_TRUE(ids.insert(out[0].episode_id).second) << "ids are unique: " << out[0].episode_id;
+    a.Heard("robot_0", "cs", false, k + 0.5);
+    a.Started("robot_0", out[0].episode_id, k + 0.5);
+    a.Finished(out[0].episode_id, true, out[0].index == 0, "", k + 0.9);
+  }
+  EXPECT_GE(hard, 17) << "p(hard) = 1 / (1 + e^-10) with tau 0.1";
+  EXPECT_TRUE(Poll(a, 21).empty());
+  EXPECT_TRUE(a.Done());
+}
+
+}  // namespace
+}  // namespace mnemo::trainer
