@@ -354,9 +354,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
-  cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service")
+  cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service and no "
+                  "trainer (mnemo run then hands out the episodes itself)")
       ->capture_default_str();
-  cmd->add_flag("--learn", o->learn, "run the trainer: the planner uses likelihoods learned from this run's episodes");
+  cmd->add_flag("--learn", o->learn, "the planner uses the likelihoods the trainer learns from this run's episodes (without it: uniform)");
   cmd->add_option("--round-episodes", o->round_episodes, "with --learn: episodes per fitting round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
