@@ -47,7 +47,7 @@ mnemo_add_test(NAME core_test LABELS unit
   SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc core/ownership_test.cc
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
-  SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc
+  SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc dds/participant_test.cc
   LIBS mnemo::dds mnemo::service mnemo::idl)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300

@@ -8,11 +8,16 @@
 #include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/rtps/common/Locator.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPFinder.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
 
 
 #ifndef MNEMO_SOURCE_PROFILES
@@ -35,6 +40,107 @@ namespace {
 bool FileExists(const std::string& p) {
   struct stat st;
   return !p.empty() && stat(p.c_str(), &st) == 0;
+}
+
+}  // namespace
+
+// Fast DDS's id of this host, as its SHM transport stamps it into SHM locators (bytes 1-2 of the
+// address) and checks it on receipt: Fast DDS 2.9.1 src/cpp/utils/Host.hpp, which is not installed,
+// so it is recomputed here the same way (MD5 of the host's IPv4 addresses, folded to 16 bits).
+// Participants.UnicastGoesByUdp... checks it against a stock peer's SHM locators.
+uint16_t FastDdsHostId() {
+  eprosima::fastrtps::rtps::LocatorList_t ips;
+  eprosima::fastrtps::rtps::IPFinder::getIP4Address(&ips);
+  uint16_t id = 0;
+  if (ips.empty()) {
+    reinterpret_cast<uint8_t*>(&id)[0] = 127;
+    reinterpret_cast<uint8_t*>(&id)[1] = 1;
+    return id;
+  }
+  ::MD5 md5;
+  for (const auto& l : ips) md5.update(reinterpret_cast<const unsigned char*>(l.address), sizeof(l.address));
+  md5.finalize();
+  for (size_t i = 0; i < sizeof(md5.digest); i += 2) {
+    id ^= static_cast<uint16_t>((static_cast<uint16_t>(md5.digest[i]) << 8) | md5.digest[i + 1]);
+  }
+  return id;
+}
+
+namespace {
+
+bool HasShm(const DomainParticipantQos& qos) {
+  // Fast DDS 2.9's builtin transports are UDPv4 + SHM.
+  if (qos.transport().use_builtin_transports) return true;
+  for (const auto& t : qos.transport().user_transports) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void UnicastOverUdpOnly(DomainParticipantQos* qos) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  auto& builtin = qos->wire_protocol().builtin;
+  auto& user_unicast = qos->wire_protocol().default_unicast_locator_list;
+  if (!HasShm(*qos) || builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
+      !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty() ||
+      !user_unicast.empty()) {
+    return;  // not the case this mends, or the profile chose its own locators
+  }
+  if (const char* env = std::getenv("ROS_DISCOVERY_SERVER"); env && *env) return;  // a discovery client
+  // The UDP transport's interface whitelist, if any, else every interface (port 0: Fast DDS fills
+  // in its well-known port for the domain and participant id, as for its default locators).
+  std::vector<std::string> addresses;
+  for (const auto& t : qos->transport().user_transports) {
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      for (const auto& a : udp->interfaceWhiteList) addresses.push_back(a);
+    }
+  }
+  if (addresses.empty()) addresses.push_back("0.0.0.0");
+  for (const std::string& a : addresses) {
+    Locator_t l;
+    l.kind = LOCATOR_KIND_UDPv4;
+    IPLocator::setIPv4(l, a);
+    l.port = 0;
+    builtin.metatrafficUnicastLocatorList.push_back(l);
+    user_unicast.push_back(l);
+  }
+  // Discovery's multicast as Fast DDS has it by default: SHM (what reaches local peers: loopback
+  // has no multicast) and UDP 239.255.0.1.
+  Locator_t shm(LOCATOR_KIND_SHM, 0);
+  const uint16_t host = FastDdsHostId();
+  shm.address[0] = 'M';
+  shm.address[1] = static_cast<eprosima::fastrtps::rtps::octet>(host);
+  shm.address[2] = static_cast<eprosima::fastrtps::rtps::octet>(host >> 8);
+  builtin.metatrafficMulticastLocatorList.push_back(shm);
+  Locator_t udp_mc;
+  udp_mc.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(udp_mc, "239.255.0.1");
+  udp_mc.port = 0;
+  builtin.metatrafficMulticastLocatorList.push_back(udp_mc);
+}
+
+namespace {
+
+// Fast DDS logs only errors by default. MNEMO_FASTDDS_LOG=warning|info shows its transport and
+// discovery warnings (SHM port resets, dropped buffers), which is where a stuck link is diagnosed.
+void ApplyFastDdsLogLevelOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* env = std::getenv("MNEMO_FASTDDS_LOG");
+    if (!env || !*env) return;
+    using eprosima::fastdds::dds::Log;
+    const std::string v = env;
+    if (v == "info") {
+      Log::SetVerbosity(Log::Info);
+    } else if (v == "warning") {
+      Log::SetVerbosity(Log::Warning);
+    } else if (v == "error") {
+      Log::SetVerbosity(Log::Error);
+    }
+  });
 }
 
 // Fast DDS keeps loaded profiles process-wide; load each file once.
@@ -159,6 +265,7 @@ eprosima::fastdds::dds::Subscriber* Participant::SubscriberFor(const TopicSpec& 
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {
+  ApplyFastDdsLogLevelOnce();
   std::unique_ptr<Participant> p(new Participant(options));
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -172,6 +279,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     return nullptr;
   }
   qos.name(options.name);
+  UnicastOverUdpOnly(&qos);
   {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);

@@ -12,6 +12,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -68,6 +69,21 @@ struct ParticipantOptions {
   /// must outlive the Participant. Set at creation so that no discovery is missed.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
+
+/// Moves a participant's unicast traffic (discovery's and user data's) off Fast DDS's SHM
+/// transport onto UDP (the UDP transport's whitelisted interfaces, else all), keeping SHM for
+/// discovery's multicast and data-sharing for raw frames. Why: Fast DDS 2.9 keeps an SHM port's
+/// name across a SIGKILL; the restarted process resets the port and makes a new one, while peers
+/// whose watchdog did not see the dead listener (it was not waiting when killed) keep pushing into
+/// the old one: the restarted process then received no user data for good, or was matched only
+/// seconds later (README, "Restarts after SIGKILL"). A UDP port is the kernel's and is freed with
+/// the process. Leaves `qos` alone when it has no SHM transport, names its own locators or is a
+/// discovery client ($ROS_DISCOVERY_SERVER, or a non-simple discovery protocol).
+void UnicastOverUdpOnly(eprosima::fastdds::dds::DomainParticipantQos* qos);
+
+/// Fast DDS's 16-bit id of this host, which its SHM transport writes into SHM locators and
+/// checks on receipt (recomputed: Fast DDS 2.9 does not install its Host.hpp).
+uint16_t FastDdsHostId();
 
 /// "mnemo.host.<hostname>": the raw frames partition of this host.
 std::string LocalFramesPartition();

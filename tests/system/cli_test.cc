@@ -48,15 +48,35 @@ TEST(Cli, TopicsJsonIsTheContract) {
   }
 }
 
-TEST(Cli, ReadmeTopicTableListsEveryTopic) {
+std::string ReadmeText() {
   std::ifstream in(test::SourcePath("README.md"));
-  ASSERT_TRUE(in);
   std::stringstream buf;
   buf << in.rdbuf();
-  const std::string readme = buf.str();
+  return buf.str();
+}
+
+TEST(Cli, ReadmeTopicTableListsEveryTopic) {
+  const std::string readme = ReadmeText();
+  ASSERT_FALSE(readme.empty()) << "cannot read " << test::SourcePath("README.md");
   for (const auto& t : dds::topics::kAll) {
     EXPECT_NE(readme.find("`" + std::string(t.name) + "`"), std::string::npos) << t.name << " missing from README";
   }
+}
+
+// Each row the code prints for the topic table (type, QoS, who publishes and reads) is in the
+// README verbatim: the table cannot drift from topics.h and the QoS profiles.
+TEST(Cli, ReadmeTopicTableRowsAreTheContractsRows) {
+  const std::string readme = ReadmeText();
+  ASSERT_FALSE(readme.empty()) << "cannot read " << test::SourcePath("README.md");
+  auto p = RunMnemo({"topics", "--contract"});
+  ASSERT_EQ(p->Wait(30s).value_or(-1), 0);
+  size_t rows = 0;
+  for (const std::string& line : p->Lines()) {
+    if (line.rfind("| `", 0) != 0) continue;
+    ++rows;
+    EXPECT_NE(readme.find(line), std::string::npos) << "README's topic table lacks or differs from:\n" << line;
+  }
+  EXPECT_EQ(rows, dds::topics::kAll.size());
 }
 
 TEST(Cli, UnknownCommandExitsNonZero) {
@@ -627,30 +647,13 @@ void KillMidBatch(const std::string& service) {
   EXPECT_EQ(up->Wait(60s).value_or(-1), 0) << Joined(up->Lines());
 }
 
-// Skipped unless MNEMO_KNOWN_BUGS=1 (README, "A known bug: restarts after SIGKILL and the SHM
-// transport"): the restarted collector got 1 event in 64 s in 4 of 9 runs; a new CLI did not match
-// a restarted camera_source in 1 of 6. Without the SHM transport both recovered 6 of 6, but that
-// broke discovery by stock Fast DDS participants. A restarted memory stayed unmatched once too (a
-// fresh-clone CI run). An open bug, said in every run, not a flaky test.
-void SkipUnlessKnownBugsRun() {
-  if (!std::getenv("MNEMO_KNOWN_BUGS")) {
-    GTEST_SKIP() << "known bug: a service restarted after SIGKILL sometimes stays unmatched (stale SHM port); "
-                    "set MNEMO_KNOWN_BUGS=1 to run";
-  }
-}
-TEST(Kill, MemoryKilledMidBatchResumesFromDisk) {
-  SkipUnlessKnownBugsRun();  // passed 5 of 5 here, then stayed unmatched once in a fresh-clone CI run
-  if (!IsSkipped()) KillMidBatch("memory");
-}
+// These failed before the stack's unicast moved off Fast DDS's SHM transport (README, "Restarts
+// after SIGKILL"): a restarted collector got 1 event in 64 s in 4 of 9 runs, a restarted planner
+// or memory stayed unmatched in fresh-clone CI runs.
+TEST(Kill, MemoryKilledMidBatchResumesFromDisk) { KillMidBatch("memory"); }
 TEST(Kill, PlannerKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch("planner"); }
-TEST(Kill, CameraSourceKilledMidBatchIsRestartedAndTheBatchCompletes) {
-  SkipUnlessKnownBugsRun();
-  if (!IsSkipped()) KillMidBatch("camera_source");
-}
-TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) {
-  SkipUnlessKnownBugsRun();
-  if (!IsSkipped()) KillMidBatch("feedback");
-}
+TEST(Kill, CameraSourceKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch("camera_source"); }
+TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) { KillMidBatch("feedback"); }
 
 // The trainer hands out mnemo run's episodes. A rollout worker that hangs mid-episode (SIGSTOP:
 // its health stops, its process stays) loses its episode: after worker_lost_s the trainer gives

@@ -1,0 +1,117 @@
+// The stack's participants keep unicast off Fast DDS's SHM transport (UnicastOverUdpOnly) and
+// must still be found by, and find, a stock Fast DDS participant, whose discovery on this host
+// goes by SHM multicast (loopback has no multicast).
+#include "dds/participant.h"
+
+#include <condition_variable>
+#include <map>
+#include <mutex>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <gtest/gtest.h>
+
+#include "dds_test_support.h"
+
+namespace mnemo::dds {
+namespace {
+
+using namespace std::chrono_literals;
+using eprosima::fastdds::dds::DomainParticipant;
+using eprosima::fastdds::dds::DomainParticipantFactory;
+using eprosima::fastrtps::rtps::Locator_t;
+using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+
+// The locators each discovered participant announced, by participant name.
+struct Announced {
+  std::vector<Locator_t> meta_unicast, meta_multicast, user_unicast;
+};
+class Recorder : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(DomainParticipant*, ParticipantDiscoveryInfo&& info) override {
+    if (info.status != ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    Announced a;
+    for (const auto& l : info.info.metatraffic_locators.unicast) a.meta_unicast.push_back(l);
+    for (const auto& l : info.info.metatraffic_locators.multicast) a.meta_multicast.push_back(l);
+    for (const auto& l : info.info.default_locators.unicast) a.user_unicast.push_back(l);
+    std::lock_guard<std::mutex> lock(m_);
+    seen_[info.info.m_participantName.to_string()] = a;
+    cv_.notify_all();
+  }
+  bool WaitFor(const std::string& name, Announced* out) {
+    std::unique_lock<std::mutex> lock(m_);
+    if (!cv_.wait_for(lock, 20s, [&] { return seen_.count(name) > 0; })) return false;
+    *out = seen_[name];
+    return true;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::map<std::string, Announced> seen_;
+};
+
+size_t CountKind(const std::vector<Locator_t>& ls, int32_t kind) {
+  size_t n = 0;
+  for (const auto& l : ls) n += l.kind == kind;
+  return n;
+}
+
+TEST(Participants, UnicastGoesByUdpAndAStockFastDdsPeerAndTheStackFindEachOther) {
+  Recorder ours_saw, stock_saw;
+  ParticipantOptions o;
+  o.domain_id = test::TestDomain();
+  o.name = "mnemo/test/ours";
+  o.listener = &ours_saw;
+  std::string error;
+  auto ours = Participant::Create(o, &error);
+  ASSERT_TRUE(ours) << error;
+
+  auto* factory = DomainParticipantFactory::get_instance();
+  auto qos = factory->get_default_participant_qos();  // Fast DDS's defaults: UDPv4 + SHM
+  qos.name("stock");
+  DomainParticipant* stock = factory->create_participant(o.domain_id, qos, &stock_saw);
+  ASSERT_NE(stock, nullptr);
+
+  Announced a_ours, a_stock;
+  ASSERT_TRUE(stock_saw.WaitFor("mnemo/test/ours", &a_ours)) << "a stock participant did not discover ours";
+  ASSERT_TRUE(ours_saw.WaitFor("stock", &a_stock)) << "ours did not discover a stock participant";
+  factory->delete_participant(stock);
+
+  EXPECT_EQ(CountKind(a_ours.meta_unicast, LOCATOR_KIND_SHM), 0u);
+  EXPECT_EQ(CountKind(a_ours.user_unicast, LOCATOR_KIND_SHM), 0u);
+  EXPECT_GE(CountKind(a_ours.meta_unicast, LOCATOR_KIND_UDPv4), 1u);
+  EXPECT_GE(CountKind(a_ours.user_unicast, LOCATOR_KIND_UDPv4), 1u);
+  // The stock peer keeps SHM unicast; its SHM locators carry Fast DDS's host id (address bytes
+  // 1-2), which ours recomputes for its SHM multicast locator: a wrong one would make every SHM
+  // transport on the host ignore it. (Multicast locators are not announced: Fast DDS avoids
+  // builtin multicast once unicast is known.)
+  ASSERT_GE(CountKind(a_stock.meta_unicast, LOCATOR_KIND_SHM), 1u);
+  for (const auto& l : a_stock.meta_unicast) {
+    if (l.kind != LOCATOR_KIND_SHM) continue;
+    EXPECT_EQ(l.address[1], static_cast<uint8_t>(FastDdsHostId()));
+    EXPECT_EQ(l.address[2], static_cast<uint8_t>(FastDdsHostId() >> 8));
+  }
+}
+
+TEST(Participants, UnicastOverUdpOnlyLeavesAProfileWithoutShmOrWithItsOwnLocatorsAlone) {
+  eprosima::fastdds::dds::DomainParticipantQos udp_only;
+  udp_only.transport().use_builtin_transports = false;
+  udp_only.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  UnicastOverUdpOnly(&udp_only);
+  EXPECT_TRUE(udp_only.wire_protocol().builtin.metatrafficUnicastLocatorList.empty());
+  EXPECT_TRUE(udp_only.wire_protocol().default_unicast_locator_list.empty());
+
+  eprosima::fastdds::dds::DomainParticipantQos own;  // builtin transports (SHM among them)
+  Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  l.port = 7777;
+  own.wire_protocol().default_unicast_locator_list.push_back(l);
+  UnicastOverUdpOnly(&own);
+  EXPECT_TRUE(own.wire_protocol().builtin.metatrafficUnicastLocatorList.empty());
+  EXPECT_EQ(own.wire_protocol().default_unicast_locator_list.size(), 1u);
+}
+
+}  // namespace
+}  // namespace mnemo::dds
