@@ -279,7 +279,6 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     return nullptr;
   }
   qos.name(options.name);
-  UnicastOverUdpOnly(&qos);
   {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
@@ -316,6 +315,9 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     if (!SecurityProperties(p->options_.security_keystore, p->options_.security_identity, &props, error)) return nullptr;
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
   }
+  // Not with security on: there the DDS-Security handshake over UDP unicast left a secured
+  // `mnemo up` or `mnemo task` unmatched in 2 of 8 runs (README, "Restarts after SIGKILL").
+  if (p->options_.security_keystore.empty()) UnicastOverUdpOnly(&qos);
   std::string peers = options.initial_peers;
   if (const char* env = std::getenv("MNEMO_INITIAL_PEERS"); peers.empty() && env) peers = env;
   if (!peers.empty()) {

@@ -29,6 +29,10 @@
       <transport_descriptor>
         <transport_id>mnemo_shm</transport_id>
         <type>SHM</type>
+        <!-- Fast DDS's default 512 KB segment overflowed at start-up ("Buffer is being invalidated,
+             segment_size may be insufficient": a message dropped before its reader took it),
+             most with DDS-Security's larger discovery messages. -->
+        <segment_size>4194304</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>mnemo_udp_loopback</transport_id>

@@ -267,6 +267,9 @@ TEST(Split, TheSecuredSplitRunsATaskOverInitialPeersAndAnOffboardStrangerGetsNot
   };
   auto monitor = hz(true);
   auto stranger = hz(false);
+  // The episode is short: start it once the monitor's secured reader matched the camera's writer
+  // (its handshake may take seconds under load), so "no samples" means refused, not late.
+  ASSERT_TRUE(monitor->WaitForLine("\"writers\":1", 90s)) << Joined(*monitor);
   const int64_t before = link.Bytes();
   auto t = InNamespace(link.offboard_ns, link.offboard_shm, "offboard",
                        {"mnemo", "--security", keystore, "task", "Move the toilet paper to the counter top.", "--home", "0",

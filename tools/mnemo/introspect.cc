@@ -419,6 +419,7 @@ int Hz(const HzOptions& o) {
     }
     nlohmann::json j = Stats(w, o.period);
     j["topic"] = spec->name;
+    j["writers"] = reader->matched();  // so a script can tell "no samples" from "no writer yet"
     if (o.json) {
       std::cout << j.dump() << std::endl;
     } else if (w.samples == 0) {

@@ -272,6 +272,11 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   auto& p = *s->participant_;
   Stack* self = s.get();
   const std::string robot = options.robot_id;
+  // How long the CLI waits for the services to match it. DDS-Security authenticates each pair of
+  // participants first (a handshake Fast DDS re-sends at doubling intervals from 0.5 s); on this
+  // 2-core machine, with other secured stacks starting alongside, that passed 20 s (1 run in 8).
+  const auto match_wait = p.options().security_keystore.empty() ? std::chrono::seconds(20) : std::chrono::seconds(60);
+  const std::string match_wait_str = std::to_string(match_wait.count()) + " s";
   // Every callback keeps only this robot's samples of the current episode, or of one the trainer
   // already handed out that the CLI will follow next.
   auto find = [self, robot](const auto& m) { return self->Find(m.robot_id(), m.episode_id()); };
@@ -396,10 +401,10 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   // Commands go out only once their readers matched: a sample written before that is lost.
   const size_t feedback = options.feedback_db.empty() ? 0 : 1;
   const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback
-  if ((s->assignments_ && !s->assignments_->WaitForMatched(1 + feedback, 20s)) ||
-      (s->actions_ && !s->actions_->WaitForMatched(2 + feedback, 20s)) ||  // camera_source, memory (and feedback)
-      (s->tasks_ && !s->tasks_->WaitForMatched(task_readers, 20s))) {
-    *error = "the services did not match the CLI's writers within 20 s";
+  if ((s->assignments_ && !s->assignments_->WaitForMatched(1 + feedback, match_wait)) ||
+      (s->actions_ && !s->actions_->WaitForMatched(2 + feedback, match_wait)) ||  // camera_source, memory (and feedback)
+      (s->tasks_ && !s->tasks_->WaitForMatched(task_readers, match_wait))) {
+    *error = "the services did not match the CLI's writers within " + match_wait_str;
     return nullptr;
   }
   // ...and the CLI hears everything an episode says from its first sample on.
@@ -413,8 +418,8 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     readers.push_back({"task status", s->status_.get()});
   }
   for (const auto& [what, r] : readers) {
-    if (!r->WaitForMatched(1, 20s)) {
-      *error = std::string("the CLI's ") + what + " reader matched no service within 20 s";
+    if (!r->WaitForMatched(1, match_wait)) {
+      *error = std::string("the CLI's ") + what + " reader matched no service within " + match_wait_str;
       return nullptr;
     }
   }
@@ -422,7 +427,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     // The episodes start as soon as the trainer hands them out, so everything the CLI reports
     // must reach it from then on: its readers matched (above) and, for the one writer that says
     // so, the writer's side too (a volatile record written before it knew the CLI is not sent).
-    if (!s->WaitUntil(20s, [&] {
+    if (!s->WaitUntil(match_wait, [&] {
           auto it = s->health_.find("feedback");
           if (it == s->health_.end()) return false;
           for (const auto& c : it->second.counters()) {
@@ -430,17 +435,17 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
           }
           return false;
         })) {
-      *error = "the feedback service's record writer did not match the CLI within 20 s";
+      *error = "the feedback service's record writer did not match the CLI within " + match_wait_str;
       return nullptr;
     }
     if (!s->StartService("trainer", s->TrainerArgs(), error)) return nullptr;
-    if (!s->assignment_reader_->WaitForMatched(1, 20s)) {
-      *error = "the trainer's assignment writer did not match the CLI within 20 s";
+    if (!s->assignment_reader_->WaitForMatched(1, match_wait)) {
+      *error = "the trainer's assignment writer did not match the CLI within " + match_wait_str;
       return nullptr;
     }
   }
-  if (!s->health_reader_->WaitForMatched(s->services_.size(), 20s)) {
-    *error = "not every service's health writer matched within 20 s";
+  if (!s->health_reader_->WaitForMatched(s->services_.size(), match_wait)) {
+    *error = "not every service's health writer matched within " + match_wait_str;
     return nullptr;
   }
   // From here on, it is the supervisor's to start a service that died: started from its thread,
