@@ -89,17 +89,12 @@
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
-    <!-- The stack's frame readers are best effort (the writer stays reliable, so that reliable
-         readers of other tools and vendors still match): Fast DDS 2.9's reliable data-sharing
-         delivered frames to a memory restarted after SIGKILL one write late, for good (Kill.Memory...:
-         3 of 4 runs stalled; with this reader none of 3). The simulated camera waits for the memory's
-         ack of each frame, so the stack drops none. -->
     <data_reader profile_name="mnemo.frames.reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>

@@ -94,7 +94,7 @@ TEST(Endpoints, FullSizeFrameArrivesIntact) {
   auto writer = Writer<msg::FramePubSubType>::Create(*pub, topics::kFrames, &error);
   ASSERT_TRUE(writer) << error;
   ASSERT_TRUE(writer->WaitForMatched(1, 10s));
-  ASSERT_TRUE(reader->WaitForMatched(1, 10s));  // best effort: a sample before the reader's match is gone
+  ASSERT_TRUE(reader->WaitForMatched(1, 10s));  // volatile: a sample written before the reader matched is not sent
 
   msg::Frame f;
   f.robot_id("r1");
