@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 #include <typeinfo>
@@ -48,7 +49,8 @@ bool FileExists(const std::string& p) {
 // address) and checks it on receipt: Fast DDS 2.9.1 src/cpp/utils/Host.hpp, which is not installed,
 // so it is recomputed here the same way (MD5 of the host's IPv4 addresses, folded to 16 bits).
 // Participants.UnicastGoesByUdp... checks it against a stock peer's SHM locators.
-uint16_t FastDdsHostId() {
+namespace {
+uint16_t ComputeFastDdsHostId() {
   eprosima::fastrtps::rtps::LocatorList_t ips;
   eprosima::fastrtps::rtps::IPFinder::getIP4Address(&ips);
   uint16_t id = 0;
@@ -63,6 +65,14 @@ uint16_t FastDdsHostId() {
   for (size_t i = 0; i < sizeof(md5.digest); i += 2) {
     id ^= static_cast<uint16_t>((static_cast<uint16_t>(md5.digest[i]) << 8) | md5.digest[i + 1]);
   }
+  return id;
+}
+}  // namespace
+
+// Computed once per process, as Fast DDS does (SystemInfo keeps the first value even when the
+// interfaces change later).
+uint16_t FastDdsHostId() {
+  static const uint16_t id = ComputeFastDdsHostId();
   return id;
 }
 
@@ -139,6 +149,10 @@ void ApplyFastDdsLogLevelOnce() {
       Log::SetVerbosity(Log::Warning);
     } else if (v == "error") {
       Log::SetVerbosity(Log::Error);
+    } else {
+      // Before any logger exists (participants come first): stderr, once per process.
+      std::fprintf(stderr, "mnemo: MNEMO_FASTDDS_LOG='%s' is not info, warning or error; Fast DDS's log stays off\n",
+                   v.c_str());
     }
   });
 }

@@ -232,6 +232,7 @@ bool CameraSourceNode::Init(std::string* error) {
             std::lock_guard<std::mutex> lock(ack_mutex_);
             ack_episode_ = m.episode_id();
             ack_frame_ = m.frame_seq();
+            ++acks_heard_;
           }
           ack_cv_.notify_all();
         },
@@ -246,6 +247,7 @@ bool CameraSourceNode::WaitForMemory(uint64_t frame_seq, bool any_frame) {
   if (!memory_acks_ || memory_acks_->matched() == 0) return true;  // no memory serves this robot
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(config_.sim().memory_ack_timeout_s() * 1000));
   std::unique_lock<std::mutex> lock(ack_mutex_);
+  const uint64_t acks_before = acks_heard_;
   const bool ok = ack_cv_.wait_for(lock, timeout, [&] {
     return ShutdownRequested() || assignments_waiting_ > 0 ||
            (ack_episode_ == episode_id_ && (any_frame || ack_frame_ >= frame_seq));
@@ -258,8 +260,36 @@ bool CameraSourceNode::WaitForMemory(uint64_t frame_seq, bool any_frame) {
     rt_.counters().Add("memory_ack_timeouts");
     ack_log_.Warn(rt_.log(), "memory did not consume frame " + std::to_string(frame_seq) + " of " + episode_id_ +
                                  " within " + std::to_string(config_.sim().memory_ack_timeout_s()) + " s; going on");
+    silent_waits_ = acks_heard_ == acks_before ? silent_waits_ + 1 : 0;
+  } else {
+    silent_waits_ = 0;
+  }
+  if (silent_waits_ >= 2 && frames_ && frames_->matched() > 0) {
+    silent_waits_ = 0;
+    lock.unlock();
+    ResetFramesWriter("the memory was silent through two waits of " + std::to_string(config_.sim().memory_ack_timeout_s()) + " s");
   }
   return ok;
+}
+
+bool CameraSourceNode::ResetFramesWriter(const std::string& why) {
+  // Fast DDS 2.9.1's data-sharing writer can stop delivering for good after a reader's process
+  // was SIGKILLed: writes fail (no free payload in its pool) or reach nobody (README, "Restarts
+  // after SIGKILL"). A new writer is a new pool, and the readers match it as a new endpoint.
+  const size_t readers = frames_ ? frames_->matched() : 0;
+  rt_.counters().Add("frame_writer_resets");
+  rt_.log().warn("re-creating the frames writer ({} reader(s) matched): {}", readers, why);
+  frames_.reset();
+  std::string error;
+  frames_ = dds::Writer<msg::FramePubSubType>::Create(rt_.participant(), dds::topics::kFrames, &error);
+  if (!frames_) {
+    rt_.counters().Add("frame_writer_failures");
+    rt_.log().error("re-creating the frames writer: {}", error);
+    return false;
+  }
+  // The readers had the old writer; a frame written before they match the new one is lost.
+  if (readers > 0) frames_->WaitForMatched(readers, std::chrono::seconds(5));
+  return true;
 }
 
 void CameraSourceNode::Push(Input in) {
@@ -331,7 +361,12 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
       md.mask_value(det.mask_value);
       m.detections().push_back(md);
     }
-    if (!frames_->Write(m)) rt_.counters().Add("frames_not_written");
+    if (!frames_->Write(m)) {
+      rt_.counters().Add("frames_not_written");
+      if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !frames_->Write(m)) {
+        rt_.counters().Add("frames_not_written_after_reset");
+      }
+    }
   }
   if (compressed_) {
     msg::CompressedFrame c;

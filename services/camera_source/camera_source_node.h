@@ -59,6 +59,9 @@ class CameraSourceNode {
   /// has consumed `frame_seq` (or, with `any_frame`, only has the episode). True at once when no
   /// memory is matched; false, counted and logged after memory_ack_timeout_s.
   bool WaitForMemory(uint64_t frame_seq, bool any_frame);
+  /// Replaces the frames writer (counted as frame_writer_resets, logged with `why`) and waits up
+  /// to 5 s for the readers the old one had. False when the new writer could not be made.
+  bool ResetFramesWriter(const std::string& why);
   void PublishRobotState();
   void PublishGroundTruth();
   int RunReplay();
@@ -70,7 +73,7 @@ class CameraSourceNode {
   std::string episode_id_ = "episode_0";
   std::string task_id_;
 
-  std::unique_ptr<dds::Writer<msg::FramePubSubType>> frames_;
+  std::unique_ptr<dds::Writer<msg::FramePubSubType>> frames_;  // worker thread; re-created by ResetFramesWriter
   std::unique_ptr<dds::Writer<msg::CompressedFramePubSubType>> compressed_;
   std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_state_;
   std::unique_ptr<dds::Writer<msg::StaticMapPubSubType>> static_map_;
@@ -94,6 +97,8 @@ class CameraSourceNode {
   int assignments_waiting_ = 0;  // received, not yet handled (ack_mutex_)
   std::string ack_episode_;  // the memory's, for this robot
   uint64_t ack_frame_ = 0;
+  uint64_t acks_heard_ = 0;  // memory states for this robot, ever (ack_mutex_)
+  int silent_waits_ = 0;     // consecutive memory waits that timed out with no state heard (worker thread)
   RateLimitedLog ack_log_;
   Ownership ack_owners_;  // touched only by memory_acks_' callback
   std::atomic<const dds::ReaderBase*> ack_reader_{nullptr};

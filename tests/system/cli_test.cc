@@ -649,18 +649,10 @@ void KillMidBatch(const std::string& service) {
 
 // These failed before the stack's unicast moved off Fast DDS's SHM transport (README, "Restarts
 // after SIGKILL"): a restarted collector got 1 event in 64 s in 4 of 9 runs, a restarted planner
-// stayed unmatched in a fresh-clone CI run.
-// The memory case still fails 3 runs in 4: Fast DDS 2.9's reliable data-sharing hands each raw
-// frame to the restarted memory one write late (with a best-effort frame reader it passed 3 of 3,
-// but then the transport benchmark lost frames). A known bug, said in every run, skipped unless
-// MNEMO_KNOWN_BUGS=1.
-TEST(Kill, MemoryKilledMidBatchResumesFromDisk) {
-  if (!std::getenv("MNEMO_KNOWN_BUGS")) {
-    GTEST_SKIP() << "known bug: reliable data-sharing delivers raw frames to a restarted memory one write late "
-                    "(README, \"Restarts after SIGKILL\"); set MNEMO_KNOWN_BUGS=1 to run";
-  }
-  KillMidBatch("memory");
-}
+// stayed unmatched in a fresh-clone CI run. The memory case then still failed about 1 run in 3
+// under load: the camera's data-sharing frames writer stopped delivering after the memory's
+// SIGKILL (writes failed, frames reached nobody) until camera_source learnt to re-create it.
+TEST(Kill, MemoryKilledMidBatchResumesFromDisk) { KillMidBatch("memory"); }
 TEST(Kill, PlannerKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch("planner"); }
 TEST(Kill, CameraSourceKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch("camera_source"); }
 TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) { KillMidBatch("feedback"); }
@@ -718,8 +710,14 @@ TEST(Trainer, AWorkerThatHangsMidEpisodeLosesItToARetryAndTheBatchCompletes) {
     EXPECT_EQ(rows[e["episode"]].first, 1) << all;
   }
   ASSERT_TRUE(rows.count(given_up)) << "the episode given up was lost:\n" << all;
-  EXPECT_EQ(rows[given_up].first, 0) << all;
-  EXPECT_NE(rows[given_up].second.find("before its verdict"), std::string::npos) << all;
+  // Stored once either way: incomplete when the retry began first; complete when the worker, heard
+  // again, finished it before the retry was handed out (under load). Neither the trainer nor
+  // mnemo run counts it then: the retry is the rollout.
+  if (rows[given_up].first == 0) {
+    EXPECT_NE(rows[given_up].second.find("before its verdict"), std::string::npos) << all;
+  } else {
+    EXPECT_NE(Joined(run->Lines()).find("its verdict does not count"), std::string::npos) << Joined(run->Lines());
+  }
 }
 
 // The launch descriptions shipped in deploy/launch load, and say which process runs where.

@@ -215,5 +215,69 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   EXPECT_EQ(memory->Stop(), 0);
 }
 
+
+// A memory that is matched but never answers (a peer with a memory-state writer and a frame
+// reader): after two silent waits in a row the camera re-creates its frames writer, the path
+// that heals Fast DDS 2.9.1's data-sharing writer after a reader's SIGKILL (README, "Restarts
+// after SIGKILL"). The reset is counted, and frames written afterwards still reach the reader.
+TEST(Faults, ACameraWhoseMemoryStaysSilentReCreatesItsFramesWriterAndFramesStillArrive) {
+  const std::string domain = std::to_string(test::TestDomain());
+  auto camera = test::StartReady({"camera_source", "--domain", domain, "--set", "sim.detector=gt", "--set",
+                                  "sim.memory_ack_timeout_s=0.3", "--set", "service.health_period_s=0.2"});
+  ASSERT_TRUE(camera);
+  auto p = test::TestParticipant("mnemo/silent_memory");
+  ASSERT_TRUE(p);
+  std::string error;
+  using namespace dds::topics;
+  Inbox<msg::Health> health;
+  Inbox<uint64_t> frame_seqs;
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(*p, kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto frame_reader = dds::Reader<msg::FramePubSubType>::Create(*p, kFrames, [&](const msg::Frame& f) { frame_seqs.Push(f.seq()); }, &error);
+  auto memory_states = dds::Writer<msg::MemoryStatePubSubType>::Create(*p, kMemoryState, &error);  // never written
+  auto assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*p, kAssignments, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, kActions, &error);
+  ASSERT_TRUE(health_reader && frame_reader && memory_states && assignments && actions) << error;
+  ASSERT_TRUE(memory_states->WaitForMatched(1, 20s) && frame_reader->WaitForMatched(1, 20s) &&
+              assignments->WaitForMatched(1, 20s) && actions->WaitForMatched(1, 20s));
+
+  const uint64_t seed = 0;
+  const world::Home home = world::GenerateHome(seed);
+  world::Rng rng(seed * 31 + 7);
+  world::Task wt;
+  ASSERT_TRUE(world::GenerateTask(home, world::TaskKind::kRearrange, rng, &wt));
+  msg::EpisodeAssignment asg;
+  asg.robot_id("robot_0");
+  asg.assignment_id("silent");
+  asg.episode_id("silent");
+  asg.home_seed(seed);
+  asg.task(dds::TaskToMsg(wt, "robot_0", "silent"));
+  ASSERT_TRUE(assignments->Write(asg));
+  auto navigate = [&](int step, const world::Furniture& to) {
+    msg::Action a;
+    a.robot_id("robot_0");
+    a.episode_id("silent");
+    a.action_id("silent/" + std::to_string(step));
+    msg::SkillCall c;
+    c.skill(msg::SKILL_NAVIGATE);
+    c.args().push_back(to.id);
+    c.has_target_position(true);
+    c.target_position(dds::ToMsg(Eigen::Vector3d(to.box.center())));
+    a.calls().push_back(c);
+    return actions->Write(a);
+  };
+  ASSERT_GE(home.furniture.size(), 2u);
+  ASSERT_TRUE(navigate(0, home.furniture[0]));
+  auto reset = health.WaitFor(
+      [](const msg::Health& h) { return h.service() == "camera_source" && Counter(h, "frame_writer_resets") >= 1; }, 60s);
+  ASSERT_TRUE(reset) << "the camera never re-created its frames writer";
+  EXPECT_EQ(Counter(*reset, "frame_writer_failures"), 0);
+  const auto newest = frame_seqs.WaitFor([](uint64_t) { return true; }, 20s);
+  ASSERT_TRUE(newest) << "no frame at all";
+  const uint64_t seen = *newest;
+  ASSERT_TRUE(navigate(1, home.furniture[1]));
+  EXPECT_TRUE(frame_seqs.WaitFor([&](uint64_t s) { return s > seen; }, 60s)) << "no frame after the writer was re-created";
+  EXPECT_EQ(camera->Stop(), 0);
+}
+
 }  // namespace
 }  // namespace mnemo

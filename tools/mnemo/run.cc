@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <numeric>
+#include <regex>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -91,12 +92,18 @@ bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::ve
   return true;
 }
 
+/// The episode a trainer's re-assignment repeats: "run/home3_task_retry2" -> "run/home3_task"
+/// (services/trainer/assigner.cc names them); any other id is its own.
+std::string RetryBase(const std::string& episode_id) {
+  static const std::regex retry(R"(^(.*)_retry[0-9]+$)");
+  std::smatch m;
+  return std::regex_match(episode_id, m, retry) ? m[1].str() : episode_id;
+}
+
 int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
   std::vector<ReportEpisode> report;
-  std::vector<double> success, complete;
-  double steps_sum = 0, cycles = 0;
-  uint64_t rearr = 0, extra = 0;
+  std::vector<msg::TaskFeedback> verdicts;  // parallel to episodes: the ones that count
   // The homes that have a task: the trainer hands out exactly these, in order.
   std::vector<std::pair<uint64_t, world::Task>> homes;
   for (uint64_t seed = first; seed <= last; ++seed) {
@@ -120,6 +127,22 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
         return 1;
       }
       r = std::move(*next);
+      // A retry means the trainer gave the earlier attempts up (their worker was lost). One that
+      // still reached its verdict (the worker came back and finished it before the retry was
+      // handed out) is no rollout to the trainer: it does not count here either.
+      const std::string base = RetryBase(r.episode_id);
+      for (size_t i = 0; base != r.episode_id && i < episodes.size(); ++i) {
+        const std::string counted = episodes[i]["episode"].get<std::string>();
+        if (RetryBase(counted) != base) continue;
+        std::fprintf(stderr, "  the trainer gave %s up (its worker was lost) and handed it out again as %s; its verdict "
+                     "does not count\n", counted.c_str(), r.episode_id.c_str());
+        episodes.erase(episodes.begin() + static_cast<std::ptrdiff_t>(i));
+        report.erase(report.begin() + static_cast<std::ptrdiff_t>(i));
+        verdicts.erase(verdicts.begin() + static_cast<std::ptrdiff_t>(i));
+        ++reassigned;
+        --k;
+        break;
+      }
       if (!r.superseded_by.empty()) {
         std::fprintf(stderr, "  the trainer gave %s up before its verdict and handed it out again as %s\n",
                      r.episode_id.c_str(), r.superseded_by.c_str());
@@ -150,12 +173,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
       return 1;
     }
     const auto& fb = r.outcome;
-    success.push_back(fb.success() ? 1.0 : 0.0);
-    complete.push_back(fb.percent_complete());
-    steps_sum += fb.sim_steps();
-    cycles += fb.planning_cycles();
-    rearr += fb.rearrangements();
-    extra += fb.extraneous_actions();
+    verdicts.push_back(fb);
     std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s; policy version %u)\n",
                  fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
                  r.planner_belief.c_str(), r.policy_version);
@@ -180,10 +198,22 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"memory", mem}, {"seconds", r.seconds}});
     report.push_back({episodes.back(), seed, r.path, r.final_memory, r.final_truth});
     // Progress: a bar and the running success rate.
-    const size_t done = success.size(), width = 30, filled = done * width / total;
-    const double rate = std::accumulate(success.begin(), success.end(), 0.0) / done;
+    const size_t done = verdicts.size(), width = 30, filled = done * width / total;
+    const double rate =
+        std::accumulate(verdicts.begin(), verdicts.end(), 0.0, [](double a, const auto& v) { return a + v.success(); }) / done;
     std::fprintf(stderr, "  [%s%s] %zu/%llu episodes, success so far %.0f%%\n", std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), done, static_cast<unsigned long long>(total), 100 * rate);
+  }
+  std::vector<double> success, complete;
+  double steps_sum = 0, cycles = 0;
+  uint64_t rearr = 0, extra = 0;
+  for (const auto& fb : verdicts) {
+    success.push_back(fb.success() ? 1.0 : 0.0);
+    complete.push_back(fb.percent_complete());
+    steps_sum += fb.sim_steps();
+    cycles += fb.planning_cycles();
+    rearr += fb.rearrangements();
+    extra += fb.extraneous_actions();
   }
   const double n = static_cast<double>(success.size());
   // A user's --config or --set may have chosen other backends: say so rather than the defaults.
