@@ -78,6 +78,13 @@ uint16_t FastDdsHostId() {
 
 namespace {
 
+bool HasSecurity(const DomainParticipantQos& qos) {
+  for (const auto& p : qos.properties().properties()) {
+    if (p.name() == "dds.sec.auth.plugin") return true;
+  }
+  return false;
+}
+
 bool HasShm(const DomainParticipantQos& qos) {
   // Fast DDS 2.9's builtin transports are UDPv4 + SHM.
   if (qos.transport().use_builtin_transports) return true;
@@ -96,7 +103,7 @@ void UnicastOverUdpOnly(DomainParticipantQos* qos) {
   auto& user_unicast = qos->wire_protocol().default_unicast_locator_list;
   if (!HasShm(*qos) || builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
       !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty() ||
-      !user_unicast.empty()) {
+      !user_unicast.empty() || HasSecurity(*qos)) {
     return;  // not the case this mends, or the profile chose its own locators
   }
   if (const char* env = std::getenv("ROS_DISCOVERY_SERVER"); env && *env) return;  // a discovery client
@@ -329,9 +336,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     if (!SecurityProperties(p->options_.security_keystore, p->options_.security_identity, &props, error)) return nullptr;
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
   }
-  // Not with security on: there the DDS-Security handshake over UDP unicast left a secured
-  // `mnemo up` or `mnemo task` unmatched in 2 of 8 runs (README, "Restarts after SIGKILL").
-  if (p->options_.security_keystore.empty()) UnicastOverUdpOnly(&qos);
+  UnicastOverUdpOnly(&qos);  // after the security properties: a secured participant is left alone
   std::string peers = options.initial_peers;
   if (const char* env = std::getenv("MNEMO_INITIAL_PEERS"); peers.empty() && env) peers = env;
   if (!peers.empty()) {

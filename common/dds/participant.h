@@ -77,8 +77,10 @@ struct ParticipantOptions {
 /// whose watchdog did not see the dead listener (it was not waiting when killed) keep pushing into
 /// the old one: the restarted process then received no user data for good, or was matched only
 /// seconds later (README, "Restarts after SIGKILL"). A UDP port is the kernel's and is freed with
-/// the process. Leaves `qos` alone when it has no SHM transport, names its own locators or is a
-/// discovery client ($ROS_DISCOVERY_SERVER, or a non-simple discovery protocol).
+/// the process. Leaves `qos` alone when it has no SHM transport, names its own locators, is a
+/// discovery client ($ROS_DISCOVERY_SERVER, or a non-simple discovery protocol), or has
+/// DDS-Security on (a dds.sec.auth.plugin property): the secured handshake over UDP unicast left a
+/// secured stack unmatched in 2 of 8 runs, so secured participants keep SHM unicast.
 void UnicastOverUdpOnly(eprosima::fastdds::dds::DomainParticipantQos* qos);
 
 /// Fast DDS's 16-bit id of this host, which its SHM transport writes into SHM locators and

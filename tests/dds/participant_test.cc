@@ -113,5 +113,17 @@ TEST(Participants, UnicastOverUdpOnlyLeavesAProfileWithoutShmOrWithItsOwnLocator
   EXPECT_EQ(own.wire_protocol().default_unicast_locator_list.size(), 1u);
 }
 
+// A secured participant keeps SHM unicast (README, "Restarts after SIGKILL"), whoever calls this.
+TEST(Participants, UnicastOverUdpOnlyLeavesASecuredParticipantAlone) {
+  eprosima::fastdds::dds::DomainParticipantQos plain, secured;  // builtin transports (SHM among them)
+  secured.properties().properties().emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  UnicastOverUdpOnly(&plain);
+  UnicastOverUdpOnly(&secured);
+  EXPECT_FALSE(plain.wire_protocol().builtin.metatrafficUnicastLocatorList.empty()) << "the plain one is the control";
+  EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficUnicastLocatorList.empty());
+  EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficMulticastLocatorList.empty());
+  EXPECT_TRUE(secured.wire_protocol().default_unicast_locator_list.empty());
+}
+
 }  // namespace
 }  // namespace mnemo::dds
