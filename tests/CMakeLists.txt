@@ -106,19 +106,17 @@ mnemo_add_test(NAME model_backends_test LABELS system TIMEOUT 300
   SOURCES system/model_backends_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(model_backends_test mnemo camera_source memory planner fake_llm_server)
-# Alone (SERIAL): the secured split failed once in a full parallel `ctest -j2` (its planner never
-# authenticated with the robot's memory: no memory state for 120 s) and passed 7 of 7 runs alone,
-# with two CPU hogs beside it too. A DDS-Security handshake that Fast DDS 2.9 does not recover;
-# see the README's security section.
+# Alone (SERIAL): two network namespaces and their veth pair, and the stacks in them, are heavy
+# neighbours. (Its one failure in a full parallel run, a planner that never authenticated with the
+# robot's memory, was most likely Fast DDS 2.9.1's SecurityManager race; dds::OneMetatrafficChannel.)
 mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300 SERIAL
   SOURCES system/netns_test.cc
   LIBS nlohmann_json::nlohmann_json)
 add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
-# DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders. Alone
-# (SERIAL): in 2 of about 6 full parallel `ctest -j2` runs the monitor never authenticated with the
-# new `mnemo task` participant within 60 s (never alone); the same stuck handshake as the secured
-# split's, an open bug (README, security section).
-mnemo_add_test(NAME security_test LABELS system TIMEOUT 300 SERIAL
+# DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders. It runs
+# beside other tests: its stuck handshakes (about 1 run in 10 under load, alone or not) were Fast
+# DDS 2.9.1's SecurityManager race, which dds::OneMetatrafficChannel avoids (0 in 44 under load).
+mnemo_add_test(NAME security_test LABELS system TIMEOUT 300
   SOURCES system/security_test.cc
   LIBS mnemo::dds mnemo::idl nlohmann_json::nlohmann_json)
 add_dependencies(security_test mnemo camera_source memory planner)

@@ -139,6 +139,32 @@ void UnicastOverUdpOnly(DomainParticipantQos* qos) {
   builtin.metatrafficMulticastLocatorList.push_back(udp_mc);
 }
 
+bool OneMetatrafficChannel(DomainParticipantQos* qos) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  auto& builtin = qos->wire_protocol().builtin;
+  if (!HasSecurity(*qos) || builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
+      !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty()) {
+    return false;  // not secured, a discovery client, or the profile chose its own locators
+  }
+  if (const char* env = std::getenv("ROS_DISCOVERY_SERVER"); env && *env) return false;
+  // One UDP unicast locator and no multicast: the UDP transport then reads all of this
+  // participant's discovery and handshake traffic on one socket, in one thread. Its whitelist (the
+  // local profile's loopback) decides the address; port 0: Fast DDS fills in its well-known port.
+  std::string address = "0.0.0.0";
+  for (const auto& t : qos->transport().user_transports) {
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      if (udp->interfaceWhiteList.size() == 1) address = udp->interfaceWhiteList.front();
+    }
+  }
+  Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(l, address);
+  l.port = 0;
+  builtin.metatrafficUnicastLocatorList.push_back(l);
+  return true;
+}
+
 namespace {
 
 // Fast DDS logs only errors by default. MNEMO_FASTDDS_LOG=warning|info shows its transport and
@@ -337,8 +363,21 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
   }
   UnicastOverUdpOnly(&qos);  // after the security properties: a secured participant is left alone
+  const bool one_channel = OneMetatrafficChannel(&qos);
   std::string peers = options.initial_peers;
   if (const char* env = std::getenv("MNEMO_INITIAL_PEERS"); peers.empty() && env) peers = env;
+  // Without multicast, a secured participant finds its peers by unicast: those it was given, else
+  // this host's, on loopback at the discovery ports of the domain's first kLocalSecuredPeers
+  // participants (explicit ports: the UDP transport's own expansion covers only 4 by default).
+  if (one_channel && peers.empty() && qos.wire_protocol().builtin.initialPeersList.empty()) {
+    for (uint32_t id = 0; id < kLocalSecuredPeers; ++id) {
+      eprosima::fastrtps::rtps::Locator_t l;
+      l.kind = LOCATOR_KIND_UDPv4;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(l, "127.0.0.1");
+      l.port = qos.wire_protocol().port.getUnicastPort(static_cast<uint32_t>(options.domain_id), id);
+      qos.wire_protocol().builtin.initialPeersList.push_back(l);
+    }
+  }
   if (!peers.empty()) {
     std::vector<std::pair<std::string, uint16_t>> list;
     if (!ParseInitialPeers(peers, &list, error)) return nullptr;

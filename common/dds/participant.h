@@ -79,13 +79,32 @@ struct ParticipantOptions {
 /// seconds later (README, "Restarts after SIGKILL"). A UDP port is the kernel's and is freed with
 /// the process. Leaves `qos` alone when it has no SHM transport, names its own locators, is a
 /// discovery client ($ROS_DISCOVERY_SERVER, or a non-simple discovery protocol), or has
-/// DDS-Security on (a dds.sec.auth.plugin property): the secured handshake over UDP unicast left a
-/// secured stack unmatched in 2 of 8 runs, so secured participants keep SHM unicast.
+/// DDS-Security on (a dds.sec.auth.plugin property): OneMetatrafficChannel is for those, and their
+/// user data keeps SHM unicast. (A secured stack with this change was left unmatched in 2 of 8
+/// runs; that was read as UDP's fault, but it was most likely the race OneMetatrafficChannel
+/// avoids, which also struck with SHM.)
 void UnicastOverUdpOnly(eprosima::fastdds::dds::DomainParticipantQos* qos);
 
 /// Fast DDS's 16-bit id of this host, which its SHM transport writes into SHM locators and
 /// checks on receipt (recomputed: Fast DDS 2.9 does not install its Host.hpp).
 uint16_t FastDdsHostId();
+
+/// A secured participant (a dds.sec.auth.plugin property) with simple discovery and no locators of
+/// its profile's: gets one UDP unicast metatraffic locator and no multicast, so that all its
+/// discovery and handshake traffic is read by one thread, and returns true. Why: Fast DDS 2.9.1's
+/// SecurityManager fills shared temporaries without a lock when it matches a new participant's
+/// builtin endpoints (match_builtin_endpoints, match_builtin_key_exchange_endpoints; fixed in 2.9.2
+/// by eProsima/Fast-DDS#3373). Two new participants handled at once by two receive threads (UDP
+/// and SHM, multicast and unicast) then leave one of them unmatched for good: measured, a secured
+/// monitor never authenticated one service, or never matched its writers, in about 1 run in 10
+/// under load, and a secured `mnemo up` never got ready. Participant::Create then gives it
+/// initial peers: the configured ones, else loopback at the domain's first kLocalSecuredPeers
+/// participant ports. The cost: no multicast discovery with security on (peers across hosts are
+/// configured, as Fast DDS 2.9 has no secure discovery server anyway).
+bool OneMetatrafficChannel(eprosima::fastdds::dds::DomainParticipantQos* qos);
+
+/// How many participants of one domain on this host a secured participant looks for by default.
+inline constexpr uint32_t kLocalSecuredPeers = 32;
 
 /// "mnemo.host.<hostname>": the raw frames partition of this host.
 std::string LocalFramesPartition();

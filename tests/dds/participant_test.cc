@@ -39,6 +39,15 @@ class Recorder : public eprosima::fastdds::dds::DomainParticipantListener {
     seen_[info.info.m_participantName.to_string()] = a;
     cv_.notify_all();
   }
+  void onParticipantAuthentication(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    std::lock_guard<std::mutex> lock(m_);
+    authorized_ += info.status == info.AUTHORIZED_PARTICIPANT;
+    cv_.notify_all();
+  }
+  bool WaitForAuthorized(int n) {
+    std::unique_lock<std::mutex> lock(m_);
+    return cv_.wait_for(lock, 20s, [&] { return authorized_ >= n; });
+  }
   bool WaitFor(const std::string& name, Announced* out) {
     std::unique_lock<std::mutex> lock(m_);
     if (!cv_.wait_for(lock, 20s, [&] { return seen_.count(name) > 0; })) return false;
@@ -50,6 +59,7 @@ class Recorder : public eprosima::fastdds::dds::DomainParticipantListener {
   std::mutex m_;
   std::condition_variable cv_;
   std::map<std::string, Announced> seen_;
+  int authorized_ = 0;
 };
 
 size_t CountKind(const std::vector<Locator_t>& ls, int32_t kind) {
@@ -123,6 +133,50 @@ TEST(Participants, UnicastOverUdpOnlyLeavesASecuredParticipantAlone) {
   EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficUnicastLocatorList.empty());
   EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficMulticastLocatorList.empty());
   EXPECT_TRUE(secured.wire_protocol().default_unicast_locator_list.empty());
+}
+
+// A secured participant reads all its discovery and handshake traffic on one UDP socket (Fast DDS
+// 2.9.1's unlocked SecurityManager temporaries; participant.h), and still finds, and authenticates
+// with, a secured peer on this host by its loopback initial peers.
+TEST(Participants, ASecuredParticipantHasOneMetatrafficChannelAndStillFindsItsLocalPeers) {
+  eprosima::fastdds::dds::DomainParticipantQos plain, secured, own;  // builtin transports
+  secured.properties().properties().emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  own = secured;
+  Locator_t mine;
+  mine.kind = LOCATOR_KIND_UDPv4;
+  mine.port = 7777;
+  own.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(mine);
+  EXPECT_FALSE(OneMetatrafficChannel(&plain));
+  EXPECT_TRUE(plain.wire_protocol().builtin.metatrafficUnicastLocatorList.empty()) << "the plain one is the control";
+  EXPECT_TRUE(OneMetatrafficChannel(&secured));
+  ASSERT_EQ(secured.wire_protocol().builtin.metatrafficUnicastLocatorList.size(), 1u);
+  EXPECT_EQ(secured.wire_protocol().builtin.metatrafficUnicastLocatorList.begin()->kind, LOCATOR_KIND_UDPv4);
+  EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficMulticastLocatorList.empty());
+  EXPECT_FALSE(OneMetatrafficChannel(&own)) << "a profile's own locators are kept";
+  EXPECT_EQ(own.wire_protocol().builtin.metatrafficUnicastLocatorList.size(), 1u);
+
+  const std::string keystore = test::MakeKeystore("keystore");
+  Recorder a_saw, b_saw;
+  std::string error;
+  std::vector<std::unique_ptr<Participant>> peers;
+  for (auto* rec : {&a_saw, &b_saw}) {
+    ParticipantOptions o;
+    o.domain_id = test::TestDomain();
+    o.name = rec == &a_saw ? "mnemo/test/secured-a" : "mnemo/test/secured-b";
+    o.listener = rec;
+    o.security_from_env = false;
+    o.security_keystore = keystore;
+    o.security_identity = "monitor";
+    peers.push_back(Participant::Create(o, &error));
+    ASSERT_TRUE(peers.back()) << error;
+  }
+  Announced b;
+  ASSERT_TRUE(a_saw.WaitFor("mnemo/test/secured-b", &b)) << "no discovery without multicast";
+  EXPECT_TRUE(b.meta_multicast.empty());
+  EXPECT_EQ(CountKind(b.meta_unicast, LOCATOR_KIND_UDPv4), b.meta_unicast.size());
+  EXPECT_EQ(b.meta_unicast.size(), 1u);
+  EXPECT_TRUE(a_saw.WaitForAuthorized(1));
+  EXPECT_TRUE(b_saw.WaitForAuthorized(1));
 }
 
 }  // namespace

@@ -7,8 +7,10 @@
 
 #include <condition_variable>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +18,7 @@
 #include "dds/participant.h"
 #include "dds/raw_type.h"
 #include "dds/topics.h"
+#include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/typesPubSubTypes.h"
@@ -30,8 +33,55 @@ using nlohmann::json;
 
 const char* const kIdentities[] = {"camera_source", "memory", "planner", "feedback", "trainer", "monitor"};
 
-std::unique_ptr<dds::Participant> Peer(const std::string& keystore, const std::string& identity, std::string* error) {
+// Which remote participants a peer authenticated and discovered, and when: printed when a wait
+// fails, to tell a handshake that never finished from one that finished late.
+class Trace : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    Add(std::string("discovery ") + std::to_string(static_cast<int>(info.status)) + " " +
+        info.info.m_participantName.to_string() + " " + Guid(info.info.m_guid));
+  }
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    Add(std::string(info.status == info.AUTHORIZED_PARTICIPANT ? "authorized " : "unauthorized ") + Guid(info.guid));
+  }
+  std::string Text() {
+    std::lock_guard<std::mutex> l(m_);
+    return text_;
+  }
+
+ private:
+  static std::string Guid(const eprosima::fastrtps::rtps::GUID_t& g) {
+    std::ostringstream o;
+    o << g.guidPrefix;
+    return o.str();
+  }
+  void Add(const std::string& line) {
+    std::lock_guard<std::mutex> l(m_);
+    if (++times_[line] > 1) return;  // an impostor is refused again at each announcement: once is enough
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    text_ += "  " + std::to_string(t) + " s " + line + "\n";
+  }
+  std::mutex m_;
+  std::string text_;
+  std::map<std::string, int> times_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+std::unique_ptr<dds::Participant> Peer(const std::string& keystore, const std::string& identity, std::string* error,
+                                       Trace* trace = nullptr) {
   dds::ParticipantOptions o;
+  o.listener = trace;
+  if (keystore.empty()) {
+    // A secured stack does not listen on multicast (dds::OneMetatrafficChannel): a stranger that
+    // means harm sends to its unicast discovery ports, as a secured peer does.
+    eprosima::fastrtps::rtps::PortParameters ports;
+    for (uint32_t id = 0; id < dds::kLocalSecuredPeers; ++id) {
+      o.initial_peers += (id ? ",127.0.0.1:" : "127.0.0.1:") +
+                         std::to_string(ports.getUnicastPort(static_cast<uint32_t>(test::TestDomain()), id));
+    }
+  }
   o.domain_id = test::TestDomain();
   o.name = "mnemo/test-" + (identity.empty() ? std::string("stranger") : identity);
   o.security_from_env = false;
@@ -66,7 +116,9 @@ TEST(Security, EachIdentityMayPublishExactlyWhatTheTopicTableGivesIt) {
       std::string werr;
       auto w = dds::RawWriter::Create(*p, spec, &werr);
       EXPECT_EQ(w != nullptr, TableLetsPublish(spec, id)) << id << " writer on " << spec.name << ": " << werr;
-      if (!w) EXPECT_NE(werr.find("may not publish"), std::string::npos) << werr;
+      if (!w) {
+        EXPECT_NE(werr.find("may not publish"), std::string::npos) << werr;
+      }
       std::string rerr;
       auto r = dds::RawReader::Create(*p, spec, [](const dds::RawSample&, const dds::RawMeta&) {}, &rerr);
       const bool may_read = spec.name != dds::topics::kFrames.name || id == "memory" || id == "monitor";
@@ -89,6 +141,7 @@ struct Seen {
   int64_t frames = 0, health = 0, tasks = 0, results = 0;
   std::string episode;                 // the current task's episode, once a task was read
   std::set<std::string> result_ids;    // action ids the world answered
+  std::set<std::string> services;      // whose health was heard: who this peer authenticated with
 };
 
 struct Watcher {
@@ -103,9 +156,10 @@ bool Watch(dds::Participant& p, Watcher* w, std::string* error) {
     std::lock_guard<std::mutex> l(s->m);
     ++s->frames;
   }, error);
-  auto health = dds::RawReader::Create(p, dds::topics::kHealth, [s](const dds::RawSample&, const dds::RawMeta&) {
+  auto health = dds::Reader<msg::HealthPubSubType>::Create(p, dds::topics::kHealth, [s](const msg::Health& h) {
     std::lock_guard<std::mutex> l(s->m);
     ++s->health;
+    s->services.insert(h.service());
     s->cv.notify_all();
   }, error);
   auto tasks = dds::Reader<msg::TaskPubSubType>::Create(p, dds::topics::kTasks, [s](const msg::Task& t) {
@@ -143,12 +197,18 @@ TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
   const std::string keystore = test::MakeKeystore("keystore");
   const std::string foreign = test::MakeKeystore("foreign_keystore");  // another CA: valid-looking, not ours
   const std::string domain = std::to_string(test::TestDomain());
-  auto up = test::Start({"mnemo", "--security", keystore, "up", "--domain", domain, "--db", ""});
+  auto up = test::Start({"mnemo", "--security", keystore, "up", "--domain", domain, "--db", "", "--log-level", "info"}, {{"MNEMO_FASTDDS_LOG", "warning"}});
   ASSERT_TRUE(up);
-  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 60s));
+  const auto said = [](Subprocess& p) {
+    std::string out;
+    for (const auto& line : p.Lines()) out += line + "\n";
+    return out;
+  };
+  ASSERT_TRUE(up->WaitForLine("mnemo-ready stack", 60s)) << said(*up);
 
   std::string error;
-  auto monitor = Peer(keystore, "monitor", &error);
+  Trace monitor_trace;
+  auto monitor = Peer(keystore, "monitor", &error, &monitor_trace);
   ASSERT_TRUE(monitor) << error;
   auto stranger = Peer("", "", &error);  // no security plugins at all
   ASSERT_TRUE(stranger) << error;
@@ -166,10 +226,22 @@ TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
   auto impostor_actions = dds::Writer<msg::ActionPubSubType>::Create(*impostor_planner, dds::topics::kActions, &error);
   ASSERT_TRUE(impostor_actions) << error;  // its own (foreign) permissions allow it: only ours are refused
 
-  // The monitor authenticated: it hears the services' health.
+  // The monitor authenticated with each service: it hears their health. (All three: the episode id
+  // below comes from camera_source's map, so that handshake must be done before the task.)
+  const auto heard = [](Seen& s) {
+    std::string out;
+    for (const auto& name : s.services) out += name + " ";
+    return out + "(" + std::to_string(s.health) + " health, " + std::to_string(s.frames) + " frames, " +
+           std::to_string(s.tasks) + " tasks)";
+  };
   {
     std::unique_lock<std::mutex> l(seen_by_monitor.seen.m);
-    ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 30s, [&] { return seen_by_monitor.seen.health > 0; }));
+    ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 60s, [&] {
+      for (const char* name : {"camera_source", "memory", "planner"})
+        if (!seen_by_monitor.seen.services.count(name)) return false;
+      return true;
+    })) << "the monitor (" << monitor->raw()->guid() << ") heard " << heard(seen_by_monitor.seen) << "\n"
+        << monitor_trace.Text() << "mnemo up said:\n" << said(*up);
   }
   // Valid credentials, no permission: none of the writers that command a robot can be made, so the
   // hardening's validation never even gets a sample to judge. (A second monitor participant: the
@@ -193,7 +265,7 @@ TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
   {
     std::unique_lock<std::mutex> l(seen_by_monitor.seen.m);
     ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 60s, [&] { return !seen_by_monitor.seen.episode.empty(); }))
-        << "no task seen; mnemo task said:\n" << [&] {
+        << "no task seen; the monitor heard " << heard(seen_by_monitor.seen) << "; mnemo task said:\n" << [&] {
              std::string out;
              for (const auto& line : task->Lines()) out += line + "\n";
              return out;
