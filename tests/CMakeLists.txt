@@ -115,7 +115,7 @@ mnemo_add_test(NAME netns_test LABELS system TIMEOUT 300 SERIAL
 add_dependencies(netns_test mnemo camera_source memory planner feedback trainer)
 # DDS-Security: a keystore from tools/make-keystore, the secured stack, and intruders. It runs
 # beside other tests: its stuck handshakes (about 1 run in 10 under load, alone or not) were Fast
-# DDS 2.9.1's SecurityManager race, which dds::OneMetatrafficChannel avoids (0 in 44 under load).
+# DDS 2.9.1's SecurityManager race, which dds::OneMetatrafficChannel avoids (0 in 87 under load).
 mnemo_add_test(NAME security_test LABELS system TIMEOUT 300
   SOURCES system/security_test.cc
   LIBS mnemo::dds mnemo::idl nlohmann_json::nlohmann_json)
