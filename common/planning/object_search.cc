@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <stdexcept>
 
 namespace mnemo::planning {
@@ -45,55 +47,58 @@ SearchPlan SolveExpectedCost(const SearchProblem& pr) {
   if (n == 0) return plan;
   if (n > 20) throw std::invalid_argument("SolveExpectedCost: more than 20 candidates");
   const uint32_t full = (1u << n) - 1;
-  // g[S * n + a]: expected remaining cost with S searched (all failed) and the robot at a (a in S).
-  // Filled from the full set down; g[full][a] = 0 (nothing left to try).
-  std::vector<float> g(static_cast<size_t>(full + 1) * n, 0.0f);
-  std::vector<int8_t> next(static_cast<size_t>(full + 1) * n, -1);
-  std::vector<float> stay(n);   // R_b, as float for the inner loop
-  std::vector<float> fail(n);   // 1 - P_b
-  std::vector<float> dist(static_cast<size_t>(n) * n);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  // g[S * w + a]: expected remaining cost with S searched (all failed) and the robot at a (a in S;
+  // entries for a not in S are filled but never read). Filled from the full set down; g[full][.] = 0
+  // (nothing left to try). Floats: the table is 2^n * w entries (4 MB at the paper's n = 16) and the
+  // costs are metres, far from float's limits. Rows are padded to w, a multiple of 4.
+  //
+  // For each state S and each next candidate b not in S, the part that does not depend on where
+  // the robot stands, h = R_b + (1 - P_b) g[S + b][b], is read once; then all of S's row is
+  // relaxed at once, g[S][a] = min(g[S][a], D(a, b) + h), over a contiguous column of D. That is
+  // the O(2^n n^2) part: branch-free adds and mins over whole rows, which the compiler vectorises,
+  // and no per-entry minimum to reduce. No argmin table: the plan is re-derived along its one path.
+  const int w = (n + 3) & ~3;
+  std::vector<float> g(static_cast<size_t>(full + 1) * w, 0.0f);
+  std::vector<float> stay(n), fail(n);
+  std::vector<float> to(static_cast<size_t>(n) * w, 0.0f);  // to[b * w + a] = D(a, b)
   for (int b = 0; b < n; ++b) {
     stay[b] = static_cast<float>(pr.search_cost[b]);
     fail[b] = static_cast<float>(1.0 - pr.p[b]);
-    for (int a = 0; a < n; ++a) dist[a * n + b] = static_cast<float>(a == b ? 0.0 : pr.between[a][b]);
+    for (int a = 0; a < n; ++a) to[b * w + a] = static_cast<float>(a == b ? 0.0 : pr.between[a][b]);
   }
+  auto h = [&](uint32_t S, int b) { return stay[b] + fail[b] * g[static_cast<size_t>(S | (1u << b)) * w + b]; };
   for (uint32_t S = full - 1; S > 0; --S) {
-    for (int a = 0; a < n; ++a) {
-      if (!(S & (1u << a))) continue;
-      float best = std::numeric_limits<float>::infinity();
-      int8_t arg = -1;
-      const float* da = &dist[a * n];
-      for (int b = 0; b < n; ++b) {
-        if (S & (1u << b)) continue;
-        const float q = da[b] + stay[b] + fail[b] * g[static_cast<size_t>(S | (1u << b)) * n + b];
-        if (q < best) {
-          best = q;
-          arg = static_cast<int8_t>(b);
-        }
+    float* row = &g[static_cast<size_t>(S) * w];
+    std::fill(row, row + w, kInf);
+    for (uint32_t open = full & ~S; open; open &= open - 1) {
+      const int b = __builtin_ctz(open);
+      const float hb = h(S, b);
+      const float* col = &to[b * w];
+      for (int a = 0; a < w; ++a) row[a] = std::min(row[a], col[a] + hb);
+    }
+  }
+  // The first choice is from the robot (nothing searched yet), then each next one from the last.
+  auto argmin = [&](uint32_t S, auto&& from) {
+    int arg = -1;
+    float best = kInf;
+    for (uint32_t open = full & ~S; open; open &= open - 1) {
+      const int b = __builtin_ctz(open);
+      const float q = from(b) + h(S, b);
+      if (q < best) {
+        best = q;
+        arg = b;
       }
-      g[static_cast<size_t>(S) * n + a] = best;
-      next[static_cast<size_t>(S) * n + a] = arg;
     }
-  }
-  double best = std::numeric_limits<double>::infinity();
-  int first = 0;
-  for (int b = 0; b < n; ++b) {
-    const double q = pr.from_robot[b] + pr.search_cost[b] + (1.0 - pr.p[b]) * g[static_cast<size_t>(1u << b) * n + b];
-    if (q < best) {
-      best = q;
-      first = b;
-    }
-  }
-  plan.expected_cost = best;
-  uint32_t S = 1u << first;
-  int a = first;
-  plan.order.push_back(first);
-  while (S != full) {
-    const int b = next[static_cast<size_t>(S) * n + a];
-    if (b < 0) break;
-    plan.order.push_back(b);
-    S |= 1u << b;
-    a = b;
+    return std::pair{arg, best};
+  };
+  auto [a, cost] = argmin(0, [&](int b) { return static_cast<float>(pr.from_robot[b]); });
+  plan.expected_cost = cost;
+  for (uint32_t S = 0; a >= 0;) {
+    plan.order.push_back(a);
+    S |= 1u << a;
+    const int at = a;
+    a = argmin(S, [&](int b) { return to[b * w + at]; }).first;
   }
   return plan;
 }

@@ -32,8 +32,9 @@ SearchProblem Random(int n, uint64_t seed) {
 }
 
 TEST(ObjectSearch, DynamicProgrammingMatchesBruteForce) {
-  for (int n = 1; n <= 7; ++n) {
-    for (uint64_t seed = 0; seed < 6; ++seed) {
+  // n = 1..9 covers rows padded to 4 and 8 and unpadded ones (the solver pads rows to 4).
+  for (int n = 1; n <= 9; ++n) {
+    for (uint64_t seed = 0; seed < (n <= 7 ? 6u : 2u); ++seed) {
       const SearchProblem p = Random(n, seed * 100 + n);
       std::vector<int> order(n);
       std::iota(order.begin(), order.end(), 0);
@@ -79,6 +80,22 @@ TEST(ObjectSearch, SixteenCandidatesAreSolvedAndLargerSetsRefused) {
   std::vector<int> sorted = plan.order;
   std::sort(sorted.begin(), sorted.end());
   for (int i = 0; i < 16; ++i) EXPECT_EQ(sorted[i], i);  // a permutation
+  // Its reported cost is its order's cost, and no other order beats it: not nearest-first, not
+  // most-likely-first, not 2000 random ones.
+  const double cost = ExpectedCostOfOrder(p, plan.order);
+  EXPECT_NEAR(plan.expected_cost, cost, 1e-4 * (1 + cost));
+  std::vector<int> order(16);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<int> nearest = order, likely = order;
+  std::sort(nearest.begin(), nearest.end(), [&](int a, int b) { return p.from_robot[a] < p.from_robot[b]; });
+  std::sort(likely.begin(), likely.end(), [&](int a, int b) { return p.p[a] > p.p[b]; });
+  EXPECT_LE(cost, ExpectedCostOfOrder(p, nearest) + 1e-4);
+  EXPECT_LE(cost, ExpectedCostOfOrder(p, likely) + 1e-4);
+  world::Rng rng(77);
+  for (int k = 0; k < 2000; ++k) {
+    for (int i = 15; i > 0; --i) std::swap(order[i], order[rng.Index(i + 1)]);
+    ASSERT_LE(cost, ExpectedCostOfOrder(p, order) + 1e-4) << "random order " << k;
+  }
   EXPECT_THROW(SolveExpectedCost(Random(21, 1)), std::invalid_argument);
 }
 
