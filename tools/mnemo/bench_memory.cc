@@ -66,6 +66,8 @@ struct RunResult {
   // identity (the object most of their detections came from) is known. The matching does not
   // look at any estimated centroid.
   std::vector<double> err_refined, err_mean, err_median;
+  // The same entities against where their objects are at the end, stale ones included.
+  std::vector<double> err_refined_now, err_mean_now;
   int adds = 0, updates = 0, removes = 0, frames = 0;
   int vlm_asked = 0, vlm_rejected = 0, vlm_failed = 0;  // with the vlm proposer
 };
@@ -154,6 +156,11 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
   camera_source::SimSource* sim_ptr = nullptr;
   std::unique_ptr<NaiveTracker> naive;
   std::map<uint32_t, std::map<int, int>> votes;  // entity -> object -> detections
+  // entity -> object -> where the object was (world, metres) at the last detection of it that
+  // the memory gave this entity: the centroid's truth. Where the person moved it since, unseen,
+  // the entity is stale; that is the memory's logic (node F1), the same for every centroid
+  // method, and is reported apart ("stale_").
+  std::map<uint32_t, std::map<int, Eigen::Vector3d>> last_seen_at;
   auto sink = [&](const camera_source::SimFrame& f) {
     if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
     memory::FrameReport rep;
@@ -168,7 +175,10 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
       r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
     }
     for (const auto& [det, id] : rep.detection_entity) {
-      if (f.detections[det].object >= 0) ++votes[id][f.detections[det].object];
+      const int obj = f.detections[det].object;
+      if (obj < 0) continue;
+      ++votes[id][obj];
+      last_seen_at[id][obj] = sim_ptr->world().ObjectPosition(obj);
     }
     naive->Add(f);
     for (const auto& op : rep.ops) {
@@ -214,10 +224,12 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
     }
     Eigen::Vector3d mean, median;
     if (which < 0 || !prop.MeanCentroidOf(id, &mean) || !prop.MedianCentroidOf(id, &median)) continue;
-    const Eigen::Vector3d truth = w.ObjectPosition(which);
+    const Eigen::Vector3d truth = last_seen_at[id][which];
     r->err_refined.push_back((e.centroid - truth).norm());
     r->err_mean.push_back((mean - truth).norm());
     r->err_median.push_back((median - truth).norm());
+    r->err_refined_now.push_back((e.centroid - w.ObjectPosition(which)).norm());
+    r->err_mean_now.push_back((mean - w.ObjectPosition(which)).norm());
   }
 }
 
@@ -225,6 +237,17 @@ double Rmse(const std::vector<double>& e) {
   double s = 0;
   for (double x : e) s += x * x;
   return e.empty() ? 0 : std::sqrt(s / e.size());
+}
+
+// The share of sum(e^2) that the largest `share` of the errors carry (at least one of them).
+double WorstShare(std::vector<double> e, double share) {
+  if (e.empty()) return 0;
+  std::sort(e.begin(), e.end(), std::greater<>());
+  const size_t k = std::max<size_t>(1, static_cast<size_t>(share * e.size()));
+  double top = 0, all = 0;
+  for (size_t i = 0; i < e.size(); ++i) (i < k ? top : all) += e[i] * e[i];
+  all += top;
+  return all > 0 ? top / all : 0;
 }
 
 nlohmann::json Scores(const RunResult& r) {
@@ -237,9 +260,20 @@ nlohmann::json Scores(const RunResult& r) {
           {"node_f1_minus_naive", r.metrics.node_f1() - r.naive.node_f1()},
           {"centroid_rmse_m", {{"ceres", Rmse(r.err_refined)}, {"running_mean", Rmse(r.err_mean)},
                                {"coordinate_median", Rmse(r.err_median)},
+                               // RMSE is ruled by its few largest errors; these say what the
+                               // typical entity gets, and how much of the squared error the
+                               // worst 1% carry.
+                               {"median_error", {{"ceres", Percentile(r.err_refined, 0.5)}, {"running_mean", Percentile(r.err_mean, 0.5)},
+                                                 {"coordinate_median", Percentile(r.err_median, 0.5)}}},
+                               {"p90_error", {{"ceres", Percentile(r.err_refined, 0.9)}, {"running_mean", Percentile(r.err_mean, 0.9)},
+                                              {"coordinate_median", Percentile(r.err_median, 0.9)}}},
+                               {"worst_1pct_share_of_squared_error", {{"ceres", WorstShare(r.err_refined, 0.01)}, {"running_mean", WorstShare(r.err_mean, 0.01)}}},
                                {"ceres_over_running_mean", Rmse(r.err_mean) > 0 ? Rmse(r.err_refined) / Rmse(r.err_mean) : 0.0},
                                {"entities", r.err_refined.size()},
-                               {"matching", "entity -> the object most of its detections came from (independent of any centroid)"}}},
+                               {"matching", "entity -> the object most of its detections came from (independent of any centroid)"},
+                               {"truth", "where that object was at its last detection given to the entity"},
+                               {"against_position_at_end", {{"ceres", Rmse(r.err_refined_now)}, {"running_mean", Rmse(r.err_mean_now)},
+                                                            {"note", "stale entities included (objects the person moved unseen)"}}}}},
           {"update_ms", Summary(r.update_ms)}};
 }
 
