@@ -145,6 +145,8 @@ std::string Check(const msg::ActionResult& m) {
   MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), false));
   MNEMO_TRY(CheckId(m.action_id(), "action_id", true));
   MNEMO_TRY(CheckText(m.failure_reason(), Limits::kMaxText, "failure_reason"));
+  MNEMO_TRY(CheckText(m.seen_instead(), Limits::kMaxName, "seen_instead"));
+  if (!m.seen_instead().empty() && m.success()) return "seen_instead is for failed steps only";
   if (!(std::isfinite(m.travel_m()) && m.travel_m() >= 0)) return "travel_m must be finite and >= 0";
   return "";
 }

@@ -15,6 +15,30 @@ Eigen::AlignedBox2d Footprint(const Eigen::AlignedBox3d& b) {
   return Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>());
 }
 
+// Whether the floor segment a-b (metres) passes through a wall's footprint: slab test of the
+// segment against each wall box.
+bool WallBetween(const std::vector<Wall>& walls, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  for (const auto& w : walls) {
+    double t0 = 0, t1 = 1;
+    bool miss = false;
+    for (int k = 0; k < 2 && !miss; ++k) {
+      const double lo = w.box.min()[k], hi = w.box.max()[k];
+      if (std::abs(d[k]) < 1e-12) {
+        miss = a[k] < lo || a[k] > hi;
+        continue;
+      }
+      double ta = (lo - a[k]) / d[k], tb = (hi - a[k]) / d[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      miss = t0 > t1;
+    }
+    if (!miss) return true;
+  }
+  return false;
+}
+
 std::string Lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -118,6 +142,22 @@ std::string World::WhatIsNear(const Eigen::Vector3d& p, double radius) const {
     out += home_.objects[near[k].second].id + " at " + std::to_string(static_cast<int>(near[k].first * 100 + 0.5)) + " cm";
   }
   return out;
+}
+
+std::string World::SeenNear(const Eigen::Vector3d& p) const {
+  int best = -1;
+  double best_d = options_.look_radius_m;
+  for (size_t o = 0; o < home_.objects.size() && in_view_; ++o) {
+    const int oi = static_cast<int>(o);
+    if (oi == state_.held || !ObjectExposed(oi)) continue;
+    if (std::find(in_view_->begin(), in_view_->end(), oi) == in_view_->end()) continue;
+    const double d = (ObjectPosition(oi) - p).norm();
+    if (d <= best_d) {
+      best_d = d;
+      best = oi;
+    }
+  }
+  return best < 0 ? "" : home_.objects[best].type;
 }
 
 bool World::Restore(const WorldState& snapshot) {
@@ -250,17 +290,35 @@ SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precompute
   }
   const auto lo = nav_.CellOf(goal.box.min() - Eigen::Vector2d::Constant(goal.within));
   const auto hi = nav_.CellOf(goal.box.max() + Eigen::Vector2d::Constant(goal.within));
-  int bi = -1, bj = -1;
-  float best = DistanceField::kUnreachable;
+  // The nearest free cell (by path) within reach of the goal from which no wall stands between
+  // the base and the goal: a robot that stops in the next room, a wall away from the object,
+  // can neither see nor reach it (before this, about 1 pick in 8 of objects navigated to by
+  // their true position failed so). Only where no such cell exists, the nearest one regardless.
+  int bi = -1, bj = -1, wi = -1, wj = -1;
+  float best = DistanceField::kUnreachable, walled = DistanceField::kUnreachable;
   for (int i = lo.x(); i <= hi.x(); ++i) {
     for (int j = lo.y(); j <= hi.y(); ++j) {
       const float d = field.At(i, j);
-      if (d < best && PointBoxDistance(nav_.CenterOf(i, j), goal.box) <= goal.within) {
-        best = d;
-        bi = i;
-        bj = j;
+      if (d >= best) continue;
+      const Eigen::Vector2d c = nav_.CenterOf(i, j);
+      if (PointBoxDistance(c, goal.box) > goal.within) continue;
+      if (WallBetween(home_.walls, c, c.cwiseMax(goal.box.min()).cwiseMin(goal.box.max()))) {
+        if (d < walled) {
+          walled = d;
+          wi = i;
+          wj = j;
+        }
+        continue;
       }
+      best = d;
+      bi = i;
+      bj = j;
     }
+  }
+  if (bi < 0 && wi >= 0 && slack) {
+    best = walled;
+    bi = wi;
+    bj = wj;
   }
   if (bi < 0 && !slack) {
     // A believed position deep in a corner: accept floor a little farther away.
@@ -478,6 +536,7 @@ SkillOutcome World::Execute(const SkillCall& call) {
                                                            " cm of where it was expected; there: " +
                                                            WhatIsNear(MapToTrue(*call.target_position), 0.5)
                                                      : "unknown object '" + call.args[0] + "'"));
+          if (need_args(1) && call.target_position) out.seen_instead = SeenNear(MapToTrue(*call.target_position));
         } else if (in_view_ && o != state_.held &&
                    std::find(in_view_->begin(), in_view_->end(), o) == in_view_->end()) {
           out = Fail(usage + call.args[0] + " is not in view from here");

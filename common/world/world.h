@@ -41,6 +41,11 @@ struct SkillOutcome {
   double travel_m = 0;            ///< path length driven
   std::vector<RobotPose> views;   ///< poses passed through, in order; a frame is rendered at each
   std::vector<std::string> moved_by_person;  ///< objects the person moved after this skill
+  /// A pick that found nothing of the commanded category at the commanded position: the type,
+  /// as a detector labels it (e.g. "Pillow"), of the nearest exposed object the camera sees
+  /// from where the robot stands, within WorldOptions::look_radius_m of that position; "" when
+  /// there is none. What the robot's own close look at the spot shows, not the world's name.
+  std::string seen_instead;
 };
 
 /// The robot's localisation estimate: its error is an Ornstein-Uhlenbeck process in x, y and
@@ -70,6 +75,10 @@ struct WorldOptions {
   /// Pick takes an object of the commanded category within this of the commanded position
   /// (metres, after the localisation error): a grasp planner looks near where it was sent.
   double pick_radius_m = 0.5;
+  /// A failed pick reports what the camera sees at the spot (SkillOutcome::seen_instead) only
+  /// for an object this close to the commanded position: farther, it is a neighbour, and the
+  /// entity may be of something else the robot cannot see from here.
+  double look_radius_m = 0.15;
 };
 
 /// Everything that changes during an episode; copyable, so a snapshot is a value.
@@ -154,6 +163,8 @@ class World {
   RobotPose Estimated(const RobotPose& p) const;
   /// Describes what is near a true point, for a failure reason ("cup_3 at 0.12 m").
   std::string WhatIsNear(const Eigen::Vector3d& p, double radius) const;
+  /// SkillOutcome::seen_instead for a pick at `p` (true world): needs the in-view set.
+  std::string SeenNear(const Eigen::Vector3d& p) const;
 
   Home home_;
   WorldOptions options_;

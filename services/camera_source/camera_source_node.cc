@@ -536,6 +536,7 @@ void CameraSourceNode::HandleAction(const msg::Action& a) {
   res.success(r.success);
   res.calls_executed(r.calls_executed);
   res.failure_reason(r.failure_reason);
+  res.seen_instead(r.seen_instead);
   res.sim_steps(sim_->world().state().steps);
   res.travel_m(r.travel_m);
   res.last_frame_seq(last_frame_seq_);

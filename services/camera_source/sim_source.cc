@@ -86,6 +86,7 @@ StepReport SimSource::ExecuteStep(const std::vector<world::SkillCall>& calls, co
     if (!outcome.success) {
       r.success = false;
       r.failure_reason = outcome.reason;
+      r.seen_instead = outcome.seen_instead;
       break;
     }
     ++r.calls_executed;

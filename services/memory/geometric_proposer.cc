@@ -309,6 +309,21 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   return true;
 }
 
+std::vector<Op> GeometricProposer::ApplyFailedPick(Memory* memory, const std::string& name, const std::string& category) {
+  const Entity* e = memory->FindByName(name);
+  if (!e || e->is_static || category.empty() || category == e->category) return {};
+  // Views' votes are 1/distance each (a few per metre); a look from within reach outweighs
+  // everything seen so far, and later views still add to it.
+  Track& t = tracks_[e->id];
+  double total = 0;
+  for (const auto& [label, v] : t.votes) total += v;
+  t.votes[category] = total + 10.0;
+  const Description d{category, e->state, e->relation, e->target};
+  const uint32_t id = e->id;
+  memory->SetDescription(id, d);
+  return {{OpKind::kUpdate, id, -1, -1, FormatDescription(d)}};
+}
+
 std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string& skill, const std::vector<std::string>& args) {
   std::vector<Op> out;
   auto update = [&](const Entity& e, const Description& d) {

@@ -76,6 +76,12 @@ class GeometricProposer {
   /// entity changes as Update ops without pixels (u = v = -1).
   std::vector<Op> ApplyAction(Memory* memory, const std::string& skill, const std::vector<std::string>& args);
 
+  /// A pick of entity `name` failed and the robot's close look at the spot saw a `category`
+  /// there instead (ActionResult::seen_instead): the entity was a confusion. It is relabelled
+  /// (and renamed, category_id), and the look outweighs the votes of earlier views, which made
+  /// the confusion. Returns the Update op, or nothing if `name` is not a movable entity.
+  std::vector<Op> ApplyFailedPick(Memory* memory, const std::string& name, const std::string& category);
+
   /// Held objects follow the gripper: called with the robot base pose.
   void OnRobotPose(Memory* memory, const Eigen::Isometry3d& world_T_base);
 

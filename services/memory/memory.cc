@@ -117,11 +117,7 @@ bool Memory::Apply(std::vector<Op>* ops, const FrameView& frame, std::string* er
       case OpKind::kAdd: {
         Entity e;
         e.id = next_id_++;
-        e.category = planned[i].description.category;
-        e.name = SnakeCase(e.category) + "_" + std::to_string(e.id);
-        for (auto& c : e.name) {
-          if (c == ' ') c = '_';
-        }
+        SetCategory(&e, planned[i].description.category);
         e.state = planned[i].description.state;
         e.relation = planned[i].description.relation;
         e.target = planned[i].description.target;
@@ -137,7 +133,7 @@ bool Memory::Apply(std::vector<Op>* ops, const FrameView& frame, std::string* er
         Entity& e = entities_[op.id];
         const auto& d = planned[i].description;
         if (!e.is_static) {
-          e.category = d.category;
+          SetCategory(&e, d.category);
           e.centroid = planned[i].position;
         }
         e.state = d.state;
@@ -167,8 +163,17 @@ bool Memory::SetDescription(uint32_t id, const Description& d) {
   it->second.state = d.state;
   it->second.relation = d.relation;
   it->second.target = d.target;
-  if (!it->second.is_static) it->second.category = d.category;
+  if (!it->second.is_static) SetCategory(&it->second, d.category);
   return true;
+}
+
+void Memory::SetCategory(Entity* e, const std::string& category) {
+  if (e->category == category && !e->name.empty()) return;
+  e->category = category;
+  e->name = SnakeCase(category) + "_" + std::to_string(e->id);
+  for (auto& c : e->name) {
+    if (c == ' ') c = '_';
+  }
 }
 
 void Memory::MarkSeen(uint32_t id, uint64_t frame) {

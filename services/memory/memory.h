@@ -83,6 +83,10 @@ class Memory {
   void Restore(std::vector<Furniture> furniture, std::map<uint32_t, Entity> entities, uint32_t next_id, uint64_t version);
 
  private:
+  /// A movable entity's category changes (a confusion corrected): its name follows, category_id,
+  /// since the executor reads the category from the name the planner acts on.
+  static void SetCategory(Entity* e, const std::string& category);
+
   std::vector<Furniture> furniture_;
   std::map<uint32_t, Entity> entities_;
   uint32_t next_id_ = 1;

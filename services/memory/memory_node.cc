@@ -406,6 +406,17 @@ void MemoryNode::ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionR
     auto more = t.proposer->ApplyAction(&t.memory, skill, calls[k].args());
     ops.insert(ops.end(), more.begin(), more.end());
   }
+  // The call that failed was a pick, and the look at the spot saw something else there.
+  const size_t failed = r.calls_executed();
+  if (!r.success() && !r.seen_instead().empty() && failed < calls.size() && calls[failed].skill() == msg::SKILL_PICK &&
+      !calls[failed].args().empty()) {
+    auto more = t.proposer->ApplyFailedPick(&t.memory, calls[failed].args()[0], r.seen_instead());
+    if (!more.empty()) {
+      rt_.counters().Add("relabelled_by_pick");
+      rt_.log().info("{}: {} was a {}, by the look at it when picking", r.robot_id(), calls[failed].args()[0], r.seen_instead());
+    }
+    ops.insert(ops.end(), more.begin(), more.end());
+  }
   t.last_action_id = r.action_id();
   Publish(r.robot_id(), t, ops, "");  // always: the state is the result's acknowledgment
   // Each step's end is saved too (not only every save_every_frames frames): a memory restarted

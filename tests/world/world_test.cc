@@ -171,6 +171,62 @@ TEST_F(WorldTest, PickRefusesAnotherCategoryAndSaysWhatWasThere) {
   EXPECT_EQ(w.state().held, -1);
 }
 
+// The close look at the spot: what the camera sees right there is reported, as a detector would
+// label it; nothing when the camera does not see it, or when it is only a neighbour.
+TEST_F(WorldTest, AFailedPickSaysWhatTheCameraSeesAtTheSpot) {
+  World w(fx_.home, Exact());
+  const int o = fx_.surface_object;
+  const Eigen::Vector3d where = fx_.home.initial[o].position;
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {Id(o)}}).success);
+  const std::string other = SnakeCase(fx_.home.objects[o].type) == "apple" ? "pillow_3" : "apple_3";
+  w.SetInView(std::vector<int>{o});
+  const auto seen = w.Execute({Skill::kPick, {other}, where});
+  ASSERT_FALSE(seen.success);
+  EXPECT_EQ(seen.seen_instead, fx_.home.objects[o].type);
+  // A neighbour 30 cm away is not what the entity was.
+  const auto neighbour = w.Execute({Skill::kPick, {other}, Eigen::Vector3d(where + Eigen::Vector3d(0.3, 0, 0))});
+  ASSERT_FALSE(neighbour.success);
+  EXPECT_EQ(neighbour.seen_instead, "");
+  // Not in view: the camera cannot say.
+  w.SetInView(std::vector<int>{});
+  const auto unseen = w.Execute({Skill::kPick, {other}, where});
+  ASSERT_FALSE(unseen.success);
+  EXPECT_EQ(unseen.seen_instead, "");
+  // The right category is picked, and a success carries no look.
+  w.SetInView(std::vector<int>{o});
+  const auto ok = w.Execute({Skill::kPick, {SnakeCase(fx_.home.objects[o].type) + "_3"}, where});
+  ASSERT_TRUE(ok.success) << ok.reason;
+  EXPECT_EQ(ok.seen_instead, "");
+}
+
+// Navigating to an object stops on its side of the walls: from the next room, a wall away, the
+// robot could neither see nor reach it. Checked for every object of three homes, against the
+// walls' footprints sampled every 2 cm along the line of sight.
+TEST(WorldNavigation, ARobotSentToAnObjectStopsWithNoWallBetweenThem) {
+  int checked = 0;
+  for (uint64_t seed = 100; seed < 103; ++seed) {
+    const Home home = GenerateHome(seed);
+    WorldOptions o;
+    o.localisation.enabled = false;
+    for (size_t ob = 0; ob < home.objects.size(); ++ob) {
+      World w(home, o);
+      if (!w.ObjectExposed(static_cast<int>(ob))) continue;
+      const auto out = w.Execute({Skill::kNavigate, {home.objects[ob].id}});
+      if (!out.success) continue;
+      const Eigen::Vector2d a = w.state().robot.xy, b = w.ObjectPosition(static_cast<int>(ob)).head<2>();
+      const int n = static_cast<int>((b - a).norm() / 0.02) + 1;
+      bool wall = false;
+      for (const auto& wl : home.walls) {
+        const Eigen::AlignedBox2d box(wl.box.min().head<2>(), wl.box.max().head<2>());
+        for (int k = 0; k <= n && !wall; ++k) wall = box.contains(a + (b - a) * (static_cast<double>(k) / n));
+      }
+      EXPECT_FALSE(wall) << "home " << seed << ": a wall between the robot and " << home.objects[ob].id;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 60);
+}
+
 // A pick needs its object seen from where the base stands; the renderer says what that is.
 TEST_F(WorldTest, PickNeedsTheObjectInView) {
   World w(fx_.home, Exact());

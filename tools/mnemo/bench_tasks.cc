@@ -124,12 +124,14 @@ nlohmann::json RunDetector(const Options& o, const std::string& detector, const 
                    s.r.outcome.success() ? "success" : "failed", 100 * s.r.outcome.percent_complete(), s.r.seconds);
       if (!s.r.outcome.success() && failures.size() < 10) {
         std::string last_fail;
+        nlohmann::json trail = nlohmann::json::array();  // every step, as `mnemo run` prints them
         for (const auto& l : s.r.steps) {
           if (!l.success) last_fail = l.program + ": " + l.failure_reason;
+          trail.push_back(l.program + (l.success ? "" : "  FAILED: " + l.failure_reason));
         }
         failures.push_back({{"episode", id}, {"instruction", task.instruction}, {"percent_complete", s.r.outcome.percent_complete()},
                             {"planner", s.r.planner_belief}, {"last_failed_step", last_fail},
-                            {"goal_objects", GoalObjects(task, s.r)}});
+                            {"goal_objects", GoalObjects(task, s.r)}, {"steps", trail}});
       }
       samples.push_back(std::move(s));
     }

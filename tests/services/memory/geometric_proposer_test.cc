@@ -111,7 +111,57 @@ TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
   }
   EXPECT_TRUE(relabelled);
   EXPECT_EQ(memory_.entities().begin()->second.category, "Mug");
+  EXPECT_EQ(memory_.entities().begin()->second.name, "mug_" + std::to_string(memory_.entities().begin()->first));
   EXPECT_EQ(memory_.entities().size(), 1u);
+}
+
+// A pick that failed because the look at the spot saw a pillow where the memory had a teddy
+// bear: the entity is relabelled and renamed (the executor reads the category from the name), and
+// the views that made the confusion do not flip it back.
+TEST_F(ProposerTest, AFailedPicksLookAtTheSpotRelabelsAndRenamesTheEntity) {
+  GeometricProposer p;
+  for (int k = 0; k < 3; ++k) {
+    scene_.Clear();
+    scene_.Object("TeddyBear", 80, 60, 1.5);
+    Step(p);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  const uint32_t id = memory_.entities().begin()->first;
+  const std::string old_name = memory_.entities().begin()->second.name;
+  ASSERT_EQ(old_name, "teddy_bear_" + std::to_string(id));
+  const auto ops = p.ApplyFailedPick(&memory_, old_name, "Pillow");
+  ASSERT_EQ(ops.size(), 1u);
+  EXPECT_EQ(ops[0].kind, OpKind::kUpdate);
+  EXPECT_EQ(ops[0].id, id);
+  EXPECT_EQ(memory_.FindByName(old_name), nullptr);
+  const Entity* e = memory_.FindByName("pillow_" + std::to_string(id));
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->category, "Pillow");
+  for (int k = 0; k < 3; ++k) {
+    scene_.Clear();
+    scene_.Object("TeddyBear", 80, 60, 1.5);  // the detector keeps its confusion
+    Step(p);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  EXPECT_EQ(memory_.entities().begin()->second.category, "Pillow");
+  // Nothing to do for an unknown name, or when the look agrees with the memory.
+  EXPECT_TRUE(p.ApplyFailedPick(&memory_, "unicorn_9", "Pillow").empty());
+  EXPECT_TRUE(p.ApplyFailedPick(&memory_, e->name, "Pillow").empty());
+}
+
+// Renaming follows every category change, also a view's relabel through an Update op.
+TEST(Memory, ACategoryChangeRenamesTheEntity) {
+  Memory m;
+  m.Reset({});
+  Entity e;
+  e.id = 4;
+  e.name = "cup_4";
+  e.category = "Cup";
+  m.Restore({}, {{4, e}}, 5, 1);
+  ASSERT_TRUE(m.SetDescription(4, {"Mug", "", "", ""}));
+  EXPECT_EQ(m.Find(4)->name, "mug_4");
+  ASSERT_TRUE(m.SetDescription(4, {"Mug", "held", "", ""}));
+  EXPECT_EQ(m.Find(4)->name, "mug_4");
 }
 
 TEST_F(ProposerTest, RemovesWhatShouldBeVisibleButIsGone) {
