@@ -96,33 +96,57 @@ bool HasShm(const DomainParticipantQos& qos) {
 
 }  // namespace
 
+namespace {
+
+// Simple discovery with Fast DDS's own locators: the profile named no discovery locators and this
+// is not a discovery client ($ROS_DISCOVERY_SERVER). Only such participants are re-wired here.
+bool SimpleDiscoveryWithDefaultLocators(const DomainParticipantQos& qos) {
+  const auto& builtin = qos.wire_protocol().builtin;
+  if (builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
+      !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty()) {
+    return false;
+  }
+  const char* env = std::getenv("ROS_DISCOVERY_SERVER");
+  return !(env && *env);
+}
+
+// The UDP transports' interface whitelist (the local profile's loopback), in order.
+std::vector<std::string> UdpWhitelist(const DomainParticipantQos& qos) {
+  std::vector<std::string> out;
+  for (const auto& t : qos.transport().user_transports) {
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      out.insert(out.end(), udp->interfaceWhiteList.begin(), udp->interfaceWhiteList.end());
+    }
+  }
+  return out;
+}
+
+// A UDPv4 locator at `address` with port 0: Fast DDS fills in its well-known port for the domain
+// and participant id, as for its default locators.
+eprosima::fastrtps::rtps::Locator_t UdpAtWellKnownPort(const std::string& address) {
+  eprosima::fastrtps::rtps::Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address);
+  l.port = 0;
+  return l;
+}
+
+}  // namespace
+
 void UnicastOverUdpOnly(DomainParticipantQos* qos) {
   using eprosima::fastrtps::rtps::IPLocator;
   using eprosima::fastrtps::rtps::Locator_t;
   auto& builtin = qos->wire_protocol().builtin;
   auto& user_unicast = qos->wire_protocol().default_unicast_locator_list;
-  if (!HasShm(*qos) || builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
-      !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty() ||
-      !user_unicast.empty() || HasSecurity(*qos)) {
+  if (!HasShm(*qos) || !SimpleDiscoveryWithDefaultLocators(*qos) || !user_unicast.empty() || HasSecurity(*qos)) {
     return;  // not the case this mends, or the profile chose its own locators
   }
-  if (const char* env = std::getenv("ROS_DISCOVERY_SERVER"); env && *env) return;  // a discovery client
-  // The UDP transport's interface whitelist, if any, else every interface (port 0: Fast DDS fills
-  // in its well-known port for the domain and participant id, as for its default locators).
-  std::vector<std::string> addresses;
-  for (const auto& t : qos->transport().user_transports) {
-    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
-      for (const auto& a : udp->interfaceWhiteList) addresses.push_back(a);
-    }
-  }
+  // The UDP transport's interface whitelist, if any, else every interface.
+  std::vector<std::string> addresses = UdpWhitelist(*qos);
   if (addresses.empty()) addresses.push_back("0.0.0.0");
   for (const std::string& a : addresses) {
-    Locator_t l;
-    l.kind = LOCATOR_KIND_UDPv4;
-    IPLocator::setIPv4(l, a);
-    l.port = 0;
-    builtin.metatrafficUnicastLocatorList.push_back(l);
-    user_unicast.push_back(l);
+    builtin.metatrafficUnicastLocatorList.push_back(UdpAtWellKnownPort(a));
+    user_unicast.push_back(UdpAtWellKnownPort(a));
   }
   // Discovery's multicast as Fast DDS has it by default: SHM (what reaches local peers: loopback
   // has no multicast) and UDP 239.255.0.1.
@@ -140,29 +164,24 @@ void UnicastOverUdpOnly(DomainParticipantQos* qos) {
 }
 
 bool OneMetatrafficChannel(DomainParticipantQos* qos) {
-  using eprosima::fastrtps::rtps::IPLocator;
-  using eprosima::fastrtps::rtps::Locator_t;
-  auto& builtin = qos->wire_protocol().builtin;
-  if (!HasSecurity(*qos) || builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE ||
-      !builtin.metatrafficUnicastLocatorList.empty() || !builtin.metatrafficMulticastLocatorList.empty()) {
+  if (!HasSecurity(*qos) || !SimpleDiscoveryWithDefaultLocators(*qos)) {
     return false;  // not secured, a discovery client, or the profile chose its own locators
   }
-  if (const char* env = std::getenv("ROS_DISCOVERY_SERVER"); env && *env) return false;
   // One UDP unicast locator and no multicast: the UDP transport then reads all of this
-  // participant's discovery and handshake traffic on one socket, in one thread. Its whitelist (the
-  // local profile's loopback) decides the address; port 0: Fast DDS fills in its well-known port.
-  std::string address = "0.0.0.0";
-  for (const auto& t : qos->transport().user_transports) {
-    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
-      if (udp->interfaceWhiteList.size() == 1) address = udp->interfaceWhiteList.front();
-    }
-  }
-  Locator_t l;
-  l.kind = LOCATOR_KIND_UDPv4;
-  IPLocator::setIPv4(l, address);
-  l.port = 0;
-  builtin.metatrafficUnicastLocatorList.push_back(l);
+  // participant's discovery and handshake traffic on one socket, in one thread. A whitelist of
+  // one address (the local profile's loopback) decides the address; else every interface.
+  const std::vector<std::string> whitelist = UdpWhitelist(*qos);
+  qos->wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
+      UdpAtWellKnownPort(whitelist.size() == 1 ? whitelist.front() : "0.0.0.0"));
   return true;
+}
+
+std::string LocalDiscoveryPeers(uint32_t domain, const eprosima::fastrtps::rtps::PortParameters& ports) {
+  std::string out;
+  for (uint32_t id = 0; id < kLocalSecuredPeers; ++id) {
+    out += (id ? ",127.0.0.1:" : "127.0.0.1:") + std::to_string(ports.getUnicastPort(domain, id));
+  }
+  return out;
 }
 
 namespace {
@@ -370,13 +389,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   // this host's, on loopback at the discovery ports of the domain's first kLocalSecuredPeers
   // participants (explicit ports: the UDP transport's own expansion covers only 4 by default).
   if (one_channel && peers.empty() && qos.wire_protocol().builtin.initialPeersList.empty()) {
-    for (uint32_t id = 0; id < kLocalSecuredPeers; ++id) {
-      eprosima::fastrtps::rtps::Locator_t l;
-      l.kind = LOCATOR_KIND_UDPv4;
-      eprosima::fastrtps::rtps::IPLocator::setIPv4(l, "127.0.0.1");
-      l.port = qos.wire_protocol().port.getUnicastPort(static_cast<uint32_t>(options.domain_id), id);
-      qos.wire_protocol().builtin.initialPeersList.push_back(l);
-    }
+    peers = LocalDiscoveryPeers(static_cast<uint32_t>(options.domain_id), qos.wire_protocol().port);
   }
   if (!peers.empty()) {
     std::vector<std::pair<std::string, uint16_t>> list;

@@ -105,6 +105,11 @@ bool OneMetatrafficChannel(eprosima::fastdds::dds::DomainParticipantQos* qos);
 
 /// How many participants of one domain on this host a secured participant looks for by default.
 inline constexpr uint32_t kLocalSecuredPeers = 32;
+/// "127.0.0.1:port,..." at the unicast discovery ports of `domain`'s first kLocalSecuredPeers
+/// participants (`ports`: the participant's port parameters; Fast DDS's defaults unless a profile
+/// changed them): the initial peers a secured participant uses on one host, and what a peer that
+/// is not secured needs to reach a secured stack at all.
+std::string LocalDiscoveryPeers(uint32_t domain, const eprosima::fastrtps::rtps::PortParameters& ports = {});
 
 /// "mnemo.host.<hostname>": the raw frames partition of this host.
 std::string LocalFramesPartition();

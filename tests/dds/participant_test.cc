@@ -139,6 +139,7 @@ TEST(Participants, UnicastOverUdpOnlyLeavesASecuredParticipantAlone) {
 // 2.9.1's unlocked SecurityManager temporaries; participant.h), and still finds, and authenticates
 // with, a secured peer on this host by its loopback initial peers.
 TEST(Participants, ASecuredParticipantHasOneMetatrafficChannelAndStillFindsItsLocalPeers) {
+  std::string error;
   eprosima::fastdds::dds::DomainParticipantQos plain, secured, own;  // builtin transports
   secured.properties().properties().emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
   own = secured;
@@ -154,10 +155,16 @@ TEST(Participants, ASecuredParticipantHasOneMetatrafficChannelAndStillFindsItsLo
   EXPECT_TRUE(secured.wire_protocol().builtin.metatrafficMulticastLocatorList.empty());
   EXPECT_FALSE(OneMetatrafficChannel(&own)) << "a profile's own locators are kept";
   EXPECT_EQ(own.wire_protocol().builtin.metatrafficUnicastLocatorList.size(), 1u);
+  // Where such a participant looks for its local peers: loopback, the RTPS well-known unicast
+  // discovery ports 7400 + 250 domain + 10 + 2 id, for the first kLocalSecuredPeers ids.
+  std::vector<std::pair<std::string, uint16_t>> local;
+  ASSERT_TRUE(ParseInitialPeers(LocalDiscoveryPeers(3), &local, &error)) << error;
+  ASSERT_EQ(local.size(), kLocalSecuredPeers);
+  EXPECT_EQ(local.front(), (std::pair<std::string, uint16_t>{"127.0.0.1", 8160}));
+  EXPECT_EQ(local.back().second, 8160 + 2 * (kLocalSecuredPeers - 1));
 
   const std::string keystore = test::MakeKeystore("keystore");
   Recorder a_saw, b_saw;
-  std::string error;
   std::vector<std::unique_ptr<Participant>> peers;
   for (auto* rec : {&a_saw, &b_saw}) {
     ParticipantOptions o;

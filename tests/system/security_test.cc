@@ -76,11 +76,7 @@ std::unique_ptr<dds::Participant> Peer(const std::string& keystore, const std::s
   if (keystore.empty()) {
     // A secured stack does not listen on multicast (dds::OneMetatrafficChannel): a stranger that
     // means harm sends to its unicast discovery ports, as a secured peer does.
-    eprosima::fastrtps::rtps::PortParameters ports;
-    for (uint32_t id = 0; id < dds::kLocalSecuredPeers; ++id) {
-      o.initial_peers += (id ? ",127.0.0.1:" : "127.0.0.1:") +
-                         std::to_string(ports.getUnicastPort(static_cast<uint32_t>(test::TestDomain()), id));
-    }
+    o.initial_peers = dds::LocalDiscoveryPeers(static_cast<uint32_t>(test::TestDomain()));
   }
   o.domain_id = test::TestDomain();
   o.name = "mnemo/test-" + (identity.empty() ? std::string("stranger") : identity);
@@ -265,11 +261,7 @@ TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
   {
     std::unique_lock<std::mutex> l(seen_by_monitor.seen.m);
     ASSERT_TRUE(seen_by_monitor.seen.cv.wait_for(l, 60s, [&] { return !seen_by_monitor.seen.episode.empty(); }))
-        << "no task seen; the monitor heard " << heard(seen_by_monitor.seen) << "; mnemo task said:\n" << [&] {
-             std::string out;
-             for (const auto& line : task->Lines()) out += line + "\n";
-             return out;
-           }();
+        << "no task seen; the monitor heard " << heard(seen_by_monitor.seen) << "; mnemo task said:\n" << said(*task);
     episode = seen_by_monitor.seen.episode;
   }
   for (int i = 0; i < 5; ++i) {

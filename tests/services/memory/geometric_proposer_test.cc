@@ -115,6 +115,39 @@ TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
   EXPECT_EQ(memory_.entities().size(), 1u);
 }
 
+// Votes weigh a view by 1/distance: one view from 0.8 m outweighs two from 2.4 m, whichever
+// came first. The camera moves towards the object (world z = 2.4 m) so the entity is the same.
+TEST_F(ProposerTest, OneCloseViewOutweighsTwoFarOnesInEitherOrder) {
+  for (const bool close_first : {false, true}) {
+    memory_.Reset({});
+    GeometricProposer p;
+    auto view = [&](const std::string& label, bool close) {
+      scene_.Clear();
+      scene_.view.world_T_camera = Eigen::Isometry3d::Identity();
+      scene_.view.world_T_camera.translation() = Eigen::Vector3d(0, 0, close ? 1.6 : 0.0);
+      scene_.Object(label, 80, 60, close ? 0.8 : 2.4, close ? 24 : 8);  // the same 0.4 m object
+      Step(p);
+    };
+    if (close_first) view("Mug", true);
+    view("Cup", false);
+    view("Cup", false);
+    if (!close_first) view("Mug", true);
+    ASSERT_EQ(memory_.entities().size(), 1u) << "close_first " << close_first;
+    EXPECT_EQ(memory_.entities().begin()->second.category, "Mug") << "close_first " << close_first;
+  }
+  // Control: from the same distances, the two far views win over one more far view.
+  memory_.Reset({});
+  GeometricProposer q;
+  for (const char* label : {"Cup", "Cup", "Mug"}) {
+    scene_.Clear();
+    scene_.Object(label, 80, 60, 2.4);
+    FrameReport r;
+    std::string error;
+    ASSERT_TRUE(q.ProcessFrame(&memory_, scene_.view, scene_.dets, scene_.mask.data(), &r, &error)) << error;
+  }
+  EXPECT_EQ(memory_.entities().begin()->second.category, "Cup");
+}
+
 // A pick that failed because the look at the spot saw a pillow where the memory had a teddy
 // bear: the entity is relabelled and renamed (the executor reads the category from the name), and
 // the views that made the confusion do not flip it back.
