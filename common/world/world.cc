@@ -280,7 +280,7 @@ int World::ResolveObject(const SkillCall& call) const {
   return best_seen >= 0 ? best_seen : best;
 }
 
-SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed, bool slack) {
+SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed) {
   std::optional<DistanceField> own;
   if (!precomputed) own.emplace(nav_, state_.robot.xy);
   const DistanceField& field = precomputed ? *precomputed : *own;
@@ -288,44 +288,39 @@ SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precompute
     // The base ended up inside an inflated obstacle (a restored or noisy pose): step out first.
     return Fail("robot pose is not on free floor");
   }
-  const auto lo = nav_.CellOf(goal.box.min() - Eigen::Vector2d::Constant(goal.within));
-  const auto hi = nav_.CellOf(goal.box.max() + Eigen::Vector2d::Constant(goal.within));
-  // The nearest free cell (by path) within reach of the goal from which no wall stands between
-  // the base and the goal: a robot that stops in the next room, a wall away from the object,
-  // can neither see nor reach it (before this, about 1 pick in 8 of objects navigated to by
-  // their true position failed so). Only where no such cell exists, the nearest one regardless.
-  int bi = -1, bj = -1, wi = -1, wj = -1;
-  float best = DistanceField::kUnreachable, walled = DistanceField::kUnreachable;
-  for (int i = lo.x(); i <= hi.x(); ++i) {
-    for (int j = lo.y(); j <= hi.y(); ++j) {
-      const float d = field.At(i, j);
-      if (d >= best) continue;
-      const Eigen::Vector2d c = nav_.CenterOf(i, j);
-      if (PointBoxDistance(c, goal.box) > goal.within) continue;
-      if (WallBetween(home_.walls, c, c.cwiseMax(goal.box.min()).cwiseMin(goal.box.max()))) {
-        if (d < walled) {
-          walled = d;
-          wi = i;
-          wj = j;
-        }
-        continue;
+  // Where to stop: the nearest free cell (by path) within reach of the goal from which no wall
+  // stands between the base and the goal. A robot that stops in the next room, a wall away from
+  // the object, can neither see nor reach it: before this rule, 73 of 575 objects of homes
+  // 100-114 could not be picked right after navigating to their true position for that reason.
+  // A goal with no such cell within reach looks 0.4 m farther (a believed position deep in a
+  // corner); only where none is there either, the nearest cell regardless of walls, as before.
+  struct Stop {
+    int i = -1, j = -1;
+    float d = DistanceField::kUnreachable;
+  };
+  auto choose = [&](double within, Stop* clear, Stop* walled) {
+    const auto lo = nav_.CellOf(goal.box.min() - Eigen::Vector2d::Constant(within));
+    const auto hi = nav_.CellOf(goal.box.max() + Eigen::Vector2d::Constant(within));
+    for (int i = lo.x(); i <= hi.x(); ++i) {
+      for (int j = lo.y(); j <= hi.y(); ++j) {
+        const float d = field.At(i, j);
+        if (d >= clear->d) continue;
+        const Eigen::Vector2d c = nav_.CenterOf(i, j);
+        if (PointBoxDistance(c, goal.box) > within) continue;
+        Stop* into = WallBetween(home_.walls, c, c.cwiseMax(goal.box.min()).cwiseMin(goal.box.max())) ? walled : clear;
+        if (d < into->d) *into = {i, j, d};
       }
-      best = d;
-      bi = i;
-      bj = j;
     }
+  };
+  Stop clear, walled;
+  choose(goal.within, &clear, &walled);
+  if (clear.i < 0) {
+    Stop clear_wider, walled_wider;
+    choose(goal.within + 0.4, &clear_wider, &walled_wider);
+    clear = clear_wider.i >= 0 ? clear_wider : walled.i >= 0 ? walled : walled_wider;
   }
-  if (bi < 0 && wi >= 0 && slack) {
-    best = walled;
-    bi = wi;
-    bj = wj;
-  }
-  if (bi < 0 && !slack) {
-    // A believed position deep in a corner: accept floor a little farther away.
-    Goal wider = goal;
-    wider.within += 0.4;
-    return NavigateTo(wider, &field, true);
-  }
+  const int bi = clear.i, bj = clear.j;
+  const float best = clear.d;
   if (bi < 0) return Fail("no reachable free floor next to the target");
   const auto path = field.PathTo(bi, bj);
   SkillOutcome out;

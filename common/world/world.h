@@ -149,8 +149,7 @@ class World {
     double within;         // stop within this of box
   };
   /// `field`: distances from the robot's position when the caller has them already.
-  /// `slack`: already widened once (a goal with no free floor within reach is widened by 0.4 m once).
-  SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr, bool slack = false);
+  SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr);
   SkillOutcome Explore(int room);
   void PersonActs(SkillOutcome* outcome);
   bool PlaceOn(int object, int furniture, Relation relation, bool near_robot);
