@@ -14,6 +14,43 @@ void LearnedLikelihood::Observe(const std::string& room, const std::string& rec,
     c.searched += 1;
     c.found += found ? 1 : 0;
   }
+  for (Count* c : {&richness_[rec], &overall_}) {
+    c->searched += 1;
+    c->found += found ? 1 : 0;
+  }
+}
+
+void LearnedLikelihood::ObserveInstances(const std::string& object_type, double instances) {
+  auto& c = instances_[object_type];
+  c.tasks += 1;
+  c.instances += instances;
+}
+
+std::optional<double> LearnedLikelihood::ExpectedInstances(const std::string& object_type) const {
+  Instances all;
+  for (const auto& [type, c] : instances_) {
+    all.tasks += c.tasks;
+    all.instances += c.instances;
+  }
+  if (all.tasks <= 0) return std::nullopt;
+  const double mean = all.instances / all.tasks;
+  auto it = instances_.find(object_type);
+  const Instances c = it == instances_.end() ? Instances{} : it->second;
+  const double k = options_.instance_prior_tasks;
+  return (c.instances + k * mean) / (c.tasks + k);
+}
+
+void LearnedLikelihood::DeriveRichness() {
+  richness_.clear();
+  overall_ = {};
+  for (const auto& [key, c] : counts_) {
+    if (!std::get<0>(key).empty() || std::get<1>(key).empty()) continue;  // the (receptacle, object) level
+    auto& r = richness_[std::get<1>(key)];
+    r.found += c.found;
+    r.searched += c.searched;
+    overall_.found += c.found;
+    overall_.searched += c.searched;
+  }
 }
 
 double LearnedLikelihood::P(const std::string& room, const std::string& rec, const std::string& obj) const {
@@ -24,6 +61,17 @@ double LearnedLikelihood::P(const std::string& room, const std::string& rec, con
   const double k = options_.backoff_strength;
   const Count c0 = get({"", "", obj});
   double p = (c0.found + options_.prior_found) / (c0.searched + options_.prior_searched);
+  // A receptacle type's richness, over every object type: how much more (or less) than the
+  // average receptacle it holds. It scales the object's rate before the receptacle-level counts
+  // of this very object type refine it, so what one object type's searches taught (counter tops
+  // hold things, toilets do not) carries over to types seen rarely.
+  if (options_.richness_strength > 0 && overall_.searched > 0 && overall_.found > 0) {
+    const double g = overall_.found / overall_.searched;
+    auto it = richness_.find(rec);
+    const Count r = it == richness_.end() ? Count{} : it->second;
+    const double rate = (r.found + options_.richness_strength * g) / (r.searched + options_.richness_strength);
+    p = std::min(0.95, p * rate / g);
+  }
   const Count c1 = get({"", rec, obj});
   p = (c1.found + k * p) / (c1.searched + k);
   const Count c2 = get({room, rec, obj});
@@ -44,6 +92,14 @@ void LearnedLikelihood::ToProto(records::LikelihoodModel* out) const {
     pc->set_found(c.found);
     pc->set_searched(c.searched);
   }
+  out->set_richness_strength(options_.richness_strength);
+  out->set_instance_prior_tasks(options_.instance_prior_tasks);
+  for (const auto& [type, c] : instances_) {
+    auto* pi = out->add_instances();
+    pi->set_object_type(type);
+    pi->set_tasks(c.tasks);
+    pi->set_instances(c.instances);
+  }
 }
 
 bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::string* error) {
@@ -59,12 +115,27 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
     }
     counts[{c.room_type(), c.receptacle_type(), c.object_type()}] = {c.found(), c.searched()};
   }
-  if (!(in.backoff_strength() > 0 && in.prior_searched() > 0 && in.prior_found() >= 0)) {
+  std::map<std::string, Instances> instances;
+  for (const auto& c : in.instances()) {
+    if (!(c.tasks() > 0 && c.instances() >= c.tasks() && std::isfinite(c.instances()))) {
+      *error = "instance count for " + c.object_type() + " is inconsistent (a task's home holds at least one)";
+      return false;
+    }
+    instances[c.object_type()] = {c.tasks(), c.instances()};
+  }
+  if (!(in.backoff_strength() > 0 && in.prior_searched() > 0 && in.prior_found() >= 0 && in.richness_strength() >= 0 &&
+        in.instance_prior_tasks() > 0)) {
     *error = "likelihood model smoothing parameters must be positive";
     return false;
   }
-  options_ = {in.backoff_strength(), in.prior_found(), in.prior_searched()};
+  options_.backoff_strength = in.backoff_strength();
+  options_.prior_found = in.prior_found();
+  options_.prior_searched = in.prior_searched();
+  options_.richness_strength = in.richness_strength();
+  options_.instance_prior_tasks = in.instance_prior_tasks();
   counts_ = std::move(counts);
+  instances_ = std::move(instances);
+  DeriveRichness();
   return true;
 }
 

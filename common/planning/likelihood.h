@@ -5,6 +5,7 @@
 // reads the simulator's generating tables.
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -20,6 +21,12 @@ class LikelihoodProvider {
   /// In [0, 1].
   virtual double P(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type) const = 0;
   virtual std::string name() const = 0;
+  /// "All the X" goals: the expected number of instances of X in a home that has at least one,
+  /// when the provider has learned it (the stopping model); nullopt otherwise.
+  virtual std::optional<double> ExpectedInstances(const std::string& object_type) const {
+    (void)object_type;
+    return std::nullopt;
+  }
 };
 
 /// Beta-Bernoulli counts per (room, receptacle, object), (receptacle, object) and (object), each
@@ -29,6 +36,10 @@ class LearnedLikelihood : public LikelihoodProvider {
   struct Options {
     double backoff_strength = 2.0;
     double prior_found = 0.5, prior_searched = 5.0;  ///< the object-level prior: 0.1
+    /// Pseudo-observations (one per object type per search) pulling a receptacle type's
+    /// richness towards the average; 0 turns the richness level off.
+    double richness_strength = 30.0;
+    double instance_prior_tasks = 2.0;
   };
   LearnedLikelihood() = default;
   explicit LearnedLikelihood(const Options& o) : options_(o) {}
@@ -38,18 +49,34 @@ class LearnedLikelihood : public LikelihoodProvider {
   double P(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type) const override;
   std::string name() const override { return "learned"; }
 
+  /// One "all" task's outcome: the home held `instances` of the type.
+  void ObserveInstances(const std::string& object_type, double instances);
+  /// Gamma-Poisson shrinkage of the type's mean count towards the mean over all types
+  /// (instance_prior_tasks pseudo-tasks); nullopt before any "all" task was learned from.
+  std::optional<double> ExpectedInstances(const std::string& object_type) const override;
+
   void ToProto(records::LikelihoodModel* out) const;
   /// False with `error` on an unknown format version or bad counts.
   bool FromProto(const records::LikelihoodModel& in, std::string* error);
   size_t size() const { return counts_.size(); }
+  size_t instance_types() const { return instances_.size(); }
 
  private:
   struct Count {
     double found = 0, searched = 0;
   };
   using Key = std::tuple<std::string, std::string, std::string>;
+  void DeriveRichness();
+
   Options options_;
   std::map<Key, Count> counts_;
+  // Derived from counts_ (never stored): per receptacle type over all object types, and overall.
+  std::map<std::string, Count> richness_;
+  Count overall_;
+  struct Instances {
+    double tasks = 0, instances = 0;
+  };
+  std::map<std::string, Instances> instances_;
 };
 
 /// A user's prior: text lines "ReceptacleType ObjectType p" ('#' comments); unknown pairs get

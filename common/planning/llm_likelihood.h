@@ -41,6 +41,10 @@ class LlmLikelihood : public LikelihoodProvider {
       : shared_(std::move(shared)), fallback_(std::move(fallback)) {}
   double P(const std::string& room_type, const std::string& receptacle_type, const std::string& object_type) const override;
   std::string name() const override { return "llm"; }
+  /// The language model is asked for P only; the stopping model is the fallback's.
+  std::optional<double> ExpectedInstances(const std::string& object_type) const override {
+    return fallback_->ExpectedInstances(object_type);
+  }
   const LikelihoodProvider& fallback() const { return *fallback_; }
 
   /// The prompts, public for the benchmark and tests.

@@ -41,6 +41,10 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
   if (!(c.uniform_p() > 0 && c.uniform_p() <= 1)) return fail("uniform_p", "must be in (0, 1]");
   if (!(c.search_cost_m() >= 0)) return fail("search_cost_m", "must be >= 0");
   if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");
+  if (c.all_search_stop() != "expected_value" && c.all_search_stop() != "exhaustive") {
+    return fail("all_search_stop", "must be expected_value or exhaustive");
+  }
+  if (!(c.all_instance_value_m() > 0)) return fail("all_instance_value_m", "must be > 0");
   if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -70,6 +74,8 @@ bool PlannerNode::Init(std::string* error) {
   planning::ParseStrategy(config_.strategy(), &options_.strategy);
   options_.search_cost = config_.search_cost_m();
   options_.max_steps = config_.max_steps();
+  options_.all_stop = config_.all_search_stop() == "exhaustive" ? AllStop::kExhaustive : AllStop::kExpectedValue;
+  options_.all_instance_value_m = config_.all_instance_value_m();
   if (config_.likelihood() == "table") {
     auto t = planning::TableLikelihood::Load(config_.likelihood_file(), 0.02, error);
     if (!t) return false;

@@ -64,6 +64,7 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
     Step s;
     s.kind = "deliver";
     s.object = held.name;
+    s.searched = t;  // a delivery that arrives sees what is on the receptacle: a search of it too
     s.calls.push_back({"navigate", {r.id}});
     const bool within = g.predicate == "within";
     if (r.container) {
@@ -80,11 +81,13 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
 std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vector<double>& from_robot, bool all,
                                         const MemoryView& m) {
   std::vector<planning::Receptacle> unsearched;
-  double mass = 0;
+  double mass = 0, total_mass = 0;
   for (int i = 0; i < map_.size(); ++i) {
-    if (!map_.reachable(i) || searched_.count(i)) continue;
+    if (!map_.reachable(i)) continue;
     const auto& r = map_.receptacles()[i];
     const double p = likelihood_.P(r.room_type, r.type, type);
+    total_mass += p;
+    if (searched_.count(i)) continue;
     mass += p;
     unsearched.push_back({i, p, options_.search_cost + (r.container ? options_.search_cost : 0.0), from_robot[i]});
   }
@@ -93,7 +96,22 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
     searched_.clear();
     return Search(type, from_robot, all, m);
   }
-  if (unsearched.empty() || (all && mass < options_.all_search_mass)) return std::nullopt;
+  if (unsearched.empty()) return std::nullopt;
+  if (all && options_.all_stop == AllStop::kExpectedValue) {
+    if (const auto instances = likelihood_.ExpectedInstances(type); instances && total_mass > 0) {
+      // The stopping model: a home with X holds `instances` of them on average (learned from the
+      // judge's task feedback), spread over the receptacles in proportion to P. A receptacle is
+      // worth a visit while the instances it is expected to hold, valued at all_instance_value_m
+      // each, pay for the walk there and the search. None is: the rest is not worth its cost.
+      // (Instances placed independently split into independent Poisson counts per receptacle, so
+      // what was found elsewhere does not change what u is expected to hold.)
+      bool worth = false;
+      for (const auto& u : unsearched) worth = worth || *instances * u.p / total_mass * options_.all_instance_value_m >= u.from_robot + u.search_cost;
+      if (!worth) return std::nullopt;
+    } else if (mass < options_.all_search_mass) {
+      return std::nullopt;
+    }
+  }
   static const std::vector<int> kNone;
   auto truth = truth_.find(type);
   const int next = planning::NextReceptacle(
@@ -180,6 +198,7 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       s.kind = "fetch";
       s.object = best->name;
       const int r = map_.Find(best->target);
+      s.searched = r;  // a pick that succeeds stood at the receptacle and saw what else it holds
       // A second try after a failed pick comes from the receptacle's own approach point: the
       // first stood where the object was believed to be, and saw nothing there.
       if (fetch_failures_.count(best->name) && r >= 0) {
@@ -209,7 +228,7 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
 }
 
 void TaskPlanner::OnResult(const Step& step, bool success, const std::string& reason) {
-  if (step.searched >= 0) {
+  if (step.searched >= 0 && (step.kind == "search" || success)) {
     // Searched even when opening failed after arriving: the planner learnt what it could there.
     searched_.insert(step.searched);
     at_ = success ? step.searched : -1;

@@ -47,8 +47,16 @@ struct Step {
   std::vector<planning::Call> calls;
   std::vector<planning::Call> target;  ///< predicates the step should make true
   std::string kind;                    ///< "search", "fetch", "deliver", "done"
-  int searched = -1;                   ///< receptacle index searched by this step
+  /// Receptacle index this step searches: a search's, or where a fetch or delivery that succeeds
+  /// stood (it saw what the receptacle holds); -1 none.
+  int searched = -1;
   std::string object;                  ///< the object a fetch is for
+};
+
+/// When an "all the X" goal stops searching once at least one X was found.
+enum class AllStop {
+  kExpectedValue,  ///< the stopping model when the likelihoods have one, else all_search_mass
+  kExhaustive,     ///< every reachable receptacle (the baseline the stopping model is measured against)
 };
 
 struct PlannerOptions {
@@ -58,6 +66,13 @@ struct PlannerOptions {
   /// "all" goals: keep searching while the expected number of further instances in the
   /// unsearched receptacles is at least this.
   double all_search_mass = 0.03;
+  AllStop all_stop = AllStop::kExpectedValue;
+  /// The stopping model's worth of one more instance of an "all" goal, metres of travel. A task
+  /// done is worth far more than a walk across a home: 1000 m drops only receptacles almost sure
+  /// to hold none (bench train, faulty detector, 15 held-out homes: 1000 m kept exhaustive
+  /// search's percent complete, 0.91, at 81 m against 88 m; 400 m lost an instance in one home,
+  /// 20 m a third of them).
+  double all_instance_value_m = 1000.0;
   /// A detector misses things: when every receptacle was searched in vain, search them all once
   /// more (a second look is no re-search of a place known empty, just of one looked at badly).
   int search_passes = 2;

@@ -2,8 +2,10 @@
 // Likelihoods P_S learned from the robot's own experience: what its searches and views revealed,
 // as the feedback collector recorded it (the memory after each step), never the simulator's
 // truth. A step that navigated to a piece of furniture and got there is a search of it: every
-// object category the memory then believed on or in it counts as found there, and every object
-// type the task was looking for that it did not hold counts as not found.
+// object category the memory then believed on or in it counts as found there, and every other
+// object type known to the episode (the task's goal types and every type its memory ever held)
+// counts as not found there. A one-goal "all the X" task adds how many X its home held (the
+// stopping model), from the judge's percent complete and what the memory believed delivered.
 #include "mnemo/records/episode.pb.h"
 #include "planning/likelihood.h"
 
@@ -12,7 +14,8 @@ namespace mnemo::trainer {
 struct ExperienceCounts {
   int searches = 0;   ///< furniture visits read
   int found = 0;      ///< (furniture, category) found observations
-  int not_found = 0;  ///< (furniture, goal type) not-found observations
+  int not_found = 0;  ///< (furniture, known type) not-found observations
+  int instance_tasks = 0;  ///< "all" tasks that gave the stopping model an instance count
 };
 
 /// Adds `record`'s searches to `model`.

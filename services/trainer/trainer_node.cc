@@ -194,6 +194,7 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
   rt_.counters().Add("searches", n.searches);
   rt_.counters().Add("found_observations", n.found);
   rt_.counters().Add("not_found_observations", n.not_found);
+  rt_.counters().Add("instance_count_tasks", n.instance_tasks);
   rt_.log().info("learned from {}: {} searches ({} found, {} not found)", r.episode_id(), n.searches, n.found, n.not_found);
   if (++in_round_ >= config_.round_episodes()) {
     in_round_ = 0;

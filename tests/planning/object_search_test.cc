@@ -143,6 +143,61 @@ TEST(Likelihood, LearnedCountsBackOffToCoarserLevels) {
   EXPECT_NE(error.find("version"), std::string::npos);
 }
 
+// What searches for other object types taught about a receptacle type carries over to a type
+// never searched there: counter tops held things half the time, toilets never, so an egg (only
+// ever looked for in fridges) is likelier on a counter top than on a toilet. With the richness
+// level off, both are the egg's object-level rate.
+TEST(Likelihood, AReceptacleTypesRichnessCarriesOverToTypesNeverSearchedThere) {
+  auto learn = [](LearnedLikelihood* m) {
+    for (const char* t : {"Mug", "Apple", "Bread"}) {
+      for (int k = 0; k < 20; ++k) {
+        m->Observe("kitchen", "CounterTop", t, k % 2 == 0);
+        m->Observe("bathroom", "Toilet", t, false);
+      }
+    }
+    for (int k = 0; k < 10; ++k) m->Observe("kitchen", "Fridge", "Egg", k < 3);
+  };
+  LearnedLikelihood m;
+  learn(&m);
+  EXPECT_GT(m.P("kitchen", "CounterTop", "Egg"), 2 * m.P("bathroom", "Toilet", "Egg"));
+  LearnedLikelihood::Options no_richness;
+  no_richness.richness_strength = 0;
+  LearnedLikelihood off(no_richness);
+  learn(&off);
+  EXPECT_DOUBLE_EQ(off.P("kitchen", "CounterTop", "Egg"), off.P("bathroom", "Toilet", "Egg"));
+  // The richness is derived from the stored counts, so a loaded model ranks the same.
+  records::LikelihoodModel proto;
+  m.ToProto(&proto);
+  LearnedLikelihood back;
+  std::string error;
+  ASSERT_TRUE(back.FromProto(proto, &error)) << error;
+  EXPECT_DOUBLE_EQ(back.P("kitchen", "CounterTop", "Egg"), m.P("kitchen", "CounterTop", "Egg"));
+  EXPECT_DOUBLE_EQ(back.P("bathroom", "Toilet", "Egg"), m.P("bathroom", "Toilet", "Egg"));
+}
+
+// The stopping model: a type's mean count per home, shrunk towards the mean over all types by
+// instance_prior_tasks pseudo-tasks; nothing before any "all" task was learned from.
+TEST(Likelihood, ExpectedInstancesShrinkTowardsTheMeanOverTypes) {
+  LearnedLikelihood m;
+  EXPECT_FALSE(m.ExpectedInstances("Apple"));
+  for (int k = 0; k < 5; ++k) m.ObserveInstances("Apple", 6);
+  m.ObserveInstances("Pear", 1);
+  const double mean = 31.0 / 6;
+  EXPECT_NEAR(*m.ExpectedInstances("Apple"), (30 + 2 * mean) / 7, 1e-12);
+  EXPECT_NEAR(*m.ExpectedInstances("Pear"), (1 + 2 * mean) / 3, 1e-12);
+  EXPECT_NEAR(*m.ExpectedInstances("Kiwi"), mean, 1e-12);  // never asked for: the mean
+  records::LikelihoodModel proto;
+  m.ToProto(&proto);
+  LearnedLikelihood back;
+  std::string error;
+  ASSERT_TRUE(back.FromProto(proto, &error)) << error;
+  EXPECT_DOUBLE_EQ(*back.ExpectedInstances("Apple"), *m.ExpectedInstances("Apple"));
+  // A home in an "all" task holds at least one: fewer instances than tasks is a corrupt model.
+  proto.mutable_instances(0)->set_instances(0.5);
+  EXPECT_FALSE(back.FromProto(proto, &error));
+  EXPECT_NE(error.find(proto.instances(0).object_type()), std::string::npos) << error;
+}
+
 TEST(Likelihood, TableAndUniformProviders) {
   const std::string path = ::testing::TempDir() + "/prior.txt";
   FILE* f = std::fopen(path.c_str(), "w");

@@ -109,5 +109,43 @@ TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
   EXPECT_EQ(next.kind, "search");  // then it looks elsewhere instead
 }
 
+// "Put all the apples on the dining table" after one apple came from the fridge: whether the
+// counter top is searched too depends on how many apples a home is expected to hold (the stopping
+// model, learned from task feedback), not on the counter top's P alone; exhaustive always goes.
+TEST_F(PlannerTest, AnAllGoalStopsSearchingWhenTheExpectedRestIsNotWorthTheWalk) {
+  planning::LearnedLikelihood base;
+  for (int k = 0; k < 10; ++k) base.Observe("kitchen", "Fridge", "Apple", k < 9);
+  for (int k = 0; k < 4; ++k) base.Observe("kitchen", "CounterTop", "Apple", k == 0);
+  auto next_after_one_delivered = [&](const planning::LikelihoodProvider& l, AllStop stop) {
+    PlannerOptions o;
+    o.all_stop = stop;
+    o.all_instance_value_m = 20;  // an instance worth a short walk: the rule decides within a kitchen
+    TaskPlanner tp(map_, l, o);
+    tp.Reset({{"on", "Apple", "DiningTable", true}});
+    MemoryView m;
+    m.open["fridge_1"] = true;
+    m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
+    const Step fetch = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
+    EXPECT_EQ(fetch.kind, "fetch");
+    tp.OnResult(fetch, true, "");
+    m.objects[0].state = "held";
+    const Step deliver = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
+    EXPECT_EQ(deliver.kind, "deliver");
+    tp.OnResult(deliver, true, "");
+    m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+    return tp.Next(m, Eigen::Vector2d(4, 2.2));
+  };
+  planning::LearnedLikelihood one = base, many = base;
+  for (int k = 0; k < 5; ++k) one.ObserveInstances("Apple", 1);   // homes hold one apple
+  for (int k = 0; k < 5; ++k) many.ObserveInstances("Apple", 6);  // homes hold six
+  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExpectedValue).kind, "done");
+  const Step more = next_after_one_delivered(many, AllStop::kExpectedValue);
+  ASSERT_EQ(more.kind, "search");
+  EXPECT_EQ(more.calls[0].args[0], "counter_top_1");  // the fridge was searched, the table delivered to
+  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExhaustive).kind, "search");
+  // Without a stopping model (uniform-like likelihoods), the summed-P rule searches on.
+  EXPECT_EQ(next_after_one_delivered(base, AllStop::kExpectedValue).kind, "search");
+}
+
 }  // namespace
 }  // namespace mnemo::planner

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "bench_util.h"
@@ -15,33 +16,75 @@
 #include "mnemo/records/likelihood.pb.h"
 #include "stack.h"
 #include "training_homes.h"
+#include "world/rng.h"
 
 namespace mnemo::tools {
 namespace {
 
 struct Options {
   std::string train_seeds = "200-215";   // the training pool: one task per home
-  std::string eval_seeds = "300-309";    // held out: never rolled out for training
+  std::string eval_seeds = "300-329";    // held out: never rolled out for training
   std::string privileged_seeds = "10000-10199";
   int rounds = 3;
   int round_episodes = 8;
   double temperature = 0.3;
   std::vector<std::string> samplers = {"ddaft", "uniform"};
   std::string detector = "faulty";
+  /// all_instance_value_m values the final model's "all the X" homes are also run with.
+  std::vector<double> all_values;
   bool verbose = false;
 };
 
 struct Eval {
   nlohmann::json json;
   double success = 0, travel = 0;
+  std::vector<double> travel_by_home;  ///< in the held-out seed order: the paired comparisons' input
+  std::vector<double> complete_by_home;
+  std::vector<bool> all_task;  ///< the home's task is "all the X"
+  std::vector<uint64_t> seed;
 };
+
+// The share of the held-out cost gap uniform -> privileged that `learned` closes, with a 95%
+// bootstrap interval over homes resampled jointly (the three evaluations ran on the same homes,
+// so a home's difficulty cancels). Null when privileged is not cheaper: nothing to close.
+nlohmann::json GapClosed(const Eval& uniform, const Eval& privileged, const Eval& learned) {
+  const size_t n = uniform.travel_by_home.size();
+  if (n == 0 || privileged.travel_by_home.size() != n || learned.travel_by_home.size() != n) return nullptr;
+  auto share = [&](const std::vector<size_t>& idx) {
+    double u = 0, p = 0, l = 0;
+    for (size_t i : idx) {
+      u += uniform.travel_by_home[i];
+      p += privileged.travel_by_home[i];
+      l += learned.travel_by_home[i];
+    }
+    return u - p > 1e-9 ? std::optional<double>((u - l) / (u - p)) : std::nullopt;
+  };
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  const auto point = share(all);
+  if (!point) return nullptr;
+  world::Rng rng(0x9a9 + n);
+  std::vector<double> boot;
+  std::vector<size_t> idx(n);
+  for (int b = 0; b < 2000; ++b) {
+    for (auto& i : idx) i = rng.Index(n);
+    if (const auto v = share(idx)) boot.push_back(*v);
+  }
+  std::vector<double> diff(n);  // metres saved per home against uniform
+  for (size_t i = 0; i < n; ++i) diff[i] = uniform.travel_by_home[i] - learned.travel_by_home[i];
+  return {{"share", *point}, {"ci95", {Percentile(boot, 0.025), Percentile(boot, 0.975)}},
+          {"travel_saved_vs_uniform_m", MeanWithCi(diff)}};
+}
 
 // The held-out homes with the planner on `likelihood_file` ("" uniform): a stack of its own, no
 // trainer, so evaluation never feeds learning.
-Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t first, uint64_t last, bool* ok) {
+// `all_only`: the "all the X" homes alone.
+Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t first, uint64_t last, bool* ok,
+              const std::vector<std::string>& overrides = {}, bool all_only = false) {
   StackOptions so;
   so.detector = o.detector;
   so.likelihood_file = likelihood_file;
+  so.service_overrides = overrides;
   so.echo_services = o.verbose;
   std::string error;
   auto stack = Stack::Start(so, &error);
@@ -54,7 +97,7 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
   std::vector<double> success, complete, travel, steps;
   for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
     world::Task task;
-    if (!TaskForHome(seed, &task)) continue;
+    if (!TaskForHome(seed, &task) || (all_only && task.kind != world::TaskKind::kMultiObject)) continue;
     const auto r = stack->RunTask(seed, stack->EpisodeId("eval_home" + std::to_string(seed)), task);
     if (!r.finished) {
       std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
@@ -65,18 +108,37 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
     complete.push_back(r.outcome.percent_complete());
     travel.push_back(r.outcome.travel_m());
     steps.push_back(r.outcome.sim_steps());
+    e.all_task.push_back(task.kind == world::TaskKind::kMultiObject);
+    e.seed.push_back(seed);
   }
   *ok = stack->Stop() == 0 && *ok;
   e.json = {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)}, {"percent_complete", MeanWithCi(complete)},
             {"search_cost_travel_m", MeanWithCi(travel)}, {"sim_steps", MeanWithCi(steps)}};
   e.success = success.empty() ? 0 : std::accumulate(success.begin(), success.end(), 0.0) / success.size();
   e.travel = travel.empty() ? 0 : std::accumulate(travel.begin(), travel.end(), 0.0) / travel.size();
+  e.travel_by_home = travel;
+  e.complete_by_home = complete;
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t i = 0; i < travel.size(); ++i) rows.push_back({e.seed[i], success[i], complete[i], travel[i], steps[i]});
+  e.json["per_home"] = {{"columns", {"seed", "success", "percent_complete", "travel_m", "sim_steps"}}, {"rows", rows}};
+  // By task kind: a stopping rule trades the "all the X" homes' completeness for travel, which the
+  // means over every home would hide.
+  for (const bool all : {false, true}) {
+    std::vector<double> ks, kt;
+    for (size_t i = 0; i < travel.size(); ++i) {
+      if (e.all_task[i] != all) continue;
+      ks.push_back(success[i]);
+      kt.push_back(travel[i]);
+    }
+    if (!ks.empty()) e.json["by_task"][all ? "all_the_x" : "rearrange"] = {{"success_rate", MeanWithCi(ks)}, {"search_cost_travel_m", MeanWithCi(kt)}};
+  }
   return e;
 }
 
 // K rounds of rollouts with the trainer learning; after each, the round's model on held-out homes.
+// `final_model`: the last round's model file, kept for the caller (who removes it).
 nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t tfirst, uint64_t tlast, uint64_t efirst,
-                         uint64_t elast, std::vector<Eval>* evals, bool* ok) {
+                         uint64_t elast, std::vector<Eval>* evals, std::string* final_model, bool* ok) {
   std::vector<trainer::EpisodeSpec> specs;
   std::vector<world::Task> tasks;
   for (uint64_t s = tfirst; s <= tlast; ++s) {
@@ -149,7 +211,8 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
     std::fprintf(stderr, "bench train [%s] round %d: %d rollouts, evaluating version %u (%zu counts)\n",
                  sampling == trainer::Sampling::kDdaft ? "ddaft" : "uniform", k, rollouts, policy->version(), model.size());
     evals->push_back(Evaluate(o, file, efirst, elast, ok));
-    unlink(file.c_str());
+    if (!final_model->empty()) unlink(final_model->c_str());
+    *final_model = file;
     size_t unsolved = 0;
     for (size_t i = 0; i < pool.size(); ++i) unsolved += pool.successes(i) == 0;
     rounds.push_back({{"round", k}, {"rollouts", rollouts}, {"policy_version", policy->version()},
@@ -157,8 +220,35 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
                       {"training_episodes_never_solved", unsolved}, {"held_out", evals->back().json}});
   }
   *ok = stack->Stop() == 0 && *ok;
+  for (const char* suffix : {"", "-wal", "-shm"}) unlink((so.feedback_db + suffix).c_str());
+  rmdir(dir);
   return {{"rounds", rounds},
           {"rollouts_per_minute", rollout_seconds > 0 ? 60.0 * rollouts / rollout_seconds : 0.0}};
+}
+
+// "All the X" homes only: the stopping model against exhaustive search with the same likelihoods,
+// paired per home. The target: percent complete >= 0.9 at no more travel than exhaustive.
+nlohmann::json AllStopSummary(const Eval& stopping, const Eval& exhaustive) {
+  std::vector<double> sc, ec, st, et, saved;
+  nlohmann::json per_home = nlohmann::json::array();
+  std::map<uint64_t, size_t> in_exhaustive;
+  for (size_t j = 0; j < exhaustive.seed.size(); ++j) in_exhaustive[exhaustive.seed[j]] = j;
+  for (size_t i = 0; i < stopping.seed.size(); ++i) {
+    const auto j = in_exhaustive.find(stopping.seed[i]);
+    if (!stopping.all_task[i] || j == in_exhaustive.end()) continue;
+    sc.push_back(stopping.complete_by_home[i]);
+    ec.push_back(exhaustive.complete_by_home[j->second]);
+    st.push_back(stopping.travel_by_home[i]);
+    et.push_back(exhaustive.travel_by_home[j->second]);
+    saved.push_back(et.back() - st.back());
+    per_home.push_back({stopping.seed[i], sc.back(), ec.back(), st.back(), et.back()});
+  }
+  return {{"homes", sc.size()},
+          {"stopping_model", {{"percent_complete", MeanWithCi(sc)}, {"search_cost_travel_m", MeanWithCi(st)}}},
+          {"exhaustive", {{"percent_complete", MeanWithCi(ec)}, {"search_cost_travel_m", MeanWithCi(et)}}},
+          {"travel_saved_m", MeanWithCi(saved)},
+          {"per_home", {{"columns", {"seed", "percent_complete", "exhaustive_percent_complete", "travel_m", "exhaustive_travel_m"}},
+                        {"rows", per_home}}}};
 }
 
 int Main(const Options& o) {
@@ -180,18 +270,46 @@ int Main(const Options& o) {
   const Eval uniform = Evaluate(o, "", efirst, elast, &ok);
   size_t obs = 0;
   std::string error;
-  const std::string privileged = WriteModelFile(TrainFromHomes(pfirst, plast, &obs), &error);
+  const std::string privileged = WriteModelFile(TrainFromHomes(pfirst, plast, &obs, /*instances=*/true), &error);
   if (!ok || privileged.empty()) return 1;
   std::fprintf(stderr, "bench train: held-out homes with privileged-count likelihoods\n");
   const Eval counted = Evaluate(o, privileged, efirst, elast, &ok);
   unlink(privileged.c_str());
   out["held_out_baselines"] = {{"uniform", uniform.json}, {"privileged_count", counted.json}};
   std::map<std::string, std::vector<Eval>> evals;
+  std::map<std::string, std::string> final_models;
+  auto remove_models = [&] {
+    for (const auto& [s, f] : final_models)
+      if (!f.empty()) unlink(f.c_str());
+  };
   for (const auto& s : o.samplers) {
     const auto sampling = s == "ddaft" ? trainer::Sampling::kDdaft : trainer::Sampling::kUniform;
-    out[s] = TrainWith(o, sampling, tfirst, tlast, efirst, elast, &evals[s], &ok);
-    if (!ok) return 1;
+    out[s] = TrainWith(o, sampling, tfirst, tlast, efirst, elast, &evals[s], &final_models[s], &ok);
+    if (!ok) {
+      remove_models();
+      return 1;
+    }
   }
+  // The stopping model's baseline: the first sampler's final model with "all" goals searched
+  // exhaustively, on the same held-out homes.
+  nlohmann::json all_stop = nullptr;
+  if (const auto& s = o.samplers.front(); !evals[s].empty() && !final_models[s].empty()) {
+    std::fprintf(stderr, "bench train: held-out homes with the %s model, all-the-X searched exhaustively\n", s.c_str());
+    const Eval exhaustive = Evaluate(o, final_models[s], efirst, elast, &ok, {"planner.all_search_stop=exhaustive"}, true);
+    all_stop = AllStopSummary(evals[s].back(), exhaustive);
+    all_stop["model"] = s + " final";
+    nlohmann::json sweep = nlohmann::json::array();
+    for (double v : o.all_values) {
+      if (!ok) break;
+      std::fprintf(stderr, "bench train: all-the-X homes, all_instance_value_m %g\n", v);
+      const Eval e = Evaluate(o, final_models[s], efirst, elast, &ok, {"planner.all_instance_value_m=" + std::to_string(v)}, true);
+      sweep.push_back(AllStopSummary(e, exhaustive));
+      sweep.back()["all_instance_value_m"] = v;
+    }
+    if (!o.all_values.empty()) all_stop["value_sweep"] = sweep;
+  }
+  remove_models();
+  if (!ok) return 1;
   // The targets' figures: the share of the cost gap uniform -> privileged that experience closed,
   // and how many rollouts DDAFT needed to reach uniform sampling's final held-out success.
   nlohmann::json summary;
@@ -200,6 +318,7 @@ int Main(const Options& o) {
     if (e.empty()) continue;
     // No gap on these homes (privileged no cheaper than uniform): nothing to close, no share.
     summary[s]["gap_closed_share"] = gap > 0 ? nlohmann::json((uniform.travel - e.back().travel) / gap) : nlohmann::json(nullptr);
+    summary[s]["gap_closed_paired"] = GapClosed(uniform, counted, e.back());
     summary[s]["held_out_travel_m_final"] = e.back().travel;
   }
   if (evals.count("ddaft") && evals.count("uniform") && !evals["uniform"].empty()) {
@@ -215,11 +334,15 @@ int Main(const Options& o) {
     summary["uniform_rollouts"] = o.rounds * o.round_episodes;
   }
   summary["held_out_travel_m"] = {{"uniform", uniform.travel}, {"privileged_count", counted.travel}};
-  summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel, point estimates "
-                    "(null when privileged is not cheaper); the intervals are in each evaluation";
+  summary["all_the_x_stopping_vs_exhaustive"] = all_stop;
+  summary["privileged_travel_saved_vs_uniform_m"] = GapClosed(uniform, counted, counted)["travel_saved_vs_uniform_m"];
+  summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel (null when privileged "
+                    "is not cheaper); gap_closed_paired: the same with a 95% bootstrap interval over the held-out homes, "
+                    "resampled jointly for the three policies, and the metres saved per home against uniform";
   out["summary"] = summary;
   out["targets"] = {{"gap_closed_share", 0.8}, {"ddaft_rollouts_share_of_uniform", 0.7},
-                    {"not_measured_yet", "failed steps with the step-success model; all-the-X stopping; demonstrations"}};
+                    {"all_the_x_percent_complete_at_no_more_travel_than_exhaustive", 0.9},
+                    {"not_measured_yet", "failed steps with the step-success model; demonstrations"}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -241,6 +364,10 @@ void AddTrainBench(CLI::App& bench, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::IsMember({"ddaft", "uniform"}));
   cmd->add_option("--detector", o->detector)->capture_default_str()->check(CLI::IsMember({"gt", "faulty", "hard"}));
+  cmd->add_option("--all-instance-values", o->all_values,
+                  "also run the final model's all-the-X homes with these planner all_instance_value_m (comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
   cmd->callback([o, exit_code] { *exit_code = Main(*o); });
 }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <map>
 #include <set>
 
 #include <google/protobuf/text_format.h>
@@ -34,7 +35,7 @@ planning::ReceptacleMap ReceptacleMapOf(const world::Home& h) {
   return planning::ReceptacleMap(h.grid, rec, h.start);
 }
 
-planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations) {
+planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations, bool instances) {
   std::set<std::string> vocabulary;
   std::vector<world::Home> homes;
   for (uint64_t s = first; s <= last; ++s) {
@@ -52,6 +53,10 @@ planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t
         ++*observations;
       }
     }
+    if (!instances) continue;
+    std::map<std::string, int> count;
+    for (const auto& o : h.objects) ++count[o.type];
+    for (const auto& [t, c] : count) model.ObserveInstances(t, c);
   }
   return model;
 }

@@ -12,7 +12,8 @@
 
 namespace mnemo::tools {
 
-planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations);
+/// `instances`: also the stopping model, every type's count in every home that holds it.
+planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t* observations, bool instances = false);
 /// Writes `model` as a LikelihoodModel in protobuf text format to a new temporary file (what the
 /// planner's likelihood_file reads); its path, or "" with `error`. The caller removes it.
 std::string WriteModelFile(const planning::LearnedLikelihood& model, std::string* error);

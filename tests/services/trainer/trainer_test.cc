@@ -134,6 +134,73 @@ TEST(Experience, LearnedLikelihoodsRecoverTheRatesTheViewsRevealed) {
   EXPECT_EQ(n.found + n.not_found, 2000);
 }
 
+// A type the task did not ask for is still evidence wherever the robot looked: a book seen on the
+// sofa in 1 of 10 visits (and on the bed every time, so the home has one) must come out near 0.1
+// on sofas and near 0 on counter tops, not near 1 where it was ever seen.
+TEST(Experience, TypesTheTaskDidNotAskForCountTheirAbsencesToo) {
+  std::mt19937_64 rng(5);
+  auto r = Visits(2000, &rng);
+  std::bernoulli_distribution book_on_sofa(0.1);
+  for (auto& s : *r.mutable_steps()) {
+    auto* on_bed = s.add_memory_after();
+    on_bed->set_category("Book");
+    on_bed->set_target("bed_1");
+    if (s.calls(0).args(0) == "sofa_1" && book_on_sofa(rng)) {
+      auto* x = s.add_memory_after();
+      x->set_category("Book");
+      x->set_target("sofa_1");
+    }
+  }
+  planning::LearnedLikelihood model;
+  LearnFromRecord(r, &model);
+  EXPECT_NEAR(model.P("kitchen", "Sofa", "Book"), 0.1, 0.03);
+  EXPECT_LT(model.P("kitchen", "CounterTop", "Book"), 0.01);
+  EXPECT_NEAR(model.P("kitchen", "CounterTop", "Mug"), 0.8, 0.04);  // the goal type as before
+}
+
+// "Put all the apples on the dining table", judged half complete with two apples on the table in
+// the robot's last memory: the home held four. An apple left on a counter top, a zero percent, an
+// incomplete record or a second goal say nothing of the count.
+TEST(Experience, AnAllTaskTellsTheStoppingModelHowManyTheHomeHeld) {
+  auto record = [](double percent) {
+    records::EpisodeRecord r;
+    r.set_complete(true);
+    r.mutable_outcome()->set_percent_complete(percent);
+    auto* g = r.add_goals();
+    g->set_predicate("on");
+    g->set_subject("Apple");
+    g->set_target("DiningTable");
+    g->set_all(true);
+    for (auto [id, type] : {std::pair<const char*, const char*>{"dining_table_1", "DiningTable"}, {"counter_top_1", "CounterTop"}}) {
+      auto* f = r.add_furniture();
+      f->set_id(id);
+      f->set_type(type);
+    }
+    auto* s = r.add_steps();
+    s->set_has_memory_after(true);
+    for (const char* where : {"dining_table_1", "dining_table_1", "counter_top_1"}) {
+      auto* x = s->add_memory_after();
+      x->set_category("Apple");
+      x->set_relation("on");
+      x->set_target(where);
+    }
+    return r;
+  };
+  planning::LearnedLikelihood model;
+  EXPECT_EQ(LearnFromRecord(record(0.5), &model).instance_tasks, 1);
+  EXPECT_EQ(model.instance_types(), 1u);
+  EXPECT_NEAR(*model.ExpectedInstances("Apple"), 4.0, 1e-12);  // its own mean is the mean over types
+  planning::LearnedLikelihood none;
+  EXPECT_EQ(LearnFromRecord(record(0.0), &none).instance_tasks, 0);
+  auto incomplete = record(0.5);
+  incomplete.set_complete(false);
+  EXPECT_EQ(LearnFromRecord(incomplete, &none).instance_tasks, 0);
+  auto two_goals = record(0.5);
+  *two_goals.add_goals() = two_goals.goals(0);
+  EXPECT_EQ(LearnFromRecord(two_goals, &none).instance_tasks, 0);
+  EXPECT_FALSE(none.ExpectedInstances("Apple"));
+}
+
 TEST(Experience, OnlyReachedFurnitureWithAMemoryReadCountsAsASearch) {
   std::mt19937_64 rng(3);
   auto r = Visits(4, &rng);
