@@ -198,7 +198,6 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       s.kind = "fetch";
       s.object = best->name;
       const int r = map_.Find(best->target);
-      s.searched = r;  // a pick that succeeds stood at the receptacle and saw what else it holds
       // A second try after a failed pick comes from the receptacle's own approach point: the
       // first stood where the object was believed to be, and saw nothing there.
       if (fetch_failures_.count(best->name) && r >= 0) {
@@ -228,7 +227,7 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
 }
 
 void TaskPlanner::OnResult(const Step& step, bool success, const std::string& reason) {
-  if (step.searched >= 0 && (step.kind == "search" || success)) {
+  if (step.searched >= 0 && (step.kind == "search" || success)) {  // a delivery only when it arrived
     // Searched even when opening failed after arriving: the planner learnt what it could there.
     searched_.insert(step.searched);
     at_ = success ? step.searched : -1;

@@ -47,8 +47,10 @@ struct Step {
   std::vector<planning::Call> calls;
   std::vector<planning::Call> target;  ///< predicates the step should make true
   std::string kind;                    ///< "search", "fetch", "deliver", "done"
-  /// Receptacle index this step searches: a search's, or where a fetch or delivery that succeeds
-  /// stood (it saw what the receptacle holds); -1 none.
+  /// Receptacle index this step searches: a search's, or a delivery's that succeeds (it stood at
+  /// the receptacle's approach point and saw what it holds); -1 none. A pick is no search: it
+  /// stood by the object and saw part of a large receptacle (bench tasks, home 105: an apple at
+  /// the far end of a bed was never looked for again).
   int searched = -1;
   std::string object;                  ///< the object a fetch is for
 };
@@ -68,11 +70,11 @@ struct PlannerOptions {
   double all_search_mass = 0.03;
   AllStop all_stop = AllStop::kExpectedValue;
   /// The stopping model's worth of one more instance of an "all" goal, metres of travel. A task
-  /// done is worth far more than a walk across a home: 1000 m drops only receptacles almost sure
-  /// to hold none (bench train, faulty detector, 15 held-out homes: 1000 m kept exhaustive
-  /// search's percent complete, 0.91, at 81 m against 88 m; 400 m lost an instance in one home,
-  /// 20 m a third of them).
-  double all_instance_value_m = 1000.0;
+  /// done is worth far more than a walk across a home: 2000 m drops only receptacles almost sure
+  /// to hold none (bench train, faulty detector, 15 held-out homes: 2000 m kept exhaustive
+  /// search's percent complete at 3.5 m less travel per home; 1000 m lost instances in two homes,
+  /// 100 m a fifth of them at 40% of the travel).
+  double all_instance_value_m = 2000.0;
   /// A detector misses things: when every receptacle was searched in vain, search them all once
   /// more (a second look is no re-search of a place known empty, just of one looked at badly).
   int search_passes = 2;

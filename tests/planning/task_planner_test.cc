@@ -123,6 +123,10 @@ TEST_F(PlannerTest, AnAllGoalStopsSearchingWhenTheExpectedRestIsNotWorthTheWalk)
     TaskPlanner tp(map_, l, o);
     tp.Reset({{"on", "Apple", "DiningTable", true}});
     MemoryView m;
+    const Step search = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
+    EXPECT_EQ(search.kind, "search");
+    EXPECT_EQ(search.calls[0].args[0], "fridge_1");
+    tp.OnResult(search, true, "");
     m.open["fridge_1"] = true;
     m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
     const Step fetch = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
