@@ -73,7 +73,7 @@ struct PlannerOptions {
   /// done is worth far more than a walk across a home: 2000 m drops only receptacles almost sure
   /// to hold none (bench train, faulty detector, 15 held-out homes: 2000 m kept exhaustive
   /// search's percent complete at 3.5 m less travel per home; 1000 m lost instances in two homes,
-  /// 100 m a fifth of them at 40% of the travel).
+  /// 100 m lost 6-9 points of percent complete at 60-65% of the travel).
   double all_instance_value_m = 2000.0;
   /// A detector misses things: when every receptacle was searched in vain, search them all once
   /// more (a second look is no re-search of a place known empty, just of one looked at badly).
