@@ -1,5 +1,6 @@
 #include "task_planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -105,8 +106,10 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
       // each, pay for the walk there and the search. None is: the rest is not worth its cost.
       // (Instances placed independently split into independent Poisson counts per receptacle, so
       // what was found elsewhere does not change what u is expected to hold.)
-      bool worth = false;
-      for (const auto& u : unsearched) worth = worth || *instances * u.p / total_mass * options_.all_instance_value_m >= u.from_robot + u.search_cost;
+      const double value_per_p = *instances / total_mass * options_.all_instance_value_m;  // metres
+      const bool worth = std::any_of(unsearched.begin(), unsearched.end(), [&](const planning::Receptacle& u) {
+        return value_per_p * u.p >= u.from_robot + u.search_cost;
+      });
       if (!worth) return std::nullopt;
     } else if (mass < options_.all_search_mass) {
       return std::nullopt;

@@ -44,6 +44,13 @@ struct Eval {
   std::vector<uint64_t> seed;
 };
 
+// Metres `better` saved against `base`, per home (the same held-out homes, in the same order).
+nlohmann::json TravelSaved(const Eval& base, const Eval& better) {
+  std::vector<double> diff(base.travel_by_home.size());
+  for (size_t i = 0; i < diff.size(); ++i) diff[i] = base.travel_by_home[i] - better.travel_by_home[i];
+  return MeanWithCi(diff);
+}
+
 // The share of the held-out cost gap uniform -> privileged that `learned` closes, with a 95%
 // bootstrap interval over homes resampled jointly (the three evaluations ran on the same homes,
 // so a home's difficulty cancels). Null when privileged is not cheaper: nothing to close.
@@ -70,10 +77,8 @@ nlohmann::json GapClosed(const Eval& uniform, const Eval& privileged, const Eval
     for (auto& i : idx) i = rng.Index(n);
     if (const auto v = share(idx)) boot.push_back(*v);
   }
-  std::vector<double> diff(n);  // metres saved per home against uniform
-  for (size_t i = 0; i < n; ++i) diff[i] = uniform.travel_by_home[i] - learned.travel_by_home[i];
   return {{"share", *point}, {"ci95", {Percentile(boot, 0.025), Percentile(boot, 0.975)}},
-          {"travel_saved_vs_uniform_m", MeanWithCi(diff)}};
+          {"travel_saved_vs_uniform_m", TravelSaved(uniform, learned)}};
 }
 
 // The held-out homes with the planner on `likelihood_file` ("" uniform): a stack of its own, no
@@ -335,7 +340,7 @@ int Main(const Options& o) {
   }
   summary["held_out_travel_m"] = {{"uniform", uniform.travel}, {"privileged_count", counted.travel}};
   summary["all_the_x_stopping_vs_exhaustive"] = all_stop;
-  summary["privileged_travel_saved_vs_uniform_m"] = GapClosed(uniform, counted, counted)["travel_saved_vs_uniform_m"];
+  summary["privileged_travel_saved_vs_uniform_m"] = TravelSaved(uniform, counted);
   summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel (null when privileged "
                     "is not cheaper); gap_closed_paired: the same with a 95% bootstrap interval over the held-out homes, "
                     "resampled jointly for the three policies, and the metres saved per home against uniform";
