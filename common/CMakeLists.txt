@@ -63,10 +63,10 @@ target_compile_definitions(mnemo_world PRIVATE MNEMO_PROCTHOR_DIR="${CMAKE_CURRE
 
 # mnemo_planning: what planner and trainer share: likelihood models, object search, programs.
 add_library(mnemo_planning planning/likelihood.cc planning/llm_likelihood.cc planning/object_search.cc planning/receptacle_map.cc
-  planning/program.cc planning/prompts.cc)
+  planning/program.cc planning/prompts.cc planning/step_model.cc)
 add_library(mnemo::planning ALIAS mnemo_planning)
 target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto mnemo::llm PRIVATE mnemo::warnings)
+target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto mnemo::llm PRIVATE Ceres::ceres mnemo::warnings)
 
 # mnemo_world_msg: world task types <-> their DDS messages (for the CLI, camera_source, feedback).
 add_library(mnemo_world_msg dds/world_msg.cc)

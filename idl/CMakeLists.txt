@@ -9,10 +9,17 @@ set(MNEMO_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mnemo/msg)
 
 set(idl_sources)
 set(idl_outputs)
+set(idl_headers)
 foreach(name IN LISTS MNEMO_IDL_FILES)
   list(APPEND idl_sources ${MNEMO_IDL_DIR}/${name}.idl)
   foreach(suffix .cxx PubSubTypes.cxx)
     list(APPEND idl_outputs ${MNEMO_IDL_OUT}/${name}${suffix})
+  endforeach()
+  # The headers are outputs too: without them ninja does not know that a changed IDL file
+  # changes what every includer compiled against (an object built on the old layout read a new
+  # sample's string lengths from the wrong offsets).
+  foreach(suffix .h PubSubTypes.h)
+    list(APPEND idl_headers ${MNEMO_IDL_OUT}/${name}${suffix})
   endforeach()
 endforeach()
 
@@ -24,7 +31,7 @@ endforeach()
 # invalid pointer" in TypeObjectFactory from a reader thread copying an EpisodeRecord). One
 # run for all files: each depends on common.idl.
 add_custom_command(
-  OUTPUT ${idl_outputs}
+  OUTPUT ${idl_outputs} ${idl_headers}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${MNEMO_IDL_OUT}
   COMMAND ${MNEMO_FASTDDSGEN} -cs -replace -d ${MNEMO_IDL_OUT} -I ${MNEMO_IDL_DIR} ${idl_sources}
           > ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen.log

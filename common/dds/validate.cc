@@ -87,6 +87,18 @@ std::string Check(const msg::RobotState& m) {
   return "";
 }
 
+std::string Check(const msg::GroundTruth& m) {
+  MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), false));
+  MNEMO_TRY(CheckPose(m.true_world_T_base(), "true_world_T_base"));
+  if (m.objects().size() > Limits::kMaxEntities) return "more than " + std::to_string(Limits::kMaxEntities) + " objects";
+  for (const auto& o : m.objects()) {
+    MNEMO_TRY(CheckText(o.id(), Limits::kMaxName, "object id"));
+    MNEMO_TRY(CheckText(o.type(), Limits::kMaxName, "object type"));
+    MNEMO_TRY(CheckText(o.parent_id(), Limits::kMaxName, "object parent_id"));
+  }
+  return "";
+}
+
 std::string Check(const msg::StaticMap& m) {
   MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), true));
   if (m.rooms().size() > Limits::kMaxRooms) return "more than " + std::to_string(Limits::kMaxRooms) + " rooms";

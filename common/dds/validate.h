@@ -46,6 +46,7 @@ std::string Check(const msg::PolicyUpdate& m);
 std::string Check(const msg::StepFeedback& m);
 std::string Check(const msg::TaskFeedback& m);
 std::string Check(const msg::EpisodeRecord& m);
+std::string Check(const msg::GroundTruth& m);  ///< read by a demonstrator planner only
 
 /// Pieces, for callers with their own messages.
 std::string CheckPose(const msg::Pose& p, const char* field);

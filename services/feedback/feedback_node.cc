@@ -238,6 +238,7 @@ bool FeedbackNode::Init(std::string* error) {
         x.set_name(e.name());
         x.set_state("held");
         x.set_observations(e.observations());
+        x.set_confidence(e.confidence());
         seen.push_back(x);
       }
       for (const auto& rel : e.relations()) {
@@ -248,6 +249,7 @@ bool FeedbackNode::Init(std::string* error) {
         x.set_relation(rel.predicate());
         x.set_target(rel.target());
         x.set_observations(e.observations());
+        x.set_confidence(e.confidence());
         seen.push_back(x);
       }
     }

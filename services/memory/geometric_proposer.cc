@@ -55,6 +55,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
     ds.push_back(p.z);
   }
   out->label = d.label;
+  out->score = d.score;
   const Eigen::Vector3d median(Median(xs), Median(ys), Median(zs));
   out->center = median;
   double best = std::numeric_limits<double>::infinity();
@@ -96,11 +97,20 @@ void GeometricProposer::Observe(Track* t, const Segment& s) {
     t->view_sizes.erase(t->view_sizes.begin());
   }
   t->votes[s.label] += 1.0 / std::max(0.3, s.depth);  // a closer view is more trustworthy
+  t->scored[s.label] += std::clamp(static_cast<double>(s.score), 0.0, 1.0) / std::max(0.3, s.depth);
   t->apparent_size = s.extent_px * s.depth;
   // The baseline's running mean: of each view's plain point mean (no robustness anywhere).
   const Eigen::Vector3d view_mean = s.points.empty() ? s.center : MeanCentroid(s.points);
   t->mean = (t->mean * t->mean_n + view_mean) / (t->mean_n + 1);
   ++t->mean_n;
+}
+
+float GeometricProposer::Confidence(const Track& t) {
+  double total = 0;
+  for (const auto& [label, v] : t.votes) total += v;
+  if (total <= 0) return 1.0f;
+  const auto it = t.scored.find(ArgMax(t.votes));
+  return static_cast<float>(std::clamp(it == t.scored.end() ? 0.0 : it->second / total, 0.0, 1.0));
 }
 
 Eigen::Vector3d GeometricProposer::Estimate(const Memory& memory, const Track& t) const {
@@ -304,7 +314,10 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
       refined[ops[k].id] = Estimate(*memory, new_tracks[k]);
     }
   }
-  for (const auto& [id, c] : refined) memory->SetCentroid(id, c);
+  for (const auto& [id, c] : refined) {
+    memory->SetCentroid(id, c);
+    memory->SetConfidence(id, Confidence(tracks_[id]));
+  }
   report->ops = ops;
   return true;
 }
@@ -318,6 +331,8 @@ std::vector<Op> GeometricProposer::ApplyFailedPick(Memory* memory, const std::st
   double total = 0;
   for (const auto& [label, v] : t.votes) total += v;
   t.votes[category] = total + 10.0;
+  t.scored[category] = total + 10.0;  // a close look is as sure as a detector gets
+  memory->SetConfidence(e->id, Confidence(t));
   const Description d{category, e->state, e->relation, e->target};
   const uint32_t id = e->id;
   memory->SetDescription(id, d);

@@ -102,6 +102,7 @@ class GeometricProposer {
  private:
   struct Segment {
     std::string label;
+    float score = 1;         // the detector's confidence
     Eigen::Vector3d center;  // median of the points
     int u = 0, v = 0;        // pixel whose point is nearest the median
     double depth = 0;        // metres
@@ -116,6 +117,7 @@ class GeometricProposer {
     std::vector<PointObservation> observations;  // points of the last max_observations views
     std::vector<int> view_sizes;                 // points per kept view, oldest first
     std::map<std::string, double> votes;  // label -> sum of 1/distance
+    std::map<std::string, double> scored;  // label -> sum of score/distance (<= votes)
     int misses = 0;
     double apparent_size = 0;  // extent_px * depth: expected pixels at distance z = this / z
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -131,6 +133,8 @@ class GeometricProposer {
   bool ExtractSegment(const FrameView& frame, const DetectionView& d, const uint16_t* mask, Segment* out) const;
   void Observe(Track* t, const Segment& s);
   Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
+  /// Entity::confidence of a track's winning label.
+  static float Confidence(const Track& t);
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
 
   ProposerOptions options_;

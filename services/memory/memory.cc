@@ -157,6 +157,13 @@ bool Memory::SetCentroid(uint32_t id, const Eigen::Vector3d& c) {
   return true;
 }
 
+bool Memory::SetConfidence(uint32_t id, float confidence) {
+  auto it = entities_.find(id);
+  if (it == entities_.end() || !(confidence >= 0 && confidence <= 1)) return false;
+  it->second.confidence = confidence;
+  return true;
+}
+
 bool Memory::SetDescription(uint32_t id, const Description& d) {
   auto it = entities_.find(id);
   if (it == entities_.end()) return false;

@@ -49,6 +49,10 @@ struct Entity {
   bool is_static = false;
   uint32_t observations = 0;
   uint64_t last_seen_frame = 0;
+  /// How sure the memory is of the category, in [0, 1]: the detector's scores of the views that
+  /// voted for it over all views' votes (1/distance-weighted). A confusion (views split between
+  /// look-alikes) or a phantom (low scores) rates low; 1 for furniture and what the robot placed.
+  float confidence = 1.0f;
   Description description() const { return {category, state, relation, target}; }
 };
 
@@ -67,6 +71,7 @@ class Memory {
   bool SetCentroid(uint32_t id, const Eigen::Vector3d& c);
   bool SetDescription(uint32_t id, const Description& d);
   void MarkSeen(uint32_t id, uint64_t frame);
+  bool SetConfidence(uint32_t id, float confidence);
   /// The robot opened or closed a container (so its contents become visible or hidden).
   void SetFurnitureOpen(const std::string& id, bool open);
   void BumpVersion() { ++version_; }

@@ -468,6 +468,7 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
     }
     me.is_static(e.is_static);
     me.observations(e.observations);
+    me.confidence(e.confidence);
     s.entities().push_back(me);
   }
   if (!state_->Write(s)) WriteFailed(robot, dds::topics::kMemoryState.name);

@@ -90,6 +90,7 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
     pe->set_target(e.target);
     pe->set_is_static(e.is_static);
     pe->set_observations(e.observations);
+    pe->set_confidence(e.confidence);
     pe->set_last_seen_frame(e.last_seen_frame);
   }
   std::string payload;
@@ -180,6 +181,7 @@ bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* me
     e.target = pe.target();
     e.is_static = pe.is_static();
     e.observations = pe.observations();
+    e.confidence = pe.confidence();
     e.last_seen_frame = pe.last_seen_frame();
     if (!sane(e.centroid) || e.id >= s.next_id() || e.name.empty()) {
       *error = path + ": entity " + std::to_string(e.id) + " is invalid";

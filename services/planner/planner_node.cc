@@ -76,6 +76,10 @@ bool PlannerNode::Init(std::string* error) {
   options_.max_steps = config_.max_steps();
   options_.all_stop = config_.all_search_stop() == "exhaustive" ? AllStop::kExhaustive : AllStop::kExpectedValue;
   options_.all_instance_value_m = config_.all_instance_value_m();
+  options_.step_failure_cost_m = config_.step_failure_cost_m();
+  options_.retry_below = config_.step_retry_below();
+  options_.verify_below = config_.step_verify_below();
+  options_.verify_gain = config_.step_verify_gain();
   if (config_.likelihood() == "table") {
     auto t = planning::TableLikelihood::Load(config_.likelihood_file(), 0.02, error);
     if (!t) return false;
@@ -91,6 +95,11 @@ bool PlannerNode::Init(std::string* error) {
       return false;
     }
     likelihood_ = learned;
+    if (!TakeStepModel(model, error)) {
+      *error = config_.likelihood_file() + ": " + *error;
+      return false;
+    }
+    if (step_model_) rt_.log().info("step-success model from {}: {} steps, {} pairs", config_.likelihood_file(), step_model_->examples(), step_model_->pairs());
   } else {
     // Learned without a file starts uniform until the trainer's first policy update.
     likelihood_ = std::make_shared<planning::UniformLikelihood>(config_.uniform_p());
@@ -140,6 +149,16 @@ bool PlannerNode::Init(std::string* error) {
     in.result = r;
     Push(std::move(in));
   }, error);
+  if (config_.demonstrator()) {
+    rt_.log().warn("demonstrator: searches by the privileged {} (for demonstrations, never for evaluation)", kGroundTruth.name);
+    options_.strategy = planning::SearchStrategy::kOracle;
+    truth_ = rt_.Subscribe<msg::GroundTruthPubSubType>(kGroundTruth, [this](const auto& g) {
+      Input in{Input::kTruth};
+      in.truth = g;
+      Push(std::move(in));
+    }, error);
+    if (!truth_) return false;
+  }
   if (config_.likelihood() == "learned" || config_.likelihood() == "llm") {
     policy_ = rt_.Subscribe<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u) {
       Input in{Input::kPolicy};
@@ -238,6 +257,7 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
   }
   t.task = task;
   t.likelihood = likelihood_;  // a newer policy applies from the next episode on
+  t.step_model = step_model_;
   if (config_.program_planner() == "llm") {
     std::map<std::string, std::string> room_type;
     for (const auto& r : t.static_map->rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
@@ -249,7 +269,9 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
     t.planner = std::make_unique<LlmPlanner>(*t.map, std::move(house), llm_, task.instruction(), lo);
     t.llm_seen = {};
   } else {
-    t.planner = std::make_unique<TaskPlanner>(*t.map, *t.likelihood, options_);
+    auto planner = std::make_unique<TaskPlanner>(*t.map, *t.likelihood, options_);
+    if (t.step_model) planner->SetStepModel(t.step_model.get());
+    t.planner = std::move(planner);
   }
   t.planner->Reset(goals);
   t.step_index = 0;
@@ -289,7 +311,8 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
         if (e.state() == "open" || e.state() == "closed") view.open[e.name()] = e.state() == "open";
         continue;
       }
-      KnownObject o{e.name(), e.category(), dds::FromMsg(e.centroid()), e.state(), "", ""};
+      KnownObject o{e.name(), e.category(), dds::FromMsg(e.centroid()), e.state(), "", "", static_cast<int>(e.observations()),
+                    e.confidence()};
       if (!e.relations().empty()) {
         o.relation = e.relations()[0].predicate();
         o.target = e.relations()[0].target();
@@ -297,10 +320,19 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
       view.objects.push_back(o);
     }
   }
+  if (auto* tp = dynamic_cast<TaskPlanner*>(t.planner.get()); tp && config_.demonstrator()) {
+    std::map<std::string, std::vector<int>> truth;
+    for (const auto& [type, holders] : t.truth)
+      for (const auto& id : holders)
+        if (const int r = t.map->Find(id); r >= 0) truth[type].push_back(r);
+    tp->SetOracleTruth(std::move(truth));
+  }
   const auto t0 = std::chrono::steady_clock::now();
   t.step = t.planner->Next(view, t.robot_xy);
   rt_.counters().Add("decision_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
   ExportModelCounters(t);
+  if (t.step.kind == "verify") rt_.counters().Add("step_model_verifies");
+  if (t.step.given_up > 0) rt_.counters().Add("step_model_retries_given_up", t.step.given_up);
   msg::Action a;
   a.robot_id(robot);
   a.episode_id(t.episode);
@@ -334,6 +366,17 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   rt_.counters().Add("steps");
   rt_.log().debug("{}: {}", robot, a.program());
   actions_->Write(a);
+}
+
+bool PlannerNode::TakeStepModel(const records::LikelihoodModel& model, std::string* error) {
+  if (!config_.step_model() || !model.has_step_success()) {
+    step_model_.reset();
+    return true;
+  }
+  auto m = std::make_shared<planning::StepSuccessModel>();
+  if (!m->FromProto(model.step_success(), error)) return false;
+  step_model_ = std::move(m);
+  return true;
 }
 
 void PlannerNode::ExportModelCounters(Tenant& t) {
@@ -372,6 +415,7 @@ void PlannerNode::Handle(Input& in) {
       t.static_map = in.map;
       t.map.reset();
       t.episode = in.map.episode_id();
+      t.truth.clear();
       t.memory.reset();
       if (t.next_memory && t.next_memory->episode_id() == t.episode) t.memory = t.next_memory;
       t.next_memory.reset();
@@ -450,6 +494,13 @@ void PlannerNode::Handle(Input& in) {
       WaitThenPlan(r.robot_id(), t, {t.episode, r.last_frame_seq(), r.action_id(), r.sim_steps()});
       break;
     }
+    case Input::kTruth: {
+      Tenant* tp = TenantFor(in.truth.robot_id());
+      if (!tp || in.truth.episode_id() != tp->episode) break;
+      tp->truth.clear();
+      for (const auto& o : in.truth.objects()) tp->truth[o.type()].push_back(o.parent_id());
+      break;
+    }
     case Input::kPolicy: {
       if (in.policy.model() != "likelihood" || in.policy.format() != "mnemo.records.LikelihoodModel") break;
       records::LikelihoodModel model;
@@ -460,11 +511,16 @@ void PlannerNode::Handle(Input& in) {
         Reject("policy update v" + std::to_string(in.policy.version()), error.empty() ? "payload does not parse" : error);
         break;
       }
+      if (!TakeStepModel(model, &error)) {
+        Reject("policy update v" + std::to_string(in.policy.version()), error);
+        break;
+      }
       likelihood_ = learned;
       if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
       policy_version_ = in.policy.version();
       rt_.counters().Get("policy_version") = policy_version_;
-      rt_.log().info("policy version {} ({} counts) from the next episode on", policy_version_, learned->size());
+      rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),
+                     step_model_ ? "from " + std::to_string(step_model_->examples()) + " steps" : std::string("none"));
       break;
     }
   }

@@ -23,6 +23,7 @@
 #include "step_gate.h"
 #include "llm_planner.h"
 #include "planning/llm_likelihood.h"
+#include "planning/step_model.h"
 #include "task_planner.h"
 
 namespace mnemo::planner {
@@ -49,6 +50,8 @@ class PlannerNode {
     std::unique_ptr<StepPlanner> planner;   // TaskPlanner, or LlmPlanner (program_planner: llm)
     LlmPlannerCounts llm_seen;             // of `planner`, already added to the counters
     std::shared_ptr<const planning::LikelihoodProvider> likelihood;  // fixed for the episode
+    std::shared_ptr<const planning::StepSuccessModel> step_model;    // fixed for the episode; may be null
+    std::map<std::string, std::vector<std::string>> truth;           // demonstrator: type -> furniture ids holding it
     std::optional<RobotProgress> robot;  // of the newest robot state
     Step step;                           // in flight
     std::string action_id;               // in flight, empty when none
@@ -56,13 +59,14 @@ class PlannerNode {
     StepGate gate;                       // armed while waiting to plan the next step
   };
   struct Input {
-    enum Kind { kMap, kMemory, kRobot, kTask, kResult, kPolicy } kind;
+    enum Kind { kMap, kMemory, kRobot, kTask, kResult, kPolicy, kTruth } kind;
     msg::StaticMap map;
     msg::MemoryState memory;
     msg::RobotState robot;
     msg::Task task;
     msg::ActionResult result;
     msg::PolicyUpdate policy;
+    msg::GroundTruth truth;  // demonstrator only
     bool new_owner = false;  // kMemory: from a writer that just took the robot's memory over
   };
   PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {
@@ -87,12 +91,16 @@ class PlannerNode {
   void Reject(const std::string& what, const std::string& why);
   /// The model client's and planner's counts into health.
   void ExportModelCounters(Tenant& t);
+  /// The policy's step-success model, when it has one and config step_model is on; false with
+  /// `error` when it is corrupt (then nothing changes).
+  bool TakeStepModel(const records::LikelihoodModel& model, std::string* error);
 
   config::PlannerConfig config_;
   RobotSet served_;  // config_.robots(), parsed once (validated with the config)
   ServiceRuntime& rt_;
   PlannerOptions options_;
   std::shared_ptr<const planning::LikelihoodProvider> likelihood_;  // the newest
+  std::shared_ptr<const planning::StepSuccessModel> step_model_;    // the newest policy's, null without
   std::shared_ptr<llm::ChatClient> llm_;                            // likelihood or program_planner llm
   std::shared_ptr<planning::LlmLikelihood::Shared> llm_likelihood_;  // likelihood llm: answers across policies
   uint32_t policy_version_ = 0;
@@ -105,6 +113,7 @@ class PlannerNode {
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots_;
+  std::unique_ptr<dds::Reader<msg::GroundTruthPubSubType>> truth_;  // demonstrator only
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;

@@ -18,6 +18,9 @@ void TaskPlanner::Reset(const std::vector<Goal>& goals) {
   fetch_failures_.clear();
   pass_ = 1;
   unreachable_objects_.clear();
+  looked_.clear();
+  verified_.clear();
+  holding_.reset();
   steps_ = failures_ = 0;
   done_ = false;
   reason_.clear();
@@ -65,6 +68,7 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
     Step s;
     s.kind = "deliver";
     s.object = held.name;
+    s.category = held.category;
     s.searched = t;  // a delivery that arrives sees what is on the receptacle: a search of it too
     s.calls.push_back({"navigate", {r.id}});
     const bool within = g.predicate == "within";
@@ -77,6 +81,22 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
     return s;
   }
   return std::nullopt;
+}
+
+planning::StepFeatures TaskPlanner::FetchFeatures(const KnownObject& o, const MemoryView& m, double distance_m) const {
+  planning::StepFeatures f;
+  f.kind = "fetch";
+  f.category = o.category;
+  f.observations = o.observations;
+  f.confidence = o.confidence;
+  f.distance_m = distance_m;
+  f.retry = fetch_failures_.count(o.name) > 0;
+  const int r = map_.Find(o.target);
+  f.looked = r >= 0 && looked_.count(r);
+  f.inside = o.relation == "in";
+  for (const auto& x : m.objects)
+    if (!o.target.empty() && x.target == o.target && x.name != o.name) ++f.clutter;
+  return f;
 }
 
 std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vector<double>& from_robot, bool all,
@@ -135,6 +155,13 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
 }
 
 Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
+  given_up_ = 0;
+  Step s = Choose(m, robot_xy);
+  s.given_up = given_up_;
+  return s;
+}
+
+Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
   if (done_) return Done(reason_);
   if (++steps_ > options_.max_steps) return Done("step budget spent");
   if (failures_ >= options_.max_consecutive_failures) return Done("too many failed steps");
@@ -144,10 +171,16 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     return v;
   }() : map_.FromPoint(robot_xy);
 
-  // 1. Something in the hand that a goal wants somewhere: bring it.
+  // 1. Something in the hand that a goal wants somewhere: bring it. The memory's word for what is
+  // held first; the gripper's own when the memory shows nothing held.
+  bool memory_holds = false;
   for (const auto& o : m.objects) {
     if (o.state != "held") continue;
+    memory_holds = true;
     if (auto s = Deliver(o, m, from_robot)) return *s;
+  }
+  if (!memory_holds && holding_) {
+    if (auto s = Deliver(*holding_, m, from_robot)) return *s;
   }
   // 2. Per goal: a known instance that does not satisfy it yet -> fetch it; none -> search.
   bool all_hold = true;
@@ -184,23 +217,61 @@ Step TaskPlanner::Next(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       reason_ = "found " + o->name;
       return s;
     }
-    if (!pending.empty()) {
+    // A single-instance goal that one instance satisfies holds: moving another is extraneous.
+    if (!g.all && satisfied > 0) continue;
+    // The pending instance to fetch: the nearest, by the receptacle it rests on; with the
+    // step-success model, the cheapest counting what a failure costs, and none whose retry the
+    // model expects to fail (given up, as after fetch_attempts without it).
+    const KnownObject* best = nullptr;
+    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1, best_d = 0;
+    for (const auto* o : pending) {
+      const int r = map_.Find(o->target);
+      const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
+      double p = 1, cost = d;
+      if (step_model_) {
+        p = step_model_->P(FetchFeatures(*o, m, d));
+        if (fetch_failures_.count(o->name) && p < options_.retry_below) {
+          unreachable_objects_.insert(o->name);
+          ++given_up_;
+          continue;
+        }
+        cost += (1 - p) * options_.step_failure_cost_m;
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = o;
+        best_p = p;
+        best_d = d;
+      }
+    }
+    if (best) {
       all_hold = false;
-      // The nearest pending instance, by the receptacle it rests on.
-      const KnownObject* best = pending[0];
-      double bd = std::numeric_limits<double>::infinity();
-      for (const auto* o : pending) {
-        const int r = map_.Find(o->target);
-        const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
-        if (d < bd) {
-          bd = d;
-          best = o;
+      const int r = map_.Find(best->target);
+      if (step_model_ && r >= 0 && !looked_.count(r) && !verified_.count(best->name) && best_p < options_.verify_below) {
+        // Look before acting: from the receptacle's approach point the detector sees the object
+        // again, from another side, and the memory votes on what it is before the pick is risked.
+        auto seen = FetchFeatures(*best, m, best_d);
+        seen.looked = true;
+        if (step_model_->P(seen) - best_p >= options_.verify_gain) {
+          verified_.insert(best->name);
+          const auto& rec = map_.receptacles()[r];
+          Step s;
+          s.kind = "verify";
+          s.object = best->name;
+          s.searched = r;
+          s.calls.push_back({"navigate", {rec.id}});
+          if (rec.container && best->relation == "in") {
+            auto it = m.open.find(rec.id);
+            if (it == m.open.end() || !it->second) s.calls.push_back({"open", {rec.id}});
+          }
+          s.target.push_back({"at", {rec.id}});
+          return s;
         }
       }
       Step s;
       s.kind = "fetch";
       s.object = best->name;
-      const int r = map_.Find(best->target);
+      s.category = best->category;
       // A second try after a failed pick comes from the receptacle's own approach point: the
       // first stood where the object was believed to be, and saw nothing there.
       if (fetch_failures_.count(best->name) && r >= 0) {
@@ -233,9 +304,16 @@ void TaskPlanner::OnResult(const Step& step, bool success, const std::string& re
   if (step.searched >= 0 && (step.kind == "search" || success)) {  // a delivery only when it arrived
     // Searched even when opening failed after arriving: the planner learnt what it could there.
     searched_.insert(step.searched);
+    looked_.insert(step.searched);
     at_ = success ? step.searched : -1;
   } else {
     at_ = -1;
+  }
+  const bool picks = std::any_of(step.calls.begin(), step.calls.end(), [](const Call& c) { return c.name == "pick"; });
+  if (success && picks) {
+    holding_ = KnownObject{step.object, step.category, Eigen::Vector3d::Zero(), "held", "", ""};
+  } else if (step.kind == "deliver" && (success || reason.find("the hand is empty") != std::string::npos)) {
+    holding_.reset();
   }
   if (success) {
     failures_ = 0;

@@ -16,6 +16,7 @@
 #include "planning/object_search.h"
 #include "planning/program.h"
 #include "planning/receptacle_map.h"
+#include "planning/step_model.h"
 
 namespace mnemo::planner {
 
@@ -36,6 +37,8 @@ struct KnownObject {
   std::string state;      ///< "held" when in the hand
   std::string relation;   ///< "on" | "in" | ""
   std::string target;     ///< receptacle id
+  int observations = 0;   ///< views that voted for the entity
+  double confidence = 1;  ///< the memory's certainty of the category, 0..1
 };
 
 struct MemoryView {
@@ -46,13 +49,17 @@ struct MemoryView {
 struct Step {
   std::vector<planning::Call> calls;
   std::vector<planning::Call> target;  ///< predicates the step should make true
-  std::string kind;                    ///< "search", "fetch", "deliver", "done"
+  std::string kind;                    ///< "search", "verify", "fetch", "deliver", "done"
   /// Receptacle index this step searches: a search's, or a delivery's that succeeds (it stood at
   /// the receptacle's approach point and saw what it holds); -1 none. A pick is no search: it
   /// stood by the object and saw part of a large receptacle (bench tasks, home 105: an apple at
   /// the far end of a bed was never looked for again).
   int searched = -1;
-  std::string object;                  ///< the object a fetch is for
+  std::string object;                  ///< the object a fetch (or its verify) is for
+  std::string category;                ///< its type, as the memory had it
+  /// Objects the step-success model gave up on while this step was chosen (their retry was
+  /// predicted to fail), for the planner's counters.
+  int given_up = 0;
 };
 
 /// When an "all the X" goal stops searching once at least one X was found.
@@ -82,6 +89,17 @@ struct PlannerOptions {
   /// Fetches of one object before it is given up (the second comes from its receptacle's side).
   int fetch_attempts = 2;
   int max_consecutive_failures = 6;
+  /// With a step-success model (SetStepModel): a fetch's expected cost is its distance plus
+  /// (1 - P(success)) times this (metres: a failed pick costs the walk, a step and a second try).
+  double step_failure_cost_m = 15.0;
+  /// ...a failed fetch is tried again only while the model expects the retry to succeed more
+  /// often than not (the records of 60 homes, faulty detector: none of 14 retries of a failed
+  /// pick succeeded).
+  double retry_below = 0.5;
+  /// ...and an object not yet seen from its receptacle is looked at from there first when its
+  /// fetch is predicted below verify_below and the look raises the prediction by verify_gain.
+  double verify_below = 0.6;
+  double verify_gain = 0.1;
 };
 
 /// The step that ends a task: done().
@@ -116,13 +134,18 @@ class TaskPlanner : public StepPlanner {
   int steps() const override { return steps_; }
   bool done() const override { return done_; }
   const std::string& last_reason() const override { return reason_; }
+  /// The step-success model to choose fetches with (borrowed; null: nearest first, a fixed
+  /// number of attempts, no verification).
+  void SetStepModel(const planning::StepSuccessModel* model) { step_model_ = model; }
   /// Oracle search needs the truth: receptacle indices holding each object type.
   void SetOracleTruth(std::map<std::string, std::vector<int>> truth) { truth_ = std::move(truth); }
 
  private:
+  Step Choose(const MemoryView& memory, const Eigen::Vector2d& robot_xy);
   bool Satisfies(const KnownObject& o, const Goal& g) const;
   int NearestOfType(const std::string& type, const std::vector<double>& from_robot) const;
   std::optional<Step> Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot);
+  planning::StepFeatures FetchFeatures(const KnownObject& o, const MemoryView& m, double distance_m) const;
   std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all, const MemoryView& m);
   Step Done(const std::string& why);
 
@@ -135,6 +158,15 @@ class TaskPlanner : public StepPlanner {
   std::set<std::string> unreachable_objects_;  // picks that failed fetch_attempts times
   std::map<std::string, int> fetch_failures_;
   std::map<std::string, std::vector<int>> truth_;
+  const planning::StepSuccessModel* step_model_ = nullptr;
+  std::set<int> looked_;              // receptacles stood at this episode (kept across passes)
+  std::set<std::string> verified_;    // objects already looked at from their receptacle
+  int given_up_ = 0;                  // by the step model, while the step being chosen was
+  // What the gripper holds since a pick succeeded, until a place did (or the hand was found
+  // empty): the robot's own knowledge, not the memory's. The memory can lose an object it
+  // carries (a confused label re-voted, an entity merged with one seen elsewhere); the planner
+  // then still brings it, instead of trying to pick something else with a full hand.
+  std::optional<KnownObject> holding_;
   int steps_ = 0, failures_ = 0;
   bool done_ = false;
   std::string reason_;

@@ -5,4 +5,4 @@ target_include_directories(trainer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trainer_core PUBLIC mnemo::proto mnemo::planning PRIVATE mnemo::warnings)
 
 add_executable(trainer main.cc trainer_node.cc)
-target_link_libraries(trainer PRIVATE trainer_core mnemo::service mnemo::dds mnemo::world_msg mnemo::warnings)
+target_link_libraries(trainer PRIVATE trainer_core feedback_core mnemo::service mnemo::dds mnemo::world_msg mnemo::warnings)

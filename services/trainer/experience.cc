@@ -33,7 +33,103 @@ void LearnInstances(const records::EpisodeRecord& r, const std::map<std::string,
   ++n->instance_tasks;
 }
 
+// Which step a record's calls were, and what it acted on.
+struct StepTarget {
+  std::string kind;        // "" for steps the model does not score (done, explore, wait)
+  std::string object;      // entity name (fetch, deliver, find)
+  std::string receptacle;  // furniture id it went to or acts at
+  bool inside = false;
+};
+
+StepTarget Classify(const records::StepRecord& s, const std::map<std::string, const records::FurnitureRecord*>& furniture) {
+  StepTarget t;
+  for (const auto& c : s.calls()) {
+    if (c.skill() == "pick" && c.args_size() >= 1) {
+      t.kind = "fetch";
+      t.object = c.args(0);
+      return t;
+    }
+    if (c.skill() == "place" && c.args_size() >= 3) {
+      t.kind = "deliver";
+      t.object = c.args(0);
+      t.receptacle = c.args(2);
+      t.inside = c.args(1) == "within";
+      return t;
+    }
+  }
+  if (s.calls_size() == 0 || s.calls(0).skill() != "navigate" || s.calls(0).args_size() != 1) return t;
+  const std::string& goal = s.calls(0).args(0);
+  if (furniture.count(goal)) {
+    t.kind = "search";
+    t.receptacle = goal;
+  } else {
+    t.kind = "find";
+    t.object = goal;
+  }
+  return t;
+}
+
 }  // namespace
+
+StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
+  StepEvidence out;
+  std::map<std::string, const records::FurnitureRecord*> furniture;
+  for (const auto& f : r.furniture()) furniture[f.id()] = &f;
+  static const google::protobuf::RepeatedPtrField<records::Sighting> kNothing;
+  const google::protobuf::RepeatedPtrField<records::Sighting>* before = &kNothing;  // the memory the planner read
+  std::set<std::string> looked, failed;  // receptacles stood at; objects whose fetch failed
+  std::map<uint32_t, planning::StepFeatures> features;  // node -> features, for the pairs
+  for (const auto& s : r.steps()) {
+    const StepTarget t = Classify(s, furniture);
+    if (!t.kind.empty() && s.has_step_feedback()) {
+      planning::StepFeatures f;
+      f.kind = t.kind;
+      f.distance_m = s.travel_m();
+      std::string receptacle = t.receptacle;
+      bool known = t.object.empty();
+      for (const auto& x : *before) {
+        if (t.object.empty() || x.name() != t.object) continue;
+        known = true;
+        f.category = x.category();
+        f.observations = static_cast<int>(x.observations());
+        f.confidence = x.confidence();
+        if (t.kind != "deliver") {
+          receptacle = x.target();
+          f.inside = x.relation() == "in";
+        }
+      }
+      if (t.kind == "deliver") f.inside = t.inside;
+      for (const auto& x : *before)
+        if (!receptacle.empty() && x.target() == receptacle && x.name() != t.object) ++f.clutter;
+      f.looked = looked.count(receptacle) > 0;
+      f.retry = !t.object.empty() && failed.count(t.object) > 0;
+      // An object the memory did not hold when the step was chosen: its features are unknown.
+      if (known) {
+        out.examples.push_back({f, s.step_value()});
+        features[s.node_id()] = f;
+      }
+    }
+    if (s.has_step_feedback() && !s.step_value() && (t.kind == "fetch" || t.kind == "find")) failed.insert(t.object);
+    // What the planner counts as having stood at a receptacle: a search that got there, a
+    // delivery that was made.
+    if ((t.kind == "search" && s.calls_executed() >= 1) || (t.kind == "deliver" && s.executed())) looked.insert(t.receptacle);
+    if (s.has_memory_after()) before = &s.memory_after();
+  }
+  // Siblings: a failed step is a leaf; the next step from its parent's state that reached its
+  // target is preferred over it.
+  for (int i = 0; i < r.steps_size(); ++i) {
+    const auto& w = r.steps(i);
+    if (!w.has_step_feedback() || w.step_value() || !features.count(w.node_id())) continue;
+    for (int j = i + 1; j < r.steps_size(); ++j) {
+      const auto& b = r.steps(j);
+      if (b.parent_node_id() != w.parent_node_id()) continue;
+      if (b.has_step_feedback() && b.step_value() && features.count(b.node_id()))
+        out.pairs.push_back({features[b.node_id()], features[w.node_id()]});
+      if (b.has_step_feedback() && b.step_value()) break;  // the state moved on
+    }
+  }
+  return out;
+}
 
 ExperienceCounts LearnFromRecord(const records::EpisodeRecord& r, planning::LearnedLikelihood* model) {
   ExperienceCounts n;

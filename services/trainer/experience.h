@@ -8,6 +8,7 @@
 // stopping model), from the judge's percent complete and what the memory believed delivered.
 #include "mnemo/records/episode.pb.h"
 #include "planning/likelihood.h"
+#include "planning/step_model.h"
 
 namespace mnemo::trainer {
 
@@ -20,5 +21,15 @@ struct ExperienceCounts {
 
 /// Adds `record`'s searches to `model`.
 ExperienceCounts LearnFromRecord(const records::EpisodeRecord& record, planning::LearnedLikelihood* model);
+
+/// The step-success model's evidence from one record: every judged step, with the features the
+/// planner had when it chose it (from the memory after the step before, and the episode so far),
+/// and the preference pairs its tree holds (a failed step and the sibling that then reached its
+/// target from the same state).
+struct StepEvidence {
+  std::vector<planning::StepSuccessModel::Example> examples;
+  std::vector<planning::StepSuccessModel::Pair> pairs;
+};
+StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& record);
 
 }  // namespace mnemo::trainer

@@ -9,6 +9,7 @@
 #include "dds/topics.h"
 #include "dds/world_msg.h"
 #include "experience.h"
+#include "feedback_store.h"
 #include "mnemo/records/episode.pb.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "world/tasks.h"
@@ -65,7 +66,43 @@ bool TrainerNode::Init(std::string* error) {
     OnRecord(r);
   }, error);
   if (!records_) return false;
+  if (!config_.initial_records().empty() && !LearnInitialRecords(error)) return false;
   return !config_.has_episodes() || InitEpisodes(error);
+}
+
+bool TrainerNode::LearnInitialRecords(std::string* error) {
+  if (access(config_.initial_records().c_str(), R_OK) != 0) {  // Open would create an empty one
+    *error = "initial_records: cannot read " + config_.initial_records();
+    return false;
+  }
+  auto store = feedback::FeedbackStore::Open(config_.initial_records(), error);
+  if (!store) {
+    *error = "initial_records: " + *error;
+    return false;
+  }
+  int learned = 0, skipped = 0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool ok = store->ForEachEpisode([&](const records::EpisodeRecord& r) {
+    // Only what the judge finished: an incomplete record's steps lack their values.
+    if (!r.complete() || !seen_.insert(r.episode_id()).second) {
+      ++skipped;
+      return true;
+    }
+    LearnFromRecord(r, &likelihood_);
+    auto evidence = StepEvidenceFromRecord(r);
+    steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
+    steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
+    ++learned;
+    return true;
+  }, error);
+  if (!ok) {
+    *error = "initial_records " + config_.initial_records() + ": " + *error;
+    return false;
+  }
+  rt_.counters().Get("initial_records") = learned;
+  rt_.log().info("learned {} episodes from {} ({} incomplete or repeated skipped)", learned, config_.initial_records(), skipped);
+  if (learned > 0) Publish();  // version 1: the policy the first rollout plans with
+  return true;
 }
 
 namespace {
@@ -190,6 +227,11 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
     return;
   }
   const auto n = LearnFromRecord(r, &likelihood_);
+  auto evidence = StepEvidenceFromRecord(r);
+  rt_.counters().Add("step_examples", evidence.examples.size());
+  rt_.counters().Add("step_pairs", evidence.pairs.size());
+  steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
+  steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
   rt_.counters().Add("records");
   rt_.counters().Add("searches", n.searches);
   rt_.counters().Add("found_observations", n.found);
@@ -218,6 +260,14 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
 void TrainerNode::Publish() {
   records::LikelihoodModel proto;
   likelihood_.ToProto(&proto);
+  // The step-success model is refitted from all evidence so far (a few thousand steps: well
+  // under a second), so a version never depends on the order records came in.
+  planning::StepSuccessModel::FitOptions fo;
+  fo.l2 = config_.step_model_l2();
+  fo.category_l2 = config_.step_model_category_l2();
+  planning::StepSuccessModel::FitReport fit;
+  const auto step_model = planning::StepSuccessModel::Fit(steps_.examples, steps_.pairs, fo, &fit);
+  if (!step_model.empty()) step_model.ToProto(proto.mutable_step_success());
   std::string bytes;
   proto.SerializeToString(&bytes);
   msg::PolicyUpdate u;
@@ -232,7 +282,10 @@ void TrainerNode::Publish() {
   u.metrics().push_back(kv);
   policy_->Write(u);
   rt_.counters().Get("policy_version") = version_;
-  rt_.log().info("published likelihood version {} ({} counts, {} records)", version_, likelihood_.size(), seen_.size());
+  rt_.log().info("published policy version {} ({} likelihood counts, {} records; step model from {} steps and {} pairs, "
+                 "log loss {:.3f}{})",
+                 version_, likelihood_.size(), seen_.size(), steps_.examples.size(), steps_.pairs.size(), fit.mean_log_loss,
+                 fit.converged || step_model.empty() ? "" : ", not converged");
 }
 
 int TrainerNode::Run() {

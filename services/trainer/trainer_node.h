@@ -1,7 +1,8 @@
 #pragma once
 // The trainer service's DDS edge. Reads the feedback collector's episode records, adds what each
-// one's searches revealed to the experience likelihood, and after every round of
-// `round_episodes` records publishes the refitted model as the next policy version on
+// one's searches revealed to the experience likelihood (with the stopping model for "all the
+// X") and its judged steps to the step-success model's evidence, and after every round of
+// `round_episodes` records publishes the refitted models as the next policy version on
 // mnemo/trainer/policy (transient-local: a planner that starts later gets the newest). Planners
 // switch to a new version between episodes.
 //
@@ -10,7 +11,8 @@
 // and mnemo/planner/tasks, counts each stored record into the DDAFT pool, and gives a lost worker's
 // episode to the next idle one.
 //
-// Not yet here (issue 10): the step-success and stopping models, demonstrations.
+// With `initial_records` it starts from a feedback database (demonstrations, below): its complete
+// episodes are learned first and published as version 1.
 #include <memory>
 #include <map>
 #include <mutex>
@@ -22,6 +24,7 @@
 #include "mnemo/config/trainer.pb.h"
 #include "assigner.h"
 #include "ddaft.h"
+#include "experience.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -46,6 +49,7 @@ class TrainerNode {
   void OnRecord(const msg::EpisodeRecord& r);
   void Publish();  // lock held
   bool InitEpisodes(std::string* error);
+  bool LearnInitialRecords(std::string* error);
   void HandOut(double now_s);  // lock held
   void CountAssigner();        // lock held
 
@@ -53,6 +57,7 @@ class TrainerNode {
   ServiceRuntime& rt_;
   std::mutex mutex_;
   planning::LearnedLikelihood likelihood_;
+  trainer::StepEvidence steps_;  // every record's step examples and pairs: refitted each round
   std::set<std::string> seen_;  // episode ids already learned from (a record is learned once)
   int in_round_ = 0;
   uint32_t version_ = 0;

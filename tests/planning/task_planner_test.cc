@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "mnemo/records/step_model.pb.h"
+
 namespace mnemo::planner {
 namespace {
 
@@ -107,6 +109,121 @@ TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
   tp.OnResult(again, false, "pick: apple_5 is not in view from here");
   const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
   EXPECT_EQ(next.kind, "search");  // then it looks elsewhere instead
+}
+
+// The memory can lose what the robot carries (a confused label re-voted, an entity merged with one
+// seen elsewhere): the gripper still holds it, so the planner brings it instead of trying to pick
+// another with a full hand (bench: "pick: the hand already holds book_2", three times in a row).
+TEST_F(PlannerTest, AnObjectPickedIsBroughtEvenWhenTheMemoryLosesIt) {
+  TaskPlanner tp(map_, likelihood_);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  const Step fetch = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(fetch.kind, "fetch");
+  tp.OnResult(fetch, true, "");
+  // The memory now shows another apple on the counter top and nothing held.
+  m.objects[0] = {"apple_9", "Apple", Eigen::Vector3d(1.1, 0.8, 0.95), "", "on", "counter_top_1"};
+  const Step deliver = tp.Next(m, Eigen::Vector2d(1, 1.4));
+  ASSERT_EQ(deliver.kind, "deliver");
+  EXPECT_EQ(planning::FormatCalls(deliver.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
+  tp.OnResult(deliver, true, "");
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"});
+  EXPECT_EQ(tp.Next(m, Eigen::Vector2d(4, 2.2)).kind, "done");
+
+  // A place the world answers with an empty hand ends what the gripper was believed to hold.
+  TaskPlanner lost(map_, likelihood_);
+  lost.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m2;
+  m2.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  lost.OnResult(lost.Next(m2, Eigen::Vector2d(4, 1.8)), true, "");
+  m2.objects.clear();
+  const Step d = lost.Next(m2, Eigen::Vector2d(1, 1.4));
+  ASSERT_EQ(d.kind, "deliver");
+  lost.OnResult(d, false, "place: the hand is empty");
+  EXPECT_EQ(lost.Next(m2, Eigen::Vector2d(4, 2.2)).kind, "search");
+}
+
+planning::StepSuccessModel ModelWith(const std::map<std::string, double>& weights) {
+  records::StepSuccessModel proto;
+  proto.set_format_version(1);
+  for (const auto& [name, w] : weights) {
+    auto* fw = proto.add_weights();
+    fw->set_feature(name);
+    fw->set_weight(w);
+  }
+  planning::StepSuccessModel m;
+  std::string error;
+  EXPECT_TRUE(m.FromProto(proto, &error)) << error;
+  return m;
+}
+
+// A model that has seen retries of failed picks fail: the planner gives the object up after one
+// failure and searches on, where the fixed rule (the test above) tries again.
+TEST_F(PlannerTest, TheStepModelGivesUpARetryItExpectsToFail) {
+  const auto model = ModelWith({{"bias", 3.0}, {"retry", -6.0}});
+  TaskPlanner tp(map_, likelihood_);
+  tp.SetStepModel(&model);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  MemoryView m;
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(s.kind, "fetch");  // a first try is never given up
+  tp.OnResult(s, false, "pick: no apple_5 within 50 cm of where it was expected");
+  const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  EXPECT_EQ(next.kind, "search");
+  EXPECT_EQ(next.given_up, 1);
+
+  const auto hopeful = ModelWith({{"bias", 3.0}, {"retry", -1.0}});  // retries mostly work: try again
+  TaskPlanner again(map_, likelihood_);
+  again.SetStepModel(&hopeful);
+  again.Reset({{"on", "Apple", "DiningTable", false}});
+  again.OnResult(again.Next(m, Eigen::Vector2d(4, 1.8)), false, "pick: apple_5 is not in view from here");
+  EXPECT_EQ(again.Next(m, Eigen::Vector2d(4, 1.8)).kind, "fetch");
+}
+
+// Two apples to choose from: nearest first without a model; with one, the apple it expects to
+// pick (seen in many views) beats a nearer one seen once, when the failure risk outweighs the walk.
+TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
+  MemoryView m;
+  m.objects.push_back({"apple_near", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1", 1});
+  m.objects.push_back({"apple_far", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1", 20});
+  TaskPlanner plain(map_, likelihood_);
+  plain.Reset({{"within", "Apple", "Fridge", false}});
+  EXPECT_EQ(plain.Next(m, Eigen::Vector2d(4, 1.8)).object, "apple_near");
+  const auto model = ModelWith({{"bias", -1.0}, {"log_observations", 2.0}});  // P 0.6 against 0.99
+  TaskPlanner tp(map_, likelihood_);
+  tp.SetStepModel(&model);
+  tp.Reset({{"within", "Apple", "Fridge", false}});
+  const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  EXPECT_EQ(s.kind, "fetch");
+  EXPECT_EQ(s.object, "apple_far");
+}
+
+// An uncertain fetch of an object never seen from its receptacle, where the model says a look
+// from there helps: the planner goes to the receptacle first (a step that also searches it), then
+// fetches. A model that says looking does not help fetches at once.
+TEST_F(PlannerTest, TheStepModelLooksBeforeAnUncertainPick) {
+  MemoryView m;
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1", 1});
+  const auto model = ModelWith({{"bias", 0.0}, {"looked", 2.0}});
+  TaskPlanner tp(map_, likelihood_);
+  tp.SetStepModel(&model);
+  tp.Reset({{"on", "Apple", "DiningTable", false}});
+  const Step look = tp.Next(m, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(look.kind, "verify");
+  EXPECT_EQ(planning::FormatCalls(look.calls), "navigate(\"counter_top_1\")");
+  EXPECT_EQ(planning::FormatTarget(look.target), "at(counter_top_1)");
+  tp.OnResult(look, true, "");
+  const Step fetch = tp.Next(m, Eigen::Vector2d(1, 1.4));
+  ASSERT_EQ(fetch.kind, "fetch");
+  EXPECT_EQ(fetch.object, "apple_5");
+
+  const auto no_help = ModelWith({{"bias", 0.0}, {"looked", -1.0}});
+  TaskPlanner direct(map_, likelihood_);
+  direct.SetStepModel(&no_help);
+  direct.Reset({{"on", "Apple", "DiningTable", false}});
+  EXPECT_EQ(direct.Next(m, Eigen::Vector2d(4, 1.8)).kind, "fetch");
 }
 
 // "Put all the apples on the dining table" after one apple came from the fridge: whether the

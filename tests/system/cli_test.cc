@@ -294,6 +294,20 @@ TEST(Cli, RunWithLearnPlansLaterEpisodesWithTheTrainersVersions) {
   EXPECT_GE(last, 1u) << "the planner never used a learned version";
 }
 
+// Demonstrations: a run with the demonstrator planner fills a feedback database; a trainer started
+// from it (initial_records) publishes a version learned from it before the first rollout, so the
+// first episode of the next run already plans with a learned policy.
+TEST(Cli, ATrainerStartsFromDemonstrations) {
+  const std::string db = test::TempDir("demos") + "/demonstrations.db";
+  const auto demos = RunJson({"--seeds", "0-1", "--db", db, "--set", "planner.demonstrator=true"});
+  ASSERT_TRUE(demos.is_object());
+  ASSERT_EQ(demos["episodes"].size(), 2u);
+  const auto j = RunJson({"--seeds", "2-2", "--learn", "--set", "trainer.initial_records=" + db});
+  ASSERT_TRUE(j.is_object());
+  ASSERT_EQ(j["episodes"].size(), 1u);
+  EXPECT_GE(j["episodes"][0]["policy_version"].get<int>(), 1) << j["episodes"][0].dump();
+}
+
 // bench train, as small as it goes: both samplers run a round through the five services, the
 // trainer publishes a version learned from it, and the held-out evaluation reports it beside the
 // uniform and privileged-count baselines.
@@ -304,10 +318,19 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
   std::string error;
   auto p = Subprocess::Start(o, &error);
   ASSERT_TRUE(p) << error;
-  ASSERT_EQ(p->Wait(std::chrono::seconds(200)).value_or(-1), 0) << Joined(p->Lines());
+  ASSERT_EQ(p->Wait(std::chrono::seconds(280)).value_or(-1), 0) << Joined(p->Lines());
   const auto j = JsonOf(p->Lines());
   ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
   EXPECT_EQ(j["held_out_baselines"]["uniform"]["episodes"], 1);
+  // From demonstrations: both training homes demonstrated, the trainer's version 1 learned from
+  // them before any rollout (round 0), then a DDAFT round.
+  EXPECT_EQ(j["demonstrations"]["episodes"], 2) << j.dump();
+  ASSERT_EQ(j["demonstrations_ddaft"]["rounds"].size(), 2u) << j.dump();
+  EXPECT_EQ(j["demonstrations_ddaft"]["rounds"][0]["rollouts"], 0);
+  EXPECT_EQ(j["demonstrations_ddaft"]["rounds"][0]["policy_version"], 1);
+  EXPECT_GT(j["demonstrations_ddaft"]["rounds"][0]["model_counts"].get<int>(), 0) << "nothing learned from the demonstrations";
+  EXPECT_EQ(j["demonstrations_ddaft"]["rounds"][1]["policy_version"], 2);
+  EXPECT_TRUE(j["summary"]["epm_table3_ordering"]["holds"].is_boolean()) << j["summary"].dump();
   EXPECT_EQ(j["held_out_baselines"]["privileged_count"]["episodes"], 1);
   for (const char* s : {"ddaft", "uniform"}) {
     ASSERT_EQ(j[s]["rounds"].size(), 1u) << j.dump();

@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <numeric>
@@ -22,17 +24,19 @@ namespace mnemo::tools {
 namespace {
 
 struct Options {
-  std::string train_seeds = "200-215";   // the training pool: one task per home
+  std::string train_seeds = "200-247";   // the training pool: one task per home
   std::string eval_seeds = "300-329";    // held out: never rolled out for training
   std::string privileged_seeds = "10000-10199";
   int rounds = 3;
-  int round_episodes = 8;
+  int round_episodes = 16;
   double temperature = 0.3;
   std::vector<std::string> samplers = {"ddaft", "uniform"};
   std::string detector = "faulty";
   /// all_instance_value_m values the final model's "all the X" homes are also run with.
   std::vector<double> all_values;
   bool verbose = false;
+  /// Also from demonstrations: the training homes demonstrated once, then DDAFT rounds from them.
+  bool demonstrations = true;
 };
 
 struct Eval {
@@ -40,6 +44,7 @@ struct Eval {
   double success = 0, travel = 0;
   std::vector<double> travel_by_home;  ///< in the held-out seed order: the paired comparisons' input
   std::vector<double> complete_by_home;
+  std::vector<double> failed_by_home;  ///< steps that did not reach their target state
   std::vector<bool> all_task;  ///< the home's task is "all the X"
   std::vector<uint64_t> seed;
 };
@@ -49,6 +54,24 @@ nlohmann::json TravelSaved(const Eval& base, const Eval& better) {
   std::vector<double> diff(base.travel_by_home.size());
   for (size_t i = 0; i < diff.size(); ++i) diff[i] = base.travel_by_home[i] - better.travel_by_home[i];
   return MeanWithCi(diff);
+}
+
+// A ratio over the held-out homes, `share(homes)`, at all of them and with a 95% bootstrap interval
+// over homes resampled jointly (every policy ran on the same homes, so a home's difficulty
+// cancels); null when it is undefined on all homes.
+nlohmann::json PairedShare(size_t n, uint64_t seed, const std::function<std::optional<double>(const std::vector<size_t>&)>& share) {
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  const auto point = share(all);
+  if (!point) return nullptr;
+  world::Rng rng(seed + n);
+  std::vector<double> boot;
+  std::vector<size_t> idx(n);
+  for (int b = 0; b < 2000; ++b) {
+    for (auto& i : idx) i = rng.Index(n);
+    if (const auto v = share(idx)) boot.push_back(*v);
+  }
+  return {{"share", *point}, {"ci95", {Percentile(boot, 0.025), Percentile(boot, 0.975)}}};
 }
 
 // The share of the held-out cost gap uniform -> privileged that `learned` closes, with a 95%
@@ -66,19 +89,9 @@ nlohmann::json GapClosed(const Eval& uniform, const Eval& privileged, const Eval
     }
     return u - p > 1e-9 ? std::optional<double>((u - l) / (u - p)) : std::nullopt;
   };
-  std::vector<size_t> all(n);
-  std::iota(all.begin(), all.end(), 0);
-  const auto point = share(all);
-  if (!point) return nullptr;
-  world::Rng rng(0x9a9 + n);
-  std::vector<double> boot;
-  std::vector<size_t> idx(n);
-  for (int b = 0; b < 2000; ++b) {
-    for (auto& i : idx) i = rng.Index(n);
-    if (const auto v = share(idx)) boot.push_back(*v);
-  }
-  return {{"share", *point}, {"ci95", {Percentile(boot, 0.025), Percentile(boot, 0.975)}},
-          {"travel_saved_vs_uniform_m", TravelSaved(uniform, learned)}};
+  auto out = PairedShare(n, 0x9a9, share);
+  if (!out.is_null()) out["travel_saved_vs_uniform_m"] = TravelSaved(uniform, learned);
+  return out;
 }
 
 // The held-out homes with the planner on `likelihood_file` ("" uniform): a stack of its own, no
@@ -99,7 +112,7 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
     *ok = false;
     return e;
   }
-  std::vector<double> success, complete, travel, steps;
+  std::vector<double> success, complete, travel, steps, failed;
   for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
     world::Task task;
     if (!TaskForHome(seed, &task) || (all_only && task.kind != world::TaskKind::kMultiObject)) continue;
@@ -113,19 +126,22 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
     complete.push_back(r.outcome.percent_complete());
     travel.push_back(r.outcome.travel_m());
     steps.push_back(r.outcome.sim_steps());
+    failed.push_back(static_cast<double>(std::count_if(r.steps.begin(), r.steps.end(), [](const StepLine& l) { return !l.target_reached; })));
     e.all_task.push_back(task.kind == world::TaskKind::kMultiObject);
     e.seed.push_back(seed);
   }
   *ok = stack->Stop() == 0 && *ok;
   e.json = {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)}, {"percent_complete", MeanWithCi(complete)},
-            {"search_cost_travel_m", MeanWithCi(travel)}, {"sim_steps", MeanWithCi(steps)}};
+            {"search_cost_travel_m", MeanWithCi(travel)}, {"sim_steps", MeanWithCi(steps)},
+            {"failed_steps_per_episode", MeanWithCi(failed)}};
   e.success = success.empty() ? 0 : std::accumulate(success.begin(), success.end(), 0.0) / success.size();
   e.travel = travel.empty() ? 0 : std::accumulate(travel.begin(), travel.end(), 0.0) / travel.size();
   e.travel_by_home = travel;
   e.complete_by_home = complete;
+  e.failed_by_home = failed;
   nlohmann::json rows = nlohmann::json::array();
-  for (size_t i = 0; i < travel.size(); ++i) rows.push_back({e.seed[i], success[i], complete[i], travel[i], steps[i]});
-  e.json["per_home"] = {{"columns", {"seed", "success", "percent_complete", "travel_m", "sim_steps"}}, {"rows", rows}};
+  for (size_t i = 0; i < travel.size(); ++i) rows.push_back({e.seed[i], success[i], complete[i], travel[i], steps[i], failed[i]});
+  e.json["per_home"] = {{"columns", {"seed", "success", "percent_complete", "travel_m", "sim_steps", "failed_steps"}}, {"rows", rows}};
   // By task kind: a stopping rule trades the "all the X" homes' completeness for travel, which the
   // means over every home would hide.
   for (const bool all : {false, true}) {
@@ -140,10 +156,24 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
   return e;
 }
 
+// What a round's step-success model was fitted from, and its structural weights (the per-category
+// ones are many and small).
+nlohmann::json StepModelJson(const records::LikelihoodModel& policy) {
+  if (!policy.has_step_success()) return nullptr;
+  const auto& m = policy.step_success();
+  nlohmann::json weights = nlohmann::json::object();
+  for (const auto& w : m.weights())
+    if (w.feature().rfind("category:", 0) != 0) weights[w.feature()] = w.weight();
+  return {{"examples", m.examples()}, {"pairs", m.pairs()}, {"mean_log_loss", m.mean_log_loss()}, {"weights", weights}};
+}
+
 // K rounds of rollouts with the trainer learning; after each, the round's model on held-out homes.
 // `final_model`: the last round's model file, kept for the caller (who removes it).
+// `initial_db`: a feedback database the trainer starts from (demonstrations); its version 1 is
+// evaluated first, as round 0.
 nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t tfirst, uint64_t tlast, uint64_t efirst,
-                         uint64_t elast, std::vector<Eval>* evals, std::string* final_model, bool* ok) {
+                         uint64_t elast, std::vector<Eval>* evals, std::string* final_model, bool* ok,
+                         const std::string& initial_db = "", const std::string& label = "") {
   std::vector<trainer::EpisodeSpec> specs;
   std::vector<world::Task> tasks;
   for (uint64_t s = tfirst; s <= tlast; ++s) {
@@ -164,6 +194,7 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
   so.feedback_db = std::string(dir) + "/feedback.db";
   so.learn = true;
   so.round_episodes = o.round_episodes;
+  if (!initial_db.empty()) so.service_overrides.push_back("trainer.initial_records=" + initial_db);
   std::string error;
   auto stack = Stack::Start(so, &error);
   if (!stack) {
@@ -175,9 +206,10 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
   nlohmann::json rounds = nlohmann::json::array();
   double rollout_seconds = 0;
   int rollouts = 0;
-  for (int k = 1; k <= o.rounds && *ok && !ShutdownRequested(); ++k) {
+  const uint32_t offset = initial_db.empty() ? 0 : 1;  // the demonstrations' version comes first
+  for (int k = initial_db.empty() ? 1 : 0; k <= o.rounds && *ok && !ShutdownRequested(); ++k) {
     std::vector<double> train_success;
-    for (size_t i : pool.Sample(o.round_episodes, &rng)) {
+    for (size_t i : k == 0 ? std::vector<size_t>{} : pool.Sample(o.round_episodes, &rng)) {
       const auto& spec = pool.episode(i);
       const std::string id = stack->EpisodeId("round" + std::to_string(k) + "_" + std::to_string(rollouts) + "_home" +
                                               std::to_string(spec.home_seed));
@@ -193,9 +225,9 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
       ++rollouts;
     }
     // The trainer refits after every round_episodes records: this round's version.
-    const auto policy = stack->WaitForPolicy(static_cast<uint32_t>(k), std::chrono::seconds(20));
+    const auto policy = stack->WaitForPolicy(static_cast<uint32_t>(k) + offset, std::chrono::seconds(20));
     if (!policy) {
-      std::fprintf(stderr, "bench train: the trainer published no version %d\n", k);
+      std::fprintf(stderr, "bench train: the trainer published no version %u\n", static_cast<uint32_t>(k) + offset);
       *ok = false;
       break;
     }
@@ -208,20 +240,23 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
       *ok = false;
       break;
     }
-    const std::string file = WriteModelFile(model, &why);
+    // The policy as published, its step-success model included.
+    const std::string file = WriteModelFile(proto, &why);
     if (file.empty()) {
       *ok = false;
       break;
     }
     std::fprintf(stderr, "bench train [%s] round %d: %d rollouts, evaluating version %u (%zu counts)\n",
-                 sampling == trainer::Sampling::kDdaft ? "ddaft" : "uniform", k, rollouts, policy->version(), model.size());
+                 label.empty() ? (sampling == trainer::Sampling::kDdaft ? "ddaft" : "uniform") : label.c_str(), k, rollouts,
+                 policy->version(), model.size());
     evals->push_back(Evaluate(o, file, efirst, elast, ok));
     if (!final_model->empty()) unlink(final_model->c_str());
     *final_model = file;
     size_t unsolved = 0;
     for (size_t i = 0; i < pool.size(); ++i) unsolved += pool.successes(i) == 0;
     rounds.push_back({{"round", k}, {"rollouts", rollouts}, {"policy_version", policy->version()},
-                      {"model_counts", model.size()}, {"train_success_this_round", MeanWithCi(train_success)},
+                      {"model_counts", model.size()},
+                      {"step_model", StepModelJson(proto)}, {"train_success_this_round", MeanWithCi(train_success)},
                       {"training_episodes_never_solved", unsolved}, {"held_out", evals->back().json}});
   }
   *ok = stack->Stop() == 0 && *ok;
@@ -229,6 +264,38 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
   rmdir(dir);
   return {{"rounds", rounds},
           {"rollouts_per_minute", rollout_seconds > 0 ? 60.0 * rollouts / rollout_seconds : 0.0}};
+}
+
+// Demonstrations (the EPM paper's recipe): every training home once with the demonstrator planner
+// (the oracle search: it reads the privileged ground truth for where to look, and nothing else),
+// perception and memory in the loop, into the feedback database `db`.
+nlohmann::json Demonstrate(const Options& o, uint64_t tfirst, uint64_t tlast, const std::string& db, bool* ok) {
+  StackOptions so;
+  so.detector = o.detector;
+  so.echo_services = o.verbose;
+  so.feedback_db = db;
+  so.service_overrides = {"planner.demonstrator=true"};
+  std::string error;
+  auto stack = Stack::Start(so, &error);
+  if (!stack) {
+    std::fprintf(stderr, "bench train: %s\n", error.c_str());
+    *ok = false;
+    return nullptr;
+  }
+  std::vector<double> success;
+  for (uint64_t seed = tfirst; seed <= tlast && !ShutdownRequested(); ++seed) {
+    world::Task task;
+    if (!TaskForHome(seed, &task)) continue;
+    const auto r = stack->RunTask(seed, stack->EpisodeId("demo_home" + std::to_string(seed)), task);
+    if (!r.finished) {
+      std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
+      *ok = false;
+      break;
+    }
+    success.push_back(r.outcome.success());
+  }
+  *ok = stack->Stop() == 0 && *ok;
+  return {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)}};
 }
 
 // "All the X" homes only: the stopping model against exhaustive search with the same likelihoods,
@@ -254,6 +321,36 @@ nlohmann::json AllStopSummary(const Eval& stopping, const Eval& exhaustive) {
           {"travel_saved_m", MeanWithCi(saved)},
           {"per_home", {{"columns", {"seed", "percent_complete", "exhaustive_percent_complete", "travel_m", "exhaustive_travel_m"}},
                         {"rows", per_home}}}};
+}
+
+// The step-success model against the same policy without it, paired per held-out home: the
+// share of failed steps it avoids (1 - with / without, 95% bootstrap interval over homes), and
+// what that did to success and travel.
+nlohmann::json StepModelSummary(const Eval& with, const Eval& without) {
+  const size_t n = with.failed_by_home.size();
+  if (n == 0 || without.failed_by_home.size() != n) return nullptr;
+  auto share = [&](const std::vector<size_t>& idx) {
+    double w = 0, wo = 0;
+    for (size_t i : idx) {
+      w += with.failed_by_home[i];
+      wo += without.failed_by_home[i];
+    }
+    return wo > 0 ? std::optional<double>(1.0 - w / wo) : std::nullopt;
+  };
+  std::vector<double> success_gain(n);
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t i = 0; i < n; ++i) {
+    success_gain[i] = with.complete_by_home[i] - without.complete_by_home[i];
+    rows.push_back({with.seed[i], with.failed_by_home[i], without.failed_by_home[i], with.complete_by_home[i],
+                    without.complete_by_home[i]});
+  }
+  return {{"failed_steps_per_episode", {{"with", MeanWithCi(with.failed_by_home)}, {"without", MeanWithCi(without.failed_by_home)}}},
+          {"fewer_failed_steps_share", PairedShare(n, 0x57e9, share)},
+          {"success_rate", {{"with", with.success}, {"without", without.success}}},
+          {"percent_complete_gain", MeanWithCi(success_gain)},
+          {"travel_saved_m", TravelSaved(without, with)},
+          {"per_home", {{"columns", {"seed", "failed_steps", "failed_steps_without", "percent_complete", "percent_complete_without"}},
+                        {"rows", rows}}}};
 }
 
 int Main(const Options& o) {
@@ -295,6 +392,35 @@ int Main(const Options& o) {
       return 1;
     }
   }
+  // From demonstrations: the trainer starts from the demonstrated homes' records (its version 1,
+  // evaluated as round 0), then DDAFT rounds at the same budget.
+  nlohmann::json table3 = nullptr;
+  if (o.demonstrations && ok) {
+    char dir[] = "/tmp/mnemo-bench-demos-XXXXXX";
+    if (!mkdtemp(dir)) {
+      remove_models();
+      return 1;
+    }
+    const std::string db = std::string(dir) + "/demonstrations.db";
+    std::fprintf(stderr, "bench train: demonstrating the training homes\n");
+    out["demonstrations"] = Demonstrate(o, tfirst, tlast, db, &ok);
+    const std::string arm = "demonstrations_ddaft";
+    if (ok) out[arm] = TrainWith(o, trainer::Sampling::kDdaft, tfirst, tlast, efirst, elast, &evals[arm], &final_models[arm], &ok, db,
+                                 "demonstrations+ddaft");
+    for (const char* suffix : {"", "-wal", "-shm"}) unlink((db + suffix).c_str());
+    rmdir(dir);
+    if (ok && evals[arm].size() >= 2) {
+      // EPM Table 3 on our data: zero-shot (no model: uniform likelihoods, no step model) <=
+      // demonstrations <= demonstrations + DDAFT, by held-out success (percent complete beside).
+      const Eval& demo = evals[arm].front();
+      const Eval& tuned = evals[arm].back();
+      auto row = [](const Eval& e) { return nlohmann::json{{"success_rate", e.json["success_rate"]}, {"percent_complete", e.json["percent_complete"]},
+                                                           {"search_cost_travel_m", e.json["search_cost_travel_m"]}}; };
+      table3 = {{"zero_shot", row(uniform)}, {"demonstrations", row(demo)}, {"demonstrations_ddaft", row(tuned)},
+                {"holds", uniform.success <= demo.success && demo.success <= tuned.success},
+                {"note", "held-out success; zero-shot is the uniform baseline above (no learned model)"}};
+    }
+  }
   // The stopping model's baseline: the first sampler's final model with "all" goals searched
   // exhaustively, on the same held-out homes.
   nlohmann::json all_stop = nullptr;
@@ -312,6 +438,14 @@ int Main(const Options& o) {
       sweep.back()["all_instance_value_m"] = v;
     }
     if (!o.all_values.empty()) all_stop["value_sweep"] = sweep;
+  }
+  // The step-success model's baseline: the same final policy with the planner ignoring it.
+  nlohmann::json step_model = nullptr;
+  if (const auto& s = o.samplers.front(); ok && !evals[s].empty() && !final_models[s].empty()) {
+    std::fprintf(stderr, "bench train: held-out homes with the %s model, no step-success model\n", s.c_str());
+    const Eval without = Evaluate(o, final_models[s], efirst, elast, &ok, {"planner.step_model=false"});
+    step_model = StepModelSummary(evals[s].back(), without);
+    if (!step_model.is_null()) step_model["model"] = s + " final";
   }
   remove_models();
   if (!ok) return 1;
@@ -340,6 +474,8 @@ int Main(const Options& o) {
   }
   summary["held_out_travel_m"] = {{"uniform", uniform.travel}, {"privileged_count", counted.travel}};
   summary["all_the_x_stopping_vs_exhaustive"] = all_stop;
+  summary["step_model_vs_without"] = step_model;
+  summary["epm_table3_ordering"] = table3;
   summary["privileged_travel_saved_vs_uniform_m"] = TravelSaved(uniform, counted);
   summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel (null when privileged "
                     "is not cheaper); gap_closed_paired: the same with a 95% bootstrap interval over the held-out homes, "
@@ -347,7 +483,8 @@ int Main(const Options& o) {
   out["summary"] = summary;
   out["targets"] = {{"gap_closed_share", 0.8}, {"ddaft_rollouts_share_of_uniform", 0.7},
                     {"all_the_x_percent_complete_at_no_more_travel_than_exhaustive", 0.9},
-                    {"not_measured_yet", "failed steps with the step-success model; demonstrations"}};
+                    {"fewer_failed_steps_share", 0.3},
+                    {"epm_table3_ordering", "zero-shot <= demonstrations <= demonstrations + DDAFT"}};
   std::cout << out.dump(2) << std::endl;
   return 0;
 }
@@ -374,6 +511,7 @@ void AddTrainBench(CLI::App& bench, int* exit_code) {
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
+  cmd->add_flag("!--no-demonstrations", o->demonstrations, "skip the run from demonstrations (EPM Table 3's ordering)");
   cmd->callback([o, exit_code] { *exit_code = Main(*o); });
 }
 

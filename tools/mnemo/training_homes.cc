@@ -14,6 +14,10 @@ namespace mnemo::tools {
 std::string WriteModelFile(const planning::LearnedLikelihood& model, std::string* error) {
   records::LikelihoodModel proto;
   model.ToProto(&proto);
+  return WriteModelFile(proto, error);
+}
+
+std::string WriteModelFile(const records::LikelihoodModel& proto, std::string* error) {
   std::string text;
   google::protobuf::TextFormat::PrintToString(proto, &text);
   char path[] = "/tmp/mnemo-likelihood-XXXXXX";

@@ -17,6 +17,8 @@ planning::LearnedLikelihood TrainFromHomes(uint64_t first, uint64_t last, size_t
 /// Writes `model` as a LikelihoodModel in protobuf text format to a new temporary file (what the
 /// planner's likelihood_file reads); its path, or "" with `error`. The caller removes it.
 std::string WriteModelFile(const planning::LearnedLikelihood& model, std::string* error);
+/// The same for a whole policy as the trainer published it (its step-success model included).
+std::string WriteModelFile(const records::LikelihoodModel& policy, std::string* error);
 /// The planner's receptacle map of a home: from its static map only (grid, furniture).
 planning::ReceptacleMap ReceptacleMapOf(const world::Home& home);
 

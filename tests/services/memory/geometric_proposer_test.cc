@@ -115,6 +115,41 @@ TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
   EXPECT_EQ(memory_.entities().size(), 1u);
 }
 
+// Entity::confidence (what the step-success model reads): the detector's scores of the views that
+// voted for the label, over all views' votes. Agreeing confident views rate high; a label the views
+// split over, or low scores, rate low.
+TEST_F(ProposerTest, TheLabelsConfidenceFallsWhenViewsDisagreeOrScoreLow) {
+  GeometricProposer agree;
+  for (int k = 0; k < 4; ++k) {
+    scene_.Clear();
+    scene_.Object("Mug", 80, 60, 1.5);  // score 0.9
+    Step(agree);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  EXPECT_NEAR(memory_.entities().begin()->second.confidence, 0.9, 1e-3);
+
+  memory_.Reset({});
+  GeometricProposer split;
+  for (const char* label : {"Cup", "Mug", "Mug"}) {
+    scene_.Clear();
+    scene_.Object(label, 80, 60, 1.5);
+    Step(split);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  EXPECT_EQ(memory_.entities().begin()->second.category, "Mug");
+  EXPECT_NEAR(memory_.entities().begin()->second.confidence, 0.9 * 2 / 3, 1e-3);
+
+  memory_.Reset({});
+  GeometricProposer weak;
+  for (int k = 0; k < 3; ++k) {
+    scene_.Clear();
+    scene_.Object("Mug", 80, 60, 1.5);
+    scene_.dets.back().score = 0.3f;  // what a phantom scores
+    Step(weak);
+  }
+  EXPECT_NEAR(memory_.entities().begin()->second.confidence, 0.3, 1e-3);
+}
+
 // Votes weigh a view by 1/distance: one view from 0.8 m outweighs two from 2.4 m, whichever
 // came first. The camera moves towards the object (world z = 2.4 m) so the entity is the same.
 TEST_F(ProposerTest, OneCloseViewOutweighsTwoFarOnesInEitherOrder) {

@@ -211,5 +211,84 @@ TEST(Experience, OnlyReachedFurnitureWithAMemoryReadCountsAsASearch) {
   EXPECT_EQ(LearnFromRecord(r, &model).searches, 1);
 }
 
+// A record's judged steps become the step-success model's examples, each with what the planner
+// knew when it chose the step (the memory after the step before, the episode so far), and its
+// tree's failed leaves become preference pairs with the sibling that then worked.
+TEST(Experience, JudgedStepsBecomeStepExamplesAndFailedLeavesPairs) {
+  records::EpisodeRecord r;
+  for (auto [id, type] : {std::pair<const char*, const char*>{"counter_top_1", "CounterTop"}, {"sofa_1", "Sofa"}}) {
+    auto* f = r.add_furniture();
+    f->set_id(id);
+    f->set_type(type);
+    f->set_room_type("kitchen");
+  }
+  auto step = [&](int parent, std::vector<std::pair<std::string, std::string>> calls, bool value, double travel) {
+    auto* s = r.add_steps();
+    s->set_node_id(static_cast<uint32_t>(r.steps_size() - 1));
+    s->set_parent_node_id(parent);
+    for (const auto& [skill, arg] : calls) {
+      auto* c = s->add_calls();
+      c->set_skill(skill);
+      c->add_args(arg);
+    }
+    s->set_has_result(true);
+    s->set_executed(value);
+    s->set_calls_executed(value ? static_cast<uint32_t>(calls.size()) : 1);
+    s->set_has_step_feedback(true);
+    s->set_step_value(value);
+    s->set_travel_m(travel);
+    s->set_has_memory_after(true);
+    auto* mug = s->add_memory_after();
+    mug->set_name("mug_3");
+    mug->set_category("Mug");
+    mug->set_relation("on");
+    mug->set_target("counter_top_1");
+    mug->set_observations(4);
+    mug->set_confidence(0.6f);
+    auto* cup = s->add_memory_after();
+    cup->set_name("cup_1");
+    cup->set_category("Cup");
+    cup->set_relation("on");
+    cup->set_target("counter_top_1");
+    return s;
+  };
+  step(-1, {{"navigate", "counter_top_1"}}, true, 4.0);                // 0: a search that saw the mug
+  step(0, {{"navigate", "mug_3"}, {"pick", "mug_3"}}, false, 1.5);     // 1: its pick failed
+  step(0, {{"navigate", "counter_top_1"}, {"pick", "mug_3"}}, false, 0.4);  // 2: so did the retry
+  step(0, {{"navigate", "sofa_1"}}, true, 3.0);                        // 3: searching on worked
+  step(3, {{"navigate", "plate_2"}, {"pick", "plate_2"}}, true, 1.0)->clear_memory_after();  // 4: unknown to the memory
+  r.mutable_steps(4)->set_has_memory_after(false);
+  auto* unjudged = step(3, {{"navigate", "counter_top_1"}}, true, 2.0);  // 5: no step feedback
+  unjudged->set_has_step_feedback(false);
+
+  const StepEvidence e = StepEvidenceFromRecord(r);
+  ASSERT_EQ(e.examples.size(), 4u);  // 4 is skipped (plate_2 was not in the memory), 5 was not judged
+  EXPECT_EQ(e.examples[0].x.kind, "search");
+  EXPECT_TRUE(e.examples[0].success);
+  EXPECT_FALSE(e.examples[0].x.looked);
+  const auto& pick = e.examples[1].x;
+  EXPECT_EQ(pick.kind, "fetch");
+  EXPECT_EQ(pick.category, "Mug");
+  EXPECT_EQ(pick.observations, 4);
+  EXPECT_NEAR(pick.confidence, 0.6, 1e-6);
+  EXPECT_DOUBLE_EQ(pick.distance_m, 1.5);
+  EXPECT_TRUE(pick.looked);  // it stood at the counter top in step 0
+  EXPECT_FALSE(pick.retry);
+  EXPECT_FALSE(pick.inside);
+  EXPECT_EQ(pick.clutter, 1);  // the cup beside it
+  EXPECT_FALSE(e.examples[1].success);
+  EXPECT_TRUE(e.examples[2].x.retry);
+  EXPECT_FALSE(e.examples[2].success);
+  EXPECT_EQ(e.examples[3].x.kind, "search");
+
+  ASSERT_EQ(e.pairs.size(), 2u);  // each failed pick loses to the search that worked from its state
+  for (const auto& p : e.pairs) {
+    EXPECT_EQ(p.better.kind, "search");
+    EXPECT_EQ(p.worse.kind, "fetch");
+  }
+  EXPECT_FALSE(e.pairs[0].worse.retry);
+  EXPECT_TRUE(e.pairs[1].worse.retry);
+}
+
 }  // namespace
 }  // namespace mnemo::trainer
