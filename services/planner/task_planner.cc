@@ -223,13 +223,16 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     // step-success model, the cheapest counting what a failure costs, and none whose retry the
     // model expects to fail (given up, as after fetch_attempts without it).
     const KnownObject* best = nullptr;
-    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1, best_d = 0;
+    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1;
+    planning::StepFeatures best_f;
     for (const auto* o : pending) {
       const int r = map_.Find(o->target);
       const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
       double p = 1, cost = d;
+      planning::StepFeatures f;
       if (step_model_) {
-        p = step_model_->P(FetchFeatures(*o, m, d));
+        f = FetchFeatures(*o, m, d);
+        p = step_model_->P(f);
         if (fetch_failures_.count(o->name) && p < options_.retry_below) {
           unreachable_objects_.insert(o->name);
           ++given_up_;
@@ -241,7 +244,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
         best_cost = cost;
         best = o;
         best_p = p;
-        best_d = d;
+        best_f = f;
       }
     }
     if (best) {
@@ -250,7 +253,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       if (step_model_ && r >= 0 && !looked_.count(r) && !verified_.count(best->name) && best_p < options_.verify_below) {
         // Look before acting: from the receptacle's approach point the detector sees the object
         // again, from another side, and the memory votes on what it is before the pick is risked.
-        auto seen = FetchFeatures(*best, m, best_d);
+        auto seen = best_f;
         seen.looked = true;
         if (step_model_->P(seen) - best_p >= options_.verify_gain) {
           verified_.insert(best->name);

@@ -70,6 +70,16 @@ bool TrainerNode::Init(std::string* error) {
   return !config_.has_episodes() || InitEpisodes(error);
 }
 
+ExperienceCounts TrainerNode::Learn(const records::EpisodeRecord& r, size_t* examples, size_t* pairs) {
+  const auto n = LearnFromRecord(r, &likelihood_);
+  auto evidence = StepEvidenceFromRecord(r);
+  if (examples) *examples = evidence.examples.size();
+  if (pairs) *pairs = evidence.pairs.size();
+  steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
+  steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
+  return n;
+}
+
 bool TrainerNode::LearnInitialRecords(std::string* error) {
   if (access(config_.initial_records().c_str(), R_OK) != 0) {  // Open would create an empty one
     *error = "initial_records: cannot read " + config_.initial_records();
@@ -88,10 +98,7 @@ bool TrainerNode::LearnInitialRecords(std::string* error) {
       ++skipped;
       return true;
     }
-    LearnFromRecord(r, &likelihood_);
-    auto evidence = StepEvidenceFromRecord(r);
-    steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
-    steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
+    Learn(r);
     ++learned;
     return true;
   }, error);
@@ -226,12 +233,10 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
     rt_.counters().Add("duplicate_records");
     return;
   }
-  const auto n = LearnFromRecord(r, &likelihood_);
-  auto evidence = StepEvidenceFromRecord(r);
-  rt_.counters().Add("step_examples", evidence.examples.size());
-  rt_.counters().Add("step_pairs", evidence.pairs.size());
-  steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
-  steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
+  size_t examples = 0, pairs = 0;
+  const auto n = Learn(r, &examples, &pairs);
+  rt_.counters().Add("step_examples", examples);
+  rt_.counters().Add("step_pairs", pairs);
   rt_.counters().Add("records");
   rt_.counters().Add("searches", n.searches);
   rt_.counters().Add("found_observations", n.found);

@@ -50,6 +50,9 @@ class TrainerNode {
   void Publish();  // lock held
   bool InitEpisodes(std::string* error);
   bool LearnInitialRecords(std::string* error);
+  /// One record into the likelihood and the step model's evidence (lock held); its step
+  /// examples and pairs counted into `examples`/`pairs` when given.
+  ExperienceCounts Learn(const records::EpisodeRecord& r, size_t* examples = nullptr, size_t* pairs = nullptr);
   void HandOut(double now_s);  // lock held
   void CountAssigner();        // lock held
 
