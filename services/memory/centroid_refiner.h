@@ -3,8 +3,8 @@
 // p_i with a depth-dependent uncertainty sigma_i; the centroid c minimises
 //   sum_i rho(|c - p_i|^2 / sigma_i^2)  [+ ((c_z - z_support) / sigma_support)^2]
 // with a Huber or Cauchy loss rho. The points are a view's back-projected mask points (mask bleed
-// onto the background and the support surface makes outliers of some), each with its depth and
-// pose uncertainty. The solve starts from the plain mean, not from a robust estimate: the loss
+// onto the background and the support surface makes outliers of some), each with the depth and
+// pose uncertainty of the object's range in its view, larger towards the mask's boundary. The solve starts from the plain mean, not from a robust estimate: the loss
 // does the work. The optional support prior says an object resting on a surface has its centre a
 // little above the top.
 #include <string>

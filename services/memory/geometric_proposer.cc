@@ -5,10 +5,25 @@
 #include <limits>
 #include <set>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/hungarian.h"
 
 namespace mnemo::memory {
 namespace {
+
+// The value at which the cumulative weight first reaches half the total; `v` is (value, weight).
+double WeightedMedian(std::vector<std::pair<double, double>> v) {
+  std::sort(v.begin(), v.end());
+  double total = 0;
+  for (const auto& [x, w] : v) total += w;
+  double acc = 0;
+  for (const auto& [x, w] : v) {
+    acc += w;
+    if (acc >= 0.5 * total) return x;
+  }
+  return v.back().first;
+}
 
 std::string ArgMax(const std::map<std::string, double>& votes) {
   std::string best;
@@ -29,34 +44,54 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
     Eigen::Vector3d p;
     int u, v;
     double z;
+    double w;  // trust from the mask's geometry, (distance to its boundary / deepest)^power
   };
+  const int u0 = std::max(0, d.u_min), u1 = std::min(f.width - 1, d.u_max);
+  const int v0 = std::max(0, d.v_min), v1 = std::min(f.height - 1, d.v_max);
+  if (u1 < u0 || v1 < v0) return false;
+  // Segmentation errors sit at a mask's boundary (bleed onto the surroundings, mixed and flying
+  // depth pixels at the silhouette); its interior is the object. The distance of each pixel to
+  // the nearest pixel outside the mask (L2, pixels; the crop has a 1-pixel border of outside)
+  // says how far inside it is.
+  cv::Mat inside(v1 - v0 + 3, u1 - u0 + 3, CV_8U, cv::Scalar(0));
+  for (int v = v0; v <= v1; ++v) {
+    for (int u = u0; u <= u1; ++u) {
+      if (!mask || mask[static_cast<size_t>(v) * f.width + u] == d.mask_value) inside.at<uint8_t>(v - v0 + 1, u - u0 + 1) = 255;
+    }
+  }
+  cv::Mat boundary_px;
+  cv::distanceTransform(inside, boundary_px, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   std::vector<Pt> pts;
+  double deepest = 0;
   // Small boxes are sampled densely: their few pixels are all the evidence there is.
   const int extent = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
   const int step = extent < 24 ? 1 : std::max(1, options_.pixel_step);
-  const int u0 = std::max(0, d.u_min), u1 = std::min(f.width - 1, d.u_max);
-  const int v0 = std::max(0, d.v_min), v1 = std::min(f.height - 1, d.v_max);
   for (int v = v0; v <= v1; v += step) {
     for (int u = u0; u <= u1; u += step) {
       const size_t idx = static_cast<size_t>(v) * f.width + u;
       if (mask && mask[idx] != d.mask_value) continue;
       if (f.depth[idx] == 0) continue;
       const double z = f.depth[idx] * f.depth_scale;
-      pts.push_back({f.world_T_camera * Eigen::Vector3d((u - f.cx) * z / f.fx, (v - f.cy) * z / f.fy, z), u, v, z});
+      const double b = boundary_px.at<float>(v - v0 + 1, u - u0 + 1);
+      deepest = std::max(deepest, b);
+      pts.push_back({f.world_T_camera * Eigen::Vector3d((u - f.cx) * z / f.fx, (v - f.cy) * z / f.fy, z), u, v, z, b});
     }
   }
   // Tiny or far-away segments give no usable 3D estimate.
   if (static_cast<int>(pts.size()) < options_.min_points) return false;
-  std::vector<double> xs, ys, zs, ds;
+  for (auto& p : pts) p.w = options_.interior_power > 0 ? std::pow(p.w / deepest, options_.interior_power) : 1.0;
+  std::vector<std::pair<double, double>> xs, ys, zs, ds;  // (value, weight)
   for (const auto& p : pts) {
-    xs.push_back(p.p.x());
-    ys.push_back(p.p.y());
-    zs.push_back(p.p.z());
-    ds.push_back(p.z);
+    xs.push_back({p.p.x(), p.w});
+    ys.push_back({p.p.y(), p.w});
+    zs.push_back({p.p.z(), p.w});
+    ds.push_back({p.z, p.w});
   }
   out->label = d.label;
   out->score = d.score;
-  const Eigen::Vector3d median(Median(xs), Median(ys), Median(zs));
+  // The view's centre and range: weighted medians, so a thin object's interior outvotes the
+  // wider rim of bleed around it.
+  const Eigen::Vector3d median(WeightedMedian(xs), WeightedMedian(ys), WeightedMedian(zs));
   out->center = median;
   double best = std::numeric_limits<double>::infinity();
   for (const auto& p : pts) {
@@ -67,7 +102,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
       out->v = p.v;
     }
   }
-  out->depth = Median(ds);
+  out->depth = WeightedMedian(ds);
   out->extent_px = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
   if (options_.depth_offset_share > 0) {
     const double width_m = (std::min(d.u_max - d.u_min, d.v_max - d.v_min) + 1) * out->depth / f.fx;
@@ -76,15 +111,18 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   }
   out->sigma = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
   // The view's evidence for the refinement: points spread evenly over the mask, moved by the
-  // same offset as the centre, each with its own depth and pose uncertainty.
+  // same offset as the centre. Each has the depth and pose uncertainty of the object's range in
+  // this view (not of its own range: a bleed pixel on a nearer occluder is no better a
+  // measurement of this object), inflated towards the mask's boundary by 1/sqrt(w).
   const Eigen::Vector3d shift = out->center - median;
+  const double sd = options_.sigma_a_m + options_.sigma_b_per_m * out->depth * out->depth;
+  const double sp = options_.pose_sigma_m + options_.pose_sigma_rad * out->depth;
+  const double sigma = std::sqrt(sd * sd + sp * sp);
   const size_t n = std::min(pts.size(), static_cast<size_t>(std::max(1, options_.points_per_view)));
   out->points.clear();
   for (size_t k = 0; k < n; ++k) {
     const auto& p = pts[k * pts.size() / n];
-    const double sd = options_.sigma_a_m + options_.sigma_b_per_m * p.z * p.z;
-    const double sp = options_.pose_sigma_m + options_.pose_sigma_rad * p.z;
-    out->points.push_back({p.p + shift, std::sqrt(sd * sd + sp * sp)});
+    out->points.push_back({p.p + shift, sigma / std::sqrt(std::max(p.w, 1e-4))});
   }
   return true;
 }

@@ -42,6 +42,10 @@ struct ProposerOptions {
   double pose_sigma_m = 0.05, pose_sigma_rad = 0.035;
   /// Back-projected mask points kept per view for the centroid refinement.
   int points_per_view = 16;
+  /// Trust in a mask pixel grows with its distance to the mask's boundary: its weight is
+  /// (distance / the mask's deepest distance)^interior_power, in the view's medians and in the
+  /// refinement (sigma / sqrt(weight)). 0: every pixel alike.
+  double interior_power = 4;
   bool refine = true;                ///< Ceres; false: the running mean
   /// Objects resting on a surface: a prior that the centre is `support_offset_m` above its top.
   /// A camera sees an object's front: push the segment centre this share of its apparent width

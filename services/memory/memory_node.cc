@@ -23,6 +23,7 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.min_sightings() < 1) return fail("min_sightings", "must be >= 1");
   if (c.remove_after_misses() < 1) return fail("remove_after_misses", "must be >= 1");
   if (!(c.association_gate_m() > 0 && c.association_gate_m() <= 2)) return fail("association_gate_m", "must be in (0, 2] metres");
+  if (!(c.mask_interior_power() >= 0 && c.mask_interior_power() <= 16)) return fail("mask_interior_power", "must be in [0, 16]");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -89,6 +90,7 @@ MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   po.remove_after_misses = config_.remove_after_misses();
   po.refine = config_.refine_centroids();
   po.same_label_gate_m = config_.association_gate_m();
+  po.interior_power = config_.mask_interior_power();
   t.proposer = std::make_unique<GeometricProposer>(po);
   if (vlm_client_) {
     VlmOptions vo;

@@ -98,6 +98,35 @@ TEST_F(ProposerTest, AMovedObjectIsUpdatedNotDuplicated) {
   EXPECT_NEAR(memory_.entities().begin()->second.centroid.x(), 25.5 * 1.5 / 100, 0.02);
 }
 
+// A thin object (a 3-pixel-wide bat at 2 m) whose mask bleeds 3 pixels onto the wall 1 m behind
+// it on both sides: two thirds of the mask's pixels are wall. Its interior, weighted by the
+// distance to the mask's boundary, still says 2 m; every pixel alike says the wall.
+TEST_F(ProposerTest, AThinObjectsInteriorOutweighsTheWiderRimOfBleed) {
+  auto depth_after_views = [&](double interior_power) {
+    ProposerOptions o;
+    o.depth_offset_share = 0;
+    o.interior_power = interior_power;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    for (int view = 0; view < 3; ++view) {
+      scene_.Clear();
+      const uint16_t mv = 1;
+      for (int y = 40; y <= 80; ++y) {
+        for (int x = 76; x <= 84; ++x) {
+          if (x >= 79 && x <= 81) scene_.depth[y * scene_.w + x] = 2000;  // the bat; the wall is at 3 m
+          scene_.mask[y * scene_.w + x] = mv;
+        }
+      }
+      scene_.dets.push_back({"BaseballBat", 0.8f, 76, 40, 84, 80, mv});
+      Step(p);
+    }
+    EXPECT_EQ(memory_.entities().size(), 1u);
+    return memory_.entities().empty() ? 0.0 : memory_.entities().begin()->second.centroid.z();
+  };
+  EXPECT_NEAR(depth_after_views(4), 2.0, 0.15);
+  EXPECT_GT(depth_after_views(0), 2.4);  // the same mask with no interior weighting lands on the wall
+}
+
 TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
   GeometricProposer p;
   scene_.Object("Cup", 80, 60, 2.4);  // far, mislabelled
