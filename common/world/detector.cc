@@ -17,7 +17,7 @@ double Hash01(uint64_t a, uint64_t b = 0, uint64_t c = 0, uint64_t d = 0) {
 
 // Salts, one per kind of decision.
 enum Salt : uint64_t { kMiss = 1, kConfusability, kConfused, kAltLabel, kBleeds, kBleedPx, kFragment, kMerge,
-                       kPhantomFurniture, kPhantomX, kPhantomY, kPhantomLabel, kPhantomSeen };
+                       kPhantomFurniture, kPhantomX, kPhantomY, kPhantomLabel, kPhantomSeen, kCloseLook };
 
 uint64_t ViewpointKey(const Eigen::Isometry3d& world_T_camera, const DetectorOptions& o) {
   const Eigen::Vector3d p = world_T_camera.translation();
@@ -106,6 +106,20 @@ const std::vector<std::string>& SimilarCategories(const std::string& type) {
   static const std::vector<std::string> kNone;
   auto it = kSimilar.find(type);
   return it == kSimilar.end() ? kNone : it->second;
+}
+
+std::string CloseLook(const World& world, int obj, const Eigen::Isometry3d& world_T_camera, const DetectorOptions& o) {
+  if (obj < 0 || obj >= static_cast<int>(world.home().objects.size())) return "";
+  const std::string& type = world.home().objects[obj].type;
+  if (!o.faults) return type;
+  const uint64_t look = ViewpointKey(world_T_camera, o) ^ (kCloseLook * 0x9e3779b97f4a7c15ull);
+  if (Hash01(o.seed, obj, look, kMiss) < o.miss_near) return "";
+  const auto& similar = SimilarCategories(type);
+  const double p_confuse = 2 * o.confusion * Hash01(o.seed, obj, kConfusability);
+  if (!similar.empty() && Hash01(o.seed, obj, look, kConfused) < p_confuse) {
+    return similar[static_cast<size_t>(Hash01(o.seed, obj, kAltLabel) * similar.size())];
+  }
+  return type;
 }
 
 std::vector<PhantomSite> PhantomSites(const Home& home, const DetectorOptions& o) {

@@ -74,6 +74,13 @@ std::vector<Detection> Detect(const World& world, const InstanceIds& ids, const 
 /// index, ascending. A counting pass only: no boxes, no mask.
 std::vector<int> VisibleObjects(const World& world, const InstanceIds& ids, const RenderedFrame& frame, int min_pixels);
 
+/// What a close look at arm's length (a failed pick's look at the spot) reports of object `obj`
+/// from the camera at `world_T_camera`: the detector's label for it at near range. It errs the
+/// way the detector does, with draws of its own (the look is another viewpoint): missed with
+/// miss_near ("" then), and confused with the instance's own confusability, always into its
+/// persistent look-alike. The ground-truth detector reports the true type.
+std::string CloseLook(const World& world, int obj, const Eigen::Isometry3d& world_T_camera, const DetectorOptions& options);
+
 /// Categories a real detector confuses: "Mug" -> {"Cup"}; empty when none.
 const std::vector<std::string>& SimilarCategories(const std::string& type);
 

@@ -127,14 +127,22 @@ Eigen::Vector3d World::MapToTrue(const Eigen::Vector3d& p) const {
   return {xy.x(), xy.y(), p.z()};
 }
 
-std::string World::WhatIsNear(const Eigen::Vector3d& p, double radius) const {
+std::vector<std::pair<double, int>> World::ObjectsNear(const Eigen::Vector3d& p, double radius, bool in_view_only) const {
   std::vector<std::pair<double, int>> near;
+  if (in_view_only && !in_view_) return near;
   for (size_t o = 0; o < home_.objects.size(); ++o) {
-    if (static_cast<int>(o) == state_.held || !ObjectExposed(static_cast<int>(o))) continue;
-    const double d = (ObjectPosition(static_cast<int>(o)) - p).norm();
-    if (d <= radius) near.push_back({d, static_cast<int>(o)});
+    const int oi = static_cast<int>(o);
+    if (oi == state_.held || !ObjectExposed(oi)) continue;
+    if (in_view_only && std::find(in_view_->begin(), in_view_->end(), oi) == in_view_->end()) continue;
+    const double d = (ObjectPosition(oi) - p).norm();
+    if (d <= radius) near.push_back({d, oi});
   }
   std::sort(near.begin(), near.end());
+  return near;
+}
+
+std::string World::WhatIsNear(const Eigen::Vector3d& p, double radius) const {
+  const auto near = ObjectsNear(p, radius, false);
   if (near.empty()) return "nothing within " + std::to_string(static_cast<int>(radius * 100)) + " cm";
   std::string out;
   for (size_t k = 0; k < near.size() && k < 3; ++k) {
@@ -142,22 +150,6 @@ std::string World::WhatIsNear(const Eigen::Vector3d& p, double radius) const {
     out += home_.objects[near[k].second].id + " at " + std::to_string(static_cast<int>(near[k].first * 100 + 0.5)) + " cm";
   }
   return out;
-}
-
-std::string World::SeenNear(const Eigen::Vector3d& p) const {
-  int best = -1;
-  double best_d = options_.look_radius_m;
-  for (size_t o = 0; o < home_.objects.size() && in_view_; ++o) {
-    const int oi = static_cast<int>(o);
-    if (oi == state_.held || !ObjectExposed(oi)) continue;
-    if (std::find(in_view_->begin(), in_view_->end(), oi) == in_view_->end()) continue;
-    const double d = (ObjectPosition(oi) - p).norm();
-    if (d <= best_d) {
-      best_d = d;
-      best = oi;
-    }
-  }
-  return best < 0 ? "" : home_.objects[best].type;
 }
 
 bool World::Restore(const WorldState& snapshot) {
@@ -531,7 +523,13 @@ SkillOutcome World::Execute(const SkillCall& call) {
                                                            " cm of where it was expected; there: " +
                                                            WhatIsNear(MapToTrue(*call.target_position), 0.5)
                                                      : "unknown object '" + call.args[0] + "'"));
-          if (need_args(1) && call.target_position) out.seen_instead = SeenNear(MapToTrue(*call.target_position));
+          if (need_args(1) && call.target_position) {
+            const auto seen = ObjectsNear(MapToTrue(*call.target_position), options_.look_radius_m, true);
+            if (!seen.empty()) {
+              out.seen_object = seen.front().second;
+              out.seen_instead = home_.objects[out.seen_object].type;
+            }
+          }
         } else if (in_view_ && o != state_.held &&
                    std::find(in_view_->begin(), in_view_->end(), o) == in_view_->end()) {
           out = Fail(usage + call.args[0] + " is not in view from here");

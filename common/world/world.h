@@ -41,10 +41,11 @@ struct SkillOutcome {
   double travel_m = 0;            ///< path length driven
   std::vector<RobotPose> views;   ///< poses passed through, in order; a frame is rendered at each
   std::vector<std::string> moved_by_person;  ///< objects the person moved after this skill
-  /// A pick that found nothing of the commanded category at the commanded position: the type,
-  /// as a detector labels it (e.g. "Pillow"), of the nearest exposed object the camera sees
-  /// from where the robot stands, within WorldOptions::look_radius_m of that position; "" when
-  /// there is none. What the robot's own close look at the spot shows, not the world's name.
+  /// A pick that found nothing of the commanded category at the commanded position: the
+  /// nearest exposed object the camera sees from where the robot stands, within
+  /// WorldOptions::look_radius_m of that position (-1: none), and its true type. What the robot's
+  /// close look reports of it is the detector's business (world::CloseLook), with its errors.
+  int seen_object = -1;
   std::string seen_instead;
 };
 
@@ -162,8 +163,9 @@ class World {
   RobotPose Estimated(const RobotPose& p) const;
   /// Describes what is near a true point, for a failure reason ("cup_3 at 0.12 m").
   std::string WhatIsNear(const Eigen::Vector3d& p, double radius) const;
-  /// SkillOutcome::seen_instead for a pick at `p` (true world): needs the in-view set.
-  std::string SeenNear(const Eigen::Vector3d& p) const;
+  /// Exposed objects (not the held one) within `radius` of a true point, nearest first, as
+  /// (distance m, object index); only those in the in-view set when `in_view_only`.
+  std::vector<std::pair<double, int>> ObjectsNear(const Eigen::Vector3d& p, double radius, bool in_view_only) const;
 
   Home home_;
   WorldOptions options_;

@@ -86,7 +86,8 @@ StepReport SimSource::ExecuteStep(const std::vector<world::SkillCall>& calls, co
     if (!outcome.success) {
       r.success = false;
       r.failure_reason = outcome.reason;
-      r.seen_instead = outcome.seen_instead;
+      // The robot's close look at the spot is a detector pass of its own, with its errors.
+      r.seen_instead = world::CloseLook(*world_, outcome.seen_object, world_->CameraPose(world_->state().robot), detector_);
       break;
     }
     ++r.calls_executed;

@@ -46,7 +46,7 @@ struct StepReport {
   bool success = false;
   uint32_t calls_executed = 0;
   std::string failure_reason;
-  std::string seen_instead;  ///< a failed pick: world::SkillOutcome::seen_instead
+  std::string seen_instead;  ///< a failed pick: what the close look (world::CloseLook) labels the object at the spot
   double travel_m = 0;
   bool target_reached = false;  ///< step-level feedback: target state (or, without one, success)
   std::string target_reason;

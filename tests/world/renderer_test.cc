@@ -182,6 +182,50 @@ TEST(Detector, ConfusionsArePerInstanceAndAlwaysTheSameLookAlike) {
   EXPECT_LT(score_confused / std::max(cups, 1), score_right / (hits - cups) - 0.1);
 }
 
+// A failed pick's close look is a detector pass of its own: it mostly names the object, but errs
+// the way the detector does (its look-alike, never a third label; sometimes nothing), with draws
+// that do not repeat the frames' (another viewpoint). The ground-truth detector is always right.
+TEST(Detector, TheCloseLookErrsLikeTheDetectorWithDrawsOfItsOwn) {
+  Views v;
+  DetectorOptions gt;
+  ASSERT_TRUE(DetectorOptions::Preset("gt", &gt));
+  EXPECT_EQ(CloseLook(v.w, 0, v.near_pose, gt), "Mug");
+  EXPECT_EQ(CloseLook(v.w, -1, v.near_pose, gt), "");
+  DetectorOptions o;
+  o.phantoms_per_room = 0;
+  o.miss_near = o.miss_far = o.small_miss = o.occlusion_miss = 0;
+  Rng rng(4);
+  int cups = 0, misses = 0, other = 0, both_confused = 0, frame_confused = 0;
+  constexpr int kHomes = 800;
+  for (int k = 0; k < kHomes; ++k) {
+    o.seed = k;
+    const std::string look = CloseLook(v.w, 0, v.near_pose, o);
+    cups += look == "Cup";
+    misses += look.empty();
+    other += !look.empty() && look != "Cup" && look != "Mug";
+    const auto dets = v.Run(v.near_f, v.near_pose, o, rng);
+    const auto* d = Of(dets, 0);
+    if (d && d->label == "Cup") {
+      ++frame_confused;
+      both_confused += look == "Cup";
+    }
+  }
+  EXPECT_EQ(misses, 0);  // miss_near = 0
+  EXPECT_EQ(other, 0);
+  EXPECT_NEAR(static_cast<double>(cups) / kHomes, o.confusion, 0.04);
+  // Independent draws from the same per-instance confusability: a frame's confusion makes the
+  // look's likelier (the instance is a confusable one), but far from certain.
+  ASSERT_GT(frame_confused, 30);
+  EXPECT_LT(both_confused, 0.6 * frame_confused);
+  o.miss_near = 0.5;
+  misses = 0;
+  for (int k = 0; k < kHomes; ++k) {
+    o.seed = k;
+    misses += CloseLook(v.w, 0, v.near_pose, o).empty();
+  }
+  EXPECT_NEAR(static_cast<double>(misses) / kHomes, 0.5, 0.06);
+}
+
 TEST(Detector, MasksBleedOntoTheirSurroundings) {
   Views v;
   DetectorOptions o;

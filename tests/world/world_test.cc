@@ -182,11 +182,13 @@ TEST_F(WorldTest, AFailedPickSaysWhatTheCameraSeesAtTheSpot) {
   w.SetInView(std::vector<int>{o});
   const auto seen = w.Execute({Skill::kPick, {other}, where});
   ASSERT_FALSE(seen.success);
+  EXPECT_EQ(seen.seen_object, o);
   EXPECT_EQ(seen.seen_instead, fx_.home.objects[o].type);
   // A neighbour 30 cm away is not what the entity was.
   const auto neighbour = w.Execute({Skill::kPick, {other}, Eigen::Vector3d(where + Eigen::Vector3d(0.3, 0, 0))});
   ASSERT_FALSE(neighbour.success);
   EXPECT_EQ(neighbour.seen_instead, "");
+  EXPECT_EQ(neighbour.seen_object, -1);
   // Not in view: the camera cannot say.
   w.SetInView(std::vector<int>{});
   const auto unseen = w.Execute({Skill::kPick, {other}, where});
