@@ -142,6 +142,7 @@ std::string Check(const msg::Action& m) {
   MNEMO_TRY(CheckId(m.action_id(), "action_id", true));
   MNEMO_TRY(CheckId(m.task_id(), "task_id", false));
   MNEMO_TRY(CheckText(m.program(), Limits::kMaxText, "program"));
+  if (!(m.planned_distance_m() >= -1 && m.planned_distance_m() <= 1e5)) return "planned_distance_m not in [-1, 1e5] metres";
   if (m.calls().empty()) return "no skill calls";
   if (m.calls().size() > Limits::kMaxCalls) return "more than " + std::to_string(Limits::kMaxCalls) + " skill calls";
   for (const auto& c : m.calls()) {
@@ -187,6 +188,8 @@ std::string Check(const msg::MemoryUpdate& m) {
 std::string Check(const msg::EpisodeAssignment& m) {
   MNEMO_TRY(CheckRobotAndEpisode(m.robot_id(), m.episode_id(), true));
   MNEMO_TRY(CheckId(m.assignment_id(), "assignment_id", true));
+  MNEMO_TRY(CheckId(m.retry_of(), "retry_of", false));
+  if (m.retry_of() == m.episode_id()) return "an episode cannot replace itself (retry_of)";
   if (m.home_seed() > (1ull << 62)) return "home_seed above 2^62";
   if (m.snapshot().size() > Limits::kMaxPayload) return "snapshot larger than 16 MB";
   if (!m.task().goals().empty()) {

@@ -107,6 +107,7 @@ bool Collector::OnAction(double now, const std::string& robot, const std::string
   s->mutable_calls()->CopyFrom(step.calls());
   s->mutable_target_state()->CopyFrom(step.target_state());
   s->set_policy_version(step.policy_version());
+  s->set_planned_distance_m(step.planned_distance_m());
   e->record.set_policy_version(std::max(e->record.policy_version(), step.policy_version()));
   return true;
 }

@@ -37,6 +37,7 @@ records::StepRecord ToRecord(const msg::Action& a) {
   s.set_action_id(a.action_id());
   s.set_program(a.program());
   s.set_policy_version(a.policy_version());
+  s.set_planned_distance_m(a.planned_distance_m());
   for (const auto& c : a.calls()) {
     auto* rc = s.add_calls();
     const char* name = dds::SkillName(c.skill());

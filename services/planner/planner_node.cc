@@ -341,6 +341,7 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   a.step_index(t.step_index++);
   a.program(planning::FormatCalls(t.step.calls));
   a.policy_version(policy_version_);
+  a.planned_distance_m(t.step.planned_distance_m);
   for (const auto& c : t.step.calls) {
     msg::SkillCall sc;
     if (!dds::ParseSkill(c.name, &sc.skill())) continue;

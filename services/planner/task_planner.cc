@@ -70,6 +70,7 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
     s.object = held.name;
     s.category = held.category;
     s.searched = t;  // a delivery that arrives sees what is on the receptacle: a search of it too
+    s.planned_distance_m = from_robot[t];
     s.calls.push_back({"navigate", {r.id}});
     const bool within = g.predicate == "within";
     if (r.container) {
@@ -145,6 +146,7 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
   Step s;
   s.kind = "search";
   s.searched = next;
+  s.planned_distance_m = from_robot[next];
   s.calls.push_back({"navigate", {r.id}});
   if (r.container) {
     auto it = m.open.find(r.id);
@@ -223,7 +225,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     // step-success model, the cheapest counting what a failure costs, and none whose retry the
     // model expects to fail (given up, as after fetch_attempts without it).
     const KnownObject* best = nullptr;
-    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1;
+    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1, best_d = -1;
     planning::StepFeatures best_f;
     for (const auto* o : pending) {
       const int r = map_.Find(o->target);
@@ -245,6 +247,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
         best = o;
         best_p = p;
         best_f = f;
+        best_d = d;
       }
     }
     if (best) {
@@ -262,6 +265,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
           s.kind = "verify";
           s.object = best->name;
           s.searched = r;
+          s.planned_distance_m = from_robot[r];
           s.calls.push_back({"navigate", {rec.id}});
           if (rec.container && best->relation == "in") {
             auto it = m.open.find(rec.id);
@@ -275,6 +279,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       s.kind = "fetch";
       s.object = best->name;
       s.category = best->category;
+      s.planned_distance_m = best_d;
       // A second try after a failed pick comes from the receptacle's own approach point: the
       // first stood where the object was believed to be, and saw nothing there.
       if (fetch_failures_.count(best->name) && r >= 0) {

@@ -57,6 +57,9 @@ struct Step {
   int searched = -1;
   std::string object;                  ///< the object a fetch (or its verify) is for
   std::string category;                ///< its type, as the memory had it
+  /// The map's path estimate from the robot to where the step goes (metres; -1 none): the
+  /// step-success model's distance feature as the planner saw it (Action::planned_distance_m).
+  double planned_distance_m = -1;
   /// Objects the step-success model gave up on while this step was chosen (their retry was
   /// predicted to fail), for the planner's counters.
   int given_up = 0;

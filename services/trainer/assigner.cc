@@ -60,7 +60,8 @@ void Assigner::GiveBack(Worker& w, const std::string& robot, const std::string& 
     return;
   }
   ++counts_.given_back;
-  queue_.push_front({h.index, h.retry + 1});
+  // A retry names the first hand-out it repeats, however many attempts were given up between.
+  queue_.push_front({h.index, h.retry + 1, h.retry_of.empty() ? h.episode_id : h.retry_of});
   events->push_back("robot " + robot + " " + why + ": episode " + h.episode_id + " goes back to be handed out again");
 }
 
@@ -112,7 +113,7 @@ std::vector<Handout> Assigner::Poll(double now_s, std::vector<std::string>* even
       ++counts_.resent;
       events->push_back("robot " + robot + " did not start " + h.episode_id + " in " +
                         std::to_string(static_cast<int>(options_.start_timeout_s)) + " s: sent again");
-      out.push_back({robot, h.episode_id, h.index, h.retry, true});
+      out.push_back({robot, h.episode_id, h.index, h.retry, true, h.retry_of});
     } else if (h.started_s && now_s - *h.started_s > options_.episode_timeout_s) {
       GiveBack(w, robot, "took longer than " + std::to_string(static_cast<int>(options_.episode_timeout_s)) + " s", events);
     }
@@ -125,9 +126,10 @@ std::vector<Handout> Assigner::Poll(double now_s, std::vector<std::string>* even
     h.episode_id = EpisodeName(*q);
     h.index = q->index;
     h.retry = q->retry;
+    h.retry_of = q->retry_of;
     h.handed_s = now_s;
     w.held = h;
-    out.push_back({robot, h.episode_id, h.index, h.retry, false});
+    out.push_back({robot, h.episode_id, h.index, h.retry, false, h.retry_of});
   }
   return out;
 }

@@ -38,6 +38,7 @@ struct Handout {
   size_t index = 0;        ///< into the pool
   uint32_t retry = 0;      ///< 0 for a first hand-out
   bool resend = false;
+  std::string retry_of;    ///< the first hand-out of the episode this one repeats ("" for a first hand-out)
 };
 
 class Assigner {
@@ -80,6 +81,7 @@ class Assigner {
     std::string episode_id;
     size_t index = 0;
     uint32_t retry = 0;
+    std::string retry_of;
     double handed_s = 0;
     std::optional<double> started_s;
   };
@@ -92,6 +94,7 @@ class Assigner {
   struct Queued {
     size_t index = 0;
     uint32_t retry = 0;
+    std::string retry_of;  // the given-up episode, for a retry
   };
   void GiveBack(Worker& w, const std::string& robot, const std::string& why, std::vector<std::string>* events);
   std::optional<Queued> NextEpisode();

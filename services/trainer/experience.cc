@@ -84,7 +84,9 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
     if (!t.kind.empty() && s.has_step_feedback()) {
       planning::StepFeatures f;
       f.kind = t.kind;
-      f.distance_m = s.travel_m();
+      // What the planner saw when it chose the step; records from before it was carried (or a
+      // step the planner gave no estimate) fall back to the distance driven.
+      f.distance_m = s.planned_distance_m() >= 0 ? s.planned_distance_m() : s.travel_m();
       std::string receptacle = t.receptacle;
       bool known = t.object.empty();
       for (const auto& x : *before) {

@@ -198,6 +198,7 @@ void TrainerNode::HandOut(double now_s) {
     a.home_seed(pool_->episode(h.index).home_seed);
     a.task(t);
     a.policy_version(version_);
+    a.retry_of(h.retry_of);
     // The assignment first: camera_source takes a task for an episode it does not know as a new
     // episode in the home it is in (`mnemo task`), so the task must find the new home already set.
     assignments_->Write(a);

@@ -198,6 +198,18 @@ TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
   EXPECT_EQ(s.kind, "fetch");
   EXPECT_EQ(s.object, "apple_far");
+  // The step carries the distance the model was given, the map's path estimate to the object's
+  // receptacle (Action.planned_distance_m): what the trainer learns the feature from.
+  const auto from_robot = map_.FromPoint(Eigen::Vector2d(4, 1.8));
+  EXPECT_DOUBLE_EQ(s.planned_distance_m, from_robot[map_.Find("counter_top_1")]);
+  // A search carries it too.
+  TaskPlanner searching(map_, likelihood_);
+  searching.Reset({{"within", "Apple", "Fridge", false}});
+  const Step look = searching.Next(MemoryView{}, Eigen::Vector2d(4, 1.8));
+  ASSERT_EQ(look.kind, "search");
+  ASSERT_GE(look.searched, 0);
+  EXPECT_DOUBLE_EQ(look.planned_distance_m, from_robot[look.searched]);
+  EXPECT_GT(look.planned_distance_m, 0);
 }
 
 // An uncertain fetch of an object never seen from its receptacle, where the model says a look

@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <numeric>
-#include <regex>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -92,14 +91,6 @@ bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::ve
   return true;
 }
 
-/// The episode a trainer's re-assignment repeats: "run/home3_task_retry2" -> "run/home3_task"
-/// (services/trainer/assigner.cc names them); any other id is its own.
-std::string RetryBase(const std::string& episode_id) {
-  static const std::regex retry(R"(^(.*)_retry[0-9]+$)");
-  std::smatch m;
-  return std::regex_match(episode_id, m, retry) ? m[1].str() : episode_id;
-}
-
 int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
   std::vector<ReportEpisode> report;
@@ -127,13 +118,13 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
         return 1;
       }
       r = std::move(*next);
-      // A retry means the trainer gave the earlier attempts up (their worker was lost). One that
-      // still reached its verdict (the worker came back and finished it before the retry was
-      // handed out) is no rollout to the trainer: it does not count here either.
-      const std::string base = RetryBase(r.episode_id);
-      for (size_t i = 0; base != r.episode_id && i < episodes.size(); ++i) {
+      // A retry means the trainer gave the earlier attempt up (its worker was lost), and the
+      // assignment says which one (retry_of). One that still reached its verdict (the worker came
+      // back and finished it before the retry was handed out) is no rollout to the trainer: it
+      // does not count here either.
+      for (size_t i = 0; !r.retry_of.empty() && i < episodes.size(); ++i) {
         const std::string counted = episodes[i]["episode"].get<std::string>();
-        if (RetryBase(counted) != base) continue;
+        if (counted != r.retry_of && episodes[i].value("retry_of", "") != r.retry_of) continue;
         std::fprintf(stderr, "  the trainer gave %s up (its worker was lost) and handed it out again as %s; its verdict "
                      "does not count\n", counted.c_str(), r.episode_id.c_str());
         episodes.erase(episodes.begin() + static_cast<std::ptrdiff_t>(i));
@@ -196,6 +187,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
                         {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
                         {"memory", mem}, {"seconds", r.seconds}});
+    if (!r.retry_of.empty()) episodes.back()["retry_of"] = r.retry_of;
     report.push_back({episodes.back(), seed, r.path, r.final_memory, r.final_truth});
     // Progress: a bar and the running success rate.
     const size_t done = verdicts.size(), width = 30, filled = done * width / total;

@@ -616,6 +616,7 @@ std::optional<EpisodeResult> Stack::FollowNext(std::chrono::milliseconds wait,
   }
   EpisodeResult out;
   out.episode_id = a.episode_id();
+  out.retry_of = a.retry_of();
   out.instruction = a.task().instruction();
   out.home_seed = a.home_seed();
   BeginEpisode(a.episode_id());

@@ -113,6 +113,9 @@ struct EpisodeResult {
   /// With the trainer handing out episodes: the id it handed this episode out again under, when
   /// it gave it up before a verdict (its worker was lost). Empty otherwise.
   std::string superseded_by;
+  /// With the trainer: the episode this one replaces (EpisodeAssignment::retry_of), whose verdict,
+  /// if it came anyway, does not count. Empty for a first hand-out.
+  std::string retry_of;
   std::string error;              ///< why not, when not
   msg::TaskFeedback outcome;      ///< the judge's verdict
   std::string planner_belief;     ///< the planner's final status message ("believes goals hold")

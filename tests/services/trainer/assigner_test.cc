@@ -80,6 +80,8 @@ TEST(Assigner, ALostWorkersEpisodeGoesToTheNextIdleWorkerUnderANewId) {
   EXPECT_EQ(again[0].retry, 1u);
   EXPECT_NE(again[0].episode_id, first[0].episode_id);
   EXPECT_EQ(again[0].episode_id, first[0].episode_id + "_retry1");
+  EXPECT_EQ(again[0].retry_of, first[0].episode_id) << "the retry says which episode it replaces";
+  EXPECT_EQ(first[0].retry_of, "");
   ASSERT_EQ(events.size(), 1u);
   EXPECT_NE(events[0].find("robot_0 is lost"), std::string::npos) << events[0];
   EXPECT_FALSE(a.Done());
@@ -104,8 +106,18 @@ TEST(Assigner, AWorkerThatRestartsLosesItsEpisodeAndGetsItBack) {
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].robot_id, "robot_0");
   EXPECT_EQ(again[0].retry, 1u);
+  EXPECT_EQ(again[0].retry_of, first[0].episode_id);
   ASSERT_FALSE(events.empty());
   EXPECT_NE(events[0].find("another process"), std::string::npos) << events[0];
+  // Lost again: the second retry still names the first hand-out, so a late verdict of any
+  // earlier attempt is known to be replaced.
+  a.Started("robot_0", again[0].episode_id, 2.5);
+  a.Heard("robot_0", "cs@h:300", false, 4);
+  const auto third = a.Poll(4, &events);
+  ASSERT_EQ(third.size(), 1u);
+  EXPECT_EQ(third[0].retry, 2u);
+  EXPECT_EQ(third[0].episode_id, first[0].episode_id + "_retry2");
+  EXPECT_EQ(third[0].retry_of, first[0].episode_id);
 }
 
 TEST(Assigner, AnAssignmentNotStartedInTimeIsSentAgainWithTheSameId) {

@@ -271,7 +271,7 @@ TEST(Experience, JudgedStepsBecomeStepExamplesAndFailedLeavesPairs) {
   EXPECT_EQ(pick.category, "Mug");
   EXPECT_EQ(pick.observations, 4);
   EXPECT_NEAR(pick.confidence, 0.6, 1e-6);
-  EXPECT_DOUBLE_EQ(pick.distance_m, 1.5);
+  EXPECT_DOUBLE_EQ(pick.distance_m, 1.5);  // no planner estimate in the record: the distance driven
   EXPECT_TRUE(pick.looked);  // it stood at the counter top in step 0
   EXPECT_FALSE(pick.retry);
   EXPECT_FALSE(pick.inside);
@@ -288,6 +288,16 @@ TEST(Experience, JudgedStepsBecomeStepExamplesAndFailedLeavesPairs) {
   }
   EXPECT_FALSE(e.pairs[0].worse.retry);
   EXPECT_TRUE(e.pairs[1].worse.retry);
+
+  // With the planner's own estimate in the record (Action.planned_distance_m), that is what the
+  // model learns from: the feature as planning computes it, not the distance then driven.
+  r.mutable_steps(1)->set_planned_distance_m(2.25);
+  r.mutable_steps(2)->set_planned_distance_m(0.0);  // already there: a real 0, not "none"
+  const StepEvidence planned = StepEvidenceFromRecord(r);
+  ASSERT_EQ(planned.examples.size(), 4u);
+  EXPECT_DOUBLE_EQ(planned.examples[1].x.distance_m, 2.25);
+  EXPECT_DOUBLE_EQ(planned.examples[2].x.distance_m, 0.0);
+  EXPECT_DOUBLE_EQ(planned.examples[0].x.distance_m, 4.0);  // -1 (the default): the distance driven
 }
 
 }  // namespace
