@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/hungarian.h"
+#include "core/text.h"
 
 namespace mnemo::memory {
 namespace {
@@ -141,6 +142,10 @@ void GeometricProposer::Observe(Track* t, const Segment& s) {
   const Eigen::Vector3d view_mean = s.points.empty() ? s.center : MeanCentroid(s.points);
   t->mean = (t->mean * t->mean_n + view_mean) / (t->mean_n + 1);
   ++t->mean_n;
+}
+
+void GeometricProposer::ActingOn(const Memory& memory, const std::string& name) {
+  if (const Entity* e = memory.FindActedOn(name)) acting_on_.insert(e->id);
 }
 
 float GeometricProposer::Confidence(const Track& t) {
@@ -278,7 +283,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   for (const Entity* e : ents) {
     if (matched.count(e->id)) continue;
     Track& t = tracks_[e->id];
-    if (!ExpectedVisible(*memory, *e, t, frame)) continue;
+    if (acting_on_.count(e->id) || !ExpectedVisible(*memory, *e, t, frame)) continue;
     ++t.misses;
     missing[e->id] = t.misses;
   }
@@ -361,8 +366,8 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
 }
 
 std::vector<Op> GeometricProposer::ApplyFailedPick(Memory* memory, const std::string& name, const std::string& category) {
-  const Entity* e = memory->FindByName(name);
-  if (!e || e->is_static || category.empty() || category == e->category) return {};
+  const Entity* e = memory->FindActedOn(name);
+  if (!e || category.empty() || category == e->category) return {};
   // Views' votes are 1/distance each (a few per metre); a look from within reach outweighs
   // everything seen so far, and later views still add to it.
   Track& t = tracks_[e->id];
@@ -384,13 +389,30 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
     out.push_back({OpKind::kUpdate, e.id, -1, -1, FormatDescription(d)});
   };
   if (skill == "pick" && !args.empty()) {
-    const Entity* e = memory->FindByName(args[0]);
-    if (e && !e->is_static) {
-      update(*e, {e->category, "held", "", ""});
-      tracks_[e->id].misses = 0;
+    // The entity picked, even if views renamed it while the pick was under way (its label
+    // re-voted to a look-alike): losing it would leave the hand full and the memory empty.
+    const Entity* e = memory->FindActedOn(args[0]);
+    if (e) {
+      Track& t = tracks_[e->id];
+      t.misses = 0;
+      // A pick succeeds only on an object of the commanded category (the simulator's arm; see
+      // the README's simplifications): the hand holds what the planner named, whatever the
+      // views voted since. That label now outweighs them, as a close look does.
+      std::string category = e->category;
+      for (const auto& [label, v] : t.votes) {
+        if (SnakeCase(label) + "_" + std::to_string(e->id) != args[0] || label == category) continue;
+        double total = 0;
+        for (const auto& [l, w] : t.votes) total += w;
+        t.votes[label] = total + 10.0;
+        t.scored[label] = total + 10.0;
+        category = label;
+        memory->SetConfidence(e->id, Confidence(t));
+        break;
+      }
+      update(*e, {category, "held", "", ""});
     }
   } else if (skill == "place" && args.size() == 3) {
-    const Entity* e = memory->FindByName(args[0]);
+    const Entity* e = memory->FindActedOn(args[0]);
     if (!e || e->state != "held") {
       for (const auto& [id, x] : memory->entities()) {
         if (x.state == "held") e = &x;

@@ -6,6 +6,7 @@
 // depth image, yet are absent for several frames. Centroids are refined with Ceres. Held objects
 // follow the gripper; relations come from geometry (which furniture supports or contains it).
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -93,7 +94,16 @@ class GeometricProposer {
   void Reset() {
     tracks_.clear();
     candidates_.clear();
+    acting_on_.clear();
   }
+
+  /// An action that will pick entity `name` is under way: its frames may show the spot empty
+  /// (the object rises into the hand, which the camera does not see) before its result says so,
+  /// and that is no evidence that the object is gone. Until ActionDone, the entity collects no
+  /// misses. Unknown names are ignored.
+  void ActingOn(const Memory& memory, const std::string& name);
+  /// The action's result arrived (ApplyAction / ApplyFailedPick follow).
+  void ActionDone() { acting_on_.clear(); }
 
   /// The running-mean centroid kept beside the refined one (for the benchmark's comparison).
   bool MeanCentroidOf(uint32_t id, Eigen::Vector3d* out) const;
@@ -145,6 +155,7 @@ class GeometricProposer {
   Eigen::Isometry3d last_base_ = Eigen::Isometry3d::Identity();  // world_T_base, from OnRobotPose
   bool have_base_ = false;
   std::map<uint32_t, Track> tracks_;
+  std::set<uint32_t> acting_on_;  // entity ids an action under way picks (ActingOn)
   std::vector<Candidate> candidates_;
 };
 

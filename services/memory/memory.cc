@@ -48,6 +48,19 @@ const Entity* Memory::FindByName(const std::string& name) const {
   return nullptr;
 }
 
+const Entity* Memory::FindActedOn(const std::string& name) const {
+  if (const Entity* e = FindByName(name)) return e->is_static ? nullptr : e;
+  const size_t us = name.rfind('_');
+  if (us == std::string::npos || us + 1 >= name.size()) return nullptr;
+  uint32_t id = 0;
+  for (size_t k = us + 1; k < name.size(); ++k) {
+    if (name[k] < '0' || name[k] > '9' || id > 100000000u) return nullptr;
+    id = id * 10 + static_cast<uint32_t>(name[k] - '0');
+  }
+  const Entity* e = Find(id);
+  return e && !e->is_static ? e : nullptr;
+}
+
 const Furniture* Memory::FindFurniture(const std::string& id) const {
   for (const auto& f : furniture_) {
     if (f.id == id) return &f;

@@ -78,6 +78,10 @@ class Memory {
 
   const Entity* Find(uint32_t id) const;
   const Entity* FindByName(const std::string& name) const;
+  /// The movable entity an action named, even if the memory renamed it since the planner read it:
+  /// a category change keeps the id ("book_61" -> "newspaper_61"), so a name not found is
+  /// looked up by its id suffix. Null when neither finds a movable entity.
+  const Entity* FindActedOn(const std::string& name) const;
   const std::map<uint32_t, Entity>& entities() const { return entities_; }
   const std::vector<Furniture>& furniture() const { return furniture_; }
   const Furniture* FindFurniture(const std::string& id) const;

@@ -380,6 +380,9 @@ void MemoryNode::OnAction(const msg::Action& a) {
   }
   if (t.actions.size() >= 64) t.actions.erase(t.actions.begin());  // results lost long ago
   t.actions[a.action_id()] = a;
+  for (const auto& c : a.calls()) {
+    if (c.skill() == msg::SKILL_PICK && !c.args().empty()) t.proposer->ActingOn(t.memory, c.args()[0]);
+  }
 }
 
 void MemoryNode::OnResult(const msg::ActionResult& r) {
@@ -400,6 +403,7 @@ void MemoryNode::OnResult(const msg::ActionResult& r) {
 }
 
 void MemoryNode::ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionResult& r) {
+  t.proposer->ActionDone();
   std::vector<Op> ops;
   const auto& calls = a.calls();
   for (size_t k = 0; k < calls.size() && k < r.calls_executed(); ++k) {

@@ -246,6 +246,42 @@ TEST_F(ProposerTest, AFailedPicksLookAtTheSpotRelabelsAndRenamesTheEntity) {
   EXPECT_TRUE(p.ApplyFailedPick(&memory_, e->name, "Pillow").empty());
 }
 
+// The planner asked to pick pillow_N; while the robot drove there, closer views re-voted the
+// label and the memory renamed the entity teddy_bear_N. The pick's success still finds it (by its
+// id) and the hand holds what the planner named: the memory does not lose what the robot carries.
+TEST_F(ProposerTest, APickedEntityRenamedWhileThePickWasUnderWayIsHeldAsNamed) {
+  ProposerOptions o;
+  o.depth_offset_share = 0;
+  GeometricProposer p(o);
+  for (int k = 0; k < 2; ++k) {
+    scene_.Clear();
+    scene_.Object("Pillow", 80, 60, 2.0);
+    Step(p);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  const uint32_t id = memory_.entities().begin()->first;
+  const std::string asked = "pillow_" + std::to_string(id);
+  ASSERT_EQ(memory_.entities().begin()->second.name, asked);
+  for (int k = 0; k < 3; ++k) {
+    scene_.Clear();
+    scene_.Object("TeddyBear", 80, 60, 2.0);  // the same place, seen as its look-alike
+    Step(p);
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  ASSERT_EQ(memory_.entities().begin()->second.name, "teddy_bear_" + std::to_string(id)) << "the scenario needs the rename";
+  EXPECT_EQ(memory_.FindByName(asked), nullptr);
+  EXPECT_EQ(memory_.FindActedOn(asked), &memory_.entities().begin()->second);
+  const auto ops = p.ApplyAction(&memory_, "pick", {asked});
+  ASSERT_EQ(ops.size(), 1u);
+  const Entity& e = memory_.entities().begin()->second;
+  EXPECT_EQ(e.state, "held");
+  EXPECT_EQ(e.category, "Pillow");
+  EXPECT_EQ(e.name, asked);
+  // Nothing is resolved for a name whose id the memory does not hold, or a furniture's name.
+  EXPECT_EQ(memory_.FindActedOn("pillow_" + std::to_string(id + 100)), nullptr);
+  EXPECT_EQ(memory_.FindActedOn("pillow_x"), nullptr);
+}
+
 // Renaming follows every category change, also a view's relabel through an Update op.
 TEST(Memory, ACategoryChangeRenamesTheEntity) {
   Memory m;
@@ -272,6 +308,29 @@ TEST_F(ProposerTest, RemovesWhatShouldBeVisibleButIsGone) {
   }
   EXPECT_EQ(removed_at, 4);  // remove_after_misses
   EXPECT_TRUE(memory_.entities().empty());
+}
+
+// The frames of a pick show the spot empty before the pick's result arrives (the object is in
+// the hand, which the camera does not see). While the action is under way that is no evidence
+// the object is gone; once its result is in, a spot still empty is.
+TEST_F(ProposerTest, AnObjectBeingPickedIsNotRemovedBeforeThePicksResult) {
+  GeometricProposer p;
+  scene_.Object("Mug", 80, 60, 1.5, 12);
+  Step(p);
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  p.ActingOn(memory_, memory_.entities().begin()->second.name);
+  for (int k = 0; k < 6; ++k) {
+    scene_.Clear();
+    EXPECT_EQ(Count(Step(p).ops, OpKind::kRemove), 0) << "frame " << k << " of the pick";
+  }
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  p.ActionDone();  // the pick failed, say, and the mug is not there
+  int removed_at = -1;
+  for (int k = 0; k < 6 && removed_at < 0; ++k) {
+    scene_.Clear();
+    if (Count(Step(p).ops, OpKind::kRemove) == 1) removed_at = k + 1;
+  }
+  EXPECT_EQ(removed_at, 4);
 }
 
 TEST_F(ProposerTest, AnOccludedOrOutOfViewObjectIsKept) {
