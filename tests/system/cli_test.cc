@@ -308,8 +308,8 @@ TEST(Cli, ATrainerStartsFromDemonstrations) {
   EXPECT_GE(j["episodes"][0]["policy_version"].get<int>(), 1) << j["episodes"][0].dump();
 }
 
-// bench train, as small as it goes: both samplers run a round through the five services, the
-// trainer publishes a version learned from it, and the held-out evaluation reports it beside the
+// bench train, as small as it goes: both samplers run a round through the five services (the
+// trainer drawing and handing out the rollouts), the trainer publishes a version learned from it, and the held-out evaluation reports it beside the
 // uniform and privileged-count baselines.
 TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
   Subprocess::Options o;
@@ -340,6 +340,8 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
     EXPECT_GT(r["model_counts"].get<int>(), 0) << "nothing learned from two rollouts";
     EXPECT_EQ(r["held_out"]["episodes"], 1);
     EXPECT_GT(j[s]["rollouts_per_minute"].get<double>(), 0);
+    // The trainer process drew and handed out the rollouts, as in mnemo run --learn.
+    EXPECT_EQ(j[s]["episodes_handed_out_by"], std::string("trainer (") + s + " sampling)");
   }
 }
 
@@ -368,7 +370,9 @@ void ExpectScaleRows(const std::string& deployment) {
     EXPECT_EQ(r["services"]["memory"]["processes"], tenants);
     EXPECT_EQ(r["services"]["planner"]["processes"], tenants);
     for (const char* s : {"memory", "planner", "feedback", "trainer"}) {
-      if (std::string(s) == "feedback" || std::string(s) == "trainer") EXPECT_EQ(r["services"][s]["processes"], 1) << s;
+      if (std::string(s) == "feedback" || std::string(s) == "trainer") {
+        EXPECT_EQ(r["services"][s]["processes"], 1) << s;
+      }
       EXPECT_GT(r["services"][s]["rss_mb"].get<double>(), 0) << s;
     }
     for (const char* s : {"camera_source", "memory", "planner"}) EXPECT_GT(r["services"][s]["cpu_s"].get<double>(), 0) << s;

@@ -51,7 +51,15 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   so.echo_services = o.verbose;
   so.log_level = "warn";
   so.launch.push_back({"feedback", {"--set", "database=" + db}});
-  so.launch.push_back({"trainer", {}});
+  // The trainer hands the episodes out, as in a rollout deployment: homes first_seed.. in order,
+  // each to the next idle robot, workers x episodes in all, and nothing before every robot, the
+  // feedback collector and every driver listen.
+  const int total = workers * o.episodes;
+  so.launch.push_back({"trainer", {"--set", "episodes.first_seed=" + std::to_string(o.first_seed),
+                                   "--set", "episodes.last_seed=" + std::to_string(o.first_seed + 4 * static_cast<uint64_t>(total) + 8),
+                                   "--set", "episodes.sampling=sequential",
+                                   "--set", "episodes.max_rollouts=" + std::to_string(total),
+                                   "--set", "episodes.wait_for_readers=" + std::to_string(2 * workers + 1)}});
   if (o.deployment == "shared") {
     so.launch.push_back({"memory", {}});
     so.launch.push_back({"planner", {}});
@@ -74,6 +82,7 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     d.domain = stack->domain();
     d.robot_id = "robot_" + std::to_string(k);
     d.feedback_db = db;  // attached: only says that a feedback collector is there to wait for
+    d.trainer_assigns = true;  // follows the episodes the trainer hands this robot
     d.echo_services = false;
     auto driver = Stack::Start(d, error);
     if (!driver) {
@@ -90,30 +99,44 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   size_t max_action_writers = 0;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
+  int counted = 0;      // verdicts in (under m)
+  auto last_done = t0;  // the last one's arrival: the batch's end
   for (int k = 0; k < workers; ++k) {
     threads.emplace_back([&, k] {
-      uint64_t seed = o.first_seed + static_cast<uint64_t>(k) * 1000;
-      for (int e = 0; e < o.episodes && !ShutdownRequested(); ++e) {
-        world::Task task;
-        while (!TaskForHome(seed, &task)) ++seed;
-        const std::string id = drivers[k]->EpisodeId("scale_w" + std::to_string(workers) + "_r" + std::to_string(k) +
-                                                     "_home" + std::to_string(seed));
-        const auto r = drivers[k]->RunTask(seed, id, task);
-        ++seed;
-        std::lock_guard<std::mutex> lock(m);
-        if (!r.finished) {
+      using namespace std::chrono_literals;
+      auto idle_since = std::chrono::steady_clock::now();
+      while (!ShutdownRequested()) {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          if (counted + unfinished >= total) return;
+        }
+        // Polled each second: which robot gets the batch's last episodes is the trainer's choice.
+        auto r = drivers[k]->FollowNext(1s);
+        if (!r) {
+          if (std::chrono::steady_clock::now() - idle_since < 60s) continue;
+          std::lock_guard<std::mutex> lock(m);
+          std::fprintf(stderr, "bench scale: the trainer handed robot_%d nothing for 60 s\n", k);
           ++unfinished;
-          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", id.c_str(), r.error.c_str());
+          return;
+        }
+        idle_since = std::chrono::steady_clock::now();
+        std::lock_guard<std::mutex> lock(m);
+        if (!r->finished) {
+          // Given up by the trainer (handed out again: not counted twice) or timed out.
+          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", r->episode_id.c_str(), r->error.c_str());
+          if (r->superseded_by.empty()) ++unfinished;
           continue;
         }
-        seconds.push_back(r.seconds);
-        max_action_writers = std::max(max_action_writers, r.action_writers);
-        success.push_back(r.outcome.success() ? 1 : 0);
+        ++counted;
+        last_done = std::chrono::steady_clock::now();
+        seconds.push_back(r->seconds);
+        max_action_writers = std::max(max_action_writers, r->action_writers);
+        success.push_back(r->outcome.success() ? 1 : 0);
       }
     });
   }
   for (auto& t : threads) t.join();
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s = std::chrono::duration<double>(last_done - t0).count();
   const double driver_cpu = SelfCpuSeconds() - self_before;
   const auto after = stack->ServiceUsage();
   drivers.clear();
@@ -211,7 +234,8 @@ int Main(const Options& o) {
                   {"processes", o.deployment == "shared"
                                     ? "W camera_source (one per robot) + one multi-tenant memory and planner + feedback + trainer"
                                     : "W x (camera_source + memory + planner serving only that robot) + feedback + trainer"},
-                  {"drivers", "W, in this process (the `mnemo task` path, one per robot)"}}},
+                  {"episodes_handed_out_by", "the trainer (homes from first_seed in order, to the next idle robot)"},
+                  {"drivers", "W, in this process, one per robot, each following the episodes the trainer hands it"}}},
       {"baseline", "the first worker count (1): speedup_vs_first against ideal_speedup"},
       {"results", rows}};
   std::cout << out.dump(2) << std::endl;
@@ -225,7 +249,7 @@ void AddScaleBench(CLI::App& bench, int* exit_code) {
   auto* cmd = bench.add_subcommand("scale", "rollout throughput for 1, 2, 4 simulated robots through the real services");
   cmd->add_option("--workers", o->workers, "worker (robot) counts to measure")->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "episodes per worker")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--first-seed", o->first_seed, "first home seed (worker k uses first + 1000 k onwards)")->capture_default_str();
+  cmd->add_option("--first-seed", o->first_seed, "first home seed (the trainer hands out homes from it, in order)")->capture_default_str();
   cmd->add_option("--detector", o->detector, "gt | faulty | hard")->capture_default_str()->check(CLI::IsMember({"gt", "faulty", "hard"}));
   cmd->add_option("--deployment", o->deployment,
                   "shared (one multi-tenant memory and planner) | per-worker (a memory and planner per robot)")

@@ -11,10 +11,11 @@
 #include <numeric>
 #include <optional>
 #include <random>
+#include <set>
 
 #include "bench_util.h"
 #include "core/shutdown.h"
-#include "ddaft.h"
+#include "mnemo/records/episode.pb.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "stack.h"
 #include "training_homes.h"
@@ -25,7 +26,7 @@ namespace {
 
 struct Options {
   std::string train_seeds = "200-247";   // the training pool: one task per home
-  std::string eval_seeds = "300-329";    // held out: never rolled out for training
+  std::string eval_seeds = "300-359";    // held out: never rolled out for training (60: 30 of each task kind)
   std::string privileged_seeds = "10000-10199";
   int rounds = 3;
   int round_episodes = 16;
@@ -167,22 +168,65 @@ nlohmann::json StepModelJson(const records::LikelihoodModel& policy) {
   return {{"examples", m.examples()}, {"pairs", m.pairs()}, {"mean_log_loss", m.mean_log_loss()}, {"weights", weights}};
 }
 
-// K rounds of rollouts with the trainer learning; after each, the round's model on held-out homes.
-// `final_model`: the last round's model file, kept for the caller (who removes it).
-// `initial_db`: a feedback database the trainer starts from (demonstrations); its version 1 is
-// evaluated first, as round 0.
-nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t tfirst, uint64_t tlast, uint64_t efirst,
+// The rollouts the trainer hands this stack's robot, followed until `n` of them count as the
+// trainer counts them: one given up before its verdict (its worker lost, its record incomplete)
+// comes again under a new id and is not a rollout; a verdict that came anyway for one a retry
+// replaced (EpisodeAssignment::retry_of) does not count either. `round` tags each; false with a
+// line on stderr when the trainer handed nothing out in time.
+struct Rollout {
+  std::string episode, retry_of;
+  uint64_t home_seed = 0;
+  bool success = false;
+  double seconds = 0;
+  int round = 0;
+};
+bool FollowRollouts(Stack* stack, size_t n, int round, std::vector<Rollout>* counted) {
+  using namespace std::chrono_literals;
+  size_t in_round = 0;
+  for (const auto& r : *counted) in_round += r.round == round;
+  while (in_round < n && !ShutdownRequested()) {
+    auto next = stack->FollowNext(60s);
+    if (!next) {
+      std::fprintf(stderr, "bench train: the trainer handed out no episode within 60 s\n");
+      return false;
+    }
+    const EpisodeResult& r = *next;
+    for (auto it = counted->begin(); !r.retry_of.empty() && it != counted->end(); ++it) {
+      if (it->episode != r.retry_of && it->retry_of != r.retry_of) continue;
+      in_round -= it->round == round;
+      counted->erase(it);
+      break;
+    }
+    if (!r.superseded_by.empty()) continue;
+    records::EpisodeRecord stored;
+    if (r.stored && stored.ParseFromArray(r.stored->record().data(), static_cast<int>(r.stored->record().size())) &&
+        !stored.complete()) {
+      continue;
+    }
+    if (!r.finished) {
+      std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
+      return false;
+    }
+    counted->push_back({r.episode_id, r.retry_of, r.home_seed, r.outcome.success(), r.seconds, round});
+    ++in_round;
+  }
+  return in_round >= n;
+}
+
+// K rounds of rollouts with the trainer learning; then each round's model on held-out homes.
+// The trainer process draws the rollouts from its pool (`sampling`, DDAFT's temperature, at most
+// rounds x round_episodes) and hands them out, as in `mnemo run --learn`; the bench only follows
+// them and keeps each version the trainer publishes after a round. `final_model`: the last
+// round's model file, kept for the caller (who removes it). `initial_db`: a feedback database the
+// trainer starts from (demonstrations); its version 1 is evaluated first, as round 0.
+nlohmann::json TrainWith(const Options& o, const std::string& sampling, uint64_t tfirst, uint64_t tlast, uint64_t efirst,
                          uint64_t elast, std::vector<Eval>* evals, std::string* final_model, bool* ok,
                          const std::string& initial_db = "", const std::string& label = "") {
-  std::vector<trainer::EpisodeSpec> specs;
-  std::vector<world::Task> tasks;
+  std::set<uint64_t> pool;  // the homes the trainer's pool holds (those with a task)
   for (uint64_t s = tfirst; s <= tlast; ++s) {
     world::Task t;
-    if (!TaskForHome(s, &t)) continue;
-    specs.push_back({s, static_cast<int>(t.kind)});
-    tasks.push_back(t);
+    if (TaskForHome(s, &t)) pool.insert(s);
   }
-  trainer::EpisodePool pool(specs, {sampling, o.temperature});
   char dir[] = "/tmp/mnemo-bench-train-XXXXXX";
   if (!mkdtemp(dir)) {
     *ok = false;
@@ -194,7 +238,15 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
   so.feedback_db = std::string(dir) + "/feedback.db";
   so.learn = true;
   so.round_episodes = o.round_episodes;
+  so.trainer_assigns = true;
+  so.first_seed = tfirst;
+  so.last_seed = tlast;
+  so.sampling = sampling;
+  so.temperature = o.temperature;
+  so.max_rollouts = static_cast<uint32_t>(o.rounds * o.round_episodes);
+  so.rng_seed = sampling == "ddaft" ? 11 : 12;
   if (!initial_db.empty()) so.service_overrides.push_back("trainer.initial_records=" + initial_db);
+  const std::string name = label.empty() ? sampling : label;
   std::string error;
   auto stack = Stack::Start(so, &error);
   if (!stack) {
@@ -202,27 +254,20 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
     *ok = false;
     return nullptr;
   }
-  std::mt19937_64 rng(sampling == trainer::Sampling::kDdaft ? 11 : 12);
-  nlohmann::json rounds = nlohmann::json::array();
-  double rollout_seconds = 0;
-  int rollouts = 0;
+  struct Version {
+    int round;
+    uint32_t version;
+    records::LikelihoodModel proto;
+    size_t counts;
+    std::string file;
+  };
+  std::vector<Version> versions;
+  std::vector<Rollout> rollouts;
   const uint32_t offset = initial_db.empty() ? 0 : 1;  // the demonstrations' version comes first
   for (int k = initial_db.empty() ? 1 : 0; k <= o.rounds && *ok && !ShutdownRequested(); ++k) {
-    std::vector<double> train_success;
-    for (size_t i : k == 0 ? std::vector<size_t>{} : pool.Sample(o.round_episodes, &rng)) {
-      const auto& spec = pool.episode(i);
-      const std::string id = stack->EpisodeId("round" + std::to_string(k) + "_" + std::to_string(rollouts) + "_home" +
-                                              std::to_string(spec.home_seed));
-      const auto r = stack->RunTask(spec.home_seed, id, tasks[i]);
-      if (!r.finished) {
-        std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
-        *ok = false;
-        break;
-      }
-      pool.Record(i, r.outcome.success());
-      train_success.push_back(r.outcome.success());
-      rollout_seconds += r.seconds;
-      ++rollouts;
+    if (k > 0 && !FollowRollouts(stack.get(), static_cast<size_t>(o.round_episodes), k, &rollouts)) {
+      *ok = false;
+      break;
     }
     // The trainer refits after every round_episodes records: this round's version.
     const auto policy = stack->WaitForPolicy(static_cast<uint32_t>(k) + offset, std::chrono::seconds(20));
@@ -231,49 +276,81 @@ nlohmann::json TrainWith(const Options& o, trainer::Sampling sampling, uint64_t 
       *ok = false;
       break;
     }
-    records::LikelihoodModel proto;
+    Version v{k, policy->version(), {}, 0, ""};
     planning::LearnedLikelihood model;
     std::string why;
-    if (!proto.ParseFromArray(policy->payload().data(), static_cast<int>(policy->payload().size())) ||
-        !model.FromProto(proto, &why)) {
-      std::fprintf(stderr, "bench train: version %d does not parse: %s\n", k, why.c_str());
+    if (!v.proto.ParseFromArray(policy->payload().data(), static_cast<int>(policy->payload().size())) ||
+        !model.FromProto(v.proto, &why)) {
+      std::fprintf(stderr, "bench train: version %u does not parse: %s\n", v.version, why.c_str());
       *ok = false;
       break;
     }
+    v.counts = model.size();
     // The policy as published, its step-success model included.
-    const std::string file = WriteModelFile(proto, &why);
-    if (file.empty()) {
+    v.file = WriteModelFile(v.proto, &why);
+    if (v.file.empty()) {
       *ok = false;
       break;
     }
-    std::fprintf(stderr, "bench train [%s] round %d: %d rollouts, evaluating version %u (%zu counts)\n",
-                 label.empty() ? (sampling == trainer::Sampling::kDdaft ? "ddaft" : "uniform") : label.c_str(), k, rollouts,
-                 policy->version(), model.size());
-    evals->push_back(Evaluate(o, file, efirst, elast, ok));
-    if (!final_model->empty()) unlink(final_model->c_str());
-    *final_model = file;
-    size_t unsolved = 0;
-    for (size_t i = 0; i < pool.size(); ++i) unsolved += pool.successes(i) == 0;
-    rounds.push_back({{"round", k}, {"rollouts", rollouts}, {"policy_version", policy->version()},
-                      {"model_counts", model.size()},
-                      {"step_model", StepModelJson(proto)}, {"train_success_this_round", MeanWithCi(train_success)},
-                      {"training_episodes_never_solved", unsolved}, {"held_out", evals->back().json}});
+    std::fprintf(stderr, "bench train [%s] round %d: %zu rollouts handed out by the trainer, version %u (%zu counts)\n",
+                 name.c_str(), k, rollouts.size(), v.version, v.counts);
+    versions.push_back(std::move(v));
   }
   *ok = stack->Stop() == 0 && *ok;
   for (const char* suffix : {"", "-wal", "-shm"}) unlink((so.feedback_db + suffix).c_str());
   rmdir(dir);
-  return {{"rounds", rounds},
-          {"rollouts_per_minute", rollout_seconds > 0 ? 60.0 * rollouts / rollout_seconds : 0.0}};
+  // Each version on the held-out homes, by a stack without a trainer (after training: the two
+  // never share the machine's cores).
+  nlohmann::json rounds = nlohmann::json::array();
+  double rollout_seconds = 0;
+  for (const auto& r : rollouts) rollout_seconds += r.seconds;
+  for (size_t i = 0; i < versions.size(); ++i) {
+    const Version& v = versions[i];
+    if (*ok) {
+      std::fprintf(stderr, "bench train [%s] round %d: evaluating version %u\n", name.c_str(), v.round, v.version);
+      evals->push_back(Evaluate(o, v.file, efirst, elast, ok));
+    }
+    if (!*ok || i + 1 < versions.size()) {
+      unlink(v.file.c_str());
+    } else {
+      if (!final_model->empty()) unlink(final_model->c_str());
+      *final_model = v.file;
+    }
+    if (!*ok) continue;
+    std::vector<double> train_success;
+    std::set<uint64_t> solved;
+    size_t done = 0;
+    for (const auto& r : rollouts) {
+      if (r.round > v.round) continue;
+      ++done;
+      if (r.success) solved.insert(r.home_seed);
+      if (r.round == v.round) train_success.push_back(r.success);
+    }
+    rounds.push_back({{"round", v.round}, {"rollouts", done}, {"policy_version", v.version}, {"model_counts", v.counts},
+                      {"step_model", StepModelJson(v.proto)}, {"train_success_this_round", MeanWithCi(train_success)},
+                      {"training_episodes_never_solved", pool.size() - solved.size()}, {"held_out", evals->back().json}});
+  }
+  return {{"rounds", rounds}, {"episodes_handed_out_by", "trainer (" + sampling + " sampling)"},
+          {"rollouts_per_minute", rollout_seconds > 0 ? 60.0 * static_cast<double>(rollouts.size()) / rollout_seconds : 0.0}};
 }
 
 // Demonstrations (the EPM paper's recipe): every training home once with the demonstrator planner
 // (the oracle search: it reads the privileged ground truth for where to look, and nothing else),
-// perception and memory in the loop, into the feedback database `db`.
+// perception and memory in the loop, into the feedback database `db`. The trainer hands the homes
+// out, each once, in order (as `mnemo run` does); it learns nothing here (no --learn).
 nlohmann::json Demonstrate(const Options& o, uint64_t tfirst, uint64_t tlast, const std::string& db, bool* ok) {
+  size_t homes = 0;
+  for (uint64_t seed = tfirst; seed <= tlast; ++seed) {
+    world::Task task;
+    homes += TaskForHome(seed, &task);
+  }
   StackOptions so;
   so.detector = o.detector;
   so.echo_services = o.verbose;
   so.feedback_db = db;
+  so.trainer_assigns = true;
+  so.first_seed = tfirst;
+  so.last_seed = tlast;
   so.service_overrides = {"planner.demonstrator=true"};
   std::string error;
   auto stack = Stack::Start(so, &error);
@@ -282,19 +359,11 @@ nlohmann::json Demonstrate(const Options& o, uint64_t tfirst, uint64_t tlast, co
     *ok = false;
     return nullptr;
   }
-  std::vector<double> success;
-  for (uint64_t seed = tfirst; seed <= tlast && !ShutdownRequested(); ++seed) {
-    world::Task task;
-    if (!TaskForHome(seed, &task)) continue;
-    const auto r = stack->RunTask(seed, stack->EpisodeId("demo_home" + std::to_string(seed)), task);
-    if (!r.finished) {
-      std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
-      *ok = false;
-      break;
-    }
-    success.push_back(r.outcome.success());
-  }
+  std::vector<Rollout> rollouts;
+  *ok = FollowRollouts(stack.get(), homes, 0, &rollouts) && *ok;
   *ok = stack->Stop() == 0 && *ok;
+  std::vector<double> success;
+  for (const auto& r : rollouts) success.push_back(r.success);
   return {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)}};
 }
 
@@ -385,8 +454,7 @@ int Main(const Options& o) {
       if (!f.empty()) unlink(f.c_str());
   };
   for (const auto& s : o.samplers) {
-    const auto sampling = s == "ddaft" ? trainer::Sampling::kDdaft : trainer::Sampling::kUniform;
-    out[s] = TrainWith(o, sampling, tfirst, tlast, efirst, elast, &evals[s], &final_models[s], &ok);
+    out[s] = TrainWith(o, s, tfirst, tlast, efirst, elast, &evals[s], &final_models[s], &ok);
     if (!ok) {
       remove_models();
       return 1;
@@ -405,7 +473,7 @@ int Main(const Options& o) {
     std::fprintf(stderr, "bench train: demonstrating the training homes\n");
     out["demonstrations"] = Demonstrate(o, tfirst, tlast, db, &ok);
     const std::string arm = "demonstrations_ddaft";
-    if (ok) out[arm] = TrainWith(o, trainer::Sampling::kDdaft, tfirst, tlast, efirst, elast, &evals[arm], &final_models[arm], &ok, db,
+    if (ok) out[arm] = TrainWith(o, "ddaft", tfirst, tlast, efirst, elast, &evals[arm], &final_models[arm], &ok, db,
                                  "demonstrations+ddaft");
     for (const char* suffix : {"", "-wal", "-shm"}) unlink((db + suffix).c_str());
     rmdir(dir);

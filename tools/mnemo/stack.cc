@@ -191,11 +191,15 @@ bool Stack::StartDiscoveryServer(std::string* error) {
 std::vector<std::string> Stack::TrainerArgs() const {
   std::vector<std::string> args = {"--set", "round_episodes=" + std::to_string(options_.round_episodes)};
   if (options_.trainer_assigns) {
-    // Each home once, in order, under this run's episode ids; nothing goes out before the
-    // camera_source, the feedback collector and the CLI all listen.
+    // The pool's homes drawn by `sampling`, under this run's episode ids; nothing goes out before
+    // the camera_source, the feedback collector and the CLI all listen.
+    char temperature[32];
+    std::snprintf(temperature, sizeof temperature, "%.17g", options_.temperature);
     for (const std::string& kv : {"episodes.first_seed=" + std::to_string(options_.first_seed),
                                   "episodes.last_seed=" + std::to_string(options_.last_seed),
-                                  std::string("episodes.sampling=sequential"), "episodes.run_id=" + run_id_,
+                                  "episodes.sampling=" + options_.sampling, "episodes.temperature=" + std::string(temperature),
+                                  "episodes.max_rollouts=" + std::to_string(options_.max_rollouts),
+                                  "episodes.rng_seed=" + std::to_string(options_.rng_seed), "episodes.run_id=" + run_id_,
                                   std::string("episodes.wait_for_readers=3"),
                                   "episodes.episode_timeout_s=" + std::to_string(options_.episode_timeout.count())}) {
       args.insert(args.end(), {"--set", kv});
@@ -438,7 +442,8 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
       *error = "the feedback service's record writer did not match the CLI within " + match_wait_str;
       return nullptr;
     }
-    if (!s->StartService("trainer", s->TrainerArgs(), error)) return nullptr;
+    // Attached (bench scale's drivers), the trainer is the deployment's own.
+    if (!options.attach && !s->StartService("trainer", s->TrainerArgs(), error)) return nullptr;
     if (!s->assignment_reader_->WaitForMatched(1, match_wait)) {
       *error = "the trainer's assignment writer did not match the CLI within " + match_wait_str;
       return nullptr;

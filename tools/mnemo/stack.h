@@ -55,10 +55,17 @@ struct StackOptions {
   /// Runs the trainer too, and the planner on its published likelihoods (needs feedback_db).
   bool learn = false;
   int round_episodes = 1;          ///< the trainer refits after this many episodes
-  /// The trainer hands out the episodes (homes first_seed..last_seed, each once, in order) and the
-  /// CLI follows them (FollowNext); needs feedback_db. Otherwise the CLI does (RunTask).
+  /// The trainer hands out the episodes (homes first_seed..last_seed, drawn by `sampling`) and
+  /// the CLI follows them (FollowNext); needs feedback_db. Otherwise the CLI does (RunTask).
   bool trainer_assigns = false;
   uint64_t first_seed = 0, last_seed = 0;
+  /// With trainer_assigns, how the trainer draws the episodes (trainer.proto EpisodeSource):
+  /// "sequential" (each home once, in order: mnemo run), "ddaft" or "uniform" (max_rollouts
+  /// draws, the trainer's DDAFT temperature and random seed; mnemo bench train).
+  std::string sampling = "sequential";
+  double temperature = 0.3;
+  uint32_t max_rollouts = 0;
+  uint64_t rng_seed = 1;
   std::chrono::seconds episode_timeout{180};
   /// camera_source also publishes mnemo/camera/frames_compressed (JPEG + PNG: for remote viewers).
   bool compressed = false;
