@@ -8,7 +8,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/hungarian.h"
-#include "core/text.h"
 
 namespace mnemo::memory {
 namespace {
@@ -146,6 +145,17 @@ void GeometricProposer::Observe(Track* t, const Segment& s) {
 
 void GeometricProposer::ActingOn(const Memory& memory, const std::string& name) {
   if (const Entity* e = memory.FindActedOn(name)) acting_on_.insert(e->id);
+}
+
+void GeometricProposer::Outvote(Memory* memory, uint32_t id, const std::string& label) {
+  // Views' votes are 1/distance each (a few per metre): 10 more than all of them is as sure as
+  // a detector gets.
+  Track& t = tracks_[id];
+  double total = 0;
+  for (const auto& [l, v] : t.votes) total += v;
+  t.votes[label] = total + 10.0;
+  t.scored[label] = total + 10.0;
+  memory->SetConfidence(id, Confidence(t));
 }
 
 float GeometricProposer::Confidence(const Track& t) {
@@ -368,14 +378,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
 std::vector<Op> GeometricProposer::ApplyFailedPick(Memory* memory, const std::string& name, const std::string& category) {
   const Entity* e = memory->FindActedOn(name);
   if (!e || category.empty() || category == e->category) return {};
-  // Views' votes are 1/distance each (a few per metre); a look from within reach outweighs
-  // everything seen so far, and later views still add to it.
-  Track& t = tracks_[e->id];
-  double total = 0;
-  for (const auto& [label, v] : t.votes) total += v;
-  t.votes[category] = total + 10.0;
-  t.scored[category] = total + 10.0;  // a close look is as sure as a detector gets
-  memory->SetConfidence(e->id, Confidence(t));
+  Outvote(memory, e->id, category);
   const Description d{category, e->state, e->relation, e->target};
   const uint32_t id = e->id;
   memory->SetDescription(id, d);
@@ -396,19 +399,16 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
       Track& t = tracks_[e->id];
       t.misses = 0;
       // A pick succeeds only on an object of the commanded category (the simulator's arm; see
-      // the README's simplifications): the hand holds what the planner named, whatever the
-      // views voted since. That label now outweighs them, as a close look does.
+      // the README's simplifications): the hand holds what the planner named (one of the labels
+      // views voted for), whatever the views voted since.
       std::string category = e->category;
       for (const auto& [label, v] : t.votes) {
-        if (SnakeCase(label) + "_" + std::to_string(e->id) != args[0] || label == category) continue;
-        double total = 0;
-        for (const auto& [l, w] : t.votes) total += w;
-        t.votes[label] = total + 10.0;
-        t.scored[label] = total + 10.0;
-        category = label;
-        memory->SetConfidence(e->id, Confidence(t));
-        break;
+        if (label != category && Memory::EntityName(label, e->id) == args[0]) {
+          category = label;
+          break;
+        }
       }
+      if (category != e->category) Outvote(memory, e->id, category);
       update(*e, {category, "held", "", ""});
     }
   } else if (skill == "place" && args.size() == 3) {

@@ -149,6 +149,9 @@ class GeometricProposer {
   Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
   /// Entity::confidence of a track's winning label.
   static float Confidence(const Track& t);
+  /// `label` outweighs every view of entity `id` so far (later views still add to it), as a look
+  /// from within reach or the gripper's own knowledge does; the entity's confidence follows.
+  void Outvote(Memory* memory, uint32_t id, const std::string& label);
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
 
   ProposerOptions options_;

@@ -190,10 +190,15 @@ bool Memory::SetDescription(uint32_t id, const Description& d) {
 void Memory::SetCategory(Entity* e, const std::string& category) {
   if (e->category == category && !e->name.empty()) return;
   e->category = category;
-  e->name = SnakeCase(category) + "_" + std::to_string(e->id);
-  for (auto& c : e->name) {
+  e->name = EntityName(category, e->id);
+}
+
+std::string Memory::EntityName(const std::string& category, uint32_t id) {
+  std::string name = SnakeCase(category) + "_" + std::to_string(id);
+  for (auto& c : name) {
     if (c == ' ') c = '_';
   }
+  return name;
 }
 
 void Memory::MarkSeen(uint32_t id, uint64_t frame) {

@@ -82,6 +82,8 @@ class Memory {
   /// a category change keeps the id ("book_61" -> "newspaper_61"), so a name not found is
   /// looked up by its id suffix. Null when neither finds a movable entity.
   const Entity* FindActedOn(const std::string& name) const;
+  /// A movable entity's name: "<snake_case category>_<id>" ("TeddyBear", 27 -> "teddy_bear_27").
+  static std::string EntityName(const std::string& category, uint32_t id);
   const std::map<uint32_t, Entity>& entities() const { return entities_; }
   const std::vector<Furniture>& furniture() const { return furniture_; }
   const Furniture* FindFurniture(const std::string& id) const;
