@@ -14,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -55,8 +56,12 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   // each to the next idle robot, workers x episodes in all, and nothing before every robot, the
   // feedback collector and every driver listen.
   const int total = workers * o.episodes;
+  uint64_t last_seed = o.first_seed;  // the pool: the first `total` homes from first_seed with a task
+  world::Task task;
+  for (int n = 0; n < total; ++last_seed) n += TaskForHome(last_seed, &task);
+  --last_seed;
   so.launch.push_back({"trainer", {"--set", "episodes.first_seed=" + std::to_string(o.first_seed),
-                                   "--set", "episodes.last_seed=" + std::to_string(o.first_seed + 4 * static_cast<uint64_t>(total) + 8),
+                                   "--set", "episodes.last_seed=" + std::to_string(last_seed),
                                    "--set", "episodes.sampling=sequential",
                                    "--set", "episodes.max_rollouts=" + std::to_string(total),
                                    "--set", "episodes.wait_for_readers=" + std::to_string(2 * workers + 1)}});
@@ -75,6 +80,11 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   }
   auto stack = Stack::Start(so, error);
   if (!stack) return false;
+  // The trainer hands the first episodes out as soon as the last driver listens, so the CPU
+  // baseline is taken before any driver starts (the services are idle then: health at 1 Hz) and
+  // the batch's clock starts with its first episode.
+  const auto before = stack->ServiceUsage();
+  const double self_before = SelfCpuSeconds();
   std::vector<std::unique_ptr<Stack>> drivers;
   for (int k = 0; k < workers; ++k) {
     StackOptions d;
@@ -83,6 +93,7 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     d.robot_id = "robot_" + std::to_string(k);
     d.feedback_db = db;  // attached: only says that a feedback collector is there to wait for
     d.trainer_assigns = true;  // follows the episodes the trainer hands this robot
+    d.other_record_readers = 1 + k;  // the trainer and the drivers before this one
     d.echo_services = false;
     auto driver = Stack::Start(d, error);
     if (!driver) {
@@ -91,16 +102,19 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     }
     drivers.push_back(std::move(driver));
   }
-  const auto before = stack->ServiceUsage();
-  const double self_before = SelfCpuSeconds();
   std::mutex m;
-  std::vector<double> seconds, success;
+  struct Done {
+    std::string episode, retry_of;
+    double seconds;
+    bool success;
+  };
+  std::vector<Done> done_episodes;  // rollouts as the trainer counts them (under m)
   int unfinished = 0;
   size_t max_action_writers = 0;
-  const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
-  int counted = 0;      // verdicts in (under m)
-  auto last_done = t0;  // the last one's arrival: the batch's end
+  // The batch: from the first episode's start (a verdict's arrival less the episode's seconds) to
+  // the last verdict's arrival. Under m.
+  std::optional<std::chrono::steady_clock::time_point> first_start, last_done;
   for (int k = 0; k < workers; ++k) {
     threads.emplace_back([&, k] {
       using namespace std::chrono_literals;
@@ -108,7 +122,7 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
       while (!ShutdownRequested()) {
         {
           std::lock_guard<std::mutex> lock(m);
-          if (counted + unfinished >= total) return;
+          if (static_cast<int>(done_episodes.size()) + unfinished >= total) return;
         }
         // Polled each second: which robot gets the batch's last episodes is the trainer's choice.
         auto r = drivers[k]->FollowNext(1s);
@@ -121,22 +135,33 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
         }
         idle_since = std::chrono::steady_clock::now();
         std::lock_guard<std::mutex> lock(m);
-        if (!r->finished) {
-          // Given up by the trainer (handed out again: not counted twice) or timed out.
-          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", r->episode_id.c_str(), r->error.c_str());
-          if (r->superseded_by.empty()) ++unfinished;
+        // Counted as the trainer counts (it hands a given-up or incomplete episode out again).
+        for (auto it = done_episodes.begin(); it != done_episodes.end(); ++it) {
+          if (RetryReplaces(*r, it->episode, it->retry_of)) {
+            done_episodes.erase(it);
+            break;
+          }
+        }
+        if (std::string why_not; !CountsAsRollout(*r, &why_not)) {
+          std::fprintf(stderr, "bench scale: %s does not count: %s\n", r->episode_id.c_str(), why_not.c_str());
           continue;
         }
-        ++counted;
+        if (!r->finished) {
+          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", r->episode_id.c_str(), r->error.c_str());
+          ++unfinished;
+          continue;
+        }
         last_done = std::chrono::steady_clock::now();
-        seconds.push_back(r->seconds);
+        const auto started = *last_done - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                              std::chrono::duration<double>(r->seconds));
+        if (!first_start || started < *first_start) first_start = started;
+        done_episodes.push_back({r->episode_id, r->retry_of, r->seconds, r->outcome.success()});
         max_action_writers = std::max(max_action_writers, r->action_writers);
-        success.push_back(r->outcome.success() ? 1 : 0);
       }
     });
   }
   for (auto& t : threads) t.join();
-  const double wall_s = std::chrono::duration<double>(last_done - t0).count();
+  const double wall_s = first_start ? std::chrono::duration<double>(*last_done - *first_start).count() : 0.0;
   const double driver_cpu = SelfCpuSeconds() - self_before;
   const auto after = stack->ServiceUsage();
   drivers.clear();
@@ -160,6 +185,11 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     p.peak_rss_mb = std::max(p.peak_rss_mb, u.peak_rss_mb);
     ++p.processes;
     total_cpu += used;
+  }
+  std::vector<double> seconds, success;
+  for (const auto& d : done_episodes) {
+    seconds.push_back(d.seconds);
+    success.push_back(d.success ? 1 : 0);
   }
   const size_t done = seconds.size();
   nlohmann::json services = nlohmann::json::object();

@@ -15,7 +15,6 @@
 
 #include "bench_util.h"
 #include "core/shutdown.h"
-#include "mnemo/records/episode.pb.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "stack.h"
 #include "training_homes.h"
@@ -191,18 +190,13 @@ bool FollowRollouts(Stack* stack, size_t n, int round, std::vector<Rollout>* cou
       return false;
     }
     const EpisodeResult& r = *next;
-    for (auto it = counted->begin(); !r.retry_of.empty() && it != counted->end(); ++it) {
-      if (it->episode != r.retry_of && it->retry_of != r.retry_of) continue;
+    for (auto it = counted->begin(); it != counted->end(); ++it) {
+      if (!RetryReplaces(r, it->episode, it->retry_of)) continue;
       in_round -= it->round == round;
       counted->erase(it);
       break;
     }
-    if (!r.superseded_by.empty()) continue;
-    records::EpisodeRecord stored;
-    if (r.stored && stored.ParseFromArray(r.stored->record().data(), static_cast<int>(r.stored->record().size())) &&
-        !stored.complete()) {
-      continue;
-    }
+    if (std::string why_not; !CountsAsRollout(r, &why_not)) continue;
     if (!r.finished) {
       std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
       return false;

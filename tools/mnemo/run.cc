@@ -9,7 +9,6 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "memory_msg.h"
-#include "mnemo/records/episode.pb.h"
 #include "report.h"
 #include "stack.h"
 #include "world/home.h"
@@ -122,9 +121,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
       // assignment says which one (retry_of). One that still reached its verdict (the worker came
       // back and finished it before the retry was handed out) is no rollout to the trainer: it
       // does not count here either.
-      for (size_t i = 0; !r.retry_of.empty() && i < episodes.size(); ++i) {
+      for (size_t i = 0; i < episodes.size(); ++i) {
         const std::string counted = episodes[i]["episode"].get<std::string>();
-        if (counted != r.retry_of && episodes[i].value("retry_of", "") != r.retry_of) continue;
+        if (!RetryReplaces(r, counted, episodes[i].value("retry_of", ""))) continue;
         std::fprintf(stderr, "  the trainer gave %s up (its worker was lost) and handed it out again as %s; its verdict "
                      "does not count\n", counted.c_str(), r.episode_id.c_str());
         episodes.erase(episodes.begin() + static_cast<std::ptrdiff_t>(i));
@@ -134,22 +133,12 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
         --k;
         break;
       }
-      if (!r.superseded_by.empty()) {
-        std::fprintf(stderr, "  the trainer gave %s up before its verdict and handed it out again as %s\n",
-                     r.episode_id.c_str(), r.superseded_by.c_str());
+      // Given up before its verdict, or stored incomplete: no rollout to the trainer, which hands
+      // the home out again.
+      if (std::string why_not; !CountsAsRollout(r, &why_not)) {
+        std::fprintf(stderr, "  %s does not count: %s\n", r.episode_id.c_str(), why_not.c_str());
         ++reassigned;
         --k;  // the same home again
-        continue;
-      }
-      // A verdict whose record the collector stored as incomplete is not a rollout to the trainer
-      // either: it hands the home out again.
-      records::EpisodeRecord stored;
-      if (r.stored && stored.ParseFromArray(r.stored->record().data(), static_cast<int>(r.stored->record().size())) &&
-          !stored.complete()) {
-        std::fprintf(stderr, "  %s was stored incomplete (%s); the trainer hands it out again\n", r.episode_id.c_str(),
-                     stored.incomplete_reason().c_str());
-        ++reassigned;
-        --k;
         continue;
       }
     } else {

@@ -14,6 +14,7 @@
 #include "dds/convert.h"
 #include "dds/topics.h"
 #include "dds/world_msg.h"
+#include "mnemo/records/episode.pb.h"
 #include "world/home.h"
 
 namespace mnemo::tools {
@@ -183,6 +184,20 @@ bool Stack::StartDiscoveryServer(std::string* error) {
     std::string tail;
     for (const auto& l : discovery_server_->Lines()) tail += "\n  " + l;
     *error = "the discovery server on " + listen + " did not start:" + tail;
+    return false;
+  }
+  return true;
+}
+
+bool CountsAsRollout(const EpisodeResult& r, std::string* why_not) {
+  if (!r.superseded_by.empty()) {
+    *why_not = "the trainer gave it up before its verdict and handed it out again as " + r.superseded_by;
+    return false;
+  }
+  records::EpisodeRecord stored;
+  if (r.stored && stored.ParseFromArray(r.stored->record().data(), static_cast<int>(r.stored->record().size())) &&
+      !stored.complete()) {
+    *why_not = "it was stored incomplete (" + stored.incomplete_reason() + ")";
     return false;
   }
   return true;
@@ -371,26 +386,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     }, error);
     if (!s->policy_) return nullptr;
   }
-  if (options.trainer_assigns) {
-    // The trainer hands out the episodes: the CLI follows its robot's, in the order they come.
-    s->assignment_reader_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments,
-        [=](const msg::EpisodeAssignment& a) {
-          std::lock_guard<std::mutex> lock(self->mutex_);
-          // A re-sent assignment (same id) or one of another robot is not a new episode.
-          if (a.robot_id() != robot || a.episode_id().empty() || a.episode_id() == self->ep_.id ||
-              self->early_.count(a.episode_id())) {
-            return;
-          }
-          if (self->queued_.size() >= 16) {  // bounded: a CLI that stopped following keeps the newest
-            self->early_.erase(self->queued_.front().episode_id());
-            self->queued_.pop_front();
-          }
-          self->early_[a.episode_id()].id = a.episode_id();
-          self->queued_.push_back(a);
-          self->cv_.notify_all();
-        }, error);
-    if (!s->assignment_reader_) return nullptr;
-  } else {
+  if (!options.trainer_assigns) {
     s->assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
     s->tasks_ = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
     if (!s->assignments_ || !s->tasks_) return nullptr;
@@ -435,13 +431,33 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
           auto it = s->health_.find("feedback");
           if (it == s->health_.end()) return false;
           for (const auto& c : it->second.counters()) {
-            if (c.name() == "record_readers") return c.value() >= 1;
+            if (c.name() == "record_readers") return c.value() >= 1 + options.other_record_readers;
           }
           return false;
         })) {
       *error = "the feedback service's record writer did not match the CLI within " + match_wait_str;
       return nullptr;
     }
+    // The trainer hands out the episodes: the CLI follows its robot's, in the order they come.
+    // Created last, once the CLI hears everything an episode says: a trainer that is already
+    // running (bench scale's drivers attach to one) hands out as soon as this reader matches.
+    s->assignment_reader_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments,
+        [=](const msg::EpisodeAssignment& a) {
+          std::lock_guard<std::mutex> lock(self->mutex_);
+          // A re-sent assignment (same id) or one of another robot is not a new episode.
+          if (a.robot_id() != robot || a.episode_id().empty() || a.episode_id() == self->ep_.id ||
+              self->early_.count(a.episode_id())) {
+            return;
+          }
+          if (self->queued_.size() >= 16) {  // bounded: a CLI that stopped following keeps the newest
+            self->early_.erase(self->queued_.front().episode_id());
+            self->queued_.pop_front();
+          }
+          self->early_[a.episode_id()].id = a.episode_id();
+          self->queued_.push_back(a);
+          self->cv_.notify_all();
+        }, error);
+    if (!s->assignment_reader_) return nullptr;
     // Attached (bench scale's drivers), the trainer is the deployment's own.
     if (!options.attach && !s->StartService("trainer", s->TrainerArgs(), error)) return nullptr;
     if (!s->assignment_reader_->WaitForMatched(1, match_wait)) {

@@ -66,6 +66,10 @@ struct StackOptions {
   double temperature = 0.3;
   uint32_t max_rollouts = 0;
   uint64_t rng_seed = 1;
+  /// With trainer_assigns: readers of mnemo/feedback/episodes already on the domain besides this
+  /// CLI (an attached driver: the running trainer and the drivers started before it). The CLI
+  /// waits until the feedback collector's writer has matched it too.
+  int other_record_readers = 0;
   std::chrono::seconds episode_timeout{180};
   /// camera_source also publishes mnemo/camera/frames_compressed (JPEG + PNG: for remote viewers).
   bool compressed = false;
@@ -143,6 +147,18 @@ struct EpisodeResult {
 
 /// Prints one step as `mnemo run` and `mnemo task` show it (stderr): index, program, verdict.
 void PrintStepLine(const StepLine& l);
+
+/// Whether an episode followed from the trainer (FollowNext) is a rollout as the trainer counts
+/// it: not when the trainer gave it up before its verdict (`superseded_by`) or the feedback
+/// collector stored it incomplete; the trainer hands such an episode out again. False with
+/// `why_not` saying which (the stored record's reason for an incomplete one).
+bool CountsAsRollout(const EpisodeResult& r, std::string* why_not);
+/// Whether `retry` (a hand-out with EpisodeAssignment::retry_of) replaces the episode counted as
+/// `counted_id`, itself a retry of `counted_retry_of` ("" for a first hand-out): the verdict
+/// that came anyway for an episode the trainer gave up is no rollout.
+inline bool RetryReplaces(const EpisodeResult& retry, const std::string& counted_id, const std::string& counted_retry_of) {
+  return !retry.retry_of.empty() && (counted_id == retry.retry_of || counted_retry_of == retry.retry_of);
+}
 
 using world::TaskForHome;  // the task each home's episode gives (world/tasks.h)
 
