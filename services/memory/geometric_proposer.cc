@@ -39,7 +39,9 @@ std::string ArgMax(const std::map<std::string, double>& votes) {
 
 }  // namespace
 
-bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& d, const uint16_t* mask, Segment* out) const {
+bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& d, const std::vector<uint16_t>& values,
+                                       const uint16_t* mask, Segment* out) const {
+  const auto in_mask = [&](size_t idx) { return std::find(values.begin(), values.end(), mask[idx]) != values.end(); };
   struct Pt {
     Eigen::Vector3d p;
     int u, v;
@@ -56,7 +58,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   cv::Mat inside(v1 - v0 + 3, u1 - u0 + 3, CV_8U, cv::Scalar(0));
   for (int v = v0; v <= v1; ++v) {
     for (int u = u0; u <= u1; ++u) {
-      if (!mask || mask[static_cast<size_t>(v) * f.width + u] == d.mask_value) inside.at<uint8_t>(v - v0 + 1, u - u0 + 1) = 255;
+      if (!mask || in_mask(static_cast<size_t>(v) * f.width + u)) inside.at<uint8_t>(v - v0 + 1, u - u0 + 1) = 255;
     }
   }
   cv::Mat boundary_px;
@@ -69,7 +71,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   for (int v = v0; v <= v1; v += step) {
     for (int u = u0; u <= u1; u += step) {
       const size_t idx = static_cast<size_t>(v) * f.width + u;
-      if (mask && mask[idx] != d.mask_value) continue;
+      if (mask && !in_mask(idx)) continue;
       if (f.depth[idx] == 0) continue;
       const double z = f.depth[idx] * f.depth_scale;
       const double b = boundary_px.at<float>(v - v0 + 1, u - u0 + 1);
@@ -89,6 +91,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   }
   out->label = d.label;
   out->score = d.score;
+  out->truncated = d.u_min <= 0 || d.v_min <= 0 || d.u_max >= f.width - 1 || d.v_max >= f.height - 1;
   // The view's centre and range: weighted medians, so a thin object's interior outvotes the
   // wider rim of bleed around it.
   const Eigen::Vector3d median(WeightedMedian(xs), WeightedMedian(ys), WeightedMedian(zs));
@@ -128,14 +131,27 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
 }
 
 void GeometricProposer::Observe(Track* t, const Segment& s) {
-  t->observations.insert(t->observations.end(), s.points.begin(), s.points.end());
-  t->view_sizes.push_back(static_cast<int>(s.points.size()));
+  // A view cut by the image border shows part of the object: its points pull the centre towards
+  // the part in view. Such views place the entity only until a whole view arrives; after that
+  // they still vote and keep it alive, but are no evidence of where its centre is.
+  const bool use_points = !options_.whole_views_place || !s.truncated || t->whole_views == 0;
+  if (options_.whole_views_place && !s.truncated && t->whole_views == 0 && !t->view_sizes.empty()) {
+    t->observations.clear();  // every kept view so far was a partial one
+    t->view_sizes.clear();
+  }
+  t->whole_views += !s.truncated;
+  if (use_points) {
+    t->observations.insert(t->observations.end(), s.points.begin(), s.points.end());
+    t->view_sizes.push_back(static_cast<int>(s.points.size()));
+  }
   if (static_cast<int>(t->view_sizes.size()) > options_.max_observations) {
     t->observations.erase(t->observations.begin(), t->observations.begin() + t->view_sizes.front());
     t->view_sizes.erase(t->view_sizes.begin());
   }
   t->votes[s.label] += 1.0 / std::max(0.3, s.depth);  // a closer view is more trustworthy
-  t->scored[s.label] += std::clamp(static_cast<double>(s.score), 0.0, 1.0) / std::max(0.3, s.depth);
+  const double score = std::clamp(static_cast<double>(s.score), 0.0, 1.0);
+  t->scored[s.label] += score / std::max(0.3, s.depth);
+  t->label_evidence[s.label] += std::pow(score, options_.label_score_power) / std::max(0.3, s.depth);
   t->apparent_size = s.extent_px * s.depth;
   // The baseline's running mean: of each view's plain point mean (no robustness anywhere).
   const Eigen::Vector3d view_mean = s.points.empty() ? s.center : MeanCentroid(s.points);
@@ -153,8 +169,11 @@ void GeometricProposer::Outvote(Memory* memory, uint32_t id, const std::string& 
   Track& t = tracks_[id];
   double total = 0;
   for (const auto& [l, v] : t.votes) total += v;
+  double evidence = 0;
+  for (const auto& [l, v] : t.label_evidence) evidence += v;
   t.votes[label] = total + 10.0;
   t.scored[label] = total + 10.0;
+  t.label_evidence[label] = evidence + 10.0;
   memory->SetConfidence(id, Confidence(t));
 }
 
@@ -162,7 +181,7 @@ float GeometricProposer::Confidence(const Track& t) {
   double total = 0;
   for (const auto& [label, v] : t.votes) total += v;
   if (total <= 0) return 1.0f;
-  const auto it = t.scored.find(ArgMax(t.votes));
+  const auto it = t.scored.find(ArgMax(t.label_evidence));
   return static_cast<float>(std::clamp(it == t.scored.end() ? 0.0 : it->second / total, 0.0, 1.0));
 }
 
@@ -232,15 +251,67 @@ bool GeometricProposer::ExpectedVisible(const Memory& memory, const Entity& e, c
   return Median(around) >= pc.z() - options_.occlusion_margin_m;
 }
 
+std::vector<GeometricProposer::Segment> GeometricProposer::Segments(const FrameView& frame,
+                                                                   const std::vector<DetectionView>& detections,
+                                                                   const uint16_t* mask) const {
+  std::vector<Segment> single(detections.size());
+  std::vector<bool> usable(detections.size(), false);
+  for (size_t k = 0; k < detections.size(); ++k) {
+    usable[k] = ExtractSegment(frame, detections[k], {detections[k].mask_value}, mask, &single[k]);
+    single[k].detections = {static_cast<int>(k)};
+  }
+  // Fragments: union-find over pairs of one label whose boxes touch and whose centres are near.
+  std::vector<size_t> root(detections.size());
+  for (size_t k = 0; k < root.size(); ++k) root[k] = k;
+  const auto find = [&](size_t k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  const int gap = options_.fragment_gap_px;
+  for (size_t a = 0; gap >= 0 && mask && a < detections.size(); ++a) {
+    for (size_t b = a + 1; b < detections.size(); ++b) {
+      const auto& da = detections[a];
+      const auto& db = detections[b];
+      if (!usable[a] || !usable[b] || da.label != db.label) continue;
+      const bool touch = da.u_min <= db.u_max + gap && db.u_min <= da.u_max + gap && da.v_min <= db.v_max + gap &&
+                         db.v_min <= da.v_max + gap;
+      if (touch && (single[a].center - single[b].center).norm() < options_.fragment_gate_m) root[find(b)] = find(a);
+    }
+  }
+  std::vector<Segment> out;
+  for (size_t k = 0; k < detections.size(); ++k) {
+    if (!usable[k] || find(k) != k) continue;
+    std::vector<int> group;
+    for (size_t j = 0; j < detections.size(); ++j) {  // the root need not be its set's first
+      if (usable[j] && find(j) == k) group.push_back(static_cast<int>(j));
+    }
+    if (group.size() == 1) {
+      out.push_back(single[k]);
+      continue;
+    }
+    DetectionView fused = detections[k];
+    std::vector<uint16_t> values;
+    for (int j : group) {
+      const auto& d = detections[j];
+      fused.u_min = std::min(fused.u_min, d.u_min);
+      fused.v_min = std::min(fused.v_min, d.v_min);
+      fused.u_max = std::max(fused.u_max, d.u_max);
+      fused.v_max = std::max(fused.v_max, d.v_max);
+      fused.score = std::max(fused.score, d.score);
+      values.push_back(d.mask_value);
+    }
+    Segment s;
+    if (!ExtractSegment(frame, fused, values, mask, &s)) continue;  // cannot fail: its parts did not
+    s.detections = group;
+    out.push_back(s);
+  }
+  return out;
+}
+
 bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, const std::vector<DetectionView>& detections,
                                      const uint16_t* mask, FrameReport* report, std::string* error) {
   *report = FrameReport{};
-  std::vector<Segment> segs;
-  for (size_t k = 0; k < detections.size(); ++k) {
-    Segment s;
-    s.detection = static_cast<int>(k);
-    if (ExtractSegment(frame, detections[k], mask, &s)) segs.push_back(s);
-  }
+  const std::vector<Segment> segs = Segments(frame, detections, mask);
   report->segments = static_cast<int>(segs.size());
 
   std::vector<const Entity*> ents;
@@ -263,20 +334,20 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   // After the batch is applied: per entity id, the centroid to set; per Add op index, the track.
   std::map<uint32_t, Eigen::Vector3d> refined;
   std::map<size_t, Track> new_tracks;
-  std::map<size_t, int> add_detection;  // Add op index -> detection index
+  std::map<size_t, std::vector<int>> add_detection;  // Add op index -> detection indices
   std::set<uint32_t> matched;
   for (size_t i = 0; i < segs.size(); ++i) {
     if (assign[i] < 0) continue;
     const Entity& e = *ents[assign[i]];
     matched.insert(e.id);
     ++report->matched;
-    report->detection_entity.push_back({segs[i].detection, e.id});
+    for (int d : segs[i].detections) report->detection_entity.push_back({d, e.id});
     Track& t = tracks_[e.id];
     const bool moved = (segs[i].center - e.centroid).norm() > options_.moved_m;
     if (moved) t = Track{};
     Observe(&t, segs[i]);
     t.misses = 0;
-    const std::string category = ArgMax(t.votes);
+    const std::string category = ArgMax(t.label_evidence);
     const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
@@ -293,7 +364,8 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   for (const Entity* e : ents) {
     if (matched.count(e->id)) continue;
     Track& t = tracks_[e->id];
-    if (acting_on_.count(e->id) || !ExpectedVisible(*memory, *e, t, frame)) continue;
+    if (acting_on_.count(e->id)) continue;
+    if (!ExpectedVisible(*memory, *e, t, frame)) continue;
     ++t.misses;
     missing[e->id] = t.misses;
   }
@@ -337,14 +409,14 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     InferRelation(*memory, est, &rel, &target);
     const std::string desc = FormatDescription({segs[i].label, "", rel, target});
     if (moved_id) {
-      report->detection_entity.push_back({segs[i].detection, moved_id});
+      for (int d : segs[i].detections) report->detection_entity.push_back({d, moved_id});
       moved_here.insert(moved_id);
       tracks_[moved_id] = t;
       refined[moved_id] = est;
       ops.push_back({OpKind::kUpdate, moved_id, segs[i].u, segs[i].v, desc});
     } else {
       new_tracks[ops.size()] = t;
-      add_detection[ops.size()] = segs[i].detection;
+      add_detection[ops.size()] = segs[i].detections;
       ops.push_back({OpKind::kAdd, 0, segs[i].u, segs[i].v, desc});
     }
     c->sightings = -1;  // consumed
@@ -362,7 +434,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   for (size_t k = 0; k < ops.size(); ++k) {
     if (ops[k].kind == OpKind::kRemove) tracks_.erase(ops[k].id);
     if (ops[k].kind == OpKind::kAdd) {
-      report->detection_entity.push_back({add_detection[k], ops[k].id});
+      for (int d : add_detection[k]) report->detection_entity.push_back({d, ops[k].id});
       tracks_[ops[k].id] = new_tracks[k];
       refined[ops[k].id] = Estimate(*memory, new_tracks[k]);
     }

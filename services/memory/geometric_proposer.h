@@ -28,6 +28,13 @@ struct ProposerOptions {
   double same_label_gate_m = 0.5;    ///< association gate for the same category
   double relabel_gate_m = 0.25;      ///< ... for another category (a confusion, maybe corrected)
   double moved_m = 0.3;              ///< farther than this from its centroid: it moved
+  /// Detectors split a partly occluded object into pieces: detections of one label in one
+  /// frame whose boxes touch (at most `fragment_gap_px` apart) and whose 3D centres are within
+  /// `fragment_gate_m` are one object's fragments, fused into one segment before association
+  /// (unfused, one-to-one association makes the second piece a duplicate entity). A negative
+  /// gap disables it.
+  int fragment_gap_px = 3;
+  double fragment_gate_m = 0.5;
   /// Frames a new object must be seen in before Add. 1 measured best even with the faulty
   /// detector: a phantom that gets in is removed by negative evidence a few frames later.
   int min_sightings = 1;
@@ -38,6 +45,12 @@ struct ProposerOptions {
   double min_expected_px = 20;       ///< expected smaller than this in the image: no evidence
   double occlusion_margin_m = 0.15;
   int max_observations = 30;
+  /// A view's vote for its label weighs score^power / distance: a detector's confused or
+  /// doubtful views score lower, and a closer view is more trustworthy. 0: 1 / distance alone.
+  /// Measured on bench memory (faulty): 2 lifted node F1 by 0.02 over 0 (1: by 0.01).
+  double label_score_power = 2;
+  /// Views cut by the image border place an entity only until a whole view of it arrives.
+  bool whole_views_place = true;
   double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< depth sigma of a point = a + b z^2
   /// Localisation uncertainty of a point seen at range z: pose_sigma_m + pose_sigma_rad * z.
   double pose_sigma_m = 0.05, pose_sigma_rad = 0.035;
@@ -125,13 +138,17 @@ class GeometricProposer {
     /// Back-projected mask points of this view (bleed included), each with its depth and
     /// pose uncertainty: what the refinement fits.
     std::vector<PointObservation> points;
-    int detection = -1;  // index in the frame's detections
+    std::vector<int> detections;  // indices in the frame's detections (several: fused fragments)
+    bool truncated = false;       // its box touches the image border: part of the object is out of view
   };
   struct Track {
     std::vector<PointObservation> observations;  // points of the last max_observations views
     std::vector<int> view_sizes;                 // points per kept view, oldest first
+    int whole_views = 0;                         // views not cut by the image border
     std::map<std::string, double> votes;  // label -> sum of 1/distance
     std::map<std::string, double> scored;  // label -> sum of score/distance (<= votes)
+    /// label -> sum of score^label_score_power / distance: what decides the entity's category.
+    std::map<std::string, double> label_evidence;
     int misses = 0;
     double apparent_size = 0;  // extent_px * depth: expected pixels at distance z = this / z
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -144,7 +161,13 @@ class GeometricProposer {
     std::vector<Segment> views;
   };
 
-  bool ExtractSegment(const FrameView& frame, const DetectionView& d, const uint16_t* mask, Segment* out) const;
+  /// `d`'s box and label with the pixels of every mask value in `values` (one detection, or
+  /// the fragments of one object with `d`'s box their union).
+  bool ExtractSegment(const FrameView& frame, const DetectionView& d, const std::vector<uint16_t>& values,
+                      const uint16_t* mask, Segment* out) const;
+  /// The frame's segments, fragments of one object fused.
+  std::vector<Segment> Segments(const FrameView& frame, const std::vector<DetectionView>& detections,
+                                const uint16_t* mask) const;
   void Observe(Track* t, const Segment& s);
   Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
   /// Entity::confidence of a track's winning label.

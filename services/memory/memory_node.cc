@@ -24,6 +24,9 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.remove_after_misses() < 1) return fail("remove_after_misses", "must be >= 1");
   if (!(c.association_gate_m() > 0 && c.association_gate_m() <= 2)) return fail("association_gate_m", "must be in (0, 2] metres");
   if (!(c.mask_interior_power() >= 0 && c.mask_interior_power() <= 16)) return fail("mask_interior_power", "must be in [0, 16]");
+  if (c.fragment_gap_px() > 64) return fail("fragment_gap_px", "must be <= 64 pixels (negative: off)");
+  if (!(c.fragment_gate_m() >= 0 && c.fragment_gate_m() <= 2)) return fail("fragment_gate_m", "must be in [0, 2] metres");
+  if (!(c.label_score_power() >= 0 && c.label_score_power() <= 8)) return fail("label_score_power", "must be in [0, 8]");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -91,6 +94,10 @@ MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   po.refine = config_.refine_centroids();
   po.same_label_gate_m = config_.association_gate_m();
   po.interior_power = config_.mask_interior_power();
+  po.fragment_gap_px = config_.fragment_gap_px();
+  po.fragment_gate_m = config_.fragment_gate_m();
+  po.label_score_power = config_.label_score_power();
+  po.whole_views_place = config_.whole_views_place();
   t.proposer = std::make_unique<GeometricProposer>(po);
   if (vlm_client_) {
     VlmOptions vo;

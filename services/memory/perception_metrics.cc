@@ -4,7 +4,8 @@
 
 namespace mnemo::memory {
 
-GraphScores ScoreGraph(const Memory& memory, const std::vector<GroundTruthObject>& gt, double max_distance_m) {
+GraphScores ScoreGraph(const Memory& memory, const std::vector<GroundTruthObject>& gt, double max_distance_m,
+                       GraphMatch* match) {
   GraphScores s;
   std::vector<const Entity*> pred;
   for (const auto& [id, e] : memory.entities()) {
@@ -21,6 +22,11 @@ GraphScores ScoreGraph(const Memory& memory, const std::vector<GroundTruthObject
     }
   }
   const auto assign = SolveAssignment(cost, kForbidden);
+  if (match) {
+    match->entity_ids.clear();
+    for (const Entity* e : pred) match->entity_ids.push_back(e->id);
+    match->gt_to_pred.assign(assign.begin(), assign.end());
+  }
   for (size_t i = 0; i < gt.size(); ++i) {
     const bool gt_edge = !gt[i].parent.empty() && gt[i].relation != "held";
     s.gt_edges += gt_edge;

@@ -32,10 +32,16 @@ struct GraphScores {
   double edge_f1() const { return F1(edge_precision(), edge_recall()); }
 };
 
+/// Which entity each ground-truth object was matched to (for explaining the errors).
+struct GraphMatch {
+  std::vector<uint32_t> entity_ids;  ///< the movable entities scored, in the order `gt_to_pred` indexes
+  std::vector<int> gt_to_pred;       ///< per ground-truth object: index into entity_ids, -1 unmatched
+};
+
 /// Scores M^t against the observable ground truth. Objects only: the furniture of M^0 comes from
 /// the static map and would match trivially. `max_distance_m` is the paper's 0.5 m.
 GraphScores ScoreGraph(const Memory& memory, const std::vector<GroundTruthObject>& observable,
-                       double max_distance_m = 0.5);
+                       double max_distance_m = 0.5, GraphMatch* match = nullptr);
 
 /// Mean of P/R/F1 over the time steps added (steps with neither ground truth nor predictions are
 /// skipped: nothing to score).

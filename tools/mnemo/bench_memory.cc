@@ -5,6 +5,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "bench_llm.h"
 #include "bench_util.h"
@@ -58,8 +59,100 @@ struct Options {
   LlmBenchOptions llm;
 };
 
+// Why nodes are wrong, summed over time steps (divide by the steps for a mean per frame): each
+// unmatched entity (false positive) and each unmatched observable object (false negative) by the
+// nearest cause the ground truth shows.
+struct NodeErrors {
+  // False positives: an observable object of another category within the match distance (a
+  // confusion held), one of the same category that another entity matched (a duplicate), one of
+  // the same category within 1 m (placed too far off), none of these (a phantom, or an object
+  // the person moved away).
+  long fp_wrong_label = 0, fp_duplicate = 0, fp_off = 0, fp_nothing_near = 0;
+  // False negatives: never in any detection, detected only under other labels, held under
+  // another category (an entity within the match distance), held too far off (same category
+  // within 1 m), or not held at all (never added, or removed).
+  long fn_never_detected = 0, fn_never_labelled_right = 0, fn_wrong_label = 0, fn_off = 0, fn_missing = 0;
+  long entities = 0, observable = 0;
+  // Per step, the F1 of a memory holding every observable object the detector has reported under
+  // its own label and nothing else: what any tracker of these detections can reach.
+  double ceiling_f1 = 0;
+  int ceiling_steps = 0;
+  double Ceiling() const { return ceiling_steps ? ceiling_f1 / ceiling_steps : 0; }
+  void Add(const memory::Memory& m, const std::vector<memory::GroundTruthObject>& gt, const std::vector<int>& gt_index,
+           const std::set<int>& detected, const std::set<int>& detected_right, double max_distance_m = 0.5);
+  nlohmann::json Json(int steps) const;
+};
+
+void NodeErrors::Add(const memory::Memory& m, const std::vector<memory::GroundTruthObject>& gt,
+                     const std::vector<int>& gt_index, const std::set<int>& detected,
+                     const std::set<int>& detected_right, double max_distance_m) {
+  memory::GraphMatch match;
+  memory::ScoreGraph(m, gt, max_distance_m, &match);
+  entities += static_cast<long>(match.entity_ids.size());
+  observable += static_cast<long>(gt.size());
+  std::vector<bool> pred_matched(match.entity_ids.size(), false);
+  for (int j : match.gt_to_pred) {
+    if (j >= 0) pred_matched[j] = true;
+  }
+  for (size_t j = 0; j < match.entity_ids.size(); ++j) {
+    if (pred_matched[j]) continue;
+    const memory::Entity& e = m.entities().at(match.entity_ids[j]);
+    bool other = false, same_taken = false, same_near = false;
+    for (size_t i = 0; i < gt.size(); ++i) {
+      const double d = (gt[i].position - e.centroid).norm();
+      if (d < max_distance_m && gt[i].type != e.category) other = true;
+      if (d < max_distance_m && gt[i].type == e.category) same_taken = true;
+      if (d < 1.0 && gt[i].type == e.category) same_near = true;
+    }
+    if (same_taken) ++fp_duplicate;
+    else if (other) ++fp_wrong_label;
+    else if (same_near) ++fp_off;
+    else ++fp_nothing_near;
+  }
+  if (!gt.empty() || !match.entity_ids.empty()) {
+    int reachable = 0;
+    for (int obj : gt_index) reachable += detected_right.count(obj) > 0;
+    const double recall = gt.empty() ? 1.0 : double(reachable) / gt.size();
+    ceiling_f1 += memory::GraphScores::F1(1.0, recall);
+    ++ceiling_steps;
+  }
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (match.gt_to_pred[i] >= 0) continue;
+    const int obj = gt_index[i];
+    if (!detected.count(obj)) {
+      ++fn_never_detected;
+      continue;
+    }
+    if (!detected_right.count(obj)) {
+      ++fn_never_labelled_right;
+      continue;
+    }
+    bool other = false, same_near = false;
+    for (const auto& [id, e] : m.entities()) {
+      if (e.is_static) continue;
+      const double d = (gt[i].position - e.centroid).norm();
+      if (d < max_distance_m && e.category != gt[i].type) other = true;
+      if (d < 1.0 && e.category == gt[i].type) same_near = true;
+    }
+    if (other) ++fn_wrong_label;
+    else if (same_near) ++fn_off;
+    else ++fn_missing;
+  }
+}
+
+nlohmann::json NodeErrors::Json(int steps) const {
+  const double n = std::max(1, steps);
+  return {{"unit", "mean per time step"}, {"entities", entities / n}, {"observable_objects", observable / n},
+          {"false_positives", {{"wrong_label", fp_wrong_label / n}, {"duplicate", fp_duplicate / n}, {"off_0p5_to_1m", fp_off / n},
+                               {"nothing_near", fp_nothing_near / n}}},
+          {"false_negatives", {{"never_detected", fn_never_detected / n}, {"never_labelled_right", fn_never_labelled_right / n},
+                               {"held_under_another_label", fn_wrong_label / n}, {"off_0p5_to_1m", fn_off / n},
+                               {"not_held", fn_missing / n}}}};
+}
+
 struct RunResult {
   memory::MetricsOverTime metrics;
+  NodeErrors errors, naive_errors;
   memory::MetricsOverTime naive;  // the naive tracker on the same frames
   std::vector<double> update_ms;
   // Metres, at the end of each episode, over the same entities for every method: those whose
@@ -161,6 +254,7 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
   // the entity is stale; that is the memory's logic (node F1), the same for every centroid
   // method, and is reported apart ("stale_").
   std::map<uint32_t, std::map<int, Eigen::Vector3d>> last_seen_at;
+  std::set<int> detected, detected_right;  // objects in any detection so far / under their own label
   auto sink = [&](const camera_source::SimFrame& f) {
     if (!sim_ptr) return;  // the constructor's first reset emits nothing, but be safe
     memory::FrameReport rep;
@@ -181,6 +275,11 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
       last_seen_at[id][obj] = sim_ptr->world().ObjectPosition(obj);
     }
     naive->Add(f);
+    for (const auto& d : f.detections) {
+      if (d.object < 0) continue;
+      detected.insert(d.object);
+      if (d.label == sim_ptr->world().home().objects[d.object].type) detected_right.insert(d.object);
+    }
     for (const auto& op : rep.ops) {
       r->adds += op.kind == memory::OpKind::kAdd;
       r->updates += op.kind == memory::OpKind::kUpdate;
@@ -190,14 +289,19 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
     // Ground truth of what has been observable so far, where it is now.
     const auto& w = sim_ptr->world();
     std::vector<memory::GroundTruthObject> gt;
+    std::vector<int> gt_index;
     for (int obj : sim_ptr->observed_objects()) {
       const auto& pl = w.state().placements[obj];
       if (pl.relation == world::Relation::kHeld) continue;
       gt.push_back({w.home().objects[obj].id, w.home().objects[obj].type, w.ObjectPosition(obj),
                     world::RelationName(pl.relation), w.home().furniture[pl.furniture].id});
+      gt_index.push_back(obj);
     }
+    const memory::Memory naive_memory = naive->AsMemory();
     r->metrics.Add(memory::ScoreGraph(mem, gt));
-    r->naive.Add(memory::ScoreGraph(naive->AsMemory(), gt));
+    r->naive.Add(memory::ScoreGraph(naive_memory, gt));
+    r->errors.Add(mem, gt, gt_index, detected, detected_right);
+    r->naive_errors.Add(naive_memory, gt, gt_index, detected, detected_right);
   };
   camera_source::SimSource sim(so, sink);
   sim_ptr = &sim;
@@ -258,6 +362,10 @@ nlohmann::json Scores(const RunResult& r) {
           {"naive_tracker", {{"node_f1", r.naive.node_f1()}, {"edge_f1", r.naive.edge_f1()},
                              {"node_precision", r.naive.node_precision()}, {"node_recall", r.naive.node_recall()}}},
           {"node_f1_minus_naive", r.metrics.node_f1() - r.naive.node_f1()},
+          {"node_f1_ceiling", {{"f1", r.errors.Ceiling()},
+                               {"what", "a memory holding every observable object the detector ever reported under its own label, and nothing else"},
+                               {"ceiling_minus_naive", r.errors.Ceiling() - r.naive.node_f1()}}},
+          {"node_errors", {{"memory", r.errors.Json(r.metrics.steps())}, {"naive_tracker", r.naive_errors.Json(r.naive.steps())}}},
           {"centroid_rmse_m", {{"ceres", Rmse(r.err_refined)}, {"running_mean", Rmse(r.err_mean)},
                                {"coordinate_median", Rmse(r.err_median)},
                                // RMSE is ruled by its few largest errors; these say what the

@@ -37,6 +37,16 @@ struct Scene {
     }
     if (detected) dets.push_back({label, 0.9f, u - half, v - half, u + half, v + half, mv});
   }
+  // A detection of `label` whose mask (value mv) covers the box [u0, u1] x [v0, v1] at depth z (m).
+  void Box(const std::string& label, int u0, int v0, int u1, int v1, double z, uint16_t mv) {
+    for (int y = v0; y <= v1; ++y) {
+      for (int x = u0; x <= u1; ++x) {
+        depth[y * w + x] = static_cast<uint16_t>(z * 1000);
+        mask[y * w + x] = mv;
+      }
+    }
+    dets.push_back({label, 0.8f, u0, v0, u1, v1, mv});
+  }
   // An occluder nearer the camera over a pixel region.
   void Occluder(int u, int v, double z, int half) {
     for (int y = v - half; y <= v + half; ++y) {
@@ -125,6 +135,101 @@ TEST_F(ProposerTest, AThinObjectsInteriorOutweighsTheWiderRimOfBleed) {
   };
   EXPECT_NEAR(depth_after_views(4), 2.0, 0.15);
   EXPECT_GT(depth_after_views(0), 2.4);  // the same mask with no interior weighting lands on the wall
+}
+
+// A partly occluded object comes out of the detector as two pieces of one label whose boxes
+// touch. One-to-one association gives the known entity one piece; unfused, the other would become
+// a second entity of the same object.
+TEST_F(ProposerTest, TwoTouchingPiecesOfOneLabelAreOneObject) {
+  auto entities_after = [&](int gap_px) {
+    ProposerOptions o;
+    o.fragment_gap_px = gap_px;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    for (int view = 0; view < 2; ++view) {
+      scene_.Clear();
+      // A 33 x 17 px book at 1.5 m (0.5 m wide), split at its middle column into two masks.
+      scene_.Box("Book", 64, 52, 80, 68, 1.5, 1);
+      scene_.Box("Book", 81, 52, 96, 68, 1.5, 2);
+      Step(p);
+    }
+    return memory_.entities().size();
+  };
+  EXPECT_EQ(entities_after(3), 1u);
+  EXPECT_EQ(entities_after(-1), 2u);  // fusion off: the second piece is a duplicate
+  // Three pieces in a row, the middle one listed last (it joins the outer two): all three fuse,
+  // and the centre is the whole book's (x = 0 on the optical axis), not its right two thirds'.
+  {
+    ProposerOptions o;
+    o.depth_offset_share = 0;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    scene_.Clear();
+    scene_.Box("Book", 58, 52, 69, 68, 1.5, 1);
+    scene_.Box("Book", 81, 52, 101, 68, 1.5, 2);
+    scene_.Box("Book", 70, 52, 80, 68, 1.5, 3);
+    Step(p);
+    ASSERT_EQ(memory_.entities().size(), 1u);
+    EXPECT_NEAR(memory_.entities().begin()->second.centroid.x(), (79.5 - 79.5) * 1.5 / 100, 0.03);
+  }
+  // Two books of one label apart in the image stay two.
+  GeometricProposer p;
+  memory_.Reset({});
+  scene_.Clear();
+  scene_.Object("Book", 40, 60, 1.5);
+  scene_.Object("Book", 120, 60, 1.5);
+  Step(p);
+  EXPECT_EQ(memory_.entities().size(), 2u);
+}
+
+// Four views call it a Cup with a low score (a look-alike confusion); two views from the same
+// range call it a Mug with a high score. By votes per view the Cup wins; by the detector's
+// confidence the Mug does.
+TEST_F(ProposerTest, ConfidentViewsOutvoteMoreNumerousDoubtfulOnes) {
+  auto category_with = [&](double power) {
+    ProposerOptions o;
+    o.label_score_power = power;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    for (int view = 0; view < 6; ++view) {
+      scene_.Clear();
+      scene_.Object(view % 3 == 0 ? "Mug" : "Cup", 80, 60, 2.0);
+      scene_.dets.back().score = view % 3 == 0 ? 0.9f : 0.35f;
+      Step(p);
+    }
+    EXPECT_EQ(memory_.entities().size(), 1u);
+    return memory_.entities().empty() ? std::string() : memory_.entities().begin()->second.category;
+  };
+  EXPECT_EQ(category_with(0), "Cup");
+  EXPECT_EQ(category_with(2), "Mug");
+}
+
+// A view whose box touches the image border shows part of the object: its centre lies towards
+// the part in view. Once a whole view has placed the entity, such views do not move it.
+TEST_F(ProposerTest, AViewCutByTheImageBorderDoesNotMoveAPlacedEntity) {
+  auto x_after = [&](bool whole_views_place) {
+    ProposerOptions o;
+    o.depth_offset_share = 0;
+    o.whole_views_place = whole_views_place;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    scene_.Clear();
+    scene_.Object("Sofa", 80, 60, 2.0, 10);  // whole, centred on the optical axis: x = 0
+    Step(p);
+    for (int view = 0; view < 4; ++view) {
+      scene_.Clear();
+      // The same object seen cut at the left border: only its right part (x > 0.05 m) in view.
+      scene_.Box("Sofa", 0, 50, 12, 70, 2.0, 1);
+      // Pretend the camera moved left by the 0.8 m that puts the object's right part there:
+      // x_world = x_cam + 0.57 (pixel 0..12 at 2 m: x_cam from -1.59 to -1.35 m).
+      scene_.view.world_T_camera = Eigen::Isometry3d(Eigen::Translation3d(1.57, 0, 0));
+      Step(p);
+    }
+    EXPECT_EQ(memory_.entities().size(), 1u);
+    return memory_.entities().empty() ? 0.0 : memory_.entities().begin()->second.centroid.x();
+  };
+  EXPECT_NEAR(x_after(true), 0.0, 0.03);
+  EXPECT_GT(x_after(false), 0.05);  // the partial views pulled it towards their part
 }
 
 TEST_F(ProposerTest, ACloserViewCorrectsTheLabel) {
