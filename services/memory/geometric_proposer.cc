@@ -68,19 +68,33 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   // Small boxes are sampled densely: their few pixels are all the evidence there is.
   const int extent = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
   const int step = extent < 24 ? 1 : std::max(1, options_.pixel_step);
+  std::vector<std::pair<double, bool>> sampled;  // (distance to the boundary, valid depth) of every mask pixel sampled
   for (int v = v0; v <= v1; v += step) {
     for (int u = u0; u <= u1; u += step) {
       const size_t idx = static_cast<size_t>(v) * f.width + u;
       if (mask && !in_mask(idx)) continue;
+      const double b = boundary_px.at<float>(v - v0 + 1, u - u0 + 1);
+      sampled.push_back({b, f.depth[idx] != 0});
       if (f.depth[idx] == 0) continue;
       const double z = f.depth[idx] * f.depth_scale;
-      const double b = boundary_px.at<float>(v - v0 + 1, u - u0 + 1);
       deepest = std::max(deepest, b);
       pts.push_back({f.world_T_camera * Eigen::Vector3d((u - f.cx) * z / f.fx, (v - f.cy) * z / f.fy, z), u, v, z, b});
     }
   }
   // Tiny or far-away segments give no usable 3D estimate.
   if (static_cast<int>(pts.size()) < options_.min_points) return false;
+  if (options_.min_valid_depth_share > 0) {
+    // An object beyond the sensor's range has no depth of its own; the depth its mask does hold
+    // is bleed onto nearer surroundings. Its interior, weighted as below, must mostly have depth.
+    double deepest_all = 0, valid = 0, all = 0;
+    for (const auto& [b, ok] : sampled) deepest_all = std::max(deepest_all, b);
+    for (const auto& [b, ok] : sampled) {
+      const double w = options_.interior_power > 0 ? std::pow(b / deepest_all, options_.interior_power) : 1.0;
+      all += w;
+      valid += ok ? w : 0.0;
+    }
+    if (all > 0 && valid < options_.min_valid_depth_share * all) return false;
+  }
   for (auto& p : pts) p.w = options_.interior_power > 0 ? std::pow(p.w / deepest, options_.interior_power) : 1.0;
   std::vector<std::pair<double, double>> xs, ys, zs, ds;  // (value, weight)
   for (const auto& p : pts) {

@@ -49,6 +49,9 @@ struct ProposerOptions {
   /// doubtful views score lower, and a closer view is more trustworthy. 0: 1 / distance alone.
   /// Measured on bench memory (faulty): 2 lifted node F1 by 0.02 over 0 (1: by 0.01).
   double label_score_power = 2;
+  /// A segment whose interior (weighted as by interior_power) has valid depth on less than this
+  /// share is ignored: an object beyond the sensor's range, its mask's depth all bleed. 0: off.
+  double min_valid_depth_share = 0.5;
   /// Views cut by the image border place an entity only until a whole view of it arrives.
   bool whole_views_place = true;
   double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< depth sigma of a point = a + b z^2

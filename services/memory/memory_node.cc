@@ -27,6 +27,7 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.fragment_gap_px() > 64) return fail("fragment_gap_px", "must be <= 64 pixels (negative: off)");
   if (!(c.fragment_gate_m() >= 0 && c.fragment_gate_m() <= 2)) return fail("fragment_gate_m", "must be in [0, 2] metres");
   if (!(c.label_score_power() >= 0 && c.label_score_power() <= 8)) return fail("label_score_power", "must be in [0, 8]");
+  if (!(c.min_valid_depth_share() >= 0 && c.min_valid_depth_share() <= 1)) return fail("min_valid_depth_share", "must be in [0, 1]");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -98,6 +99,7 @@ MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   po.fragment_gate_m = config_.fragment_gate_m();
   po.label_score_power = config_.label_score_power();
   po.whole_views_place = config_.whole_views_place();
+  po.min_valid_depth_share = config_.min_valid_depth_share();
   t.proposer = std::make_unique<GeometricProposer>(po);
   if (vlm_client_) {
     VlmOptions vo;

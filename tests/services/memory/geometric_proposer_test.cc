@@ -182,6 +182,27 @@ TEST_F(ProposerTest, TwoTouchingPiecesOfOneLabelAreOneObject) {
   EXPECT_EQ(memory_.entities().size(), 2u);
 }
 
+// A bat beyond the sensor's range: its own pixels have no depth (0), and the depth its mask does
+// hold is a 2-pixel rim of bleed onto a shelf edge 1.5 m away. Placing it there would put the bat
+// metres from where it is; with no depth of its own it is no evidence of where it is.
+TEST_F(ProposerTest, AnObjectWithNoDepthOfItsOwnIsNotPlacedOnItsBleed) {
+  auto entities_with = [&](double min_valid_depth_share) {
+    ProposerOptions o;
+    o.min_valid_depth_share = min_valid_depth_share;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    scene_.Clear();
+    scene_.Box("BaseballBat", 70, 30, 89, 89, 1.5, 1);  // 20 x 60 px mask, all of it at the edge's 1.5 m ...
+    for (int y = 32; y <= 87; ++y) {
+      for (int x = 72; x <= 87; ++x) scene_.depth[y * scene_.w + x] = 0;  // ... but its interior: out of range
+    }
+    Step(p);
+    return memory_.entities().size();
+  };
+  EXPECT_EQ(entities_with(0.5), 0u);
+  EXPECT_EQ(entities_with(0), 1u);  // unchecked: a bat on the shelf edge
+}
+
 // Four views call it a Cup with a low score (a look-alike confusion); two views from the same
 // range call it a Mug with a high score. By votes per view the Cup wins; by the detector's
 // confidence the Mug does.
