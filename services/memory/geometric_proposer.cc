@@ -83,19 +83,23 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   }
   // Tiny or far-away segments give no usable 3D estimate.
   if (static_cast<int>(pts.size()) < options_.min_points) return false;
+  // Trust in a pixel at `b` pixels from the boundary of a mask whose deepest pixel is at `deepest`.
+  const auto interior_weight = [&](double b, double deepest_b) {
+    return options_.interior_power > 0 ? std::pow(b / deepest_b, options_.interior_power) : 1.0;
+  };
   if (options_.min_valid_depth_share > 0) {
     // An object beyond the sensor's range has no depth of its own; the depth its mask does hold
     // is bleed onto nearer surroundings. Its interior, weighted as below, must mostly have depth.
     double deepest_all = 0, valid = 0, all = 0;
     for (const auto& [b, ok] : sampled) deepest_all = std::max(deepest_all, b);
     for (const auto& [b, ok] : sampled) {
-      const double w = options_.interior_power > 0 ? std::pow(b / deepest_all, options_.interior_power) : 1.0;
+      const double w = interior_weight(b, deepest_all);
       all += w;
       valid += ok ? w : 0.0;
     }
     if (all > 0 && valid < options_.min_valid_depth_share * all) return false;
   }
-  for (auto& p : pts) p.w = options_.interior_power > 0 ? std::pow(p.w / deepest, options_.interior_power) : 1.0;
+  for (auto& p : pts) p.w = interior_weight(p.w, deepest);
   std::vector<std::pair<double, double>> xs, ys, zs, ds;  // (value, weight)
   for (const auto& p : pts) {
     xs.push_back({p.p.x(), p.w});
