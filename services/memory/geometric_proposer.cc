@@ -461,7 +461,95 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     memory->SetCentroid(id, c);
     memory->SetConfidence(id, Confidence(tracks_[id]));
   }
+  // Entities given segments of their own in one frame are distinct objects (see MergeTwins).
+  std::set<uint32_t> given;
+  for (const auto& [d, id] : report->detection_entity) given.insert(id);
+  for (uint32_t a : given) {
+    for (uint32_t b : given) {
+      if (a != b) ++tracks_[a].codetected[b];
+    }
+  }
   report->ops = ops;
+  return MergeTwins(memory, frame, given, report, error);
+}
+
+bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const std::set<uint32_t>& given,
+                                   FrameReport* report, std::string* error) {
+  if (options_.merge_gate_m <= 0) return true;
+  std::vector<const Entity*> ents;
+  for (const auto& [id, e] : memory->entities()) {
+    if (!e.is_static && e.state != "held" && !acting_on_.count(id)) ents.push_back(&e);
+  }
+  const auto weight = [&](uint32_t id) {
+    double w = 0;
+    for (const auto& [label, v] : tracks_[id].votes) w += v;
+    return w;
+  };
+  std::vector<Op> ops;
+  std::set<uint32_t> gone, kept;
+  for (size_t a = 0; a < ents.size(); ++a) {
+    for (size_t b = a + 1; b < ents.size(); ++b) {
+      const Entity& ea = *ents[a];
+      const Entity& eb = *ents[b];
+      if (gone.count(ea.id) || gone.count(eb.id) || ea.category != eb.category) continue;
+      if ((ea.centroid - eb.centroid).norm() >= options_.merge_gate_m) continue;
+      if (given.count(ea.id) && given.count(eb.id)) continue;  // two objects in this very view
+      const auto& together = tracks_[ea.id].codetected;
+      const auto it = together.find(eb.id);
+      if (it != together.end() && it->second >= options_.merge_codetected_frames) continue;
+      // The entity with more evidence stays and takes the other's views and votes.
+      const bool keep_a = weight(ea.id) >= weight(eb.id);
+      const uint32_t keep = keep_a ? ea.id : eb.id, drop = keep_a ? eb.id : ea.id;
+      Track& k = tracks_[keep];
+      const Track& x = tracks_[drop];
+      // As in Observe: views cut by the image border place nothing once a whole view exists.
+      const bool partial_k = options_.whole_views_place && k.whole_views == 0 && x.whole_views > 0;
+      const bool partial_x = options_.whole_views_place && x.whole_views == 0 && k.whole_views > 0;
+      if (partial_k) {
+        k.observations.clear();
+        k.view_sizes.clear();
+      }
+      if (!partial_x) {
+        k.observations.insert(k.observations.end(), x.observations.begin(), x.observations.end());
+        k.view_sizes.insert(k.view_sizes.end(), x.view_sizes.begin(), x.view_sizes.end());
+      }
+      while (static_cast<int>(k.view_sizes.size()) > options_.max_observations) {
+        k.observations.erase(k.observations.begin(), k.observations.begin() + k.view_sizes.front());
+        k.view_sizes.erase(k.view_sizes.begin());
+      }
+      k.whole_views += x.whole_views;
+      for (const auto& [label, v] : x.votes) k.votes[label] += v;
+      for (const auto& [label, v] : x.scored) k.scored[label] += v;
+      for (const auto& [label, v] : x.label_evidence) k.label_evidence[label] += v;
+      for (const auto& [id, n] : x.codetected) k.codetected[id] += n;
+      k.misses = std::min(k.misses, x.misses);
+      gone.insert(drop);
+      kept.insert(keep);
+      ops.push_back({OpKind::kRemove, drop});
+      for (auto& [d, id] : report->detection_entity) {
+        if (id == drop) id = keep;
+      }
+    }
+  }
+  if (ops.empty()) return true;
+  if (!memory->Apply(&ops, frame, error)) return false;  // Removes of entities just listed: cannot fail
+  for (uint32_t id : gone) tracks_.erase(id);
+  for (uint32_t id : kept) {
+    if (gone.count(id)) continue;  // kept once, then merged into a third
+    const Track& t = tracks_[id];
+    const Eigen::Vector3d est = Estimate(*memory, t);
+    memory->SetCentroid(id, est);
+    memory->SetConfidence(id, Confidence(t));
+    // The merged views may put it on other furniture. No pixel: the position is the refinement's.
+    const Entity& e = *memory->Find(id);
+    Description d{e.category, e.state, "", ""};
+    InferRelation(*memory, est, &d.relation, &d.target);
+    if (d.relation != e.relation || d.target != e.target) {
+      memory->SetDescription(id, d);
+      ops.push_back({OpKind::kUpdate, id, -1, -1, FormatDescription(d)});
+    }
+  }
+  report->ops.insert(report->ops.end(), ops.begin(), ops.end());
   return true;
 }
 

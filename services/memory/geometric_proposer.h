@@ -40,6 +40,16 @@ struct ProposerOptions {
   int min_sightings = 1;
   int candidate_ttl_frames = 30;
   double candidate_gate_m = 0.4;
+  /// One object can become two entities of its label (a view whose centre bleed or a cut
+  /// moved beyond the gates, a fragment the fusion missed); one-to-one association then feeds
+  /// one and leaves the other standing, often where the first one's surface hides it from
+  /// negative evidence. Entities of one label within `merge_gate_m` of each other are merged
+  /// (the one with more evidence takes the other's views and votes) unless they have had
+  /// segments of their own in one frame `merge_codetected_frames` times (once may be a split
+  /// detection; twice is two objects) or in the current frame. 0 disables.
+  /// Measured on bench memory (faulty): duplicates 1.06 -> 0.14 per frame, node F1 +0.01.
+  double merge_gate_m = 0.5;
+  int merge_codetected_frames = 2;
   int remove_after_misses = 4;       ///< frames expected-visible-but-absent before Remove
   double negative_max_range_m = 2.5; ///< beyond this a miss is no evidence (detectors miss far things)
   double min_expected_px = 20;       ///< expected smaller than this in the image: no evidence
@@ -156,6 +166,7 @@ class GeometricProposer {
     double apparent_size = 0;  // extent_px * depth: expected pixels at distance z = this / z
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     int mean_n = 0;
+    std::map<uint32_t, int> codetected;  // entity id -> frames both had segments of their own
   };
   struct Candidate {
     Segment segment;
@@ -178,6 +189,10 @@ class GeometricProposer {
   /// `label` outweighs every view of entity `id` so far (later views still add to it), as a look
   /// from within reach or the gripper's own knowledge does; the entity's confidence follows.
   void Outvote(Memory* memory, uint32_t id, const std::string& label);
+  /// Merges entities of one label that are one object (ProposerOptions::merge_gate_m); `given`:
+  /// the entities this frame's segments went to. Its ops are applied and appended to `report`.
+  bool MergeTwins(Memory* memory, const FrameView& frame, const std::set<uint32_t>& given, FrameReport* report,
+                  std::string* error);
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
 
   ProposerOptions options_;

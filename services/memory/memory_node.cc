@@ -28,6 +28,8 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (!(c.fragment_gate_m() >= 0 && c.fragment_gate_m() <= 2)) return fail("fragment_gate_m", "must be in [0, 2] metres");
   if (!(c.label_score_power() >= 0 && c.label_score_power() <= 8)) return fail("label_score_power", "must be in [0, 8]");
   if (!(c.min_valid_depth_share() >= 0 && c.min_valid_depth_share() <= 1)) return fail("min_valid_depth_share", "must be in [0, 1]");
+  if (!(c.merge_gate_m() >= 0 && c.merge_gate_m() <= 2)) return fail("merge_gate_m", "must be in [0, 2] metres (0: off)");
+  if (c.merge_codetected_frames() < 1) return fail("merge_codetected_frames", "must be >= 1");
   if (c.max_queued_frames() < 1 || c.max_queued_frames() > 256) return fail("max_queued_frames", "must be in [1, 256]");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -100,6 +102,8 @@ MemoryNode::Tenant* MemoryNode::TenantFor(const std::string& robot) {
   po.label_score_power = config_.label_score_power();
   po.whole_views_place = config_.whole_views_place();
   po.min_valid_depth_share = config_.min_valid_depth_share();
+  po.merge_gate_m = config_.merge_gate_m();
+  po.merge_codetected_frames = config_.merge_codetected_frames();
   t.proposer = std::make_unique<GeometricProposer>(po);
   if (vlm_client_) {
     VlmOptions vo;

@@ -402,7 +402,8 @@ TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
 
 TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {
   for (const auto& [bin, arg] : std::vector<std::pair<std::string, std::string>>{
-           {"planner", "strategy=oracle"}, {"planner", "likelihood=psychic"}, {"memory", "min_sightings=0"}}) {
+           {"planner", "strategy=oracle"}, {"planner", "likelihood=psychic"}, {"memory", "min_sightings=0"},
+           {"memory", "merge_codetected_frames=0"}}) {
     Subprocess::Options o;
     o.argv = {test::BinaryPath(bin), "--set", arg};
     std::string error;

@@ -162,6 +162,7 @@ struct RunResult {
   // The same entities against where their objects are at the end, stale ones included.
   std::vector<double> err_refined_now, err_mean_now;
   int adds = 0, updates = 0, removes = 0, frames = 0;
+  int frames_rejected = 0;  // the memory refused the proposer's batch: a bug, fails the bench
   int vlm_asked = 0, vlm_rejected = 0, vlm_failed = 0;  // with the vlm proposer
 };
 
@@ -266,7 +267,9 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
       r->vlm_rejected += vr.rejected;
       r->vlm_failed += vr.endpoint_failed;
     } else {
-      r->update_ms.push_back(TimeMs([&] { FeedFrame(f, &mem, &prop, &rep, &error); }));
+      bool ok = true;
+      r->update_ms.push_back(TimeMs([&] { ok = FeedFrame(f, &mem, &prop, &rep, &error); }));
+      if (!ok && r->frames_rejected++ < 3) std::cerr << "bench memory: home " << seed << " frame " << f.seq << " rejected: " << error << "\n";
     }
     for (const auto& [det, id] : rep.detection_entity) {
       const int obj = f.detections[det].object;
@@ -359,6 +362,7 @@ nlohmann::json Scores(const RunResult& r) {
           {"edge", {{"precision", r.metrics.edge_precision()}, {"recall", r.metrics.edge_recall()}, {"f1", r.metrics.edge_f1()}}},
           {"time_steps", r.metrics.steps()},
           {"ops", {{"add", r.adds}, {"update", r.updates}, {"remove", r.removes}}},
+          {"frames_rejected", r.frames_rejected},
           {"naive_tracker", {{"node_f1", r.naive.node_f1()}, {"edge_f1", r.naive.edge_f1()},
                              {"node_precision", r.naive.node_precision()}, {"node_recall", r.naive.node_recall()}}},
           {"node_f1_minus_naive", r.metrics.node_f1() - r.naive.node_f1()},
@@ -431,7 +435,8 @@ int Run(const Options& o) {
   all_ms.insert(all_ms.end(), faulty.update_ms.begin(), faulty.update_ms.end());
   const double ceres_ratio = Rmse(faulty.err_mean) > 0 ? Rmse(faulty.err_refined) / Rmse(faulty.err_mean) : 1.0;
   const bool meets = faulty.metrics.node_f1() - faulty.naive.node_f1() >= 0.15 && gt.metrics.node_f1() >= 0.9 &&
-                     ceres_ratio <= 0.8 && Percentile(all_ms, 0.5) <= 5.0;
+                     ceres_ratio <= 0.8 && Percentile(all_ms, 0.5) <= 5.0 && gt.frames_rejected == 0 &&
+                     faulty.frames_rejected == 0;
   nlohmann::json out = {
       {"benchmark", "memory"},
       {"config", {{"seeds", o.seeds}, {"person_rate", o.person_rate}, {"width", o.width}, {"height", o.height},

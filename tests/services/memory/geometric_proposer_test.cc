@@ -2,6 +2,8 @@
 // background 3 m away, objects drawn as depth patches with a detector mask.
 #include "geometric_proposer.h"
 
+#include <set>
+
 #include <gtest/gtest.h>
 
 namespace mnemo::memory {
@@ -180,6 +182,69 @@ TEST_F(ProposerTest, TwoTouchingPiecesOfOneLabelAreOneObject) {
   scene_.Object("Book", 120, 60, 1.5);
   Step(p);
   EXPECT_EQ(memory_.entities().size(), 2u);
+}
+
+// One mug whose first view came out as two detections apart in the image (a split the fragment
+// fusion cannot join): two entities 0.4 m apart. The next whole view feeds one of them; the other,
+// never seen apart from it again, is the same object and is merged into it. Two mugs seen side by
+// side in two frames are two objects, and stay two when one of them is then missed.
+TEST_F(ProposerTest, TwoEntitiesOfOneObjectAreMergedAndTwoObjectsAreNot) {
+  auto entities_after = [&](double merge_gate_m, int frames_together) {
+    ProposerOptions o;
+    o.merge_gate_m = merge_gate_m;
+    GeometricProposer p(o);
+    memory_.Reset({});
+    size_t after_split = 0;
+    for (int k = 0; k < frames_together; ++k) {
+      scene_.Clear();
+      scene_.Object("Mug", 64, 60, 1.5);
+      scene_.Object("Mug", 90, 60, 1.5);  // 26 px at 1.5 m: 0.39 m apart, boxes 8 px apart
+      Step(p);
+      after_split = memory_.entities().size();
+    }
+    EXPECT_EQ(after_split, 2u);  // never merged while both are in view
+    scene_.Clear();
+    scene_.Object("Mug", 77, 60, 1.5);  // one detection, between the two
+    const auto r = Step(p);
+    if (memory_.entities().size() == 1) {
+      EXPECT_EQ(Count(r.ops, OpKind::kRemove), 1);  // the merge is in the op stream
+      EXPECT_EQ(r.detection_entity.size(), 1u);
+      EXPECT_EQ(r.detection_entity[0].second, memory_.entities().begin()->first);
+    }
+    return memory_.entities().size();
+  };
+  EXPECT_EQ(entities_after(0.5, 1), 1u);
+  EXPECT_EQ(entities_after(0, 1), 2u);    // merging off: the other entity stands
+  EXPECT_EQ(entities_after(0.5, 2), 2u);  // seen apart twice: two mugs
+  EXPECT_EQ(entities_after(0.3, 1), 2u);  // farther apart than the gate
+  // With a table under the left one only: the merged entity's centroid (between the two) is off
+  // the table, and its relation follows it (an Update with no pixel: the refinement placed it)
+  // without the frame being refused.
+  GeometricProposer p;
+  memory_.Reset({{"table_1", "DiningTable", "kitchen_1",
+                  Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(-0.15, 1, 1.45)), false, false}});
+  scene_.Clear();
+  scene_.Object("Mug", 64, 60, 1.5);
+  scene_.Object("Mug", 90, 60, 1.5);
+  Step(p);
+  std::set<std::string> before;
+  for (const auto& [id, e] : memory_.entities()) before.insert(e.relation);
+  EXPECT_EQ(before, (std::set<std::string>{"", "on"}));  // the table (static) has none, the left mug "on"
+  scene_.Clear();
+  scene_.Object("Mug", 77, 60, 1.5);
+  Step(p);
+  const Entity* mug = nullptr;
+  for (const auto& [id, e] : memory_.entities()) {
+    if (!e.is_static) {
+      EXPECT_EQ(mug, nullptr) << "two mugs left";
+      mug = &e;
+    }
+  }
+  ASSERT_TRUE(mug);
+  std::string relation, target;
+  GeometricProposer::InferRelation(memory_, mug->centroid, &relation, &target);
+  EXPECT_EQ(mug->relation, relation);
+  EXPECT_EQ(mug->target, target);
 }
 
 // A bat beyond the sensor's range: its own pixels have no depth (0), and the depth its mask does
