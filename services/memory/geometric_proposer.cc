@@ -319,7 +319,12 @@ std::vector<GeometricProposer::Segment> GeometricProposer::Segments(const FrameV
       values.push_back(d.mask_value);
     }
     Segment s;
-    if (!ExtractSegment(frame, fused, values, mask, &s)) continue;  // cannot fail: its parts did not
+    if (!ExtractSegment(frame, fused, values, mask, &s)) {
+      // The union's interior weighting differs from its parts' and may find too little depth
+      // where each part had enough: keep the parts rather than lose the object.
+      for (int j : group) out.push_back(single[j]);
+      continue;
+    }
     s.detections = group;
     out.push_back(s);
   }
