@@ -352,7 +352,6 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     std::lock_guard<std::mutex> lock(self->mutex_);
     auto* e = find(f);
     if (e && e->target_reached.size() < 10000) e->target_reached[f.action_id()] = f.target_reached();
-    self->cv_.notify_all();
   }, error);
   s->task_feedback_ = dds::Reader<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, [=](const auto& f) {
     std::lock_guard<std::mutex> lock(self->mutex_);
@@ -653,32 +652,16 @@ void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function
                    EpisodeResult* out) {
   size_t reported = 0;
   std::optional<std::chrono::steady_clock::time_point> next_seen;  // when a next episode was handed out
-  std::optional<std::chrono::steady_clock::time_point> verdict_seen;  // when the task's verdict arrived
   const auto deadline = t0 + options_.episode_timeout;
-  // A step's line waits for the judge's step value: it comes on its own topic, after the result,
-  // and in either order at this reader. Reporting the result alone would take its success for the
-  // step value and make failed-step counts depend on arrival order. Past a grace after the
-  // verdict (a lost sample), the result's success stands in.
-  const auto judged = [&](size_t k) { return ep_.target_reached.count(ep_.result_order[k]) > 0; };
-  const auto all_judged = [&] {
-    for (size_t k = reported; k < ep_.result_order.size(); ++k) {
-      if (!judged(k)) return false;
-    }
-    return true;
-  };
   while (!ShutdownRequested()) {
     std::vector<StepLine> fresh;
     bool done = false, superseded = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait_for(lock, 200ms, [&] {
-        return (ep_.outcome.has_value() && all_judged()) || (ep_.result_order.size() > reported && judged(reported)) ||
-               (!queued_.empty() && !next_seen);
+        return ep_.outcome.has_value() || ep_.result_order.size() > reported || (!queued_.empty() && !next_seen);
       });
-      if (ep_.outcome.has_value() && !verdict_seen) verdict_seen = std::chrono::steady_clock::now();
-      const bool grace_over = verdict_seen && std::chrono::steady_clock::now() - *verdict_seen > 2s;
       for (; reported < ep_.result_order.size(); ++reported) {
-        if (!judged(reported) && !grace_over) break;
         const auto& id = ep_.result_order[reported];
         const auto& r = ep_.results[id];
         StepLine line;
@@ -689,7 +672,7 @@ void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function
         line.target_reached = ep_.target_reached.count(id) ? ep_.target_reached[id] : r.success();
         fresh.push_back(line);
       }
-      done = ep_.outcome.has_value() && reported == ep_.result_order.size();
+      done = ep_.outcome.has_value();
       // The trainer handed this robot another episode before this one's verdict: it gave this one
       // up (its worker was lost) and hands it out again under a new id. The verdict and the next
       // assignment come from different writers, so the verdict gets a few seconds to catch up.
