@@ -148,6 +148,13 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   return true;
 }
 
+void GeometricProposer::KeepLastViews(Track* t) const {
+  while (static_cast<int>(t->view_sizes.size()) > options_.max_observations) {
+    t->observations.erase(t->observations.begin(), t->observations.begin() + t->view_sizes.front());
+    t->view_sizes.erase(t->view_sizes.begin());
+  }
+}
+
 void GeometricProposer::Observe(Track* t, const Segment& s) {
   // A view cut by the image border shows part of the object: its points pull the centre towards
   // the part in view. Such views place the entity only until a whole view arrives; after that
@@ -162,10 +169,7 @@ void GeometricProposer::Observe(Track* t, const Segment& s) {
     t->observations.insert(t->observations.end(), s.points.begin(), s.points.end());
     t->view_sizes.push_back(static_cast<int>(s.points.size()));
   }
-  if (static_cast<int>(t->view_sizes.size()) > options_.max_observations) {
-    t->observations.erase(t->observations.begin(), t->observations.begin() + t->view_sizes.front());
-    t->view_sizes.erase(t->view_sizes.begin());
-  }
+  KeepLastViews(t);
   t->votes[s.label] += 1.0 / std::max(0.3, s.depth);  // a closer view is more trustworthy
   const double score = std::clamp(static_cast<double>(s.score), 0.0, 1.0);
   t->scored[s.label] += score / std::max(0.3, s.depth);
@@ -518,10 +522,7 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
         k.observations.insert(k.observations.end(), x.observations.begin(), x.observations.end());
         k.view_sizes.insert(k.view_sizes.end(), x.view_sizes.begin(), x.view_sizes.end());
       }
-      while (static_cast<int>(k.view_sizes.size()) > options_.max_observations) {
-        k.observations.erase(k.observations.begin(), k.observations.begin() + k.view_sizes.front());
-        k.view_sizes.erase(k.view_sizes.begin());
-      }
+      KeepLastViews(&k);
       k.whole_views += x.whole_views;
       for (const auto& [label, v] : x.votes) k.votes[label] += v;
       for (const auto& [label, v] : x.scored) k.scored[label] += v;

@@ -183,6 +183,8 @@ class GeometricProposer {
   std::vector<Segment> Segments(const FrameView& frame, const std::vector<DetectionView>& detections,
                                 const uint16_t* mask) const;
   void Observe(Track* t, const Segment& s);
+  /// Drops a track's oldest views beyond max_observations (its points with them).
+  void KeepLastViews(Track* t) const;
   Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
   /// Entity::confidence of a track's winning label.
   static float Confidence(const Track& t);

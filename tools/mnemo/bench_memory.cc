@@ -269,7 +269,10 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
     } else {
       bool ok = true;
       r->update_ms.push_back(TimeMs([&] { ok = FeedFrame(f, &mem, &prop, &rep, &error); }));
-      if (!ok && r->frames_rejected++ < 3) std::cerr << "bench memory: home " << seed << " frame " << f.seq << " rejected: " << error << "\n";
+      if (!ok && r->frames_rejected++ < 3) {
+        std::fprintf(stderr, "bench memory: home %lu frame %lu rejected: %s\n", static_cast<unsigned long>(seed),
+                     static_cast<unsigned long>(f.seq), error.c_str());
+      }
     }
     for (const auto& [det, id] : rep.detection_entity) {
       const int obj = f.detections[det].object;
