@@ -352,6 +352,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     std::lock_guard<std::mutex> lock(self->mutex_);
     auto* e = find(f);
     if (e && e->target_reached.size() < 10000) e->target_reached[f.action_id()] = f.target_reached();
+    self->cv_.notify_all();
   }, error);
   s->task_feedback_ = dds::Reader<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, [=](const auto& f) {
     std::lock_guard<std::mutex> lock(self->mutex_);
@@ -666,6 +667,7 @@ void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function
         const auto& r = ep_.results[id];
         StepLine line;
         line.index = static_cast<uint32_t>(reported);
+        line.action_id = id;
         line.program = ep_.programs.count(id) ? ep_.programs[id] : "(program of " + id + " not seen)";
         line.success = r.success();
         line.failure_reason = r.failure_reason();
@@ -705,7 +707,22 @@ void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function
 void Stack::Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out) {
   // The feedback service stores the episode once its last step value is in.
   if (records_ && ep_.outcome.has_value()) WaitUntil(10s, [&] { return ep_.stored.has_value(); });
+  // The judge's step values come on their own topic, in either order with the results, so a line
+  // may have gone out with the result's success standing in. Counting failed steps from those
+  // would depend on arrival order: the episode's lines take the judge's values once they are in.
+  if (ep_.outcome.has_value()) {
+    WaitUntil(2s, [&] {
+      for (const auto& l : out->steps) {
+        if (!ep_.target_reached.count(l.action_id)) return false;
+      }
+      return true;
+    });
+  }
   std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& l : out->steps) {
+    auto it = ep_.target_reached.find(l.action_id);
+    if (it != ep_.target_reached.end()) l.target_reached = it->second;
+  }
   out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ep_.outcome) {
     out->finished = true;

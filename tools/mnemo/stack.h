@@ -110,9 +110,12 @@ void AddServiceSettings(CLI::App* cmd, std::vector<std::string>* configs, std::v
 /// One step as the CLI saw it: the planner's program and the world's verdict.
 struct StepLine {
   uint32_t index = 0;
+  std::string action_id;
   std::string program;
   bool success = false;
   std::string failure_reason;
+  /// The judge's step value. A line printed before it arrived carries the result's success;
+  /// the episode's result replaces it with the judge's once that is in (see Stack::Collect).
   bool target_reached = false;
 };
 
