@@ -2,6 +2,7 @@
 // The planner's picture of a home's receptacles from its static map: where the robot stands to
 // search each one (its access point: reachable free floor within approach distance of the
 // footprint) and shortest-path distances between them, precomputed once per home.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,14 @@ class ReceptacleMap {
   double Between(int i, int j) const { return between_[static_cast<size_t>(i) * receptacles_.size() + j]; }
   /// Path metres from `p` to every receptacle's access point (one Dijkstra).
   std::vector<double> FromPoint(const Eigen::Vector2d& p) const;
+  /// Another side of receptacle `i` to look at it from: the reachable free cell within approach
+  /// of its footprint, with nothing of the static map between it and the footprint, farthest from
+  /// `stood` (where the robot looked from before) and at least `min_apart_m` from it; nullopt
+  /// when there is none. A detector's misses persist per viewpoint: a second look from where the
+  /// first was taken sees what the first saw. Metres, map frame.
+  std::optional<Eigen::Vector2d> OtherSide(int i, const Eigen::Vector2d& stood, double min_apart_m) const;
+  /// The point of receptacle `i`'s footprint nearest `p` (map frame, metres).
+  Eigen::Vector2d NearestOnFootprint(int i, const Eigen::Vector2d& p) const;
   const geometry::OccupancyGrid& nav_grid() const { return nav_; }
 
  private:
@@ -43,6 +52,9 @@ class ReceptacleMap {
   std::vector<Eigen::Vector2d> access_;
   std::vector<bool> reachable_;
   std::vector<double> between_;
+  geometry::OccupancyGrid raw_;        // the static map as given: walls and furniture, not inflated
+  std::vector<uint8_t> reach_cells_;   // nav_ cells reachable from the start, 1 each
+  double approach_m_;
 };
 
 }  // namespace mnemo::planning

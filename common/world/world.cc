@@ -457,7 +457,14 @@ SkillOutcome World::Execute(const SkillCall& call) {
           // The map's receptacle, driven to as the robot believes it lies.
           const auto fp = Footprint(home_.furniture[f].box);
           const Eigen::Vector2d shift = MapToTrue(Eigen::Vector3d(fp.center().x(), fp.center().y(), 0)).head<2>() - fp.center();
-          out = NavigateTo({fp.center() + shift, Eigen::AlignedBox2d(fp.min() + shift, fp.max() + shift), options_.approach_m});
+          Goal g{fp.center() + shift, Eigen::AlignedBox2d(fp.min() + shift, fp.max() + shift), options_.approach_m};
+          if (call.target_position) {
+            // A side of it: within approach of this point of it (map frame), still facing its
+            // centre. A second look from another side than the first (the planner's choice).
+            const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
+            g.box = Eigen::AlignedBox2d(p, p);
+          }
+          out = NavigateTo(g);
         } else if (call.target_position) {
           // A place where the memory believes an object is: stand at the edge of the receptacle
           // under that point, within approach of the edge plus however deep inside it lies.

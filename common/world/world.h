@@ -23,7 +23,8 @@ struct SkillCall {
   std::vector<std::string> args;  ///< Navigate[entity], Explore[room], Place[object, on|within, furniture]
   /// Where the first argument is believed to be (world, metres). When set, an object argument is
   /// resolved to the object there, as a real robot would act on what it finds at a location:
-  /// the memory's names are its own.
+  /// the memory's names are its own. With a receptacle to navigate to: the point of it to stand
+  /// by (its other side, for a second look).
   std::optional<Eigen::Vector3d> target_position;
 };
 

@@ -45,6 +45,9 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
     return fail("all_search_stop", "must be expected_value or exhaustive");
   }
   if (!(c.all_instance_value_m() > 0)) return fail("all_instance_value_m", "must be > 0");
+  if (!(c.all_second_look_share() >= 0 && c.all_second_look_share() <= 1)) {
+    return fail("all_second_look_share", "must be in [0, 1]");
+  }
   if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
@@ -76,6 +79,7 @@ bool PlannerNode::Init(std::string* error) {
   options_.max_steps = config_.max_steps();
   options_.all_stop = config_.all_search_stop() == "exhaustive" ? AllStop::kExhaustive : AllStop::kExpectedValue;
   options_.all_instance_value_m = config_.all_instance_value_m();
+  options_.all_second_look_share = config_.all_second_look_share();
   options_.step_failure_cost_m = config_.step_failure_cost_m();
   options_.retry_below = config_.step_retry_below();
   options_.verify_below = config_.step_verify_below();

@@ -8,6 +8,12 @@ namespace mnemo::planner {
 
 using planning::Call;
 
+namespace {
+// A second look's stand is this far at least from the first's: the detector's viewpoint cells
+// are 0.5 m (world/detector.h), so two of them apart.
+constexpr double kOtherSideApartM = 1.0;
+}  // namespace
+
 TaskPlanner::TaskPlanner(const planning::ReceptacleMap& map, const planning::LikelihoodProvider& likelihood,
                          const PlannerOptions& options)
     : map_(map), likelihood_(likelihood), options_(options) {}
@@ -17,6 +23,8 @@ void TaskPlanner::Reset(const std::vector<Goal>& goals) {
   searched_.clear();
   fetch_failures_.clear();
   pass_ = 1;
+  other_side_.clear();
+  second_looked_.clear();
   unreachable_objects_.clear();
   looked_.clear();
   verified_.clear();
@@ -118,36 +126,73 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
     searched_.clear();
     return Search(type, from_robot, all, m);
   }
-  if (unsearched.empty()) return std::nullopt;
-  if (all && options_.all_stop == AllStop::kExpectedValue) {
-    if (const auto instances = likelihood_.ExpectedInstances(type); instances && total_mass > 0) {
-      // The stopping model: a home with X holds `instances` of them on average (learned from the
-      // judge's task feedback), spread over the receptacles in proportion to P. A receptacle is
-      // worth a visit while the instances it is expected to hold, valued at all_instance_value_m
-      // each, pay for the walk there and the search. None is: the rest is not worth its cost.
-      // (Instances placed independently split into independent Poisson counts per receptacle, so
-      // what was found elsewhere does not change what u is expected to hold.)
-      const double value_per_p = *instances / total_mass * options_.all_instance_value_m;  // metres
-      const bool worth = std::any_of(unsearched.begin(), unsearched.end(), [&](const planning::Receptacle& u) {
-        return value_per_p * u.p >= u.from_robot + u.search_cost;
-      });
-      if (!worth) return std::nullopt;
-    } else if (mass < options_.all_search_mass) {
-      return std::nullopt;
-    }
+  const bool expected_value = all && options_.all_stop == AllStop::kExpectedValue;
+  const auto instances = expected_value ? likelihood_.ExpectedInstances(type) : std::nullopt;
+  if (instances && total_mass > 0) {
+    // The stopping model: a home with X holds `instances` of them on average (learned from the
+    // judge's task feedback), spread over the receptacles in proportion to P. A receptacle is
+    // worth a visit while the instances it is expected to hold, valued at all_instance_value_m
+    // each, pay for the walk there and the search. None is: the rest is not worth its cost, and
+    // what is left is a second look at one searched already.
+    // (Instances placed independently split into independent Poisson counts per receptacle, so
+    // what was found elsewhere does not change what u is expected to hold.)
+    const double value_per_p = *instances / total_mass * options_.all_instance_value_m;  // metres
+    const bool worth = std::any_of(unsearched.begin(), unsearched.end(), [&](const planning::Receptacle& u) {
+      return value_per_p * u.p >= u.from_robot + u.search_cost;
+    });
+    if (!worth) return SecondLook(type, from_robot, value_per_p, m);
+  } else if (expected_value && mass < options_.all_search_mass) {
+    return std::nullopt;
   }
+  if (unsearched.empty()) return std::nullopt;
   static const std::vector<int> kNone;
   auto truth = truth_.find(type);
   const int next = planning::NextReceptacle(
       options_.strategy, unsearched, [&](int a, int b) { return map_.Between(a, b); },
       truth == truth_.end() ? kNone : truth->second, options_.search);
   if (next < 0) return std::nullopt;
-  const auto& r = map_.receptacles()[next];
+  // A second pass's search of a receptacle stood at before goes to its other side: from where
+  // the first look was taken the detector would miss what it missed then.
+  std::optional<Eigen::Vector2d> side;
+  if (auto it = other_side_.find(next); it != other_side_.end()) side = it->second;
+  return SearchStep(next, from_robot[next], side, m);
+}
+
+std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::vector<double>& from_robot,
+                                            double value_per_p, const MemoryView& m) {
+  if (options_.all_second_look_share <= 0) return std::nullopt;
+  int best = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const auto& [i, side] : other_side_) {
+    if (!side || second_looked_.count(i) || !searched_.count(i) || !map_.reachable(i)) continue;
+    const auto& r = map_.receptacles()[i];
+    // The walk: to its access point, then around to the other side (a straight-line lower bound).
+    const double cost = from_robot[i] + (*side - map_.access_point(i)).norm() + options_.search_cost +
+                        (r.container ? options_.search_cost : 0.0);
+    const double missed = options_.all_second_look_share * value_per_p * likelihood_.P(r.room_type, r.type, type);
+    if (missed >= cost && cost < best_cost) {
+      best_cost = cost;
+      best = i;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  second_looked_.insert(best);
+  const auto& side = other_side_[best];
+  return SearchStep(best, from_robot[best] + (*side - map_.access_point(best)).norm(), side, m);
+}
+
+Step TaskPlanner::SearchStep(int i, double distance_m, const std::optional<Eigen::Vector2d>& side, const MemoryView& m) const {
+  const auto& r = map_.receptacles()[i];
   Step s;
   s.kind = "search";
-  s.searched = next;
-  s.planned_distance_m = from_robot[next];
-  s.calls.push_back({"navigate", {r.id}});
+  s.searched = i;
+  s.planned_distance_m = distance_m;
+  Call nav{"navigate", {r.id}};
+  if (side) {
+    const Eigen::Vector2d on = map_.NearestOnFootprint(i, *side);
+    nav.target_position = Eigen::Vector3d(on.x(), on.y(), r.box.max().z());
+  }
+  s.calls.push_back(nav);
   if (r.container) {
     auto it = m.open.find(r.id);
     if (it == m.open.end() || !it->second) s.calls.push_back({"open", {r.id}});  // not if known open
@@ -167,6 +212,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
   if (done_) return Done(reason_);
   if (++steps_ > options_.max_steps) return Done("step budget spent");
   if (failures_ >= options_.max_consecutive_failures) return Done("too many failed steps");
+  if (at_ >= 0 && !other_side_.count(at_)) other_side_[at_] = map_.OtherSide(at_, robot_xy, kOtherSideApartM);
   const std::vector<double> from_robot = at_ >= 0 ? [&] {
     std::vector<double> v(map_.size());
     for (int i = 0; i < map_.size(); ++i) v[i] = map_.Between(at_, i);

@@ -85,6 +85,11 @@ struct PlannerOptions {
   /// search's percent complete at 3.5 m less travel per home; 1000 m lost instances in two homes,
   /// 100 m lost 6-9 points of percent complete at 60-65% of the travel).
   double all_instance_value_m = 2000.0;
+  /// ...and once no receptacle is worth a first search, one is looked at again from its other
+  /// side (ReceptacleMap::OtherSide) while this share of the instances it was expected to hold,
+  /// valued as above, pays for the walk (0.01 x 2000 m: 20 m per expected instance; planner.proto
+  /// says how it was chosen). 0: none.
+  double all_second_look_share = 0.01;
   /// A detector misses things: when every receptacle was searched in vain, search them all once
   /// more (a second look is no re-search of a place known empty, just of one looked at badly).
   int search_passes = 2;
@@ -150,6 +155,11 @@ class TaskPlanner : public StepPlanner {
   std::optional<Step> Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot);
   planning::StepFeatures FetchFeatures(const KnownObject& o, const MemoryView& m, double distance_m) const;
   std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all, const MemoryView& m);
+  /// "All" goals past the first search of every receptacle worth one: the second look worth most.
+  std::optional<Step> SecondLook(const std::string& type, const std::vector<double>& from_robot, double value_per_p,
+                                 const MemoryView& m);
+  /// Searching receptacle `i`: go there (to `side` of it when set), open it unless known open.
+  Step SearchStep(int i, double distance_m, const std::optional<Eigen::Vector2d>& side, const MemoryView& m) const;
   Step Done(const std::string& why);
 
   const planning::ReceptacleMap& map_;
@@ -158,6 +168,10 @@ class TaskPlanner : public StepPlanner {
   std::vector<Goal> goals_;
   std::set<int> searched_;
   int pass_ = 1;
+  // Per receptacle stood at: the other side to look at it from, away from where the robot stood
+  // the first time (nullopt: none); and the ones looked at a second time this way. Map, metres.
+  std::map<int, std::optional<Eigen::Vector2d>> other_side_;
+  std::set<int> second_looked_;
   std::set<std::string> unreachable_objects_;  // picks that failed fetch_attempts times
   std::map<std::string, int> fetch_failures_;
   std::map<std::string, std::vector<int>> truth_;

@@ -238,6 +238,26 @@ TEST_F(PlannerTest, TheStepModelLooksBeforeAnUncertainPick) {
   EXPECT_EQ(direct.Next(m, Eigen::Vector2d(4, 1.8)).kind, "fetch");
 }
 
+// "Put all the apples on the dining table" from (6.5, 1.6) by the fridge: the fridge is searched,
+// its apple fetched and delivered; returns the search. The memory `m` follows each step.
+Step DeliverAnAppleFromTheFridge(TaskPlanner& tp, MemoryView* m) {
+  const Step search = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
+  EXPECT_EQ(search.kind, "search");
+  EXPECT_EQ(search.calls[0].args[0], "fridge_1");
+  tp.OnResult(search, true, "");
+  m->open["fridge_1"] = true;
+  m->objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
+  const Step fetch = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
+  EXPECT_EQ(fetch.kind, "fetch");
+  tp.OnResult(fetch, true, "");
+  m->objects[0].state = "held";
+  const Step deliver = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
+  EXPECT_EQ(deliver.kind, "deliver");
+  tp.OnResult(deliver, true, "");
+  m->objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+  return search;
+}
+
 // "Put all the apples on the dining table" after one apple came from the fridge: whether the
 // counter top is searched too depends on how many apples a home is expected to hold (the stopping
 // model, learned from task feedback), not on the counter top's P alone; exhaustive always goes.
@@ -252,20 +272,7 @@ TEST_F(PlannerTest, AnAllGoalStopsSearchingWhenTheExpectedRestIsNotWorthTheWalk)
     TaskPlanner tp(map_, l, o);
     tp.Reset({{"on", "Apple", "DiningTable", true}});
     MemoryView m;
-    const Step search = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
-    EXPECT_EQ(search.kind, "search");
-    EXPECT_EQ(search.calls[0].args[0], "fridge_1");
-    tp.OnResult(search, true, "");
-    m.open["fridge_1"] = true;
-    m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
-    const Step fetch = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
-    EXPECT_EQ(fetch.kind, "fetch");
-    tp.OnResult(fetch, true, "");
-    m.objects[0].state = "held";
-    const Step deliver = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
-    EXPECT_EQ(deliver.kind, "deliver");
-    tp.OnResult(deliver, true, "");
-    m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+    DeliverAnAppleFromTheFridge(tp, &m);
     return tp.Next(m, Eigen::Vector2d(4, 2.2));
   };
   planning::LearnedLikelihood one = base, many = base;
@@ -278,6 +285,86 @@ TEST_F(PlannerTest, AnAllGoalStopsSearchingWhenTheExpectedRestIsNotWorthTheWalk)
   EXPECT_EQ(next_after_one_delivered(one, AllStop::kExhaustive).kind, "search");
   // Without a stopping model (uniform-like likelihoods), the summed-P rule searches on.
   EXPECT_EQ(next_after_one_delivered(base, AllStop::kExpectedValue).kind, "search");
+}
+
+// A second look from the other side: the map offers a stand across the receptacle from where the
+// robot stood, never one behind a wall, and none near the first stand.
+TEST(ReceptacleMapTest, OtherSideIsAcrossTheReceptacleAndNotBehindAWall) {
+  const Eigen::AlignedBox3d table(Eigen::Vector3d(2.5, 1.5, 0), Eigen::Vector3d(3.5, 2.5, 0.8));
+  auto map_with = [&](bool wall) {
+    geometry::OccupancyGrid g(Eigen::Vector2d(0, 0), 0.05, 120, 80);  // 6 x 4 m
+    g.FillBox(Eigen::AlignedBox2d(table.min().head<2>(), table.max().head<2>()), true);
+    // A wall just north of the table, open at the east end: the north is reachable, around it.
+    if (wall) g.FillBox(Eigen::AlignedBox2d(Eigen::Vector2d(0, 2.6), Eigen::Vector2d(5.0, 2.7)), true);
+    return planning::ReceptacleMap(g, {{"table_1", "DiningTable", "kitchen", table, false}}, Eigen::Vector2d(1, 1));
+  };
+  const Eigen::Vector2d stood(3.0, 1.0);  // south of it
+  const auto open = map_with(false);
+  const auto side = open.OtherSide(0, stood, 1.0);
+  ASSERT_TRUE(side);
+  EXPECT_GT(side->y(), 2.5) << "not across the table: " << side->transpose();
+  EXPECT_LE((*side - open.NearestOnFootprint(0, *side)).norm(), 0.7 + 1e-9);
+  EXPECT_GE((*side - stood).norm(), 1.0);
+  const auto walled = map_with(true);
+  const auto beside = walled.OtherSide(0, stood, 1.0);
+  ASSERT_TRUE(beside);
+  EXPECT_LT(beside->y(), 2.6) << "behind the wall: " << beside->transpose();
+  EXPECT_GE((*beside - stood).norm(), 1.0);
+  EXPECT_FALSE(walled.OtherSide(0, stood, 10.0)) << "no stand is 10 m from the first";
+}
+
+// "Put all the apples on the dining table" with six apples per home expected and one delivered:
+// once every receptacle was searched, the planner looks again, from each one's other side, at
+// those still expected to hold missed apples, each once; with no share for second looks it stops.
+TEST(PlannerSecondLookTest, AnAllGoalLooksAgainFromTheOtherSideOnceEverythingWasSearched) {
+  geometry::OccupancyGrid g(Eigen::Vector2d(0, 0), 0.05, 160, 80);
+  const std::vector<planning::ReceptacleInfo> rec = {
+      {"counter_top_1", "CounterTop", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(0.5, 0.5, 0), Eigen::Vector3d(1.5, 1.1, 0.9)), false},
+      {"fridge_1", "Fridge", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(6.0, 0.5, 0), Eigen::Vector3d(7.0, 1.2, 1.8)), true},
+      {"dining_table_1", "DiningTable", "kitchen", Eigen::AlignedBox3d(Eigen::Vector3d(3.5, 2.5, 0), Eigen::Vector3d(4.5, 3.5, 0.8)), false}};
+  for (const auto& r : rec) g.FillBox(Eigen::AlignedBox2d(r.box.min().head<2>(), r.box.max().head<2>()), true);
+  const planning::ReceptacleMap map(g, rec, Eigen::Vector2d(4, 1.8));
+  planning::LearnedLikelihood l;
+  for (int k = 0; k < 10; ++k) l.Observe("kitchen", "Fridge", "Apple", k < 9);
+  for (int k = 0; k < 4; ++k) l.Observe("kitchen", "CounterTop", "Apple", k == 0);
+  for (int k = 0; k < 5; ++k) l.ObserveInstances("Apple", 6);
+  auto run = [&](double share, std::vector<Step>* second_looks) {
+    PlannerOptions o;
+    o.all_second_look_share = share;
+    TaskPlanner tp(map, l, o);
+    tp.Reset({{"on", "Apple", "DiningTable", true}});
+    MemoryView m;
+    const Step search = DeliverAnAppleFromTheFridge(tp, &m);
+    EXPECT_FALSE(search.calls[0].target_position) << "a first look goes where the map's access point is";
+    const Step counter = tp.Next(m, Eigen::Vector2d(4, 2.2));
+    EXPECT_EQ(counter.calls[0].args[0], "counter_top_1");
+    tp.OnResult(counter, true, "");
+    Eigen::Vector2d at(1.0, 1.6);  // where the counter top was searched from
+    for (int k = 0; k < 10; ++k) {
+      const Step s = tp.Next(m, at);
+      if (s.kind == "done") return;
+      EXPECT_EQ(s.kind, "search");
+      second_looks->push_back(s);
+      tp.OnResult(s, true, "");
+      if (s.calls[0].target_position) at = s.calls[0].target_position->head<2>();
+    }
+    ADD_FAILURE() << "never finished";
+  };
+  std::vector<Step> looks;
+  run(0.2, &looks);
+  ASSERT_FALSE(looks.empty()) << "no second look";
+  std::set<int> looked;
+  for (const auto& s : looks) {
+    EXPECT_TRUE(looked.insert(s.searched).second) << "looked at " << s.calls[0].args[0] << " a third time";
+    ASSERT_TRUE(s.calls[0].target_position) << "a second look from the same side";
+    const auto& box = rec[s.searched].box;
+    const Eigen::Vector2d p = s.calls[0].target_position->head<2>();
+    EXPECT_TRUE(Eigen::AlignedBox2d(box.min().head<2>(), box.max().head<2>()).contains(p)) << "not a point of it";
+  }
+  EXPECT_TRUE(looked.count(1)) << "the fridge, where the apples are expected, was not looked at again";
+  std::vector<Step> none;
+  run(0.0, &none);
+  EXPECT_TRUE(none.empty());
 }
 
 }  // namespace

@@ -403,7 +403,7 @@ TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
 TEST(Cli, ServicesRefuseBadConfigsWithStatus2) {
   for (const auto& [bin, arg] : std::vector<std::pair<std::string, std::string>>{
            {"planner", "strategy=oracle"}, {"planner", "likelihood=psychic"}, {"memory", "min_sightings=0"},
-           {"memory", "merge_codetected_frames=0"}}) {
+           {"memory", "merge_codetected_frames=0"}, {"planner", "all_second_look_share=1.5"}}) {
     Subprocess::Options o;
     o.argv = {test::BinaryPath(bin), "--set", arg};
     std::string error;

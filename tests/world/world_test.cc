@@ -69,6 +69,29 @@ TEST_F(WorldTest, NavigateReachesTheReceptacleAndCountsDistance) {
   EXPECT_EQ(w.state().steps, 1u);
 }
 
+// A second look from another side: navigating to a receptacle with a point of it stands by that
+// point, still next to the receptacle and facing it.
+TEST_F(WorldTest, NavigateToAPointOfAReceptacleStandsOnThatSide) {
+  World w(fx_.home, Exact());
+  const int f = OtherSurface(-1);
+  ASSERT_GE(f, 0);
+  ASSERT_TRUE(w.Execute({Skill::kNavigate, {FId(f)}}).success);
+  const Eigen::Vector2d first = w.state().robot.xy;
+  const auto& box = fx_.home.furniture[f].box;
+  const Eigen::Vector2d lo = box.min().head<2>(), hi = box.max().head<2>(), c = (lo + hi) / 2;
+  // The footprint's corner farthest from where the robot stood.
+  Eigen::Vector2d far(first.x() < c.x() ? hi.x() : lo.x(), first.y() < c.y() ? hi.y() : lo.y());
+  SkillCall call{Skill::kNavigate, {FId(f)}, Eigen::Vector3d(far.x(), far.y(), box.max().z())};
+  const auto out = w.Execute(call);
+  ASSERT_TRUE(out.success) << out.reason;
+  const Eigen::Vector2d second = w.state().robot.xy;
+  EXPECT_LT((second - far).norm(), (first - far).norm()) << "not on the point's side";
+  EXPECT_LE((second - far).norm(), w.options().approach_m + 0.1);
+  EXPECT_LE(w.DistanceToFurniture(f), w.options().approach_m + 0.05);
+  const Eigen::Vector2d to = c - second;
+  EXPECT_NEAR(std::remainder(w.state().robot.yaw - std::atan2(to.y(), to.x()), 2 * M_PI), 0.0, 1e-6) << "not facing it";
+}
+
 TEST_F(WorldTest, UnknownEntityFailsWithReasonAndLeavesTheRobot) {
   World w(fx_.home);
   const auto before = w.state().robot.xy;
