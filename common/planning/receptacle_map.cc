@@ -8,6 +8,7 @@ namespace {
 double PointBoxDistance(const Eigen::Vector2d& p, const Eigen::AlignedBox2d& b) {
   return (b.min() - p).cwiseMax(p - b.max()).cwiseMax(0.0).norm();
 }
+Eigen::AlignedBox2d Footprint(const ReceptacleInfo& r) { return {r.box.min().head<2>(), r.box.max().head<2>()}; }
 }  // namespace
 
 ReceptacleMap::ReceptacleMap(const geometry::OccupancyGrid& grid, std::vector<ReceptacleInfo> receptacles,
@@ -22,7 +23,7 @@ ReceptacleMap::ReceptacleMap(const geometry::OccupancyGrid& grid, std::vector<Re
     for (int c = 0; c < nav_.width(); ++c) reach_cells_[nav_.Index(r, c)] = std::isfinite(from_start.At(r, c)) ? 1 : 0;
   }
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::AlignedBox2d fp(receptacles_[i].box.min().head<2>(), receptacles_[i].box.max().head<2>());
+    const Eigen::AlignedBox2d fp = Footprint(receptacles_[i]);
     const auto lo = nav_.CellOf(fp.min() - Eigen::Vector2d::Constant(approach_m));
     const auto hi = nav_.CellOf(fp.max() + Eigen::Vector2d::Constant(approach_m));
     double best = std::numeric_limits<double>::infinity();
@@ -66,13 +67,13 @@ std::vector<double> ReceptacleMap::FromPoint(const Eigen::Vector2d& p) const {
 }
 
 Eigen::Vector2d ReceptacleMap::NearestOnFootprint(int i, const Eigen::Vector2d& p) const {
-  const auto& b = receptacles_[i].box;
-  return p.cwiseMax(b.min().head<2>()).cwiseMin(b.max().head<2>());
+  const auto fp = Footprint(receptacles_[i]);
+  return p.cwiseMax(fp.min()).cwiseMin(fp.max());
 }
 
 std::optional<Eigen::Vector2d> ReceptacleMap::OtherSide(int i, const Eigen::Vector2d& stood, double min_apart_m) const {
   if (i < 0 || i >= size() || !reachable_[i]) return std::nullopt;
-  const Eigen::AlignedBox2d fp(receptacles_[i].box.min().head<2>(), receptacles_[i].box.max().head<2>());
+  const Eigen::AlignedBox2d fp = Footprint(receptacles_[i]);
   const auto lo = nav_.CellOf(fp.min() - Eigen::Vector2d::Constant(approach_m_));
   const auto hi = nav_.CellOf(fp.max() + Eigen::Vector2d::Constant(approach_m_));
   // A wall or another piece of furniture between the cell and the footprint: sampled at a
@@ -91,7 +92,7 @@ std::optional<Eigen::Vector2d> ReceptacleMap::OtherSide(int i, const Eigen::Vect
     for (int c = lo.y(); c <= hi.y(); ++c) {
       if (!nav_.InBounds(r, c) || !reach_cells_[nav_.Index(r, c)]) continue;
       const Eigen::Vector2d p = nav_.CenterOf(r, c);
-      const Eigen::Vector2d on = p.cwiseMax(fp.min()).cwiseMin(fp.max());
+      const Eigen::Vector2d on = NearestOnFootprint(i, p);
       const double d = (p - stood).norm();
       if ((p - on).norm() > approach_m_ || d < best_d || !clear(p, on)) continue;
       best_d = d;

@@ -162,23 +162,23 @@ std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::
                                             double value_per_p, const MemoryView& m) {
   if (options_.all_second_look_share <= 0) return std::nullopt;
   int best = -1;
-  double best_cost = std::numeric_limits<double>::infinity();
+  double best_cost = std::numeric_limits<double>::infinity(), best_walk = 0;
   for (const auto& [i, side] : other_side_) {
     if (!side || second_looked_.count(i) || !searched_.count(i) || !map_.reachable(i)) continue;
     const auto& r = map_.receptacles()[i];
     // The walk: to its access point, then around to the other side (a straight-line lower bound).
-    const double cost = from_robot[i] + (*side - map_.access_point(i)).norm() + options_.search_cost +
-                        (r.container ? options_.search_cost : 0.0);
+    const double walk = from_robot[i] + (*side - map_.access_point(i)).norm();
+    const double cost = walk + options_.search_cost + (r.container ? options_.search_cost : 0.0);
     const double missed = options_.all_second_look_share * value_per_p * likelihood_.P(r.room_type, r.type, type);
     if (missed >= cost && cost < best_cost) {
       best_cost = cost;
+      best_walk = walk;
       best = i;
     }
   }
   if (best < 0) return std::nullopt;
   second_looked_.insert(best);
-  const auto& side = other_side_[best];
-  return SearchStep(best, from_robot[best] + (*side - map_.access_point(best)).norm(), side, m);
+  return SearchStep(best, best_walk, other_side_[best], m);
 }
 
 Step TaskPlanner::SearchStep(int i, double distance_m, const std::optional<Eigen::Vector2d>& side, const MemoryView& m) const {
