@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <set>
@@ -68,6 +69,38 @@ std::string FormatPredicate(const Predicate& p) {
   std::string out = p.predicate + "(" + p.subject + (p.all ? "*" : "");
   if (!p.target.empty()) out += ", " + p.target;
   return out + ")";
+}
+
+const char* FailureCauseName(FailureCause c) {
+  switch (c) {
+    case FailureCause::kBudget: return "budget";
+    case FailureCause::kNotSearched: return "not_searched";
+    case FailureCause::kMissedWhereSearched: return "missed_where_searched";
+  }
+  return "?";
+}
+
+FailureCause DiagnoseFailure(const Home& home, const Task& task, const std::vector<std::string>& visited,
+                             double percent_complete, bool planner_gave_up_on_budget) {
+  if (planner_gave_up_on_budget) return FailureCause::kBudget;
+  const std::set<std::string> stood(visited.begin(), visited.end());
+  // Goal objects the task needs (every instance for `all`, one otherwise) and how many of them
+  // could be left undone without the robot ever standing where they were.
+  int needed = 0, unvisited = 0;
+  for (const auto& p : task.goals) {
+    int instances = 0, away = 0;
+    for (size_t o = 0; o < home.objects.size(); ++o) {
+      if (home.objects[o].type != p.subject && home.objects[o].id != p.subject) continue;
+      ++instances;
+      const int f = home.initial[o].furniture;
+      if (f < 0 || !stood.count(home.furniture[f].id)) ++away;
+    }
+    if (instances == 0) continue;
+    needed += p.all ? instances : 1;
+    unvisited += p.all ? away : (away == instances ? 1 : 0);
+  }
+  const int undone = static_cast<int>(std::lround((1.0 - std::clamp(percent_complete, 0.0, 1.0)) * needed));
+  return unvisited >= std::max(undone, 1) ? FailureCause::kNotSearched : FailureCause::kMissedWhereSearched;
 }
 
 Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates) {

@@ -65,4 +65,23 @@ bool PlausibleTarget(const std::string& object_type, const std::string& receptac
 /// "on(Mug, DiningTable)", "within(Fork*, Drawer)" for all.
 std::string FormatPredicate(const Predicate& p);
 
+/// Why a task the judge failed was left unmet, as an evaluation reads it from the truth (the
+/// simulator's, never the robot's): where the goal objects were at the start against where the
+/// robot stood. For benchmarks that say what limits success; a planner never sees it.
+enum class FailureCause {
+  kBudget,             ///< the planner gave up: step budget spent or too many failed steps
+  kNotSearched,        ///< every goal object left undone was on a receptacle the robot never stood at
+  kMissedWhereSearched,  ///< one left undone was on a receptacle the robot stood at: the detector
+                         ///< missed it from there (or what it saw there could not be picked)
+};
+const char* FailureCauseName(FailureCause c);  // "budget", "not_searched", "missed_where_searched"
+
+/// `visited`: furniture ids the robot navigated to and reached. `planner_gave_up_on_budget`: its
+/// final status said the step budget or the failed steps ran out. `percent_complete`: the judge's.
+/// The goal objects left undone are counted from percent complete; which ones they were is not
+/// known, so they are taken to be on unvisited receptacles first (kMissedWhereSearched only when
+/// that cannot account for them all).
+FailureCause DiagnoseFailure(const Home& home, const Task& task, const std::vector<std::string>& visited,
+                             double percent_complete, bool planner_gave_up_on_budget);
+
 }  // namespace mnemo::world

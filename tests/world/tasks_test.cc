@@ -62,6 +62,37 @@ TEST(Tasks, RearrangementIsJudgedByWhereObjectsEndUp) {
   FAIL() << "no suitable home";
 }
 
+// Home 303's "all the pots" task: one pot on a bathroom sink, one on the kitchen counter (the
+// generator's output; the test finds them rather than trusting the ids).
+TEST(Tasks, AFailureIsDiagnosedFromWhereItsObjectsWereAndWhereTheRobotStood) {
+  const Home h = GenerateHome(303);
+  Task t;
+  ASSERT_TRUE(TaskForHome(303, &t));
+  ASSERT_EQ(t.goals.size(), 1u);
+  ASSERT_TRUE(t.goals[0].all);
+  std::vector<std::string> holders;
+  for (size_t o = 0; o < h.objects.size(); ++o)
+    if (h.objects[o].type == t.goals[0].subject) holders.push_back(h.furniture[h.initial[o].furniture].id);
+  ASSERT_EQ(holders.size(), 2u) << t.instruction;
+  ASSERT_NE(holders[0], holders[1]);
+
+  EXPECT_EQ(DiagnoseFailure(h, t, holders, 0.5, true), FailureCause::kBudget);
+  EXPECT_EQ(DiagnoseFailure(h, t, {}, 0.0, false), FailureCause::kNotSearched);
+  // One of two left undone and one holder never stood at: that may be the one.
+  EXPECT_EQ(DiagnoseFailure(h, t, {holders[0]}, 0.5, false), FailureCause::kNotSearched);
+  // Both left undone, one holder stood at: the robot missed one where it looked.
+  EXPECT_EQ(DiagnoseFailure(h, t, {holders[0]}, 0.0, false), FailureCause::kMissedWhereSearched);
+  EXPECT_EQ(DiagnoseFailure(h, t, {holders[1], "not_furniture_7"}, 0.5, false), FailureCause::kNotSearched);
+  EXPECT_EQ(DiagnoseFailure(h, t, holders, 0.5, false), FailureCause::kMissedWhereSearched);
+  EXPECT_STREQ(FailureCauseName(FailureCause::kMissedWhereSearched), "missed_where_searched");
+
+  // A rearrangement needs one instance: missed where searched as soon as the robot stood by any.
+  Task one = t;
+  one.goals[0].all = false;
+  EXPECT_EQ(DiagnoseFailure(h, one, {holders[1]}, 0.0, false), FailureCause::kMissedWhereSearched);
+  EXPECT_EQ(DiagnoseFailure(h, one, {"not_furniture_7"}, 0.0, false), FailureCause::kNotSearched);
+}
+
 // 400 generated tasks: every target is a receptacle the ProcTHOR statistics put the object on or
 // in (no books on the coffee machine, nothing into the garbage), and the English is right.
 TEST(Tasks, FourHundredTasksArePlausibleAndInCorrectEnglish) {

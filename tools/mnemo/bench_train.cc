@@ -44,6 +44,7 @@ struct Eval {
   double success = 0, travel = 0;
   std::vector<double> travel_by_home;  ///< in the held-out seed order: the paired comparisons' input
   std::vector<double> complete_by_home;
+  std::vector<double> success_by_home;
   std::vector<double> failed_by_home;  ///< steps that did not reach their target state
   std::vector<bool> all_task;  ///< the home's task is "all the X"
   std::vector<uint64_t> seed;
@@ -94,6 +95,28 @@ nlohmann::json GapClosed(const Eval& uniform, const Eval& privileged, const Eval
   return out;
 }
 
+// The furniture a finished episode's robot navigated to and reached, by the ids in its programs
+// (`navigate("counter_top_1")`); names that are not furniture (the memory's entity ids) are kept
+// too and match nothing.
+std::vector<std::string> VisitedFurniture(const std::vector<StepLine>& steps) {
+  static const std::string kNav = "navigate(\"";
+  std::vector<std::string> out;
+  for (const auto& l : steps) {
+    if (!l.target_reached) continue;
+    for (size_t at = l.program.find(kNav); at != std::string::npos; at = l.program.find(kNav, at + 1)) {
+      const size_t from = at + kNav.size(), to = l.program.find('"', from);
+      if (to != std::string::npos) out.push_back(l.program.substr(from, to - from));
+    }
+  }
+  return out;
+}
+
+// The planner's final status says it stopped because its step or failure budget ran out
+// (TaskPlanner's "gave up: step budget spent" / "gave up: too many failed steps").
+bool GaveUpOnBudget(const std::string& belief) {
+  return belief.find("step budget") != std::string::npos || belief.find("too many failed steps") != std::string::npos;
+}
+
 // The held-out homes with the planner on `likelihood_file` ("" uniform): a stack of its own, no
 // trainer, so evaluation never feeds learning.
 // `all_only`: the "all the X" homes alone.
@@ -113,6 +136,8 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
     return e;
   }
   std::vector<double> success, complete, travel, steps, failed;
+  // Why the failed homes failed, read from the simulator's truth (see world::DiagnoseFailure).
+  std::map<std::string, std::vector<uint64_t>> causes;
   for (uint64_t seed = first; seed <= last && !ShutdownRequested(); ++seed) {
     world::Task task;
     if (!TaskForHome(seed, &task) || (all_only && task.kind != world::TaskKind::kMultiObject)) continue;
@@ -129,6 +154,11 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
     failed.push_back(static_cast<double>(std::count_if(r.steps.begin(), r.steps.end(), [](const StepLine& l) { return !l.target_reached; })));
     e.all_task.push_back(task.kind == world::TaskKind::kMultiObject);
     e.seed.push_back(seed);
+    if (!r.outcome.success()) {
+      const auto cause = world::DiagnoseFailure(world::GenerateHome(seed), task, VisitedFurniture(r.steps),
+                                                r.outcome.percent_complete(), GaveUpOnBudget(r.planner_belief));
+      causes[world::FailureCauseName(cause)].push_back(seed);
+    }
   }
   *ok = stack->Stop() == 0 && *ok;
   e.json = {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)}, {"percent_complete", MeanWithCi(complete)},
@@ -138,7 +168,12 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
   e.travel = travel.empty() ? 0 : std::accumulate(travel.begin(), travel.end(), 0.0) / travel.size();
   e.travel_by_home = travel;
   e.complete_by_home = complete;
+  e.success_by_home = success;
   e.failed_by_home = failed;
+  nlohmann::json why = nlohmann::json::object();
+  for (const char* c : {"missed_where_searched", "not_searched", "budget"})
+    why[c] = {{"homes", causes[c].size()}, {"seeds", causes[c]}};
+  e.json["failures"] = why;
   nlohmann::json rows = nlohmann::json::array();
   for (size_t i = 0; i < travel.size(); ++i) rows.push_back({e.seed[i], success[i], complete[i], travel[i], steps[i], failed[i]});
   e.json["per_home"] = {{"columns", {"seed", "success", "percent_complete", "travel_m", "sim_steps", "failed_steps"}}, {"rows", rows}};
@@ -478,9 +513,36 @@ int Main(const Options& o) {
       const Eval& tuned = evals[arm].back();
       auto row = [](const Eval& e) { return nlohmann::json{{"success_rate", e.json["success_rate"]}, {"percent_complete", e.json["percent_complete"]},
                                                            {"search_cost_travel_m", e.json["search_cost_travel_m"]}}; };
+      // Per home, `after` - `before` (the same held-out homes): how many homes each step of the
+      // ordering gained and lost, and the mean with its interval, so a difference of one or two
+      // homes reads as what it is.
+      auto paired = [](const Eval& before, const Eval& after) {
+        std::vector<double> d(before.success_by_home.size());
+        int gained = 0, lost = 0;
+        for (size_t i = 0; i < d.size() && i < after.success_by_home.size(); ++i) {
+          d[i] = after.success_by_home[i] - before.success_by_home[i];
+          gained += d[i] > 0;
+          lost += d[i] < 0;
+        }
+        auto j = MeanWithCi(d);
+        j["homes_gained"] = gained;
+        j["homes_lost"] = lost;
+        return j;
+      };
+      auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
       table3 = {{"zero_shot", row(uniform)}, {"demonstrations", row(demo)}, {"demonstrations_ddaft", row(tuned)},
                 {"holds", uniform.success <= demo.success && demo.success <= tuned.success},
-                {"note", "held-out success; zero-shot is the uniform baseline above (no learned model)"}};
+                {"holds_on_percent_complete", mean(uniform.complete_by_home) <= mean(demo.complete_by_home) &&
+                                                  mean(demo.complete_by_home) <= mean(tuned.complete_by_home)},
+                {"holds_on_search_cost", uniform.travel >= demo.travel && demo.travel >= tuned.travel},
+                {"paired_success_difference", {{"demonstrations_minus_zero_shot", paired(uniform, demo)},
+                                               {"demonstrations_ddaft_minus_demonstrations", paired(demo, tuned)}}},
+                {"failures", {{"zero_shot", uniform.json["failures"]}, {"demonstrations", demo.json["failures"]},
+                              {"demonstrations_ddaft", tuned.json["failures"]}}},
+                {"note", "held-out success; zero-shot is the uniform baseline above (no learned model). failures: why "
+                         "the failed homes failed, from the simulator's truth: missed_where_searched (a goal object "
+                         "left undone was on a receptacle the robot stood at), not_searched (every one left undone "
+                         "was where it never stood), budget (the planner's step or failure budget ran out)"}};
     }
   }
   // The stopping model's baseline: the first sampler's final model with "all" goals searched
