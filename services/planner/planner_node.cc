@@ -287,7 +287,10 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
   WaitThenPlan(robot, t, {t.episode, t.robot ? t.robot->last_frame_seq : 0, "", t.robot ? t.robot->sim_steps : 0});
 }
 
-void PlannerNode::WaitThenPlan(const std::string& robot, Tenant& t, const StepGate::Expect& expect) {
+void PlannerNode::WaitThenPlan(const std::string& robot, Tenant& t, StepGate::Expect expect) {
+  // The demonstrator's oracle must be of the same state as the memory, or which step it takes
+  // would depend on which topic's sample came first.
+  expect.truth = config_.demonstrator();
   t.gate.Arm(expect, std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<int64_t>(config_.memory_wait_s() * 1000)));
   PlanIfReady(robot, t);
@@ -296,10 +299,11 @@ void PlannerNode::WaitThenPlan(const std::string& robot, Tenant& t, const StepGa
 void PlannerNode::PlanIfReady(const std::string& robot, Tenant& t) {
   std::optional<MemoryProgress> mem;
   if (t.memory) mem = MemoryProgress{t.memory->episode_id(), t.memory->frame_seq(), t.memory->last_action_id()};
-  const auto verdict = t.gate.Check(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr, std::chrono::steady_clock::now());
+  const TruthProgress* truth = t.truth_progress ? &*t.truth_progress : nullptr;
+  const auto verdict = t.gate.Check(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr, truth, std::chrono::steady_clock::now());
   if (verdict == StepGate::Verdict::kTimedOut) {
     rt_.counters().Add("memory_wait_timeouts");
-    rt_.log().warn("{}: planning without {} after {} s", robot, t.gate.Missing(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr),
+    rt_.log().warn("{}: planning without {} after {} s", robot, t.gate.Missing(mem ? &*mem : nullptr, t.robot ? &*t.robot : nullptr, truth),
                    config_.memory_wait_s());
   }
   if ((verdict == StepGate::Verdict::kReady || verdict == StepGate::Verdict::kTimedOut) && t.planner && t.task) {
@@ -421,6 +425,7 @@ void PlannerNode::Handle(Input& in) {
       t.map.reset();
       t.episode = in.map.episode_id();
       t.truth.clear();
+      t.truth_progress.reset();
       t.memory.reset();
       if (t.next_memory && t.next_memory->episode_id() == t.episode) t.memory = t.next_memory;
       t.next_memory.reset();
@@ -504,6 +509,7 @@ void PlannerNode::Handle(Input& in) {
       if (!tp || in.truth.episode_id() != tp->episode) break;
       tp->truth.clear();
       for (const auto& o : in.truth.objects()) tp->truth[o.type()].push_back(o.parent_id());
+      tp->truth_progress = TruthProgress{in.truth.episode_id(), in.truth.frame_seq()};
       break;
     }
     case Input::kPolicy: {

@@ -53,6 +53,7 @@ class PlannerNode {
     std::shared_ptr<const planning::StepSuccessModel> step_model;    // fixed for the episode; may be null
     std::map<std::string, std::vector<std::string>> truth;           // demonstrator: type -> furniture ids holding it
     std::optional<RobotProgress> robot;  // of the newest robot state
+    std::optional<TruthProgress> truth_progress;  // demonstrator: of the newest ground truth
     Step step;                           // in flight
     std::string action_id;               // in flight, empty when none
     int step_index = 0;
@@ -84,7 +85,7 @@ class PlannerNode {
   void MaybeStartPending(const std::string& robot, Tenant& t);
   void PlanNext(const std::string& robot, Tenant& t);
   /// Arms the gate: the next step is planned once memory and robot state show `expect`.
-  void WaitThenPlan(const std::string& robot, Tenant& t, const StepGate::Expect& expect);
+  void WaitThenPlan(const std::string& robot, Tenant& t, StepGate::Expect expect);
   /// Plans if the gate opened (or timed out: counted, logged).
   void PlanIfReady(const std::string& robot, Tenant& t);
   void Status(const std::string& robot, const Tenant& t, msg::TaskState state, const std::string& message);

@@ -11,9 +11,14 @@ bool StepGate::RobotReady(const RobotProgress* r) const {
   return r && r->episode == expect_.episode && r->sim_steps >= expect_.sim_steps;
 }
 
-StepGate::Verdict StepGate::Check(const MemoryProgress* memory, const RobotProgress* robot, Clock::time_point now) {
+bool StepGate::TruthReady(const TruthProgress* t) const {
+  return !expect_.truth || (t && t->episode == expect_.episode && t->frame_seq >= expect_.frame_seq);
+}
+
+StepGate::Verdict StepGate::Check(const MemoryProgress* memory, const RobotProgress* robot, const TruthProgress* truth,
+                                  Clock::time_point now) {
   if (!armed_) return Verdict::kIdle;
-  if (MemoryReady(memory) && RobotReady(robot)) {
+  if (MemoryReady(memory) && RobotReady(robot) && TruthReady(truth)) {
     armed_ = false;
     return Verdict::kReady;
   }
@@ -24,7 +29,7 @@ StepGate::Verdict StepGate::Check(const MemoryProgress* memory, const RobotProgr
   return Verdict::kWaiting;
 }
 
-std::string StepGate::Missing(const MemoryProgress* m, const RobotProgress* r) const {
+std::string StepGate::Missing(const MemoryProgress* m, const RobotProgress* r, const TruthProgress* t) const {
   std::string out;
   if (!MemoryReady(m)) {
     out += "memory of episode " + expect_.episode + " at frame " + std::to_string(expect_.frame_seq);
@@ -36,6 +41,11 @@ std::string StepGate::Missing(const MemoryProgress* m, const RobotProgress* r) c
     if (!out.empty()) out += "; ";
     out += "robot state at step " + std::to_string(expect_.sim_steps) +
            (r ? " (has " + std::to_string(r->sim_steps) + " of episode " + r->episode + ")" : " (none yet)");
+  }
+  if (!TruthReady(t)) {
+    if (!out.empty()) out += "; ";
+    out += "ground truth at frame " + std::to_string(expect_.frame_seq) +
+           (t ? " (has frame " + std::to_string(t->frame_seq) + " of episode " + t->episode + ")" : " (none yet)");
   }
   return out;
 }

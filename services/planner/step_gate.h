@@ -25,6 +25,12 @@ struct RobotProgress {
   uint64_t last_frame_seq = 0;
 };
 
+/// What the newest privileged ground truth says (the demonstrator's oracle reads it).
+struct TruthProgress {
+  std::string episode;
+  uint64_t frame_seq = 0;
+};
+
 class StepGate {
  public:
   using Clock = std::chrono::steady_clock;
@@ -33,6 +39,9 @@ class StepGate {
     uint64_t frame_seq = 0;   ///< the memory must have consumed this frame
     std::string action_id;    ///< ...and applied this action's result ("" at a task's start)
     uint32_t sim_steps = 0;   ///< the robot state must be at least this far
+    /// ...and the ground truth must describe the world at `frame_seq` (a demonstrator: its oracle
+    /// comes on a topic of its own, in no fixed order with the result).
+    bool truth = false;
   };
   enum class Verdict { kIdle, kWaiting, kReady, kTimedOut };
 
@@ -45,14 +54,16 @@ class StepGate {
   bool armed() const { return armed_; }
 
   /// kReady or kTimedOut disarm the gate; kWaiting keeps it; kIdle when not armed.
-  /// `memory`/`robot` may be null (nothing received yet).
-  Verdict Check(const MemoryProgress* memory, const RobotProgress* robot, Clock::time_point now);
+  /// `memory`/`robot`/`truth` may be null (nothing received yet); `truth` is read only when the
+  /// gate expects it.
+  Verdict Check(const MemoryProgress* memory, const RobotProgress* robot, const TruthProgress* truth, Clock::time_point now);
   /// What is still missing, for the timeout's log line.
-  std::string Missing(const MemoryProgress* memory, const RobotProgress* robot) const;
+  std::string Missing(const MemoryProgress* memory, const RobotProgress* robot, const TruthProgress* truth) const;
 
  private:
   bool MemoryReady(const MemoryProgress* m) const;
   bool RobotReady(const RobotProgress* r) const;
+  bool TruthReady(const TruthProgress* t) const;
   Expect expect_;
   Clock::time_point deadline_{};
   bool armed_ = false;
