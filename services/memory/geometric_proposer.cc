@@ -459,7 +459,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
 
   if (!ops.empty() && !memory->Apply(&ops, frame, error)) return false;
   for (size_t k = 0; k < ops.size(); ++k) {
-    if (ops[k].kind == OpKind::kRemove) tracks_.erase(ops[k].id);
+    if (ops[k].kind == OpKind::kRemove) ForgetTrack(ops[k].id);
     if (ops[k].kind == OpKind::kAdd) {
       for (int d : add_detection[k]) report->detection_entity.push_back({d, ops[k].id});
       tracks_[ops[k].id] = new_tracks[k];
@@ -489,23 +489,28 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   for (const auto& [id, e] : memory->entities()) {
     if (!e.is_static && e.state != "held" && !acting_on_.count(id)) ents.push_back(&e);
   }
+  // Only entities of one category merge: pairs are taken within each category's run (ids
+  // ascending within it, as before grouping), not over every pair in the memory.
+  std::stable_sort(ents.begin(), ents.end(), [](const Entity* a, const Entity* b) { return a->category < b->category; });
   const auto weight = [&](uint32_t id) {
     double w = 0;
-    for (const auto& [label, v] : tracks_[id].votes) w += v;
+    if (const Track* t = FindTrack(id))
+      for (const auto& [label, v] : t->votes) w += v;
     return w;
   };
   std::vector<Op> ops;
   std::set<uint32_t> gone, kept;
   for (size_t a = 0; a < ents.size(); ++a) {
-    for (size_t b = a + 1; b < ents.size(); ++b) {
+    for (size_t b = a + 1; b < ents.size() && ents[b]->category == ents[a]->category; ++b) {
       const Entity& ea = *ents[a];
       const Entity& eb = *ents[b];
-      if (gone.count(ea.id) || gone.count(eb.id) || ea.category != eb.category) continue;
+      if (gone.count(ea.id) || gone.count(eb.id)) continue;
       if ((ea.centroid - eb.centroid).norm() >= options_.merge_gate_m) continue;
       if (given.count(ea.id) && given.count(eb.id)) continue;  // two objects in this very view
-      const auto& together = tracks_[ea.id].codetected;
-      const auto it = together.find(eb.id);
-      if (it != together.end() && it->second >= options_.merge_codetected_frames) continue;
+      if (const Track* ta = FindTrack(ea.id)) {
+        const auto it = ta->codetected.find(eb.id);
+        if (it != ta->codetected.end() && it->second >= options_.merge_codetected_frames) continue;
+      }
       // The entity with more evidence stays and takes the other's views and votes.
       const bool keep_a = weight(ea.id) >= weight(eb.id);
       const uint32_t keep = keep_a ? ea.id : eb.id, drop = keep_a ? eb.id : ea.id;
@@ -539,7 +544,7 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   }
   if (ops.empty()) return true;
   if (!memory->Apply(&ops, frame, error)) return false;  // Removes of entities just listed: cannot fail
-  for (uint32_t id : gone) tracks_.erase(id);
+  for (uint32_t id : gone) ForgetTrack(id);
   for (uint32_t id : kept) {
     if (gone.count(id)) continue;  // kept once, then merged into a third
     const Track& t = tracks_[id];
@@ -557,6 +562,16 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   }
   report->ops.insert(report->ops.end(), ops.begin(), ops.end());
   return true;
+}
+
+const GeometricProposer::Track* GeometricProposer::FindTrack(uint32_t id) const {
+  const auto it = tracks_.find(id);
+  return it == tracks_.end() ? nullptr : &it->second;
+}
+
+void GeometricProposer::ForgetTrack(uint32_t id) {
+  tracks_.erase(id);
+  for (auto& [other, t] : tracks_) t.codetected.erase(id);
 }
 
 std::vector<Op> GeometricProposer::ApplyFailedPick(Memory* memory, const std::string& name, const std::string& category) {

@@ -196,6 +196,11 @@ class GeometricProposer {
   bool MergeTwins(Memory* memory, const FrameView& frame, const std::set<uint32_t>& given, FrameReport* report,
                   std::string* error);
   bool ExpectedVisible(const Memory& memory, const Entity& e, const Track& t, const FrameView& frame) const;
+  /// An entity's track when it has one (reads never create one).
+  const Track* FindTrack(uint32_t id) const;
+  /// Drops a removed entity's track and its id from the others' codetected counts (entity ids are
+  /// never reused, so a stale count would only grow the maps until the episode's Reset).
+  void ForgetTrack(uint32_t id);
 
   ProposerOptions options_;
   Eigen::Isometry3d last_base_ = Eigen::Isometry3d::Identity();  // world_T_base, from OnRobotPose
