@@ -1,6 +1,8 @@
 // A command written right after matching by a peer that exits as soon as it is acknowledged
 // must reach its reader: 100 short-lived writers in a row, each Action executed by camera_source.
+#include <cstdio>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -30,7 +32,8 @@ TEST(Delivery, ACommandWrittenThenExitedIsDeliveredHundredTimesInARow) {
   const std::string helper = std::string(MNEMO_TEST_BUILD_DIR) + "/tests/send_action";
   // One writer at a time, as a script would run them (about a second each: most of it is the
   // helper's own discovery).
-  int delivered = 0, written = 0;
+  int written = 0;
+  std::vector<std::string> late;  // results that took longer than the pacing wait: slow, not lost
   constexpr int kRuns = 100;
   for (int k = 0; k < kRuns; ++k) {
     const std::string id = "cmd_" + std::to_string(k);
@@ -39,10 +42,19 @@ TEST(Delivery, ACommandWrittenThenExitedIsDeliveredHundredTimesInARow) {
     auto proc = Subprocess::Start(o, &error);
     ASSERT_TRUE(proc) << error;
     written += proc->Wait(30s).value_or(-1) == 0;
-    delivered += results.WaitFor([&](const std::string& r) { return r == id; }, 5s).has_value();
+    if (!results.WaitFor([&](const std::string& r) { return r == id; }, 5s)) late.push_back(id);
   }
   EXPECT_EQ(written, kRuns);
-  EXPECT_EQ(delivered, kRuns) << "acknowledged commands that never reached camera_source";
+  // Lost means never: a result still on its way (a loaded machine) is given time to arrive.
+  results.WaitForCount(kRuns, 30s);
+  std::set<std::string> got;
+  for (const auto& r : results.Items()) got.insert(r);
+  std::vector<std::string> lost;
+  for (int k = 0; k < kRuns; ++k)
+    if (!got.count("cmd_" + std::to_string(k))) lost.push_back("cmd_" + std::to_string(k));
+  EXPECT_TRUE(lost.empty()) << lost.size() << " acknowledged commands never reached camera_source, the first "
+                            << lost.front();
+  if (!late.empty()) std::printf("%zu results came after the 5 s pacing wait (first %s)\n", late.size(), late.front().c_str());
   EXPECT_EQ(camera->Stop(), 0);
 }
 
