@@ -22,6 +22,23 @@ bool MatchesFurniture(const Home& home, int f, const std::string& name) {
   return f >= 0 && (IsEntityId(name) ? home.furniture[f].id == name : home.furniture[f].type == name);
 }
 
+// The objects a predicate's subject names: by id or by type. A name the world does not know
+// ("mug_12", the memory's) names every object of its category, as a person watching would judge
+// ("is it holding a mug?").
+std::vector<int> SubjectsOf(const Home& home, const std::string& subject) {
+  std::vector<int> out;
+  for (size_t o = 0; o < home.objects.size(); ++o) {
+    if (IsEntityId(subject) ? home.objects[o].id == subject : home.objects[o].type == subject) out.push_back(static_cast<int>(o));
+  }
+  if (out.empty() && IsEntityId(subject)) {
+    const std::string category = subject.substr(0, subject.find_last_of('_'));
+    for (size_t o = 0; o < home.objects.size(); ++o) {
+      if (SnakeCase(home.objects[o].type) == category) out.push_back(static_cast<int>(o));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string TypeWords(const std::string& type) {
@@ -88,10 +105,10 @@ FailureCause DiagnoseFailure(const Home& home, const Task& task, const std::vect
   // could be left undone without the robot ever standing where they were.
   int needed = 0, unvisited = 0;
   for (const auto& p : task.goals) {
-    int instances = 0, away = 0;
-    for (size_t o = 0; o < home.objects.size(); ++o) {
-      if (home.objects[o].type != p.subject && home.objects[o].id != p.subject) continue;
-      ++instances;
+    const std::vector<int> subjects = SubjectsOf(home, p.subject);
+    const int instances = static_cast<int>(subjects.size());
+    int away = 0;
+    for (int o : subjects) {
       const int f = home.initial[o].furniture;
       if (f < 0 || !stood.count(home.furniture[f].id)) ++away;
     }
@@ -108,20 +125,7 @@ Evaluation Evaluate(const World& world, const std::vector<Predicate>& predicates
   const WorldState& s = world.state();
   Evaluation ev;
   for (const auto& p : predicates) {
-    std::vector<int> subjects;
-    for (size_t o = 0; o < home.objects.size(); ++o) {
-      if (IsEntityId(p.subject) ? home.objects[o].id == p.subject : home.objects[o].type == p.subject) {
-        subjects.push_back(static_cast<int>(o));
-      }
-    }
-    if (subjects.empty() && IsEntityId(p.subject)) {
-      // A name the world does not know ("mug_12", the memory's): judge by its category, as a
-      // person watching would ("is it holding a mug?").
-      const std::string category = p.subject.substr(0, p.subject.find_last_of('_'));
-      for (size_t o = 0; o < home.objects.size(); ++o) {
-        if (SnakeCase(home.objects[o].type) == category) subjects.push_back(static_cast<int>(o));
-      }
-    }
+    const std::vector<int> subjects = SubjectsOf(home, p.subject);
     auto satisfied_by = [&](int o) {
       const auto& pl = s.placements[o];
       if (p.predicate == "on") return pl.relation == Relation::kOn && MatchesFurniture(home, pl.furniture, p.target);

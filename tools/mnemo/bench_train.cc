@@ -16,6 +16,7 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "mnemo/records/likelihood.pb.h"
+#include "planning/program.h"
 #include "stack.h"
 #include "training_homes.h"
 #include "world/rng.h"
@@ -41,7 +42,7 @@ struct Options {
 
 struct Eval {
   nlohmann::json json;
-  double success = 0, travel = 0;
+  double success = 0, travel = 0, complete = 0;  ///< means over the homes
   std::vector<double> travel_by_home;  ///< in the held-out seed order: the paired comparisons' input
   std::vector<double> complete_by_home;
   std::vector<double> success_by_home;
@@ -95,26 +96,26 @@ nlohmann::json GapClosed(const Eval& uniform, const Eval& privileged, const Eval
   return out;
 }
 
-// The furniture a finished episode's robot navigated to and reached, by the ids in its programs
-// (`navigate("counter_top_1")`); names that are not furniture (the memory's entity ids) are kept
-// too and match nothing.
+// What a finished episode's robot navigated to and reached: the navigate targets of the steps
+// that reached their target state (a line whose program did not parse adds nothing). Names
+// that are not furniture (the memory's entity ids) are kept too and match nothing.
 std::vector<std::string> VisitedFurniture(const std::vector<StepLine>& steps) {
-  static const std::string kNav = "navigate(\"";
   std::vector<std::string> out;
   for (const auto& l : steps) {
-    if (!l.target_reached) continue;
-    for (size_t at = l.program.find(kNav); at != std::string::npos; at = l.program.find(kNav, at + 1)) {
-      const size_t from = at + kNav.size(), to = l.program.find('"', from);
-      if (to != std::string::npos) out.push_back(l.program.substr(from, to - from));
-    }
+    std::vector<planning::Call> calls;
+    std::string error;
+    if (!l.target_reached || !planning::ParseProgram(l.program, &calls, &error)) continue;
+    for (const auto& c : calls)
+      if (c.name == "navigate" && !c.args.empty()) out.push_back(c.args[0]);
   }
   return out;
 }
 
-// The planner's final status says it stopped because its step or failure budget ran out
-// (TaskPlanner's "gave up: step budget spent" / "gave up: too many failed steps").
+// The planner's final status says it stopped because its step or failure budget ran out: the
+// task planner's "step budget spent" / "too many failed steps", the LLM planner's "step budget of
+// N spent" / "gave up after N failed steps".
 bool GaveUpOnBudget(const std::string& belief) {
-  return belief.find("step budget") != std::string::npos || belief.find("too many failed steps") != std::string::npos;
+  return belief.find("step budget") != std::string::npos || belief.find("failed steps") != std::string::npos;
 }
 
 // The held-out homes with the planner on `likelihood_file` ("" uniform): a stack of its own, no
@@ -166,6 +167,7 @@ Eval Evaluate(const Options& o, const std::string& likelihood_file, uint64_t fir
             {"failed_steps_per_episode", MeanWithCi(failed)}};
   e.success = success.empty() ? 0 : std::accumulate(success.begin(), success.end(), 0.0) / success.size();
   e.travel = travel.empty() ? 0 : std::accumulate(travel.begin(), travel.end(), 0.0) / travel.size();
+  e.complete = complete.empty() ? 0 : std::accumulate(complete.begin(), complete.end(), 0.0) / complete.size();
   e.travel_by_home = travel;
   e.complete_by_home = complete;
   e.success_by_home = success;
@@ -529,11 +531,9 @@ int Main(const Options& o) {
         j["homes_lost"] = lost;
         return j;
       };
-      auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
       table3 = {{"zero_shot", row(uniform)}, {"demonstrations", row(demo)}, {"demonstrations_ddaft", row(tuned)},
                 {"holds", uniform.success <= demo.success && demo.success <= tuned.success},
-                {"holds_on_percent_complete", mean(uniform.complete_by_home) <= mean(demo.complete_by_home) &&
-                                                  mean(demo.complete_by_home) <= mean(tuned.complete_by_home)},
+                {"holds_on_percent_complete", uniform.complete <= demo.complete && demo.complete <= tuned.complete},
                 {"holds_on_search_cost", uniform.travel >= demo.travel && demo.travel >= tuned.travel},
                 {"paired_success_difference", {{"demonstrations_minus_zero_shot", paired(uniform, demo)},
                                                {"demonstrations_ddaft_minus_demonstrations", paired(demo, tuned)}}},
