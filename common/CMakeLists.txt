@@ -32,6 +32,9 @@ add_library(mnemo::idl ALIAS mnemo_idl)
 target_include_directories(mnemo_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_idl PUBLIC nlohmann_json::nlohmann_json PRIVATE mnemo::warnings)
 
+# ROS 2 names, type hashes and message definitions (no DDS): mnemo_ros2_names.
+add_subdirectory(ros2)
+
 # mnemo_mcap: MCAP recordings (write, read, CRC-checked; no DDS).
 add_library(mnemo_mcap record/mcap.cc)
 add_library(mnemo::mcap ALIAS mnemo_mcap)

@@ -48,4 +48,42 @@ target_link_libraries(mnemo_msgs PUBLIC fastrtps fastcdr)
 target_compile_options(mnemo_msgs PRIVATE -w)
 set_target_properties(mnemo_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ROS 2's standard messages as rmw puts them on the wire (idl/ros2/idl, see idl/ros2/SOURCE.md):
+# the types of the ROS 2 mirror topics and of the ROS 2 camera input (common/ros2). One fastddsgen
+# run per package into <pkg>/msg/ (the generated headers include "std_msgs/msg/Header.h"); a run
+# also writes the packages it includes, which are not its outputs and are not compiled.
+set(MNEMO_ROS2_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ros2/idl)
+set(MNEMO_ROS2_IDL_DIR ${MNEMO_ROS2_IDL_DIR} PARENT_SCOPE)
+set(MNEMO_ROS2_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/ros2)
+set(ros2_sources)
+foreach(pkg builtin_interfaces std_msgs geometry_msgs sensor_msgs tf2_msgs vision_msgs visualization_msgs diagnostic_msgs)
+  file(GLOB pkg_idl RELATIVE ${MNEMO_ROS2_IDL_DIR}/${pkg}/msg CONFIGURE_DEPENDS ${MNEMO_ROS2_IDL_DIR}/${pkg}/msg/*.idl)
+  set(pkg_inputs)
+  set(pkg_outputs)
+  foreach(f IN LISTS pkg_idl)
+    string(REGEX REPLACE "\\.idl$" "" n ${f})
+    list(APPEND pkg_inputs ${MNEMO_ROS2_IDL_DIR}/${pkg}/msg/${f})
+    foreach(suffix .cxx PubSubTypes.cxx .h PubSubTypes.h)
+      list(APPEND pkg_outputs ${MNEMO_ROS2_OUT}/${pkg}/msg/${n}${suffix})
+    endforeach()
+  endforeach()
+  add_custom_command(
+    OUTPUT ${pkg_outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${MNEMO_ROS2_OUT}/${pkg}/msg
+    COMMAND ${MNEMO_FASTDDSGEN} -cs -replace -d ${MNEMO_ROS2_OUT}/${pkg}/msg -I ${MNEMO_ROS2_IDL_DIR} ${pkg_inputs}
+            > ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_${pkg}.log
+    DEPENDS ${pkg_inputs}
+    WORKING_DIRECTORY ${MNEMO_ROS2_IDL_DIR}
+    COMMENT "fastddsgen: generating ROS 2 ${pkg} types"
+    VERBATIM)
+  list(FILTER pkg_outputs INCLUDE REGEX "\\.cxx$")
+  list(APPEND ros2_sources ${pkg_outputs})
+endforeach()
+add_library(mnemo_ros2_msgs ${ros2_sources})
+add_library(mnemo::ros2_msgs ALIAS mnemo_ros2_msgs)
+target_include_directories(mnemo_ros2_msgs PUBLIC ${MNEMO_ROS2_OUT})
+target_link_libraries(mnemo_ros2_msgs PUBLIC fastrtps fastcdr)
+target_compile_options(mnemo_ros2_msgs PRIVATE -w)
+set_target_properties(mnemo_ros2_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_subdirectory(proto)

@@ -69,6 +69,10 @@ add_subdirectory(fuzz)
 mnemo_add_test(NAME record_test LABELS unit
   SOURCES record/idl_schema_test.cc record/mcap_test.cc
   LIBS mnemo::idl mnemo::mcap)
+# ROS 2: message definitions, type hashes, schemas and mnemo_msgs (no DDS).
+mnemo_add_test(NAME ros2_interfaces_test LABELS unit
+  SOURCES ros2/interfaces_test.cc
+  LIBS mnemo::ros2_names mnemo::idl)
 mnemo_add_test(NAME world_test LABELS unit
   SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
     world/tasks_test.cc world/renderer_test.cc

@@ -1,0 +1,11 @@
+# Writes a C++ source holding the text of ROS 2 .msg files (cmake -P, at build time):
+#   -DOUT=<file.cc> -DROOT=<dir> -DFILES=<pkg/msg/Name.msg;...>  (paths relative to ROOT)
+set(body "// Generated from idl/ros2/msg by common/ros2/embed_msgs.cmake. Do not edit.\n#include \"ros2/names.h\"\n\nnamespace mnemo::ros2 {\nconst std::vector<std::pair<std::string_view, std::string_view>>& StandardMsgFiles() {\n  static const std::vector<std::pair<std::string_view, std::string_view>> files = {\n")
+foreach(path IN LISTS FILES)
+  file(READ ${ROOT}/${path} text)
+  string(REGEX REPLACE "\\.msg$" "" name "${path}")
+  string(APPEND body "    {\"${name}\", R\"mnemo_msg(${text})mnemo_msg\"},\n")
+endforeach()
+string(APPEND body "  };\n  return files;\n}\n}  // namespace mnemo::ros2\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)
