@@ -46,7 +46,7 @@ add_library(mnemo_dds dds/participant.cc dds/endpoint.cc dds/topics.cc dds/conve
   dds/skills.cc dds/raw_type.cc dds/type_announcer.cc dds/contract.cc)
 add_library(mnemo::dds ALIAS mnemo_dds)
 target_include_directories(mnemo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fastrtps PRIVATE mnemo::idl mnemo::warnings)
+target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fastrtps PRIVATE mnemo::idl mnemo::ros2_names mnemo::warnings)
 
 # mnemo_service: the shared runtime of every service main().
 add_library(mnemo_service service/service_runtime.cc)

@@ -48,8 +48,8 @@ mnemo_add_test(NAME core_test LABELS unit
     core/paths_test.cc
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
-  SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc dds/participant_test.cc
-  LIBS mnemo::dds mnemo::service mnemo::idl)
+  SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc dds/participant_test.cc dds/ros2_naming_test.cc
+  LIBS mnemo::dds mnemo::service mnemo::idl mnemo::ros2_names)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/tools_test.cc system/deploy_test.cc

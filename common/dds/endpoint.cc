@@ -29,14 +29,15 @@ bool WriterBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
   if (participant.declared() && !MayUse(*participant.declared(), spec, true, error)) return false;
   auto* topic = participant.GetTopic(spec, type, error);
   if (!topic) return false;
-  writer_ = participant.PublisherFor(spec)->create_datawriter(topic, participant.WriterQos(spec.qos), this,
-                                                       StatusMask::publication_matched());
+  auto qos = participant.WriterQos(spec.qos);
+  participant.AdaptForRos2(spec, &qos);
+  writer_ = participant.PublisherFor(spec)->create_datawriter(topic, qos, this, StatusMask::publication_matched());
   if (!writer_) {
     *error = "could not create a writer on " + std::string(spec.name) + " (QoS profile " +
              std::string(WriterProfile(spec.qos)) + ")" + SecurityHint(participant, "publish");
     return false;
   }
-  if (spec.name != topics::kTypes.name) participant.AnnounceType(spec.type);
+  if (spec.name != topics::kTypes.name) participant.AnnounceType(participant.DdsTypeName(spec));
   return true;
 }
 
@@ -73,6 +74,9 @@ bool WriterBase::WaitForAcknowledgments(std::chrono::milliseconds timeout) {
 }
 
 bool WriterBase::DisposeRaw(void* sample) {
+  // An unkeyed topic (ROS 2 mode) has no instance to dispose: its readers keep the last samples of
+  // its history; they ignore what belongs to an episode that is not current.
+  if (!writer_->get_type()->m_isGetKeyDefined) return true;
   return writer_->dispose(sample, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK;
 }
 
@@ -85,7 +89,9 @@ bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima:
   if (!topic) return false;
   const StatusMask mask = StatusMask::data_available() << StatusMask::subscription_matched()
                           << StatusMask::sample_lost() << StatusMask::sample_rejected();
-  reader_ = participant.SubscriberFor(spec)->create_datareader(topic, qos ? *qos : participant.ReaderQos(spec.qos), this, mask);
+  auto reader_qos = qos ? *qos : participant.ReaderQos(spec.qos);
+  participant.AdaptForRos2(spec, &reader_qos);
+  reader_ = participant.SubscriberFor(spec)->create_datareader(topic, reader_qos, this, mask);
   if (!reader_) {
     *error = "could not create a reader on " + std::string(spec.name) + " (QoS profile " +
              std::string(ReaderProfile(spec.qos)) + ")" + SecurityHint(participant, "subscribe to");

@@ -78,7 +78,8 @@ class Writer : public WriterBase {
   /// False when Fast DDS refused the sample (e.g. history full past max_blocking_time).
   bool Write(const Message& message) { return WriteRaw(const_cast<Message*>(&message)); }
   /// Disposes the instance of `message`'s key: a keyed transient-local topic then stops handing
-  /// it to late joiners (a finished task is not the current one any more).
+  /// it to late joiners (a finished task is not the current one any more). True and nothing done
+  /// on an unkeyed topic (ROS 2 mode), whose readers judge a sample by its episode.
   bool Dispose(const Message& message) { return DisposeRaw(const_cast<Message*>(&message)); }
 
  private:

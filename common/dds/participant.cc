@@ -21,6 +21,7 @@
 #include <fastrtps/utils/md5.h>
 
 #include "core/paths.h"
+#include "ros2/names.h"
 
 namespace mnemo::dds {
 
@@ -279,6 +280,11 @@ bool ParseInitialPeers(const std::string& peers, std::vector<std::pair<std::stri
   return true;
 }
 
+bool Ros2FromEnvironment() {
+  const char* env = std::getenv("MNEMO_ROS2");
+  return env && (std::string(env) == "1" || std::string(env) == "true");
+}
+
 std::string ToolSecurityIdentity(const std::string& fallback) {
   if (const char* env = std::getenv("MNEMO_SECURITY_IDENTITY"); env && *env) return env;
   return fallback;
@@ -338,10 +344,14 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     return nullptr;
   }
   qos.name(options.name);
+  if (!p->options_.ros2 && options.ros2_from_env) p->options_.ros2 = Ros2FromEnvironment();
   {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    const std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid());
+    std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid());
+    // rmw_cyclonedds puts a participant into its graph only when its USER_DATA has an enclave
+    // (rmw_node.cpp handle_DCPSParticipant); "/" is ROS 2's default enclave.
+    if (p->options_.ros2) origin += ";enclave=/;";
     qos.user_data().data_vec(std::vector<uint8_t>(origin.begin(), origin.end()));
   }
   if (options.lease_duration_s > 0) {
@@ -362,6 +372,13 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     if (const char* env = std::getenv("MNEMO_SECURITY_KEYSTORE"); env && *env) p->options_.security_keystore = env;
   }
   if (!p->options_.security_keystore.empty()) {
+    if (p->options_.ros2) {
+      // The keystore's governance and permissions name mnemo/* topics; ROS 2 mode's are rt/...
+      // (and ROS 2's SROS2 keystores are made by ros2 security, not tools/make-keystore).
+      *error = "ROS 2 naming (service.dds.ros2 / --ros2 / MNEMO_ROS2) cannot be used with DDS-Security on: the "
+               "keystore's permissions name mnemo/* topics, not rt/mnemo/*";
+      return nullptr;
+    }
     if (options.statistics) {
       // Measured: the _fastdds_statistics_* writers match no governance rule, Fast DDS 2.9 logs
       // that for each and then crashes (SIGSEGV) in the participant.
@@ -431,7 +448,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   }
   if (options.use_qos_profiles) {
     // Checked once here so that a missing profile is a start-up error, not a silent default.
-    for (QosClass c : {QosClass::kFrames, QosClass::kCompressed, QosClass::kState, QosClass::kEvent}) {
+    for (QosClass c : kAllQosClasses) {
       DataWriterQos wq;
       DataReaderQos rq;
       if (p->publisher_->get_datawriter_qos_from_profile(std::string(WriterProfile(c)), wq) != ReturnCode_t::RETCODE_OK ||
@@ -456,11 +473,15 @@ eprosima::fastdds::dds::Topic* Participant::GetTopic(const TopicSpec& spec,
                                                      eprosima::fastdds::dds::TypeSupport type,
                                                      std::string* error) {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (IsRos2Topic(spec) && !options_.ros2) {
+    *error = "topic " + std::string(spec.name) + " is a ROS 2 topic: only in ROS 2 mode (service.dds.ros2, --ros2)";
+    return nullptr;
+  }
   if (auto it = topics_.find(spec.name); it != topics_.end()) {
     // One type support per type name and participant: a raw (bytes) endpoint on a topic this
     // participant already uses with the generated type, or the reverse, would decode one into
     // the other's sample (seen: a crash in a RawReader on mnemo/types beside the type announcer).
-    const auto registered = participant_->find_type(std::string(spec.type));
+    const auto registered = participant_->find_type(DdsTypeName(spec));
     if (registered.get() && typeid(*registered.get()) != typeid(*type.get())) {
       *error = "topic " + std::string(spec.name) + " is already used with another type support of " +
                std::string(spec.type) + " in this participant (raw and typed endpoints cannot share a participant)";
@@ -473,23 +494,71 @@ eprosima::fastdds::dds::Topic* Participant::GetTopic(const TopicSpec& spec,
   // lack the types (Fast-DDS#3296). Tools get the IDL from mnemo/types instead.
   type->auto_fill_type_information(false);
   type->auto_fill_type_object(false);
-  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-    *error = "could not register type " + std::string(spec.type);
-    return nullptr;
-  }
   if (type.get_type_name() != spec.type) {
     *error = "topic " + std::string(spec.name) + " expects type " + std::string(spec.type) + ", got " +
              type.get_type_name();
     return nullptr;
   }
-  auto* topic = participant_->create_topic(std::string(spec.name), type.get_type_name(),
-                                           eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  const std::string dds_type = DdsTypeName(spec);
+  if (dds_type != spec.type) {
+    // ROS 2 naming: the same CDR under ROS 2's type name, and no key (ROS 2 topics have none:
+    // Fast DDS makes NO_KEY endpoints of a type without getKey, which is what a ROS 2 reader
+    // matches).
+    type->setName(dds_type.c_str());
+    type->m_isGetKeyDefined = false;
+  }
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    *error = "could not register type " + dds_type;
+    return nullptr;
+  }
+  const std::string dds_topic = DdsTopicName(spec);
+  auto* topic = participant_->create_topic(dds_topic, dds_type, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
   if (!topic) {
-    *error = "could not create topic " + std::string(spec.name);
+    *error = "could not create topic " + dds_topic;
     return nullptr;
   }
   topics_.emplace(std::string(spec.name), topic);
   return topic;
+}
+
+std::string Participant::DdsTopicName(const TopicSpec& spec) const {
+  if (auto it = remaps_.find(spec.name); it != remaps_.end()) return it->second;
+  if (!options_.ros2 || IsRos2Topic(spec) || KeepsMnemoName(spec)) return std::string(spec.name);
+  return ros2::DdsTopicName(spec.name);
+}
+
+std::string Participant::DdsTypeName(const TopicSpec& spec) const {
+  if (!options_.ros2 || IsRos2Topic(spec) || KeepsMnemoName(spec)) return std::string(spec.type);
+  return ros2::DdsTypeName(spec.type);
+}
+
+void Participant::Remap(std::string_view spec_name, std::string dds_name) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  remaps_[std::string(spec_name)] = std::move(dds_name);
+}
+
+namespace {
+template <class Qos>
+void AdaptQos(const TopicSpec& spec, const std::string& type_hash, Qos* qos) {
+  // Every endpoint says its type's hash, as rmw does on Iron and later (rmw_dds_common
+  // encode_type_hash_for_user_data_qos); without it, every ROS 2 node logs a warning per endpoint.
+  if (!type_hash.empty()) {
+    const std::string user_data = ros2::TypeHashUserData(type_hash);
+    qos->user_data().data_vec(std::vector<uint8_t>(user_data.begin(), user_data.end()));
+  }
+  if (spec.qos == QosClass::kState) {
+    qos->history().kind = eprosima::fastdds::dds::KEEP_LAST_HISTORY_QOS;
+    qos->history().depth = kRos2StateDepth;
+  }
+}
+}  // namespace
+
+void Participant::AdaptForRos2(const TopicSpec& spec, DataWriterQos* qos) const {
+  if (options_.ros2) AdaptQos(spec, ros2::TypeHashOf(DdsTypeName(spec)), qos);
+}
+
+void Participant::AdaptForRos2(const TopicSpec& spec, DataReaderQos* qos) const {
+  if (options_.ros2) AdaptQos(spec, ros2::TypeHashOf(DdsTypeName(spec)), qos);
 }
 
 DataWriterQos Participant::WriterQos(QosClass qos) const {

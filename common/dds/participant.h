@@ -69,7 +69,23 @@ struct ParticipantOptions {
   /// Told of every participant, writer and reader discovered (`mnemo topics`). Borrowed: it
   /// must outlive the Participant. Set at creation so that no discovery is missed.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  /// ROS 2 naming (docs/operations/ros2.md): mnemo's topics as "rt/mnemo/..." with the types
+  /// "mnemo_msgs::msg::dds_::X_", unkeyed (ROS 2 topics have no keys, and a keyed writer matches no
+  /// unkeyed reader), state topics kept KEEP_LAST kRos2StateDepth instead of 1 per key, and every
+  /// endpoint's USER_DATA "typehash=RIHS01_...;" (REP 2011). Raw frames keep their name and type.
+  /// False: $MNEMO_ROS2 (set by `mnemo --ros2`) switches it on when it is "1" or "true".
+  bool ros2 = false;
+  /// False: ros2 false means off even when the variable is set.
+  bool ros2_from_env = true;
 };
+
+/// The history depth of state topics in ROS 2 mode. Unkeyed, KEEP_LAST 1 would hand a late joiner
+/// only the newest sample of any robot; this many keeps the newest of up to this many robots (and
+/// every type on mnemo/types). The memory serves at most 64 robots by default (max_robots).
+inline constexpr int32_t kRos2StateDepth = 64;
+
+/// Whether $MNEMO_ROS2 asks for ROS 2 naming ("1" or "true").
+bool Ros2FromEnvironment();
 
 /// Moves a participant's unicast traffic (discovery's and user data's) off Fast DDS's SHM
 /// transport onto UDP (the UDP transport's whitelisted interfaces, else all), keeping SHM for
@@ -156,6 +172,20 @@ class Participant {
 
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosClass qos) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosClass qos) const;
+  /// What ROS 2 mode changes in an endpoint's QoS for `spec`: the type hash in its USER_DATA, and
+  /// the deeper history of state topics (their keys are gone). Nothing outside ROS 2 mode.
+  void AdaptForRos2(const TopicSpec& spec, eprosima::fastdds::dds::DataWriterQos* qos) const;
+  void AdaptForRos2(const TopicSpec& spec, eprosima::fastdds::dds::DataReaderQos* qos) const;
+
+  /// True in ROS 2 naming (ParticipantOptions::ros2 or $MNEMO_ROS2).
+  bool ros2() const { return options_.ros2; }
+  /// The DDS topic and type `spec` goes by on this participant: its own, or in ROS 2 mode
+  /// "rt/<name>" and "mnemo_msgs::msg::dds_::<Type>_" (raw frames and ROS 2 topics as they are).
+  std::string DdsTopicName(const TopicSpec& spec) const;
+  std::string DdsTypeName(const TopicSpec& spec) const;
+  /// From now on `spec_name` (a declared topic) is created as the DDS topic `dds_name` (ROS 2
+  /// remapping: a driver's topics under another namespace). Before the endpoint is made.
+  void Remap(std::string_view spec_name, std::string dds_name);
 
   /// Publishes `type_name`'s IDL on mnemo/types once (transient-local, so tools that join later
   /// get it). Writers call it when they are made; failures are logged, never fatal: the type
@@ -190,6 +220,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* frames_subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*, std::less<>> topics_;
+  std::map<std::string, std::string, std::less<>> remaps_;  // spec name -> DDS topic name
   std::mutex types_mutex_;  // not mutex_: announcing makes a writer, which takes mutex_
   std::unique_ptr<TypeAnnouncer, TypeAnnouncerDeleter> announcer_;
 };

@@ -12,6 +12,7 @@
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/typesPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
+#include "ros2/names.h"
 
 namespace mnemo::dds {
 
@@ -57,12 +58,24 @@ std::unique_ptr<TopicDataType> GeneratedType(std::string_view type_name) {
 }
 
 std::unique_ptr<RawPubSubType> RawPubSubType::Create(std::string_view type_name) {
-  auto generated = GeneratedType(type_name);
-  if (!generated) return nullptr;
-  return std::unique_ptr<RawPubSubType>(new RawPubSubType(std::move(generated)));
+  if (auto generated = GeneratedType(type_name)) {
+    return std::unique_ptr<RawPubSubType>(new RawPubSubType(std::move(generated)));
+  }
+  // One of ROS 2's standard types mnemo speaks (the kRos2 topics): unkeyed and unbounded, as
+  // rmw registers them; the payload is copied as it came, so no generated type is needed.
+  if (type_name.find("::msg::dds_::") != std::string_view::npos &&
+      ros2::BuiltinStore().Find(ros2::InterfaceName(type_name))) {
+    std::unique_ptr<RawPubSubType> t(new RawPubSubType(nullptr));
+    t->setName(std::string(type_name).c_str());
+    t->m_typeSize = 4096;  // an initial payload size only: payloads are sized per sample
+    t->m_isGetKeyDefined = false;
+    return t;
+  }
+  return nullptr;
 }
 
 RawPubSubType::RawPubSubType(std::unique_ptr<TopicDataType> generated) : generated_(std::move(generated)) {
+  if (!generated_) return;
   setName(generated_->getName());
   m_typeSize = generated_->m_typeSize;
   m_isGetKeyDefined = generated_->m_isGetKeyDefined;
@@ -90,7 +103,7 @@ std::function<uint32_t()> RawPubSubType::getSerializedSizeProvider(void* data) {
 }
 
 bool RawPubSubType::getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5) {
-  if (!m_isGetKeyDefined) return false;
+  if (!m_isGetKeyDefined || !generated_) return false;
   auto* s = static_cast<RawSample*>(data);
   SerializedPayload_t payload(static_cast<uint32_t>(s->bytes.size()));
   std::memcpy(payload.data, s->bytes.data(), s->bytes.size());
@@ -105,12 +118,12 @@ std::unique_ptr<RawReader> RawReader::Create(Participant& participant, const Top
                                              std::string* error, bool observer) {
   auto type = RawPubSubType::Create(spec.type);
   if (!type) {
-    *error = "type '" + std::string(spec.type) + "' of " + std::string(spec.name) + " is not a mnemo type";
+    *error = "type '" + std::string(spec.type) + "' of " + std::string(spec.name) + " is not a mnemo or known ROS 2 type";
     return nullptr;
   }
   std::unique_ptr<RawReader> r(new RawReader(std::move(callback)));
   eprosima::fastdds::dds::DataReaderQos qos = participant.ReaderQos(spec.qos);
-  if (observer && spec.qos == QosClass::kFrames) {
+  if (observer && (spec.qos == QosClass::kFrames || spec.qos == QosClass::kRosInput)) {
     qos.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
   }
   if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(type.release()), error, &qos)) return nullptr;
@@ -134,7 +147,7 @@ void RawReader::TakeAvailable(eprosima::fastdds::dds::DataReader* reader) {
 std::unique_ptr<RawWriter> RawWriter::Create(Participant& participant, const TopicSpec& spec, std::string* error) {
   auto type = RawPubSubType::Create(spec.type);
   if (!type) {
-    *error = "type '" + std::string(spec.type) + "' of " + std::string(spec.name) + " is not a mnemo type";
+    *error = "type '" + std::string(spec.type) + "' of " + std::string(spec.name) + " is not a mnemo or known ROS 2 type";
     return nullptr;
   }
   std::unique_ptr<RawWriter> w(new RawWriter());

@@ -26,7 +26,8 @@ std::unique_ptr<eprosima::fastdds::dds::TopicDataType> GeneratedType(std::string
 class RawPubSubType : public eprosima::fastdds::dds::TopicDataType {
  public:
   using type = RawSample;
-  /// nullptr when `type_name` is not a mnemo type.
+  /// nullptr when `type_name` is neither a mnemo type nor one of ROS 2's standard types mnemo
+  /// speaks in ROS 2 mode ("sensor_msgs::msg::dds_::Image_": unkeyed and unbounded).
   static std::unique_ptr<RawPubSubType> Create(std::string_view type_name);
 
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;

@@ -12,7 +12,19 @@ enum class QosClass {
   kCompressed,  ///< compressed frames: BEST_EFFORT, KEEP_LAST 2 (a late frame is worth nothing)
   kState,       ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per key: late joiners get the current value
   kEvent,       ///< RELIABLE, VOLATILE, KEEP_ALL: nothing is silently dropped
+  // ROS 2 mode only (service.dds.ros2): the QoS ROS 2 users expect of these topics.
+  kSensorData,  ///< BEST_EFFORT, VOLATILE, KEEP_LAST 5: rclcpp::SensorDataQoS (image mirrors)
+  kRosInput,    ///< RELIABLE, VOLATILE, KEEP_LAST 5: readers of a ROS 2 camera (a reliable driver: no loss)
+  kTf,          ///< RELIABLE, VOLATILE, KEEP_LAST 100: tf2_ros's DynamicBroadcasterQoS / listener
+  kTfStatic,    ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 (readers 100): tf2_ros's static broadcaster / listener
+  kRosDefault,  ///< RELIABLE, VOLATILE, KEEP_LAST 10: rclcpp's default (detections, diagnostics)
+  kLatched,     ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: the current value for late joiners (markers)
 };
+
+/// Every class, for checking that a profiles file has them all.
+inline constexpr std::array<QosClass, 10> kAllQosClasses{
+    QosClass::kFrames,    QosClass::kCompressed, QosClass::kState, QosClass::kEvent,       QosClass::kSensorData,
+    QosClass::kRosInput,  QosClass::kTf,         QosClass::kTfStatic, QosClass::kRosDefault, QosClass::kLatched};
 
 std::string_view QosClassName(QosClass c);
 /// Fast DDS profile names, e.g. "mnemo.state.writer".
@@ -58,8 +70,46 @@ inline constexpr std::array<TopicSpec, 19> kAll{
     kTasks, kActions, kTaskStatus, kStepFeedback, kTaskFeedback, kEpisodeRecords, kAssignments, kPolicy, kHealth,
     kTypes};
 
-/// The topic named `name` in kAll; nullptr if none.
+// ROS 2 mode only (service.dds.ros2): topics in ROS 2's standard types under their ROS 2 names
+// ("rt/..."), see docs/operations/ros2.md. The mirrors publish only while a reader is matched.
+inline constexpr TopicSpec kRosColorImage{"rt/mnemo/camera/color/image_raw", "sensor_msgs::msg::dds_::Image_",
+                                          QosClass::kSensorData};
+inline constexpr TopicSpec kRosColorInfo{"rt/mnemo/camera/color/camera_info", "sensor_msgs::msg::dds_::CameraInfo_",
+                                         QosClass::kSensorData};
+inline constexpr TopicSpec kRosDepthImage{"rt/mnemo/camera/aligned_depth_to_color/image_raw",
+                                          "sensor_msgs::msg::dds_::Image_", QosClass::kSensorData};
+inline constexpr TopicSpec kRosDepthInfo{"rt/mnemo/camera/aligned_depth_to_color/camera_info",
+                                         "sensor_msgs::msg::dds_::CameraInfo_", QosClass::kSensorData};
+inline constexpr TopicSpec kRosTf{"rt/tf", "tf2_msgs::msg::dds_::TFMessage_", QosClass::kTf};
+inline constexpr TopicSpec kRosTfStatic{"rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", QosClass::kTfStatic};
+inline constexpr TopicSpec kRosDetections2D{"rt/mnemo/perception/detections_2d",
+                                            "vision_msgs::msg::dds_::Detection2DArray_", QosClass::kRosDefault};
+inline constexpr TopicSpec kRosMarkers{"rt/mnemo/memory/markers", "visualization_msgs::msg::dds_::MarkerArray_",
+                                       QosClass::kLatched};
+inline constexpr TopicSpec kRosDiagnostics{"rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_",
+                                           QosClass::kRosDefault};
+// A ROS 2 RGB-D camera (camera_source's ROS2 backend; names configurable, see ros2.proto).
+inline constexpr TopicSpec kRosCameraColor{"rt/camera/color/image_raw", "sensor_msgs::msg::dds_::Image_",
+                                           QosClass::kRosInput};
+inline constexpr TopicSpec kRosCameraDepth{"rt/camera/aligned_depth_to_color/image_raw",
+                                           "sensor_msgs::msg::dds_::Image_", QosClass::kRosInput};
+inline constexpr TopicSpec kRosCameraInfo{"rt/camera/color/camera_info", "sensor_msgs::msg::dds_::CameraInfo_",
+                                          QosClass::kRosInput};
+
+inline constexpr std::array<TopicSpec, 12> kRos2{kRosColorImage, kRosColorInfo, kRosDepthImage, kRosDepthInfo,
+                                                 kRosTf,         kRosTfStatic,  kRosDetections2D, kRosMarkers,
+                                                 kRosDiagnostics, kRosCameraColor, kRosCameraDepth, kRosCameraInfo};
+
+/// The topic named `name` in kAll or kRos2; nullptr if none. mnemo's topics are also found by
+/// their ROS 2 names ("rt/mnemo/health", "/mnemo/health"), kRos2's by theirs ("/tf").
 const TopicSpec* Find(std::string_view name);
 }  // namespace topics
+
+/// A topic in ROS 2's standard types, under its ROS 2 name already (kRos2).
+inline bool IsRos2Topic(const TopicSpec& t) { return t.name.substr(0, 3) == "rt/"; }
+/// Raw frames keep their mnemo name and bounded type in ROS 2 mode: data-sharing needs the bounded
+/// type, they stay in their host's partition (which ROS 2 never uses), and a slow ROS 2 reader of
+/// 1.5 MB samples must not hold back the camera's reliable writer (docs/operations/ros2.md).
+inline bool KeepsMnemoName(const TopicSpec& t) { return t.qos == QosClass::kFrames; }
 
 }  // namespace mnemo::dds

@@ -8,6 +8,7 @@
 #include "idl/builtin.h"
 #include "core/version.h"
 #include "mnemo/msg/typesPubSubTypes.h"
+#include "ros2/names.h"
 
 namespace mnemo::dds {
 
@@ -32,14 +33,23 @@ void Participant::AnnounceType(std::string_view type_name) {
     }
   }
   if (!announcer_->writer) return;
-  for (std::string_view name : {type_name, topics::kTypes.type}) {
+  const std::string types_type = DdsTypeName(topics::kTypes);
+  for (std::string_view name : {type_name, std::string_view(types_type)}) {
     if (announcer_->announced.count(name)) continue;
     announcer_->announced.emplace(name);
     msg::TypeDescription d;
     d.type_name(std::string(name));
-    d.encoding("omgidl");
-    d.text(idl::BuiltinSchemaText(name));
     d.version(Version());
+    if (name.find("::msg::dds_::") != std::string_view::npos) {
+      // A ROS 2 type (ROS 2 mode): its definition as rosbag2 and Foxglove read it.
+      std::string text, why;
+      ros2::BuiltinStore().SchemaText(ros2::InterfaceName(name), &text, &why);
+      d.encoding("ros2msg");
+      d.text(text);
+    } else {
+      d.encoding("omgidl");
+      d.text(idl::BuiltinSchemaText(name));
+    }
     if (d.text().empty()) {
       spdlog::warn("{}: no IDL text for type {}", topics::kTypes.name, name);
       continue;

@@ -69,6 +69,7 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   po.frames_partition = options.dds().frames_partition();
   po.security_keystore = options.dds().security_keystore();
   po.initial_peers = options.dds().initial_peers();
+  po.ros2 = options.dds().ros2();
   po.security_identity = options.dds().security_identity().empty() ? service : options.dds().security_identity();
   po.name = "mnemo/" + service;
   rt->participant_ = dds::Participant::Create(po, error);

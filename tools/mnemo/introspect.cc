@@ -44,7 +44,16 @@ using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 using eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
 using eprosima::fastrtps::rtps::WriterDiscoveryInfo;
 
+void AddRos2Flag(CLI::App& cmd) {
+  cmd.add_flag_function(
+         "--ros2", [](int64_t) { setenv("MNEMO_ROS2", "1", 1); },
+         "ROS 2 on the wire (sets MNEMO_ROS2=1): topics rt/mnemo/..., types mnemo_msgs::msg::dds_::X_, the ROS 2 "
+         "mirror topics (docs/operations/ros2.md)")
+      ->trigger_on_parse();
+}
+
 void AddDdsOptions(CLI::App& cmd, DdsOptions* o) {
+  AddRos2Flag(cmd);
   cmd.add_option("--domain", o->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
   cmd.add_option("--participant-profile", o->profile,
                  "Fast DDS participant profile: mnemo.participant.local (this host) | mnemo.participant.network")

@@ -17,6 +17,10 @@ struct DdsOptions {
   std::string frames_partition;  ///< raw frames' partition; empty: this host's
 };
 void AddDdsOptions(CLI::App& cmd, DdsOptions* o);
+/// `--ros2` on `cmd`: sets MNEMO_ROS2=1, so that every participant of this process and of the
+/// services it starts uses ROS 2 naming (dds::ParticipantOptions::ros2). On the command itself
+/// and before any subcommand alike.
+void AddRos2Flag(CLI::App& cmd);
 /// A participant for a tool (`listener`: optional, borrowed). nullptr and `error` on failure.
 std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const std::string& name,
                                                       eprosima::fastdds::dds::DomainParticipantListener* listener,

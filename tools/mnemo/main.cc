@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory)
       ->trigger_on_parse();
 
+  mnemo::tools::AddRos2Flag(app);
+
   auto* bench = app.add_subcommand("bench", "benchmarks (JSON on stdout)");
   bench->require_subcommand(1);
   mnemo::tools::AddTransportBench(*bench, &exit_code);

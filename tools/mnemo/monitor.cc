@@ -10,6 +10,7 @@
 #include "dds/convert.h"
 #include "dds/endpoint.h"
 #include "dds/topics.h"
+#include "introspect.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 
 namespace mnemo::tools {
@@ -72,6 +73,7 @@ void AddMonitorCommands(CLI::App& app, int* exit_code) {
   auto h = std::make_shared<HealthOpts>();
   auto* health = app.add_subcommand("health", "print every service's health samples as JSON lines");
   health->add_option("--domain", h->domain, "DDS domain id")->capture_default_str();
+  AddRos2Flag(*health);
   health->add_option("--seconds", h->seconds, "listen this long")->capture_default_str();
   health->add_option("--count", h->count, "stop after this many samples (exit 1 if fewer came)");
   health->add_option("--participant-profile", h->profile)->capture_default_str();

@@ -8,6 +8,7 @@
 
 #include "bench_util.h"
 #include "core/shutdown.h"
+#include "introspect.h"
 #include "memory_msg.h"
 #include "report.h"
 #include "stack.h"
@@ -378,6 +379,7 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
                   "every process's Fast DDS participant profile: mnemo.participant.local (default: one host, SHM) | "
                   "mnemo.participant.network (UDP: other hosts, other vendors' tools, a discovery server named by "
                   "ROS_DISCOVERY_SERVER)");
+  AddRos2Flag(*cmd);
   cmd->add_flag("--statistics", o->statistics,
                 "every service publishes Fast DDS statistics (_fastdds_statistics_* topics) for Fast DDS Monitor");
   cmd->add_option("--report", o->report,

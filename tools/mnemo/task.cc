@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/shutdown.h"
+#include "introspect.h"
 #include "launch.h"
 #include "stack.h"
 #include "world/home.h"
@@ -152,6 +153,7 @@ void AddTaskCommands(CLI::App& app, int* exit_code) {
   up->add_option("--log-level", u->log_level, "services' log level")->capture_default_str();
   up->add_flag("--compressed", u->compressed, "camera_source also publishes compressed frames");
   up->add_flag("--statistics", u->statistics, "Fast DDS statistics for Fast DDS Monitor");
+  AddRos2Flag(*up);
   AddServiceSettings(up, &u->service_configs, &u->service_sets);
   up->add_option("--launch", u->launch.path,
                  "a launch description (deploy/launch/*.pbtxt): start the processes it puts on --host")
@@ -173,6 +175,7 @@ void AddTaskCommands(CLI::App& app, int* exit_code) {
   task->add_option("--domain", t->domain, "the stack's DDS domain")->capture_default_str()->check(CLI::Range(0, 232));
   task->add_option("--robot", t->robot_id, "robot id")->capture_default_str();
   task->add_option("--participant-profile", t->participant_profile, "Fast DDS participant profile");
+  AddRos2Flag(*task);
   task->add_option("--timeout", t->timeout_s, "seconds to wait for the verdict")->capture_default_str()->check(
       CLI::Range(1, 3600));
   task->callback([t, exit_code] { *exit_code = GiveTask(*t); });
