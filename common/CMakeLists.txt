@@ -52,7 +52,7 @@ target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fas
 add_library(mnemo_service service/service_runtime.cc)
 add_library(mnemo::service ALIAS mnemo_service)
 target_include_directories(mnemo_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mnemo_service PUBLIC mnemo::dds mnemo::core CLI11::CLI11 PRIVATE mnemo::warnings)
+target_link_libraries(mnemo_service PUBLIC mnemo::dds mnemo::core mnemo::ros2 CLI11::CLI11 PRIVATE mnemo::warnings)
 
 # mnemo_world: the simulated home (no DDS): ProcTHOR statistics, generator, grid, skills,
 # rendering, detectors. Only camera_source, benchmarks and evaluation link it.

@@ -73,6 +73,12 @@ mnemo_add_test(NAME record_test LABELS unit
 mnemo_add_test(NAME ros2_interfaces_test LABELS unit
   SOURCES ros2/interfaces_test.cc
   LIBS mnemo::ros2_names mnemo::idl)
+mnemo_add_test(NAME ros2_test LABELS unit
+  SOURCES ros2/rgbd_test.cc
+  LIBS mnemo::ros2)
+mnemo_add_test(NAME ros2_dds_test LABELS dds
+  SOURCES ros2/mirrors_test.cc
+  LIBS mnemo::ros2 mnemo::dds)
 mnemo_add_test(NAME world_test LABELS unit
   SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
     world/tasks_test.cc world/renderer_test.cc

@@ -29,7 +29,8 @@ bool Endpoints::Writes(std::string_view topic) const { return Lists(writes, topi
 bool Endpoints::Reads(std::string_view topic) const { return Lists(reads, topic); }
 
 bool EveryServiceWrites(std::string_view topic) {
-  return topic == topics::kHealth.name || topic == topics::kTypes.name;
+  // /diagnostics: in ROS 2 mode, the health again in ROS 2's type (common/service).
+  return topic == topics::kHealth.name || topic == topics::kTypes.name || topic == topics::kRosDiagnostics.name;
 }
 
 bool MayUse(const Endpoints& declared, const TopicSpec& topic, bool write, std::string* error) {
@@ -42,7 +43,10 @@ bool MayUse(const Endpoints& declared, const TopicSpec& topic, bool write, std::
 
 std::string WritersOf(const TopicSpec& topic, const std::vector<const Endpoints*>& processes) {
   std::string cell = Cell(topic, processes, true);
-  if (EveryServiceWrites(topic.name)) cell = cell.empty() ? "every service" : "every service, " + cell;
+  if (EveryServiceWrites(topic.name)) {
+    const std::string every = IsRos2Topic(topic) ? "every service (ros2)" : "every service";
+    cell = cell.empty() ? every : every + ", " + cell;
+  }
   return cell;
 }
 

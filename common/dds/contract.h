@@ -27,7 +27,8 @@ struct Endpoints {
   bool Reads(std::string_view topic) const;
 };
 
-/// Every service writes its health and announces the types it writes; no declaration lists them.
+/// Every service writes its health (in ROS 2 mode also on /diagnostics) and announces the types it
+/// writes; no declaration lists them.
 bool EveryServiceWrites(std::string_view topic);
 
 /// Whether `declared` lets its process make a writer (`write`) or reader on `topic`; false with

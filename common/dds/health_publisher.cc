@@ -79,6 +79,13 @@ void HealthPublisher::PublishNow() {
     }
   }
   writer_->Write(h);
+  std::lock_guard<std::mutex> lock(sink_mutex_);
+  if (sink_) sink_(h);
+}
+
+void HealthPublisher::SetSink(std::function<void(const msg::Health&)> sink) {
+  std::lock_guard<std::mutex> lock(sink_mutex_);
+  sink_ = std::move(sink);
 }
 
 void HealthPublisher::Loop() {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -32,6 +33,9 @@ class HealthPublisher {
   const std::string& instance() const { return instance_; }
   /// Publishes now (also done every period).
   void PublishNow();
+  /// Also hands every sample published from now on to `sink` (ROS 2 mode's /diagnostics), one
+  /// call at a time, on the publishing thread. Empty: none.
+  void SetSink(std::function<void(const msg::Health&)> sink);
 
  private:
   HealthPublisher() = default;
@@ -49,6 +53,8 @@ class HealthPublisher {
   msg::ServiceState state_ = msg::SERVICE_STARTING;
   std::string last_error_;
   std::string robot_id_;
+  std::mutex sink_mutex_;  // one sample at a time into the sink; not mutex_, which SetState holds
+  std::function<void(const msg::Health&)> sink_;
   std::thread thread_;
 };
 

@@ -391,6 +391,14 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     if (!SecurityProperties(p->options_.security_keystore, p->options_.security_identity, &props, error)) return nullptr;
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
   }
+  if (p->options_.ros2 && qos.transport().listen_socket_buffer_size == 0) {
+    // ROS 2 images (a driver's, the mirrors' for ROS 2 tools) come by UDP from another vendor's
+    // DDS (no shared memory across vendors), 64 datagrams of 14 kB per 640x480 colour image from
+    // Cyclone DDS. The kernel's default 208 kB socket buffer overflowed: measured, a reliable
+    // reader got 80 of 142 colour and 49 of 142 depth images from a 30 Hz Cyclone camera. The
+    // kernel caps it at net.core.rmem_max.
+    qos.transport().listen_socket_buffer_size = kRos2ListenSocketBuffer;
+  }
   UnicastOverUdpOnly(&qos);  // after the security properties: a secured participant is left alone
   const bool one_channel = OneMetatrafficChannel(&qos);
   std::string peers = options.initial_peers;

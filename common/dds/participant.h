@@ -84,6 +84,9 @@ struct ParticipantOptions {
 /// every type on mnemo/types). The memory serves at most 64 robots by default (max_robots).
 inline constexpr int32_t kRos2StateDepth = 64;
 
+/// The UDP receive buffer of a participant in ROS 2 mode, bytes (participant.cc says why).
+inline constexpr uint32_t kRos2ListenSocketBuffer = 4u << 20;
+
 /// Whether $MNEMO_ROS2 asks for ROS 2 naming ("1" or "true").
 bool Ros2FromEnvironment();
 

@@ -19,3 +19,10 @@ add_library(mnemo_ros2_names interfaces.cc mnemo_msgs.cc names.cc ${ros2_msgs_cc
 add_library(mnemo::ros2_names ALIAS mnemo_ros2_names)
 target_include_directories(mnemo_ros2_names PUBLIC ${MNEMO_SOURCE_DIR}/common)
 target_link_libraries(mnemo_ros2_names PUBLIC mnemo::idl PRIVATE mnemo::core OpenSSL::Crypto mnemo::warnings)
+
+# mnemo_ros2: ROS 2 mode's DDS side: the mirror topics in ROS 2's standard types (fastddsgen's of
+# idl/ros2/idl) and the ROS 2 camera input.
+add_library(mnemo_ros2 convert.cc mirrors.cc tf_buffer.cc rgbd_assembler.cc ros2_camera.cc)
+add_library(mnemo::ros2 ALIAS mnemo_ros2)
+target_include_directories(mnemo_ros2 PUBLIC ${MNEMO_SOURCE_DIR}/common)
+target_link_libraries(mnemo_ros2 PUBLIC mnemo::dds mnemo::ros2_msgs mnemo::ros2_names mnemo::proto Eigen3::Eigen PRIVATE mnemo::warnings)

@@ -79,12 +79,19 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
       *rt->participant_, service, options.instance(), &rt->counters_,
       std::chrono::milliseconds(static_cast<int64_t>(options.health_period_s() * 1000.0)), error);
   if (!rt->health_) return nullptr;
+  if (rt->participant_->ros2()) {
+    rt->diagnostics_ = ros2::DiagnosticsMirror::Create(*rt->participant_, &rt->counters_, error);
+    if (!rt->diagnostics_) return nullptr;
+    rt->health_->SetSink([d = rt->diagnostics_.get()](const msg::Health& h) { d->OnHealth(h); });
+  }
   return rt;
 }
 
 ServiceRuntime::~ServiceRuntime() {
-  // Health last-sample first, then the participant (endpoints before the participant).
+  // Health last-sample first (into the diagnostics too), then the participant (endpoints before the
+  // participant).
   health_.reset();
+  diagnostics_.reset();
   participant_.reset();
 }
 

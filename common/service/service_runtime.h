@@ -21,6 +21,7 @@
 #include "dds/validate.h"
 #include "dds/participant.h"
 #include "mnemo/config/service.pb.h"
+#include "ros2/mirrors.h"
 
 namespace mnemo {
 
@@ -130,6 +131,7 @@ class ServiceRuntime {
   Counters counters_;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::HealthPublisher> health_;
+  std::unique_ptr<ros2::DiagnosticsMirror> diagnostics_;  // ROS 2 mode: health on /diagnostics
   RateLimitedLog reject_log_;
 };
 

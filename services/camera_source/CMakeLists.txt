@@ -6,8 +6,8 @@ target_link_libraries(camera_source_core PUBLIC mnemo::world PRIVATE opencv_core
   mnemo::warnings)
 
 # The DDS node and main.
-add_executable(camera_source main.cc camera_source_node.cc)
-target_link_libraries(camera_source PRIVATE camera_source_core mnemo::service mnemo::dds mnemo::world_msg mnemo::warnings)
+add_executable(camera_source main.cc camera_source_node.cc ros2_backend.cc)
+target_link_libraries(camera_source PRIVATE camera_source_core mnemo::service mnemo::dds mnemo::world_msg mnemo::ros2 mnemo::warnings)
 
 # Installed under lib/mnemo/: the CLI starts it (core/paths.h), users rarely do.
 install(TARGETS camera_source RUNTIME DESTINATION ${MNEMO_INSTALL_SERVICEDIR})

@@ -92,6 +92,7 @@ bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loa
   if (!(lo.correlation_s() > 0)) return fail("sim.localisation.correlation_s", "must be > 0");
   if (!(lo.seconds_per_view() > 0)) return fail("sim.localisation.seconds_per_view", "must be > 0");
   if (c.jpeg_quality() < 1 || c.jpeg_quality() > 100) return fail("jpeg_quality", "must be in [1, 100]");
+  if (c.backend() == config::CameraSourceConfig::ROS2 && !ValidateRos2Backend(c, loader, error)) return false;
   if (c.backend() == config::CameraSourceConfig::REPLAY) {
     if (c.replay().path().empty()) return fail("replay.path", "is required with backend REPLAY");
     if (!(c.replay().rate_hz() > 0)) return fail("replay.rate_hz", "must be > 0");
@@ -167,6 +168,12 @@ bool CameraSourceNode::Init(std::string* error) {
     return false;
   }
   if (!(robot_state_ = dds::Writer<msg::RobotStatePubSubType>::Create(p, kRobotState, error))) return false;
+  const bool ros2_camera = config_.backend() == config::CameraSourceConfig::ROS2;
+  if (p.ros2() &&
+      !(frame_mirror_ = ros2::FrameMirror::Create(p, config_.robot_id(), {!ros2_camera}, &rt_.counters(), error))) {
+    return false;
+  }
+  if (ros2_camera) return InitRos2(error);
   if (config_.backend() == config::CameraSourceConfig::REPLAY) return true;
   // The simulated robot takes episode assignments: it is a rollout worker, and its health says
   // which robot it is so the trainer can find it.
@@ -333,8 +340,12 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
   k.cx(f.camera.cx);
   k.cy(f.camera.cy);
   k.depth_scale(0.001);
-  const auto stamp = dds::NowTime();
-  if (frames_) {
+  msg::Time stamp = dds::NowTime();
+  if (f.stamp_ns > 0) {  // a real camera's: when the image was taken (the time its pose is for)
+    stamp.sec(f.stamp_ns / 1000000000);
+    stamp.nanosec(static_cast<uint32_t>(f.stamp_ns % 1000000000));
+  }
+  if (frames_ || (frame_mirror_ && frame_mirror_->AnyReader())) {
     auto& m = frame_msg_;
     m.robot_id(config_.robot_id());
     m.episode_id(episode_id_.substr(0, 63));
@@ -362,12 +373,13 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
       md.mask_value(det.mask_value);
       m.detections().push_back(md);
     }
-    if (!frames_->Write(m)) {
+    if (frames_ && !frames_->Write(m)) {
       rt_.counters().Add("frames_not_written");
       if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !frames_->Write(m)) {
         rt_.counters().Add("frames_not_written_after_reset");
       }
     }
+    if (frame_mirror_) frame_mirror_->OnFrame(m);  // after the memory's frame: it must not wait for them
   }
   if (compressed_) {
     msg::CompressedFrame c;
@@ -704,6 +716,7 @@ int CameraSourceNode::RunReplay() {
 
 int CameraSourceNode::Run() {
   if (config_.backend() == config::CameraSourceConfig::REPLAY) return RunReplay();
+  if (config_.backend() == config::CameraSourceConfig::ROS2) return RunRos2();
   PublishWorld();
   StartEpisodeView();
   rt_.AnnounceReady();

@@ -18,6 +18,8 @@
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
+#include "ros2/mirrors.h"
+#include "ros2/ros2_camera.h"
 #include "service/service_runtime.h"
 #include "sim_source.h"
 #include "tum_replay.h"
@@ -26,6 +28,8 @@ namespace mnemo::camera_source {
 
 /// Checks the config; the error names the field and the line that set it.
 bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error);
+/// The ROS2 backend's part of it (ros2_backend.cc).
+bool ValidateRos2Backend(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error);
 
 /// Core options from the config.
 SimOptions SimOptionsFromConfig(const config::CameraSourceConfig& c);
@@ -65,6 +69,9 @@ class CameraSourceNode {
   void PublishRobotState();
   void PublishGroundTruth();
   int RunReplay();
+  /// The ROS2 backend (ros2_backend.cc): a ROS 2 driver's images and TF in, frames out.
+  bool InitRos2(std::string* error);
+  int RunRos2();
   void Reject(const std::string& what, const std::string& why);
 
   config::CameraSourceConfig config_;
@@ -85,6 +92,8 @@ class CameraSourceNode {
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignments_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_acks_;  // sim back-pressure
+  std::unique_ptr<ros2::FrameMirror> frame_mirror_;  // ROS 2 mode: images, camera info, tf, detections
+  std::unique_ptr<ros2::Ros2Camera> ros2_camera_;    // the ROS2 backend's input
 
   std::mutex mutex_;
   std::condition_variable cv_;

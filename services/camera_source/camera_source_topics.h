@@ -15,11 +15,25 @@ inline const dds::Endpoints& Endpoints() {
                                  {&kActionResults, "SIM"},
                                  {&kStepFeedback, "SIM: the judge"},
                                  {&kTaskFeedback, "SIM: the judge"},
-                                 {&kGroundTruth, "SIM, publish_ground_truth"}},
+                                 {&kGroundTruth, "SIM, publish_ground_truth"},
+                                 // ROS 2 mode's mirrors (ros2/mirrors.h); a ROS2 camera's driver has its own images and tf.
+                                 {&kRosColorImage, "ros2, SIM or REPLAY"},
+                                 {&kRosColorInfo, "ros2, SIM or REPLAY"},
+                                 {&kRosDepthImage, "ros2, SIM or REPLAY"},
+                                 {&kRosDepthInfo, "ros2, SIM or REPLAY"},
+                                 {&kRosTf, "ros2, SIM or REPLAY"},
+                                 {&kRosTfStatic, "ros2, SIM or REPLAY"},
+                                 {&kRosDetections2D, "ros2"}},
                                 {{&kActions, "SIM"},
                                  {&kTasks, "SIM: the judge"},
                                  {&kAssignments, "SIM"},
-                                 {&kMemoryState, "SIM, backpressure: acks"}}};
+                                 {&kMemoryState, "SIM, backpressure: acks"},
+                                 // The ROS2 backend: a ROS 2 RGB-D camera (ros2/ros2_camera.h; names configurable).
+                                 {&kRosCameraColor, "ROS2 backend"},
+                                 {&kRosCameraDepth, "ROS2 backend"},
+                                 {&kRosCameraInfo, "ROS2 backend"},
+                                 {&kRosTf, "ROS2 backend"},
+                                 {&kRosTfStatic, "ROS2 backend"}}};
   return e;
 }
 

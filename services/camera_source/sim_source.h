@@ -33,6 +33,7 @@ struct SimOptions {
 /// One rendered frame with what the robot believes (noisy pose) and, for evaluation, the truth.
 struct SimFrame {
   uint64_t seq = 0;
+  int64_t stamp_ns = 0;                    ///< when it was taken, ns since the epoch; 0: when published
   Eigen::Isometry3d world_T_camera;        ///< the localisation estimate (what the robot believes)
   Eigen::Isometry3d true_world_T_camera;
   world::CameraModel camera;

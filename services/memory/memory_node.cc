@@ -173,6 +173,7 @@ bool MemoryNode::Init(std::string* error) {
   updates_ = dds::Writer<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, error);
   state_ = dds::Writer<msg::MemoryStatePubSubType>::Create(p, kMemoryState, error);
   if (!updates_ || !state_) return false;
+  if (p.ros2() && !(markers_ = ros2::MemoryMirror::Create(p, &rt_.counters(), error))) return false;
   Resume();
   // A robot's map and pose are its camera_source's: a foreign map must not reset its memory.
   maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, const dds::SampleMeta& meta) {
@@ -491,6 +492,7 @@ void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<
     s.entities().push_back(me);
   }
   if (!state_->Write(s)) WriteFailed(robot, dds::topics::kMemoryState.name);
+  if (markers_) markers_->OnState(s);
 }
 
 void MemoryNode::WriteFailed(const std::string& robot, std::string_view topic) {

@@ -29,6 +29,7 @@
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
+#include "ros2/mirrors.h"
 #include "service/service_runtime.h"
 
 namespace mnemo::memory {
@@ -98,6 +99,7 @@ class MemoryNode {
 
   std::unique_ptr<dds::Writer<msg::MemoryUpdatePubSubType>> updates_;
   std::unique_ptr<dds::Writer<msg::MemoryStatePubSubType>> state_;
+  std::unique_ptr<ros2::MemoryMirror> markers_;  // ROS 2 mode: the entities as RViz markers
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_states_;

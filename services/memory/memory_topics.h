@@ -8,7 +8,7 @@ namespace mnemo::memory {
 inline const dds::Endpoints& Endpoints() {
   using namespace dds::topics;
   static const dds::Endpoints e{"memory",
-                                {{&kMemoryUpdates, ""}, {&kMemoryState, ""}},
+                                {{&kMemoryUpdates, ""}, {&kMemoryState, ""}, {&kRosMarkers, "ros2"}},
                                 {{&kStaticMap, ""},
                                  {&kFrames, ""},
                                  {&kRobotState, ""},
