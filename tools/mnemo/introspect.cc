@@ -78,6 +78,8 @@ const dds::TopicSpec* FindTopicOrExplain(const std::string& command, const std::
   if (const auto* t = dds::topics::Find(name)) return t;
   std::cerr << "mnemo " << command << ": unknown topic '" << name << "'. mnemo's topics are:\n";
   for (const auto& t : dds::topics::kAll) std::cerr << "  " << t.name << "\n";
+  std::cerr << "and in ROS 2 mode (--ros2) also:\n";
+  for (const auto& t : dds::topics::kRos2) std::cerr << "  " << t.name.substr(2) << "\n";
   return nullptr;
 }
 
@@ -86,14 +88,18 @@ int64_t NowNs() {
       .count();
 }
 
-namespace {
-
 std::string_view QosSummary(dds::QosClass c) {
   switch (c) {
     case dds::QosClass::kFrames: return "reliable, volatile, keep last 4, data-sharing";
     case dds::QosClass::kCompressed: return "best effort, volatile, keep last 2";
     case dds::QosClass::kState: return "reliable, transient local, keep last 1 per key";
     case dds::QosClass::kEvent: return "reliable, volatile, keep all";
+    case dds::QosClass::kSensorData: return "best effort, volatile, keep last 5";
+    case dds::QosClass::kRosInput: return "reliable, volatile, keep last 5";
+    case dds::QosClass::kTf: return "reliable, volatile, keep last 100";
+    case dds::QosClass::kTfStatic: return "reliable, transient local, keep last 1 (readers 100)";
+    case dds::QosClass::kRosDefault: return "reliable, volatile, keep last 10";
+    case dds::QosClass::kLatched: return "reliable, transient local, keep last 1";
   }
   return "";
 }
@@ -104,11 +110,20 @@ std::vector<const dds::Endpoints*> AllEndpoints() {
           &trainer::Endpoints(), &CliEndpoints()};
 }
 
+namespace {
+
+// mnemo's topics, then ROS 2 mode's topics in ROS 2's own types.
+std::vector<dds::TopicSpec> ContractTopics() {
+  std::vector<dds::TopicSpec> out(dds::topics::kAll.begin(), dds::topics::kAll.end());
+  out.insert(out.end(), dds::topics::kRos2.begin(), dds::topics::kRos2.end());
+  return out;
+}
+
 void PrintContract(bool json) {
   const auto processes = AllEndpoints();
   if (json) {
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& t : dds::topics::kAll) {
+    for (const auto& t : ContractTopics()) {
       out.push_back({{"name", t.name}, {"type", t.type}, {"qos", dds::QosClassName(t.qos)},
                      {"publishers", dds::WritersOf(t, processes)}, {"subscribers", dds::ReadersOf(t, processes)}});
     }
@@ -116,7 +131,7 @@ void PrintContract(bool json) {
     return;
   }
   std::cout << "| topic | type | QoS | published by | read by |\n|---|---|---|---|---|\n";
-  for (const auto& t : dds::topics::kAll) {
+  for (const auto& t : ContractTopics()) {
     const std::string readers = dds::ReadersOf(t, processes);
     std::cout << "| `" << t.name << "` | `" << t.type << "` | " << dds::QosClassName(t.qos) << ": " << QosSummary(t.qos)
               << " | " << dds::WritersOf(t, processes) << " | " << (readers.empty() ? "DDS tools" : readers) << " |\n";

@@ -3,9 +3,12 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "dds/contract.h"
 #include "dds/participant.h"
 
 namespace mnemo::tools {
@@ -29,6 +32,10 @@ std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const
 const dds::TopicSpec* FindTopicOrExplain(const std::string& command, const std::string& name);
 /// CLOCK_REALTIME, ns since the Unix epoch (DDS source timestamps use the same clock).
 int64_t NowNs();
+/// "reliable, transient local, keep last 1 per key": a QoS class in words.
+std::string_view QosSummary(dds::QosClass c);
+/// Every process's declared endpoints (dds/contract.h), in the order the topic tables name them.
+std::vector<const dds::Endpoints*> AllEndpoints();
 
 /// `mnemo topics`, `echo`, `hz`, `shm-clean`.
 void AddIntrospectionCommands(CLI::App& app, int* exit_code);

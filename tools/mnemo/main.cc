@@ -23,6 +23,7 @@
 #include "export.h"
 #include "introspect.h"
 #include "monitor.h"
+#include "ros2.h"
 #include "run.h"
 #include "task.h"
 #include "service/cli_parse.h"
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddExportCommand(app, &exit_code);
   mnemo::tools::AddEvalCommand(app, &exit_code);
   mnemo::tools::AddTaskCommands(app, &exit_code);
+  mnemo::tools::AddRos2Commands(app, &exit_code);
 
   int parse_rc = 0;
   if (!mnemo::ParseCommandLine(app, argc, argv, &parse_rc)) return parse_rc;

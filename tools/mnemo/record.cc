@@ -3,6 +3,13 @@
 // sample's CDR payload as it travelled (message encoding `cdr`, encapsulation header included),
 // which is what Foxglove and the MCAP reference readers decode (tests/system checks that with
 // @mcap/core and @foxglove/omgidl-serialization).
+//
+// In ROS 2 mode (--ros2) a recording is a rosbag2 MCAP file, as rosbag2_storage_mcap writes one
+// (ros2/rosbag2 jazzy 64717ee8, mcap_storage.cpp): profile "ros2", one `ros2msg` schema per type
+// named "pkg/msg/Type" (the .msg text and its dependencies, rosbag2's own layout), channels under
+// their ROS 2 names with `offered_qos_profiles` (rosbag2's YAML, Jazzy's strings) and
+// `topic_type_hash` (RIHS01) metadata; the messages are the same CDR. Foxglove's ROS 2 decoder
+// reads it (tests/system checks that with @foxglove/rosmsg2-serialization).
 #include <algorithm>
 #include <atomic>
 #include <iostream>
@@ -16,6 +23,7 @@
 #include "idl/builtin.h"
 #include "introspect.h"
 #include "record/mcap.h"
+#include "ros2/names.h"
 
 namespace mnemo::tools {
 namespace {
@@ -29,10 +37,43 @@ struct RecordOptions {
   bool quiet = false;
 };
 
+// rosbag2's offered_qos_profiles of a topic's class: one publisher's QoS, as
+// rosbag2_storage's qos.cpp writes it (version 9: rmw's strings; "infinite" durations as
+// {sec: 9223372036, nsec: 854775807}).
+std::string OfferedQosYaml(const dds::TopicSpec& t) {
+  std::string history = "keep_last", reliability = "reliable", durability = "volatile";
+  int depth = 0;
+  switch (t.qos) {
+    case dds::QosClass::kFrames: depth = 4; break;
+    case dds::QosClass::kCompressed: depth = 2; reliability = "best_effort"; break;
+    case dds::QosClass::kState: depth = dds::kRos2StateDepth; durability = "transient_local"; break;
+    case dds::QosClass::kEvent: history = "keep_all"; break;
+    case dds::QosClass::kSensorData: depth = 5; reliability = "best_effort"; break;
+    case dds::QosClass::kRosInput: depth = 5; break;
+    case dds::QosClass::kTf: depth = 100; break;
+    case dds::QosClass::kTfStatic: depth = 1; durability = "transient_local"; break;
+    case dds::QosClass::kRosDefault: depth = 10; break;
+    case dds::QosClass::kLatched: depth = 1; durability = "transient_local"; break;
+  }
+  const std::string infinite = "\n    sec: 9223372036\n    nsec: 854775807";
+  return "- history: " + history + "\n  depth: " + std::to_string(depth) + "\n  reliability: " + reliability +
+         "\n  durability: " + durability + "\n  deadline:" + infinite + "\n  lifespan:" + infinite +
+         "\n  liveliness: automatic\n  liveliness_lease_duration:" + infinite +
+         "\n  avoid_ros_namespace_conventions: false";
+}
+
 int Record(const RecordOptions& o) {
+  const bool ros2 = dds::Ros2FromEnvironment();
   std::vector<const dds::TopicSpec*> specs;
   if (o.topics.empty()) {
     for (const auto& t : dds::topics::kAll) specs.push_back(&t);
+    // A ROS 2 bag has the mirrors too (recording them makes them publish); a ROS 2 camera's own
+    // topics only when named.
+    if (ros2) {
+      for (const auto& t : dds::topics::kRos2) {
+        if (t.qos != dds::QosClass::kRosInput) specs.push_back(&t);
+      }
+    }
   } else {
     for (const auto& name : o.topics) {
       const auto* t = FindTopicOrExplain("record", name);
@@ -45,8 +86,16 @@ int Record(const RecordOptions& o) {
     if (!t) return 2;
     specs.erase(std::remove(specs.begin(), specs.end(), t), specs.end());
   }
+  for (const auto* t : specs) {
+    if (dds::IsRos2Topic(*t) && !ros2) {
+      std::cerr << "mnemo record: " << t->name << " is a ROS 2 topic: record it with --ros2\n";
+      return 2;
+    }
+  }
   std::string error;
-  auto writer = mcap::Writer::Create(o.out, mcap::WriterOptions{}, &error);
+  mcap::WriterOptions wo;
+  if (ros2) wo.profile = "ros2";
+  auto writer = mcap::Writer::Create(o.out, wo, &error);
   if (!writer) {
     std::cerr << "mnemo record: " << error << "\n";
     return 1;
@@ -55,6 +104,24 @@ int Record(const RecordOptions& o) {
   std::map<std::string, uint16_t, std::less<>> schema_ids;
   std::map<std::string, uint16_t, std::less<>> channel_ids;
   for (const auto* t : specs) {
+    if (ros2) {
+      // ROS 2's names for everything, raw frames too (a bag of them plays as a ROS 2 topic).
+      const std::string type = ros2::InterfaceName(t->type);
+      auto& sid = schema_ids[type];
+      if (!sid) {
+        std::string text;
+        if (!ros2::BuiltinStore().SchemaText(type, &text, &error)) {
+          std::cerr << "mnemo record: " << error << "\n";
+          return 1;
+        }
+        sid = writer->AddSchema(type, "ros2msg", text);
+      }
+      const std::string dds_name = dds::IsRos2Topic(*t) ? std::string(t->name) : ros2::DdsTopicName(t->name);
+      channel_ids[std::string(t->name)] = writer->AddChannel(
+          sid, ros2::RosTopicName(dds_name), "cdr",
+          {{"offered_qos_profiles", OfferedQosYaml(*t)}, {"topic_type_hash", ros2::TypeHashOf(t->type)}});
+      continue;
+    }
     auto& sid = schema_ids[std::string(t->type)];
     if (!sid) sid = writer->AddSchema(std::string(t->type), "omgidl", idl::BuiltinSchemaText(t->type));
     channel_ids[std::string(t->name)] =
@@ -172,7 +239,10 @@ int Play(const PlayOptions& o) {
   for (const auto& [id, c] : channels) {
     const auto* spec = dds::topics::Find(c.topic);
     if (!o.topics.empty() && std::find(o.topics.begin(), o.topics.end(), c.topic) == o.topics.end()) continue;
-    if (!spec || c.message_encoding != "cdr" || schema_names[c.schema_id] != spec->type) {
+    // A rosbag2 file names the type as ROS 2 does (mnemo_msgs/msg/Health), mnemo's as registered.
+    const bool same_type = spec && (schema_names[c.schema_id] == spec->type ||
+                                    schema_names[c.schema_id] == ros2::InterfaceName(spec->type));
+    if (!spec || c.message_encoding != "cdr" || !same_type) {
       std::cerr << "mnemo play: skipping channel " << c.topic << ": not a mnemo topic of this version\n";
       continue;
     }
@@ -218,9 +288,11 @@ int Play(const PlayOptions& o) {
 
 void AddRecordCommands(CLI::App& app, int* exit_code) {
   auto r = std::make_shared<RecordOptions>();
-  auto* record = app.add_subcommand("record", "record topics to an MCAP file (Foxglove and MCAP tools open it)");
+  auto* record = app.add_subcommand(
+      "record", "record topics to an MCAP file (Foxglove and MCAP tools open it; with --ros2 a rosbag2 MCAP file)");
   record->add_option("-o,--out", r->out, "the .mcap file to write")->required();
-  record->add_option("--topic", r->topics, "a topic to record (repeat; default: every mnemo topic)");
+  record->add_option("--topic", r->topics,
+                     "a topic to record (repeat; default: every mnemo topic, with --ros2 also the ROS 2 mirror topics)");
   record->add_option("--exclude", r->exclude, "a topic not to record (repeat), e.g. mnemo/camera/frames");
   record->add_option("--seconds", r->seconds, "stop after this long (0: at Ctrl-C)");
   record->add_flag("--quiet", r->quiet, "no progress on stderr");
