@@ -96,6 +96,48 @@ idlc_generate(TARGET cyclone_mnemo_types FILES ${MNEMO_IDL_DIR}/common.idl ${MNE
   INCLUDES ${MNEMO_IDL_DIR} DEFAULT_EXTENSIBILITY final WARNINGS no-implicit-extensibility)
 add_executable(cyclone_peer system/cyclone_peer.c)
 target_link_libraries(cyclone_peer PRIVATE cyclone_mnemo_types CycloneDDS::ddsc)
+# A ROS-2-layout peer: Cyclone DDS as rmw_cyclonedds uses it, with ROS 2's own type names and
+# layouts: the standard messages' rmw IDL (idl/ros2/idl; sources and licences in
+# idl/ros2/SOURCE.md) and mnemo_msgs as `mnemo ros2 msgs --dds-idl` writes it (generated, never
+# hand-copied: the peer reads what a ROS 2 build of mnemo_msgs would). Cyclone's idlc compiles each
+# file into <pkg>/msg/ (two packages have a Pose2D), as rmw's generated headers are laid out.
+find_program(MNEMO_IDLC idlc REQUIRED)
+set(ros2_peer_out ${CMAKE_CURRENT_BINARY_DIR}/ros2_peer_types)
+set(ros2_peer_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_peer_idl)
+file(GLOB ros2_std_idl RELATIVE ${MNEMO_ROS2_IDL_DIR} CONFIGURE_DEPENDS ${MNEMO_ROS2_IDL_DIR}/*/msg/*.idl)
+set(ros2_peer_mnemo Time Counter Health Vector3 EntityRelation Entity MemoryState)
+set(ros2_peer_mnemo_idl)
+foreach(t IN LISTS ros2_peer_mnemo)
+  list(APPEND ros2_peer_mnemo_idl ${ros2_peer_idl}/mnemo_msgs/msg/${t}.idl)
+endforeach()
+add_custom_command(OUTPUT ${ros2_peer_mnemo_idl}
+  COMMAND $<TARGET_FILE:mnemo> ros2 msgs --dds-idl --out ${ros2_peer_idl}
+  DEPENDS mnemo
+  COMMENT "mnemo ros2 msgs --dds-idl: mnemo_msgs for the ROS-2-layout peer" VERBATIM)
+set(ros2_peer_c)
+foreach(rel IN LISTS ros2_std_idl)
+  get_filename_component(dir ${rel} DIRECTORY)
+  get_filename_component(name ${rel} NAME_WE)
+  add_custom_command(OUTPUT ${ros2_peer_out}/${dir}/${name}.c ${ros2_peer_out}/${dir}/${name}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros2_peer_out}/${dir}
+    COMMAND ${MNEMO_IDLC} -l c -I ${MNEMO_ROS2_IDL_DIR} -o ${ros2_peer_out}/${dir} ${MNEMO_ROS2_IDL_DIR}/${rel}
+    DEPENDS ${MNEMO_ROS2_IDL_DIR}/${rel} VERBATIM)
+  list(APPEND ros2_peer_c ${ros2_peer_out}/${dir}/${name}.c)
+endforeach()
+foreach(t IN LISTS ros2_peer_mnemo)
+  add_custom_command(OUTPUT ${ros2_peer_out}/mnemo_msgs/msg/${t}.c ${ros2_peer_out}/mnemo_msgs/msg/${t}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ros2_peer_out}/mnemo_msgs/msg
+    COMMAND ${MNEMO_IDLC} -l c -I ${ros2_peer_idl} -o ${ros2_peer_out}/mnemo_msgs/msg ${ros2_peer_idl}/mnemo_msgs/msg/${t}.idl
+    DEPENDS ${ros2_peer_idl}/mnemo_msgs/msg/${t}.idl VERBATIM)
+  list(APPEND ros2_peer_c ${ros2_peer_out}/mnemo_msgs/msg/${t}.c)
+endforeach()
+add_library(cyclone_ros2_types STATIC ${ros2_peer_c})
+target_include_directories(cyclone_ros2_types PUBLIC ${ros2_peer_out})
+target_link_libraries(cyclone_ros2_types PUBLIC CycloneDDS::ddsc)
+target_compile_options(cyclone_ros2_types PRIVATE -w)
+add_executable(cyclone_ros2_peer system/cyclone_ros2_peer.cc)
+target_link_libraries(cyclone_ros2_peer PRIVATE cyclone_ros2_types CycloneDDS::ddsc opencv_core opencv_imgcodecs
+  nlohmann_json::nlohmann_json Eigen3::Eigen mnemo::warnings)
 add_executable(bare_participant system/bare_participant.cc)
 target_link_libraries(bare_participant PRIVATE fastrtps mnemo::warnings)
 
@@ -136,6 +178,12 @@ add_dependencies(security_test mnemo camera_source memory planner)
 foreach(s camera_source memory planner feedback trainer)
   target_include_directories(security_test PRIVATE ${MNEMO_SOURCE_DIR}/services/${s})
 endforeach()
+# ROS 2 on the wire: the ROS-2-layout Cyclone peer against `mnemo run --ros2`, a ROS 2 camera into
+# the memory, a rosbag2 recording in Foxglove's readers, op streams unchanged.
+mnemo_add_test(NAME ros2_system_test LABELS system TIMEOUT 300
+  SOURCES system/ros2_test.cc
+  LIBS mnemo::ros2_names mnemo::dds nlohmann_json::nlohmann_json)
+add_dependencies(ros2_system_test mnemo camera_source memory planner feedback trainer cyclone_ros2_peer)
 # The README and docs/ against the code (topic table, results table, paths, commands).
 mnemo_add_test(NAME docs_test LABELS system
   SOURCES system/docs_test.cc
