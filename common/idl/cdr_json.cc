@@ -98,6 +98,7 @@ class Decoder {
   static size_t MinSize(const TypeRef& t) {
     if (t.kind == Kind::kString || t.kind == Kind::kSequence) return 4;
     if (t.kind == Kind::kStruct) return 1;  // every struct has a field; each takes a byte at least
+    if (t.kind == Kind::kArray) return t.bound * MinSize(*t.element);
     return PrimitiveSize(t.kind);
   }
 
@@ -203,6 +204,24 @@ class Decoder {
         }
         *out = nlohmann::json::array();
         for (uint32_t i = 0; i < n; ++i) {
+          path_.push_back("[" + std::to_string(i) + "]");
+          nlohmann::json item;
+          if (!Value(e, &item)) return false;
+          out->push_back(std::move(item));
+          path_.pop_back();
+        }
+        return true;
+      }
+      case Kind::kArray: {
+        const TypeRef& e = *t.element;
+        if (t.bound * MinSize(e) > size_ - pos_) return Fail("array of " + std::to_string(t.bound) + " runs past the payload");
+        if (e.kind == Kind::kOctet || e.kind == Kind::kUInt8) {
+          *out = t.bound > options_.max_inline_bytes ? nlohmann::json{{"size", t.bound}} : nlohmann::json(Base64(data_ + pos_, t.bound));
+          pos_ += t.bound;
+          return true;
+        }
+        *out = nlohmann::json::array();
+        for (uint32_t i = 0; i < t.bound; ++i) {
           path_.push_back("[" + std::to_string(i) + "]");
           nlohmann::json item;
           if (!Value(e, &item)) return false;

@@ -10,7 +10,7 @@ size_t PrimitiveSize(Kind kind) {
     case Kind::kInt16: case Kind::kUInt16: return 2;
     case Kind::kInt32: case Kind::kUInt32: case Kind::kFloat32: case Kind::kEnum: return 4;
     case Kind::kInt64: case Kind::kUInt64: case Kind::kFloat64: return 8;
-    case Kind::kString: case Kind::kSequence: case Kind::kStruct: return 0;
+    case Kind::kString: case Kind::kSequence: case Kind::kStruct: case Kind::kArray: return 0;
   }
   return 0;
 }

@@ -5,7 +5,8 @@
 //
 // The subset is the one mnemo's idl/ uses: modules, structs, enums, constants, `@key`, the
 // primitive types, bounded and unbounded strings and sequences. Anything else (unions, arrays,
-// typedefs, inheritance) is refused with the line it is on, never guessed at. Plain C++, no DDS.
+// typedefs, inheritance) is refused with the line it is on, never guessed at. A schema built in
+// code (AddStruct: ROS 2's messages, common/ros2) may also hold fixed-size arrays. Plain C++, no DDS.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -18,13 +19,14 @@ namespace mnemo::idl {
 enum class Kind {
   kBool, kOctet, kChar, kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kInt64, kUInt64,
   kFloat32, kFloat64, kString, kSequence, kStruct, kEnum,
+  kArray,  ///< T[N]: N elements, no count on the wire (not in mnemo's IDL; schemas built in code)
 };
 
 struct TypeRef {
   Kind kind = Kind::kInt32;
-  uint32_t bound = 0;                    ///< strings and sequences: 0 unbounded
+  uint32_t bound = 0;                    ///< strings and sequences: 0 unbounded; arrays: the size
   std::string name;                      ///< structs and enums: the scoped name, "mnemo::msg::Pose"
-  std::shared_ptr<const TypeRef> element;  ///< sequences: the element type
+  std::shared_ptr<const TypeRef> element;  ///< sequences and arrays: the element type
 };
 
 struct Field {
@@ -54,6 +56,8 @@ class Schema {
   const StructDef* FindStruct(std::string_view name) const;
   const EnumDef* FindEnum(std::string_view name) const;
   const std::map<std::string, StructDef, std::less<>>& structs() const { return structs_; }
+  /// Adds (or replaces) a struct built in code; its nested structs must be added too.
+  void AddStruct(StructDef def) { structs_[def.name] = std::move(def); }
 
  private:
   friend class Parser;

@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <set>
 
 #include "core/version.h"
 #include "idl/builtin.h"
@@ -82,5 +84,79 @@ std::string TypeHashOf(std::string_view type) {
 }
 
 std::string TypeHashUserData(std::string_view hash) { return "typehash=" + std::string(hash) + ";"; }
+
+namespace {
+
+// "pkg/msg/Name" -> "pkg::msg::dds_::Name_".
+std::string DdsNameOf(const std::string& interface) {
+  const size_t a = interface.find('/'), b = interface.rfind('/');
+  return interface.substr(0, a) + "::msg::dds_::" + interface.substr(b + 1) + "_";
+}
+
+// The decoder's type of a field, from its FieldType id (interfaces.h).
+bool FieldTypeOf(const MsgField& f, idl::TypeRef* out) {
+  const int base = f.type_id % kFieldArrayOffset, container = f.type_id - base;
+  idl::TypeRef e;
+  switch (base) {
+    case kFieldNested: e.kind = idl::Kind::kStruct; e.name = DdsNameOf(f.nested_type); break;
+    case 2: e.kind = idl::Kind::kInt8; break;
+    case 3: e.kind = idl::Kind::kUInt8; break;
+    case 4: e.kind = idl::Kind::kInt16; break;
+    case 5: e.kind = idl::Kind::kUInt16; break;
+    case 6: e.kind = idl::Kind::kInt32; break;
+    case 7: e.kind = idl::Kind::kUInt32; break;
+    case 8: e.kind = idl::Kind::kInt64; break;
+    case 9: e.kind = idl::Kind::kUInt64; break;
+    case 10: e.kind = idl::Kind::kFloat32; break;
+    case 11: e.kind = idl::Kind::kFloat64; break;
+    case 15: e.kind = idl::Kind::kBool; break;
+    case 16: e.kind = idl::Kind::kOctet; break;
+    case 17: e.kind = idl::Kind::kString; break;
+    case kFieldBoundedString: e.kind = idl::Kind::kString; e.bound = static_cast<uint32_t>(f.string_capacity); break;
+    default: return false;  // wstrings: not in the messages mnemo speaks
+  }
+  if (container == 0) {
+    *out = e;
+    return true;
+  }
+  out->kind = container == kFieldArrayOffset ? idl::Kind::kArray : idl::Kind::kSequence;
+  out->bound = static_cast<uint32_t>(f.capacity);
+  out->element = std::make_shared<const idl::TypeRef>(e);
+  return true;
+}
+
+}  // namespace
+
+const idl::Schema* Ros2Schema(std::string_view dds_type) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<idl::Schema>, std::less<>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(dds_type); it != cache.end()) return it->second.get();
+  auto& slot = cache[std::string(dds_type)];
+  const std::string root = InterfaceName(dds_type);
+  if (root.empty() || dds_type.rfind("mnemo::", 0) == 0 || !BuiltinStore().Find(root)) return nullptr;
+  auto schema = std::make_unique<idl::Schema>();
+  std::vector<std::string> todo = {root};
+  std::set<std::string> done;
+  while (!todo.empty()) {
+    const std::string name = todo.back();
+    todo.pop_back();
+    if (!done.insert(name).second) continue;
+    const MsgDefinition* d = BuiltinStore().Find(name);
+    if (!d) return nullptr;
+    idl::StructDef s;
+    s.name = DdsNameOf(name);
+    for (const auto& f : d->fields) {
+      idl::Field field;
+      field.name = f.name;
+      if (!FieldTypeOf(f, &field.type)) return nullptr;
+      s.fields.push_back(std::move(field));
+      if (!f.nested_type.empty()) todo.push_back(f.nested_type);
+    }
+    schema->AddStruct(std::move(s));
+  }
+  slot = std::move(schema);
+  return slot.get();
+}
 
 }  // namespace mnemo::ros2

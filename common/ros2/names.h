@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "idl/schema.h"
 #include "ros2/interfaces.h"
 #include "ros2/mnemo_msgs.h"
 
@@ -36,6 +37,12 @@ const MsgStore& BuiltinStore();
 
 /// RIHS01 of `type` (any name InterfaceName takes) from BuiltinStore(); empty when unknown.
 std::string TypeHashOf(std::string_view type);
+/// What mnemo's CDR decoder (idl/cdr_json.h) reads a ROS 2 standard type's samples with
+/// (`mnemo echo /tf`): the message of `dds_type` ("tf2_msgs::msg::dds_::TFMessage_") and every one
+/// it references, each struct named as rmw registers it. nullptr when unknown or not decodable
+/// (a wstring).
+const idl::Schema* Ros2Schema(std::string_view dds_type);
+
 /// "typehash=<hash>;", the USER_DATA of a ROS 2 endpoint.
 std::string TypeHashUserData(std::string_view hash);
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "idl/builtin.h"
+#include "idl/cdr_json.h"
 #include "ros2/interfaces.h"
 #include "ros2/mnemo_msgs.h"
 #include "ros2/names.h"
@@ -144,6 +145,48 @@ TEST(Ros2Interfaces, NamesOnTheRos2Graph) {
   EXPECT_EQ(RosTopicName("mnemo/camera/frames"), "/mnemo/camera/frames");
   EXPECT_EQ(TypeHashOf("no::such::Type"), "");
   EXPECT_EQ(TypeHashOf("mnemo::msg::Health"), TypeHashOf("mnemo_msgs::msg::dds_::Health_"));
+}
+
+// `mnemo echo /tf`: ROS 2's types decode by their .msg definitions (arrays, nested messages).
+TEST(Ros2Interfaces, StandardTypesDecodeByTheirDefinitions) {
+  const idl::Schema* schema = Ros2Schema("sensor_msgs::msg::dds_::CameraInfo_");
+  ASSERT_NE(schema, nullptr);
+  // A CameraInfo: header (stamp 7 s 8 ns, frame "c"), 2x1, "plumb_bob", d = [], k..p, binning, roi.
+  std::vector<uint8_t> b = {0, 1, 0, 0};
+  auto put = [&](const void* p, size_t n, size_t align) {
+    while ((b.size() - 4) % align) b.push_back(0);
+    const auto* c = static_cast<const uint8_t*>(p);
+    b.insert(b.end(), c, c + n);
+  };
+  auto u32 = [&](uint32_t v) { put(&v, 4, 4); };
+  auto str = [&](const std::string& s) {
+    u32(static_cast<uint32_t>(s.size() + 1));
+    put(s.c_str(), s.size() + 1, 1);
+  };
+  u32(7);
+  u32(8);
+  str("c");
+  u32(1);
+  u32(2);
+  str("plumb_bob");
+  u32(0);
+  for (int i = 0; i < 9 + 9 + 12; ++i) {
+    const double v = i;
+    put(&v, 8, 8);
+  }
+  for (int i = 0; i < 2; ++i) u32(0);
+  for (int i = 0; i < 4; ++i) u32(0);
+  const uint8_t f = 1;
+  put(&f, 1, 1);
+  nlohmann::json out;
+  std::string error;
+  ASSERT_TRUE(idl::DecodeCdr(*schema, "sensor_msgs::msg::dds_::CameraInfo_", b.data(), b.size(), {}, &out, &error)) << error;
+  EXPECT_EQ(out["header"]["frame_id"], "c");
+  EXPECT_EQ(out["distortion_model"], "plumb_bob");
+  EXPECT_EQ(out["k"].size(), 9u);
+  EXPECT_EQ(out["p"][11], 29.0);
+  EXPECT_EQ(out["roi"]["do_rectify"], true);
+  EXPECT_EQ(Ros2Schema("mnemo::msg::Health"), nullptr);  // mnemo's own decode by mnemo's IDL
 }
 
 // The Python implementations (which matched 355 published hashes and rosbag2's own bags) give

@@ -303,6 +303,28 @@ TEST(Ros2Convert, FramesAsRos2SeesThem) {
   EXPECT_DOUBLE_EQ(d.bbox().size_y(), 20);
 }
 
+TEST(Ros2Convert, ADetectorsDetectionsAsVisionMsgs) {
+  msg::Detections d;
+  d.robot_id("robot_0");
+  d.stamp().sec(1700000001);
+  msg::Detection2D x;
+  x.label("chair");
+  x.class_id(62);
+  x.score(0.5f);
+  x.u_min(0);
+  x.v_min(0);
+  x.u_max(639);
+  x.v_max(479);
+  d.detections().push_back(x);
+  RosDetections out;
+  DetectorDetections(d, "robot_0/camera_color_optical_frame", &out);
+  ASSERT_EQ(out.detections().size(), 1u);
+  EXPECT_EQ(out.header().stamp().sec(), 1700000001);
+  EXPECT_EQ(out.detections()[0].results()[0].hypothesis().class_id(), "chair");
+  EXPECT_DOUBLE_EQ(out.detections()[0].bbox().size_x(), 640);
+  EXPECT_DOUBLE_EQ(out.detections()[0].bbox().center().position().y(), 239.5);
+}
+
 TEST(Ros2Convert, MemoryAndHealthAsRos2SeesThem) {
   msg::MemoryState s;
   s.robot_id("robot_0");

@@ -41,10 +41,13 @@ TEST(Cli, TopicsJsonIsTheContract) {
   auto p = RunMnemo({"topics", "--contract", "--json"});
   ASSERT_EQ(p->Wait(30s).value_or(-1), 0);
   const auto j = nlohmann::json::parse(Joined(p->Lines()));
-  ASSERT_EQ(j.size(), dds::topics::kAll.size());
+  // mnemo's topics, then ROS 2 mode's in ROS 2's standard types.
+  std::vector<dds::TopicSpec> all(dds::topics::kAll.begin(), dds::topics::kAll.end());
+  all.insert(all.end(), dds::topics::kRos2.begin(), dds::topics::kRos2.end());
+  ASSERT_EQ(j.size(), all.size());
   for (size_t i = 0; i < j.size(); ++i) {
-    EXPECT_EQ(j[i]["name"], std::string(dds::topics::kAll[i].name));
-    EXPECT_EQ(j[i]["type"], std::string(dds::topics::kAll[i].type));
+    EXPECT_EQ(j[i]["name"], std::string(all[i].name));
+    EXPECT_EQ(j[i]["type"], std::string(all[i].type));
   }
 }
 

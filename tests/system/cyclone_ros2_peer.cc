@@ -12,11 +12,12 @@
 //        "health": {"<service>": {"<counter>": value}}, "self": "<its participant>",
 //        "endpoints": [{"topic", "type", "user_data", "writer", "participant"}]}
 //
-//   cyclone_ros2_peer DOMAIN camera FOLDER RATE_HZ PASSES
+//   cyclone_ros2_peer DOMAIN camera FOLDER RATE_HZ PASSES [NAMESPACE]
 //     Plays an RGB-D sequence in the TUM layout (rgb.txt, depth.txt, groundtruth.txt: optical frame
-//     poses; camera.json: intrinsics and depth units) as a ROS 2 RGB-D driver does: sensor_msgs/Image
-//     rgb8 on rt/camera/color/image_raw, 16UC1 millimetres on rt/camera/aligned_depth_to_color/image_raw,
-//     CameraInfo on rt/camera/color/camera_info, map -> camera_link on rt/tf before each frame and
+//     poses; camera.json: intrinsics and depth units) as a ROS 2 RGB-D driver does, under NAMESPACE
+//     (default /camera; realsense2_camera 4.x's launch file gives /camera/camera): sensor_msgs/Image
+//     rgb8 on <ns>/color/image_raw, 16UC1 millimetres on <ns>/aligned_depth_to_color/image_raw,
+//     CameraInfo on <ns>/color/camera_info, map -> camera_link on rt/tf before each frame and
 //     camera_link -> camera_color_optical_frame once on rt/tf_static (transient local). Images are
 //     stamped with the wall clock when written. Waits until camera_source's readers matched
 //     ("cyclone-matched"), then writes at RATE_HZ; prints "frame K STAMP_NS" per frame and
@@ -344,7 +345,7 @@ dds_entity_t Writer(dds_entity_t pp, const dds_topic_descriptor_t* desc, const c
   return w;
 }
 
-int Camera(dds_domainid_t domain, const std::string& dir, double rate_hz, int passes) {
+int Camera(dds_domainid_t domain, const std::string& dir, double rate_hz, int passes, const std::string& name_space) {
   std::vector<Entry> seq;
   json camera;
   if (!LoadSequence(dir, &seq, &camera)) {
@@ -353,9 +354,11 @@ int Camera(dds_domainid_t domain, const std::string& dir, double rate_hz, int pa
   }
   dds_entity_t pp = dds_create_participant(domain, nullptr, nullptr);
   if (pp < 0) return 1;
-  const dds_entity_t color = Writer(pp, &sensor_msgs_msg_dds__Image__desc, "rt/camera/color/image_raw", false);
-  const dds_entity_t depth = Writer(pp, &sensor_msgs_msg_dds__Image__desc, "rt/camera/aligned_depth_to_color/image_raw", false);
-  const dds_entity_t info = Writer(pp, &sensor_msgs_msg_dds__CameraInfo__desc, "rt/camera/color/camera_info", false);
+  const std::string rt = "rt" + name_space;
+  const dds_entity_t color = Writer(pp, &sensor_msgs_msg_dds__Image__desc, (rt + "/color/image_raw").c_str(), false);
+  const dds_entity_t depth =
+      Writer(pp, &sensor_msgs_msg_dds__Image__desc, (rt + "/aligned_depth_to_color/image_raw").c_str(), false);
+  const dds_entity_t info = Writer(pp, &sensor_msgs_msg_dds__CameraInfo__desc, (rt + "/color/camera_info").c_str(), false);
   const dds_entity_t tf = Writer(pp, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", false);
   const dds_entity_t tf_static = Writer(pp, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", true);
   for (dds_entity_t w : {color, depth, info, tf, tf_static}) {
@@ -485,8 +488,8 @@ int Camera(dds_domainid_t domain, const std::string& dir, double rate_hz, int pa
 int main(int argc, char** argv) {
   if (argc >= 4 && std::string(argv[2]) == "read") return Read(std::atoi(argv[1]), std::atoi(argv[3]));
   if (argc >= 6 && std::string(argv[2]) == "camera") {
-    return Camera(std::atoi(argv[1]), argv[3], std::atof(argv[4]), std::atoi(argv[5]));
+    return Camera(std::atoi(argv[1]), argv[3], std::atof(argv[4]), std::atoi(argv[5]), argc >= 7 ? argv[6] : "/camera");
   }
-  std::fprintf(stderr, "usage: cyclone_ros2_peer DOMAIN read SECONDS | DOMAIN camera FOLDER RATE_HZ PASSES\n");
+  std::fprintf(stderr, "usage: cyclone_ros2_peer DOMAIN read SECONDS | DOMAIN camera FOLDER RATE_HZ PASSES [NAMESPACE]\n");
   return 2;
 }

@@ -91,6 +91,16 @@ TEST(Docs, TheTopicTableIsWhatTheDeclaredEndpointsSay) {
   for (const auto& t : dds::topics::kAll) EXPECT_NE(block.find("`" + std::string(t.name) + "`"), std::string::npos) << t.name;
 }
 
+// The ROS 2 topic map in docs/operations/ros2.md is what `mnemo ros2 topics` prints.
+TEST(Docs, TheRos2TopicMapIsWhatTheDeclaredEndpointsSay) {
+  const std::string block = Block(Read(test::SourcePath("docs/operations/ros2.md")), "ros2-topics");
+  ASSERT_FALSE(block.empty()) << "docs/operations/ros2.md has no ros2-topics markers";
+  int rc = 0;
+  const std::string table = Output({"ros2", "topics"}, &rc);
+  ASSERT_EQ(rc, 0) << table;
+  EXPECT_EQ(block, table) << "docs/operations/ros2.md's topic map differs from `mnemo ros2 topics`; paste its output";
+}
+
 // The README's results table is `mnemo bench results` of docs/benchmarks/*.json, the JSON the
 // benches printed: no figure in it is typed by hand.
 TEST(Docs, TheResultsTableIsWhatTheBenchesWrote) {
@@ -147,7 +157,7 @@ TEST(Docs, EveryPathAndLinkNamedExists) {
 // `mnemo verb [sub] --flag ...` in backticks: the (sub)command exists, and every --flag it shows is
 // one its --help lists.
 TEST(Docs, EveryMnemoCommandNamedParses) {
-  const std::regex command(R"(`(?:[A-Z_]+=\S+ )*mnemo ((?:--security \S+ )?)([a-z][a-z-]*)( [a-z][a-z-]*)?([^`\n]*)`)");
+  const std::regex command(R"(`(?:[A-Z_]+=\S+ )*mnemo ((?:--security \S+ )?(?:--ros2 )?)([a-z][a-z0-9-]*)( [a-z][a-z-]*)?([^`\n]*)`)");
   std::map<std::string, std::string> help;  // "verb sub" -> --help text
   std::set<std::string> seen;
   for (const auto& page : Pages()) {

@@ -124,9 +124,10 @@ TEST(Ros2, ARos2NodeDecodesEveryMirrorAndSeesEveryTopicAsARos2Topic) {
 }
 
 // A ROS 2 RGB-D camera (the peer plays 71 real frames of ICL-NUIM livingroom1 twice at 30 Hz,
-// 640x480, with their poses on /tf) through camera_source's ROS2 backend into the memory: every
-// frame is consumed, none is rejected; the latency from the image's stamp to the memory's state
-// for it is reported.
+// 640x480, with their poses on /tf, under realsense2_camera 4.x's default /camera/camera) through
+// camera_source's ROS2 backend (deploy/config/camera_source_ros2.pbtxt) into the memory: every frame
+// is consumed, none is rejected; the latency from the image's stamp to the memory's state for it
+// is reported.
 TEST(Ros2, ARos2CameraFeedsTheMemoryWithNoFrameLostAt30Hz) {
   const std::vector<std::string> ros2 = {"--domain", D(), "--set", "service.dds.ros2=true", "--set",
                                          "service.dds.participant_profile=mnemo.participant.network"};
@@ -137,12 +138,12 @@ TEST(Ros2, ARos2CameraFeedsTheMemoryWithNoFrameLostAt30Hz) {
   // The memory's state per frame, with when it arrived (a ROS 2 mode tool on the same host).
   auto states = test::Start({"mnemo", "--ros2", "echo", "mnemo/memory/state", "--meta", "--domain", D(),
                              "--participant-profile", "mnemo.participant.network", "--seconds", "120"});
-  argv = {"camera_source", "--set", "backend=ROS2"};
-  argv.insert(argv.end(), ros2.begin(), ros2.end());
+  // The shipped example config: a RealSense's topic names.
+  argv = {"camera_source", "--config", test::SourcePath("deploy/config/camera_source_ros2.pbtxt"), "--domain", D()};
   auto camera = test::StartReady(argv, 30s);  // ready once its frames matched the memory
   ASSERT_TRUE(camera && states);
   auto peer = test::Start({"cyclone_ros2_peer", D(), "camera", test::SourcePath("tests/data/rgbd/icl_livingroom1_clean"),
-                           "30", "2"});
+                           "30", "2", "/camera/camera"});
   ASSERT_TRUE(peer);
   ASSERT_EQ(peer->Wait(120s).value_or(-1), 0) << Tail(*peer);
   constexpr int kFrames = 142;

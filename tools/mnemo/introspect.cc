@@ -34,6 +34,7 @@
 #include "trainer_topics.h"
 #include "idl/builtin.h"
 #include "idl/cdr_json.h"
+#include "ros2/names.h"
 
 namespace mnemo::tools {
 
@@ -319,7 +320,9 @@ struct EchoOptions {
 int Echo(const EchoOptions& o) {
   const auto* spec = FindTopicOrExplain("echo", o.topic);
   if (!spec) return 2;
-  const idl::Schema& schema = idl::BuiltinSchema();
+  // mnemo's types by mnemo's IDL (the same CDR in ROS 2 mode), ROS 2's by their .msg definitions.
+  const idl::Schema* ros2_schema = dds::IsRos2Topic(*spec) ? ros2::Ros2Schema(spec->type) : nullptr;
+  const idl::Schema& schema = ros2_schema ? *ros2_schema : idl::BuiltinSchema();
   idl::DecodeOptions decode;
   decode.max_inline_bytes = o.max_inline_bytes;
   decode.enum_names = !o.enum_numbers;
