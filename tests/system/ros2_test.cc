@@ -194,6 +194,18 @@ TEST(Ros2, ARos2CameraFeedsTheMemoryWithNoFrameLostAt30Hz) {
   EXPECT_EQ(cam.value("inputs_rejected", 0), 0) << cam.dump();
   EXPECT_EQ(mem.value("frames", 0), kFrames) << mem.dump();
   EXPECT_EQ(mem.value("frames_dropped", 0) + mem.value("frames_lost", 0) + mem.value("inputs_rejected", 0), 0) << mem.dump();
+  // mnemo's own tools in ROS 2 mode list the live topics by their DDS names.
+  auto topics = test::Start({"mnemo", "--ros2", "topics", "--json", "--domain", D(), "--participant-profile",
+                             "mnemo.participant.network", "--seconds", "3"});
+  ASSERT_EQ(topics->Wait(30s).value_or(-1), 0);
+  std::string text;
+  for (const auto& l : topics->Lines()) text += l + "\n";
+  const json live = json::parse(text, nullptr, false);
+  std::map<std::string, std::string> live_types;
+  for (const auto& t : live) live_types[t["topic"]] = t["type"];
+  EXPECT_EQ(live_types["rt/mnemo/memory/state"], "mnemo_msgs::msg::dds_::MemoryState_") << text.substr(0, 2000);
+  EXPECT_EQ(live_types["rt/camera/camera/color/image_raw"], "sensor_msgs::msg::dds_::Image_");
+  EXPECT_EQ(live_types["mnemo/camera/frames"], "mnemo::msg::Frame");
 }
 
 // `mnemo record --ros2` of an episode is a rosbag2 MCAP file: @mcap/core reads it and Foxglove's
@@ -247,6 +259,15 @@ TEST(Ros2, ARos2RecordingIsARosbag2FileFoxgloveDecodes) {
   for (const char* t : {"/mnemo/health", "/mnemo/memory/state", "/mnemo/camera/frames", "/tf", "/mnemo/memory/markers"}) {
     EXPECT_GT(messages[t], 0) << t;
   }
+  // Played back in ROS 2 mode, what echo decodes.
+  auto echo = test::Start({"mnemo", "--ros2", "echo", "/mnemo/memory/state", "--count", "1", "--seconds", "60", "--domain", D()});
+  auto play = test::Start({"mnemo", "--ros2", "play", file, "--topic", "/mnemo/memory/state", "--wait-readers", "30",
+                           "--rate", "100", "--domain", D()});
+  ASSERT_TRUE(echo && play);
+  ASSERT_EQ(play->Wait(120s).value_or(-1), 0) << Tail(*play);
+  ASSERT_EQ(echo->Wait(60s).value_or(-1), 0) << Tail(*echo);
+  const json state = LastJson(*echo);
+  EXPECT_EQ(state["robot_id"], "robot_0") << Tail(*echo);
 }
 
 // ROS 2 mode changes names, keys and histories, not what the stack computes: the same seeds give
