@@ -5,7 +5,8 @@
 //   cyclone_ros2_peer DOMAIN read SECONDS
 //     Reads every mirror topic of a stack in ROS 2 mode, and rt/mnemo/health in mnemo_msgs's
 //     layout, until camera_source and memory said they stop (their last health, SERVICE_STOPPING,
-//     which carries their final counters) or SECONDS passed; checks each sample it takes; lists
+//     which carries their final counters) and it has every reliable mirror sample those counters
+//     say was written (10 s more at most), or SECONDS passed; checks each sample it takes; lists
 //     every endpoint discovery showed (topic, type, USER_DATA). Prints "cyclone-ready" once its
 //     readers exist, then one JSON summary line:
 //       {"topics": {"/tf": {"received": N, "valid": N, "invalid": [...]}, ...},
@@ -24,6 +25,7 @@
 //     "published N" at the end. Writers reliable, keep last 5 (a RealSense's images are reliable).
 //
 // Exit 0 on success, 1 on a DDS or input failure, 2 on bad arguments.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -213,10 +215,26 @@ int Read(dds_domainid_t domain, int seconds) {
   std::map<std::string, json> endpoints;
   std::set<std::string> stopped;  // services whose SERVICE_STOPPING health came
   int rounds_after_stop = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  // The reliable mirrors' samples written, by the producers' final counters: once both stopped,
+  // the node reads on until it has them all (another topic's samples may still be on their way),
+  // 10 s at most.
+  auto have_all = [&] {
+    for (const auto& t : topics) {
+      if (t.best_effort || t.ros_name == "/diagnostics" || t.ros_name == "/mnemo/health") continue;
+      const std::string counter = "ros2/" + t.ros_name;
+      for (const char* service : {"camera_source", "memory"}) {
+        const auto it = health[service].find(counter);
+        if (it != health[service].end() && t.stats.received < it->second) return false;
+      }
+    }
+    return true;
+  };
   while (std::chrono::steady_clock::now() < deadline) {
-    // Once both producers stopped, one more round takes what was still queued.
-    if (stopped.count("camera_source") && stopped.count("memory") && ++rounds_after_stop > 2) break;
+    if (stopped.count("camera_source") && stopped.count("memory")) {
+      if (rounds_after_stop++ == 0) deadline = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::seconds(10));
+      if (rounds_after_stop > 2 && have_all()) break;  // a round or two more takes what was queued
+    }
     TakeEndpoints(pubs, true, &endpoints);
     TakeEndpoints(subs, false, &endpoints);
     if (dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100)) <= 0 && rounds_after_stop == 0) continue;
