@@ -49,6 +49,7 @@ bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, 
     return fail("all_second_look_share", "must be in [0, 1]");
   }
   if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
+  if (!(c.policy_wait_s() >= 0 && c.policy_wait_s() <= 600)) return fail("policy_wait_s", "must be in [0, 600] seconds");
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   {
     RobotSet robots;
@@ -214,6 +215,14 @@ void PlannerNode::MaybeStartPending(const std::string& robot, Tenant& t) {
   if (!t.pending || !t.static_map) return;
   const std::string& ep = t.pending->episode_id();
   if (!ep.empty() && (ep != t.episode || ep != t.robot_episode)) return;
+  if (policy_ && t.pending->min_policy_version() > policy_version_) {
+    // Handed out after a policy this planner has not heard yet: wait for it, a bounded time.
+    const auto waited = std::chrono::steady_clock::now() - t.pending_since;
+    if (waited < std::chrono::duration<double>(config_.policy_wait_s())) return;
+    rt_.counters().Add("stale_policy_starts");
+    rt_.log().warn("{}: task {} was for policy version {} or newer; starting on version {} after {} s", robot,
+                   t.pending->task_id(), t.pending->min_policy_version(), policy_version_, config_.policy_wait_s());
+  }
   const msg::Task task = *t.pending;
   t.pending.reset();
   StartTask(robot, t, task);
@@ -262,6 +271,7 @@ void PlannerNode::StartTask(const std::string& robot, Tenant& t, const msg::Task
   t.task = task;
   t.likelihood = likelihood_;  // a newer policy applies from the next episode on
   t.step_model = step_model_;
+  t.policy_version = policy_version_;
   if (config_.program_planner() == "llm") {
     std::map<std::string, std::string> room_type;
     for (const auto& r : t.static_map->rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
@@ -348,7 +358,7 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   a.action_id(t.task->task_id() + "/" + std::to_string(t.step_index));
   a.step_index(t.step_index++);
   a.program(planning::FormatCalls(t.step.calls));
-  a.policy_version(policy_version_);
+  a.policy_version(t.policy_version);  // the one the episode runs, not the newest heard
   a.planned_distance_m(t.step.planned_distance_m);
   for (const auto& c : t.step.calls) {
     msg::SkillCall sc;
@@ -476,7 +486,8 @@ void PlannerNode::Handle(Input& in) {
       // The current task is transient-local: a task already taken up may be seen again (a
       // reconnect); it is not restarted.
       if (t.task && t.task->task_id() == in.task.task_id() && t.task->episode_id() == in.task.episode_id()) break;
-      t.pending = in.task;  // starts once its episode's map and robot pose are in (maybe now)
+      t.pending = in.task;  // starts once its episode's map, robot pose and policy are in (maybe now)
+      t.pending_since = std::chrono::steady_clock::now();
       MaybeStartPending(in.task.robot_id(), t);
       break;
     }
@@ -530,6 +541,7 @@ void PlannerNode::Handle(Input& in) {
       if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
       policy_version_ = in.policy.version();
       rt_.counters().Get("policy_version") = policy_version_;
+      for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
       rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),
                      step_model_ ? "from " + std::to_string(step_model_->examples()) + " steps" : std::string("none"));
       break;
@@ -552,9 +564,11 @@ int PlannerNode::Run() {
         Reject("input", e.what());
       }
     }
-    // A memory that never catches up (none running, a lost sample): plan on what there is.
+    // A memory that never catches up (none running, a lost sample): plan on what there is. A
+    // task whose policy never comes starts on the one there is.
     for (auto& [robot, t] : tenants_) {
       if (t.gate.armed()) PlanIfReady(robot, t);
+      if (t.pending) MaybeStartPending(robot, t);
     }
   }
   return kExitOk;

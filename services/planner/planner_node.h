@@ -46,10 +46,12 @@ class PlannerNode {
     Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
     std::string robot_episode;           // the episode robot_xy belongs to
     std::optional<msg::Task> task;       // the task being worked on
-    std::optional<msg::Task> pending;    // arrived before the map
+    std::optional<msg::Task> pending;    // arrived before the map, or before its policy version
+    std::chrono::steady_clock::time_point pending_since;
     std::unique_ptr<StepPlanner> planner;   // TaskPlanner, or LlmPlanner (program_planner: llm)
     LlmPlannerCounts llm_seen;             // of `planner`, already added to the counters
     std::shared_ptr<const planning::LikelihoodProvider> likelihood;  // fixed for the episode
+    uint32_t policy_version = 0;  // of `likelihood` and `step_model`: what the episode's actions carry
     std::shared_ptr<const planning::StepSuccessModel> step_model;    // fixed for the episode; may be null
     std::map<std::string, std::vector<std::string>> truth;           // demonstrator: type -> furniture ids holding it
     std::optional<RobotProgress> robot;  // of the newest robot state

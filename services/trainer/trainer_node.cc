@@ -191,6 +191,7 @@ void TrainerNode::HandOut(double now_s) {
     t.robot_id(h.robot_id);
     t.episode_id(h.episode_id);
     t.task_id(h.episode_id);  // one task per episode, as `mnemo run` names them
+    t.min_policy_version(version_);  // run with the newest model, which went out before this task
     msg::EpisodeAssignment a;
     a.robot_id(h.robot_id);
     a.assignment_id(h.episode_id);

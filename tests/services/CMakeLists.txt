@@ -15,8 +15,8 @@ mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
 add_dependencies(memory_system_test camera_source memory)
 mnemo_add_test(NAME planner_system_test LABELS system TIMEOUT 120
   SOURCES planner/planner_system_test.cc
-  LIBS mnemo::dds mnemo::planning)
-add_dependencies(planner_system_test planner)
+  LIBS mnemo::dds mnemo::planning mnemo::world_msg)
+add_dependencies(planner_system_test planner camera_source)
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME feedback_test LABELS unit
   SOURCES feedback/collector_test.cc

@@ -311,6 +311,10 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
     EXPECT_GT(j[s]["rollouts_per_minute"].get<double>(), 0);
     // The trainer process drew and handed out the rollouts, as in mnemo run --learn.
     EXPECT_EQ(j[s]["episodes_handed_out_by"], std::string("trainer (") + s + " sampling)");
+    // Every rollout ran the policy it was handed out for, and the pipeline's counters are there.
+    EXPECT_EQ(j[s]["stale_policy_rollouts"], 0) << j[s].dump();
+    EXPECT_EQ(j[s]["pipeline"]["frames_lost"], 0) << j[s]["pipeline"].dump();
+    EXPECT_GT(j[s]["pipeline"]["frames_consumed_by_memory"].get<int>(), 0) << j[s]["pipeline"].dump();
   }
 }
 
@@ -334,6 +338,9 @@ void ExpectScaleRows(const std::string& deployment) {
     EXPECT_EQ(r["unfinished"], 0) << r.dump();
     EXPECT_EQ(r["max_planners_per_robot"], 1) << r.dump();
     EXPECT_GT(r["episodes_per_minute"].get<double>(), 0);
+    // Counted over every camera_source and memory: each frame published was consumed.
+    EXPECT_EQ(r["pipeline"]["frames_lost"], 0) << r["pipeline"].dump();
+    EXPECT_GT(r["pipeline"]["frames_published"].get<int>(), 0) << r["pipeline"].dump();
     EXPECT_EQ(r["services"]["camera_source"]["processes"], workers);
     const int tenants = deployment == "shared" ? 1 : workers;
     EXPECT_EQ(r["services"]["memory"]["processes"], tenants);

@@ -164,6 +164,8 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   const double wall_s = first_start ? std::chrono::duration<double>(*last_done - *first_start).count() : 0.0;
   const double driver_cpu = SelfCpuSeconds() - self_before;
   const auto after = stack->ServiceUsage();
+  // The launching stack has no participant; a driver hears every process's health.
+  const nlohmann::json pipeline = PipelineFigures(*drivers.front());
   drivers.clear();
   const int stop_rc = stack->Stop();
 
@@ -218,6 +220,7 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
           {"cpu_s_total", total_cpu},
           {"machine_cpu_utilisation", wall_s > 0 ? total_cpu / (wall_s * cores) : 0.0},
           {"services", services},
+          {"pipeline", pipeline},
           {"clean_stop", stop_rc == 0}};
   return true;
 }
@@ -262,6 +265,7 @@ int Main(const Options& o) {
     results.Reported("episodes per minute, W = " + w, r["episodes_per_minute"].get<double>());
     const double n = r["episodes"].get<double>();
     if (n > 0) results.Reported("CPU-s per episode, W = " + w, r["cpu_s_total"].get<double>() / n);
+    results.AtMost("frames lost, W = " + w, static_cast<double>(r["pipeline"]["frames_lost"].get<int64_t>()), 0);
   }
   const nlohmann::json out = {
       {"benchmark", "scale"},

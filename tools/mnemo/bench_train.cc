@@ -215,6 +215,7 @@ struct Rollout {
   bool success = false;
   double seconds = 0;
   int round = 0;
+  bool stale = false;  // ran an older policy than the one it was handed out for
 };
 bool FollowRollouts(Stack* stack, size_t n, int round, std::vector<Rollout>* counted) {
   using namespace std::chrono_literals;
@@ -238,7 +239,8 @@ bool FollowRollouts(Stack* stack, size_t n, int round, std::vector<Rollout>* cou
       std::fprintf(stderr, "bench train: %s\n", r.error.c_str());
       return false;
     }
-    counted->push_back({r.episode_id, r.retry_of, r.home_seed, r.outcome.success(), r.seconds, round});
+    counted->push_back({r.episode_id, r.retry_of, r.home_seed, r.outcome.success(), r.seconds, round,
+                        r.policy_version < r.assigned_policy_version});
     ++in_round;
   }
   return in_round >= n;
@@ -327,6 +329,7 @@ nlohmann::json TrainWith(const Options& o, const std::string& sampling, uint64_t
                  name.c_str(), k, rollouts.size(), v.version, v.counts);
     versions.push_back(std::move(v));
   }
+  const nlohmann::json pipeline = PipelineFigures(*stack);
   *ok = stack->Stop() == 0 && *ok;
   for (const char* suffix : {"", "-wal", "-shm"}) unlink((so.feedback_db + suffix).c_str());
   rmdir(dir);
@@ -361,7 +364,9 @@ nlohmann::json TrainWith(const Options& o, const std::string& sampling, uint64_t
                       {"step_model", StepModelJson(v.proto)}, {"train_success_this_round", MeanWithCi(train_success)},
                       {"training_episodes_never_solved", pool.size() - solved.size()}, {"held_out", evals->back().json}});
   }
+  const auto stale = std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.stale; });
   return {{"rounds", rounds}, {"episodes_handed_out_by", "trainer (" + sampling + " sampling)"},
+          {"stale_policy_rollouts", stale}, {"pipeline", pipeline},
           {"rollouts_per_minute", rollout_seconds > 0 ? 60.0 * static_cast<double>(rollouts.size()) / rollout_seconds : 0.0}};
 }
 
@@ -638,6 +643,15 @@ int Main(const Options& o) {
     results.Judged("EPM Table 3: success zero-shot < demonstrations < + DDAFT", measured,
                    "both paired differences' intervals > 0", first.lo > 0 && second.lo > 0);
   }
+  // The training runs' pipeline: every rollout on the policy it was handed out for, no frame lost.
+  int64_t stale = 0, lost = 0;
+  for (const char* arm : {"ddaft", "uniform", "demonstrations_ddaft"}) {
+    if (!out.contains(arm) || !out[arm].is_object()) continue;
+    stale += out[arm]["stale_policy_rollouts"].get<int64_t>();
+    lost += out[arm]["pipeline"]["frames_lost"].get<int64_t>();
+  }
+  results.AtMost("stale-policy rollouts, all training runs", static_cast<double>(stale), 0);
+  results.AtMost("frames lost, all training runs", static_cast<double>(lost), 0);
   PrintBenchJson(out, results);
   return 0;
 }

@@ -50,35 +50,6 @@ std::string Hex(uint64_t h) {
   return buf;
 }
 
-/// What the services counted about frames and waits over the whole run: the figures that say
-/// whether anything was lost or waited out.
-nlohmann::json PipelineFigures(Stack& stack) {
-  const auto c = stack.ServiceCounters();
-  auto get = [&](const char* service, const char* counter) -> int64_t {
-    return c.contains(service) && c[service].contains(counter) ? c[service][counter].get<int64_t>() : 0;
-  };
-  // Every "rejected/<topic>/<field>" counter of a service for one topic, summed.
-  auto rejected = [&](const char* service, const std::string& topic) -> int64_t {
-    int64_t n = 0;
-    if (!c.contains(service)) return n;
-    for (const auto& [name, v] : c[service].items()) {
-      if (name.rfind("rejected/" + topic + "/", 0) == 0) n += v.get<int64_t>();
-    }
-    return n;
-  };
-  return {{"frames_published", get("camera_source", "frames")},
-          {"frames_published_without_reader", get("camera_source", "frames_without_reader")},
-          {"frames_consumed_by_memory", get("memory", "frames")},
-          {"frames_lost", get("memory", "frames_lost")},
-          {"frames_dropped", get("memory", "frames_dropped")},
-          {"frames_before_map", get("memory", "frames_before_map")},
-          {"frames_rejected", rejected("memory", "mnemo/camera/frames")},
-          {"memory_ack_timeouts", get("camera_source", "memory_ack_timeouts")},
-          {"planner_memory_wait_timeouts", get("planner", "memory_wait_timeouts")},
-          {"inputs_rejected", {{"camera_source", get("camera_source", "inputs_rejected")},
-                               {"memory", get("memory", "inputs_rejected")},
-                               {"planner", get("planner", "inputs_rejected")}}}};
-}
 
 /// Writes the run's report when one was asked for; false (after saying why) when it could not be.
 bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::vector<ReportEpisode>& report) {

@@ -358,7 +358,8 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   }, error);
   s->health_reader_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [=](const msg::Health& h) {
     std::lock_guard<std::mutex> lock(self->mutex_);
-    self->health_[h.service()] = h;  // one process per service in this stack
+    self->health_[h.service()] = h;  // the newest of each service
+    self->health_by_instance_[{h.service(), h.instance()}] = h;
     self->cv_.notify_all();
   }, error);
   if (!options.feedback_db.empty()) {
@@ -631,6 +632,7 @@ std::optional<EpisodeResult> Stack::FollowNext(std::chrono::milliseconds wait,
   EpisodeResult out;
   out.episode_id = a.episode_id();
   out.retry_of = a.retry_of();
+  out.assigned_policy_version = a.task().min_policy_version();
   out.instruction = a.task().instruction();
   out.home_seed = a.home_seed();
   BeginEpisode(a.episode_id());
@@ -741,30 +743,65 @@ std::optional<msg::PolicyUpdate> Stack::WaitForPolicy(uint32_t min_version, std:
 
 nlohmann::json Stack::ServiceCounters(std::chrono::milliseconds wait) {
   const auto now = dds::NowTime();
-  // Health goes out once a second: wait for a sample of each service stamped after `now`.
+  // Health goes out once a second: wait for a sample of each process stamped after `now` (a
+  // process that died sends none: the wait ends at `wait` and its last sample counts).
   std::vector<std::string> names;
   {
     std::lock_guard<std::mutex> lock(services_mutex_);
     for (const auto& svc : services_) names.push_back(svc.name);
   }
+  auto fresh = [&](const msg::Health& h) {
+    return h.stamp().sec() > now.sec() || (h.stamp().sec() == now.sec() && h.stamp().nanosec() >= now.nanosec());
+  };
   WaitUntil(wait, [&] {
     for (const auto& name : names) {
-      auto it = health_.find(name);
-      if (it == health_.end() || it->second.stamp().sec() < now.sec() ||
-          (it->second.stamp().sec() == now.sec() && it->second.stamp().nanosec() < now.nanosec())) {
-        return false;
-      }
+      if (!health_.count(name)) return false;
+    }
+    for (const auto& [key, h] : health_by_instance_) {
+      if (!fresh(h)) return false;
     }
     return true;
   });
   std::lock_guard<std::mutex> lock(mutex_);
+  // Each service's counters summed over its processes (rollout workers run several).
   nlohmann::json out = nlohmann::json::object();
-  for (const auto& [name, h] : health_) {
-    nlohmann::json c = nlohmann::json::object();
-    for (const auto& kv : h.counters()) c[kv.name()] = kv.value();
-    out[name] = c;
+  for (const auto& [key, h] : health_by_instance_) {
+    nlohmann::json& c = out[key.first];
+    if (c.is_null()) c = nlohmann::json::object();
+    for (const auto& kv : h.counters()) c[kv.name()] = c.value(kv.name(), int64_t{0}) + kv.value();
   }
   return out;
+}
+
+/// What the services counted about frames and waits over the whole run: the figures that say
+/// whether anything was lost or waited out.
+nlohmann::json PipelineFigures(Stack& stack) {
+  const auto c = stack.ServiceCounters();
+  auto get = [&](const char* service, const char* counter) -> int64_t {
+    return c.contains(service) && c[service].contains(counter) ? c[service][counter].get<int64_t>() : 0;
+  };
+  // Every "rejected/<topic>/<field>" counter of a service for one topic, summed.
+  auto rejected = [&](const char* service, const std::string& topic) -> int64_t {
+    int64_t n = 0;
+    if (!c.contains(service)) return n;
+    for (const auto& [name, v] : c[service].items()) {
+      if (name.rfind("rejected/" + topic + "/", 0) == 0) n += v.get<int64_t>();
+    }
+    return n;
+  };
+  return {{"frames_published", get("camera_source", "frames")},
+          {"frames_published_without_reader", get("camera_source", "frames_without_reader")},
+          {"frames_consumed_by_memory", get("memory", "frames")},
+          {"frames_lost", get("memory", "frames_lost")},
+          {"frames_dropped", get("memory", "frames_dropped")},
+          {"frames_before_map", get("memory", "frames_before_map")},
+          {"frames_rejected", rejected("memory", "mnemo/camera/frames")},
+          {"memory_ack_timeouts", get("camera_source", "memory_ack_timeouts")},
+          {"planner_memory_wait_timeouts", get("planner", "memory_wait_timeouts")},
+          {"planner_stale_policy_starts", get("planner", "stale_policy_starts")},
+          {"inputs_rejected", {{"camera_source", get("camera_source", "inputs_rejected")},
+                               {"memory", get("memory", "inputs_rejected")},
+                               {"planner", get("planner", "inputs_rejected")}}}};
 }
 
 }  // namespace mnemo::tools

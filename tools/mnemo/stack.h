@@ -142,6 +142,9 @@ struct EpisodeResult {
   /// The feedback service's stored record of the episode (with a feedback service).
   std::optional<msg::EpisodeRecord> stored;
   uint32_t policy_version = 0;    ///< the newest policy version the planner's steps carried
+  /// With the trainer: the policy version it handed the episode out for (Task::min_policy_version);
+  /// an episode that ran an older one (policy_version below it) ran a stale policy.
+  uint32_t assigned_policy_version = 0;
   /// Distinct writers of this robot's actions in the episode: 1 when one planner commanded it.
   size_t action_writers = 0;
   /// Where the robot really went (the judge's truth; world frame, metres), for the report's maps.
@@ -189,7 +192,8 @@ class Stack {
   std::optional<EpisodeResult> FollowNext(std::chrono::milliseconds wait,
                                           const std::function<void(const StepLine&)>& on_step = {},
                                           const std::function<void(uint64_t, const std::string&)>& on_begin = {});
-  /// The newest health counters of each service (waits up to `wait` for samples newer than now).
+  /// Each service's newest health counters, summed over its processes (waits up to `wait` for
+  /// samples newer than now from every process heard).
   nlohmann::json ServiceCounters(std::chrono::milliseconds wait = std::chrono::milliseconds(2500));
   /// Stops the services; 0 when each exited cleanly.
   int Stop();
@@ -284,6 +288,7 @@ class Stack {
   std::map<std::string, Episode> early_;
   std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignment_reader_;
   std::map<std::string, msg::Health> health_;  // by service name: the newest
+  std::map<std::pair<std::string, std::string>, msg::Health> health_by_instance_;  // by (service, instance)
   std::unique_ptr<dds::Writer<msg::EpisodeAssignmentPubSubType>> assignments_;
   std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Writer<msg::ActionPubSubType>> actions_;
@@ -302,5 +307,9 @@ class Stack {
   std::optional<msg::PolicyUpdate> latest_policy_;
 };
 
+
+/// What the stack's services counted about frames, waits and policies over its life: the figures
+/// that say whether anything was lost, waited out or run on a stale policy (JSON for the benches).
+nlohmann::json PipelineFigures(Stack& stack);
 
 }  // namespace mnemo::tools
