@@ -171,7 +171,7 @@ bool Collector::OnTaskFeedback(double now, const std::string& robot, const std::
   return true;
 }
 
-std::vector<records::EpisodeRecord> Collector::TakeFinished(double now) {
+std::vector<records::EpisodeRecord> Collector::TakeFinished(double now, std::vector<std::string>* never_tasked) {
   std::vector<records::EpisodeRecord> out;
   for (auto it = episodes_.begin(); it != episodes_.end();) {
     Entry& e = it->second;
@@ -183,6 +183,12 @@ std::vector<records::EpisodeRecord> Collector::TakeFinished(double now) {
     const bool superseded = e.verdict_at < 0 && e.superseded_at >= 0 && now - e.superseded_at >= options_.completion_grace_s;
     if (!complete && !grace_over && !stale && !superseded) {
       ++it;
+      continue;
+    }
+    const auto& r = e.record;
+    if (r.task_id().empty() && !r.has_home_seed() && r.steps_size() == 0 && !r.has_outcome()) {
+      if (never_tasked) never_tasked->push_back(r.episode_id());
+      it = episodes_.erase(it);
       continue;
     }
     e.record.set_complete(complete);

@@ -63,7 +63,10 @@ class Collector {
 
   /// Episodes that are done now: complete ones, ones whose grace after the verdict ran out, and
   /// stale ones (incomplete, with the reason). Their trees are built; they leave the collector.
-  std::vector<records::EpisodeRecord> TakeFinished(double now);
+  /// One that was never an episode (no task, assignment, step or verdict ever came: only a map,
+  /// as an idle camera_source publishes at start-up) leaves without a record; its id goes in
+  /// `never_tasked` for the caller to count and to clear from its journal.
+  std::vector<records::EpisodeRecord> TakeFinished(double now, std::vector<std::string>* never_tasked = nullptr);
 
   /// The in-flight record of `episode` (for the journal), or nullptr.
   const records::EpisodeRecord* InFlight(const std::string& episode) const;

@@ -145,8 +145,14 @@ std::unique_ptr<FeedbackNode> FeedbackNode::Create(const config::FeedbackConfig&
 }
 
 bool FeedbackNode::Init(std::string* error) {
-  store_ = FeedbackStore::Open(config_.database(), error);
+  std::string quarantined;
+  store_ = FeedbackStore::Open(config_.database(), error, &quarantined);
   if (!store_) return false;
+  if (!quarantined.empty()) {
+    // Its episodes are in the file moved aside, for a user to recover with sqlite3's .recover.
+    rt_.counters().Add("databases_quarantined");
+    rt_.log().error("{} was damaged; moved aside to {}; storing into a new one", config_.database(), quarantined);
+  }
   {
     // Episodes in flight when the last collector stopped go on collecting; the ones whose events
     // were missed while it was down are stored as incomplete when their grace or staleness runs out.
@@ -285,7 +291,14 @@ void FeedbackNode::OnEvent(const char* topic, const std::string& robot, const st
 }
 
 void FeedbackNode::StoreFinished(double now) {
-  for (auto& r : collector_.TakeFinished(now)) {
+  std::vector<std::string> never_tasked;
+  auto finished = collector_.TakeFinished(now, &never_tasked);
+  for (const auto& episode : never_tasked) {
+    rt_.counters().Add("episodes_never_tasked");
+    rt_.log().debug("{}: no task, step or verdict ever came (an idle start-up's map): not an episode", episode);
+    if (std::string error; !store_->Discard(episode, &error)) rt_.Reject("journal_errors", episode, error);
+  }
+  for (auto& r : finished) {
     bool inserted = false;
     std::string error;
     if (!store_->Commit(r, now, &inserted, &error)) {

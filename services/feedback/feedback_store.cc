@@ -2,6 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <cstdio>
+#include <ctime>
+
 namespace mnemo::feedback {
 namespace {
 
@@ -81,15 +84,47 @@ int FailedSteps(const records::EpisodeRecord& r) {
   return n;
 }
 
+// "" when the database at `db` passes PRAGMA quick_check, else what it said (its first line).
+std::string QuickCheck(sqlite3* db) {
+  sqlite3_stmt* q = nullptr;
+  std::string out;
+  if (sqlite3_prepare_v2(db, "PRAGMA quick_check(1)", -1, &q, nullptr) != SQLITE_OK) {
+    out = sqlite3_errmsg(db);
+  } else if (const int rc = sqlite3_step(q); rc != SQLITE_ROW) {
+    out = sqlite3_errmsg(db);
+  } else if (const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(q, 0)); !text || std::string(text) != "ok") {
+    out = text ? text : "no answer";
+  }
+  sqlite3_finalize(q);
+  return out;
+}
+
 }  // namespace
 
-std::unique_ptr<FeedbackStore> FeedbackStore::Open(const std::string& path, std::string* error) {
+std::unique_ptr<FeedbackStore> FeedbackStore::Open(const std::string& path, std::string* error, std::string* quarantined) {
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     *error = path + ": cannot open the feedback database: " + (db ? sqlite3_errmsg(db) : "out of memory");
     sqlite3_close(db);
     return nullptr;
+  }
+  // Checked before anything is written: writing to a damaged file spreads the damage, and the
+  // first to notice would be a later `mnemo export` ("database disk image is malformed").
+  if (const std::string damage = QuickCheck(db); !damage.empty()) {
+    sqlite3_close(db);
+    if (!quarantined) {
+      *error = path + ": the feedback database fails PRAGMA quick_check: " + damage;
+      return nullptr;
+    }
+    const std::string aside = path + ".quarantined." + std::to_string(static_cast<long long>(time(nullptr)));
+    if (rename(path.c_str(), aside.c_str()) != 0) {
+      *error = path + ": the feedback database fails PRAGMA quick_check (" + damage + ") and cannot be moved aside";
+      return nullptr;
+    }
+    for (const char* suffix : {"-wal", "-shm"}) rename((path + suffix).c_str(), (aside + suffix).c_str());
+    *quarantined = aside + " (" + damage + ")";
+    return Open(path, error, nullptr);
   }
   std::unique_ptr<FeedbackStore> s(new FeedbackStore(db, path));
   sqlite3_busy_timeout(db, 5000);  // a user's sqlite3 shell may hold a read lock for a moment
@@ -192,6 +227,15 @@ bool FeedbackStore::Journal(const records::EpisodeRecord& r, double now, std::st
   Stmt up(db_, "INSERT OR REPLACE INTO in_flight (episode_id, robot_id, updated_unix_s, record) VALUES (?,?,?,?)");
   if (!up.ok() || up.Text(1, r.episode_id()).Text(2, r.robot_id()).Real(3, now).Blob(4, blob).Step() != SQLITE_DONE) {
     *error = Error("cannot journal episode " + r.episode_id());
+    return false;
+  }
+  return true;
+}
+
+bool FeedbackStore::Discard(const std::string& episode_id, std::string* error) {
+  Stmt del(db_, "DELETE FROM in_flight WHERE episode_id = ?");
+  if (!del.ok() || del.Text(1, episode_id).Step() != SQLITE_DONE) {
+    *error = Error("cannot discard the journal entry of " + episode_id);
     return false;
   }
   return true;

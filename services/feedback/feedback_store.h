@@ -17,8 +17,13 @@ namespace mnemo::feedback {
 class FeedbackStore {
  public:
   /// Opens (creating when missing) the database at `path`. Null with `error` naming the path and
-  /// SQLite's reason; a database of another schema version is refused, not migrated.
-  static std::unique_ptr<FeedbackStore> Open(const std::string& path, std::string* error);
+  /// SQLite's reason; a database of another schema version is refused, not migrated. A database
+  /// that fails `PRAGMA quick_check` (or is not one) is refused too, unless `quarantined` is given:
+  /// then it is moved aside (with its -wal and -shm) to `*quarantined`, the owner's choice (the
+  /// collector's; readers such as the trainer or `mnemo export` must never move a live file), and a
+  /// new one is created in its place.
+  static std::unique_ptr<FeedbackStore> Open(const std::string& path, std::string* error,
+                                             std::string* quarantined = nullptr);
   ~FeedbackStore();
 
   /// Whether `episode_id` is stored already (replays and duplicates are not stored twice).
@@ -30,6 +35,8 @@ class FeedbackStore {
 
   /// Writes the in-flight record of an episode to the journal (replacing its previous one).
   bool Journal(const records::EpisodeRecord& record, double now_unix_s, std::string* error);
+  /// Removes an episode's journal entry without storing it (an episode that never was one).
+  bool Discard(const std::string& episode_id, std::string* error);
 
   /// The journal: episodes in flight when the last collector stopped. A row that does not parse
   /// is reported in `bad` (episode id and reason) and left in place.

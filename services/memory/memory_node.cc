@@ -240,7 +240,9 @@ void MemoryNode::Handle(Input& in) {
 }
 
 void MemoryNode::Save(const std::string& robot, Tenant& t) {
-  if (config_.state_dir().empty() || !t.have_map) return;
+  // A tenant that never consumed a frame has nothing to resume, and a file of it would hold a
+  // robot's slot across restarts (max_robots): ghost maps and idle start-ups leave no file.
+  if (config_.state_dir().empty() || !t.have_map || !t.any_frame) return;
   std::string error;
   if (!SaveMemory(StatePath(robot), t.memory, {robot, t.episode, t.frame_seq}, &error)) {
     rt_.counters().Add("save_failures");

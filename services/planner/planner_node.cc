@@ -165,9 +165,10 @@ bool PlannerNode::Init(std::string* error) {
     if (!truth_) return false;
   }
   if (config_.likelihood() == "learned" || config_.likelihood() == "llm") {
-    policy_ = rt_.Subscribe<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u) {
+    policy_ = rt_.SubscribeWithMeta<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u, const dds::SampleMeta& meta) {
       Input in{Input::kPolicy};
       in.policy = u;
+      in.writer = meta.writer;
       Push(std::move(in));
     }, error);
     if (!policy_) return false;
@@ -525,6 +526,14 @@ void PlannerNode::Handle(Input& in) {
     }
     case Input::kPolicy: {
       if (in.policy.model() != "likelihood" || in.policy.format() != "mnemo.records.LikelihoodModel") break;
+      if (auto it = policy_version_by_writer_.find(in.writer); it != policy_version_by_writer_.end()) {
+        if (in.policy.version() == it->second) break;  // seen again (transient-local, a reconnect)
+        if (in.policy.version() < it->second) {
+          Reject("policy update v" + std::to_string(in.policy.version()),
+                 "older than v" + std::to_string(it->second) + " from the same trainer (a replay)");
+          break;
+        }
+      }
       records::LikelihoodModel model;
       auto learned = std::make_shared<planning::LearnedLikelihood>();
       std::string error;
@@ -540,6 +549,8 @@ void PlannerNode::Handle(Input& in) {
       likelihood_ = learned;
       if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
       policy_version_ = in.policy.version();
+      policy_version_by_writer_[in.writer] = policy_version_;
+      if (policy_version_by_writer_.size() > 64) policy_version_by_writer_.erase(policy_version_by_writer_.begin());
       rt_.counters().Get("policy_version") = policy_version_;
       for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
       rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -71,6 +72,7 @@ class PlannerNode {
     msg::PolicyUpdate policy;
     msg::GroundTruth truth;  // demonstrator only
     bool new_owner = false;  // kMemory: from a writer that just took the robot's memory over
+    std::string writer;      // kPolicy: the trainer's writer (SampleMeta::writer)
   };
   PlannerNode(const config::PlannerConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {
     std::string ignored;  // validated with the config: ValidateConfig
@@ -83,7 +85,7 @@ class PlannerNode {
   Tenant* TenantFor(const std::string& robot);
   void StartTask(const std::string& robot, Tenant& t, const msg::Task& task);
   bool BuildMap(Tenant& t);
-  /// Starts the pending task once its episode's map and robot pose are both in.
+  /// Starts the pending task once its episode's map, robot pose and policy version are in.
   void MaybeStartPending(const std::string& robot, Tenant& t);
   void PlanNext(const std::string& robot, Tenant& t);
   /// Arms the gate: the next step is planned once memory and robot state show `expect`.
@@ -119,6 +121,10 @@ class PlannerNode {
   std::unique_ptr<dds::Reader<msg::GroundTruthPubSubType>> truth_;  // demonstrator only
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
+  // The newest policy version adopted from each trainer writer. A trainer's versions only go up:
+  // an older one from the same writer is a replay and refused, the same one again is ignored. A
+  // restarted trainer is a new writer and starts its own count.
+  std::map<std::string, uint32_t> policy_version_by_writer_;
   std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;
   // Each touched only by its reader's callback (one at a time per reader).
   Ownership map_owners_, memory_owners_;

@@ -362,6 +362,26 @@ TEST(Cli, BenchScaleRunsTwoRobotsAgainstOneMemoryPlannerFeedbackAndTrainer) { Ex
 // second writer of that robot's actions (measured without the setting: 2).
 TEST(Cli, BenchScaleRunsTwoWorkersEachWithItsOwnMemoryAndPlanner) { ExpectScaleRows("per-worker"); }
 
+// A batch that fails part-way still prints its summary: the episodes done, why it stopped, the
+// homes not run; and it exits non-zero.
+TEST(Cli, AFailedBatchPrintsItsSummaryAndExitsNonZero) {
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--seeds", "0-2", "--db", "", "--report", "", "--episode-timeout", "2",
+            // a planner that serves another robot: robot_0's task is never taken up
+            "--set", "planner.robots=robot_9"};
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_EQ(p->Wait(std::chrono::seconds(120)).value_or(-1), 1) << Joined(p->Lines());
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
+  ASSERT_TRUE(j.contains("failed")) << j.dump();
+  EXPECT_NE(j["failed"]["error"].get<std::string>().find("did not finish in 2 s"), std::string::npos) << j["failed"].dump();
+  EXPECT_EQ(j["failed"]["episodes_done"], j["episodes"].size());
+  EXPECT_FALSE(j["failed"]["homes_not_run"].empty()) << j.dump();  // the one that timed out, at least
+  EXPECT_TRUE(j["pipeline"].is_object());
+}
+
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {
   const auto j = RunJson({"--seeds", "3-3", "--mode", "explore"});

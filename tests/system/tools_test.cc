@@ -224,11 +224,14 @@ void ExpectPublishedValues(const std::map<std::string, std::vector<nlohmann::jso
 const std::vector<std::string> kRecorded = {"mnemo/health", "mnemo/planner/task_status", "mnemo/memory/state",
                                             "mnemo/camera/frames_compressed"};
 
-// Records the four samples with `mnemo record`; returns the file ("" on failure).
-std::string RecordSamples(const std::string& name) {
+// Records the four samples with `mnemo record` (`every_topic`: as a user would, no --topic);
+// returns the file ("" on failure).
+std::string RecordSamples(const std::string& name, bool every_topic = false) {
   const std::string file = test::TempDir(name) + "/samples.mcap";
   std::vector<std::string> args = {"record", "-o", file, "--domain", D()};
-  for (const auto& t : kRecorded) args.insert(args.end(), {"--topic", t});
+  for (const auto& t : kRecorded) {
+    if (!every_topic) args.insert(args.end(), {"--topic", t});
+  }
   auto rec = Mnemo(args);
   if (!rec) return "";
   {
@@ -282,6 +285,22 @@ TEST(DdsTools, PlayRepublishesARecordingThatEchoDecodes) {
   EXPECT_EQ(m["version"], 12345678901ull);
   EXPECT_EQ(m["entities"][1]["relations"][0]["target"], "table_1");
   EXPECT_EQ(m["entities"][1]["centroid"]["x"], 2.5);
+}
+
+// A default recording holds every topic, mnemo/types among them; playing it all publishes what
+// was recorded (the player announces the types itself).
+TEST(DdsTools, PlayPlaysADefaultRecordingOfEveryTopic) {
+  const std::string file = RecordSamples("record-play-all", /*every_topic=*/true);
+  ASSERT_FALSE(file.empty());
+  auto echo = Mnemo({"echo", "mnemo/memory/state", "--domain", D(), "--count", "1", "--seconds", "60"});
+  // Most topics have no reader here: the wait is one deadline for all of them.
+  auto play = Mnemo({"play", file, "--domain", D(), "--wait-readers", "10"});
+  ASSERT_TRUE(echo && play);
+  ASSERT_EQ(play->Wait(60s).value_or(-1), 0) << Tail(*play);
+  ASSERT_EQ(echo->Wait(60s).value_or(-1), 0) << Tail(*echo);
+  const auto lines = JsonLines(*echo);
+  ASSERT_EQ(lines.size(), 1u) << Tail(*echo);
+  EXPECT_EQ(lines[0]["version"], 12345678901ull);
 }
 
 TEST(DdsTools, EchoPrintsSamplesAsJsonAndHzMeasuresThem) {

@@ -172,6 +172,9 @@ int Play(const PlayOptions& o) {
   for (const auto& [id, c] : channels) {
     const auto* spec = dds::topics::Find(c.topic);
     if (!o.topics.empty() && std::find(o.topics.begin(), o.topics.end(), c.topic) == o.topics.end()) continue;
+    // The player's participant announces mnemo/types itself (typed, with this build's IDL); a raw
+    // writer beside it cannot share the topic, and the recorded announcements say nothing new.
+    if (c.topic == dds::topics::kTypes.name) continue;
     if (!spec || c.message_encoding != "cdr" || schema_names[c.schema_id] != spec->type) {
       std::cerr << "mnemo play: skipping channel " << c.topic << ": not a mnemo topic of this version\n";
       continue;
@@ -184,8 +187,12 @@ int Play(const PlayOptions& o) {
     writers[id] = std::move(w);
   }
   if (o.wait_readers_s > 0) {
+    // One deadline for all: topics nobody reads must not add their waits up.
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o.wait_readers_s * 1000));
     for (auto& [id, w] : writers) {
-      w->WaitForMatched(1, std::chrono::milliseconds(static_cast<int64_t>(o.wait_readers_s * 1000)));
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() > 0) w->WaitForMatched(1, left);
     }
   }
   std::stable_sort(messages.begin(), messages.end(),
@@ -233,8 +240,8 @@ void AddRecordCommands(CLI::App& app, int* exit_code) {
   play->add_option("--rate", p->rate, "speed factor (2: twice as fast)")->capture_default_str();
   play->add_option("--topic", p->topics, "play only this topic (repeat)");
   play->add_option("--wait-readers", p->wait_readers_s,
-                   "before playing, wait up to this long for a reader on each topic (volatile topics lose what is "
-                   "written before a reader matched)");
+                   "before playing, wait up to this long (in all, seconds) for a reader on each topic (volatile topics "
+                   "lose what is written before a reader matched)");
   AddDdsOptions(*play, &p->dds);
   play->callback([p, exit_code] { *exit_code = Play(*p); });
 }

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <numeric>
+#include <set>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -32,6 +33,7 @@ struct Options {
   std::string sequence;        // replay: the TUM folder
   bool realtime = false;       // replay: at the recording's pace instead of waiting for the memory
   std::string strategy = "lsp";
+  double episode_timeout_s = 180;  // an episode without its verdict this long fails the batch
   std::string db = "mnemo-feedback.db";  // the feedback service's SQLite file; "" runs none
   bool learn = false;                    // --learn: the trainer, and the planner on its models
   int round_episodes = 1;
@@ -76,6 +78,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   }
   const uint64_t total = homes.size();
   size_t reassigned = 0;
+  // Why the batch stopped short, "" when it did not: the summary is printed either way, with the
+  // episodes that were done (they are in the database too) and the homes that were not run.
+  std::string failure;
   for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
     const auto header = [&](uint64_t seed, const std::string& instruction) {
       std::fprintf(stderr, "[home %llu, %llu/%llu] %s\n", static_cast<unsigned long long>(seed),
@@ -86,9 +91,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
       // The trainer hands the episodes out; one its worker lost comes again under a new id.
       auto next = stack.FollowNext(60s, PrintStepLine, header);
       if (!next) {
-        std::fprintf(stderr, "mnemo run: the trainer handed out no episode within 60 s (%llu of %llu done)\n",
-                     static_cast<unsigned long long>(k), static_cast<unsigned long long>(total));
-        return 1;
+        failure = "the trainer handed out no episode within 60 s (" + std::to_string(k) + " of " + std::to_string(total) +
+                  " done)";
+        break;
       }
       r = std::move(*next);
       // A retry means the trainer gave the earlier attempt up (its worker was lost), and the
@@ -123,8 +128,8 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     const uint64_t seed = r.home_seed;
     const std::string& episode = r.episode_id;
     if (!r.finished) {
-      std::fprintf(stderr, "mnemo run: %s\n", r.error.c_str());
-      return 1;
+      failure = r.episode_id + " (home " + std::to_string(seed) + "): " + r.error;
+      break;
     }
     const auto& fb = r.outcome;
     verdicts.push_back(fb);
@@ -188,8 +193,20 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"episodes_handed_out_by", o.trainer_assigns() ? "trainer" : "mnemo run"},
                         {"episodes_reassigned", reassigned},
                         {"episodes", episodes}};
+  if (!failure.empty() || ShutdownRequested()) {
+    std::set<uint64_t> done;
+    for (const auto& e : episodes) done.insert(e["home_seed"].get<uint64_t>());
+    nlohmann::json not_run = nlohmann::json::array();
+    for (const auto& [seed, task] : homes) {
+      if (!done.count(seed)) not_run.push_back(seed);
+    }
+    out["failed"] = {{"error", failure.empty() ? "interrupted" : failure}, {"episodes_done", episodes.size()},
+                     {"homes_not_run", not_run}};
+    std::fprintf(stderr, "mnemo run: %s; %zu of %llu episodes done, the summary below has them\n",
+                 failure.empty() ? "interrupted" : failure.c_str(), episodes.size(), static_cast<unsigned long long>(total));
+  }
   std::cout << out.dump(2) << std::endl;
-  const int rc = stack.Stop() == 0 ? 0 : 1;
+  const int rc = stack.Stop() == 0 && failure.empty() ? 0 : 1;
   return MaybeWriteReport(o, out, report) ? rc : 1;
 }
 
@@ -335,6 +352,7 @@ int Run(const Options& o) {
   so.trainer_assigns = o.trainer_assigns();
   so.first_seed = first;
   so.last_seed = last;
+  so.episode_timeout = std::chrono::milliseconds(static_cast<int64_t>(o.episode_timeout_s * 1000));
   std::string settings_error;
   if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &settings_error)) {
     std::fprintf(stderr, "mnemo run: %s\n", settings_error.c_str());
@@ -384,6 +402,10 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
+  cmd->add_option("--episode-timeout", o->episode_timeout_s,
+                  "seconds an episode may take to its verdict; past it the batch stops (its summary still printed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 86400.0));
   cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service and no "
                   "trainer (mnemo run then hands out the episodes itself)")
       ->capture_default_str();

@@ -208,7 +208,7 @@ std::vector<std::string> Stack::TrainerArgs() const {
                                   "episodes.max_rollouts=" + std::to_string(options_.max_rollouts),
                                   "episodes.rng_seed=" + std::to_string(options_.rng_seed), "episodes.run_id=" + run_id_,
                                   std::string("episodes.wait_for_readers=3"),
-                                  "episodes.episode_timeout_s=" + std::to_string(options_.episode_timeout.count())}) {
+                                  "episodes.episode_timeout_s=" + std::to_string(std::chrono::duration<double>(options_.episode_timeout).count())}) {
       args.insert(args.end(), {"--set", kv});
     }
   }
@@ -690,7 +690,9 @@ void Stack::Follow(std::chrono::steady_clock::time_point t0, const std::function
       return;
     }
     if (std::chrono::steady_clock::now() > deadline) {
-      out->error = out->episode_id + " did not finish in " + std::to_string(options_.episode_timeout.count()) + " s";
+      char limit[32];
+      std::snprintf(limit, sizeof(limit), "%g", std::chrono::duration<double>(options_.episode_timeout).count());
+      out->error = out->episode_id + " did not finish in " + limit + " s";
       break;
     }
   }

@@ -70,7 +70,7 @@ struct StackOptions {
   /// CLI (an attached driver: the running trainer and the drivers started before it). The CLI
   /// waits until the feedback collector's writer has matched it too.
   int other_record_readers = 0;
-  std::chrono::seconds episode_timeout{180};
+  std::chrono::milliseconds episode_timeout{180000};
   /// camera_source also publishes mnemo/camera/frames_compressed (JPEG + PNG: for remote viewers).
   bool compressed = false;
   /// Fast DDS participant profile of every service and of the CLI; "" the services' default

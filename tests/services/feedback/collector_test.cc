@@ -1,6 +1,7 @@
 // The feedback collector's core: trees, completion, limits, resume; and the SQLite store.
 #include <sqlite3.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -145,6 +146,26 @@ TEST(FeedbackCollector, AnEpisodeWithoutAVerdictIsOverWhenItsRobotStartsTheNext)
   EXPECT_NE(c.InFlight("other"), nullptr);  // another robot's episode is not touched
 }
 
+// An idle camera_source publishes its start-up map for an episode no one assigned: when the robot
+// starts a real one, the map-only entry leaves without a record (no incomplete "episode_0" row).
+TEST(FeedbackCollector, AnEpisodeThatOnlyEverHadAMapLeavesWithoutARecord) {
+  Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/900.0});
+  std::string why;
+  ASSERT_TRUE(c.OnStaticMap(0, "robot_0", "episode_0", {}, &why)) << why;
+  ASSERT_TRUE(c.OnStaticMap(1, "robot_0", "real", {}, &why)) << why;
+  ASSERT_TRUE(c.OnTask(1, "robot_0", "real", "real", "x", {}, &why)) << why;
+  std::vector<std::string> never_tasked;
+  EXPECT_TRUE(c.TakeFinished(10, &never_tasked).empty());
+  EXPECT_EQ(never_tasked, std::vector<std::string>{"episode_0"});
+  EXPECT_EQ(c.InFlight("episode_0"), nullptr);
+  EXPECT_NE(c.InFlight("real"), nullptr);  // a task came: it is an episode, stored when it is over
+  never_tasked.clear();
+  const auto stale = c.TakeFinished(1000, &never_tasked);
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(stale[0].episode_id(), "real");
+  EXPECT_TRUE(never_tasked.empty());
+}
+
 TEST(FeedbackCollector, RefusesAnotherRobotsEventsAndTooManyEpisodesOrSteps) {
   Collector c({5.0, 60.0, /*max_in_flight=*/2, /*max_steps=*/2});
   std::string why;
@@ -282,6 +303,66 @@ TEST(FeedbackStore, RefusesADatabaseOfAnotherSchemaOrAnUnwritablePath) {
   EXPECT_NE(error.find("schema version 99"), std::string::npos) << error;
   EXPECT_FALSE(FeedbackStore::Open(dir + "/no/such/dir/fb.db", &error));
   EXPECT_NE(error.find("no/such/dir/fb.db"), std::string::npos) << error;
+}
+
+// 4 KB of random bytes written into the middle of a database with episodes (a disk fault): the
+// collector's open moves it aside and starts a new one, saying where; a reader's open refuses it
+// with the check's verdict and moves nothing.
+TEST(FeedbackStore, ADamagedDatabaseIsRefusedByReadersAndQuarantinedByTheCollector) {
+  const std::string path = test::TempDir("feedback_corrupt") + "/fb.db";
+  std::string error;
+  {
+    auto store = FeedbackStore::Open(path, &error);
+    ASSERT_TRUE(store) << error;
+    bool inserted = false;
+    for (int k = 0; k < 40; ++k) {
+      ASSERT_TRUE(store->Commit(Finished("ep_" + std::to_string(k), {true, false, true}, true), k, &inserted, &error)) << error;
+    }
+  }
+  {
+    sqlite3* db = nullptr;  // fold the WAL in, so the damage is to the main file
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const auto size = static_cast<std::streamoff>(f.tellg());
+    ASSERT_GT(size, 16 * 1024);
+    f.seekp(size / 2);
+    uint32_t x = 12345;
+    for (int i = 0; i < 4096; ++i) {
+      x = x * 1664525u + 1013904223u;
+      f.put(static_cast<char>(x >> 24));
+    }
+  }
+  EXPECT_FALSE(FeedbackStore::Open(path, &error));
+  EXPECT_NE(error.find("quick_check"), std::string::npos) << error;
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  std::string aside;
+  auto store = FeedbackStore::Open(path, &error, &aside);
+  ASSERT_TRUE(store) << error;
+  ASSERT_FALSE(aside.empty());
+  EXPECT_EQ(aside.rfind(path + ".quarantined.", 0), 0u) << aside;
+  EXPECT_TRUE(std::filesystem::exists(aside.substr(0, aside.find(' ')))) << aside;
+  EXPECT_EQ(store->episode_count(), 0);
+  bool inserted = false;
+  EXPECT_TRUE(store->Commit(Finished("after", {true}, true), 1, &inserted, &error)) << error;
+  EXPECT_TRUE(inserted);
+}
+
+TEST(FeedbackStore, ADiscardedJournalEntryIsNotResumed) {
+  const std::string path = test::TempDir("feedback_discard") + "/fb.db";
+  std::string error;
+  auto store = FeedbackStore::Open(path, &error);
+  ASSERT_TRUE(store) << error;
+  auto r = Finished("ep_idle", {}, true);
+  r.clear_outcome();
+  ASSERT_TRUE(store->Journal(r, 1, &error)) << error;
+  ASSERT_TRUE(store->Discard("ep_idle", &error)) << error;
+  std::vector<std::string> bad;
+  EXPECT_TRUE(store->InFlight(&bad).empty());
 }
 
 // Every line of `path` parsed; fails the test on a line that is not JSON.

@@ -2,6 +2,7 @@
 // ground truth after a tour, survives a restart of the memory process, and resets on a new
 // episode.
 #include <condition_variable>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -10,6 +11,8 @@
 
 #include "dds/convert.h"
 #include "dds/endpoint.h"
+#include "dds/health_publisher.h"
+#include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -99,6 +102,38 @@ TEST(MemorySystem, TracksTheWorldSurvivesARestartAndResetsPerEpisode) {
   size_t statics = 0;
   for (const auto& e : fresh->entities()) statics += e.is_static();
   EXPECT_EQ(statics, map2->furniture().size());
+}
+
+// Maps for robots that never send a frame (a flood of ghost maps, an idle start-up) make tenants,
+// but no state file: a restart resumes only memories that saw something, so none can hold a
+// robot's slot against it.
+TEST(MemorySystem, ATenantThatNeverReceivedAFrameIsNotPersisted) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string state_dir = test::TempDir("memory-ghosts");
+  auto memory = test::StartReady({"memory", "--domain", domain, "--set", "state_dir=" + state_dir, "--set",
+                                  "service.health_period_s=0.2"});
+  ASSERT_TRUE(memory);
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
+  std::string error;
+  Inbox<msg::Health> health;
+  auto hr = dds::Reader<msg::HealthPubSubType>::Create(*p, dds::topics::kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto maps = dds::Writer<msg::StaticMapPubSubType>::Create(*p, dds::topics::kStaticMap, &error);
+  ASSERT_TRUE(hr && maps) << error;
+  ASSERT_TRUE(maps->WaitForMatched(1, 20s));
+  for (int k = 0; k < 5; ++k) {
+    msg::StaticMap m;
+    m.robot_id("ghost_" + std::to_string(k));
+    m.episode_id("e" + std::to_string(k));
+    m.grid().resolution_m(0.05);
+    ASSERT_TRUE(maps->Write(m));
+  }
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) { return h.service() == "memory" && dds::CounterIn(h, "episodes") >= 5; }))
+      << "the memory did not take the maps";
+  EXPECT_EQ(memory->Stop(), 0);  // a clean stop saves every tenant that has something to save
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(state_dir)) files.push_back(e.path().filename().string());
+  EXPECT_TRUE(files.empty()) << files.size() << " state files, the first " << files.front();
 }
 
 }  // namespace

@@ -23,6 +23,21 @@ namespace {
 
 using namespace std::chrono_literals;
 
+msg::PolicyUpdate SomePolicy(uint32_t version) {
+  planning::LearnedLikelihood model;
+  model.Observe("kitchen", "Fridge", "Apple", true);
+  records::LikelihoodModel proto;
+  model.ToProto(&proto);
+  std::string bytes;
+  proto.SerializeToString(&bytes);
+  msg::PolicyUpdate u;
+  u.model("likelihood");
+  u.version(version);
+  u.format("mnemo.records.LikelihoodModel");
+  u.payload(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+  return u;
+}
+
 TEST(PlannerSystem, AcceptsAVersionedPolicyUpdateAndRejectsAMalformedOne) {
   auto planner = test::StartReady({"planner", "--domain", std::to_string(test::TestDomain()), "--set", "likelihood=learned",
                                    "--set", "service.health_period_s=0.2"});
@@ -57,23 +72,18 @@ TEST(PlannerSystem, AcceptsAVersionedPolicyUpdateAndRejectsAMalformedOne) {
   const auto last = health.WaitFor([](const msg::Health& h) { return dds::CounterIn(h, "inputs_rejected", -1) >= 1; });
   ASSERT_TRUE(last);
   EXPECT_EQ(dds::CounterIn(*last, "policy_version", -1), 7);  // the bad one did not replace the good one
+
+  // A well-formed older version from the same trainer is a replay: refused; a newer one is taken.
+  const int64_t rejected = dds::CounterIn(*last, "inputs_rejected");
+  ASSERT_TRUE(writer->Write(SomePolicy(6)));
+  const auto replay = health.WaitFor([&](const msg::Health& h) { return dds::CounterIn(h, "inputs_rejected", -1) > rejected; });
+  ASSERT_TRUE(replay) << "an older version was not refused";
+  EXPECT_EQ(dds::CounterIn(*replay, "policy_version", -1), 7);
+  ASSERT_TRUE(writer->Write(SomePolicy(9)));
+  EXPECT_TRUE(health.WaitFor([](const msg::Health& h) { return dds::CounterIn(h, "policy_version", -1) == 9; }));
   EXPECT_EQ(planner->Stop(), 0);
 }
 
-msg::PolicyUpdate SomePolicy(uint32_t version) {
-  planning::LearnedLikelihood model;
-  model.Observe("kitchen", "Fridge", "Apple", true);
-  records::LikelihoodModel proto;
-  model.ToProto(&proto);
-  std::string bytes;
-  proto.SerializeToString(&bytes);
-  msg::PolicyUpdate u;
-  u.model("likelihood");
-  u.version(version);
-  u.format("mnemo.records.LikelihoodModel");
-  u.payload(std::vector<uint8_t>(bytes.begin(), bytes.end()));
-  return u;
-}
 
 // Tasks and policies come on separate topics in no fixed order. A task handed out for policy N
 // waits for N; if N never comes it starts after policy_wait_s on what there is, counted.
