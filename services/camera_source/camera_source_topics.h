@@ -11,7 +11,7 @@ inline const dds::Endpoints& Endpoints() {
                                 {{&kFrames, "publish_raw"},
                                  {&kCompressedFrames, "publish_compressed"},
                                  {&kRobotState, ""},
-                                 {&kStaticMap, "SIM"},
+                                 {&kStaticMap, ""},
                                  {&kActionResults, "SIM"},
                                  {&kStepFeedback, "SIM: the judge"},
                                  {&kTaskFeedback, "SIM: the judge"},
@@ -27,7 +27,7 @@ inline const dds::Endpoints& Endpoints() {
                                 {{&kActions, "SIM"},
                                  {&kTasks, "SIM: the judge"},
                                  {&kAssignments, "SIM"},
-                                 {&kMemoryState, "SIM, backpressure: acks"},
+                                 {&kMemoryState, "SIM and REPLAY: backpressure acks"},
                                  // The ROS2 backend: a ROS 2 RGB-D camera (ros2/ros2_camera.h; names configurable).
                                  {&kRosCameraColor, "ROS2 backend"},
                                  {&kRosCameraDepth, "ROS2 backend"},

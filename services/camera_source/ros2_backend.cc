@@ -42,8 +42,7 @@ Eigen::Isometry3d Footprint(const Eigen::Isometry3d& world_T_camera) {
 
 bool CameraSourceNode::InitRos2(std::string* error) {
   auto& p = rt_.participant();
-  // A live camera has no map of rooms and furniture: an empty one announces its episode.
-  if (!(static_map_ = dds::Writer<msg::StaticMapPubSubType>::Create(p, dds::topics::kStaticMap, error))) return false;
+  // A live camera has no map of rooms and furniture: an empty one (RunRos2) announces its episode.
   ros2_camera_ = ros2::Ros2Camera::Create(
       p, config_.ros2(), &rt_.counters(),
       [this](const std::string& counter, const std::string& what, const std::string& why) { rt_.Reject(counter, what, why); },

@@ -314,6 +314,10 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
     EXPECT_GT(j[s]["rollouts_per_minute"].get<double>(), 0);
     // The trainer process drew and handed out the rollouts, as in mnemo run --learn.
     EXPECT_EQ(j[s]["episodes_handed_out_by"], std::string("trainer (") + s + " sampling)");
+    // Every rollout ran the policy it was handed out for, and the pipeline's counters are there.
+    EXPECT_EQ(j[s]["stale_policy_rollouts"], 0) << j[s].dump();
+    EXPECT_EQ(j[s]["pipeline"]["frames_lost"], 0) << j[s]["pipeline"].dump();
+    EXPECT_GT(j[s]["pipeline"]["frames_consumed_by_memory"].get<int>(), 0) << j[s]["pipeline"].dump();
   }
 }
 
@@ -337,6 +341,9 @@ void ExpectScaleRows(const std::string& deployment) {
     EXPECT_EQ(r["unfinished"], 0) << r.dump();
     EXPECT_EQ(r["max_planners_per_robot"], 1) << r.dump();
     EXPECT_GT(r["episodes_per_minute"].get<double>(), 0);
+    // Counted over every camera_source and memory: each frame published was consumed.
+    EXPECT_EQ(r["pipeline"]["frames_lost"], 0) << r["pipeline"].dump();
+    EXPECT_GT(r["pipeline"]["frames_published"].get<int>(), 0) << r["pipeline"].dump();
     EXPECT_EQ(r["services"]["camera_source"]["processes"], workers);
     const int tenants = deployment == "shared" ? 1 : workers;
     EXPECT_EQ(r["services"]["memory"]["processes"], tenants);
@@ -357,6 +364,26 @@ TEST(Cli, BenchScaleRunsTwoRobotsAgainstOneMemoryPlannerFeedbackAndTrainer) { Ex
 // `robots`), all on one domain; a planner that also took the other robot's task would show as a
 // second writer of that robot's actions (measured without the setting: 2).
 TEST(Cli, BenchScaleRunsTwoWorkersEachWithItsOwnMemoryAndPlanner) { ExpectScaleRows("per-worker"); }
+
+// A batch that fails part-way still prints its summary: the episodes done, why it stopped, the
+// homes not run; and it exits non-zero.
+TEST(Cli, AFailedBatchPrintsItsSummaryAndExitsNonZero) {
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--seeds", "0-2", "--db", "", "--report", "", "--episode-timeout", "2",
+            // a planner that serves another robot: robot_0's task is never taken up
+            "--set", "planner.robots=robot_9"};
+  std::string error;
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_EQ(p->Wait(std::chrono::seconds(120)).value_or(-1), 1) << Joined(p->Lines());
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
+  ASSERT_TRUE(j.contains("failed")) << j.dump();
+  EXPECT_NE(j["failed"]["error"].get<std::string>().find("did not finish in 2 s"), std::string::npos) << j["failed"].dump();
+  EXPECT_EQ(j["failed"]["episodes_done"], j["episodes"].size());
+  EXPECT_FALSE(j["failed"]["homes_not_run"].empty()) << j.dump();  // the one that timed out, at least
+  EXPECT_TRUE(j["pipeline"].is_object());
+}
 
 // The exploration tour: memory scored against the ground truth after touring every room.
 TEST(Cli, RunExploreTourBuildsAMemoryOfTheHome) {

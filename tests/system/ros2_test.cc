@@ -8,6 +8,8 @@
 #include <map>
 #include <set>
 
+#include <csignal>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -178,21 +180,30 @@ TEST(Ros2, ARos2CameraFeedsTheMemoryWithNoFrameLostAt30Hz) {
   RecordProperty("latency_p50_ms", std::to_string(p50));
   EXPECT_LT(p50, 100.0);
   // The services' own counts: every image in, every frame made and consumed, nothing rejected.
+  // Health comes once a second: read until both services' counters show the last frame (under
+  // load, discovery alone can take seconds).
   auto health = test::Start({"mnemo", "--ros2", "health", "--domain", D(), "--participant-profile",
-                             "mnemo.participant.network", "--seconds", "3"});
+                             "mnemo.participant.network", "--seconds", "60"});
+  ASSERT_TRUE(health);
+  EXPECT_TRUE(health->WaitForLine("\"ros2_camera/frames\":" + std::to_string(kFrames), 30s)) << Tail(*health);
+  EXPECT_TRUE(health->WaitForLine("\"frames_without_detections\":" + std::to_string(kFrames), 30s)) << Tail(*health);
+  health->Signal(SIGINT);
   ASSERT_EQ(health->Wait(30s).value_or(-1), 0);
   std::map<std::string, json> last;
   for (const auto& l : health->Lines()) {
     const json j = json::parse(l, nullptr, false);
     if (j.is_object() && j.contains("service")) last[j["service"]] = j["counters"];
   }
+  ASSERT_TRUE(last.count("camera_source") && last.count("memory")) << Tail(*health);
   const auto& cam = last["camera_source"];
   const auto& mem = last["memory"];
   for (const char* c : {"ros2_camera/color", "ros2_camera/depth", "ros2_camera/frames", "frames"}) {
     EXPECT_EQ(cam.value(c, 0), kFrames) << c << ": " << cam.dump();
   }
   EXPECT_EQ(cam.value("inputs_rejected", 0), 0) << cam.dump();
-  EXPECT_EQ(mem.value("frames", 0), kFrames) << mem.dump();
+  // No detector runs here: every frame is consumed, none applied (a frame without detections of
+  // its own and no detector matched says nothing of what is there).
+  EXPECT_EQ(mem.value("frames", 0) + mem.value("frames_without_detections", 0), kFrames) << mem.dump();
   EXPECT_EQ(mem.value("frames_dropped", 0) + mem.value("frames_lost", 0) + mem.value("inputs_rejected", 0), 0) << mem.dump();
   // mnemo's own tools in ROS 2 mode list the live topics by their DDS names.
   auto topics = test::Start({"mnemo", "--ros2", "topics", "--json", "--domain", D(), "--participant-profile",

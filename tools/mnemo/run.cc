@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <numeric>
+#include <set>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "core/shutdown.h"
 #include "introspect.h"
 #include "memory_msg.h"
+#include "replay.h"
 #include "report.h"
 #include "stack.h"
 #include "world/home.h"
@@ -28,8 +30,11 @@ struct Options {
   bool gt_detector = false;  // --gt-detector: shorthand for --detector gt
   double person_rate = 0.0;
   std::string log_level = "warn";
-  std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner)
+  std::string mode = "tasks";  // tasks (planner) | explore (a tour, no planner) | replay (a recording)
+  std::string sequence;        // replay: the TUM folder
+  bool realtime = false;       // replay: at the recording's pace instead of waiting for the memory
   std::string strategy = "lsp";
+  double episode_timeout_s = 180;  // an episode without its verdict this long fails the batch
   std::string db = "mnemo-feedback.db";  // the feedback service's SQLite file; "" runs none
   bool learn = false;                    // --learn: the trainer, and the planner on its models
   int round_episodes = 1;
@@ -48,35 +53,6 @@ std::string Hex(uint64_t h) {
   return buf;
 }
 
-/// What the services counted about frames and waits over the whole run: the figures that say
-/// whether anything was lost or waited out.
-nlohmann::json PipelineFigures(Stack& stack) {
-  const auto c = stack.ServiceCounters();
-  auto get = [&](const char* service, const char* counter) -> int64_t {
-    return c.contains(service) && c[service].contains(counter) ? c[service][counter].get<int64_t>() : 0;
-  };
-  // Every "rejected/<topic>/<field>" counter of a service for one topic, summed.
-  auto rejected = [&](const char* service, const std::string& topic) -> int64_t {
-    int64_t n = 0;
-    if (!c.contains(service)) return n;
-    for (const auto& [name, v] : c[service].items()) {
-      if (name.rfind("rejected/" + topic + "/", 0) == 0) n += v.get<int64_t>();
-    }
-    return n;
-  };
-  return {{"frames_published", get("camera_source", "frames")},
-          {"frames_published_without_reader", get("camera_source", "frames_without_reader")},
-          {"frames_consumed_by_memory", get("memory", "frames")},
-          {"frames_lost", get("memory", "frames_lost")},
-          {"frames_dropped", get("memory", "frames_dropped")},
-          {"frames_before_map", get("memory", "frames_before_map")},
-          {"frames_rejected", rejected("memory", "mnemo/camera/frames")},
-          {"memory_ack_timeouts", get("camera_source", "memory_ack_timeouts")},
-          {"planner_memory_wait_timeouts", get("planner", "memory_wait_timeouts")},
-          {"inputs_rejected", {{"camera_source", get("camera_source", "inputs_rejected")},
-                               {"memory", get("memory", "inputs_rejected")},
-                               {"planner", get("planner", "inputs_rejected")}}}};
-}
 
 /// Writes the run's report when one was asked for; false (after saying why) when it could not be.
 bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::vector<ReportEpisode>& report) {
@@ -103,6 +79,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   }
   const uint64_t total = homes.size();
   size_t reassigned = 0;
+  // Why the batch stopped short, "" when it did not: the summary is printed either way, with the
+  // episodes that were done (they are in the database too) and the homes that were not run.
+  std::string failure;
   for (uint64_t k = 0; k < total && !ShutdownRequested(); ++k) {
     const auto header = [&](uint64_t seed, const std::string& instruction) {
       std::fprintf(stderr, "[home %llu, %llu/%llu] %s\n", static_cast<unsigned long long>(seed),
@@ -113,9 +92,9 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
       // The trainer hands the episodes out; one its worker lost comes again under a new id.
       auto next = stack.FollowNext(60s, PrintStepLine, header);
       if (!next) {
-        std::fprintf(stderr, "mnemo run: the trainer handed out no episode within 60 s (%llu of %llu done)\n",
-                     static_cast<unsigned long long>(k), static_cast<unsigned long long>(total));
-        return 1;
+        failure = "the trainer handed out no episode within 60 s (" + std::to_string(k) + " of " + std::to_string(total) +
+                  " done)";
+        break;
       }
       r = std::move(*next);
       // A retry means the trainer gave the earlier attempt up (its worker was lost), and the
@@ -150,8 +129,8 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     const uint64_t seed = r.home_seed;
     const std::string& episode = r.episode_id;
     if (!r.finished) {
-      std::fprintf(stderr, "mnemo run: %s\n", r.error.c_str());
-      return 1;
+      failure = r.episode_id + " (home " + std::to_string(seed) + "): " + r.error;
+      break;
     }
     const auto& fb = r.outcome;
     verdicts.push_back(fb);
@@ -215,8 +194,20 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                         {"episodes_handed_out_by", o.trainer_assigns() ? "trainer" : "mnemo run"},
                         {"episodes_reassigned", reassigned},
                         {"episodes", episodes}};
+  if (!failure.empty() || ShutdownRequested()) {
+    std::set<uint64_t> done;
+    for (const auto& e : episodes) done.insert(e["home_seed"].get<uint64_t>());
+    nlohmann::json not_run = nlohmann::json::array();
+    for (const auto& [seed, task] : homes) {
+      if (!done.count(seed)) not_run.push_back(seed);
+    }
+    out["failed"] = {{"error", failure.empty() ? "interrupted" : failure}, {"episodes_done", episodes.size()},
+                     {"homes_not_run", not_run}};
+    std::fprintf(stderr, "mnemo run: %s; %zu of %llu episodes done, the summary below has them\n",
+                 failure.empty() ? "interrupted" : failure.c_str(), episodes.size(), static_cast<unsigned long long>(total));
+  }
   std::cout << out.dump(2) << std::endl;
-  const int rc = stack.Stop() == 0 ? 0 : 1;
+  const int rc = stack.Stop() == 0 && failure.empty() ? 0 : 1;
   return MaybeWriteReport(o, out, report) ? rc : 1;
 }
 
@@ -300,7 +291,45 @@ int RunExplore(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   return MaybeWriteReport(o, out, report) ? rc : 1;
 }
 
+// A recording: camera_source replays it, the detector finds objects in it, the memory builds its
+// entities (replay.h); the JSON and a report with the map of entities over the camera's path.
+int RunReplayMode(const Options& o) {
+  if (o.sequence.empty()) {
+    std::fprintf(stderr, "mnemo run: --mode replay needs --sequence DIR (a TUM RGB-D folder)\n");
+    return 2;
+  }
+  ReplayOptions ro;
+  ro.sequence = o.sequence;
+  ro.domain = o.domain;
+  ro.robot_id = o.robot_id;
+  ro.realtime = o.realtime;
+  ro.log_level = o.log_level;
+  StackOptions so;
+  std::string error;
+  if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &error)) {
+    std::fprintf(stderr, "mnemo run: %s\n", error.c_str());
+    return 2;
+  }
+  ro.service_configs = so.service_configs;
+  ro.service_overrides = so.service_overrides;
+  ReplayResult r;
+  if (!RunReplay(ro, &r, &error)) {
+    std::fprintf(stderr, "mnemo run: %s\n", error.c_str());
+    return 1;
+  }
+  std::cout << ReplayJson(r).dump(2) << std::endl;
+  if (!o.report.empty()) {
+    if (!WriteReplayReport(o.report, r, &error)) {
+      std::fprintf(stderr, "mnemo run: %s\n", error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "mnemo run: report: %s/index.html (map of the entities: %s/map.png)\n", o.report.c_str(), o.report.c_str());
+  }
+  return 0;
+}
+
 int Run(const Options& o) {
+  if (o.mode == "replay") return RunReplayMode(o);
   uint64_t first, last;
   if (!ParseSeedRange(o.seeds, &first, &last)) {
     std::fprintf(stderr, "mnemo run: --seeds takes A-B (digits, B >= A, at most %llu seeds)\n",
@@ -324,6 +353,7 @@ int Run(const Options& o) {
   so.trainer_assigns = o.trainer_assigns();
   so.first_seed = first;
   so.last_seed = last;
+  so.episode_timeout = std::chrono::milliseconds(static_cast<int64_t>(o.episode_timeout_s * 1000));
   std::string settings_error;
   if (!ParseServiceSettings(o.service_configs, o.service_sets, &so, &settings_error)) {
     std::fprintf(stderr, "mnemo run: %s\n", settings_error.c_str());
@@ -360,12 +390,23 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--log-level", o->log_level, "services' log level")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
-  cmd->add_option("--mode", o->mode, "tasks (planner, PARTNR metrics) | explore (a tour of every room)")
+  cmd->add_option("--mode", o->mode,
+                  "tasks (planner, PARTNR metrics) | explore (a tour of every room) | replay (a recording: --sequence)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"tasks", "explore"}));
+      ->check(CLI::IsMember({"tasks", "explore", "replay"}));
+  cmd->add_option("--sequence", o->sequence,
+                  "with --mode replay: a TUM RGB-D folder (rgb.txt, depth.txt, groundtruth.txt; camera.json for its intrinsics)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_flag("--realtime", o->realtime,
+                "with --mode replay: play at the recording's pace (the detector and memory keep up as they can) instead "
+                "of waiting for the memory on every frame");
   cmd->add_option("--strategy", o->strategy, "planner search: lsp | myopic-optimistic | myopic-learned")
       ->capture_default_str()
       ->check(CLI::IsMember({"lsp", "myopic-optimistic", "myopic-learned"}));
+  cmd->add_option("--episode-timeout", o->episode_timeout_s,
+                  "seconds an episode may take to its verdict; past it the batch stops (its summary still printed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 86400.0));
   cmd->add_option("--db", o->db, "the feedback service's SQLite database (episodes as RLEF trees); \"\": no feedback service and no "
                   "trainer (mnemo run then hands out the episodes itself)")
       ->capture_default_str();
