@@ -82,9 +82,33 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   if (rt->participant_->ros2()) {
     rt->diagnostics_ = ros2::DiagnosticsMirror::Create(*rt->participant_, &rt->counters_, error);
     if (!rt->diagnostics_) return nullptr;
-    rt->health_->SetSink([d = rt->diagnostics_.get()](const msg::Health& h) { d->OnHealth(h); });
+  }
+  if (!options.health_file().empty() || rt->diagnostics_) {
+    // One sink, on the health thread: the /diagnostics mirror and the probe file.
+    rt->health_->SetSink([d = rt->diagnostics_.get(), file = options.health_file(), r = rt.get()](const msg::Health& h) {
+      if (d) d->OnHealth(h);
+      if (!file.empty()) r->WriteHealthFile(file, h);
+    });
   }
   return rt;
+}
+
+void ServiceRuntime::WriteHealthFile(const std::string& path, const msg::Health& h) {
+  const std::string tmp = path + ".tmp";
+  bool ok = false;
+  if (FILE* f = std::fopen(tmp.c_str(), "w")) {
+    const char* state = h.state() == msg::SERVICE_RUNNING    ? "SERVICE_RUNNING"
+                        : h.state() == msg::SERVICE_DEGRADED ? "SERVICE_DEGRADED"
+                        : h.state() == msg::SERVICE_STOPPING ? "SERVICE_STOPPING"
+                                                             : "SERVICE_STARTING";
+    ok = std::fprintf(f, "%s %lld\n", state, static_cast<long long>(h.stamp().sec())) > 0;
+    ok = std::fclose(f) == 0 && ok && std::rename(tmp.c_str(), path.c_str()) == 0;
+  }
+  if (!ok && !health_file_failed_.exchange(true)) {
+    // Once: a probe reading it will say the rest.
+    counters_.Add("health_file_errors");
+    logger_->error("cannot write the health file {}", path);
+  }
 }
 
 ServiceRuntime::~ServiceRuntime() {

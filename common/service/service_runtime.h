@@ -132,6 +132,8 @@ class ServiceRuntime {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::HealthPublisher> health_;
   std::unique_ptr<ros2::DiagnosticsMirror> diagnostics_;  // ROS 2 mode: health on /diagnostics
+  std::atomic<bool> health_file_failed_{false};          // logged once
+  void WriteHealthFile(const std::string& path, const msg::Health& h);
   RateLimitedLog reject_log_;
 };
 

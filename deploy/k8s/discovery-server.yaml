@@ -19,12 +19,26 @@ spec:
         - name: discovery
           image: registry.example.com/mnemo:0.1.0
           imagePullPolicy: IfNotPresent
-          command: ["fastdds", "discovery", "-i", "0", "-l", "0.0.0.0", "-p", "11811"]
+          # The server binary itself, not the `fastdds discovery` wrapper: the wrapper is a Python
+          # script that, as PID 1, ignores SIGTERM and, killed, leaves its server running.
+          command: ["/usr/bin/fast-discovery-server", "-i", "0", "-l", "0.0.0.0", "-p", "11811"]
+          # No health file: alive while its UDP port is bound (a probe of UDP needs a client).
+          securityContext:
+            runAsNonRoot: true
+            runAsUser: 65532
+            runAsGroup: 65532
+            readOnlyRootFilesystem: true
+            allowPrivilegeEscalation: false
+            capabilities: {drop: ["ALL"]}
           ports:
             - {name: discovery, containerPort: 11811, protocol: UDP}
           resources:
             requests: {cpu: 250m, memory: 128Mi}
             limits: {memory: 512Mi}
+      # PID 1 of the container would be the server; the pod's pause process takes that role, so
+      # SIGTERM reaches the server with its default action (stop) even if it installs no handler.
+      shareProcessNamespace: true
+      terminationGracePeriodSeconds: 15
 ---
 apiVersion: v1
 kind: Service

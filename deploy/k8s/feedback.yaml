@@ -31,14 +31,36 @@ spec:
           imagePullPolicy: IfNotPresent
           command: ["/usr/lib/mnemo/feedback", "-c", "/usr/share/mnemo/config/feedback.pbtxt",
                     "--set", "database=/var/lib/mnemo/feedback.db",
+                    "--set", "service.health_file=/run/mnemo/feedback.health",
                     "--set", "service.dds.participant_profile=mnemo.participant.network"]
           env:
             - {name: ROS_DISCOVERY_SERVER, value: "mnemo-discovery.mnemo.svc.cluster.local:11811"}
+          # Probes read the health file the service rewrites with each health sample
+          # (service.health_file): ready while RUNNING, alive while the file is fresh.
+          readinessProbe:
+            exec: {command: ["/bin/sh", "-c", "grep -q '^SERVICE_RUNNING ' /run/mnemo/feedback.health"]}
+            periodSeconds: 5
+          livenessProbe:
+            exec: {command: ["/bin/sh", "-c", "test $(( $(date +%s) - $(cut -d' ' -f2 /run/mnemo/feedback.health) )) -lt 30"]}
+            initialDelaySeconds: 30
+            periodSeconds: 10
+          securityContext: &restricted
+            runAsNonRoot: true
+            runAsUser: 65532
+            runAsGroup: 65532
+            readOnlyRootFilesystem: true
+            allowPrivilegeEscalation: false
+            capabilities: {drop: ["ALL"]}
           volumeMounts:
             - {name: db, mountPath: /var/lib/mnemo}
+            - {name: run, mountPath: /run/mnemo}
           resources:
             requests: {cpu: "1", memory: 256Mi}
             limits: {memory: 1Gi}
+      terminationGracePeriodSeconds: 15  # SIGTERM stores what is finished and exits (deploy_test)
+      securityContext: {fsGroup: 65532}  # the volume writable by the non-root user
       volumes:
         - name: db
           persistentVolumeClaim: {claimName: mnemo-feedback-db}
+        - name: run
+          emptyDir: {medium: Memory, sizeLimit: 1Mi}

@@ -31,6 +31,9 @@ bool DetectorNode::Init(std::string* error) {
   service_ = std::make_unique<DetectorService>(std::move(detector), o);
   detections_ = dds::Writer<msg::DetectionsPubSubType>::Create(rt_.participant(), dds::topics::kDetections, error);
   if (!detections_) return false;
+  if (rt_.participant().ros2() && !(mirror_ = ros2::DetectionsMirror::Create(rt_.participant(), &rt_.counters(), error))) {
+    return false;
+  }
   frames_ = rt_.Subscribe<msg::FramePubSubType>(dds::topics::kFrames, [this](const msg::Frame& f) { OnFrame(f); }, error);
   return frames_ != nullptr;
 }
@@ -102,6 +105,7 @@ bool DetectorNode::Detect(const msg::Frame& f) {
     rt_.counters().Add("writes_failed/" + std::string(dds::topics::kDetections.name));
     rt_.log().warn("DDS refused the detections of frame {}", f.seq());
   }
+  if (mirror_) mirror_->OnDetections(m);
   return true;
 }
 

@@ -20,6 +20,7 @@
 #include "mnemo/config/detector.pb.h"
 #include "mnemo/msg/perceptionPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
+#include "ros2/mirrors.h"
 #include "service/robot_set.h"
 #include "service/service_runtime.h"
 
@@ -49,6 +50,7 @@ class DetectorNode {
   std::map<std::string, std::deque<msg::Frame>> waiting_;  // per robot, frames for the model, oldest first
   msg::Detections out_;                       // worker only
   std::unique_ptr<dds::Writer<msg::DetectionsPubSubType>> detections_;
+  std::unique_ptr<ros2::DetectionsMirror> mirror_;  // ROS 2 mode: vision_msgs/Detection2DArray, while read
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
 };
 

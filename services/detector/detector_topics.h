@@ -7,7 +7,7 @@ namespace mnemo::detector {
 
 inline const dds::Endpoints& Endpoints() {
   using namespace dds::topics;
-  static const dds::Endpoints e{"detector", {{&kDetections, ""}}, {{&kFrames, "frames without detections of their own"}}};
+  static const dds::Endpoints e{"detector", {{&kDetections, ""}, {&kRosDetections2D, "ros2"}}, {{&kFrames, "frames without detections of their own"}}};
   return e;
 }
 

@@ -7,6 +7,7 @@
 
 #include <dirent.h>
 
+#include <csignal>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -112,6 +113,119 @@ TEST(Deploy, KubernetesManifestsPassTheApiSchemasAndMakeTheRolloutDeployment) {
   }
   EXPECT_GE(configs, 5);
   EXPECT_GE(images, 6) << "every container's image pinned, with its pull policy";
+}
+
+// `text` with every `from` replaced by `to`.
+std::string ReplaceAll(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
+  return text;
+}
+
+// Every container is ready for a cluster: non-root on a read-only root filesystem, with no
+// privilege to gain; every mnemo service is probed through its health file. And each container's
+// command, run here as the cluster would run it (the package's paths mapped to the build tree,
+// /run/mnemo and /var/lib/mnemo to a temporary folder, the discovery server on a port of this
+// test's own), becomes ready by its readiness probe, stays alive by its liveness probe, and stops
+// on SIGTERM within its pod's grace period, its health file then saying SERVICE_STOPPING.
+TEST(Deploy, EveryContainerIsNonRootProbedAndStopsOnSigtermWithinItsGracePeriod) {
+  const auto v = Validate(Manifests());
+  ASSERT_EQ(v.rc, 0) << v.output;
+  const std::string build = test::BinaryPath("mnemo").substr(0, test::BinaryPath("mnemo").rfind("/tools/"));
+  const std::string dir = test::TempDir("k8s_sigterm");
+  const std::string port = std::to_string(30000 + test::TestDomain());
+  const std::string domain = std::to_string(test::TestDomain());
+  auto local = [&](std::string t) {
+    static const std::regex service(R"(/usr/lib/mnemo/([a-z_]+))");
+    t = std::regex_replace(t, service, build + "/services/$1/$1");
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+             {"/usr/share/mnemo/", build + "/share/mnemo/"}, {"/run/mnemo", dir}, {"/var/lib/mnemo", dir},
+             {"$(POD_NAME)", "robot_k8s"}, {"mnemo-discovery.mnemo.svc.cluster.local", "127.0.0.1"},
+             {"0.0.0.0", "127.0.0.1"}, {"11811", port}}) {
+      t = ReplaceAll(t, from, to);
+    }
+    return t;
+  };
+  struct Running {
+    std::string name;
+    nlohmann::json container;
+    int grace_s;
+    std::unique_ptr<Subprocess> process;
+  };
+  std::vector<Running> running;
+  // The discovery server first: every other container is its client.
+  std::vector<std::pair<nlohmann::json, int>> containers;
+  for (const auto& o : v.result["objects"]) {
+    if (!o.contains("pod") || o["pod"].is_null()) continue;
+    for (const auto& c : o["pod"]["containers"]) {
+      const auto& sc = c["securityContext"];
+      ASSERT_TRUE(sc.is_object()) << c["name"];
+      EXPECT_EQ(sc.value("runAsNonRoot", false), true) << c["name"];
+      EXPECT_GT(sc.value("runAsUser", 0), 0) << c["name"];
+      EXPECT_EQ(sc.value("readOnlyRootFilesystem", false), true) << c["name"];
+      EXPECT_EQ(sc.value("allowPrivilegeEscalation", true), false) << c["name"];
+      const bool discovery = c["name"] == "discovery";
+      if (!discovery) {
+        EXPECT_TRUE(c["readiness"].is_array() && c["liveness"].is_array()) << c["name"] << ": no probes";
+      }
+      containers.insert(discovery ? containers.begin() : containers.end(), {c, o["pod"]["terminationGracePeriodSeconds"].get<int>()});
+    }
+  }
+  ASSERT_GE(containers.size(), 6u);
+  for (const auto& [c, grace] : containers) {
+    Subprocess::Options so;
+    for (const auto& a : c["command"]) so.argv.push_back(local(a.get<std::string>()));
+    ASSERT_FALSE(so.argv.empty()) << c["name"];
+    const bool discovery = c["name"] == "discovery";
+    if (!discovery) {
+      // This test's own DDS domain, as for every test here.
+      if (so.argv[0] == "/bin/sh") {
+        so.argv.back() += " --domain " + domain;
+      } else {
+        so.argv.insert(so.argv.end(), {"--domain", domain});
+      }
+    }
+    for (const auto& [k, val] : c["env"].items()) so.env.emplace_back(k, local(val.get<std::string>()));
+    so.env.emplace_back("POD_NAME", "robot_k8s");
+    so.echo_prefix = "[" + c["name"].get<std::string>() + "] ";
+    std::string error;
+    auto p = Subprocess::Start(so, &error);
+    ASSERT_TRUE(p) << c["name"] << ": " << error;
+    ASSERT_TRUE(p->WaitForLine(discovery ? "Server is running" : "mnemo-ready", 30s)) << c["name"] << " never got ready";
+    running.push_back({c["name"], c, grace, std::move(p)});
+  }
+  auto probe = [&](const nlohmann::json& command) {
+    Subprocess::Options so;
+    for (const auto& a : command) so.argv.push_back(local(a.get<std::string>()));
+    std::string error;
+    auto p = Subprocess::Start(so, &error);
+    return p ? p->Wait(10s).value_or(-1) : -1;
+  };
+  for (auto& r : running) {
+    if (r.container["readiness"].is_null()) continue;
+    // Ready within a few health periods of its readiness line (the file follows each sample).
+    int rc = -1;
+    for (int k = 0; k < 100 && rc != 0; ++k) {
+      rc = probe(r.container["readiness"]);
+      if (rc != 0) r.process->WaitForLine("never printed", 100ms);
+    }
+    EXPECT_EQ(rc, 0) << r.name << ": the readiness probe never passed";
+    EXPECT_EQ(probe(r.container["liveness"]), 0) << r.name << ": the liveness probe failed";
+  }
+  // SIGTERM to all at once, as the kubelet sends it to a pod's containers.
+  for (auto& r : running) r.process->Signal(SIGTERM);
+  for (auto& r : running) {
+    const auto rc = r.process->Wait(std::chrono::seconds(r.grace_s));
+    EXPECT_TRUE(rc.has_value()) << r.name << " did not stop within its " << r.grace_s << " s grace period";
+    if (r.name != "discovery") {
+      EXPECT_EQ(rc.value_or(-1), 0) << r.name;
+    }
+  }
+  for (const auto& f : {"feedback", "trainer", "camera_source", "memory", "planner"}) {
+    std::ifstream in(dir + "/" + f + ".health");
+    std::string state;
+    in >> state;
+    EXPECT_EQ(state, "SERVICE_STOPPING") << f;
+  }
 }
 
 // The validator can fail: a replica count that is not an integer and a container without an

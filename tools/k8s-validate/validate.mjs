@@ -45,5 +45,19 @@ const summary = objects.map(({ file, obj }) => ({
   replicas: obj.spec?.replicas,
   containers: obj.spec?.template?.spec?.containers?.map((c) => c.name),
   ports: obj.spec?.ports?.map((p) => `${p.port}/${p.protocol}`),
+  // What a test runs and checks of each container: its command, plain env values, probes' exec
+  // commands and security context, and the pod's grace period (the YAML's anchors resolved).
+  pod: obj.spec?.template?.spec && {
+    terminationGracePeriodSeconds: obj.spec.template.spec.terminationGracePeriodSeconds ?? 30,
+    shareProcessNamespace: obj.spec.template.spec.shareProcessNamespace ?? false,
+    containers: obj.spec.template.spec.containers.map((c) => ({
+      name: c.name,
+      command: c.command ?? [],
+      env: Object.fromEntries((c.env ?? []).filter((e) => e.value !== undefined).map((e) => [e.name, e.value])),
+      readiness: c.readinessProbe?.exec?.command ?? null,
+      liveness: c.livenessProbe?.exec?.command ?? null,
+      securityContext: c.securityContext ?? null,
+    })),
+  },
 }));
 console.log(JSON.stringify({ valid: true, objects: summary }));
