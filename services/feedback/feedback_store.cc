@@ -2,8 +2,7 @@
 
 #include <sqlite3.h>
 
-#include <cstdio>
-#include <ctime>
+#include "core/quarantine.h"
 
 namespace mnemo::feedback {
 namespace {
@@ -86,17 +85,10 @@ int FailedSteps(const records::EpisodeRecord& r) {
 
 // "" when the database at `db` passes PRAGMA quick_check, else what it said (its first line).
 std::string QuickCheck(sqlite3* db) {
-  sqlite3_stmt* q = nullptr;
-  std::string out;
-  if (sqlite3_prepare_v2(db, "PRAGMA quick_check(1)", -1, &q, nullptr) != SQLITE_OK) {
-    out = sqlite3_errmsg(db);
-  } else if (const int rc = sqlite3_step(q); rc != SQLITE_ROW) {
-    out = sqlite3_errmsg(db);
-  } else if (const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(q, 0)); !text || std::string(text) != "ok") {
-    out = text ? text : "no answer";
-  }
-  sqlite3_finalize(q);
-  return out;
+  Stmt q(db, "PRAGMA quick_check(1)");
+  if (!q.ok() || q.Step() != SQLITE_ROW) return sqlite3_errmsg(db);
+  const std::string verdict = q.ColumnText(0);
+  return verdict == "ok" ? "" : verdict.empty() ? "no answer" : verdict;
 }
 
 }  // namespace
@@ -117,12 +109,11 @@ std::unique_ptr<FeedbackStore> FeedbackStore::Open(const std::string& path, std:
       *error = path + ": the feedback database fails PRAGMA quick_check: " + damage;
       return nullptr;
     }
-    const std::string aside = path + ".quarantined." + std::to_string(static_cast<long long>(time(nullptr)));
-    if (rename(path.c_str(), aside.c_str()) != 0) {
+    const std::string aside = Quarantine(path, {"-wal", "-shm"});
+    if (aside.empty()) {
       *error = path + ": the feedback database fails PRAGMA quick_check (" + damage + ") and cannot be moved aside";
       return nullptr;
     }
-    for (const char* suffix : {"-wal", "-shm"}) rename((path + suffix).c_str(), (aside + suffix).c_str());
     *quarantined = aside + " (" + damage + ")";
     return Open(path, error, nullptr);
   }

@@ -200,11 +200,6 @@ bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* me
   return true;
 }
 
-std::string Quarantine(const std::string& path) {
-  const std::string aside = path + ".quarantined." + std::to_string(static_cast<long long>(time(nullptr)));
-  return rename(path.c_str(), aside.c_str()) == 0 ? aside : "";
-}
-
 bool LoadOrRecover(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
                    std::vector<RecoveryNote>* notes) {
   std::string why;

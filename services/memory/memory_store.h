@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "core/quarantine.h"  // Quarantine: a file that fails to load is moved aside
 #include "memory.h"
 
 namespace mnemo::memory {
@@ -23,10 +24,6 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
 /// `error` naming the path and the problem; `memory` is then unchanged.
 bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* memory, StoredMemory* meta,
                 std::string* error);
-
-/// Moves a file that failed to load aside (`path`.quarantined.<unix time>) so nothing ever
-/// overwrites it; the new name, or "" when it could not be moved.
-std::string Quarantine(const std::string& path);
 
 /// One thing LoadOrRecover did, for the log and the counters.
 struct RecoveryNote {

@@ -550,7 +550,12 @@ void PlannerNode::Handle(Input& in) {
       if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
       policy_version_ = in.policy.version();
       policy_version_by_writer_[in.writer] = policy_version_;
-      if (policy_version_by_writer_.size() > 64) policy_version_by_writer_.erase(policy_version_by_writer_.begin());
+      if (policy_version_by_writer_.size() > 64) {
+        // Bounded against a flood of writers; never the entry of the trainer just adopted.
+        auto victim = policy_version_by_writer_.begin();
+        if (victim->first == in.writer) ++victim;
+        policy_version_by_writer_.erase(victim);
+      }
       rt_.counters().Get("policy_version") = policy_version_;
       for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
       rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),
