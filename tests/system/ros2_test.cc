@@ -205,10 +205,13 @@ TEST(Ros2, ARos2CameraFeedsTheMemoryWithNoFrameLostAt30Hz) {
   // its own and no detector matched says nothing of what is there).
   EXPECT_EQ(mem.value("frames", 0) + mem.value("frames_without_detections", 0), kFrames) << mem.dump();
   EXPECT_EQ(mem.value("frames_dropped", 0) + mem.value("frames_lost", 0) + mem.value("inputs_rejected", 0), 0) << mem.dump();
-  // mnemo's own tools in ROS 2 mode list the live topics by their DDS names.
+  // mnemo's own tools in ROS 2 mode list the live topics by their DDS names (the camera's topic
+  // by camera_source's reader: the peer has gone). Under load discovery takes seconds: wait for
+  // the three topics by event, not for a fixed window.
   auto topics = test::Start({"mnemo", "--ros2", "topics", "--json", "--domain", D(), "--participant-profile",
-                             "mnemo.participant.network", "--seconds", "3"});
-  ASSERT_EQ(topics->Wait(30s).value_or(-1), 0);
+                             "mnemo.participant.network", "--seconds", "30", "--until", "rt/mnemo/memory/state",
+                             "--until", "rt/camera/camera/color/image_raw", "--until", "mnemo/camera/frames"});
+  ASSERT_EQ(topics->Wait(60s).value_or(-1), 0) << Tail(*topics);
   std::string text;
   for (const auto& l : topics->Lines()) text += l + "\n";
   const json live = json::parse(text, nullptr, false);
@@ -262,9 +265,13 @@ TEST(Ros2, ARos2RecordingIsARosbag2FileFoxgloveDecodes) {
   for (size_t i = 1; i < lines.size(); ++i) {
     const json m = json::parse(lines[i]);
     ++messages[m["topic"]];
-    if (m["topic"] == "/tf") EXPECT_EQ(m["data"]["transforms"][0]["child_frame_id"], "robot_0/camera_link");
-    if (m["topic"] == "/mnemo/health") EXPECT_FALSE(m["data"]["service"].get<std::string>().empty());
-    if (m["topic"] == "/mnemo/camera/frames") EXPECT_EQ(m["data"]["color_encoding"], "rgb8");
+    if (m["topic"] == "/tf") {
+      EXPECT_EQ(m["data"]["transforms"][0]["child_frame_id"], "robot_0/camera_link");
+    } else if (m["topic"] == "/mnemo/health") {
+      EXPECT_FALSE(m["data"]["service"].get<std::string>().empty());
+    } else if (m["topic"] == "/mnemo/camera/frames") {
+      EXPECT_EQ(m["data"]["color_encoding"], "rgb8");
+    }
   }
   EXPECT_EQ(static_cast<long long>(lines.size()) - 1, recorded);  // every message decoded
   for (const char* t : {"/mnemo/health", "/mnemo/memory/state", "/mnemo/camera/frames", "/tf", "/mnemo/memory/markers"}) {

@@ -351,7 +351,8 @@ TEST(DdsTools, TopicsShowsLiveEndpointsWithTheirProcesses) {
   auto reader = dds::Reader<msg::TaskStatusPubSubType>::Create(
       *participant, dds::topics::kTaskStatus, [](const msg::TaskStatus&) {}, &error);
   ASSERT_TRUE(health && reader) << error;
-  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "6"});
+  auto topics = Mnemo({"topics", "--domain", D(), "--json", "--seconds", "30", "--until", "mnemo/health", "--until",
+                       "mnemo/planner/task_status", "--until", "mnemo/types"});
   ASSERT_EQ(topics->Wait(60s).value_or(-1), 0) << Tail(*topics);
   std::string text;
   for (const auto& l : topics->Lines()) text += l + "\n";

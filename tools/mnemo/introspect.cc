@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
@@ -204,6 +205,26 @@ class DiscoveryCollector : public DomainParticipantListener {
              d.typeName().to_string(), d.m_qos.m_reliability.kind, d.m_qos.m_durability.kind);
   }
 
+  // Blocks until every topic in `topics` has an endpoint of another participant, or `deadline`,
+  // or a shutdown signal; true when all were seen.
+  bool WaitForTopics(const std::vector<std::string>& topics, std::chrono::steady_clock::time_point deadline) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto all_seen = [&] {
+      for (const auto& t : topics) {
+        if (!std::any_of(endpoints_.begin(), endpoints_.end(), [&](const auto& e) { return e.second.topic == t; })) {
+          return false;
+        }
+      }
+      return true;
+    };
+    // Shutdown has no condition of its own here: look at it a few times a second.
+    while (!all_seen()) {
+      if (ShutdownRequested() || std::chrono::steady_clock::now() >= deadline) return false;
+      changed_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200)));
+    }
+    return true;
+  }
+
   nlohmann::json Snapshot(const GuidPrefix_t& self) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::string own = Hex(self.value, 12);
@@ -255,9 +276,11 @@ class DiscoveryCollector : public DomainParticipantListener {
       case eprosima::fastdds::dds::PERSISTENT_DURABILITY_QOS: e.durability = "persistent"; break;
     }
     endpoints_[id] = std::move(e);
+    changed_.notify_all();
   }
 
   std::mutex mutex_;
+  std::condition_variable changed_;
   std::map<std::string, ParticipantInfo> participants_;
   std::map<std::string, EndpointInfo> endpoints_;
 };
@@ -272,7 +295,7 @@ std::string Who(const nlohmann::json& ep) {
   return s;
 }
 
-int ListLiveTopics(const DdsOptions& o, double seconds, bool json) {
+int ListLiveTopics(const DdsOptions& o, double seconds, const std::vector<std::string>& until, bool json) {
   DiscoveryCollector collector;
   std::string error;
   auto participant = OpenToolParticipant(o, "mnemo/cli topics", &collector, &error);
@@ -281,18 +304,29 @@ int ListLiveTopics(const DdsOptions& o, double seconds, bool json) {
     return 1;
   }
   // Discovery has no "done": listen for a window. Announcements repeat, and a participant
-  // answers a new one at once, so a second or two sees every live endpoint on a LAN.
-  WaitForShutdown(std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+  // answers a new one at once, so a second or two sees every live endpoint on a LAN. With
+  // --until, the window ends as soon as the named topics are seen (scripts, tests under load).
+  const auto window = std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000));
+  bool seen = true;
+  if (until.empty()) {
+    WaitForShutdown(window);
+  } else {
+    seen = collector.WaitForTopics(until, std::chrono::steady_clock::now() + window);
+  }
   const nlohmann::json topics = collector.Snapshot(participant->raw()->guid().guidPrefix);
   participant.reset();
+  if (!seen) {
+    std::cerr << "mnemo topics: not every --until topic was seen on domain " << o.domain << " in " << seconds << " s\n";
+  }
+  const int rc = seen ? 0 : 1;
   if (json) {
     std::cout << topics.dump(2) << std::endl;
-    return 0;
+    return rc;
   }
   if (topics.empty()) {
     std::cout << "no topics discovered on domain " << o.domain << " in " << seconds
               << " s (is the stack running, on this domain and --participant-profile?)\n";
-    return 0;
+    return rc;
   }
   for (const auto& t : topics) {
     std::cout << t["topic"].get<std::string>() << "  [" << t["type"].get<std::string>() << "]"
@@ -305,7 +339,7 @@ int ListLiveTopics(const DdsOptions& o, double seconds, bool json) {
       }
     }
   }
-  return 0;
+  return rc;
 }
 
 struct EchoOptions {
@@ -618,6 +652,7 @@ void AddIntrospectionCommands(CLI::App& app, int* exit_code) {
     DdsOptions dds;
     bool json = false, contract = false;
     double seconds = 2.0;
+    std::vector<std::string> until;
   };
   auto t = std::make_shared<TopicsOpts>();
   auto* topics = app.add_subcommand(
@@ -628,13 +663,15 @@ void AddIntrospectionCommands(CLI::App& app, int* exit_code) {
                    "print mnemo's topic contract (name, type, QoS, who publishes and reads) instead of discovering");
   topics->add_option("--seconds", t->seconds, "listen to discovery this long")->capture_default_str()->check(
       CLI::PositiveNumber);
+  topics->add_option("--until", t->until,
+                     "stop listening once these topics (DDS names) are seen; exit 1 if --seconds passes first");
   topics->callback([t, exit_code] {
     if (t->contract) {
       PrintContract(t->json);
       *exit_code = 0;
       return;
     }
-    *exit_code = ListLiveTopics(t->dds, t->seconds, t->json);
+    *exit_code = ListLiveTopics(t->dds, t->seconds, t->until, t->json);
   });
 
   auto e = std::make_shared<EchoOptions>();
