@@ -92,3 +92,10 @@ add_library(mnemo::llm ALIAS mnemo_llm)
 target_include_directories(mnemo_llm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_llm PUBLIC mnemo::proto mnemo::core Threads::Threads
   PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto SQLite::SQLite3 nlohmann_json::nlohmann_json mnemo::warnings)
+
+# mnemo_store: the one SQLite wrapper, and the episode store (the feedback database) that the
+# collector writes and the trainer and the CLI read (no DDS).
+add_library(mnemo_store store/sqlite_db.cc store/episode_store.cc)
+add_library(mnemo::store ALIAS mnemo_store)
+target_include_directories(mnemo_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mnemo_store PUBLIC mnemo::proto PRIVATE mnemo::core SQLite::SQLite3 mnemo::warnings)

@@ -41,7 +41,7 @@ std::string StepPrompt(const records::EpisodeRecord& r, int k) {
                                  steps);
 }
 
-bool ExportDatasets(FeedbackStore& store, const std::string& dir, ExportCounts* n, std::string* error) {
+bool ExportDatasets(store::EpisodeStore& store, const std::string& dir, ExportCounts* n, std::string* error) {
   *n = {};
   const char* names[] = {"sft", "preference", "stepwise", "unpaired", "rft"};
   std::map<std::string, std::ofstream> out;

@@ -13,7 +13,7 @@
 // on these files is served the prompt it learnt. Incomplete episodes are left out.
 #include <string>
 
-#include "feedback_store.h"
+#include "store/episode_store.h"
 
 namespace mnemo::feedback {
 
@@ -23,7 +23,7 @@ struct ExportCounts {
 };
 
 /// Writes the five files into `out_dir` (which must exist). False with `error` naming the file.
-bool ExportDatasets(FeedbackStore& store, const std::string& out_dir, ExportCounts* counts, std::string* error);
+bool ExportDatasets(store::EpisodeStore& store, const std::string& out_dir, ExportCounts* counts, std::string* error);
 
 /// The prompt text of step `k` of `r` (shared by every file).
 std::string StepPrompt(const records::EpisodeRecord& r, int k);

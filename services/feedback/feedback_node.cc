@@ -146,7 +146,7 @@ std::unique_ptr<FeedbackNode> FeedbackNode::Create(const config::FeedbackConfig&
 
 bool FeedbackNode::Init(std::string* error) {
   std::string quarantined;
-  store_ = FeedbackStore::Open(config_.database(), error, &quarantined);
+  store_ = store::EpisodeStore::Open(config_.database(), error, &quarantined);
   if (!store_) return false;
   if (!quarantined.empty()) {
     // Its episodes are in the file moved aside, for a user to recover with sqlite3's .recover.

@@ -14,7 +14,7 @@
 
 #include "collector.h"
 #include "dds/endpoint.h"
-#include "feedback_store.h"
+#include "store/episode_store.h"
 #include "mnemo/config/feedback.pb.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
@@ -49,7 +49,7 @@ class FeedbackNode {
   ServiceRuntime& rt_;
   std::mutex mutex_;
   Collector collector_;
-  std::unique_ptr<FeedbackStore> store_;
+  std::unique_ptr<store::EpisodeStore> store_;
   std::unique_ptr<dds::Writer<msg::EpisodeRecordPubSubType>> records_;
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignments_;

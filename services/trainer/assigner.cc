@@ -1,6 +1,7 @@
 #include "assigner.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace mnemo::trainer {
 
@@ -158,6 +159,94 @@ std::string Assigner::HolderOf(const std::string& episode_id) const {
     if (w.held && w.held->episode_id == episode_id) return robot;
   }
   return "";
+}
+
+std::vector<Assigner::HeldBy> Assigner::HeldEpisodes() const {
+  std::vector<HeldBy> out;
+  for (const auto& [robot, w] : workers_) {
+    if (w.held) out.push_back({robot, w.held->episode_id, w.held->index});
+  }
+  return out;
+}
+
+records::AssignerState Assigner::Save() const {
+  records::AssignerState s;
+  s.set_serial(serial_);
+  s.set_next_sequential(next_sequential_);
+  s.set_handed_out(counts_.handed_out);
+  s.set_finished(counts_.finished);
+  s.set_given_back(counts_.given_back);
+  s.set_resent(counts_.resent);
+  s.set_dropped(counts_.dropped);
+  std::ostringstream rng;
+  rng << rng_;
+  s.set_rng(rng.str());
+  for (const auto& q : queue_) {
+    auto* e = s.add_queue();
+    e->set_index(q.index);
+    e->set_retry(q.retry);
+    e->set_retry_of(q.retry_of);
+  }
+  for (const auto& [robot, w] : workers_) {
+    if (!w.held) continue;
+    auto* h = s.add_held();
+    h->set_robot_id(robot);
+    h->set_instance(w.instance);
+    h->set_episode_id(w.held->episode_id);
+    h->set_index(w.held->index);
+    h->set_retry(w.held->retry);
+    h->set_retry_of(w.held->retry_of);
+    h->set_started(w.held->started_s.has_value());
+  }
+  return s;
+}
+
+bool Assigner::Restore(const records::AssignerState& s, double now_s, std::string* error) {
+  const auto fits = [&](uint64_t index) { return index < pool_->size(); };
+  for (const auto& q : s.queue()) {
+    if (!fits(q.index())) {
+      *error = "a queued episode's pool index " + std::to_string(q.index()) + " is outside the pool";
+      return false;
+    }
+  }
+  for (const auto& h : s.held()) {
+    if (!fits(h.index()) || h.robot_id().empty() || h.episode_id().empty()) {
+      *error = "held episode '" + h.episode_id() + "' of robot '" + h.robot_id() + "' does not fit the pool";
+      return false;
+    }
+  }
+  std::istringstream rng(s.rng());
+  std::mt19937_64 restored;
+  if (!(rng >> restored)) {
+    *error = "the random stream's state does not parse";
+    return false;
+  }
+  rng_ = restored;
+  serial_ = s.serial();
+  next_sequential_ = static_cast<size_t>(s.next_sequential());
+  counts_ = {};
+  counts_.handed_out = s.handed_out();
+  counts_.finished = s.finished();
+  counts_.given_back = s.given_back();
+  counts_.resent = s.resent();
+  counts_.dropped = s.dropped();
+  queue_.clear();
+  for (const auto& q : s.queue()) queue_.push_back({static_cast<size_t>(q.index()), q.retry(), q.retry_of()});
+  workers_.clear();
+  for (const auto& h : s.held()) {
+    Worker& w = workers_[h.robot_id()];
+    w.instance = h.instance();
+    w.heard_s = now_s;
+    Held held;
+    held.episode_id = h.episode_id();
+    held.index = static_cast<size_t>(h.index());
+    held.retry = h.retry();
+    held.retry_of = h.retry_of();
+    held.handed_s = now_s;
+    if (h.started()) held.started_s = now_s;
+    w.held = held;
+  }
+  return true;
 }
 
 }  // namespace mnemo::trainer

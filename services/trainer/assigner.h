@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "ddaft.h"
+#include "mnemo/records/trainer_state.pb.h"
 
 namespace mnemo::trainer {
 
@@ -75,6 +76,20 @@ class Assigner {
   Counts counts() const;
   /// The worker holding `episode_id`, or "".
   std::string HolderOf(const std::string& episode_id) const;
+  /// Every episode a worker holds: (robot, episode id, pool index).
+  struct HeldBy {
+    std::string robot_id, episode_id;
+    size_t index = 0;
+  };
+  std::vector<HeldBy> HeldEpisodes() const;
+
+  /// What a restarted trainer needs to go on: names used, queue, who holds what, counts, the
+  /// random stream. Times are not kept (they are this process's steady clock).
+  records::AssignerState Save() const;
+  /// Resumes from Save()'s state at `now_s`: every held episode's clocks start again now, and its
+  /// worker counts as heard now (it is lost if it stays silent for worker_lost_s). False, with
+  /// `error`, when the state does not fit this pool.
+  bool Restore(const records::AssignerState& state, double now_s, std::string* error);
 
  private:
   struct Held {

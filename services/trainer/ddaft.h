@@ -43,6 +43,8 @@ class EpisodePool {
   double FailureRate(size_t i) const;
   uint32_t attempts(size_t i) const { return stats_[i].attempts; }
   uint32_t successes(size_t i) const { return stats_[i].successes; }
+  /// Sets episode `i`'s counts (a restarted trainer's saved results).
+  void SetCounts(size_t i, uint32_t attempts, uint32_t successes) { stats_[i] = {attempts, successes}; }
   size_t size() const { return episodes_.size(); }
   const EpisodeSpec& episode(size_t i) const { return episodes_[i]; }
 

@@ -9,7 +9,7 @@
 #include "dds/topics.h"
 #include "dds/world_msg.h"
 #include "experience.h"
-#include "feedback_store.h"
+#include "store/episode_store.h"
 #include "mnemo/records/episode.pb.h"
 #include "mnemo/records/likelihood.pb.h"
 #include "world/tasks.h"
@@ -62,12 +62,74 @@ bool TrainerNode::Init(std::string* error) {
   using namespace dds::topics;
   policy_ = dds::Writer<msg::PolicyUpdatePubSubType>::Create(rt_.participant(), kPolicy, error);
   if (!policy_) return false;
+  // What a restarted trainer knew, before any reader can deliver something new: the initial
+  // records first, then the rollouts' records in the order they were learned, as in its first life.
+  if (!config_.state_db().empty() && !OpenState(error)) return false;
+  if (!config_.initial_records().empty() && !LearnInitialRecords(error)) return false;
+  if (state_ && saved_) {
+    int relearned = 0;
+    const bool ok = state_->ForEachLearned([&](const records::EpisodeRecord& r) {
+      if (seen_.insert(r.episode_id()).second) {
+        Learn(r);
+        ++relearned;
+      }
+      return true;
+    }, error);
+    if (!ok) {
+      *error = "state_db: " + *error;
+      return false;
+    }
+    rt_.counters().Get("records_resumed") = relearned;
+    rt_.log().info("resumed from {}: {} records learned again, policy version {} before the restart", config_.state_db(),
+                   relearned, version_);
+  }
   records_ = rt_.Subscribe<msg::EpisodeRecordPubSubType>(kEpisodeRecords, [this](const msg::EpisodeRecord& r) {
     OnRecord(r);
   }, error);
   if (!records_) return false;
-  if (!config_.initial_records().empty() && !LearnInitialRecords(error)) return false;
-  return !config_.has_episodes() || InitEpisodes(error);
+  if (config_.has_episodes() && !InitEpisodes(error)) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Resumed models go out as the next version: versions only go up, across restarts too.
+  if (saved_ && !seen_.empty()) Publish();
+  SaveState();
+  return true;
+}
+
+bool TrainerNode::OpenState(std::string* error) {
+  std::string quarantined;
+  state_ = TrainerStore::Open(config_.state_db(), error, &quarantined);
+  if (!state_) {
+    *error = "state_db: " + *error;
+    return false;
+  }
+  if (!quarantined.empty()) {
+    rt_.counters().Add("state_quarantined");
+    rt_.log().error("state_db {} failed its check and was moved aside to {}: starting over", config_.state_db(), quarantined);
+  }
+  records::TrainerState s;
+  bool found = false;
+  if (!state_->Load(&s, &found, error)) {
+    *error = "state_db: " + *error;
+    return false;
+  }
+  if (!found) return true;
+  // Another pool's state is not this trainer's to resume, nor to overwrite.
+  const auto& e = config_.episodes();
+  const bool same = config_.has_episodes() == s.has_assigner() &&
+                    (!config_.has_episodes() || (s.first_seed() == e.first_seed() && s.last_seed() == e.last_seed() &&
+                                                 s.sampling() == e.sampling() && (e.run_id().empty() || e.run_id() == s.run_id())));
+  if (!same) {
+    *error = "state_db " + config_.state_db() + ": holds " +
+             (s.has_assigner() ? "run '" + s.run_id() + "' of seeds " + std::to_string(s.first_seed()) + "-" +
+                                     std::to_string(s.last_seed()) + " (" + s.sampling() + ")"
+                               : std::string("a trainer that handed out no episodes")) +
+             ", not this configuration's: give it another state_db, or remove the file to start over";
+    return false;
+  }
+  version_ = s.policy_version();
+  run_id_ = s.run_id();
+  saved_ = std::move(s);
+  return true;
 }
 
 ExperienceCounts TrainerNode::Learn(const records::EpisodeRecord& r, size_t* examples, size_t* pairs) {
@@ -85,7 +147,7 @@ bool TrainerNode::LearnInitialRecords(std::string* error) {
     *error = "initial_records: cannot read " + config_.initial_records();
     return false;
   }
-  auto store = feedback::FeedbackStore::Open(config_.initial_records(), error);
+  auto store = store::EpisodeStore::Open(config_.initial_records(), error);
   if (!store) {
     *error = "initial_records: " + *error;
     return false;
@@ -108,7 +170,7 @@ bool TrainerNode::LearnInitialRecords(std::string* error) {
   }
   rt_.counters().Get("initial_records") = learned;
   rt_.log().info("learned {} episodes from {} ({} incomplete or repeated skipped)", learned, config_.initial_records(), skipped);
-  if (learned > 0) Publish();  // version 1: the policy the first rollout plans with
+  if (learned > 0 && !saved_) Publish();  // version 1: the policy the first rollout plans with (resumed: Init publishes)
   return true;
 }
 
@@ -140,7 +202,7 @@ bool TrainerNode::InitEpisodes(std::string* error) {
   so.temperature = e.temperature();
   pool_ = std::make_unique<EpisodePool>(std::move(specs), so);
   AssignerOptions ao;
-  ao.run_id = e.run_id();
+  ao.run_id = !run_id_.empty() ? run_id_ : e.run_id();  // a resumed run keeps its ids
   if (ao.run_id.empty()) {
     ao.run_id = "t" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
                                          std::chrono::system_clock::now().time_since_epoch()).count()) +
@@ -153,6 +215,8 @@ bool TrainerNode::InitEpisodes(std::string* error) {
   ao.episode_timeout_s = e.episode_timeout_s();
   ao.max_retries = e.max_retries();
   assigner_ = std::make_unique<Assigner>(pool_.get(), ao, e.rng_seed());
+  run_id_ = ao.run_id;
+  if (saved_ && !ResumeEpisodes(error)) return false;
   readers_waited_ = e.wait_for_readers() == 0;
   auto& p = rt_.participant();
   assignments_ = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments, error);
@@ -178,6 +242,97 @@ bool TrainerNode::InitEpisodes(std::string* error) {
   return true;
 }
 
+bool TrainerNode::ResumeEpisodes(std::string* error) {
+  const auto& s = *saved_;
+  if (static_cast<size_t>(s.pool_size()) != pool_->size()) {
+    *error = "state_db " + config_.state_db() + ": its pool has " + std::to_string(s.pool_size()) + " homes, this one " +
+             std::to_string(pool_->size());
+    return false;
+  }
+  for (size_t i = 0; i < pool_->size(); ++i) pool_->SetCounts(i, s.pool(static_cast<int>(i)).attempts(), s.pool(static_cast<int>(i)).successes());
+  std::string why;
+  if (!assigner_->Restore(s.assigner(), SteadySeconds(), &why)) {
+    *error = "state_db " + config_.state_db() + ": " + why;
+    return false;
+  }
+  // Their tasks were written by the trainer that died: kept to be disposed of when they end.
+  for (const auto& h : assigner_->HeldEpisodes()) {
+    msg::Task t = pool_tasks_[h.index];
+    t.robot_id(h.robot_id);
+    t.episode_id(h.episode_id);
+    t.task_id(h.episode_id);
+    current_task_[h.robot_id] = t;
+    unconfirmed_.push_back(h.episode_id);
+  }
+  const auto c = assigner_->counts();
+  rt_.log().info("resumed run {}: {} handed out, {} finished, {} held by workers", run_id_, c.handed_out, c.finished,
+                 c.in_flight);
+  return true;
+}
+
+records::TrainerState TrainerNode::State() const {
+  records::TrainerState s;
+  s.set_run_id(run_id_);
+  s.set_policy_version(version_);
+  if (!assigner_) return s;
+  const auto& e = config_.episodes();
+  s.set_first_seed(e.first_seed());
+  s.set_last_seed(e.last_seed());
+  s.set_sampling(e.sampling());
+  *s.mutable_assigner() = assigner_->Save();
+  for (size_t i = 0; i < pool_->size(); ++i) {
+    auto* p = s.add_pool();
+    p->set_attempts(pool_->attempts(i));
+    p->set_successes(pool_->successes(i));
+  }
+  return s;
+}
+
+void TrainerNode::SaveState(const records::EpisodeRecord* learned) {
+  if (!state_) return;
+  const records::TrainerState s = State();
+  std::string bytes;
+  s.SerializeToString(&bytes);
+  if (!learned && bytes == last_saved_) return;
+  std::string error;
+  if (!state_->Save(s, learned, &error)) {
+    rt_.counters().Add("state_write_errors");
+    rt_.log().error("cannot save the trainer's state (a restart resumes from the last one saved): {}", error);
+    return;
+  }
+  last_saved_ = std::move(bytes);
+}
+
+void TrainerNode::LookUpMissedRecords() {
+  if (unconfirmed_.empty() || !records_ || records_->matched() == 0) return;
+  // From here on records come by the topic; the ones published while no trainer listened are in
+  // the collector's database, if they were stored by now.
+  std::vector<std::string> ids;
+  ids.swap(unconfirmed_);
+  const std::string& path = config_.feedback_database();
+  if (path.empty() || access(path.c_str(), R_OK) != 0) {
+    if (!path.empty()) rt_.log().warn("feedback_database {} is not readable: episodes held at the restart are given back if their records never come", path);
+    return;
+  }
+  std::string error;
+  auto db = store::EpisodeStore::Open(path, &error);  // a reader: never moves the collector's file
+  if (!db) {
+    rt_.log().warn("cannot look up the episodes held at the restart: {}", error);
+    return;
+  }
+  for (const auto& id : ids) {
+    records::EpisodeRecord r;
+    bool found = false;
+    if (!db->Get(id, &r, &found, &error)) {
+      rt_.log().warn("{}", error);
+    } else if (found) {
+      rt_.counters().Add("records_recovered");
+      rt_.log().info("{} was stored while no trainer listened: taken from {}", id, path);
+      TakeRecord(r);
+    }
+  }
+}
+
 void TrainerNode::HandOut(double now_s) {
   if (!readers_waited_) {
     if (assignments_->matched() < config_.episodes().wait_for_readers()) return;
@@ -186,6 +341,9 @@ void TrainerNode::HandOut(double now_s) {
   std::vector<std::string> events;
   const auto out = assigner_->Poll(now_s, &events);
   for (const auto& line : events) rt_.log().warn("{}", line);
+  // Written ahead of the assignments: a trainer KILLed after sending one resumes holding it (and
+  // finds its record); one KILLed before sends it again once start_timeout_s passes.
+  SaveState();
   for (const auto& h : out) {
     msg::Task t = pool_tasks_[h.index];
     t.robot_id(h.robot_id);
@@ -231,6 +389,10 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  TakeRecord(r);
+}
+
+void TrainerNode::TakeRecord(const records::EpisodeRecord& r) {
   if (!seen_.insert(r.episode_id()).second) {
     rt_.counters().Add("duplicate_records");
     return;
@@ -250,17 +412,23 @@ void TrainerNode::OnRecord(const msg::EpisodeRecord& m) {
     Publish();
   }
   // After the refit: the worker's next episode is planned with the version this record made.
+  std::string robot;
+  bool finished = false;
   if (assigner_) {
-    const std::string robot = assigner_->HolderOf(r.episode_id());
-    if (assigner_->Finished(r.episode_id(), r.complete(), r.outcome().success(), r.incomplete_reason(), SteadySeconds())) {
-      // Its episode is over: a planner that starts later must not take its task up.
-      auto it = current_task_.find(robot);
-      if (it != current_task_.end() && it->second.episode_id() == r.episode_id()) {
-        tasks_->Dispose(it->second);
-        current_task_.erase(it);
-      }
-      HandOut(SteadySeconds());  // its next episode now, not at the next tick
+    robot = assigner_->HolderOf(r.episode_id());
+    finished = assigner_->Finished(r.episode_id(), r.complete(), r.outcome().success(), r.incomplete_reason(), SteadySeconds());
+  }
+  // The record learned and its count in the pool go in together: a KILL after this point leaves
+  // both, before it neither (and the record is looked up again after the restart).
+  SaveState(&r);
+  if (finished) {
+    // Its episode is over: a planner that starts later must not take its task up.
+    auto it = current_task_.find(robot);
+    if (it != current_task_.end() && it->second.episode_id() == r.episode_id()) {
+      tasks_->Dispose(it->second);
+      current_task_.erase(it);
     }
+    HandOut(SteadySeconds());  // its next episode now, not at the next tick
   }
 }
 
@@ -305,6 +473,7 @@ int TrainerNode::Run() {
   while (!ShutdownRequested()) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      LookUpMissedRecords();
       HandOut(SteadySeconds());
     }
     WaitForShutdown(std::chrono::milliseconds(200));

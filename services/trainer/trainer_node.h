@@ -14,6 +14,7 @@
 // With `initial_records` it starts from a feedback database (demonstrations, below): its complete
 // episodes are learned first and published as version 1.
 #include <memory>
+#include <optional>
 #include <map>
 #include <mutex>
 #include <set>
@@ -25,6 +26,7 @@
 #include "assigner.h"
 #include "ddaft.h"
 #include "experience.h"
+#include "trainer_store.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
@@ -55,6 +57,18 @@ class TrainerNode {
   ExperienceCounts Learn(const records::EpisodeRecord& r, size_t* examples = nullptr, size_t* pairs = nullptr);
   void HandOut(double now_s);  // lock held
   void CountAssigner();        // lock held
+  /// A parsed record of the collector's, from the topic or (after a restart) its database (lock held).
+  void TakeRecord(const records::EpisodeRecord& r);
+  /// The state database (config state_db): opened, and what it holds resumed (before any reader).
+  bool OpenState(std::string* error);
+  bool ResumeEpisodes(std::string* error);  // after InitEpisodes made the pool and the assigner
+  /// Writes the state when it changed (or `learned` is given); lock held. A failed write is
+  /// counted and logged: the trainer goes on, a restart then resumes from the last good one.
+  void SaveState(const records::EpisodeRecord* learned = nullptr);
+  records::TrainerState State() const;  // lock held
+  /// After a restart, the episodes held then whose records may have come while no trainer listened:
+  /// looked up in feedback_database once the record reader matched (lock held).
+  void LookUpMissedRecords();
 
   config::TrainerConfig config_;
   ServiceRuntime& rt_;
@@ -64,6 +78,12 @@ class TrainerNode {
   std::set<std::string> seen_;  // episode ids already learned from (a record is learned once)
   int in_round_ = 0;
   uint32_t version_ = 0;
+  // The state database, and what it held at start (resumed once the pool exists).
+  std::unique_ptr<TrainerStore> state_;
+  std::optional<records::TrainerState> saved_;
+  std::string last_saved_;                   // the state last written, serialised
+  std::vector<std::string> unconfirmed_;     // held at the restart: their records may be missed
+  std::string run_id_;
   std::unique_ptr<dds::Writer<msg::PolicyUpdatePubSubType>> policy_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
   // Handing out episodes (config `episodes`): the pool, its tasks by pool index, the assigner,

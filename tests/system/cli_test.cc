@@ -1,10 +1,12 @@
 // The mnemo CLI as a user runs it.
 #include <dirent.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -745,6 +747,64 @@ TEST(Trainer, AWorkerThatHangsMidEpisodeLosesItToARetryAndTheBatchCompletes) {
   } else {
     EXPECT_NE(Joined(run->Lines()).find("its verdict does not count"), std::string::npos) << Joined(run->Lines());
   }
+}
+
+// The trainer is durable (trainer_store.h): KILLed mid-batch with the default lease, the
+// restarted trainer resumes the run from its state database. No home is run twice, no episode id
+// is used again, every home is stored complete once, and the policy version only goes up.
+TEST(Trainer, AKilledTrainerResumesTheRunWithNoHomeRunTwiceAndNoIdUsedAgain) {
+  const std::string db = test::TempDir("trainer_kill") + "/feedback.db";
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain()), "--seeds", "0-5",
+            "--gt-detector", "--db", db, "--report", "", "--log-level", "info"};
+  std::string error;
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  // Mid-batch: the third home handed out, two records learned and saved.
+  ASSERT_TRUE(run->WaitForLine("/home2_task to robot_0", 120s)) << Joined(run->Lines());
+  const pid_t trainer = ChildNamed(run->pid(), "trainer");
+  ASSERT_GT(trainer, 0) << "no trainer under mnemo run";
+  kill(trainer, SIGKILL);
+  ASSERT_TRUE(run->WaitForLine("restarted trainer", 60s)) << Joined(run->Lines());
+  ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Joined(run->Lines());
+  const std::string log = Joined(run->Lines());
+  EXPECT_NE(log.find("resumed run "), std::string::npos) << log;
+  for (const auto& l : run->Lines()) {
+    if (l.find("[trainer]") != std::string::npos &&
+        (l.find("resumed") != std::string::npos || l.find("while no trainer listened") != std::string::npos)) {
+      std::printf("%s\n", l.c_str());
+    }
+  }
+  const auto j = JsonOf(run->Lines());
+  ASSERT_TRUE(j.is_object()) << log;
+  EXPECT_EQ(j["episodes_reassigned"], 0) << log;
+  ASSERT_EQ(j["episodes"].size(), 6u) << log;
+  std::set<std::string> ids;
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i)) << log;
+    ids.insert(j["episodes"][i]["episode"].get<std::string>());
+  }
+  EXPECT_EQ(ids.size(), 6u);
+  // Policy versions, as published: strictly increasing across the restart.
+  std::vector<int> versions;
+  std::smatch m;
+  for (const auto& l : run->Lines()) {
+    if (std::regex_search(l, m, std::regex(R"(\[trainer\].*published policy version (\d+))"))) versions.push_back(std::stoi(m[1]));
+  }
+  ASSERT_FALSE(versions.empty()) << log;
+  for (size_t i = 1; i < versions.size(); ++i) EXPECT_GT(versions[i], versions[i - 1]) << log;
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT episode_id, complete FROM episodes", -1, &q, nullptr), SQLITE_OK);
+  std::map<std::string, int> rows;
+  while (sqlite3_step(q) == SQLITE_ROW) rows[reinterpret_cast<const char*>(sqlite3_column_text(q, 0))] = sqlite3_column_int(q, 1);
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  EXPECT_EQ(rows.size(), 6u) << log;
+  for (const auto& id : ids) EXPECT_EQ(rows.count(id) ? rows[id] : -1, 1) << id;
+  // The run's state file goes with the run.
+  EXPECT_NE(access((db + ".trainer-" + ids.begin()->substr(0, ids.begin()->find('/'))).c_str(), F_OK), 0);
 }
 
 // The launch descriptions shipped in deploy/launch load, and say which process runs where.

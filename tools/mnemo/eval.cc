@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_util.h"
-#include "feedback_store.h"
+#include "store/episode_store.h"
 #include "idl/cdr_json.h"
 #include "idl/schema.h"
 #include "record/mcap.h"
@@ -49,7 +49,7 @@ nlohmann::json Metrics(const std::vector<Outcome>& v) {
 }
 
 bool FromDatabase(const std::string& path, std::vector<Outcome>* out, std::string* error) {
-  auto store = feedback::FeedbackStore::Open(path, error);
+  auto store = store::EpisodeStore::Open(path, error);
   if (!store) return false;
   return store->ForEachEpisode(
       [&](const records::EpisodeRecord& r) {

@@ -34,7 +34,7 @@ void AddExportCommand(CLI::App& app, int* exit_code) {
       return;
     }
     std::string error;
-    auto store = feedback::FeedbackStore::Open(o->db, &error);
+    auto store = store::EpisodeStore::Open(o->db, &error);
     feedback::ExportCounts n;
     if (!store || !feedback::ExportDatasets(*store, o->out, &n, &error)) {
       std::fprintf(stderr, "mnemo export: %s\n", error.c_str());

@@ -211,8 +211,18 @@ std::vector<std::string> Stack::TrainerArgs() const {
                                   "episodes.episode_timeout_s=" + std::to_string(std::chrono::duration<double>(options_.episode_timeout).count())}) {
       args.insert(args.end(), {"--set", kv});
     }
+    // A trainer the supervisor restarts resumes this run (trainer_store.h); the file lives as long
+    // as the run, and records stored while it was down are looked up in the collector's database.
+    if (!TrainerStatePath().empty()) {
+      args.insert(args.end(), {"--set", "state_db=" + TrainerStatePath(), "--set", "feedback_database=" + options_.feedback_db});
+    }
   }
   return args;
+}
+
+std::string Stack::TrainerStatePath() const {
+  if (options_.feedback_db.empty() || options_.attach) return "";
+  return options_.feedback_db + ".trainer-" + run_id_;
 }
 
 bool Stack::StartServices(std::string* error) {
@@ -493,6 +503,9 @@ int Stack::Stop() {
     discovery_server_->Signal(SIGINT);  // fastdds discovery stops on SIGINT
     if (!discovery_server_->Wait(10s)) discovery_server_->Stop();
     discovery_server_.reset();
+  }
+  if (options_.trainer_assigns && !TrainerStatePath().empty()) {
+    for (const char* suffix : {"", "-wal", "-shm"}) unlink((TrainerStatePath() + suffix).c_str());
   }
   return stop_rc_;
 }

@@ -260,6 +260,8 @@ class Stack {
   std::unique_ptr<DomainLease> lease_;
   int domain_ = -1;
   std::string run_id_;
+  /// The restartable trainer's state file of this run (`mnemo run` with a database), or "".
+  std::string TrainerStatePath() const;
   struct Service {
     std::string name;
     std::vector<std::string> args;     // as started, for a restart

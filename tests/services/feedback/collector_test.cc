@@ -10,7 +10,7 @@
 
 #include "collector.h"
 #include "datasets.h"
-#include "feedback_store.h"
+#include "store/episode_store.h"
 #include "test_support.h"
 
 namespace mnemo::feedback {
@@ -224,10 +224,10 @@ records::EpisodeRecord Finished(const std::string& ep, const std::vector<bool>& 
   return done.at(0);
 }
 
-TEST(FeedbackStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
+TEST(EpisodeStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
   const std::string path = test::TempDir("feedback_store") + "/fb.db";
   std::string error;
-  auto store = FeedbackStore::Open(path, &error);
+  auto store = store::EpisodeStore::Open(path, &error);
   ASSERT_TRUE(store) << error;
   const auto r = Finished("ep_1", {true, false, true}, true);
   ASSERT_TRUE(store->Journal(r, 1, &error)) << error;
@@ -259,7 +259,7 @@ TEST(FeedbackStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
   EXPECT_EQ(scalar("SELECT skill FROM steps WHERE node_id=1"), "pick");
   sqlite3_close(db);
 
-  store = FeedbackStore::Open(path, &error);
+  store = store::EpisodeStore::Open(path, &error);
   ASSERT_TRUE(store) << error;
   int n = 0;
   ASSERT_TRUE(store->ForEachEpisode([&](const records::EpisodeRecord& e) {
@@ -269,11 +269,11 @@ TEST(FeedbackStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
   EXPECT_EQ(n, 1);
 }
 
-TEST(FeedbackStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
+TEST(EpisodeStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
   const std::string path = test::TempDir("feedback_journal") + "/fb.db";
   std::string error;
   {
-    auto store = FeedbackStore::Open(path, &error);
+    auto store = store::EpisodeStore::Open(path, &error);
     ASSERT_TRUE(store) << error;
     auto r = Finished("ep_2", {true}, true);
     r.clear_outcome();
@@ -281,7 +281,7 @@ TEST(FeedbackStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
     r.add_steps()->set_action_id("a_late");
     ASSERT_TRUE(store->Journal(r, 2, &error));  // replaces, not appends
   }
-  auto store = FeedbackStore::Open(path, &error);
+  auto store = store::EpisodeStore::Open(path, &error);
   ASSERT_TRUE(store) << error;
   std::vector<std::string> bad;
   const auto in_flight = store->InFlight(&bad);
@@ -291,28 +291,28 @@ TEST(FeedbackStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
   EXPECT_FALSE(in_flight[0].has_outcome());
 }
 
-TEST(FeedbackStore, RefusesADatabaseOfAnotherSchemaOrAnUnwritablePath) {
+TEST(EpisodeStore, RefusesADatabaseOfAnotherSchemaOrAnUnwritablePath) {
   const std::string dir = test::TempDir("feedback_schema");
   std::string error;
-  { ASSERT_TRUE(FeedbackStore::Open(dir + "/fb.db", &error)) << error; }
+  { ASSERT_TRUE(store::EpisodeStore::Open(dir + "/fb.db", &error)) << error; }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((dir + "/fb.db").c_str(), &db), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(db, "UPDATE meta SET value='99' WHERE key='schema_version'", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
-  EXPECT_FALSE(FeedbackStore::Open(dir + "/fb.db", &error));
+  EXPECT_FALSE(store::EpisodeStore::Open(dir + "/fb.db", &error));
   EXPECT_NE(error.find("schema version 99"), std::string::npos) << error;
-  EXPECT_FALSE(FeedbackStore::Open(dir + "/no/such/dir/fb.db", &error));
+  EXPECT_FALSE(store::EpisodeStore::Open(dir + "/no/such/dir/fb.db", &error));
   EXPECT_NE(error.find("no/such/dir/fb.db"), std::string::npos) << error;
 }
 
 // 4 KB of random bytes written into the middle of a database with episodes (a disk fault): the
 // collector's open moves it aside and starts a new one, saying where; a reader's open refuses it
 // with the check's verdict and moves nothing.
-TEST(FeedbackStore, ADamagedDatabaseIsRefusedByReadersAndQuarantinedByTheCollector) {
+TEST(EpisodeStore, ADamagedDatabaseIsRefusedByReadersAndQuarantinedByTheCollector) {
   const std::string path = test::TempDir("feedback_corrupt") + "/fb.db";
   std::string error;
   {
-    auto store = FeedbackStore::Open(path, &error);
+    auto store = store::EpisodeStore::Open(path, &error);
     ASSERT_TRUE(store) << error;
     bool inserted = false;
     for (int k = 0; k < 40; ++k) {
@@ -337,11 +337,11 @@ TEST(FeedbackStore, ADamagedDatabaseIsRefusedByReadersAndQuarantinedByTheCollect
       f.put(static_cast<char>(x >> 24));
     }
   }
-  EXPECT_FALSE(FeedbackStore::Open(path, &error));
+  EXPECT_FALSE(store::EpisodeStore::Open(path, &error));
   EXPECT_NE(error.find("quick_check"), std::string::npos) << error;
   EXPECT_NE(error.find(path), std::string::npos) << error;
   std::string aside;
-  auto store = FeedbackStore::Open(path, &error, &aside);
+  auto store = store::EpisodeStore::Open(path, &error, &aside);
   ASSERT_TRUE(store) << error;
   ASSERT_FALSE(aside.empty());
   EXPECT_EQ(aside.rfind(path + ".quarantined.", 0), 0u) << aside;
@@ -352,10 +352,10 @@ TEST(FeedbackStore, ADamagedDatabaseIsRefusedByReadersAndQuarantinedByTheCollect
   EXPECT_TRUE(inserted);
 }
 
-TEST(FeedbackStore, ADiscardedJournalEntryIsNotResumed) {
+TEST(EpisodeStore, ADiscardedJournalEntryIsNotResumed) {
   const std::string path = test::TempDir("feedback_discard") + "/fb.db";
   std::string error;
-  auto store = FeedbackStore::Open(path, &error);
+  auto store = store::EpisodeStore::Open(path, &error);
   ASSERT_TRUE(store) << error;
   auto r = Finished("ep_idle", {}, true);
   r.clear_outcome();
@@ -397,7 +397,7 @@ std::set<std::string> Keys(const nlohmann::json& j) {
 TEST(Datasets, EachFileFollowsItsSchemaAndItsRowsMatchTheDatabase) {
   const std::string dir = test::TempDir("datasets");
   std::string error;
-  auto store = FeedbackStore::Open(dir + "/fb.db", &error);
+  auto store = store::EpisodeStore::Open(dir + "/fb.db", &error);
   ASSERT_TRUE(store) << error;
   bool inserted = false;
   // A success with two failed siblings before the retry that worked, a failure with one, and an

@@ -186,5 +186,75 @@ TEST(Assigner, DrawnEpisodesFavourFailuresAndStopAtTheBudget) {
   EXPECT_TRUE(a.Done());
 }
 
+// A restarted trainer resumes from Save(): the drawn stream goes on where it was (the same
+// episodes a trainer that never stopped would have drawn), ids are not used again, the held
+// episode is still held and its record still counts, a queued retry is still first.
+TEST(Assigner, RestoredFromItsSavedStateItGoesOnAsIfItHadNeverStopped) {
+  AssignerOptions o;
+  o.run_id = "run";
+  o.max_rollouts = 8;
+  EpisodePool pool_a(Homes(5), {}), pool_b(Homes(5), {});
+  Assigner never_stopped(&pool_a, o, 7);
+  Assigner first_life(&pool_b, o, 7);
+  never_stopped.Heard("robot_0", "cs@h:1", false, 0);
+  never_stopped.Heard("robot_1", "cs@h:2", false, 0);
+  first_life.Heard("robot_0", "cs@h:1", false, 0);
+  first_life.Heard("robot_1", "cs@h:2", false, 0);
+  const auto a0 = Poll(never_stopped, 0), b0 = Poll(first_life, 0);
+  ASSERT_EQ(a0.size(), 2u);
+  ASSERT_EQ(b0.size(), 2u);
+  // robot_0 finishes; robot_1 is lost after starting, its episode queued for a retry.
+  for (auto* x : {&never_stopped, &first_life}) {
+    x->Started("robot_0", a0[0].episode_id, 1);
+    x->Started("robot_1", a0[1].episode_id, 1);
+    EXPECT_TRUE(x->Finished(a0[0].episode_id, true, false, "", 2));
+    x->Heard("robot_0", "cs@h:1", false, 2);
+    x->Heard("robot_1", "cs@h:2b", false, 2);  // restarted: its episode goes back
+  }
+  const auto a1 = Poll(never_stopped, 3), b1 = Poll(first_life, 3);
+  ASSERT_EQ(a1.size(), 2u);
+  ASSERT_EQ(b1.size(), 2u);
+  // The first life ends here; the second starts from what it saved, at another clock.
+  const records::AssignerState saved = first_life.Save();
+  for (size_t i = 0; i < pool_b.size(); ++i) {
+    EXPECT_EQ(pool_b.attempts(i), pool_a.attempts(i));
+  }
+  Assigner second_life(&pool_b, o, 999);  // its own seed does not matter: the stream is restored
+  std::string error;
+  ASSERT_TRUE(second_life.Restore(saved, 100, &error)) << error;
+  EXPECT_EQ(second_life.counts().handed_out, never_stopped.counts().handed_out);
+  EXPECT_EQ(second_life.counts().in_flight, 2u);
+  EXPECT_EQ(second_life.HolderOf(a1[0].episode_id), never_stopped.HolderOf(a1[0].episode_id));
+  // Both finish what they hold, and both then hand out the same next episodes under the same ids.
+  std::set<std::string> used;
+  for (const auto& h : a0) used.insert(h.episode_id);
+  for (const auto& h : a1) used.insert(h.episode_id);
+  for (const auto& h : a1) {
+    EXPECT_TRUE(never_stopped.Finished(h.episode_id, true, true, "", 4));
+    EXPECT_TRUE(second_life.Finished(h.episode_id, true, true, "", 101));
+  }
+  for (const char* r : {"robot_0", "robot_1"}) {
+    never_stopped.Heard(r, std::string("cs@h:") + (r[6] == '0' ? "1" : "2b"), false, 4);
+    second_life.Heard(r, std::string("cs@h:") + (r[6] == '0' ? "1" : "2b"), false, 101);
+  }
+  const auto a2 = Poll(never_stopped, 5), b2 = Poll(second_life, 102);
+  ASSERT_EQ(a2.size(), b2.size());
+  for (size_t i = 0; i < a2.size(); ++i) {
+    EXPECT_EQ(b2[i].episode_id, a2[i].episode_id);
+    EXPECT_EQ(b2[i].index, a2[i].index);
+    EXPECT_FALSE(used.count(b2[i].episode_id)) << b2[i].episode_id << " was used before the restart";
+  }
+  // A state that does not fit the pool is refused, naming why.
+  records::AssignerState bad = saved;
+  bad.mutable_held(0)->set_index(99);
+  Assigner third(&pool_b, o, 1);
+  EXPECT_FALSE(third.Restore(bad, 0, &error));
+  EXPECT_NE(error.find("does not fit the pool"), std::string::npos) << error;
+  bad = saved;
+  bad.set_rng("not a stream");
+  EXPECT_FALSE(third.Restore(bad, 0, &error));
+  EXPECT_NE(error.find("random stream"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace mnemo::trainer

@@ -1,20 +1,20 @@
 #pragma once
-// The feedback database: SQLite in WAL mode, one row per stored episode (indexed columns for the
+// The episode store, the feedback database: SQLite in WAL mode, one row per stored episode (indexed columns for the
 // sqlite3 shell, plus the whole record as a protobuf blob), one row per step, and a journal of
 // episodes still in flight so a restarted collector picks them up. Schema:
-// docs/services/feedback.md, "Schema". Not thread-safe: one thread owns a store.
+// docs/services/feedback.md, "Schema". The collector owns and writes it; the trainer (initial
+// records), `mnemo export` and `mnemo eval` read it. Not thread-safe: one thread owns a store.
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "mnemo/records/episode.pb.h"
+#include "store/sqlite_db.h"
 
-struct sqlite3;
+namespace mnemo::store {
 
-namespace mnemo::feedback {
-
-class FeedbackStore {
+class EpisodeStore {
  public:
   /// Opens (creating when missing) the database at `path`. Null with `error` naming the path and
   /// SQLite's reason; a database of another schema version is refused, not migrated. A database
@@ -22,12 +22,14 @@ class FeedbackStore {
   /// then it is moved aside (with its -wal and -shm) to `*quarantined`, the owner's choice (the
   /// collector's; readers such as the trainer or `mnemo export` must never move a live file), and a
   /// new one is created in its place.
-  static std::unique_ptr<FeedbackStore> Open(const std::string& path, std::string* error,
-                                             std::string* quarantined = nullptr);
-  ~FeedbackStore();
+  static std::unique_ptr<EpisodeStore> Open(const std::string& path, std::string* error,
+                                            std::string* quarantined = nullptr);
 
   /// Whether `episode_id` is stored already (replays and duplicates are not stored twice).
   bool Has(const std::string& episode_id);
+  /// The stored record of `episode_id`: `found` false when there is none; false with `error` when
+  /// it cannot be read or does not parse.
+  bool Get(const std::string& episode_id, records::EpisodeRecord* record, bool* found, std::string* error);
 
   /// Stores a finished episode in one transaction (episode row, its steps, its journal entry
   /// removed). `inserted` false when it was stored already: nothing changes then.
@@ -47,15 +49,14 @@ class FeedbackStore {
   bool ForEachEpisode(const std::function<bool(const records::EpisodeRecord&)>& visit, std::string* error);
 
   int64_t episode_count();
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return db_->path(); }
+  /// Whether the last failed write failed for want of space (the disk, or the file's limit).
+  bool last_error_was_full() const { return db_->LastErrorWasFull(); }
 
  private:
-  FeedbackStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
-  bool Exec(const char* sql, std::string* error);
-  std::string Error(const std::string& what) const;
+  explicit EpisodeStore(std::unique_ptr<SqliteDb> db) : db_(std::move(db)) {}
 
-  sqlite3* db_;
-  std::string path_;
+  std::unique_ptr<SqliteDb> db_;
 };
 
-}  // namespace mnemo::feedback
+}  // namespace mnemo::store
