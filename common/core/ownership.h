@@ -1,10 +1,12 @@
 #pragma once
 // Who may change a robot's state (no DDS). Per key (a robot id), the first writer to speak owns
 // it; a sample from any other writer is foreign and refused, until the owner is gone (its writer
-// no longer matched, e.g. the process died), when the next writer to speak takes over and the
-// key's version history starts again. This is the defence that holds without authentication:
-// a buggy or hostile peer cannot take over a robot whose owner is alive. DDS-Security
-// authenticates writers on top of it.
+// no longer matched, e.g. the process died) or the new writer supersedes it (a restart of the
+// owner's service on the owner's host: the dead process's writer stays matched for its whole
+// lease, 20 s by default, and waiting that long stalled a restarted camera_source's robot), when
+// the new writer takes over and the key's version history starts again. This is the defence that
+// holds without authentication: a buggy or hostile peer on another host, or a tool, cannot take
+// over a robot whose owner is alive. DDS-Security authenticates writers on top of it.
 #include <map>
 #include <string>
 
@@ -15,22 +17,32 @@ class Ownership {
   enum class Verdict {
     kOwner,     ///< from the key's owner
     kNewOwner,  ///< the first writer for the key, or one taking over from a gone owner
+    kHandover,  ///< a restart of the owner's service taking over while the old writer is still matched
     kForeign,   ///< from another writer while the owner is alive: refuse
   };
 
-  /// `writer` speaks for `key`; `owner_alive` says whether the current owner (if any) is still
-  /// there. kNewOwner makes `writer` the owner.
-  template <class OwnerAlive>
-  Verdict Check(const std::string& key, const std::string& writer, OwnerAlive owner_alive) {
+  /// `writer` speaks for `key`; `owner_alive(owner)` says whether the current owner (if any) is
+  /// still there, `supersedes(writer, owner)` whether `writer` is its restart. kNewOwner and
+  /// kHandover make `writer` the owner.
+  template <class OwnerAlive, class Supersedes>
+  Verdict Check(const std::string& key, const std::string& writer, OwnerAlive owner_alive, Supersedes supersedes) {
     auto it = owners_.find(key);
     if (it == owners_.end()) {
       owners_[key] = writer;
       return Verdict::kNewOwner;
     }
     if (it->second == writer) return Verdict::kOwner;
-    if (owner_alive(it->second)) return Verdict::kForeign;
+    Verdict v = Verdict::kNewOwner;
+    if (owner_alive(it->second)) {
+      if (!supersedes(writer, it->second)) return Verdict::kForeign;
+      v = Verdict::kHandover;
+    }
     it->second = writer;
-    return Verdict::kNewOwner;
+    return v;
+  }
+  template <class OwnerAlive>
+  Verdict Check(const std::string& key, const std::string& writer, OwnerAlive owner_alive) {
+    return Check(key, writer, owner_alive, [](const std::string&, const std::string&) { return false; });
   }
   void Forget(const std::string& key) { owners_.erase(key); }
   size_t size() const { return owners_.size(); }

@@ -3,12 +3,17 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <typeinfo>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -234,9 +239,57 @@ ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data) {
     const std::string field = s.substr(start, end - start);
     if (field.rfind("host=", 0) == 0) o.host = field.substr(5);
     if (field.rfind("pid=", 0) == 0) o.pid = std::atoi(field.c_str() + 4);
+    if (field.rfind("start=", 0) == 0) o.start_ns = std::atoll(field.c_str() + 6);
     start = end + 1;
   }
   return o;
+}
+
+class Participant::Directory : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  struct Entry {
+    std::string name;
+    ParticipantOrigin origin;
+  };
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string prefix = PrefixHex(info.info.m_guid.guidPrefix);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT || info.status == Status::CHANGED_QOS_PARTICIPANT) {
+      entries_[prefix] = {info.info.m_participantName.to_string(), ParseOrigin(info.info.m_userData.data_vec())};
+    } else {
+      entries_.erase(prefix);
+    }
+  }
+  /// The entry of writer `writer_id` (WriterIdOf: its first 24 hex digits are its participant's prefix).
+  std::optional<Entry> Find(const std::string& writer_id) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(writer_id.substr(0, 24));
+    if (it == entries_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  static std::string PrefixHex(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+    static const char* kHex = "0123456789abcdef";
+    std::string out;
+    for (auto b : p.value) {
+      out.push_back(kHex[b >> 4]);
+      out.push_back(kHex[b & 0xf]);
+    }
+    return out;
+  }
+  mutable std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+};
+
+bool Participant::Supersedes(const std::string& successor, const std::string& owner) const {
+  if (!directory_ || successor.size() < 24 || owner.size() < 24) return false;
+  const auto s = directory_->Find(successor), o = directory_->Find(owner);
+  if (!s || !o) return false;
+  return !s->name.empty() && s->name == o->name && !s->origin.host.empty() && s->origin.host == o->origin.host &&
+         s->origin.pid != o->origin.pid && s->origin.start_ns > o->origin.start_ns && o->origin.start_ns > 0;
 }
 
 std::string LocalFramesPartition() {
@@ -348,7 +401,9 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
-    std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid());
+    const int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch()).count();
+    std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid()) + ";start=" + std::to_string(start_ns);
     // rmw_cyclonedds puts a participant into its graph only when its USER_DATA has an enclave
     // (rmw_node.cpp handle_DCPSParticipant); "/" is ROS 2's default enclave.
     if (p->options_.ros2) origin += ";enclave=/;";
@@ -422,9 +477,14 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
       initial.push_back(l);
     }
   }
-  p->participant_ = factory->create_participant(options.domain_id, qos, options.listener,
-                                                options.listener ? eprosima::fastdds::dds::StatusMask::none()
-                                                                 : eprosima::fastdds::dds::StatusMask::all());
+  // A service's participant keeps a directory of the participants it discovers (Supersedes); a
+  // tool brings its own listener. Either way the mask is none: only discovery reaches it.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = options.listener;
+  if (!listener) {
+    p->directory_ = std::make_unique<Directory>();
+    listener = p->directory_.get();
+  }
+  p->participant_ = factory->create_participant(options.domain_id, qos, listener, eprosima::fastdds::dds::StatusMask::none());
   if (!p->participant_) {
     *error = "Fast DDS could not create a participant on domain " + std::to_string(options.domain_id);
     if (!p->options_.security_keystore.empty()) {
@@ -469,6 +529,8 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   }
   return p;
 }
+
+Participant::Participant(const ParticipantOptions& o) : options_(o) {}
 
 Participant::~Participant() {
   announcer_.reset();  // its writer before the entities it lives in

@@ -156,6 +156,7 @@ std::string DefaultProfilesFile();
 struct ParticipantOrigin {
   std::string host;
   int pid = 0;
+  int64_t start_ns = 0;  ///< when the participant was made, unix ns ("start=")
 };
 ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data);
 
@@ -211,8 +212,17 @@ class Participant {
   void Declare(const Endpoints& endpoints) { declared_ = &endpoints; }
   const Endpoints* declared() const { return declared_; }
 
+  /// Whether writer `successor` (SampleMeta::writer) is a restart of writer `owner`: both of
+  /// participants this one discovered, of the same name (the same service), on the same host,
+  /// different processes, `successor`'s made later. A supervised service's restart takes over its
+  /// robot at once, not after the dead process's lease; a tool (another name) or a peer on
+  /// another host never does. False for a participant made with its own listener (tools), which
+  /// keeps no directory.
+  bool Supersedes(const std::string& successor, const std::string& owner) const;
+
  private:
-  explicit Participant(const ParticipantOptions& o) : options_(o) {}
+  class Directory;  // participant GUID prefix -> name and origin, from discovery
+  explicit Participant(const ParticipantOptions& o);  // in the .cc: Directory is complete there
 
   ParticipantOptions options_;
   const Endpoints* declared_ = nullptr;
@@ -226,6 +236,7 @@ class Participant {
   std::map<std::string, std::string, std::less<>> remaps_;  // spec name -> DDS topic name
   std::mutex types_mutex_;  // not mutex_: announcing makes a writer, which takes mutex_
   std::unique_ptr<TypeAnnouncer, TypeAnnouncerDeleter> announcer_;
+  std::unique_ptr<Directory> directory_;  // outlives participant_ (deleted after it)
 };
 
 }  // namespace mnemo::dds

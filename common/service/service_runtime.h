@@ -109,11 +109,18 @@ class ServiceRuntime {
   bool Owns(Ownership& table, const std::atomic<const dds::ReaderBase*>& reader, std::string_view topic_name,
             const std::string& key, const std::string& writer, bool* took_over = nullptr) {
     const std::string topic(topic_name);
-    const auto verdict = table.Check(key, writer, [&](const std::string& owner) {
-      const dds::ReaderBase* r = reader.load();
-      return !r || r->WriterMatched(owner);
-    });
-    if (took_over) *took_over = verdict == Ownership::Verdict::kNewOwner;
+    const auto verdict = table.Check(
+        key, writer,
+        [&](const std::string& owner) {
+          const dds::ReaderBase* r = reader.load();
+          return !r || r->WriterMatched(owner);
+        },
+        [&](const std::string& successor, const std::string& owner) { return participant().Supersedes(successor, owner); });
+    if (took_over) *took_over = verdict == Ownership::Verdict::kNewOwner || verdict == Ownership::Verdict::kHandover;
+    if (verdict == Ownership::Verdict::kHandover) {
+      counters().Add("handovers/" + topic);
+      log().info("{}: {} restarted: its new writer {}... takes over at once", topic, key, writer.substr(0, 12));
+    }
     if (verdict != Ownership::Verdict::kForeign) return true;
     Reject("foreign/" + topic, topic + " sample for " + key,
            "written by " + writer.substr(0, 12) + "..., not by the owner of " + key + " (still alive)");

@@ -28,6 +28,23 @@ TEST(Ownership, TheFirstWriterOwnsAKeyUntilItIsGone) {
   EXPECT_EQ(o.Check("robot_0", "intruder", is_alive), Ownership::Verdict::kNewOwner);
 }
 
+// A restart of the owner's service (what Participant::Supersedes says) takes over while the dead
+// process's writer is still matched; anyone else still waits for the owner to be gone.
+TEST(Ownership, ARestartOfTheOwnerTakesOverAtOnceAndNoOneElseDoes) {
+  Ownership o;
+  std::set<std::string> alive = {"camera_a", "camera_a2", "intruder"};
+  auto is_alive = [&](const std::string& w) { return alive.count(w) > 0; };
+  auto restart_of = [](const std::string& successor, const std::string& owner) {
+    return successor == owner + "2";  // camera_a2 restarts camera_a
+  };
+  EXPECT_EQ(o.Check("robot_0", "camera_a", is_alive, restart_of), Ownership::Verdict::kNewOwner);
+  EXPECT_EQ(o.Check("robot_0", "intruder", is_alive, restart_of), Ownership::Verdict::kForeign);
+  EXPECT_EQ(o.Check("robot_0", "camera_a2", is_alive, restart_of), Ownership::Verdict::kHandover);
+  EXPECT_EQ(o.Check("robot_0", "camera_a", is_alive, restart_of), Ownership::Verdict::kForeign)
+      << "the old process, still matched, is refused from now on";
+  EXPECT_EQ(o.Check("robot_0", "camera_a2", is_alive, restart_of), Ownership::Verdict::kOwner);
+}
+
 TEST(Ids, OnlySafeBoundedIdsPass) {
   std::string why;
   EXPECT_TRUE(ValidRobotId("robot_0", &why));

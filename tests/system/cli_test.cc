@@ -686,6 +686,40 @@ TEST(Kill, PlannerKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch(
 TEST(Kill, CameraSourceKilledMidBatchIsRestartedAndTheBatchCompletes) { KillMidBatch("camera_source"); }
 TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) { KillMidBatch("feedback"); }
 
+// The issue #34 probe: `mnemo run --seeds 0-3` with every default (the 20 s lease), a KILL after
+// the second verdict. The dead process's writers stay matched for the whole lease; the restarted
+// one must take its robot over at once (core/ownership.h, Participant::Supersedes). Before, a
+// restarted camera_source's map was refused by the memory and the planner and never sent again
+// (rc 1 after 197 s, no JSON), and a restarted memory's states were foreign to the camera for
+// 20 s (two 10 s "did not consume frame" stalls).
+void KillMidRun(const std::string& service) {
+  const std::string db = test::TempDir("fault_run_" + service) + "/feedback.db";
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain()), "--seeds", "0-3",
+            "--gt-detector", "--db", db, "--report", "", "--log-level", "info"};
+  std::string error;
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  ASSERT_TRUE(run->WaitForLine("/home2_task to robot_0", 120s)) << Joined(run->Lines());
+  const pid_t victim = ChildNamed(run->pid(), service);
+  ASSERT_GT(victim, 0) << "no " << service << " under mnemo run";
+  const auto killed = std::chrono::steady_clock::now();
+  kill(victim, SIGKILL);
+  ASSERT_TRUE(run->WaitForLine("restarted " + service, 60s)) << Joined(run->Lines());
+  ASSERT_EQ(run->Wait(150s).value_or(-1), 0) << Joined(run->Lines());
+  const double after_kill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  const std::string log = Joined(run->Lines());
+  std::printf("%s killed mid-run (default lease): the run ended %.1f s later\n", service.c_str(), after_kill_s);
+  EXPECT_NE(log.find("takes over at once"), std::string::npos) << log;
+  EXPECT_EQ(log.find("did not consume frame"), std::string::npos) << "frames stalled after the restart:\n" << log;
+  const auto j = JsonOf(run->Lines());
+  ASSERT_TRUE(j.is_object()) << log;
+  ASSERT_EQ(j["episodes"].size(), 4u) << log;
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i)) << log;
+}
+TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
+TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
+
 // The trainer hands out mnemo run's episodes. A rollout worker that hangs mid-episode (SIGSTOP:
 // its health stops, its process stays) loses its episode: after worker_lost_s the trainer gives
 // it back, and once the worker is heard again hands it out again under a new id; the batch
