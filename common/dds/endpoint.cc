@@ -129,7 +129,10 @@ void ReaderBase::on_subscription_matched(eprosima::fastdds::dds::DataReader*,
     // Which writers are matched (Fast DDS 2.9 has no get_matched_publications): ownership of
     // per-robot state passes on when its owner's writer is gone.
     const std::string writer = WriterIdOf(status.last_publication_handle);
-    if (status.current_count_change > 0) matched_writers_.insert(writer);
+    if (status.current_count_change > 0) {
+      matched_writers_.insert(writer);
+      ++writers_matched_total_;
+    }
     if (status.current_count_change < 0) matched_writers_.erase(writer);
   }
   cv_.notify_all();

@@ -95,6 +95,8 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
   int64_t received() const { return received_.load(); }
   /// True while the writer with this id (SampleMeta::writer) is matched: it has not gone away.
   bool WriterMatched(const std::string& writer) const;
+  /// Writers matched so far, each new match counted (a writer that comes back counts again).
+  uint64_t writers_matched_total() const { return writers_matched_total_.load(); }
   /// Samples Fast DDS reported lost or rejected (resource limits), plus callback failures.
   int64_t lost() const { return lost_.load(); }
   const TopicSpec& spec() const { return spec_; }
@@ -119,6 +121,7 @@ class ReaderBase : public eprosima::fastdds::dds::DataReaderListener {
 
   std::atomic<int64_t> received_{0};
   std::atomic<int64_t> lost_{0};
+  std::atomic<uint64_t> writers_matched_total_{0};
 
  private:
   Participant* participant_ = nullptr;
@@ -139,15 +142,18 @@ class Reader : public ReaderBase {
   using Callback = std::function<void(const Message&)>;
   using MetaCallback = std::function<void(const Message&, const SampleMeta&)>;
 
+  /// `qos`: instead of the topic class's reader profile (e.g. Participant::JournalReplayQos()).
   static std::unique_ptr<Reader> Create(Participant& participant, const TopicSpec& spec, Callback callback,
-                                        std::string* error) {
-    return CreateWithMeta(participant, spec, [cb = std::move(callback)](const Message& m, const SampleMeta&) { cb(m); }, error);
+                                        std::string* error, const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
+    return CreateWithMeta(participant, spec, [cb = std::move(callback)](const Message& m, const SampleMeta&) { cb(m); }, error,
+                          qos);
   }
   /// As Create, with who wrote each sample.
   static std::unique_ptr<Reader> CreateWithMeta(Participant& participant, const TopicSpec& spec, MetaCallback callback,
-                                                std::string* error) {
+                                                std::string* error,
+                                                const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
     std::unique_ptr<Reader> r(new Reader(std::move(callback)));
-    if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
+    if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error, qos)) return nullptr;
     return r;
   }
 

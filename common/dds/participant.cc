@@ -637,6 +637,12 @@ DataWriterQos Participant::WriterQos(QosClass qos) const {
   return q;
 }
 
+DataReaderQos Participant::JournalReplayQos() const {
+  DataReaderQos q = ReaderQos(QosClass::kJournal);
+  q.durability().kind = eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  return q;
+}
+
 DataReaderQos Participant::ReaderQos(QosClass qos) const {
   DataReaderQos q = subscriber_->get_default_datareader_qos();
   if (options_.use_qos_profiles) subscriber_->get_datareader_qos_from_profile(std::string(ReaderProfile(qos)), q);

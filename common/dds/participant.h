@@ -176,6 +176,9 @@ class Participant {
 
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosClass qos) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosClass qos) const;
+  /// A journal topic's reader that also gets what the writers kept (QosClass::kJournal): the
+  /// feedback collector's, and only its.
+  eprosima::fastdds::dds::DataReaderQos JournalReplayQos() const;
   /// What ROS 2 mode changes in an endpoint's QoS for `spec`: the type hash in its USER_DATA, and
   /// the deeper history of state topics (their keys are gone). Nothing outside ROS 2 mode.
   void AdaptForRos2(const TopicSpec& spec, eprosima::fastdds::dds::DataWriterQos* qos) const;

@@ -8,6 +8,7 @@ std::string_view QosClassName(QosClass c) {
     case QosClass::kCompressed: return "compressed";
     case QosClass::kState: return "state";
     case QosClass::kEvent: return "event";
+    case QosClass::kJournal: return "journal";
     case QosClass::kSensorData: return "sensor data";
     case QosClass::kRosInput: return "ros input";
     case QosClass::kTf: return "tf";
@@ -24,6 +25,7 @@ std::string_view WriterProfile(QosClass c) {
     case QosClass::kCompressed: return "mnemo.compressed.writer";
     case QosClass::kState: return "mnemo.state.writer";
     case QosClass::kEvent: return "mnemo.event.writer";
+    case QosClass::kJournal: return "mnemo.journal.writer";
     case QosClass::kSensorData: return "mnemo.ros2.sensor_data.writer";
     case QosClass::kRosInput: return "mnemo.ros2.input.writer";
     case QosClass::kTf: return "mnemo.ros2.tf.writer";
@@ -40,6 +42,7 @@ std::string_view ReaderProfile(QosClass c) {
     case QosClass::kCompressed: return "mnemo.compressed.reader";
     case QosClass::kState: return "mnemo.state.reader";
     case QosClass::kEvent: return "mnemo.event.reader";
+    case QosClass::kJournal: return "mnemo.journal.reader";
     case QosClass::kSensorData: return "mnemo.ros2.sensor_data.reader";
     case QosClass::kRosInput: return "mnemo.ros2.input.reader";
     case QosClass::kTf: return "mnemo.ros2.tf.reader";

@@ -12,6 +12,11 @@ enum class QosClass {
   kCompressed,  ///< compressed frames: BEST_EFFORT, KEEP_LAST 2 (a late frame is worth nothing)
   kState,       ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per key: late joiners get the current value
   kEvent,       ///< RELIABLE, VOLATILE, KEEP_ALL: nothing is silently dropped
+  /// An episode's events: RELIABLE; writers TRANSIENT_LOCAL KEEP_LAST kJournalDepth per key, readers
+  /// VOLATILE KEEP_ALL, except the feedback collector's, which ask TRANSIENT_LOCAL (JournalReplayQos):
+  /// a collector that comes back (restarted, or resumed after a stop longer than the lease, when
+  /// the writers had dropped it) reads the recent events again. Other readers get nothing old.
+  kJournal,
   // ROS 2 mode only (service.dds.ros2): the QoS ROS 2 users expect of these topics.
   kSensorData,  ///< BEST_EFFORT, VOLATILE, KEEP_LAST 5: rclcpp::SensorDataQoS (image mirrors)
   kRosInput,    ///< RELIABLE, VOLATILE, KEEP_LAST 5: readers of a ROS 2 camera (a reliable driver: no loss)
@@ -22,9 +27,12 @@ enum class QosClass {
 };
 
 /// Every class, for checking that a profiles file has them all.
-inline constexpr std::array<QosClass, 10> kAllQosClasses{
-    QosClass::kFrames,    QosClass::kCompressed, QosClass::kState, QosClass::kEvent,       QosClass::kSensorData,
-    QosClass::kRosInput,  QosClass::kTf,         QosClass::kTfStatic, QosClass::kRosDefault, QosClass::kLatched};
+inline constexpr std::array<QosClass, 11> kAllQosClasses{
+    QosClass::kFrames,   QosClass::kCompressed, QosClass::kState,    QosClass::kEvent,      QosClass::kJournal, QosClass::kSensorData,
+    QosClass::kRosInput, QosClass::kTf,         QosClass::kTfStatic, QosClass::kRosDefault, QosClass::kLatched};
+/// What a journal writer keeps per robot: about 20 episodes of 50 steps (an action, its result and
+/// the judge's step feedback each), a few hundred kB.
+inline constexpr int kJournalDepth = 4096;
 
 std::string_view QosClassName(QosClass c);
 /// Fast DDS profile names, e.g. "mnemo.state.writer".
@@ -46,18 +54,18 @@ inline constexpr TopicSpec kDetections{"mnemo/perception/detections", "mnemo::ms
 inline constexpr TopicSpec kRobotState{"mnemo/robot/state", "mnemo::msg::RobotState", QosClass::kState};
 inline constexpr TopicSpec kStaticMap{"mnemo/world/static_map", "mnemo::msg::StaticMap", QosClass::kState};
 inline constexpr TopicSpec kGroundTruth{"mnemo/world/ground_truth", "mnemo::msg::GroundTruth", QosClass::kState};
-inline constexpr TopicSpec kActionResults{"mnemo/robot/action_results", "mnemo::msg::ActionResult", QosClass::kEvent};
+inline constexpr TopicSpec kActionResults{"mnemo/robot/action_results", "mnemo::msg::ActionResult", QosClass::kJournal};
 inline constexpr TopicSpec kMemoryUpdates{"mnemo/memory/updates", "mnemo::msg::MemoryUpdate", QosClass::kEvent};
 inline constexpr TopicSpec kMemoryState{"mnemo/memory/state", "mnemo::msg::MemoryState", QosClass::kState};
 // The current task per robot (keyed by robot_id), transient-local so a planner or judge that
 // starts or restarts after the task was sent still gets it; its writer disposes it once it ended.
 inline constexpr TopicSpec kTasks{"mnemo/planner/tasks", "mnemo::msg::Task", QosClass::kState};
-inline constexpr TopicSpec kActions{"mnemo/planner/actions", "mnemo::msg::Action", QosClass::kEvent};
+inline constexpr TopicSpec kActions{"mnemo/planner/actions", "mnemo::msg::Action", QosClass::kJournal};
 inline constexpr TopicSpec kTaskStatus{"mnemo/planner/task_status", "mnemo::msg::TaskStatus", QosClass::kEvent};
-inline constexpr TopicSpec kStepFeedback{"mnemo/feedback/step", "mnemo::msg::StepFeedback", QosClass::kEvent};
-inline constexpr TopicSpec kTaskFeedback{"mnemo/feedback/task", "mnemo::msg::TaskFeedback", QosClass::kEvent};
+inline constexpr TopicSpec kStepFeedback{"mnemo/feedback/step", "mnemo::msg::StepFeedback", QosClass::kJournal};
+inline constexpr TopicSpec kTaskFeedback{"mnemo/feedback/task", "mnemo::msg::TaskFeedback", QosClass::kJournal};
 inline constexpr TopicSpec kEpisodeRecords{"mnemo/feedback/episodes", "mnemo::msg::EpisodeRecord", QosClass::kEvent};
-inline constexpr TopicSpec kAssignments{"mnemo/trainer/assignments", "mnemo::msg::EpisodeAssignment", QosClass::kEvent};
+inline constexpr TopicSpec kAssignments{"mnemo/trainer/assignments", "mnemo::msg::EpisodeAssignment", QosClass::kJournal};
 inline constexpr TopicSpec kPolicy{"mnemo/trainer/policy", "mnemo::msg::PolicyUpdate", QosClass::kState};
 inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClass::kState};
 

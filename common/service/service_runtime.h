@@ -71,7 +71,8 @@ class ServiceRuntime {
   /// reason's first word names the field) and in inputs_rejected, kept as the last error and
   /// logged at a bounded rate. nullptr with `error` when the reader cannot be made.
   template <class PubSubType, class F>
-  std::unique_ptr<dds::Reader<PubSubType>> Subscribe(const dds::TopicSpec& topic, F on_valid, std::string* error) {
+  std::unique_ptr<dds::Reader<PubSubType>> Subscribe(const dds::TopicSpec& topic, F on_valid, std::string* error,
+                                                     const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
     return dds::Reader<PubSubType>::Create(
         participant(), topic,
         [this, topic, on_valid](const typename PubSubType::type& m) {
@@ -82,7 +83,7 @@ class ServiceRuntime {
           }
           on_valid(m);
         },
-        error);
+        error, qos);
   }
 
   /// As Subscribe, with who wrote each sample (SampleMeta::writer), for ownership checks.

@@ -170,6 +170,9 @@ bool FeedbackNode::Init(std::string* error) {
   auto& p = rt_.participant();
   records_ = dds::Writer<msg::EpisodeRecordPubSubType>::Create(p, kEpisodeRecords, error);
   if (!records_) return false;
+  // The journal topics' writers keep their recent events for this reader (QosClass::kJournal): a
+  // collector that comes back reads them again, and what it stored already is counted and dropped.
+  const auto replay = p.JournalReplayQos();
   tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, [this](const msg::Task& t) {
     std::vector<records::GoalRecord> goals;
     for (const auto& g : t.goals()) goals.push_back(ToRecord(g));
@@ -181,24 +184,24 @@ bool FeedbackNode::Init(std::string* error) {
     OnEvent("assignment", a.robot_id(), a.episode_id(), [&](double now, std::string* why) {
       return collector_.OnAssignment(now, a.robot_id(), a.episode_id(), a.home_seed(), why);
     });
-  }, error);
+  }, error, &replay);
   actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, [this](const msg::Action& a) {
     const records::StepRecord s = ToRecord(a);
     OnEvent("action", a.robot_id(), a.episode_id(), [&](double now, std::string* why) {
       return collector_.OnAction(now, a.robot_id(), a.episode_id(), a.step_index(), s, why);
     });
-  }, error);
+  }, error, &replay);
   results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, [this](const msg::ActionResult& r) {
     OnEvent("result", r.robot_id(), r.episode_id(), [&](double now, std::string* why) {
       return collector_.OnResult(now, r.robot_id(), r.episode_id(), r.action_id(), r.success(), r.calls_executed(),
                                  r.failure_reason(), r.travel_m(), r.sim_steps(), why);
     });
-  }, error);
+  }, error, &replay);
   step_feedback_ = rt_.Subscribe<msg::StepFeedbackPubSubType>(kStepFeedback, [this](const msg::StepFeedback& f) {
     OnEvent("step feedback", f.robot_id(), f.episode_id(), [&](double now, std::string* why) {
       return collector_.OnStepFeedback(now, f.robot_id(), f.episode_id(), f.action_id(), f.target_reached(), f.reason(), why);
     });
-  }, error);
+  }, error, &replay);
   task_feedback_ = rt_.Subscribe<msg::TaskFeedbackPubSubType>(kTaskFeedback, [this](const msg::TaskFeedback& f) {
     records::OutcomeRecord o;
     o.set_success(f.success());
@@ -211,7 +214,7 @@ bool FeedbackNode::Init(std::string* error) {
     OnEvent("task feedback", f.robot_id(), f.episode_id(), [&](double now, std::string* why) {
       return collector_.OnTaskFeedback(now, f.robot_id(), f.episode_id(), o, why);
     });
-  }, error);
+  }, error, &replay);
   maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m) {
     std::map<std::string, std::string> room_type;
     for (const auto& r : m.rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());

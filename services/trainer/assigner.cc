@@ -1,5 +1,6 @@
 #include "assigner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -98,6 +99,22 @@ std::string Assigner::EpisodeName(const Queued& q) {
 std::vector<Handout> Assigner::Poll(double now_s, std::vector<std::string>* events) {
   events->insert(events->end(), pending_events_.begin(), pending_events_.end());
   pending_events_.clear();
+  // Time the assigner did not run (its process stopped, or starved) counts against no worker: a
+  // silence then was the trainer's, not theirs (measured: a trainer stopped 30 s gave back the
+  // episode of a worker that had kept running, and the home ran twice). Every clock moves on by
+  // the gap, never past now.
+  if (options_.stall_s > 0 && last_poll_s_ && now_s - *last_poll_s_ > options_.stall_s) {
+    const double gap = now_s - *last_poll_s_;
+    for (auto& [robot, w] : workers_) {
+      w.heard_s = std::max(w.heard_s, std::min(now_s, w.heard_s + gap));
+      if (!w.held) continue;
+      w.held->handed_s = std::min(now_s, w.held->handed_s + gap);
+      if (w.held->started_s) w.held->started_s = std::min(now_s, *w.held->started_s + gap);
+    }
+    events->push_back("the assigner did not run for " + std::to_string(static_cast<int>(std::lround(gap))) +
+                      " s: workers' clocks move on by as much");
+  }
+  last_poll_s_ = now_s;
   std::vector<Handout> out;
   for (auto& [robot, w] : workers_) {
     if (!w.lost && now_s - w.heard_s > options_.worker_lost_s) {

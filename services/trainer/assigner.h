@@ -30,6 +30,9 @@ struct AssignerOptions {
   double start_timeout_s = 10;      ///< handed out, not started this long: sent again
   double episode_timeout_s = 600;   ///< started, no record this long: given back
   uint32_t max_retries = 3;         ///< given back more often: dropped
+  /// Polls further apart than this mean the assigner itself did not run (its process stopped or
+  /// starved): the gap is not held against the workers. 0: every gap counts (tests that step time).
+  double stall_s = 0;
 };
 
 /// One assignment to send (or to send again: `resend`).
@@ -122,6 +125,7 @@ class Assigner {
   std::deque<Queued> queue_;               // given back, handed out before anything new
   std::vector<std::string> pending_events_;  // from Heard/Finished, returned by the next Poll
   size_t next_sequential_ = 0;
+  std::optional<double> last_poll_s_;
   uint64_t serial_ = 0;  // rollouts named so far (ids stay unique across re-assignments)
   Counts counts_;
 };

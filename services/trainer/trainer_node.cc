@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/shutdown.h"
@@ -214,6 +215,7 @@ bool TrainerNode::InitEpisodes(std::string* error) {
   ao.start_timeout_s = e.start_timeout_s();
   ao.episode_timeout_s = e.episode_timeout_s();
   ao.max_retries = e.max_retries();
+  ao.stall_s = 2;  // Run() polls five times a second
   assigner_ = std::make_unique<Assigner>(pool_.get(), ao, e.rng_seed());
   run_id_ = ao.run_id;
   if (saved_ && !ResumeEpisodes(error)) return false;
@@ -304,7 +306,19 @@ void TrainerNode::SaveState(const records::EpisodeRecord* learned) {
 }
 
 void TrainerNode::LookUpMissedRecords() {
-  if (unconfirmed_.empty() || !records_ || records_->matched() == 0) return;
+  if (!records_ || records_->matched() == 0) return;
+  // A collector (re)matched: one that came back after a stop or a restart may have published the
+  // record of a held episode before this reader matched it again, and that record went to no one.
+  const uint64_t matches = records_->writers_matched_total();
+  if (matches != records_matches_seen_ && assigner_) {
+    records_matches_seen_ = matches;
+    for (const auto& h : assigner_->HeldEpisodes()) {
+      if (std::find(unconfirmed_.begin(), unconfirmed_.end(), h.episode_id) == unconfirmed_.end()) {
+        unconfirmed_.push_back(h.episode_id);
+      }
+    }
+  }
+  if (unconfirmed_.empty()) return;
   // From here on records come by the topic; the ones published while no trainer listened are in
   // the collector's database, if they were stored by now.
   std::vector<std::string> ids;

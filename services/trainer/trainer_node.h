@@ -66,8 +66,8 @@ class TrainerNode {
   /// counted and logged: the trainer goes on, a restart then resumes from the last good one.
   void SaveState(const records::EpisodeRecord* learned = nullptr);
   records::TrainerState State() const;  // lock held
-  /// After a restart, the episodes held then whose records may have come while no trainer listened:
-  /// looked up in feedback_database once the record reader matched (lock held).
+  /// After a restart, or whenever a collector (re)matches, the episodes held whose records may
+  /// have gone out while this reader did not listen: looked up in feedback_database (lock held).
   void LookUpMissedRecords();
 
   config::TrainerConfig config_;
@@ -83,6 +83,7 @@ class TrainerNode {
   std::optional<records::TrainerState> saved_;
   std::string last_saved_;                   // the state last written, serialised
   std::vector<std::string> unconfirmed_;     // held at the restart: their records may be missed
+  uint64_t records_matches_seen_ = 0;        // the record reader's writers_matched_total() last looked at
   std::string run_id_;
   std::unique_ptr<dds::Writer<msg::PolicyUpdatePubSubType>> policy_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;

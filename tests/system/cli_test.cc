@@ -692,7 +692,7 @@ TEST(Kill, FeedbackKilledMidBatchLosesNoEpisodeAndStoresNoneTwice) { KillMidBatc
 // restarted camera_source's map was refused by the memory and the planner and never sent again
 // (rc 1 after 197 s, no JSON), and a restarted memory's states were foreign to the camera for
 // 20 s (two 10 s "did not consume frame" stalls).
-void KillMidRun(const std::string& service) {
+void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::seconds stopped = 0s) {
   const std::string db = test::TempDir("fault_run_" + service) + "/feedback.db";
   Subprocess::Options o;
   o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain()), "--seeds", "0-3",
@@ -704,21 +704,49 @@ void KillMidRun(const std::string& service) {
   const pid_t victim = ChildNamed(run->pid(), service);
   ASSERT_GT(victim, 0) << "no " << service << " under mnemo run";
   const auto killed = std::chrono::steady_clock::now();
-  kill(victim, SIGKILL);
-  ASSERT_TRUE(run->WaitForLine("restarted " + service, 60s)) << Joined(run->Lines());
+  kill(victim, signal);
+  if (signal == SIGSTOP) {
+    // Longer than the 20 s lease: its peers drop it, and it must come back into the run.
+    std::this_thread::sleep_for(stopped);
+    kill(victim, SIGCONT);
+  } else {
+    ASSERT_TRUE(run->WaitForLine("restarted " + service, 60s)) << Joined(run->Lines());
+  }
   ASSERT_EQ(run->Wait(150s).value_or(-1), 0) << Joined(run->Lines());
   const double after_kill_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   const std::string log = Joined(run->Lines());
-  std::printf("%s killed mid-run (default lease): the run ended %.1f s later\n", service.c_str(), after_kill_s);
-  EXPECT_NE(log.find("takes over at once"), std::string::npos) << log;
-  EXPECT_EQ(log.find("did not consume frame"), std::string::npos) << "frames stalled after the restart:\n" << log;
+  std::printf("%s %s mid-run (default lease): the run ended %.1f s later\n", service.c_str(),
+              signal == SIGSTOP ? "stopped" : "killed", after_kill_s);
+  if (signal == SIGKILL && (service == "camera_source" || service == "memory")) {
+    EXPECT_NE(log.find("takes over at once"), std::string::npos) << log;
+    EXPECT_EQ(log.find("did not consume frame"), std::string::npos) << "frames stalled after the restart:\n" << log;
+  }
   const auto j = JsonOf(run->Lines());
   ASSERT_TRUE(j.is_object()) << log;
   ASSERT_EQ(j["episodes"].size(), 4u) << log;
   for (size_t i = 0; i < 4; ++i) EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i)) << log;
+  // Every home stored complete once: none lost while a service was away, none run twice.
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT home_seed, COUNT(*), SUM(complete) FROM episodes GROUP BY home_seed", -1, &q, nullptr),
+            SQLITE_OK);
+  std::map<int, std::pair<int, int>> per_home;
+  while (sqlite3_step(q) == SQLITE_ROW) per_home[sqlite3_column_int(q, 0)] = {sqlite3_column_int(q, 1), sqlite3_column_int(q, 2)};
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  for (int home = 0; home < 4; ++home) {
+    EXPECT_EQ(per_home[home], std::make_pair(1, 1)) << "home " << home << " (rows, complete)\n" << log;
+  }
 }
 TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
+// SIGSTOP for 30 s, longer than the lease: the collector stores the episode judged meanwhile (the
+// journal topics' writers kept its events), and the trainer, whose own stall is not the workers'
+// silence, gives nothing back (before: the episode was lost and the batch failed; or home 1 ran
+// twice).
+TEST(Stop, AFeedbackCollectorStoppedLongerThanTheLeaseLosesNoEpisode) { KillMidRun("feedback", SIGSTOP, 30s); }
+TEST(Stop, ATrainerStoppedLongerThanTheLeaseRunsNoHomeTwice) { KillMidRun("trainer", SIGSTOP, 30s); }
 
 // The trainer hands out mnemo run's episodes. A rollout worker that hangs mid-episode (SIGSTOP:
 // its health stops, its process stays) loses its episode: after worker_lost_s the trainer gives

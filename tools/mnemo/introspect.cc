@@ -97,6 +97,7 @@ std::string_view QosSummary(dds::QosClass c) {
     case dds::QosClass::kCompressed: return "best effort, volatile, keep last 2";
     case dds::QosClass::kState: return "reliable, transient local, keep last 1 per key";
     case dds::QosClass::kEvent: return "reliable, volatile, keep all";
+    case dds::QosClass::kJournal: return "reliable, transient local, keep last 4096 per key (read back by the collector only)";
     case dds::QosClass::kSensorData: return "best effort, volatile, keep last 5";
     case dds::QosClass::kRosInput: return "reliable, volatile, keep last 5";
     case dds::QosClass::kTf: return "reliable, volatile, keep last 100";

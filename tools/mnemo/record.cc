@@ -48,6 +48,7 @@ std::string OfferedQosYaml(const dds::TopicSpec& t) {
     case dds::QosClass::kCompressed: depth = 2; reliability = "best_effort"; break;
     case dds::QosClass::kState: depth = dds::kRos2StateDepth; durability = "transient_local"; break;
     case dds::QosClass::kEvent: history = "keep_all"; break;
+    case dds::QosClass::kJournal: depth = dds::kJournalDepth; durability = "transient_local"; break;
     case dds::QosClass::kSensorData: depth = 5; reliability = "best_effort"; break;
     case dds::QosClass::kRosInput: depth = 5; break;
     case dds::QosClass::kTf: depth = 100; break;

@@ -256,5 +256,31 @@ TEST(Assigner, RestoredFromItsSavedStateItGoesOnAsIfItHadNeverStopped) {
   EXPECT_NE(error.find("random stream"), std::string::npos) << error;
 }
 
+// A trainer that did not run (SIGSTOP, starvation) does not hold its own silence against the
+// workers: after a 30 s gap in its polls, a worker heard just before is not lost, and its episode
+// is neither sent again nor given back.
+TEST(Assigner, ItsOwnStallIsNotAWorkersSilence) {
+  EpisodePool pool(Homes(2), {});
+  AssignerOptions o = Sequential();
+  o.stall_s = 2;
+  Assigner a(&pool, o, 1);
+  a.Heard("robot_0", "cs@h:1", false, 0);
+  const auto out = Poll(a, 0);
+  ASSERT_EQ(out.size(), 1u);
+  a.Started("robot_0", out[0].episode_id, 0.5);
+  for (double t = 0.2; t < 1.1; t += 0.2) EXPECT_TRUE(Poll(a, t).empty());
+  std::vector<std::string> events;
+  EXPECT_TRUE(a.Poll(31, &events).empty());
+  EXPECT_EQ(a.HolderOf(out[0].episode_id), "robot_0");
+  EXPECT_EQ(a.counts().given_back, 0u);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_NE(events[0].find("did not run for 30 s"), std::string::npos) << events[0];
+  // Its clock went on from the gap: the worker, now silent in the trainer's own time, is lost.
+  EXPECT_TRUE(Poll(a, 33).empty());
+  EXPECT_TRUE(Poll(a, 35).empty());
+  Poll(a, 36.5);
+  EXPECT_EQ(a.counts().given_back, 1u) << "silent 5 s after the stall, in time the trainer ran";
+}
+
 }  // namespace
 }  // namespace mnemo::trainer
