@@ -725,7 +725,9 @@ void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::s
   ASSERT_TRUE(j.is_object()) << log;
   ASSERT_EQ(j["episodes"].size(), 4u) << log;
   for (size_t i = 0; i < 4; ++i) EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i)) << log;
-  // Every home stored complete once: none lost while a service was away, none run twice.
+  // Every home stored complete once: none lost while a service was away, none run twice. A
+  // camera_source KILL ends its episode (the world restarts): that attempt is stored too,
+  // incomplete with the reason, beside its retry.
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -735,9 +737,12 @@ void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::s
   while (sqlite3_step(q) == SQLITE_ROW) per_home[sqlite3_column_int(q, 0)] = {sqlite3_column_int(q, 1), sqlite3_column_int(q, 2)};
   sqlite3_finalize(q);
   sqlite3_close(h);
+  int extra_rows = 0;
   for (int home = 0; home < 4; ++home) {
-    EXPECT_EQ(per_home[home], std::make_pair(1, 1)) << "home " << home << " (rows, complete)\n" << log;
+    EXPECT_EQ(per_home[home].second, 1) << "home " << home << " stored complete " << per_home[home].second << " times\n" << log;
+    extra_rows += per_home[home].first - 1;
   }
+  EXPECT_LE(extra_rows, service == "camera_source" && signal == SIGKILL ? 1 : 0) << log;
 }
 TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
