@@ -75,6 +75,10 @@ std::unique_ptr<MemoryMirror> MemoryMirror::Create(dds::Participant& participant
   return m;
 }
 
+bool MemoryMirror::WaitForReaders(size_t count, std::chrono::milliseconds timeout) {
+  return markers_ && markers_->WaitForMatched(count, timeout);
+}
+
 void MemoryMirror::OnState(const msg::MemoryState& s) {
   Publish(markers_.get(), kRosMarkers, counters_, &markers_msg_, [&](RosMarkers* m) { MemoryMarkers(s, m); });
 }

@@ -67,6 +67,9 @@ class MemoryMirror {
  public:
   static std::unique_ptr<MemoryMirror> Create(dds::Participant& participant, Counters* counters, std::string* error);
   void OnState(const msg::MemoryState& state);
+  /// Blocks until the markers writer matched `count` readers (it writes only while read: a
+  /// reader's own "matched" can come before the writer's) or `timeout` passed.
+  bool WaitForReaders(size_t count, std::chrono::milliseconds timeout);
 
  private:
   MemoryMirror() = default;

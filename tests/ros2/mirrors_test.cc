@@ -5,6 +5,8 @@
 
 #include <cstdio>
 
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include "core/inbox.h"
@@ -78,6 +80,11 @@ TEST(Ros2Mirrors, PublishOnlyWhileReadAndCostNothingOtherwise) {
       *sub, dds::topics::kRosTfStatic, [&](const RosTfMessage& m) { statics.Push(m); }, &error);
   ASSERT_TRUE(static_reader) << error;
   ASSERT_TRUE(reader->WaitForMatched(1, 10s));
+  // The writers' side of the match may come after the reader's: AnyReader() turns true by then.
+  for (const auto deadline = std::chrono::steady_clock::now() + 10s;
+       !mirror->AnyReader() && std::chrono::steady_clock::now() < deadline;) {
+    std::this_thread::sleep_for(10ms);
+  }
   EXPECT_TRUE(mirror->AnyReader());
   // Best effort (sensor data): write until one arrives, at most 100.
   int written = 0;
@@ -113,6 +120,9 @@ TEST(Ros2Mirrors, MarkersAreLatchedForALateRviz) {
   auto reader = dds::Reader<visualization_msgs::msg::dds_::MarkerArray_PubSubType>::Create(
       *sub, dds::topics::kRosMarkers, [&](const RosMarkers& m) { markers.Push(m); }, &error);
   ASSERT_TRUE(reader && reader->WaitForMatched(1, 10s)) << error;
+  // The mirror writes only while read, so its writer's side of the match must be in too (under
+  // load it came after the reader's, and the one state below went to no one).
+  ASSERT_TRUE(mirror->WaitForReaders(1, 10s));
   msg::MemoryState s;
   s.robot_id("robot_0");
   msg::Entity e;
