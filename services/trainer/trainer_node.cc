@@ -244,6 +244,14 @@ bool TrainerNode::InitEpisodes(std::string* error) {
   return true;
 }
 
+msg::Task TrainerNode::TaskOf(size_t index, const std::string& robot_id, const std::string& episode_id) const {
+  msg::Task t = pool_tasks_[index];
+  t.robot_id(robot_id);
+  t.episode_id(episode_id);
+  t.task_id(episode_id);  // one task per episode, as `mnemo run` names them
+  return t;
+}
+
 bool TrainerNode::ResumeEpisodes(std::string* error) {
   const auto& s = *saved_;
   if (static_cast<size_t>(s.pool_size()) != pool_->size()) {
@@ -259,12 +267,7 @@ bool TrainerNode::ResumeEpisodes(std::string* error) {
   }
   // Their tasks were written by the trainer that died: kept to be disposed of when they end.
   for (const auto& h : assigner_->HeldEpisodes()) {
-    msg::Task t = pool_tasks_[h.index];
-    t.robot_id(h.robot_id);
-    t.episode_id(h.episode_id);
-    t.task_id(h.episode_id);
-    current_task_[h.robot_id] = t;
-    unconfirmed_.push_back(h.episode_id);
+    current_task_[h.robot_id] = TaskOf(h.index, h.robot_id, h.episode_id);
   }
   const auto c = assigner_->counts();
   rt_.log().info("resumed run {}: {} handed out, {} finished, {} held by workers", run_id_, c.handed_out, c.finished,
@@ -306,42 +309,37 @@ void TrainerNode::SaveState(const records::EpisodeRecord* learned) {
 }
 
 void TrainerNode::LookUpMissedRecords() {
-  if (!records_ || records_->matched() == 0) return;
-  // A collector (re)matched: one that came back after a stop or a restart may have published the
-  // record of a held episode before this reader matched it again, and that record went to no one.
+  if (!records_ || records_->matched() == 0 || !assigner_ || config_.feedback_database().empty()) return;
+  const double now = SteadySeconds();
+  // A collector (re)matched, or this trainer restarted: a record published while this reader did
+  // not listen, or before the collector's side of the match was in (matching is not symmetric),
+  // went to no one. The held episodes are looked up in the collector's database once a second
+  // for a while; records that come by the topic meanwhile end the episodes first.
   const uint64_t matches = records_->writers_matched_total();
-  if (matches != records_matches_seen_ && assigner_) {
+  if (matches != records_matches_seen_) {
     records_matches_seen_ = matches;
-    for (const auto& h : assigner_->HeldEpisodes()) {
-      if (std::find(unconfirmed_.begin(), unconfirmed_.end(), h.episode_id) == unconfirmed_.end()) {
-        unconfirmed_.push_back(h.episode_id);
-      }
-    }
+    lookup_until_s_ = now + kLookUpWindowS;
   }
-  if (unconfirmed_.empty()) return;
-  // From here on records come by the topic; the ones published while no trainer listened are in
-  // the collector's database, if they were stored by now.
-  std::vector<std::string> ids;
-  ids.swap(unconfirmed_);
+  if (now > lookup_until_s_ || now - last_lookup_s_ < 1.0) return;
+  last_lookup_s_ = now;
+  const auto held = assigner_->HeldEpisodes();
+  if (held.empty()) return;
   const std::string& path = config_.feedback_database();
-  if (path.empty() || access(path.c_str(), R_OK) != 0) {
-    if (!path.empty()) rt_.log().warn("feedback_database {} is not readable: episodes held at the restart are given back if their records never come", path);
-    return;
-  }
+  if (access(path.c_str(), R_OK) != 0) return;  // not made yet: the collector has stored nothing
   std::string error;
   auto db = store::EpisodeStore::Open(path, &error);  // a reader: never moves the collector's file
   if (!db) {
-    rt_.log().warn("cannot look up the episodes held at the restart: {}", error);
+    rt_.log().warn("cannot look up the episodes held: {}", error);
     return;
   }
-  for (const auto& id : ids) {
+  for (const auto& h : held) {
     records::EpisodeRecord r;
     bool found = false;
-    if (!db->Get(id, &r, &found, &error)) {
+    if (!db->Get(h.episode_id, &r, &found, &error)) {
       rt_.log().warn("{}", error);
-    } else if (found) {
+    } else if (found && !seen_.count(h.episode_id)) {
       rt_.counters().Add("records_recovered");
-      rt_.log().info("{} was stored while no trainer listened: taken from {}", id, path);
+      rt_.log().info("{} was stored without its record reaching this trainer: taken from {}", h.episode_id, path);
       TakeRecord(r);
     }
   }
@@ -359,10 +357,7 @@ void TrainerNode::HandOut(double now_s) {
   // finds its record); one KILLed before sends it again once start_timeout_s passes.
   SaveState();
   for (const auto& h : out) {
-    msg::Task t = pool_tasks_[h.index];
-    t.robot_id(h.robot_id);
-    t.episode_id(h.episode_id);
-    t.task_id(h.episode_id);  // one task per episode, as `mnemo run` names them
+    msg::Task t = TaskOf(h.index, h.robot_id, h.episode_id);
     t.min_policy_version(version_);  // run with the newest model, which went out before this task
     msg::EpisodeAssignment a;
     a.robot_id(h.robot_id);

@@ -56,6 +56,8 @@ class TrainerNode {
   /// examples and pairs counted into `examples`/`pairs` when given.
   ExperienceCounts Learn(const records::EpisodeRecord& r, size_t* examples = nullptr, size_t* pairs = nullptr);
   void HandOut(double now_s);  // lock held
+  /// Pool episode `index`'s task, as handed out to `robot_id` under `episode_id`.
+  msg::Task TaskOf(size_t index, const std::string& robot_id, const std::string& episode_id) const;
   void CountAssigner();        // lock held
   /// A parsed record of the collector's, from the topic or (after a restart) its database (lock held).
   void TakeRecord(const records::EpisodeRecord& r);
@@ -67,7 +69,8 @@ class TrainerNode {
   void SaveState(const records::EpisodeRecord* learned = nullptr);
   records::TrainerState State() const;  // lock held
   /// After a restart, or whenever a collector (re)matches, the episodes held whose records may
-  /// have gone out while this reader did not listen: looked up in feedback_database (lock held).
+  /// have gone out while this reader did not listen: looked up in feedback_database, once a
+  /// second for kLookUpWindowS (lock held).
   void LookUpMissedRecords();
 
   config::TrainerConfig config_;
@@ -82,8 +85,11 @@ class TrainerNode {
   std::unique_ptr<TrainerStore> state_;
   std::optional<records::TrainerState> saved_;
   std::string last_saved_;                   // the state last written, serialised
-  std::vector<std::string> unconfirmed_;     // held at the restart: their records may be missed
+  // Looking held episodes up in feedback_database (LookUpMissedRecords): after every new match of
+  // the record reader (a restart's first included), once a second for kLookUpWindowS.
+  static constexpr double kLookUpWindowS = 30;
   uint64_t records_matches_seen_ = 0;        // the record reader's writers_matched_total() last looked at
+  double lookup_until_s_ = 0, last_lookup_s_ = 0;  // steady clock, s
   std::string run_id_;
   std::unique_ptr<dds::Writer<msg::PolicyUpdatePubSubType>> policy_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
