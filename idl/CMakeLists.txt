@@ -6,11 +6,14 @@ set(MNEMO_IDL_FILES common sensor world memory planning feedback training health
 set(MNEMO_IDL_FILES ${MNEMO_IDL_FILES} PARENT_SCOPE)
 set(MNEMO_IDL_DIR ${MNEMO_IDL_DIR} PARENT_SCOPE)
 set(MNEMO_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mnemo/msg)
+# Generated but not embedded: plain_frame.idl has fixed-size arrays, which common/idl's reader
+# does not take yet (see the file).
+set(generated_idl ${MNEMO_IDL_FILES} plain_frame)
 
 set(idl_sources)
 set(idl_outputs)
 set(idl_headers)
-foreach(name IN LISTS MNEMO_IDL_FILES)
+foreach(name IN LISTS generated_idl)
   list(APPEND idl_sources ${MNEMO_IDL_DIR}/${name}.idl)
   foreach(suffix .cxx PubSubTypes.cxx)
     list(APPEND idl_outputs ${MNEMO_IDL_OUT}/${name}${suffix})

@@ -1,7 +1,10 @@
-add_executable(mnemo mnemo/main.cc mnemo/replay.cc mnemo/bench_perception.cc mnemo/bench_transport.cc mnemo/bench_world.cc mnemo/bench_memory.cc mnemo/bench_search.cc mnemo/bench_tasks.cc mnemo/stack.cc mnemo/bench_util.cc mnemo/training_homes.cc mnemo/monitor.cc mnemo/draw.cc mnemo/run.cc mnemo/export.cc mnemo/bench_train.cc mnemo/bench_scale.cc
+add_executable(mnemo mnemo/main.cc mnemo/replay.cc mnemo/bench_perception.cc mnemo/bench_transport.cc mnemo/bench_iceoryx.cc mnemo/bench_world.cc mnemo/bench_memory.cc mnemo/bench_search.cc mnemo/bench_tasks.cc mnemo/stack.cc mnemo/bench_util.cc mnemo/training_homes.cc mnemo/monitor.cc mnemo/draw.cc mnemo/run.cc mnemo/export.cc mnemo/bench_train.cc mnemo/bench_scale.cc
   mnemo/bench_llm.cc mnemo/launch.cc mnemo/introspect.cc mnemo/record.cc mnemo/home_map.cc mnemo/report.cc mnemo/eval.cc mnemo/task.cc mnemo/ros2.cc)
 target_link_libraries(mnemo PRIVATE mnemo::service mnemo::dds mnemo::world_msg mnemo::core mnemo::world mnemo::camera_source_core mnemo::memory_core mnemo::memory_msg mnemo::planning mnemo::planner_core mnemo::feedback_core mnemo::trainer_core mnemo::detector_core mnemo::idl mnemo::mcap mnemo::llm mnemo::ros2 mnemo::ros2_names CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)
 add_dependencies(mnemo camera_source memory planner detector)
+# Debian's iceoryx 2.0: the shared-memory floor `mnemo bench transport` measures DDS against.
+find_package(iceoryx_posh CONFIG REQUIRED)
+target_link_libraries(mnemo PRIVATE iceoryx_posh::iceoryx_posh iceoryx_posh::iceoryx_posh_roudi)
 
 install(TARGETS mnemo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

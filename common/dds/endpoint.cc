@@ -80,6 +80,22 @@ bool WriterBase::DisposeRaw(void* sample) {
   return writer_->dispose(sample, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) == ReturnCode_t::RETCODE_OK;
 }
 
+void* WriterBase::LoanRaw(std::string* why) {
+  void* sample = nullptr;
+  const ReturnCode_t rc = writer_->loan_sample(sample);
+  if (rc == ReturnCode_t::RETCODE_OK) return sample;
+  if (rc == ReturnCode_t::RETCODE_ILLEGAL_OPERATION) {
+    *why = "type " + std::string(spec_.type) + " is not plain: it cannot be lent";
+  } else if (rc == ReturnCode_t::RETCODE_OUT_OF_RESOURCES) {
+    *why = "the writer's pool on " + std::string(spec_.name) + " is exhausted (every slot lent or unacknowledged)";
+  } else {
+    *why = "loan_sample on " + std::string(spec_.name) + " failed (code " + std::to_string(rc()) + ")";
+  }
+  return nullptr;
+}
+
+void WriterBase::DiscardLoanRaw(void* sample) { writer_->discard_loan(sample); }
+
 bool ReaderBase::Init(Participant& participant, const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type,
                       std::string* error, const eprosima::fastdds::dds::DataReaderQos* qos) {
   participant_ = &participant;

@@ -10,8 +10,12 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
+#include <utility>
+
+#include <fastdds/dds/core/LoanableSequence.hpp>
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -54,6 +58,10 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
             std::string* error);
   bool WriteRaw(void* sample) { return writer_->write(sample); }
   bool DisposeRaw(void* sample);
+  /// A sample in the writer's pool (data-sharing: in shared memory), or nullptr when the type is
+  /// not plain or the pool is exhausted (every slot lent out or unacknowledged), with `*why`.
+  void* LoanRaw(std::string* why);
+  void DiscardLoanRaw(void* sample);
 
  private:
   Participant* participant_ = nullptr;
@@ -73,6 +81,50 @@ class Writer : public WriterBase {
     std::unique_ptr<Writer> w(new Writer());
     if (!w->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
     return w;
+  }
+
+  /// A sample lent by the writer, for plain types only (fixed arrays and primitives: PlainFrame).
+  /// It lives in the writer's pool, which data-sharing puts in shared memory, so a reader on this
+  /// host reads the very bytes written into it: fill it in place and Publish() it. Its contents
+  /// are NOT initialised: a slot comes back with whatever an earlier sample left in it, so write
+  /// every field a reader reads. A Loan dropped unpublished returns to the pool. Move-only; it
+  /// must not outlive its Writer.
+  class Loan {
+   public:
+    Loan() = default;
+    Loan(Loan&& o) noexcept : writer_(o.writer_), sample_(std::exchange(o.sample_, nullptr)) {}
+    Loan& operator=(Loan&& o) noexcept {
+      Release();
+      writer_ = o.writer_;
+      sample_ = std::exchange(o.sample_, nullptr);
+      return *this;
+    }
+    Loan(const Loan&) = delete;
+    Loan& operator=(const Loan&) = delete;
+    ~Loan() { Release(); }
+    explicit operator bool() const { return sample_ != nullptr; }
+    Message& operator*() const { return *static_cast<Message*>(sample_); }
+    Message* operator->() const { return static_cast<Message*>(sample_); }
+
+   private:
+    friend class Writer;
+    Loan(Writer* w, void* s) : writer_(w), sample_(s) {}
+    void Release() {
+      if (sample_) writer_->DiscardLoanRaw(std::exchange(sample_, nullptr));
+    }
+    Writer* writer_ = nullptr;
+    void* sample_ = nullptr;
+  };
+
+  /// An empty Loan, with `*why`, when the type is not plain or the pool is exhausted.
+  Loan Borrow(std::string* why) { return Loan(this, LoanRaw(why)); }
+  /// Publishes a lent sample; the loan is spent either way (a refused one goes back to the pool).
+  bool Publish(Loan&& loan) {
+    void* s = std::exchange(loan.sample_, nullptr);
+    if (!s) return false;
+    if (WriteRaw(s)) return true;
+    DiscardLoanRaw(s);
+    return false;
   }
 
   /// False when Fast DDS refused the sample (e.g. history full past max_blocking_time).
@@ -175,6 +227,69 @@ class Reader : public ReaderBase {
   MetaCallback callback_;
   Message sample_;  // reused: frames are megabytes, reallocating them per sample is waste
   SampleMeta meta_;
+};
+
+/// A reader that takes samples by loan, for plain types on data-sharing (PlainFrame): the sample
+/// is read where the writer wrote it, in the writer's shared-memory pool, never copied by DDS.
+///
+/// Each sample goes through two steps. `decode` runs while the loan is held and pulls out what
+/// the application keeps (a copy of the pixels it needs, or a digest); the loan is returned as
+/// soon as it returns, so a slow `apply` holds no slot of the writer's pool. `apply` then gets
+/// the decoded value. A writer may reuse a slot whose sample a reader still holds (its pool is
+/// its history depth plus one, and KEEP_LAST overwrites the oldest): the sample is then checked
+/// after `decode` (DataReader::is_sample_valid), and one overwritten while it was decoded is
+/// dropped, never applied, and counted in overwritten() and lost(). `decode` returning nullopt
+/// drops a sample too (counted by the caller, e.g. a malformed frame).
+template <class PubSubType, class Decoded>
+class LoanReader : public ReaderBase {
+ public:
+  using Message = typename PubSubType::type;
+  using Decode = std::function<std::optional<Decoded>(const Message&, const SampleMeta&)>;
+  using Apply = std::function<void(Decoded&&)>;
+
+  static std::unique_ptr<LoanReader> Create(Participant& participant, const TopicSpec& spec, Decode decode, Apply apply,
+                                            std::string* error) {
+    std::unique_ptr<LoanReader> r(new LoanReader(std::move(decode), std::move(apply)));
+    if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(new PubSubType()), error)) return nullptr;
+    return r;
+  }
+  ~LoanReader() override { Close(); }
+
+  /// Samples the writer overwrote while `decode` read them: a reader slower than the pool.
+  int64_t overwritten() const { return overwritten_.load(); }
+
+ private:
+  LoanReader(Decode d, Apply a) : decode_(std::move(d)), apply_(std::move(a)) {}
+
+  void TakeAvailable(eprosima::fastdds::dds::DataReader* reader) override {
+    using eprosima::fastrtps::types::ReturnCode_t;
+    for (;;) {
+      // One sample per take: the loan of each is returned before the next is looked at.
+      eprosima::fastdds::dds::LoanableSequence<Message> data;
+      eprosima::fastdds::dds::SampleInfoSeq infos;
+      if (reader->take(data, infos, 1) != ReturnCode_t::RETCODE_OK) return;
+      std::optional<Decoded> decoded;
+      bool torn = false;
+      if (data.length() == 1 && infos[0].valid_data) {
+        ++received_;
+        meta_.writer = WriterIdOf(infos[0].publication_handle);
+        decoded = decode_(data[0], meta_);
+        torn = !reader->is_sample_valid(&data[0], &infos[0]);
+      }
+      reader->return_loan(data, infos);
+      if (torn) {
+        ++overwritten_;
+        ++lost_;
+        continue;
+      }
+      if (decoded) apply_(std::move(*decoded));
+    }
+  }
+
+  Decode decode_;
+  Apply apply_;
+  SampleMeta meta_;
+  std::atomic<int64_t> overwritten_{0};
 };
 
 }  // namespace mnemo::dds

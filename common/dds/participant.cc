@@ -375,11 +375,11 @@ bool SecurityProperties(const std::string& keystore, const std::string& identity
 }
 
 eprosima::fastdds::dds::Publisher* Participant::PublisherFor(const TopicSpec& spec) {
-  return spec.qos == QosClass::kFrames ? frames_publisher_ : publisher_;
+  return IsRawFrames(spec.qos) ? frames_publisher_ : publisher_;
 }
 
 eprosima::fastdds::dds::Subscriber* Participant::SubscriberFor(const TopicSpec& spec) {
-  return spec.qos == QosClass::kFrames ? frames_subscriber_ : subscriber_;
+  return IsRawFrames(spec.qos) ? frames_subscriber_ : subscriber_;
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {

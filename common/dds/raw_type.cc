@@ -123,7 +123,7 @@ std::unique_ptr<RawReader> RawReader::Create(Participant& participant, const Top
   }
   std::unique_ptr<RawReader> r(new RawReader(std::move(callback)));
   eprosima::fastdds::dds::DataReaderQos qos = participant.ReaderQos(spec.qos);
-  if (observer && (spec.qos == QosClass::kFrames || spec.qos == QosClass::kRosInput)) {
+  if (observer && (IsRawFrames(spec.qos) || spec.qos == QosClass::kRosInput)) {
     qos.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
   }
   if (!r->Init(participant, spec, eprosima::fastdds::dds::TypeSupport(type.release()), error, &qos)) return nullptr;

@@ -5,6 +5,7 @@ namespace mnemo::dds {
 std::string_view QosClassName(QosClass c) {
   switch (c) {
     case QosClass::kFrames: return "frames";
+    case QosClass::kLoanedFrames: return "loaned frames";
     case QosClass::kCompressed: return "compressed";
     case QosClass::kState: return "state";
     case QosClass::kEvent: return "event";
@@ -22,6 +23,7 @@ std::string_view QosClassName(QosClass c) {
 std::string_view WriterProfile(QosClass c) {
   switch (c) {
     case QosClass::kFrames: return "mnemo.frames.writer";
+    case QosClass::kLoanedFrames: return "mnemo.loaned_frames.writer";
     case QosClass::kCompressed: return "mnemo.compressed.writer";
     case QosClass::kState: return "mnemo.state.writer";
     case QosClass::kEvent: return "mnemo.event.writer";
@@ -39,6 +41,7 @@ std::string_view WriterProfile(QosClass c) {
 std::string_view ReaderProfile(QosClass c) {
   switch (c) {
     case QosClass::kFrames: return "mnemo.frames.reader";
+    case QosClass::kLoanedFrames: return "mnemo.loaned_frames.reader";
     case QosClass::kCompressed: return "mnemo.compressed.reader";
     case QosClass::kState: return "mnemo.state.reader";
     case QosClass::kEvent: return "mnemo.event.reader";

@@ -9,6 +9,13 @@ namespace mnemo::dds {
 /// QoS classes; each maps to a writer/reader profile pair in deploy/fastdds/mnemo_profiles.xml.
 enum class QosClass {
   kFrames,      ///< raw frames: RELIABLE, KEEP_LAST 4, VOLATILE, data-sharing between local processes
+  /// Lent raw frames (plain types, zero-copy on one host): BEST_EFFORT, KEEP_LAST 4, VOLATILE,
+  /// data-sharing. Best effort because on data-sharing reliability adds nothing a reader can use (a
+  /// frame is lost only when the writer's pool wraps before the reader took it, reliable or not)
+  /// and costs latency: measured 0.09-0.19 ms p50 reliable against 0.02-0.03 ms best effort
+  /// (`mnemo bench transport`). Off this host such a topic fragments and loses: remote readers
+  /// take the compressed topic.
+  kLoanedFrames,
   kCompressed,  ///< compressed frames: BEST_EFFORT, KEEP_LAST 2 (a late frame is worth nothing)
   kState,       ///< RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 per key: late joiners get the current value
   kEvent,       ///< RELIABLE, VOLATILE, KEEP_ALL: nothing is silently dropped
@@ -27,14 +34,16 @@ enum class QosClass {
 };
 
 /// Every class, for checking that a profiles file has them all.
-inline constexpr std::array<QosClass, 11> kAllQosClasses{
-    QosClass::kFrames,   QosClass::kCompressed, QosClass::kState,    QosClass::kEvent,      QosClass::kJournal, QosClass::kSensorData,
+inline constexpr std::array<QosClass, 12> kAllQosClasses{
+    QosClass::kFrames,   QosClass::kLoanedFrames, QosClass::kCompressed, QosClass::kState,    QosClass::kEvent,      QosClass::kJournal, QosClass::kSensorData,
     QosClass::kRosInput, QosClass::kTf,         QosClass::kTfStatic, QosClass::kRosDefault, QosClass::kLatched};
 /// What a journal writer keeps per robot: about 20 episodes of 50 steps (an action, its result and
 /// the judge's step feedback each), a few hundred kB.
 inline constexpr int kJournalDepth = 4096;
 
 std::string_view QosClassName(QosClass c);
+/// Raw frames, copied or lent: in the host's frames partition, and best effort for observers.
+inline bool IsRawFrames(QosClass c) { return c == QosClass::kFrames || c == QosClass::kLoanedFrames; }
 /// Fast DDS profile names, e.g. "mnemo.state.writer".
 std::string_view WriterProfile(QosClass c);
 std::string_view ReaderProfile(QosClass c);
@@ -118,6 +127,6 @@ inline bool IsRos2Topic(const TopicSpec& t) { return t.name.substr(0, 3) == "rt/
 /// Raw frames keep their mnemo name and bounded type in ROS 2 mode: data-sharing needs the bounded
 /// type, they stay in their host's partition (which ROS 2 never uses), and a slow ROS 2 reader of
 /// 1.5 MB samples must not hold back the camera's reliable writer (docs/operations/ros2.md).
-inline bool KeepsMnemoName(const TopicSpec& t) { return t.qos == QosClass::kFrames; }
+inline bool KeepsMnemoName(const TopicSpec& t) { return IsRawFrames(t.qos); }
 
 }  // namespace mnemo::dds

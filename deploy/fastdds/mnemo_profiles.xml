@@ -101,6 +101,33 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- loaned frames (plain types, written and read in the writer's shared-memory pool): as
+         frames, but best effort: on data-sharing a frame is lost only when the pool wraps before
+         the reader took it, reliable or not, and reliability cost 0.06-0.16 ms p50 more
+         (`mnemo bench transport`). A remote reader would get fragments over UDP: not for off-host. -->
+    <data_writer profile_name="mnemo.loaned_frames.writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="mnemo.loaned_frames.reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <data_writer profile_name="mnemo.compressed.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>

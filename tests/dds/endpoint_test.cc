@@ -2,7 +2,9 @@
 // matching and delivery events, never sleeping.
 #include "dds/endpoint.h"
 
+#include <algorithm>
 #include <condition_variable>
+#include <cstring>
 #include <map>
 #include <mutex>
 
@@ -10,6 +12,7 @@
 
 #include "dds/convert.h"
 #include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "core/inbox.h"
@@ -117,6 +120,66 @@ TEST(Endpoints, FullSizeFrameArrivesIntact) {
   ASSERT_EQ(got.detections().size(), 1u);
   EXPECT_EQ(got.detections()[0].label().to_string(), "mug");
   EXPECT_NEAR(FromMsg(got.world_T_camera()).translation().y(), 2.0, 1e-12);
+}
+
+// A plain frame lent by the writer and taken by loan: what the reader decodes is the camera's
+// frame, field for field; a type that is not plain cannot be lent, and says so. (In one process
+// Fast DDS delivers intra-process, not by data-sharing: the slow reader of another process is
+// TransportBench.ALoanReaderSlowerThanThePoolDropsTheFrameOverwrittenUnderIt.)
+TEST(Endpoints, LentFrameIsReadInPlaceByALoanReader) {
+  auto pub = MakeParticipant("camera");
+  auto sub = MakeParticipant("memory");
+  constexpr TopicSpec kLent{"mnemo/test/frames_plain", "mnemo::msg::PlainFrame", QosClass::kLoanedFrames};
+  struct Got {
+    uint64_t seq;
+    uint32_t color_bytes;
+    bool pixels_ok;
+    std::string robot;
+  };
+  std::string error;
+  Inbox<Got> inbox;
+  auto reader = LoanReader<msg::PlainFramePubSubType, Got>::Create(
+      *sub, kLent,
+      [](const msg::PlainFrame& f, const SampleMeta&) -> std::optional<Got> {
+        bool ok = true;
+        for (size_t i = 0; i < f.color_bytes(); i += 4099) ok = ok && f.color()[i] == static_cast<uint8_t>(i + f.seq());
+        return Got{f.seq(), f.color_bytes(), ok, std::string(f.robot_id().data())};
+      },
+      [&](Got&& g) { inbox.Push(std::move(g)); }, &error);
+  ASSERT_TRUE(reader) << error;
+  auto writer = Writer<msg::PlainFramePubSubType>::Create(*pub, kLent, &error);
+  ASSERT_TRUE(writer) << error;
+  ASSERT_TRUE(writer->WaitForMatched(1, 10s));
+  ASSERT_TRUE(reader->WaitForMatched(1, 10s));
+  for (uint64_t k = 0; k < 3; ++k) {
+    auto loan = writer->Borrow(&error);
+    ASSERT_TRUE(loan) << error;
+    loan->seq(k);
+    loan->robot_id().fill(0);
+    std::memcpy(loan->robot_id().data(), "r1", 2);
+    loan->color_bytes(640 * 480 * 3);
+    for (size_t i = 0; i < loan->color_bytes(); ++i) loan->color()[i] = static_cast<uint8_t>(i + k);
+    ASSERT_TRUE(writer->Publish(std::move(loan)));
+    ASSERT_TRUE(inbox.WaitForCount(k + 1));  // one at a time: nothing here tests a slow reader
+  }
+  const auto got = inbox.Items();
+  for (uint64_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(got[k].seq, k);
+    EXPECT_EQ(got[k].color_bytes, 640u * 480u * 3u);
+    EXPECT_TRUE(got[k].pixels_ok) << k;
+    EXPECT_EQ(got[k].robot, "r1");
+  }
+  EXPECT_EQ(reader->overwritten(), 0);
+  EXPECT_EQ(reader->lost(), 0);
+  {
+    auto unused = writer->Borrow(&error);  // dropped unpublished: back to the pool, nothing sent
+    ASSERT_TRUE(unused) << error;
+  }
+  auto copied = Writer<msg::FramePubSubType>::Create(*pub, topics::kFrames, &error);
+  ASSERT_TRUE(copied) << error;
+  auto refused = copied->Borrow(&error);
+  EXPECT_FALSE(refused);
+  EXPECT_NE(error.find("not plain"), std::string::npos) << error;
 }
 
 TEST(Participant, MissingProfileIsAStartupErrorNamingIt) {

@@ -1,5 +1,10 @@
 // The IDL contract as compiled: frame types bounded and unkeyed (data-sharing needs both),
 // per-robot state keyed by robot_id, serialization round trips.
+#include <cstring>
+#include <memory>
+#include <new>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -12,6 +17,7 @@
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
@@ -37,6 +43,59 @@ TEST(Idl, FrameIsBoundedAndUnkeyed) {
   EXPECT_GE(frame.m_typeSize, 640u * 480u * 7u);
   CompressedFramePubSubType compressed;
   EXPECT_FALSE(compressed.is_bounded());
+}
+
+// A lent sample is handed to copying and remote readers as its bytes: the C++ layout of a
+// PlainFrame must be its CDR, byte for byte, or they would read shifted fields.
+TEST(Idl, PlainFrameInMemoryIsItsOwnCdr) {
+  PlainFramePubSubType type;
+  EXPECT_TRUE(type.is_plain());
+  EXPECT_TRUE(type.is_bounded());
+  EXPECT_FALSE(type.m_isGetKeyDefined);
+  EXPECT_EQ(type.m_typeSize, sizeof(PlainFrame) + 4);  // 4: the encapsulation header
+  // Built in zeroed memory, so that padding (there should be none) compares as zero.
+  std::vector<uint8_t> memory(sizeof(PlainFrame), 0);
+  auto* f = new (memory.data()) PlainFrame();
+  msg::Time stamp;
+  stamp.sec(1700000000);
+  stamp.nanosec(123456789);
+  f->stamp(stamp);
+  f->seq(0x0102030405060708ull);
+  f->world_T_camera().position().x(1.5);
+  f->world_T_camera().orientation().w(-0.25);
+  f->intrinsics().width(640);
+  f->intrinsics().height(480);
+  f->intrinsics().fx(525.5);
+  f->intrinsics().depth_scale(0.001);
+  std::memcpy(f->robot_id().data(), "robot_7", 7);
+  std::memcpy(f->episode_id().data(), "ep-42", 5);
+  std::memcpy(f->color_encoding().data(), "rgb8", 4);
+  std::memcpy(f->depth_encoding().data(), "16UC1", 5);
+  f->color_bytes(921600);
+  f->depth_bytes(614400);
+  f->mask_bytes(614400);
+  f->detection_count(128);
+  for (size_t i = 0; i < f->color().size(); ++i) f->color()[i] = static_cast<uint8_t>(i * 13 + 1);
+  for (size_t i = 0; i < f->depth().size(); ++i) f->depth()[i] = static_cast<uint8_t>(i * 7 + 3);
+  for (size_t i = 0; i < f->mask().size(); ++i) f->mask()[i] = static_cast<uint8_t>(i * 5 + 2);
+  for (size_t k = 0; k < f->detections().size(); ++k) {
+    auto& d = f->detections()[k];
+    d.label()[0] = static_cast<char>('a' + k % 26);
+    d.score(0.5f + k);
+    d.u_min(static_cast<uint16_t>(k));
+    d.v_max(static_cast<uint16_t>(1000 + k));
+    d.mask_value(static_cast<uint16_t>(k + 1));
+    d.reserved(0xbeef);
+  }
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.m_typeSize);
+  ASSERT_TRUE(type.serialize(f, &payload));
+  ASSERT_EQ(payload.length, sizeof(PlainFrame) + 4);
+  EXPECT_EQ(std::memcmp(payload.data + 4, memory.data(), sizeof(PlainFrame)), 0);
+  // And back: a copying reader's deserialization gives the same frame.
+  auto back = std::make_unique<PlainFrame>();
+  ASSERT_TRUE(type.deserialize(&payload, back.get()));
+  EXPECT_TRUE(*back == *f);
+  f->~PlainFrame();
 }
 
 TEST(Idl, PerRobotTopicsAreKeyedByRobotId) {

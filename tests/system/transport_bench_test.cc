@@ -1,10 +1,19 @@
 // Runs the real transport benchmark briefly: both processes, every variant, JSON on stdout.
 // Latency targets are the benchmark's business (see README); this checks that it runs, reports
 // both profiles, and that the project profile loses nothing.
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "dds/endpoint.h"
+#include "dds_test_support.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
 #include "test_support.h"
+#include "core/inbox.h"
 
 namespace mnemo {
 namespace {
@@ -27,17 +36,66 @@ TEST(TransportBench, ReportsEveryVariantAndProjectProfileLosesNothing) {
   }
   const auto j = nlohmann::json::parse(json);
   EXPECT_EQ(j["benchmark"], "transport");
-  ASSERT_EQ(j["variants"].size(), 3u);
+  ASSERT_EQ(j["variants"].size(), 6u);
   std::set<std::string> variants;
   for (const auto& r : j["variants"]) {
     variants.insert(r["variant"]);
     EXPECT_EQ(r["sent"], 30);
     EXPECT_GE(r["latency_ms"]["p50"].get<double>(), 0.0);
   }
-  EXPECT_TRUE(variants.count("project") && variants.count("fastdds_defaults"));
+  for (const char* v : {"project", "fastdds_defaults", "fastdds_defaults_unbounded", "loans", "iceoryx", "memcpy"}) {
+    EXPECT_TRUE(variants.count(v)) << v;
+  }
   EXPECT_EQ(j["variants"][0]["variant"], "project");
   EXPECT_EQ(j["variants"][0]["lost"], 0);
   EXPECT_EQ(j["variants"][0]["received"], 30);
+}
+
+// A reader slower than the writer's pool, across processes (data-sharing): the bench's loans
+// publisher sends at 30 Hz while this reader spends 600 ms decoding its first frame. The writer's
+// pool (history 4 + 1) wraps under it: that frame is dropped and counted, never applied, and the
+// frames applied after it are intact.
+TEST(TransportBench, ALoanReaderSlowerThanThePoolDropsTheFrameOverwrittenUnderIt) {
+  auto participant = test::TestParticipant("mnemo/slow-reader");
+  constexpr dds::TopicSpec kLent{"mnemo/bench/frames_plain", "mnemo::msg::PlainFrame", dds::QosClass::kLoanedFrames};
+  struct Seen {
+    uint64_t seq;
+    bool intact;
+  };
+  Inbox<Seen> applied;
+  bool held = false;      // the listener thread's own, until the reader is gone
+  uint64_t held_seq = 0;
+  std::string error;
+  auto reader = dds::LoanReader<msg::PlainFramePubSubType, Seen>::Create(
+      *participant, kLent,
+      [&](const msg::PlainFrame& f, const dds::SampleMeta&) -> std::optional<Seen> {
+        // The slowness under test, not a wait for an event: a decode that takes 18 frame periods.
+        if (!held) {
+          held = true;
+          held_seq = f.seq();
+          std::this_thread::sleep_for(600ms);
+        }
+        const size_t n = f.color_bytes();
+        const bool intact = n == 640u * 480u * 3u && f.color()[n - 1] == static_cast<uint8_t>((n - 1) * 7 + ((n - 1) >> 11));
+        return Seen{f.seq(), intact};
+      },
+      [&](Seen&& s) { applied.Push(s); }, &error);
+  ASSERT_TRUE(reader) << error;
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "bench", "transport-publisher", "--variant", "loans", "--domain",
+            std::to_string(test::TestDomain()), "--seconds", "2", "--warmup", "0"};
+  auto p = Subprocess::Start(o, &error);
+  ASSERT_TRUE(p) << error;
+  ASSERT_TRUE(p->WaitForLine("cpu_s ", 60s));
+  ASSERT_TRUE(applied.WaitForCount(10, 10s));
+  const int64_t overwritten = reader->overwritten();
+  reader.reset();
+  EXPECT_EQ(overwritten, 1);
+  EXPECT_EQ(p->Wait(30s).value_or(-1), 0);
+  const auto seen = applied.Items();
+  EXPECT_TRUE(std::none_of(seen.begin(), seen.end(), [&](const Seen& s) { return s.seq == held_seq; }))
+      << "the frame overwritten while it was decoded was applied";
+  EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](const Seen& s) { return s.intact; }));
 }
 
 TEST(TransportBench, BadSizeExitsNonZero) {

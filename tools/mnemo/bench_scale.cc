@@ -39,12 +39,6 @@ struct Options {
   bool verbose = false;
 };
 
-double SelfCpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
-}
-
 // One worker count: the stack, W drivers, the figures. False with `error` when the stack or a
 // driver could not start.
 bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::json* out, std::string* error) {

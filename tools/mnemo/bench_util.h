@@ -1,5 +1,7 @@
 #pragma once
 // Shared by the `mnemo bench` commands: summary statistics and seed ranges.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -27,6 +29,13 @@ inline nlohmann::json Summary(const std::vector<double>& v) {
   const double mean = v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
   return {{"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)},
           {"max", v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())}, {"mean", mean}, {"n", v.size()}};
+}
+
+/// CPU time this process used so far (user + system, every thread), seconds.
+inline double SelfCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
 }
 
 /// Seeds a command takes at most, and the largest seed: loops over seeds count, never wrap.

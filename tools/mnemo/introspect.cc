@@ -94,6 +94,7 @@ int64_t NowNs() {
 std::string_view QosSummary(dds::QosClass c) {
   switch (c) {
     case dds::QosClass::kFrames: return "reliable, volatile, keep last 4, data-sharing";
+    case dds::QosClass::kLoanedFrames: return "best effort, volatile, keep last 4, data-sharing, lent (zero-copy)";
     case dds::QosClass::kCompressed: return "best effort, volatile, keep last 2";
     case dds::QosClass::kState: return "reliable, transient local, keep last 1 per key";
     case dds::QosClass::kEvent: return "reliable, volatile, keep all";

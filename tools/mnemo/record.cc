@@ -45,6 +45,7 @@ std::string OfferedQosYaml(const dds::TopicSpec& t) {
   int depth = 0;
   switch (t.qos) {
     case dds::QosClass::kFrames: depth = 4; break;
+    case dds::QosClass::kLoanedFrames: depth = 4; reliability = "best_effort"; break;
     case dds::QosClass::kCompressed: depth = 2; reliability = "best_effort"; break;
     case dds::QosClass::kState: depth = dds::kRos2StateDepth; durability = "transient_local"; break;
     case dds::QosClass::kEvent: history = "keep_all"; break;

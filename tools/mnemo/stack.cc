@@ -403,7 +403,20 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     return nullptr;
   }
   // Commands go out only once their readers matched: a sample written before that is lost.
-  const size_t feedback = options.feedback_db.empty() ? 0 : 1;
+  size_t feedback = options.feedback_db.empty() ? 0 : 1;
+  if (options.attach && feedback == 0 && s->tasks_) {
+    // Attached (`mnemo task` beside `mnemo up`), the CLI runs no collector but one may be on the
+    // domain: it must match the task writer too, or a short episode is over, and its task
+    // disposed, before the collector's late match (stored "no task"). Health is state: each
+    // service's latest arrives as its writer matches, so once the planner's and the camera's
+    // are in, a collector discovered with them has said so too.
+    const size_t needed = options.planner ? 2 : 1;
+    if (s->tasks_->WaitForMatched(needed, match_wait) &&
+        s->WaitUntil(match_wait, [&] { return s->health_.count("camera_source") && (!options.planner || s->health_.count("planner")); })) {
+      std::lock_guard<std::mutex> lock(s->mutex_);
+      feedback = s->health_.count("feedback");
+    }
+  }
   const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback
   if ((s->assignments_ && !s->assignments_->WaitForMatched(1 + feedback, match_wait)) ||
       (s->actions_ && !s->actions_->WaitForMatched(2 + feedback, match_wait)) ||  // camera_source, memory (and feedback)
