@@ -187,14 +187,37 @@ void Renderer::Render(const World& world, const Eigen::Isometry3d& world_T_camer
   }
 }
 
+namespace {
+
+// One pixel's noisy depth, bit for bit what `d + rng.Normal(0.0, sigma)` rounded to millimetres
+// gives, from the same two draws, faster. std::cos was the simulator's largest cost (a quarter of
+// `mnemo bench memory`'s CPU, measured with perf). cosf is several times cheaper and within
+// |arg - float(arg)| + 1 float ulp < 5e-7 of cos(arg) (glibc's cosf: < 0.6 ulp). The result is an
+// integer, so the float cosine decides it whenever the noisy depth is farther than twice that
+// error (times the scale, plus 1e-6 mm of slack for rounding) from a rounding boundary or the clamp;
+// otherwise, about once in 10^5 pixels, the double cosine decides, as Rng::Normal computes it.
+uint16_t NoisyDepth(uint16_t d, double sigma, Rng& rng) {
+  const double u1 = 1.0 - rng.Uniform();  // Rng::Normal's draws, in its order
+  const double u2 = rng.Uniform();
+  const double scale = sigma * std::sqrt(-2.0 * std::log(u1));
+  const double arg = 6.283185307179586 * u2;
+  const double fast = d + scale * static_cast<double>(std::cos(static_cast<float>(arg)));
+  const double margin = std::abs(scale) * 1e-6 + 1e-6;
+  const double lo = fast - margin + 0.5, hi = fast + margin + 0.5;
+  if (lo >= 1.5 && hi <= 65535.0 && std::floor(lo) == std::floor(hi)) return static_cast<uint16_t>(lo);
+  const double noisy = d + (0.0 + scale * std::cos(arg));
+  return static_cast<uint16_t>(std::clamp(noisy, 1.0, 65535.0) + 0.5);
+}
+
+}  // namespace
+
 void ApplyDepthNoise(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
   if (o.depth_sigma_a_mm <= 0 && o.depth_sigma_b_mm <= 0) return;
   for (auto& d : *depth_mm) {
     if (d == 0) continue;
     const double z = d * 0.001;
     const double sigma = o.depth_sigma_a_mm + o.depth_sigma_b_mm * (z - 0.4) * (z - 0.4);
-    const double noisy = d + rng.Normal(0.0, sigma);
-    d = static_cast<uint16_t>(std::clamp(noisy, 1.0, 65535.0) + 0.5);
+    d = NoisyDepth(d, sigma, rng);
   }
 }
 

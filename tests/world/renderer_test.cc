@@ -1,6 +1,9 @@
 #include "world/renderer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -297,6 +300,33 @@ TEST(Noise, DepthNoiseGrowsWithDistanceAsSpecified) {
   std::vector<uint16_t> invalid(10, 0);
   ApplyDepthNoise(o, rng, &invalid);
   for (auto v : invalid) EXPECT_EQ(v, 0);
+}
+
+// ApplyDepthNoise takes a faster cosine where it cannot change the millimetre: its frames must be
+// bit for bit those of the plain formula on Rng::Normal's draws, near and far, with a noise model
+// strong enough to put many values near a rounding boundary and against the clamp.
+TEST(Noise, FastDepthNoiseIsBitIdenticalToTheNormalsItStandsFor) {
+  Rng pick(11);
+  for (const auto& [a, b] : {std::pair{1.2, 1.9}, std::pair{40.0, 400.0}, std::pair{0.001, 0.0}}) {
+    NoiseOptions o;
+    o.depth_sigma_a_mm = a;
+    o.depth_sigma_b_mm = b;
+    std::vector<uint16_t> depth(200000);
+    for (auto& v : depth) v = static_cast<uint16_t>(pick.Int(0, 12000));
+    depth[0] = 1;
+    depth[1] = 65535;
+    std::vector<uint16_t> expected = depth;
+    Rng reference(7), fast(7);
+    for (auto& d : expected) {
+      if (d == 0) continue;
+      const double z = d * 0.001;
+      const double sigma = a + b * (z - 0.4) * (z - 0.4);
+      d = static_cast<uint16_t>(std::clamp(d + reference.Normal(0.0, sigma), 1.0, 65535.0) + 0.5);
+    }
+    ApplyDepthNoise(o, fast, &depth);
+    EXPECT_EQ(depth, expected) << "sigma " << a << " + " << b << " (z - 0.4)^2";
+    EXPECT_EQ(fast.state(), reference.state());  // the same draws, no more, no fewer
+  }
 }
 
 }  // namespace
