@@ -12,17 +12,35 @@
 namespace mnemo::memory {
 namespace {
 
-// The value at which the cumulative weight first reaches half the total; `v` is (value, weight).
+// The value at which the cumulative weight, in (value, weight) order, first reaches half the
+// total; weights >= 0. A weighted quickselect, expected O(n): a close object's mask holds ~10^4
+// pixels, and sorting them for four medians was most of the memory's slowest frames (measured:
+// 4 of 6 ms). It picks the element a full sort would, but sums the weights in another order, so
+// where two rounded sums tie exactly at half the total it may pick its neighbour.
 double WeightedMedian(std::vector<std::pair<double, double>> v) {
-  std::sort(v.begin(), v.end());
+  if (v.empty()) return 0.0;
   double total = 0;
   for (const auto& [x, w] : v) total += w;
-  double acc = 0;
-  for (const auto& [x, w] : v) {
-    acc += w;
-    if (acc >= 0.5 * total) return x;
+  const double half = 0.5 * total;
+  double before = 0;  // weight of everything left of [lo, hi) in sorted order
+  auto lo = v.begin(), hi = v.end();
+  while (lo != hi) {
+    const auto pivot = *(lo + (hi - lo) / 2);
+    const auto less_end = std::partition(lo, hi, [&](const auto& e) { return e < pivot; });
+    const auto equal_end = std::partition(less_end, hi, [&](const auto& e) { return !(pivot < e); });
+    double less = 0, equal = 0;
+    for (auto it = lo; it != less_end; ++it) less += it->second;
+    for (auto it = less_end; it != equal_end; ++it) equal += it->second;
+    if (less_end != lo && before + less >= half) {
+      hi = less_end;
+    } else if (before + less + equal >= half) {
+      return pivot.first;
+    } else {
+      before += less + equal;
+      lo = equal_end;
+    }
   }
-  return v.back().first;
+  return std::max_element(v.begin(), v.end())->first;  // rounding left the half unreached
 }
 
 std::string ArgMax(const std::map<std::string, double>& votes) {
@@ -64,6 +82,8 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   cv::Mat boundary_px;
   cv::distanceTransform(inside, boundary_px, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   std::vector<Pt> pts;
+  pts.reserve(static_cast<size_t>((u1 - u0) / std::max(1, options_.pixel_step) + 1) *
+              ((v1 - v0) / std::max(1, options_.pixel_step) + 1));
   double deepest = 0;
   // Small boxes are sampled densely: their few pixels are all the evidence there is.
   const int extent = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
@@ -101,6 +121,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   }
   for (auto& p : pts) p.w = interior_weight(p.w, deepest);
   std::vector<std::pair<double, double>> xs, ys, zs, ds;  // (value, weight)
+  for (auto* c : {&xs, &ys, &zs, &ds}) c->reserve(pts.size());
   for (const auto& p : pts) {
     xs.push_back({p.p.x(), p.w});
     ys.push_back({p.p.y(), p.w});
@@ -112,7 +133,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   out->truncated = d.u_min <= 0 || d.v_min <= 0 || d.u_max >= f.width - 1 || d.v_max >= f.height - 1;
   // The view's centre and range: weighted medians, so a thin object's interior outvotes the
   // wider rim of bleed around it.
-  const Eigen::Vector3d median(WeightedMedian(xs), WeightedMedian(ys), WeightedMedian(zs));
+  const Eigen::Vector3d median(WeightedMedian(std::move(xs)), WeightedMedian(std::move(ys)), WeightedMedian(std::move(zs)));
   out->center = median;
   double best = std::numeric_limits<double>::infinity();
   for (const auto& p : pts) {
@@ -123,7 +144,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
       out->v = p.v;
     }
   }
-  out->depth = WeightedMedian(ds);
+  out->depth = WeightedMedian(std::move(ds));
   out->extent_px = std::max(d.u_max - d.u_min, d.v_max - d.v_min) + 1;
   out->extent_m = out->extent_px * out->depth / f.fx;
   if (options_.depth_offset_share > 0) {

@@ -445,7 +445,7 @@ int Run(const Options& o) {
   results.AtLeast("node F1, GT detector", gt.metrics.node_f1(), 0.9);
   results.AtMost("centroid RMSE, Ceres / running mean, faulty", ceres_ratio, 0.8, std::nullopt, "x");
   results.AtMost("update time p50", Percentile(all_ms, 0.5), 5.0, std::nullopt, " ms");
-  results.Reported("update time p99", Percentile(all_ms, 0.99), std::nullopt, " ms");
+  results.AtMost("update time p99", Percentile(all_ms, 0.99), 2.0, std::nullopt, " ms");
   results.AtMost("frames refused", static_cast<double>(gt.frames_rejected + faulty.frames_rejected), 0);
   nlohmann::json out = {
       {"benchmark", "memory"},

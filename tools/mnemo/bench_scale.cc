@@ -253,14 +253,18 @@ int Main(const Options& o) {
     rows.push_back(row);
     if (ShutdownRequested()) break;
   }
+  // Issue #35's targets: at most 0.75 CPU-s per episode with one robot, 120 episodes a minute
+  // from two on this machine's 2 cores, no frame lost at any W. The other figures are in the rows.
   BenchResults results;
+  int64_t frames_lost = 0;
   for (const auto& r : rows) {
-    const std::string w = std::to_string(r["workers"].get<int>());
-    results.Reported("episodes per minute, W = " + w, r["episodes_per_minute"].get<double>());
+    const int w = r["workers"].get<int>();
     const double n = r["episodes"].get<double>();
-    if (n > 0) results.Reported("CPU-s per episode, W = " + w, r["cpu_s_total"].get<double>() / n);
-    results.AtMost("frames lost, W = " + w, static_cast<double>(r["pipeline"]["frames_lost"].get<int64_t>()), 0);
+    if (w == 1 && n > 0) results.AtMost("CPU-s per episode, W = 1", r["cpu_s_total"].get<double>() / n, 0.75);
+    if (w == 2) results.AtLeast("episodes per minute, W = 2", r["episodes_per_minute"].get<double>(), 120.0);
+    frames_lost += r["pipeline"]["frames_lost"].get<int64_t>();
   }
+  results.AtMost("frames lost, every W", static_cast<double>(frames_lost), 0);
   const nlohmann::json out = {
       {"benchmark", "scale"},
       {"config", {{"episodes_per_worker", o.episodes}, {"detector", o.detector}, {"first_seed", o.first_seed},

@@ -554,7 +554,7 @@ void Judge(const nlohmann::json& variants, const std::map<std::string, nlohmann:
       results->AtMost("frames lost or corrupt, loans", r["lost"].get<double>() + r["corrupt"].get<double>(), 0);
       results->AtMost("latency p50, loans", P50(r), 0.15, std::nullopt, " ms");
       results->AtMost("latency p99, loans", r["latency_ms"]["p99"].get<double>(), 1.0, std::nullopt, " ms");
-    } else {
+    } else if (name != "fastdds_defaults_unbounded") {  // its losses are the point: in the JSON
       results->Reported("latency p50, " + name, P50(r), std::nullopt, " ms");
     }
   }
