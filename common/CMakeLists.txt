@@ -81,8 +81,8 @@ add_library(mnemo::world_msg ALIAS mnemo_world_msg)
 target_link_libraries(mnemo_world_msg PUBLIC mnemo::dds mnemo::world PRIVATE mnemo::warnings)
 
 # mnemo_llm: the OpenAI-compatible chat-completions client the model backends share (no DDS).
-# cpp-httplib from Debian (built with OpenSSL, so https endpoints work), nlohmann-json, SQLite
-# for the response cache, OpenSSL's SHA-256 for its keys.
+# cpp-httplib from Debian (built with OpenSSL, so https endpoints work), nlohmann-json, mnemo_store
+# (SQLite) for the response cache, OpenSSL's SHA-256 for its keys.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(OpenSSL REQUIRED)
@@ -91,7 +91,7 @@ add_library(mnemo_llm llm/chat_client.cc)
 add_library(mnemo::llm ALIAS mnemo_llm)
 target_include_directories(mnemo_llm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_llm PUBLIC mnemo::proto mnemo::core Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto SQLite::SQLite3 nlohmann_json::nlohmann_json mnemo::warnings)
+  PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto mnemo::store nlohmann_json::nlohmann_json mnemo::warnings)
 
 # mnemo_store: the one SQLite wrapper, and the episode store (the feedback database) that the
 # collector writes and the trainer and the CLI read (no DDS).

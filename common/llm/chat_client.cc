@@ -1,7 +1,6 @@
 #include "chat_client.h"
 
 #include <openssl/evp.h>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/counters.h"
+#include "store/sqlite_db.h"
 #include "mnemo/config/llm.pb.h"
 
 namespace mnemo::llm {
@@ -56,59 +56,42 @@ bool Retryable(int status) { return status == 408 || status == 429 || status >= 
 
 }  // namespace
 
-/// The persistent response cache: one SQLite table, body text by sha256(model + request body).
-/// A process-wide mutex serialises this connection; other processes sharing the file wait on
-/// SQLite's lock (busy timeout) rather than fail.
+/// The persistent response cache: one SQLite table, body text by sha256(model + request body), in
+/// common/store's wrapper (WAL, checked at open). A process-wide mutex serialises this
+/// connection; other processes sharing the file wait on SQLite's lock (busy timeout) rather than
+/// fail. A cache that fails its check is moved aside and started anew: it holds nothing that
+/// cannot be asked again.
 class ResponseCache {
  public:
   static std::unique_ptr<ResponseCache> Open(const std::string& path, std::string* error) {
-    std::unique_ptr<ResponseCache> c(new ResponseCache);
-    if (sqlite3_open(path.c_str(), &c->db_) != SQLITE_OK) {
-      *error = path + ": cannot open the response cache: " + (c->db_ ? sqlite3_errmsg(c->db_) : "out of memory");
-      return nullptr;
-    }
-    sqlite3_busy_timeout(c->db_, 5000);
-    char* msg = nullptr;
-    if (sqlite3_exec(c->db_,
-                     "PRAGMA journal_mode=WAL;"
-                     "CREATE TABLE IF NOT EXISTS responses (key TEXT PRIMARY KEY, model TEXT NOT NULL, "
-                     "body TEXT NOT NULL, created_unix_s REAL NOT NULL);",
-                     nullptr, nullptr, &msg) != SQLITE_OK) {
-      *error = path + ": not a usable response cache: " + (msg ? msg : "?");
-      sqlite3_free(msg);
-      return nullptr;
-    }
-    return c;
+    store::OpenOptions o;
+    o.what = "the response cache";
+    o.schema =
+        "CREATE TABLE IF NOT EXISTS responses (key TEXT PRIMARY KEY, model TEXT NOT NULL, "
+        "body TEXT NOT NULL, created_unix_s REAL NOT NULL)";
+    o.quarantine_damaged = true;
+    auto db = store::SqliteDb::Open(path, o, error);
+    if (!db) return nullptr;
+    return std::unique_ptr<ResponseCache>(new ResponseCache(std::move(db)));
   }
-  ~ResponseCache() { sqlite3_close(db_); }
 
   std::optional<std::string> Get(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex_);
-    sqlite3_stmt* st = nullptr;
-    std::optional<std::string> out;
-    if (sqlite3_prepare_v2(db_, "SELECT body FROM responses WHERE key = ?", -1, &st, nullptr) != SQLITE_OK) return out;
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    if (sqlite3_step(st) == SQLITE_ROW) out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    return out;
+    store::Stmt q(db_->raw(), "SELECT body FROM responses WHERE key = ?");
+    if (!q.ok() || q.Text(1, key).Step() != store::kRow) return std::nullopt;
+    return q.ColumnText(0);
   }
   /// False when the write failed (a full disk, a read-only file): the reply is still used.
   bool Put(const std::string& key, const std::string& model, const std::string& body) {
     std::lock_guard<std::mutex> lock(mutex_);
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db_, "INSERT OR REPLACE INTO responses VALUES (?, ?, ?, ?)", -1, &st, nullptr) != SQLITE_OK) return false;
-    sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 2, model.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 3, body.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_double(st, 4, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
-    const bool ok = sqlite3_step(st) == SQLITE_DONE;
-    sqlite3_finalize(st);
-    return ok;
+    store::Stmt put(db_->raw(), "INSERT OR REPLACE INTO responses VALUES (?, ?, ?, ?)");
+    const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return put.ok() && put.Text(1, key).Text(2, model).Text(3, body).Real(4, now).Step() == store::kDone;
   }
 
  private:
-  ResponseCache() = default;
-  sqlite3* db_ = nullptr;
+  explicit ResponseCache(std::unique_ptr<store::SqliteDb> db) : db_(std::move(db)) {}
+  std::unique_ptr<store::SqliteDb> db_;
   std::mutex mutex_;
 };
 

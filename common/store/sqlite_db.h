@@ -1,7 +1,8 @@
 #pragma once
 // mnemo's one SQLite wrapper: a database opened for a single owner in WAL mode with full syncs,
 // checked before anything is written, with a versioned schema; and prepared statements that are
-// finalised on scope exit. The feedback collector's episode store and the trainer's state use it.
+// finalised on scope exit. The feedback collector's episode store, the trainer's state and the
+// model backends' response cache use it.
 // Not thread-safe: one thread owns a database (the connection itself is serialised).
 #include <cstdint>
 #include <memory>

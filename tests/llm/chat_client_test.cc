@@ -7,6 +7,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "fake_llm.h"
@@ -208,6 +210,36 @@ TEST(ChatClient, TheCacheAnswersARerunWithoutARequest) {
   other.model = "other-model";
   EXPECT_FALSE(f.Client(other)->Complete(Ask("q")).cached);
   EXPECT_FALSE(c->Complete(Ask("q again")).cached);
+  std::remove(o.cache_file.c_str());
+}
+
+// A cache file that is not a database (a crash mid-write, another program's file) is moved aside
+// and a new cache made: the client starts, asks again, and caches anew.
+TEST(ChatClient, ADamagedCacheIsMovedAsideAndStartedAnew) {
+  Fixture f(json::parse(R"js([{"contains": "q", "replies": [{"content": "fresh"}]}])js"));
+  ClientOptions o = Fast();
+  o.cache_file = TempPath("damaged_cache") + ".sqlite";
+  {
+    std::ofstream junk(o.cache_file, std::ios::binary);
+    junk << std::string(4096, 'x');
+  }
+  auto c = f.Client(o);
+  ASSERT_TRUE(c);
+  const Reply r = c->Complete(Ask("q"));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_FALSE(r.cached);
+  EXPECT_TRUE(c->Complete(Ask("q")).cached);
+  const std::string dir = o.cache_file.substr(0, o.cache_file.rfind('/'));
+  const std::string base = o.cache_file.substr(o.cache_file.rfind('/') + 1);
+  int aside = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(base + ".quarantined.", 0) == 0) {
+      ++aside;
+      std::filesystem::remove(e.path());
+    }
+  }
+  EXPECT_EQ(aside, 1);
   std::remove(o.cache_file.c_str());
 }
 
