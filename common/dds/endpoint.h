@@ -238,8 +238,11 @@ class Reader : public ReaderBase {
 /// the decoded value. A writer may reuse a slot whose sample a reader still holds (its pool is
 /// its history depth plus one, and KEEP_LAST overwrites the oldest): the sample is then checked
 /// after `decode` (DataReader::is_sample_valid), and one overwritten while it was decoded is
-/// dropped, never applied, and counted in overwritten() and lost(). `decode` returning nullopt
-/// drops a sample too (counted by the caller, e.g. a malformed frame).
+/// dropped, never applied, and counted in overwritten() and lost(). Until that check the bytes
+/// may be changing under `decode`: it must bound every length it reads (`color_bytes`,
+/// `detection_count`) by its array's size before using it as an index. `decode` returning nullopt
+/// drops a sample too (counted by the caller, e.g. a malformed frame); one that throws has its
+/// loan returned and is counted in lost().
 template <class PubSubType, class Decoded>
 class LoanReader : public ReaderBase {
  public:
@@ -273,7 +276,12 @@ class LoanReader : public ReaderBase {
       if (data.length() == 1 && infos[0].valid_data) {
         ++received_;
         meta_.writer = WriterIdOf(infos[0].publication_handle);
-        decoded = decode_(data[0], meta_);
+        try {
+          decoded = decode_(data[0], meta_);
+        } catch (...) {
+          reader->return_loan(data, infos);  // a loan kept out would stop this reader's takes
+          throw;                             // counted and logged by on_data_available
+        }
         torn = !reader->is_sample_valid(&data[0], &infos[0]);
       }
       reader->return_loan(data, infos);

@@ -45,12 +45,22 @@ double Stmt::ColumnReal(int i) { return sqlite3_column_double(s_, i); }
 
 namespace {
 
-// "" when the database passes PRAGMA quick_check, else what it said (its first line).
-std::string QuickCheck(sqlite3* db) {
+// What PRAGMA quick_check found: nothing (""), damage (`*damaged` true: its first line, or
+// SQLite's "not a database" / "malformed"), or that it could not look (a lock another process
+// held past the busy timeout, an I/O error: `*damaged` false), which is no reason to move a file.
+std::string QuickCheck(sqlite3* db, bool* damaged) {
+  *damaged = false;
   Stmt q(db, "PRAGMA quick_check(1)");
-  if (!q.ok() || q.Step() != SQLITE_ROW) return sqlite3_errmsg(db);
+  const int rc = q.ok() ? q.Step() : sqlite3_errcode(db);
+  if (rc != SQLITE_ROW) {
+    const int primary = sqlite3_errcode(db) & 0xff;
+    *damaged = primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB;
+    return sqlite3_errmsg(db);
+  }
   const std::string verdict = q.ColumnText(0);
-  return verdict == "ok" ? "" : verdict.empty() ? "no answer" : verdict;
+  if (verdict == "ok") return "";
+  *damaged = true;
+  return verdict.empty() ? "no answer" : verdict;
 }
 
 }  // namespace
@@ -65,10 +75,18 @@ std::unique_ptr<SqliteDb> SqliteDb::Open(const std::string& path, const OpenOpti
     sqlite3_close(raw);
     return nullptr;
   }
+  // A user's sqlite3 shell, or another process sharing the file, may hold a lock for a moment:
+  // wait for it, here already, so that the check below does not take a lock for damage.
+  sqlite3_busy_timeout(raw, 5000);
   // Checked before anything is written: writing to a damaged file spreads the damage, and the
   // first to notice would be a later reader ("database disk image is malformed").
-  if (const std::string damage = QuickCheck(raw); !damage.empty()) {
+  bool damaged = false;
+  if (const std::string damage = QuickCheck(raw, &damaged); !damage.empty()) {
     sqlite3_close(raw);
+    if (!damaged) {
+      *error = path + ": cannot check " + o.what + ": " + damage;
+      return nullptr;
+    }
     if (!o.quarantine_damaged) {
       *error = path + ": " + o.what + " fails PRAGMA quick_check: " + damage;
       return nullptr;
@@ -85,7 +103,6 @@ std::unique_ptr<SqliteDb> SqliteDb::Open(const std::string& path, const OpenOpti
     return db;
   }
   std::unique_ptr<SqliteDb> db(new SqliteDb(raw, path));
-  sqlite3_busy_timeout(raw, 5000);  // a user's sqlite3 shell may hold a read lock for a moment
   // WAL: readers (the sqlite3 shell, exporters) never block the owner. synchronous=FULL: a commit
   // is on disk before it returns, so a power cut loses nothing committed either.
   if (!db->Exec("PRAGMA journal_mode=WAL", error) || !db->Exec("PRAGMA synchronous=FULL", error) ||

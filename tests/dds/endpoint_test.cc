@@ -142,7 +142,8 @@ TEST(Endpoints, LentFrameIsReadInPlaceByALoanReader) {
       *sub, kLent,
       [](const msg::PlainFrame& f, const SampleMeta&) -> std::optional<Got> {
         bool ok = true;
-        for (size_t i = 0; i < f.color_bytes(); i += 4099) ok = ok && f.color()[i] == static_cast<uint8_t>(i + f.seq());
+        const size_t n = std::min<size_t>(f.color_bytes(), f.color().size());  // bounded before use
+        for (size_t i = 0; i < n; i += 4099) ok = ok && f.color()[i] == static_cast<uint8_t>(i + f.seq());
         return Got{f.seq(), f.color_bytes(), ok, std::string(f.robot_id().data())};
       },
       [&](Got&& g) { inbox.Push(std::move(g)); }, &error);

@@ -27,7 +27,7 @@ mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
 add_dependencies(feedback_system_test feedback)
 mnemo_add_test(NAME trainer_test LABELS unit
   SOURCES trainer/trainer_test.cc trainer/assigner_test.cc trainer/trainer_store_test.cc
-  LIBS mnemo::trainer_core)
+  LIBS mnemo::trainer_core SQLite::SQLite3)
 mnemo_add_test(NAME detector_test LABELS unit
   SOURCES detector/detector_test.cc
   LIBS mnemo::detector_core)

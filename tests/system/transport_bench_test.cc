@@ -2,7 +2,9 @@
 // Latency targets are the benchmark's business (see README); this checks that it runs, reports
 // both profiles, and that the project profile loses nothing.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -52,9 +54,10 @@ TEST(TransportBench, ReportsEveryVariantAndProjectProfileLosesNothing) {
 }
 
 // A reader slower than the writer's pool, across processes (data-sharing): the bench's loans
-// publisher sends at 30 Hz while this reader spends 600 ms decoding its first frame. The writer's
-// pool (history 4 + 1) wraps under it: that frame is dropped and counted, never applied, and the
-// frames applied after it are intact.
+// publisher sends at 30 Hz while this reader holds its first frame until the writer has reused
+// that slot (the frame's number changes under it; the pool is history 4 + 1). That frame is
+// dropped and counted, never applied, and every frame applied after it is intact: its number at
+// both ends of its colour bytes (the publisher marks them) is its own.
 TEST(TransportBench, ALoanReaderSlowerThanThePoolDropsTheFrameOverwrittenUnderIt) {
   auto participant = test::TestParticipant("mnemo/slow-reader");
   constexpr dds::TopicSpec kLent{"mnemo/bench/frames_plain", "mnemo::msg::PlainFrame", dds::QosClass::kLoanedFrames};
@@ -63,35 +66,48 @@ TEST(TransportBench, ALoanReaderSlowerThanThePoolDropsTheFrameOverwrittenUnderIt
     bool intact;
   };
   Inbox<Seen> applied;
-  bool held = false;      // the listener thread's own, until the reader is gone
+  bool held = false;  // the listener thread's own, until the reader is gone
   uint64_t held_seq = 0;
+  bool reused = false;
   std::string error;
   auto reader = dds::LoanReader<msg::PlainFramePubSubType, Seen>::Create(
       *participant, kLent,
       [&](const msg::PlainFrame& f, const dds::SampleMeta&) -> std::optional<Seen> {
-        // The slowness under test, not a wait for an event: a decode that takes 18 frame periods.
         if (!held) {
+          // The slowness under test: hold the first loan until the writer writes over it. There
+          // is no event for that; the slot is looked at every millisecond, for at most 20 s.
           held = true;
           held_seq = f.seq();
-          std::this_thread::sleep_for(600ms);
+          const auto deadline = std::chrono::steady_clock::now() + 20s;
+          while (!reused && std::chrono::steady_clock::now() < deadline) {
+            std::this_thread::sleep_for(1ms);
+            std::atomic_signal_fence(std::memory_order_seq_cst);  // read the shared slot afresh
+            reused = f.seq() != held_seq;
+          }
         }
-        const size_t n = f.color_bytes();
-        const bool intact = n == 640u * 480u * 3u && f.color()[n - 1] == static_cast<uint8_t>((n - 1) * 7 + ((n - 1) >> 11));
-        return Seen{f.seq(), intact};
+        // Lengths bounded before use: until is_sample_valid the bytes may be changing.
+        const size_t n = std::min<size_t>(f.color_bytes(), f.color().size());
+        uint64_t head = ~0ull, tail = ~0ull;
+        if (n >= 16) {
+          std::memcpy(&head, f.color().data(), 8);
+          std::memcpy(&tail, f.color().data() + n - 8, 8);
+        }
+        return Seen{f.seq(), n == 640u * 480u * 3u && head == f.seq() && tail == f.seq()};
       },
       [&](Seen&& s) { applied.Push(s); }, &error);
   ASSERT_TRUE(reader) << error;
   Subprocess::Options o;
   o.argv = {test::BinaryPath("mnemo"), "bench", "transport-publisher", "--variant", "loans", "--domain",
-            std::to_string(test::TestDomain()), "--seconds", "2", "--warmup", "0"};
+            std::to_string(test::TestDomain()), "--seconds", "3", "--warmup", "0"};
   auto p = Subprocess::Start(o, &error);
   ASSERT_TRUE(p) << error;
   ASSERT_TRUE(p->WaitForLine("cpu_s ", 60s));
   ASSERT_TRUE(applied.WaitForCount(10, 10s));
   const int64_t overwritten = reader->overwritten();
   reader.reset();
-  EXPECT_EQ(overwritten, 1);
   EXPECT_EQ(p->Wait(30s).value_or(-1), 0);
+  EXPECT_TRUE(reused) << "the writer never reused the held frame's slot";
+  EXPECT_GE(overwritten, 1);
   const auto seen = applied.Items();
   EXPECT_TRUE(std::none_of(seen.begin(), seen.end(), [&](const Seen& s) { return s.seq == held_seq; }))
       << "the frame overwritten while it was decoded was applied";

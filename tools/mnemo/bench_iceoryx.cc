@@ -44,8 +44,6 @@ int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
-uint8_t Pattern(size_t i) { return static_cast<uint8_t>(i * 7 + (i >> 11)); }
-
 }  // namespace
 
 int RunRouDi(const FrameShape& shape) {
@@ -74,7 +72,7 @@ int RunPublisher(const FrameShape& shape) {
   // The camera's image, made once: each frame is copied into its chunk before it is stamped, as
   // the DDS variants fill their sample before stamping it.
   std::vector<uint8_t> image(shape.bytes);
-  for (size_t i = 0; i < image.size(); ++i) image[i] = Pattern(i);
+  for (size_t i = 0; i < image.size(); ++i) image[i] = FramePattern(i);
   // iceoryx 2.0 has no matched event on the publisher side: poll, bounded.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (!publisher.hasSubscribers()) {
@@ -97,6 +95,7 @@ int RunPublisher(const FrameShape& shape) {
     if (chunk.has_error()) continue;
     auto* h = static_cast<Header*>(chunk.value());
     std::memcpy(h + 1, image.data(), image.size());
+    MarkFrame(reinterpret_cast<uint8_t*>(h + 1), image.size(), static_cast<uint64_t>(i));
     h->seq = static_cast<uint64_t>(i);
     h->bytes = shape.bytes;
     h->stamp_ns = NowNs();
@@ -133,9 +132,9 @@ int RunSubscriber(const FrameShape& shape) {
       if (taken.has_error()) break;
       const auto* h = static_cast<const Header*>(taken.value());
       const double ms = (NowNs() - h->stamp_ns) / 1e6;
-      // Decoded in place: the header, and the first and last bytes of the frame checked.
+      // Decoded in place: the header, and the frame's number at both ends of its bytes.
       const auto* bytes = reinterpret_cast<const uint8_t*>(h + 1);
-      if (h->bytes != shape.bytes || bytes[0] != Pattern(0) || bytes[h->bytes - 1] != Pattern(h->bytes - 1)) ++corrupt;
+      if (h->bytes != shape.bytes || !FrameIntact(bytes, shape.bytes, h->seq)) ++corrupt;
       if (h->seq < static_cast<uint64_t>(shape.warmup)) {
         warmup_ms.push_back(ms);
       } else {

@@ -5,8 +5,9 @@
 // broker, with a mempool sized for one frame), the subscriber and the publisher. The bench itself
 // never joins iceoryx: RouDi terminates the processes registered with it when it shuts down.
 //
-// iceoryx 2.0 names its shared memory after nothing but the user: one RouDi per host at a time,
-// so two iceoryx runs at once fail (the second RouDi refuses to start, and says so).
+// iceoryx 2.0 names its shared memory after nothing but the user: one RouDi per host at a time.
+// Two iceoryx runs at once fail: the second's processes meet the first's RouDi, and its subscriber
+// is refused ("an application with the name ... is still running"), which the bench reports.
 #include <cstdint>
 #include <string>
 

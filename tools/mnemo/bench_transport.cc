@@ -76,8 +76,8 @@ bool FindVariant(const std::string& name, Variant* v) {
        "as project, with DDS-Security (PKI-DH, permissions, AES-GCM payload encryption) from `mnemo --security DIR`",
        true},
       {"loans", Path::kLoans, true,
-       "PlainFrame (fixed arrays), mnemo.frames.* profile: the writer lends a sample of its data-sharing pool "
-       "(loan_sample), the camera fills it, the reader takes it by loan and reads it in place"},
+       "PlainFrame (fixed arrays), mnemo.loaned_frames.* profile (best effort, data-sharing): the writer lends a "
+       "sample of its pool (loan_sample), the camera fills it, the reader takes it by loan and reads it in place"},
       {"iceoryx", Path::kIceoryx, false,
        "Debian's iceoryx 2.0.3: the same bytes in a chunk the publisher lends and the subscriber reads in place "
        "(no DDS, no serialization): the floor"},
@@ -131,8 +131,6 @@ size_t FrameBytes(const Options& o) { return static_cast<size_t>(o.width) * o.he
 
 // Fills a frame with a deterministic colour gradient and depth ramp (content does not matter for
 // transport, but all-zero pages could be deduplicated or compressed somewhere on the way).
-uint8_t Pattern(size_t i) { return static_cast<uint8_t>(i * 7 + (i >> 11)); }
-
 msg::CameraIntrinsics Intrinsics(const Options& o) {
   msg::CameraIntrinsics k;
   k.width(o.width);
@@ -153,7 +151,7 @@ struct Image {
 Image MakeImage(const Options& o) {
   Image im;
   im.color.resize(static_cast<size_t>(o.width) * o.height * 3);
-  for (size_t i = 0; i < im.color.size(); ++i) im.color[i] = Pattern(i);
+  for (size_t i = 0; i < im.color.size(); ++i) im.color[i] = FramePattern(i);
   im.depth.resize(static_cast<size_t>(o.width) * o.height * 2);
   for (size_t i = 0; i < im.depth.size(); i += 2) {
     const uint16_t mm = static_cast<uint16_t>(500 + (i / 2) % 4000);
@@ -164,7 +162,7 @@ Image MakeImage(const Options& o) {
 }
 
 // Fills a lent PlainFrame: every field a reader reads, since a lent slot holds an older sample.
-void FillPlain(msg::PlainFrame& f, const Options& o, const Image& im) {
+void FillPlain(msg::PlainFrame& f, const Options& o, const Image& im, uint64_t seq) {
   f.intrinsics(Intrinsics(o));
   f.robot_id().fill(0);
   std::memcpy(f.robot_id().data(), "bench", 5);
@@ -175,6 +173,8 @@ void FillPlain(msg::PlainFrame& f, const Options& o, const Image& im) {
   f.detection_count(0);
   std::memcpy(f.color().data(), im.color.data(), im.color.size());
   std::memcpy(f.depth().data(), im.depth.data(), im.depth.size());
+  MarkFrame(f.color().data(), im.color.size(), seq);
+  f.seq(seq);
 }
 
 template <class F>
@@ -229,8 +229,7 @@ int PublishFrames(const Variant& v, int domain, const Options& o) {
           std::fprintf(stderr, "transport-publisher: frame %d: %s\n", i, why.c_str());
           continue;
         }
-        FillPlain(*loan, o, image);
-        loan->seq(static_cast<uint64_t>(i));
+        FillPlain(*loan, o, image, static_cast<uint64_t>(i));
         loan->stamp(dds::NowTime());
         if (writer->Publish(std::move(loan))) ++sent;
       } else {
@@ -377,8 +376,8 @@ bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error)
   };
   std::unique_ptr<dds::ReaderBase> reader;
   if constexpr (kPlain<PST>) {
-    // Decoded in place, while the loan is held: the stamp, and the frame's first and last
-    // bytes checked against the camera's (a torn or stale slot would show there).
+    // Decoded in place, while the loan is held: the stamp, and the frame's number at both ends
+    // of its colour bytes (a stale or overwritten slot would show there).
     struct Seen {
       double ms;
       uint64_t seq;
@@ -388,8 +387,7 @@ bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error)
     reader = dds::LoanReader<PST, Seen>::Create(
         *participant, FrameTopic<PST>(),
         [&, color](const msg::PlainFrame& f, const dds::SampleMeta&) -> std::optional<Seen> {
-          const bool intact = f.color_bytes() == color && f.color()[0] == Pattern(0) &&
-                              f.color()[color - 1] == Pattern(color - 1);
+          const bool intact = f.color_bytes() == color && FrameIntact(f.color().data(), color, f.seq());
           return Seen{latency_of(f.stamp()), f.seq(), intact};
         },
         [&](Seen&& s) { rx.Add(s.ms, s.seq, s.intact, o.warmup); }, error);

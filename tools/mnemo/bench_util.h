@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -36,6 +37,25 @@ inline double SelfCpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
+}
+
+/// The transport benches' frame bytes: a made image (its byte i is FramePattern(i); all-zero pages
+/// could be deduplicated or compressed on the way) whose first and last 8 bytes carry the frame's
+/// number. A reader that checks them sees a stale or overwritten slot: the image alone is the same
+/// in every frame.
+inline uint8_t FramePattern(size_t i) { return static_cast<uint8_t>(i * 7 + (i >> 11)); }
+inline void MarkFrame(uint8_t* bytes, size_t n, uint64_t seq) {
+  if (n < 16) return;
+  std::memcpy(bytes, &seq, 8);
+  std::memcpy(bytes + n - 8, &seq, 8);
+}
+/// Whether `bytes` (n of them) carry frame `seq` at both ends and the image between.
+inline bool FrameIntact(const uint8_t* bytes, size_t n, uint64_t seq) {
+  if (n < 16) return false;
+  uint64_t head = 0, tail = 0;
+  std::memcpy(&head, bytes, 8);
+  std::memcpy(&tail, bytes + n - 8, 8);
+  return head == seq && tail == seq && bytes[n / 2] == FramePattern(n / 2);
 }
 
 /// Seeds a command takes at most, and the largest seed: loops over seeds count, never wrap.

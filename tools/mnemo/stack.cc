@@ -408,13 +408,14 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     // Attached (`mnemo task` beside `mnemo up`), the CLI runs no collector but one may be on the
     // domain: it must match the task writer too, or a short episode is over, and its task
     // disposed, before the collector's late match (stored "no task"). Health is state: each
-    // service's latest arrives as its writer matches, so once the planner's and the camera's
-    // are in, a collector discovered with them has said so too.
+    // service's latest arrives as its writer matches. The collector is discovered with the
+    // planner and the camera but its health may come after theirs, so it gets a moment more
+    // (kCollectorGrace, an event wait: a domain with no collector pays it once per CLI).
+    constexpr auto kCollectorGrace = std::chrono::seconds(1);
     const size_t needed = options.planner ? 2 : 1;
     if (s->tasks_->WaitForMatched(needed, match_wait) &&
         s->WaitUntil(match_wait, [&] { return s->health_.count("camera_source") && (!options.planner || s->health_.count("planner")); })) {
-      std::lock_guard<std::mutex> lock(s->mutex_);
-      feedback = s->health_.count("feedback");
+      feedback = s->WaitUntil(kCollectorGrace, [&] { return s->health_.count("feedback") > 0; }) ? 1 : 0;
     }
   }
   const size_t task_readers = (options.planner ? 2 : 1) + feedback;  // the planner, camera_source (the judge), feedback

@@ -1,4 +1,7 @@
 // The trainer's state database: what a restarted trainer resumes from.
+#include <sqlite3.h>
+
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -72,6 +75,33 @@ TEST(TrainerStore, ADamagedFileIsMovedAsideAndANewOneMade) {
   EXPECT_FALSE(found);
   EXPECT_FALSE(TrainerStore::Open(dir + "/no/such/dir/trainer.db", &error, &aside));
   EXPECT_NE(error.find("no/such/dir/trainer.db"), std::string::npos) << error;
+}
+
+// A file another process holds locked (past the 5 s busy timeout) is not a damaged one: the
+// open fails and says so, and the file stays where it is (moving it would take another owner's
+// live database, -wal and all, away from it).
+TEST(TrainerStore, AFileLockedByAnotherOwnerIsRefusedNotMovedAside) {
+  const std::string dir = test::TempDir("trainer_store_locked");
+  const std::string path = dir + "/trainer.db";
+  std::string error, aside;
+  ASSERT_TRUE(TrainerStore::Open(path, &error, &aside)) << error;  // a good file, closed again
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  // Exclusive locking mode plus a write: in WAL mode this is what keeps even readers out.
+  ASSERT_EQ(sqlite3_exec(other, "PRAGMA locking_mode=EXCLUSIVE; BEGIN IMMEDIATE; "
+                                "INSERT INTO meta (key, value) VALUES ('held', 'by the test'); COMMIT;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(other);
+  EXPECT_FALSE(TrainerStore::Open(path, &error, &aside));
+  EXPECT_NE(error.find("cannot check"), std::string::npos) << error;
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_TRUE(aside.empty()) << aside;
+  sqlite3_close(other);
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".quarantined."), std::string::npos) << e.path();
+  }
+  EXPECT_TRUE(TrainerStore::Open(path, &error, &aside)) << error;  // released: opens as before
 }
 
 }  // namespace
