@@ -21,7 +21,8 @@
 //     CameraInfo on <ns>/color/camera_info, map -> camera_link on rt/tf before each frame and
 //     camera_link -> camera_color_optical_frame once on rt/tf_static (transient local). Images are
 //     stamped with the wall clock when written. Waits until camera_source's readers matched
-//     ("cyclone-matched"), then writes at RATE_HZ; prints "frame K STAMP_NS" per frame and
+//     ("cyclone-matched"), then writes at RATE_HZ, the first frame acknowledged by every reader
+//     before the second is sent; prints "frame K STAMP_NS" per frame and
 //     "published N" at the end. Writers reliable, keep last 5 (a RealSense's images are reliable).
 //
 // Exit 0 on success, 1 on a DDS or input failure, 2 on bad arguments.
@@ -491,6 +492,20 @@ int Camera(dds_domainid_t domain, const std::string& dir, double rate_hz, int pa
       dds_write(depth, &img);
       std::printf("frame %d %lld\n", published++, static_cast<long long>(ns));
       std::fflush(stdout);
+      // Matched on this side is not matched on camera_source's: a reader that learns of a writer
+      // late drops what came before and asks for it again, which a writer keeping 5 frames can
+      // give only for 5 frame periods (seen under a loaded suite: frame 0's colour image lost,
+      // its depth rejected unpaired). So the first frame is acknowledged by every reader before
+      // the next is sent.
+      if (published == 1) {
+        for (dds_entity_t w : {color, depth, info, tf}) {
+          if (dds_wait_for_acks(w, DDS_SECS(30)) != DDS_RETCODE_OK) {
+            std::fprintf(stderr, "cyclone_ros2_peer: the first frame was not acknowledged within 30 s\n");
+            return 1;
+          }
+        }
+        next = std::chrono::steady_clock::now() + period;
+      }
     }
   }
   // Reliable writers: give every sample its acknowledgment before the participant goes.
