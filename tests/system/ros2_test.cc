@@ -92,7 +92,10 @@ TEST(Ros2, ARos2NodeDecodesEveryMirrorAndSeesEveryTopicAsARos2Topic) {
   // they are written only while a reader is matched, and this node was the only one).
   for (const char* topic : {"/tf", "/mnemo/perception/detections_2d"}) {
     EXPECT_EQ(seen["topics"][topic]["received"], camera[std::string("ros2/") + topic]) << topic;
-    EXPECT_GE(camera[std::string("ros2/") + topic].get<int>(), frames - 2) << topic;  // the start-up view may precede the match
+    // The frames before the node's readers matched the mirror's writer are written to no one:
+    // cross-vendor discovery took up to 7 frame periods under a loaded suite (a bound of 2 failed
+    // once that way); 30 is a second at 30 Hz.
+    EXPECT_GE(camera[std::string("ros2/") + topic].get<int>(), frames - 30) << topic;
   }
   EXPECT_EQ(seen["topics"]["/mnemo/memory/markers"]["received"], memory["ros2//mnemo/memory/markers"]);
   // Best-effort images over UDP may lose samples (sensor data QoS): what came, of what was written.
