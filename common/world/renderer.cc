@@ -195,7 +195,8 @@ namespace {
 // |arg - float(arg)| + 1 float ulp < 5e-7 of cos(arg) (glibc's cosf: < 0.6 ulp). The result is an
 // integer, so the float cosine decides it whenever the noisy depth is farther than twice that
 // error (times the scale, plus 1e-6 mm of slack for rounding) from a rounding boundary or the clamp;
-// otherwise, about once in 10^5 pixels, the double cosine decides, as Rng::Normal computes it.
+// otherwise the double cosine decides, as Rng::Normal computes it: an estimated few pixels in
+// 10^5 (twice the margin over each millimetre: 2e-5-4e-5 at 1-3 m, not counted at run time).
 uint16_t NoisyDepth(uint16_t d, double sigma, Rng& rng) {
   const double u1 = 1.0 - rng.Uniform();  // Rng::Normal's draws, in its order
   const double u2 = rng.Uniform();
