@@ -1,8 +1,8 @@
 # camera_source_core: plain C++ (simulated robot, TUM replay, frame codecs); no DDS.
-add_library(camera_source_core sim_source.cc tum_replay.cc frame_codec.cc)
+add_library(camera_source_core sim_source.cc tum_replay.cc frame_codec.cc camera_source_config.cc)
 add_library(mnemo::camera_source_core ALIAS camera_source_core)
 target_include_directories(camera_source_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(camera_source_core PUBLIC mnemo::world PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+target_link_libraries(camera_source_core PUBLIC mnemo::world mnemo::core mnemo::proto PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   mnemo::warnings)
 
 # The DDS node and main.

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <string>
 
+#include "camera_source_config.h"
 #include "dds/endpoint.h"
 #include "mnemo/config/camera_source.pb.h"
 #include "core/rate_limited_log.h"
@@ -26,13 +27,10 @@
 
 namespace mnemo::camera_source {
 
-/// Checks the config; the error names the field and the line that set it.
-bool ValidateConfig(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error);
+/// ValidateConfig (camera_source_config.h) and, for the ROS2 backend, ValidateRos2Backend.
+bool ValidateServiceConfig(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error);
 /// The ROS2 backend's part of it (ros2_backend.cc).
 bool ValidateRos2Backend(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error);
-
-/// Core options from the config.
-SimOptions SimOptionsFromConfig(const config::CameraSourceConfig& c);
 
 class CameraSourceNode {
  public:

@@ -7,6 +7,6 @@
 int main(int argc, char** argv) {
   return mnemo::RunServiceMain<mnemo::config::CameraSourceConfig, mnemo::camera_source::CameraSourceNode>(
       argc, argv, "camera_source", "mnemo camera_source: RGB-D frames, robot state and (simulation) the world",
-      mnemo::camera_source::ValidateConfig,
+      mnemo::camera_source::ValidateServiceConfig,
       mnemo::camera_source::Endpoints());
 }

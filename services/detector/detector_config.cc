@@ -1,6 +1,6 @@
 #include "detector_config.h"
 
-#include "service/robot_set.h"
+#include "core/robot_set.h"
 
 namespace mnemo::detector {
 

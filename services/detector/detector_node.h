@@ -21,7 +21,7 @@
 #include "mnemo/msg/perceptionPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "ros2/mirrors.h"
-#include "service/robot_set.h"
+#include "core/robot_set.h"
 #include "service/service_runtime.h"
 
 namespace mnemo::detector {

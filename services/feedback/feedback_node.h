@@ -14,6 +14,7 @@
 
 #include "collector.h"
 #include "dds/endpoint.h"
+#include "feedback_config.h"
 #include "store/episode_store.h"
 #include "mnemo/config/feedback.pb.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
@@ -24,11 +25,6 @@
 #include "service/service_runtime.h"
 
 namespace mnemo::feedback {
-
-bool ValidateConfig(const config::FeedbackConfig& c, const ConfigLoader& loader, ConfigError* error);
-
-/// The EpisodeRecord message of a stored record (what the trainer reads).
-msg::EpisodeRecord ToMsg(const records::EpisodeRecord& r);
 
 class FeedbackNode {
  public:

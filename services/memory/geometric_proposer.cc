@@ -105,7 +105,7 @@ bool GeometricProposer::ExtractSegment(const FrameView& f, const DetectionView& 
   if (static_cast<int>(pts.size()) < options_.min_points) return false;
   // Trust in a pixel at `b` pixels from the boundary of a mask whose deepest pixel is at `deepest`.
   const auto interior_weight = [&](double b, double deepest_b) {
-    return options_.interior_power > 0 ? std::pow(b / deepest_b, options_.interior_power) : 1.0;
+    return options_.mask_interior_power > 0 ? std::pow(b / deepest_b, options_.mask_interior_power) : 1.0;
   };
   if (options_.min_valid_depth_share > 0) {
     // An object beyond the sensor's range has no depth of its own; the depth its mask does hold
@@ -231,7 +231,7 @@ float GeometricProposer::Confidence(const Track& t) {
 }
 
 Eigen::Vector3d GeometricProposer::Estimate(const Memory& memory, const Track& t) const {
-  if (!options_.refine) return MeanCentroid(t.observations);
+  if (!options_.refine_centroids) return MeanCentroid(t.observations);
   RefineOptions ro = options_.refine_options;
   if (options_.support_prior && !t.observations.empty()) {
     std::string rel, target;
@@ -373,7 +373,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
   for (size_t i = 0; i < segs.size(); ++i) {
     for (size_t j = 0; j < ents.size(); ++j) {
       const double d = (segs[i].center - ents[j]->centroid).norm();
-      if (segs[i].label == ents[j]->category ? d < options_.same_label_gate_m : d < options_.relabel_gate_m) {
+      if (segs[i].label == ents[j]->category ? d < options_.association_gate_m : d < options_.relabel_gate_m) {
         cost[i][j] = segs[i].label == ents[j]->category ? d : d + 0.1;
       }
     }

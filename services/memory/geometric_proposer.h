@@ -25,7 +25,7 @@ struct DetectionView {
 struct ProposerOptions {
   int pixel_step = 2;                ///< sample every n-th mask pixel in u and v
   int min_points = 6;                ///< fewer valid 3D points: the detection is ignored
-  double same_label_gate_m = 0.5;    ///< association gate for the same category
+  double association_gate_m = 0.5;  ///< association gate for the same category
   double relabel_gate_m = 0.25;      ///< ... for another category (a confusion, maybe corrected)
   /// A segment farther than this from its entity's centroid, and farther than
   /// moved_extent_share x the largest extent the entity was seen with, is the object moved: its
@@ -65,7 +65,7 @@ struct ProposerOptions {
   /// doubtful views score lower, and a closer view is more trustworthy. 0: 1 / distance alone.
   /// 2 measured best of 0, 1 and 2 on bench memory (faulty detector).
   double label_score_power = 2;
-  /// A segment whose interior (weighted as by interior_power) has valid depth on less than this
+  /// A segment whose interior (weighted as by mask_interior_power) has valid depth on less than this
   /// share is ignored: an object beyond the sensor's range, its mask's depth all bleed. 0: off.
   double min_valid_depth_share = 0.5;
   /// Views cut by the image border place an entity only until a whole view of it arrives.
@@ -76,10 +76,10 @@ struct ProposerOptions {
   /// Back-projected mask points kept per view for the centroid refinement.
   int points_per_view = 16;
   /// Trust in a mask pixel grows with its distance to the mask's boundary: its weight is
-  /// (distance / the mask's deepest distance)^interior_power, in the view's medians and in the
+  /// (distance / the mask's deepest distance)^mask_interior_power, in the view's medians and in the
   /// refinement (sigma / sqrt(weight)). 0: every pixel alike.
-  double interior_power = 4;
-  bool refine = true;                ///< Ceres; false: the running mean
+  double mask_interior_power = 4;
+  bool refine_centroids = true;      ///< Ceres; false: the running mean
   /// Objects resting on a surface: a prior that the centre is `support_offset_m` above its top.
   /// A camera sees an object's front: push the segment centre this share of its apparent width
   /// further along the viewing ray, towards the object's middle (0 disables).

@@ -18,7 +18,8 @@
 #include <string>
 #include <variant>
 
-#include "service/robot_set.h"
+#include "core/robot_set.h"
+#include "memory_config.h"
 #include "core/rate_limited_log.h"
 #include "dds/endpoint.h"
 #include "detections.h"
@@ -36,7 +37,6 @@
 
 namespace mnemo::memory {
 
-bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, ConfigError* error);
 
 class MemoryNode {
  public:

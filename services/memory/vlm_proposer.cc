@@ -122,7 +122,7 @@ VlmResult VlmProposer::ProcessFrame(Memory* memory, const FrameView& frame, cons
     return out;  // both leave the memory as it was
   }
   for (const auto& op : ops) {
-    if (options_.refine && (op.kind == OpKind::kAdd || op.kind == OpKind::kUpdate)) Refine(memory, frame, op);
+    if (options_.refine_centroids && (op.kind == OpKind::kAdd || op.kind == OpKind::kUpdate)) Refine(memory, frame, op);
   }
   report->ops = std::move(ops);
   return out;

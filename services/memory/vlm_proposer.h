@@ -25,7 +25,7 @@ struct VlmOptions {
   int jpeg_quality = 85;
   int refine_radius_px = 6;        ///< depth points within this many pixels of the op's pixel ...
   double refine_depth_gate_m = 0.15;  ///< ... and this close in depth to it are the object's
-  bool refine = true;
+  bool refine_centroids = true;
   double sigma_a_m = 0.01, sigma_b_per_m = 0.01;  ///< depth sigma of a point = a + b z^2
   RefineOptions refine_options;
 };

@@ -1,8 +1,8 @@
 # planner_core: task -> steps (programs of skill calls with target states); no DDS.
-add_library(planner_core task_planner.cc llm_planner.cc step_gate.cc)
+add_library(planner_core task_planner.cc llm_planner.cc step_gate.cc planner_config.cc)
 add_library(mnemo::planner_core ALIAS planner_core)
 target_include_directories(planner_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(planner_core PUBLIC mnemo::planning PRIVATE mnemo::warnings)
+target_link_libraries(planner_core PUBLIC mnemo::planning mnemo::proto mnemo::llm PRIVATE mnemo::warnings)
 
 add_executable(planner main.cc planner_node.cc)
 target_link_libraries(planner PRIVATE planner_core mnemo::service mnemo::dds mnemo::warnings)

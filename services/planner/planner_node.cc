@@ -1,10 +1,5 @@
 #include "planner_node.h"
 
-#include <fstream>
-#include <sstream>
-
-#include <google/protobuf/text_format.h>
-
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
@@ -13,52 +8,6 @@
 #include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::planner {
-bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, ConfigError* error) {
-  auto fail = [&](const std::string& f, const std::string& why) {
-    *error = loader.ErrorAt(c, f, why);
-    return false;
-  };
-  planning::SearchStrategy s;
-  if (!planning::ParseStrategy(c.strategy(), &s) || s == planning::SearchStrategy::kOracle) {
-    return fail("strategy", "must be lsp, myopic-optimistic or myopic-learned");
-  }
-  if (c.likelihood() != "learned" && c.likelihood() != "table" && c.likelihood() != "uniform" && c.likelihood() != "llm") {
-    return fail("likelihood", "must be learned, table, uniform or llm");
-  }
-  if (c.program_planner() != "model" && c.program_planner() != "llm") return fail("program_planner", "must be model or llm");
-  if (c.likelihood() == "llm" || c.program_planner() == "llm") {
-    if (!c.has_llm() || c.llm().endpoint().empty()) {
-      return fail(c.likelihood() == "llm" ? "likelihood" : "program_planner", "llm needs llm { endpoint: ... model: ... }");
-    }
-    llm::ClientOptions o;
-    std::string field, why;
-    if (!llm::OptionsFromConfig(c.llm(), &o, &field, &why)) return fail("llm." + field, why);
-  }
-  if (c.likelihood() == "table" && c.likelihood_file().empty()) return fail("likelihood_file", "is required for table");
-  if (!c.likelihood_file().empty() && !std::ifstream(c.likelihood_file())) {
-    return fail("likelihood_file", "cannot open '" + c.likelihood_file() + "'");
-  }
-  if (!(c.uniform_p() > 0 && c.uniform_p() <= 1)) return fail("uniform_p", "must be in (0, 1]");
-  if (!(c.search_cost_m() >= 0)) return fail("search_cost_m", "must be >= 0");
-  if (c.max_steps() < 1) return fail("max_steps", "must be >= 1");
-  if (c.all_search_stop() != "expected_value" && c.all_search_stop() != "exhaustive") {
-    return fail("all_search_stop", "must be expected_value or exhaustive");
-  }
-  if (!(c.all_instance_value_m() > 0)) return fail("all_instance_value_m", "must be > 0");
-  if (!(c.all_second_look_share() >= 0 && c.all_second_look_share() <= 1)) {
-    return fail("all_second_look_share", "must be in [0, 1]");
-  }
-  if (!(c.memory_wait_s() > 0)) return fail("memory_wait_s", "must be > 0");
-  if (!(c.policy_wait_s() >= 0 && c.policy_wait_s() <= 600)) return fail("policy_wait_s", "must be in [0, 600] seconds");
-  if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
-  {
-    RobotSet robots;
-    std::string bad;
-    if (!robots.Parse(c.robots(), &bad)) return fail("robots", bad);
-  }
-  return true;
-}
-
 std::unique_ptr<PlannerNode> PlannerNode::Create(const config::PlannerConfig& config, ServiceRuntime& runtime, std::string* error) {
   std::unique_ptr<PlannerNode> n(new PlannerNode(config, runtime));
   if (!n->Init(error)) return nullptr;
@@ -75,39 +24,16 @@ PlannerNode::~PlannerNode() {
 }
 
 bool PlannerNode::Init(std::string* error) {
-  planning::ParseStrategy(config_.strategy(), &options_.strategy);
-  options_.search_cost = config_.search_cost_m();
-  options_.max_steps = config_.max_steps();
-  options_.all_stop = config_.all_search_stop() == "exhaustive" ? AllStop::kExhaustive : AllStop::kExpectedValue;
-  options_.all_instance_value_m = config_.all_instance_value_m();
-  options_.all_second_look_share = config_.all_second_look_share();
-  options_.step_failure_cost_m = config_.step_failure_cost_m();
-  options_.retry_below = config_.step_retry_below();
-  options_.verify_below = config_.step_verify_below();
-  options_.verify_gain = config_.step_verify_gain();
-  if (config_.likelihood() == "table") {
-    auto t = planning::TableLikelihood::Load(config_.likelihood_file(), 0.02, error);
-    if (!t) return false;
-    likelihood_ = std::move(t);
-  } else if ((config_.likelihood() == "learned" || config_.likelihood() == "llm") && !config_.likelihood_file().empty()) {
-    std::ifstream in(config_.likelihood_file());
-    std::stringstream buf;
-    buf << in.rdbuf();
-    records::LikelihoodModel model;
-    auto learned = std::make_shared<planning::LearnedLikelihood>();
-    if (!in || !google::protobuf::TextFormat::ParseFromString(buf.str(), &model) || !learned->FromProto(model, error)) {
-      *error = config_.likelihood_file() + ": not a LikelihoodModel (" + *error + ")";
-      return false;
-    }
-    likelihood_ = learned;
-    if (!TakeStepModel(model, error)) {
+  options_ = PlannerOptionsFrom(config_);
+  StartingPolicy start;
+  if (!StartingPolicyFrom(config_, &start, error)) return false;
+  likelihood_ = start.likelihood;
+  if (start.model) {
+    if (!TakeStepModel(*start.model, error)) {
       *error = config_.likelihood_file() + ": " + *error;
       return false;
     }
     if (step_model_) rt_.log().info("step-success model from {}: {} steps, {} pairs", config_.likelihood_file(), step_model_->examples(), step_model_->pairs());
-  } else {
-    // Learned without a file starts uniform until the trainer's first policy update.
-    likelihood_ = std::make_shared<planning::UniformLikelihood>(config_.uniform_p());
   }
   if (config_.likelihood() == "llm" || config_.program_planner() == "llm") {
     llm::ClientOptions o;
@@ -156,7 +82,6 @@ bool PlannerNode::Init(std::string* error) {
   }, error);
   if (config_.demonstrator()) {
     rt_.log().warn("demonstrator: searches by the privileged {} (for demonstrations, never for evaluation)", kGroundTruth.name);
-    options_.strategy = planning::SearchStrategy::kOracle;
     truth_ = rt_.Subscribe<msg::GroundTruthPubSubType>(kGroundTruth, [this](const auto& g) {
       Input in{Input::kTruth};
       in.truth = g;

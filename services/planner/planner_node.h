@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "service/robot_set.h"
+#include "core/robot_set.h"
 #include "dds/endpoint.h"
 #include "mnemo/config/planner.pb.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
@@ -23,13 +23,12 @@
 #include "service/service_runtime.h"
 #include "step_gate.h"
 #include "llm_planner.h"
+#include "planner_config.h"
 #include "planning/llm_likelihood.h"
 #include "planning/step_model.h"
 #include "task_planner.h"
 
 namespace mnemo::planner {
-
-bool ValidateConfig(const config::PlannerConfig& c, const ConfigLoader& loader, ConfigError* error);
 
 class PlannerNode {
  public:

@@ -121,7 +121,7 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
     total_mass += p;
     if (searched_.count(i)) continue;
     mass += p;
-    unsearched.push_back({i, p, options_.search_cost + (r.container ? options_.search_cost : 0.0), from_robot[i]});
+    unsearched.push_back({i, p, options_.search_cost_m + (r.container ? options_.search_cost_m : 0.0), from_robot[i]});
   }
   if (unsearched.empty() && !all && pass_ < options_.search_passes) {
     ++pass_;
@@ -170,7 +170,7 @@ std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::
     const auto& r = map_.receptacles()[i];
     // The walk: to its access point, then around to the other side (a straight-line lower bound).
     const double walk = from_robot[i] + (*side - map_.access_point(i)).norm();
-    const double cost = walk + options_.search_cost + (r.container ? options_.search_cost : 0.0);
+    const double cost = walk + options_.search_cost_m + (r.container ? options_.search_cost_m : 0.0);
     const double missed = options_.all_second_look_share * value_per_p * likelihood_.P(r.room_type, r.type, type);
     if (missed >= cost && cost < best_cost) {
       best_cost = cost;
@@ -284,7 +284,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
       if (step_model_) {
         f = FetchFeatures(*o, m, d);
         p = step_model_->P(f);
-        if (fetch_failures_.count(o->name) && p < options_.retry_below) {
+        if (fetch_failures_.count(o->name) && p < options_.step_retry_below) {
           unreachable_objects_.insert(o->name);
           ++given_up_;
           continue;
@@ -302,12 +302,12 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     if (best) {
       all_hold = false;
       const int r = map_.Find(best->target);
-      if (step_model_ && r >= 0 && !looked_.count(r) && !verified_.count(best->name) && best_p < options_.verify_below) {
+      if (step_model_ && r >= 0 && !looked_.count(r) && !verified_.count(best->name) && best_p < options_.step_verify_below) {
         // Look before acting: from the receptacle's approach point the detector sees the object
         // again, from another side, and the memory votes on what it is before the pick is risked.
         auto seen = best_f;
         seen.looked = true;
-        if (step_model_->P(seen) - best_p >= options_.verify_gain) {
+        if (step_model_->P(seen) - best_p >= options_.step_verify_gain) {
           verified_.insert(best->name);
           const auto& rec = map_.receptacles()[r];
           Step s;

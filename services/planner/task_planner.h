@@ -74,7 +74,7 @@ enum class AllStop {
 struct PlannerOptions {
   planning::SearchStrategy strategy = planning::SearchStrategy::kLsp;
   planning::SearchPolicyOptions search;
-  double search_cost = 0.5;  ///< metres-equivalent per search
+  double search_cost_m = 0.5;  ///< metres-equivalent per search
   /// "all" goals: keep searching while the expected number of further instances in the
   /// unsearched receptacles is at least this.
   double all_search_mass = 0.03;
@@ -102,11 +102,11 @@ struct PlannerOptions {
   /// ...a failed fetch is tried again only while the model expects the retry to succeed more
   /// often than not (the records of 60 homes, faulty detector: none of 14 retries of a failed
   /// pick succeeded).
-  double retry_below = 0.5;
+  double step_retry_below = 0.5;
   /// ...and an object not yet seen from its receptacle is looked at from there first when its
-  /// fetch is predicted below verify_below and the look raises the prediction by verify_gain.
-  double verify_below = 0.6;
-  double verify_gain = 0.1;
+  /// fetch is predicted below step_verify_below and the look raises the prediction by step_verify_gain.
+  double step_verify_below = 0.6;
+  double step_verify_gain = 0.1;
 };
 
 /// The step that ends a task: done().

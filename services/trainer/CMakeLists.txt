@@ -1,8 +1,8 @@
 # trainer_core: DDAFT's episode sampler, the assigner that hands episodes to workers, and the models fitted from experience (no DDS).
-add_library(trainer_core ddaft.cc assigner.cc experience.cc trainer_store.cc)
+add_library(trainer_core ddaft.cc assigner.cc experience.cc trainer_store.cc trainer_config.cc)
 add_library(mnemo::trainer_core ALIAS trainer_core)
 target_include_directories(trainer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trainer_core PUBLIC mnemo::proto mnemo::planning mnemo::store PRIVATE mnemo::warnings)
+target_link_libraries(trainer_core PUBLIC mnemo::proto mnemo::core mnemo::planning mnemo::store PRIVATE mnemo::warnings)
 
 add_executable(trainer main.cc trainer_node.cc)
 target_link_libraries(trainer PRIVATE trainer_core mnemo::service mnemo::dds mnemo::world_msg mnemo::warnings)

@@ -17,40 +17,8 @@
 
 namespace mnemo::trainer {
 
-bool ValidateConfig(const config::TrainerConfig& c, const ConfigLoader& loader, ConfigError* error) {
-  if (c.round_episodes() < 1 || c.round_episodes() > 100000) {
-    *error = loader.ErrorAt(c, "round_episodes", "must be in [1, 100000]");
-    return false;
-  }
-  if (!(c.backoff_strength() > 0 && c.backoff_strength() <= 1000)) {
-    *error = loader.ErrorAt(c, "backoff_strength", "must be in (0, 1000]");
-    return false;
-  }
-  if (!c.has_episodes()) return true;
-  const auto& e = c.episodes();
-  auto fail = [&](const char* field, const std::string& why) {
-    *error = loader.ErrorAt(e, field, why);
-    return false;
-  };
-  if (!e.has_first_seed() || !e.has_last_seed()) return fail(e.has_first_seed() ? "last_seed" : "first_seed", "must be set");
-  if (e.last_seed() < e.first_seed()) return fail("last_seed", "must be >= first_seed");
-  if (e.last_seed() - e.first_seed() >= 100000) return fail("last_seed", "at most 100000 homes in the pool");
-  if (e.sampling() != "ddaft" && e.sampling() != "uniform" && e.sampling() != "sequential") {
-    return fail("sampling", "must be \"ddaft\", \"uniform\" or \"sequential\", not \"" + e.sampling() + "\"");
-  }
-  if (!(e.temperature() > 0 && e.temperature() <= 1000)) return fail("temperature", "must be in (0, 1000]");
-  if (!(e.worker_lost_s() > 0 && e.worker_lost_s() <= 3600)) return fail("worker_lost_s", "must be in (0, 3600]");
-  if (!(e.start_timeout_s() > 0 && e.start_timeout_s() <= 3600)) return fail("start_timeout_s", "must be in (0, 3600]");
-  if (!(e.episode_timeout_s() > 0 && e.episode_timeout_s() <= 86400)) return fail("episode_timeout_s", "must be in (0, 86400]");
-  if (e.max_retries() > 100) return fail("max_retries", "must be at most 100");
-  if (e.run_id().size() > 64 || e.run_id().find('/') != std::string::npos) {
-    return fail("run_id", "must be at most 64 characters, without '/'");
-  }
-  return true;
-}
-
 TrainerNode::TrainerNode(const config::TrainerConfig& c, ServiceRuntime& rt)
-    : config_(c), rt_(rt), likelihood_(planning::LearnedLikelihood::Options{c.backoff_strength()}) {}
+    : config_(c), rt_(rt), likelihood_(LikelihoodOptionsFrom(c)) {}
 
 std::unique_ptr<TrainerNode> TrainerNode::Create(const config::TrainerConfig& config, ServiceRuntime& runtime,
                                                  std::string* error) {
@@ -198,24 +166,14 @@ bool TrainerNode::InitEpisodes(std::string* error) {
              " has a task";
     return false;
   }
-  SamplerOptions so;
-  so.sampling = e.sampling() == "uniform" ? Sampling::kUniform : Sampling::kDdaft;
-  so.temperature = e.temperature();
-  pool_ = std::make_unique<EpisodePool>(std::move(specs), so);
-  AssignerOptions ao;
-  ao.run_id = !run_id_.empty() ? run_id_ : e.run_id();  // a resumed run keeps its ids
-  if (ao.run_id.empty()) {
-    ao.run_id = "t" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
-                                         std::chrono::system_clock::now().time_since_epoch()).count()) +
-                "-" + std::to_string(getpid());
+  pool_ = std::make_unique<EpisodePool>(std::move(specs), SamplerOptionsFrom(e));
+  std::string run_id = !run_id_.empty() ? run_id_ : e.run_id();  // a resumed run keeps its ids
+  if (run_id.empty()) {
+    run_id = "t" + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(
+                                      std::chrono::system_clock::now().time_since_epoch()).count()) +
+             "-" + std::to_string(getpid());
   }
-  ao.sequential = e.sampling() == "sequential";
-  ao.max_rollouts = e.max_rollouts();
-  ao.worker_lost_s = e.worker_lost_s();
-  ao.start_timeout_s = e.start_timeout_s();
-  ao.episode_timeout_s = e.episode_timeout_s();
-  ao.max_retries = e.max_retries();
-  ao.stall_s = 2;  // Run() polls five times a second
+  const AssignerOptions ao = AssignerOptionsFrom(e, run_id);
   assigner_ = std::make_unique<Assigner>(pool_.get(), ao, e.rng_seed());
   run_id_ = ao.run_id;
   if (saved_ && !ResumeEpisodes(error)) return false;

@@ -26,6 +26,7 @@
 #include "assigner.h"
 #include "ddaft.h"
 #include "experience.h"
+#include "trainer_config.h"
 #include "trainer_store.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
@@ -36,8 +37,6 @@
 #include "service/service_runtime.h"
 
 namespace mnemo::trainer {
-
-bool ValidateConfig(const config::TrainerConfig& c, const ConfigLoader& loader, ConfigError* error);
 
 class TrainerNode {
  public:

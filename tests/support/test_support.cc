@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <fstream>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -78,6 +80,14 @@ std::string TempDir(const std::string& name) {
   const std::string dir = base + "/" + name + "-" + std::to_string(getpid());
   mkdir(dir.c_str(), 0777);
   return dir;
+}
+
+bool LoadConfigText(const std::string& text, const std::vector<std::string>& overrides, google::protobuf::Message* config,
+                    ConfigLoader* loader, ConfigError* error) {
+  static int files = 0;
+  const std::string path = TempDir("config-text") + "/" + std::to_string(files++) + ".pbtxt";
+  std::ofstream(path) << text;
+  return loader->Load(path, overrides, config, error);
 }
 
 std::string MakeKeystore(const std::string& name, const std::vector<std::string>& extra) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "core/subprocess.h"
 
 namespace mnemo::test {
@@ -36,6 +37,12 @@ std::string Joined(const std::vector<std::string>& lines);
 
 /// A fresh directory under the build's test temp folder, removed by nobody (kept for debugging).
 std::string TempDir(const std::string& name);
+
+/// A service config as a user writes it: `text` (protobuf text format) in a fresh file, then
+/// `overrides` ("a.b=value", as --set), loaded into `config` by `loader` (whose ErrorAt then names
+/// the file's lines). False with `error` when the text or an override does not parse.
+bool LoadConfigText(const std::string& text, const std::vector<std::string>& overrides, google::protobuf::Message* config,
+                    ConfigLoader* loader, ConfigError* error);
 
 /// A DDS-Security keystore made by tools/make-keystore in a fresh TempDir(name), `extra` its
 /// further arguments; fails the test when the script fails.

@@ -10,6 +10,7 @@
 #include "bench_llm.h"
 #include "bench_util.h"
 #include "geometric_proposer.h"
+#include "memory_config.h"
 #include "perception_metrics.h"
 #include "sim_source.h"
 #include "vlm_proposer.h"
@@ -243,7 +244,8 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
   so.detector.faults = faulty;
   so.world.person_rate = o.person_rate;
   memory::Memory mem;
-  memory::ProposerOptions po;
+  // The service's defaults, as `mnemo run` starts the memory (memory.proto).
+  memory::ProposerOptions po = memory::ProposerOptionsFrom(config::MemoryConfig());
   // A trusted detector never needs a second sighting.
   po.min_sightings = faulty ? o.min_sightings : 1;  // --min-sightings 2: the stricter variant
   memory::GeometricProposer prop(po);

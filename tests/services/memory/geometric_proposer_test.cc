@@ -117,7 +117,7 @@ TEST_F(ProposerTest, AThinObjectsInteriorOutweighsTheWiderRimOfBleed) {
   auto depth_after_views = [&](double interior_power) {
     ProposerOptions o;
     o.depth_offset_share = 0;
-    o.interior_power = interior_power;
+    o.mask_interior_power = interior_power;
     GeometricProposer p(o);
     memory_.Reset({});
     for (int view = 0; view < 3; ++view) {
