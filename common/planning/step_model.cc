@@ -9,11 +9,27 @@
 
 namespace mnemo::planning {
 
+const char* StepKindName(StepKind k) {
+  switch (k) {
+    case StepKind::kNone: return "";
+    case StepKind::kSearch: return "search";
+    case StepKind::kVerify: return "verify";
+    case StepKind::kFetch: return "fetch";
+    case StepKind::kDeliver: return "deliver";
+    case StepKind::kFind: return "find";
+    case StepKind::kDone: return "done";
+    case StepKind::kLlm: return "llm";
+  }
+  return "";
+}
+
+std::ostream& operator<<(std::ostream& os, StepKind k) { return os << '"' << StepKindName(k) << '"'; }
+
 std::vector<std::pair<std::string, double>> Encode(const StepFeatures& f) {
   std::vector<std::pair<std::string, double>> x = {{"bias", 1.0}};
-  if (f.kind != "fetch") x.push_back({"kind:" + f.kind, 1.0});
+  if (f.kind != StepKind::kFetch) x.push_back({std::string("kind:") + StepKindName(f.kind), 1.0});
   x.push_back({"log_distance", std::log1p(std::max(0.0, f.distance_m))});
-  if (f.kind == "search") return x;  // no object: the rest describes one
+  if (f.kind == StepKind::kSearch) return x;  // no object: the rest describes one
   x.push_back({"log_observations", std::log1p(std::max(0, f.observations))});
   x.push_back({"uncertainty", 1.0 - std::clamp(f.confidence, 0.0, 1.0)});  // 0 for a sure label
   if (f.retry) x.push_back({"retry", 1.0});

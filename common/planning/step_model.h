@@ -9,6 +9,7 @@
 // from the simulator's truth, and the trainer computes them from an EpisodeRecord exactly as the
 // planner does from its memory view.
 #include <map>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,9 +20,19 @@ class StepSuccessModel;
 
 namespace mnemo::planning {
 
+/// What a step does. The planner chooses searches (navigate to furniture), verifies (a look from
+/// an object's receptacle before its fetch), fetches (navigate + pick), deliveries (+ place) and
+/// done; a finder's step navigates to an object (find); the language-model planner's steps are
+/// programs of its own (llm). kNone: a step no model scores (explore, wait).
+enum class StepKind { kNone, kSearch, kVerify, kFetch, kDeliver, kFind, kDone, kLlm };
+/// "search", "verify", "fetch", "deliver", "find", "done", "llm" ("" for kNone): the names the
+/// step model's features ("kind:search") and the counters use.
+const char* StepKindName(StepKind k);
+std::ostream& operator<<(std::ostream& os, StepKind k);
+
 /// A candidate step, as the planner sees it when it chooses.
 struct StepFeatures {
-  std::string kind;          ///< "fetch" (navigate + pick), "deliver" (+ place), "search" (navigate to furniture), "find"
+  StepKind kind = StepKind::kFetch;  ///< fetch, deliver, search or find
   std::string category;      ///< the object's type ("Mug"), "" for a search
   int observations = 0;      ///< the memory entity's sightings (views that voted for it)
   double confidence = 1;     ///< the memory's certainty of its category, 0..1 (memory.h Entity)

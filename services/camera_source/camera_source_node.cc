@@ -5,6 +5,7 @@
 #include <thread>
 #include <tuple>
 
+#include "camera_source_msg.h"
 #include "core/ids.h"
 #include "core/shutdown.h"
 #include "dds/convert.h"
@@ -13,33 +14,6 @@
 #include "frame_codec.h"
 
 namespace mnemo::camera_source {
-namespace {
-
-msg::RoomType ToMsg(world::RoomType t) {
-  switch (t) {
-    case world::RoomType::kKitchen: return msg::ROOM_KITCHEN;
-    case world::RoomType::kLivingRoom: return msg::ROOM_LIVING_ROOM;
-    case world::RoomType::kBedroom: return msg::ROOM_BEDROOM;
-    case world::RoomType::kBathroom: return msg::ROOM_BATHROOM;
-  }
-  return msg::ROOM_OTHER;
-}
-
-bool ToWorld(msg::Skill s, world::Skill* out) {
-  const char* name = dds::SkillName(s);
-  const auto skill = name ? world::ParseSkillName(name) : std::nullopt;
-  if (skill) *out = *skill;
-  return skill.has_value();
-}
-
-msg::Vector2 V2(const Eigen::Vector2d& v) {
-  msg::Vector2 m;
-  m.x(v.x());
-  m.y(v.y());
-  return m;
-}
-
-}  // namespace
 
 bool ValidateServiceConfig(const config::CameraSourceConfig& c, const ConfigLoader& loader, ConfigError* error) {
   if (!ValidateConfig(c, loader, error)) return false;
@@ -243,48 +217,11 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
   // and memory (there is no memory yet, e.g. the view at start-up), but it is counted.
   if (frames_ && frames_->matched() == 0) rt_.counters().Add("frames_without_reader");
   last_frame_seq_ = f.seq;
-  const int w = f.image.width, h = f.image.height;
-  msg::CameraIntrinsics k;
-  k.width(w);
-  k.height(h);
-  k.fx(f.camera.fx);
-  k.fy(f.camera.fy);
-  k.cx(f.camera.cx);
-  k.cy(f.camera.cy);
-  k.depth_scale(0.001);
-  msg::Time stamp = dds::NowTime();
-  if (f.stamp_ns > 0) {  // a real camera's: when the image was taken (the time its pose is for)
-    stamp.sec(f.stamp_ns / 1000000000);
-    stamp.nanosec(static_cast<uint32_t>(f.stamp_ns % 1000000000));
-  }
+  const msg::CameraIntrinsics k = IntrinsicsOf(f);
+  const msg::Time stamp = StampOf(f);
   if (frames_ || (frame_mirror_ && frame_mirror_->AnyReader())) {
-    auto& m = frame_msg_;
-    m.robot_id(config_.robot_id());
-    m.episode_id(episode_id_.substr(0, 63));
-    m.seq(f.seq);
-    m.stamp(stamp);
-    m.world_T_camera(dds::ToMsg(f.world_T_camera));
-    m.intrinsics(k);
-    m.color_encoding("rgb8");
-    m.depth_encoding("16UC1");
-    m.color().assign(f.image.rgb.begin(), f.image.rgb.end());
-    const auto* d = reinterpret_cast<const uint8_t*>(f.image.depth_mm.data());
-    m.depth().assign(d, d + f.image.depth_mm.size() * 2);  // little-endian hosts (x86, arm64)
-    const auto* mk = reinterpret_cast<const uint8_t*>(f.mask.data());
-    m.mask().assign(mk, mk + f.mask.size() * 2);
-    m.detections().clear();
-    for (const auto& det : f.detections) {
-      if (m.detections().size() >= 128) break;  // IDL bound
-      msg::Detection md;
-      md.label(det.label.substr(0, 47));
-      md.score(det.score);
-      md.u_min(det.u_min);
-      md.v_min(det.v_min);
-      md.u_max(det.u_max);
-      md.v_max(det.v_max);
-      md.mask_value(det.mask_value);
-      m.detections().push_back(md);
-    }
+    auto& m = frame_msg_;  // kept: its buffers are reused frame after frame
+    FillFrame(f, config_.robot_id(), episode_id_.substr(0, 63), stamp, k, &m);
     if (frames_ && !frames_->Write(m)) {
       rt_.counters().Add("frames_not_written");
       if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !frames_->Write(m)) {
@@ -295,18 +232,8 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
   }
   if (compressed_) {
     msg::CompressedFrame c;
-    c.robot_id(config_.robot_id());
-    c.episode_id(episode_id_);
-    c.seq(f.seq);
-    c.stamp(stamp);
-    c.world_T_camera(dds::ToMsg(f.world_T_camera));
-    c.intrinsics(k);
-    c.color_format("jpeg");
-    c.depth_format("png16");
     std::string error;
-    if (!EncodeJpeg(f.image.rgb.data(), w, h, config_.jpeg_quality(), &c.color(), &error) ||
-        !EncodePng16(f.image.depth_mm.data(), w, h, &c.depth(), &error) ||
-        (!f.mask.empty() && !EncodePng16(f.mask.data(), w, h, &c.mask(), &error))) {
+    if (!CompressFrame(f, config_.robot_id(), episode_id_, stamp, k, config_.jpeg_quality(), &c, &error)) {
       Reject("frame " + std::to_string(f.seq), error);
     } else {
       compressed_->Write(c);
@@ -315,95 +242,15 @@ void CameraSourceNode::PublishFrame(const SimFrame& f) {
 }
 
 void CameraSourceNode::PublishRobotState() {
-  const auto& w = sim_->world();
-  msg::RobotState s;
-  s.robot_id(config_.robot_id());
-  s.episode_id(episode_id_);
-  s.stamp(dds::NowTime());
-  // The localisation estimate: what the robot believes (the truth goes to ground truth only).
-  s.world_T_base(dds::ToMsg(w.EstimatedBasePose()));
-  s.world_T_camera(dds::ToMsg(w.EstimatedCameraPose(w.state().robot)));
-  s.last_frame_seq(last_frame_seq_);
-  s.held_object(w.state().held >= 0 ? w.home().objects[w.state().held].id : "");
-  const int room = w.home().RoomAt(w.state().robot.xy);
-  s.room_id(room >= 0 ? w.home().rooms[room].id : "");
-  s.odometry_m(w.state().odometry_m);
-  s.sim_steps(w.state().steps);
-  robot_state_->Write(s);
+  robot_state_->Write(RobotStateOf(sim_->world(), config_.robot_id(), episode_id_, last_frame_seq_));
 }
 
 void CameraSourceNode::PublishGroundTruth() {
-  if (!ground_truth_) return;
-  const auto& w = sim_->world();
-  msg::GroundTruth g;
-  g.robot_id(config_.robot_id());
-  g.episode_id(episode_id_);
-  g.stamp(dds::NowTime());
-  g.frame_seq(last_frame_seq_);
-  g.true_world_T_base(dds::ToMsg(w.BasePose()));
-  g.true_world_T_camera(dds::ToMsg(w.CameraPose()));
-  for (size_t o = 0; o < w.home().objects.size(); ++o) {
-    const auto& pl = w.state().placements[o];
-    msg::ObjectState os;
-    os.id(w.home().objects[o].id);
-    os.type(w.home().objects[o].type);
-    os.position(dds::ToMsg(w.ObjectPosition(static_cast<int>(o))));
-    os.parent_id(pl.furniture >= 0 ? w.home().furniture[pl.furniture].id : (pl.relation == world::Relation::kHeld ? "hand" : ""));
-    os.relation(pl.relation == world::Relation::kOn ? msg::REL_ON : pl.relation == world::Relation::kIn ? msg::REL_IN : msg::REL_HELD);
-    g.objects().push_back(os);
-  }
-  for (int o : sim_->observed_objects()) g.observed_ids().push_back(w.home().objects[o].id);
-  for (int o : sim_->last_visible()) g.visible_ids().push_back(w.home().objects[o].id);
-  ground_truth_->Write(g);
+  if (ground_truth_) ground_truth_->Write(GroundTruthOf(*sim_, config_.robot_id(), episode_id_, last_frame_seq_));
 }
 
 void CameraSourceNode::PublishWorld() {
-  const auto& home = sim_->home();
-  msg::StaticMap m;
-  m.robot_id(config_.robot_id());
-  m.episode_id(episode_id_);
-  m.home_id(home.id);
-  m.home_seed(home.seed);
-  for (const auto& r : home.rooms) {
-    msg::Room mr;
-    mr.id(r.id);
-    mr.type(ToMsg(r.type));
-    mr.min(V2(r.box.min()));
-    mr.max(V2(r.box.max()));
-    m.rooms().push_back(mr);
-  }
-  for (const auto& d : home.doors) {
-    msg::Door md;
-    md.id(d.id);
-    md.room_a(home.rooms[d.room_a].id);
-    md.room_b(home.rooms[d.room_b].id);
-    md.center(V2(d.center));
-    md.width_m(d.width);
-    m.doors().push_back(md);
-  }
-  for (size_t i = 0; i < home.furniture.size(); ++i) {
-    const auto& f = home.furniture[i];
-    msg::Furniture mf;
-    mf.id(f.id);
-    mf.type(f.type);
-    mf.room_id(home.rooms[f.room].id);
-    mf.center(dds::ToMsg(Eigen::Vector3d(f.box.center())));
-    mf.size(dds::ToMsg(Eigen::Vector3d(f.box.sizes())));
-    mf.yaw(f.yaw);
-    mf.receptacle(true);
-    mf.openable(f.openable);
-    mf.is_open(sim_->world().state().open[i]);
-    m.furniture().push_back(mf);
-  }
-  msg::OccupancyGrid g;
-  g.resolution_m(home.grid.resolution());
-  g.origin(V2(home.grid.origin()));
-  g.width(home.grid.width());
-  g.height(home.grid.height());
-  g.cells().reserve(home.grid.cells().size());
-  for (uint8_t c : home.grid.cells()) g.cells().push_back(c ? 100 : 0);
-  m.grid(g);
-  static_map_->Write(m);
+  static_map_->Write(StaticMapOf(sim_->world(), config_.robot_id(), episode_id_));
 }
 
 void CameraSourceNode::StartEpisodeView() {

@@ -1,5 +1,7 @@
 #include "feedback_msg.h"
 
+#include <map>
+
 #include "dds/convert.h"
 #include "dds/skills.h"
 
@@ -105,6 +107,57 @@ msg::EpisodeRecord ToMsg(const records::EpisodeRecord& r) {
   r.SerializeToString(&bytes);
   m.record(std::vector<uint8_t>(bytes.begin(), bytes.end()));
   return m;
+}
+
+records::OutcomeRecord ToRecord(const msg::TaskFeedback& f) {
+  records::OutcomeRecord o;
+  o.set_success(f.success());
+  o.set_percent_complete(f.percent_complete());
+  o.set_sim_steps(f.sim_steps());
+  o.set_planning_cycles(f.planning_cycles());
+  o.set_rearrangements(f.rearrangements());
+  o.set_extraneous_actions(f.extraneous_actions());
+  o.set_travel_m(f.travel_m());
+  return o;
+}
+
+std::vector<records::FurnitureRecord> FurnitureOf(const msg::StaticMap& m) {
+  std::map<std::string, std::string> room_type;
+  for (const auto& r : m.rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
+  std::vector<records::FurnitureRecord> furniture;
+  for (const auto& f : m.furniture()) {
+    records::FurnitureRecord fr;
+    fr.set_id(f.id());
+    fr.set_type(f.type());
+    fr.set_room_id(f.room_id());
+    fr.set_room_type(room_type.count(f.room_id()) ? room_type[f.room_id()] : "room");
+    furniture.push_back(fr);
+  }
+  return furniture;
+}
+
+std::vector<records::Sighting> SightingsOf(const msg::MemoryState& m) {
+  std::vector<records::Sighting> seen;
+  for (const auto& e : m.entities()) {
+    if (e.is_static()) continue;
+    auto sighting = [&] {
+      records::Sighting x;
+      x.set_category(e.category());
+      x.set_name(e.name());
+      x.set_state(e.state());
+      x.set_observations(e.observations());
+      x.set_confidence(e.confidence());
+      return x;
+    };
+    if (e.relations().empty() && e.state() == "held") seen.push_back(sighting());
+    for (const auto& rel : e.relations()) {
+      records::Sighting x = sighting();
+      x.set_relation(rel.predicate());
+      x.set_target(rel.target());
+      seen.push_back(x);
+    }
+  }
+  return seen;
 }
 
 }  // namespace mnemo::feedback

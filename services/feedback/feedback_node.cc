@@ -29,6 +29,10 @@ std::unique_ptr<FeedbackNode> FeedbackNode::Create(const config::FeedbackConfig&
 }
 
 bool FeedbackNode::Init(std::string* error) {
+  return OpenStore(error) && Subscribe(error);
+}
+
+bool FeedbackNode::OpenStore(std::string* error) {
   std::string quarantined;
   store_ = store::EpisodeStore::Open(config_.database(), error, &quarantined);
   if (!store_) return false;
@@ -50,6 +54,10 @@ bool FeedbackNode::Init(std::string* error) {
     }
     for (const auto& b : bad) rt_.Reject("journal_rejected", config_.database(), b);
   }
+  return true;
+}
+
+bool FeedbackNode::Subscribe(std::string* error) {
   using namespace dds::topics;
   auto& p = rt_.participant();
   records_ = dds::Writer<msg::EpisodeRecordPubSubType>::Create(p, kEpisodeRecords, error);
@@ -87,30 +95,13 @@ bool FeedbackNode::Init(std::string* error) {
     });
   }, error, &replay);
   task_feedback_ = rt_.Subscribe<msg::TaskFeedbackPubSubType>(kTaskFeedback, [this](const msg::TaskFeedback& f) {
-    records::OutcomeRecord o;
-    o.set_success(f.success());
-    o.set_percent_complete(f.percent_complete());
-    o.set_sim_steps(f.sim_steps());
-    o.set_planning_cycles(f.planning_cycles());
-    o.set_rearrangements(f.rearrangements());
-    o.set_extraneous_actions(f.extraneous_actions());
-    o.set_travel_m(f.travel_m());
+    const records::OutcomeRecord o = ToRecord(f);
     OnEvent("task feedback", f.robot_id(), f.episode_id(), [&](double now, std::string* why) {
       return collector_.OnTaskFeedback(now, f.robot_id(), f.episode_id(), o, why);
     });
   }, error, &replay);
   maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m) {
-    std::map<std::string, std::string> room_type;
-    for (const auto& r : m.rooms()) room_type[r.id()] = dds::RoomTypeName(r.type());
-    std::vector<records::FurnitureRecord> furniture;
-    for (const auto& f : m.furniture()) {
-      records::FurnitureRecord fr;
-      fr.set_id(f.id());
-      fr.set_type(f.type());
-      fr.set_room_id(f.room_id());
-      fr.set_room_type(room_type.count(f.room_id()) ? room_type[f.room_id()] : "room");
-      furniture.push_back(fr);
-    }
+    const std::vector<records::FurnitureRecord> furniture = FurnitureOf(m);
     OnEvent("static map", m.robot_id(), m.episode_id(), [&](double now, std::string* why) {
       return collector_.OnStaticMap(now, m.robot_id(), m.episode_id(), furniture, why);
     });
@@ -123,30 +114,7 @@ bool FeedbackNode::Init(std::string* error) {
       if (m.last_action_id().empty() || memory_step_[m.robot_id()] == m.last_action_id()) return;
       memory_step_[m.robot_id()] = m.last_action_id();
     }
-    std::vector<records::Sighting> seen;
-    for (const auto& e : m.entities()) {
-      if (e.is_static()) continue;
-      if (e.relations().empty() && e.state() == "held") {
-        records::Sighting x;
-        x.set_category(e.category());
-        x.set_name(e.name());
-        x.set_state("held");
-        x.set_observations(e.observations());
-        x.set_confidence(e.confidence());
-        seen.push_back(x);
-      }
-      for (const auto& rel : e.relations()) {
-        records::Sighting x;
-        x.set_category(e.category());
-        x.set_name(e.name());
-        x.set_state(e.state());
-        x.set_relation(rel.predicate());
-        x.set_target(rel.target());
-        x.set_observations(e.observations());
-        x.set_confidence(e.confidence());
-        seen.push_back(x);
-      }
-    }
+    const std::vector<records::Sighting> seen = SightingsOf(m);
     OnEvent("memory state", m.robot_id(), m.episode_id(), [&](double now, std::string* why) {
       return collector_.OnMemoryAfter(now, m.robot_id(), m.episode_id(), m.last_action_id(), seen, why);
     });

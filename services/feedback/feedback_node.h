@@ -35,6 +35,8 @@ class FeedbackNode {
  private:
   FeedbackNode(const config::FeedbackConfig& c, ServiceRuntime& rt);
   bool Init(std::string* error);
+  bool OpenStore(std::string* error);  ///< the database, and the episodes in flight when the last collector stopped
+  bool Subscribe(std::string* error);  ///< the record writer and every event reader
   // Runs `apply` on the collector for `episode` under the lock, unless the episode is stored
   // already (then counted as a duplicate), and journals the episode after it.
   template <class F>

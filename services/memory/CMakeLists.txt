@@ -12,7 +12,7 @@ add_library(mnemo::memory_msg ALIAS memory_msg)
 target_link_libraries(memory_msg PUBLIC memory_core mnemo::dds PRIVATE mnemo::warnings)
 
 add_executable(memory main.cc memory_node.cc)
-target_link_libraries(memory PRIVATE memory_core mnemo::service mnemo::dds mnemo::warnings)
+target_link_libraries(memory PRIVATE memory_core memory_msg mnemo::service mnemo::dds mnemo::warnings)
 
 # Installed under lib/mnemo/: the CLI starts it (core/paths.h), users rarely do.
 install(TARGETS memory RUNTIME DESTINATION ${MNEMO_INSTALL_SERVICEDIR})

@@ -10,6 +10,7 @@
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
+#include "memory_msg.h"
 #include "memory_store.h"
 
 namespace mnemo::memory {
@@ -197,13 +198,9 @@ void MemoryNode::OnStaticMap(const msg::StaticMap& m) {
     return;
   }
   std::vector<Furniture> furniture;
-  for (const auto& f : m.furniture()) {
-    const Eigen::Vector3d c = dds::FromMsg(f.center()), s = dds::FromMsg(f.size());
-    if (!c.allFinite() || !s.allFinite() || (s.array() < 0).any()) {
-      Reject("static map of " + m.robot_id(), "furniture " + f.id() + " has a bad box");
-      return;
-    }
-    furniture.push_back({f.id(), f.type(), f.room_id(), Eigen::AlignedBox3d(c - s / 2, c + s / 2), f.openable(), f.is_open()});
+  if (std::string why; !FurnitureOf(m, &furniture, &why)) {
+    Reject("static map of " + m.robot_id(), why);
+    return;
   }
   t.memory.Reset(furniture);
   t.proposer->Reset();
@@ -305,22 +302,10 @@ void MemoryNode::DrainJoin(const std::string& robot, Tenant& t) {
       Publish(robot, t, {}, "");
       continue;
     }
-    std::vector<BoxDetection> boxes;
-    for (const auto& d : p.detections->detections()) {
-      boxes.push_back({d.label().to_string(), d.score(), d.u_min(), d.v_min(), d.u_max(), d.v_max(),
-                       std::vector<uint32_t>(d.mask_rle().begin(), d.mask_rle().end())});
-    }
-    const auto& k = p.frame.intrinsics();
     std::vector<uint16_t> mask;
     std::vector<DetectionView> dets;
     std::string why;
-    if (p.detections->width() != k.width() || p.detections->height() != k.height()) {
-      why = "detections of a " + std::to_string(p.detections->width()) + "x" + std::to_string(p.detections->height()) +
-            " image for a " + std::to_string(k.width()) + "x" + std::to_string(k.height()) + " frame";
-    } else {
-      ToLabelImage(boxes, static_cast<int>(k.width()), static_cast<int>(k.height()), &mask, &dets, &why);
-    }
-    if (!why.empty()) {
+    if (!LabelImageOf(*p.detections, p.frame.intrinsics(), &mask, &dets, &why)) {
       rt_.Reject("rejected/detections", "detections of frame " + std::to_string(p.frame.seq()) + " of " + robot, why);
       t.frame_seq = p.frame.seq();
       t.any_frame = true;
@@ -475,51 +460,10 @@ void MemoryNode::ApplyResult(Tenant& t, const msg::Action& a, const msg::ActionR
 
 void MemoryNode::Publish(const std::string& robot, Tenant& t, const std::vector<Op>& ops, const std::string& text) {
   const auto stamp = dds::NowTime();
-  if (!ops.empty() || !text.empty()) {
-    msg::MemoryUpdate u;
-    u.robot_id(robot);
-    u.episode_id(t.episode);
-    u.frame_seq(t.frame_seq);
-    u.version(t.memory.version());
-    u.text(text);
-    for (const auto& op : ops) {
-      msg::MemoryOp m;
-      m.kind(op.kind == OpKind::kAdd ? msg::OP_ADD : op.kind == OpKind::kUpdate ? msg::OP_UPDATE
-             : op.kind == OpKind::kRemove ? msg::OP_REMOVE : msg::OP_NO_UPDATES);
-      m.entity_id(op.id);
-      m.u(op.u);
-      m.v(op.v);
-      m.description(op.description);
-      if (const Entity* e = t.memory.Find(op.id)) m.position(dds::ToMsg(e->centroid));
-      u.ops().push_back(m);
-    }
-    if (!updates_->Write(u)) WriteFailed(robot, dds::topics::kMemoryUpdates.name);
+  if ((!ops.empty() || !text.empty()) && !updates_->Write(UpdateOf(robot, t.episode, t.frame_seq, t.memory, ops, text))) {
+    WriteFailed(robot, dds::topics::kMemoryUpdates.name);
   }
-  msg::MemoryState s;
-  s.robot_id(robot);
-  s.episode_id(t.episode);
-  s.version(t.memory.version());
-  s.frame_seq(t.frame_seq);
-  s.last_action_id(t.last_action_id);
-  s.stamp(stamp);
-  for (const auto& [id, e] : t.memory.entities()) {
-    msg::Entity me;
-    me.id(e.id);
-    me.name(e.name);
-    me.category(e.category);
-    me.centroid(dds::ToMsg(e.centroid));
-    me.state(e.state);
-    if (!e.relation.empty()) {
-      msg::EntityRelation rel;
-      rel.predicate(e.relation);
-      rel.target(e.target);
-      me.relations().push_back(rel);
-    }
-    me.is_static(e.is_static);
-    me.observations(e.observations);
-    me.confidence(e.confidence);
-    s.entities().push_back(me);
-  }
+  const msg::MemoryState s = StateOf(robot, t.episode, t.frame_seq, t.last_action_id, t.memory, stamp);
   if (!state_->Write(s)) WriteFailed(robot, dds::topics::kMemoryState.name);
   if (markers_) markers_->OnState(s);
 }

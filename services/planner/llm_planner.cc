@@ -106,7 +106,7 @@ bool LlmPlanner::Interpret(const std::string& reply, const MemoryView& memory, S
     return false;
   }
   *step = {};
-  step->kind = "llm";
+  step->kind = StepKind::kLlm;
   step->calls = calls;
   step->target = target.empty() ? DeriveTarget(calls) : predicates;
   for (auto& c : step->calls) {
@@ -194,7 +194,7 @@ Step LlmPlanner::Next(const MemoryView& memory, const Eigen::Vector2d&) {
 }
 
 void LlmPlanner::OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) {
-  if (step.kind == "done") return;
+  if (step.kind == StepKind::kDone) return;
   history_.push_back({planning::FormatCalls(step.calls), success, reason});
   if (success) {
     failures_ = 0;

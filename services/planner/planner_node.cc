@@ -275,7 +275,7 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   t.step = t.planner->Next(view, t.robot_xy);
   rt_.counters().Add("decision_us", std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
   ExportModelCounters(t);
-  if (t.step.kind == "verify") rt_.counters().Add("step_model_verifies");
+  if (t.step.kind == StepKind::kVerify) rt_.counters().Add("step_model_verifies");
   if (t.step.given_up > 0) rt_.counters().Add("step_model_retries_given_up", t.step.given_up);
   msg::Action a;
   a.robot_id(robot);
@@ -347,147 +347,154 @@ void PlannerNode::ExportModelCounters(Tenant& t) {
 
 void PlannerNode::Handle(Input& in) {
   switch (in.kind) {
-    case Input::kMap: {
-      Tenant* tp = TenantFor(in.map.robot_id());
-      if (!tp) break;
-      Tenant& t = *tp;
-      if (t.static_map && t.episode == in.map.episode_id()) break;
-      const auto& g = in.map.grid();
-      if (g.cells().size() != size_t(g.width()) * g.height() || !(g.resolution_m() > 0)) {
-        Reject("static map of " + in.map.robot_id(), "grid size does not match its cells");
-        break;
-      }
-      t.static_map = in.map;
-      t.map.reset();
-      t.episode = in.map.episode_id();
-      t.truth.clear();
-      t.truth_progress.reset();
-      t.memory.reset();
-      if (t.next_memory && t.next_memory->episode_id() == t.episode) t.memory = t.next_memory;
-      t.next_memory.reset();
-      t.task.reset();
-      t.planner.reset();
-      t.action_id.clear();
-      t.gate.Disarm();
-      MaybeStartPending(in.map.robot_id(), t);
-      break;
-    }
-    case Input::kRobot: {
-      Tenant* tp = TenantFor(in.robot.robot_id());
-      if (!tp) break;
-      Tenant& t = *tp;
-      const auto& p = in.robot.world_T_base().position();
-      if (std::isfinite(p.x()) && std::isfinite(p.y())) {
-        t.robot_xy = Eigen::Vector2d(p.x(), p.y());
-        t.robot_episode = in.robot.episode_id();
-        t.robot = RobotProgress{in.robot.episode_id(), in.robot.sim_steps(), in.robot.last_frame_seq()};
-      }
-      MaybeStartPending(in.robot.robot_id(), t);
-      PlanIfReady(in.robot.robot_id(), t);
-      break;
-    }
-    case Input::kMemory: {
-      Tenant* tp = TenantFor(in.memory.robot_id());
-      if (!tp) break;
-      Tenant& t = *tp;
-      if (in.memory.episode_id() != t.episode) {
-        // The memory's first state of a new episode can overtake the episode's map (it comes
-        // camera -> memory -> planner, the map camera -> planner): it is kept for the map, not
-        // dropped, or the first step would wait out memory_wait_s for a state that never comes
-        // again (the camera renders nothing more until that step).
-        t.next_memory = in.memory;
-        break;
-      }
-      // Versions move only forward from the owner; a new owner (a restarted memory) starts again.
-      if (in.new_owner) t.memory.reset();
-      if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) break;
-      t.memory = in.memory;
-      PlanIfReady(in.memory.robot_id(), t);
-      break;
-    }
-    case Input::kTask: {
-      Tenant* tp = TenantFor(in.task.robot_id());
-      if (!tp) break;
-      Tenant& t = *tp;
-      // The current task is transient-local: a task already taken up may be seen again (a
-      // reconnect); it is not restarted.
-      if (t.task && t.task->task_id() == in.task.task_id() && t.task->episode_id() == in.task.episode_id()) break;
-      t.pending = in.task;  // starts once its episode's map, robot pose and policy are in (maybe now)
-      t.pending_since = std::chrono::steady_clock::now();
-      MaybeStartPending(in.task.robot_id(), t);
-      break;
-    }
-    case Input::kResult: {
-      auto it = tenants_.find(in.result.robot_id());
-      // Only the result of the step in flight (an empty id never matches: nothing is in flight).
-      if (it == tenants_.end() || it->second.action_id.empty() || !it->second.planner ||
-          in.result.action_id() != it->second.action_id) {
-        break;
-      }
-      Tenant& t = it->second;
-      const auto& r = in.result;
-      t.action_id.clear();
-      t.planner->OnResult(t.step, r.success(), dds::FromMsg(r.cause()), r.failure_reason());
-      if (t.step.kind == "done" || t.planner->done()) {
-        const bool ok = t.planner->believes_goals_hold();
-        // What the planner believes from its memory; the judge's TaskFeedback is the verdict.
-        Status(r.robot_id(), t, ok ? msg::TASK_SUCCEEDED : msg::TASK_FAILED,
-               (ok ? "believes " : "gave up: ") + t.planner->last_reason());
-        rt_.log().info("{}: task {} ended: {}", r.robot_id(), t.task->task_id(), t.planner->last_reason());
-        if (t.step.kind != "done") PlanNext(r.robot_id(), t);  // the planner's Done step
-        else t.task.reset();
-        break;
-      }
-      WaitThenPlan(r.robot_id(), t, {t.episode, r.last_frame_seq(), r.action_id(), r.sim_steps()});
-      break;
-    }
-    case Input::kTruth: {
-      Tenant* tp = TenantFor(in.truth.robot_id());
-      if (!tp || in.truth.episode_id() != tp->episode) break;
-      tp->truth.clear();
-      for (const auto& o : in.truth.objects()) tp->truth[o.type()].push_back(o.parent_id());
-      tp->truth_progress = TruthProgress{in.truth.episode_id(), in.truth.frame_seq()};
-      break;
-    }
-    case Input::kPolicy: {
-      if (in.policy.model() != "likelihood" || in.policy.format() != "mnemo.records.LikelihoodModel") break;
-      if (auto it = policy_version_by_writer_.find(in.writer); it != policy_version_by_writer_.end()) {
-        if (in.policy.version() == it->second) break;  // seen again (transient-local, a reconnect)
-        if (in.policy.version() < it->second) {
-          Reject("policy update v" + std::to_string(in.policy.version()),
-                 "older than v" + std::to_string(it->second) + " from the same trainer (a replay)");
-          break;
-        }
-      }
-      records::LikelihoodModel model;
-      auto learned = std::make_shared<planning::LearnedLikelihood>();
-      std::string error;
-      if (!model.ParseFromArray(in.policy.payload().data(), static_cast<int>(in.policy.payload().size())) ||
-          !learned->FromProto(model, &error)) {
-        Reject("policy update v" + std::to_string(in.policy.version()), error.empty() ? "payload does not parse" : error);
-        break;
-      }
-      if (!TakeStepModel(model, &error)) {
-        Reject("policy update v" + std::to_string(in.policy.version()), error);
-        break;
-      }
-      likelihood_ = learned;
-      if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
-      policy_version_ = in.policy.version();
-      policy_version_by_writer_[in.writer] = policy_version_;
-      if (policy_version_by_writer_.size() > 64) {
-        // Bounded against a flood of writers; never the entry of the trainer just adopted.
-        auto victim = policy_version_by_writer_.begin();
-        if (victim->first == in.writer) ++victim;
-        policy_version_by_writer_.erase(victim);
-      }
-      rt_.counters().Get("policy_version") = policy_version_;
-      for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
-      rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),
-                     step_model_ ? "from " + std::to_string(step_model_->examples()) + " steps" : std::string("none"));
-      break;
+    case Input::kMap: return OnMap(in);
+    case Input::kRobot: return OnRobot(in);
+    case Input::kMemory: return OnMemory(in);
+    case Input::kTask: return OnTask(in);
+    case Input::kResult: return OnResult(in);
+    case Input::kTruth: return OnTruth(in);
+    case Input::kPolicy: return OnPolicy(in);
+  }
+}
+
+void PlannerNode::OnMap(const Input& in) {
+  Tenant* tp = TenantFor(in.map.robot_id());
+  if (!tp) return;
+  Tenant& t = *tp;
+  if (t.static_map && t.episode == in.map.episode_id()) return;
+  const auto& g = in.map.grid();
+  if (g.cells().size() != size_t(g.width()) * g.height() || !(g.resolution_m() > 0)) {
+    Reject("static map of " + in.map.robot_id(), "grid size does not match its cells");
+    return;
+  }
+  t.static_map = in.map;
+  t.map.reset();
+  t.episode = in.map.episode_id();
+  t.truth.clear();
+  t.truth_progress.reset();
+  t.memory.reset();
+  if (t.next_memory && t.next_memory->episode_id() == t.episode) t.memory = t.next_memory;
+  t.next_memory.reset();
+  t.task.reset();
+  t.planner.reset();
+  t.action_id.clear();
+  t.gate.Disarm();
+  MaybeStartPending(in.map.robot_id(), t);
+}
+
+void PlannerNode::OnRobot(const Input& in) {
+  Tenant* tp = TenantFor(in.robot.robot_id());
+  if (!tp) return;
+  Tenant& t = *tp;
+  const auto& p = in.robot.world_T_base().position();
+  if (std::isfinite(p.x()) && std::isfinite(p.y())) {
+    t.robot_xy = Eigen::Vector2d(p.x(), p.y());
+    t.robot_episode = in.robot.episode_id();
+    t.robot = RobotProgress{in.robot.episode_id(), in.robot.sim_steps(), in.robot.last_frame_seq()};
+  }
+  MaybeStartPending(in.robot.robot_id(), t);
+  PlanIfReady(in.robot.robot_id(), t);
+}
+
+void PlannerNode::OnMemory(const Input& in) {
+  Tenant* tp = TenantFor(in.memory.robot_id());
+  if (!tp) return;
+  Tenant& t = *tp;
+  if (in.memory.episode_id() != t.episode) {
+    // The memory's first state of a new episode can overtake the episode's map (it comes
+    // camera -> memory -> planner, the map camera -> planner): it is kept for the map, not
+    // dropped, or the first step would wait out memory_wait_s for a state that never comes
+    // again (the camera renders nothing more until that step).
+    t.next_memory = in.memory;
+    return;
+  }
+  // Versions move only forward from the owner; a new owner (a restarted memory) starts again.
+  if (in.new_owner) t.memory.reset();
+  if (t.memory && in.memory.version() < t.memory->version() && in.memory.frame_seq() < t.memory->frame_seq()) return;
+  t.memory = in.memory;
+  PlanIfReady(in.memory.robot_id(), t);
+}
+
+void PlannerNode::OnTask(const Input& in) {
+  Tenant* tp = TenantFor(in.task.robot_id());
+  if (!tp) return;
+  Tenant& t = *tp;
+  // The current task is transient-local: a task already taken up may be seen again (a
+  // reconnect); it is not restarted.
+  if (t.task && t.task->task_id() == in.task.task_id() && t.task->episode_id() == in.task.episode_id()) return;
+  t.pending = in.task;  // starts once its episode's map, robot pose and policy are in (maybe now)
+  t.pending_since = std::chrono::steady_clock::now();
+  MaybeStartPending(in.task.robot_id(), t);
+}
+
+void PlannerNode::OnResult(const Input& in) {
+  auto it = tenants_.find(in.result.robot_id());
+  // Only the result of the step in flight (an empty id never matches: nothing is in flight).
+  if (it == tenants_.end() || it->second.action_id.empty() || !it->second.planner ||
+      in.result.action_id() != it->second.action_id) {
+    return;
+  }
+  Tenant& t = it->second;
+  const auto& r = in.result;
+  t.action_id.clear();
+  t.planner->OnResult(t.step, r.success(), dds::FromMsg(r.cause()), r.failure_reason());
+  if (t.step.kind == StepKind::kDone || t.planner->done()) {
+    const bool ok = t.planner->believes_goals_hold();
+    // What the planner believes from its memory; the judge's TaskFeedback is the verdict.
+    Status(r.robot_id(), t, ok ? msg::TASK_SUCCEEDED : msg::TASK_FAILED,
+           (ok ? "believes " : "gave up: ") + t.planner->last_reason());
+    rt_.log().info("{}: task {} ended: {}", r.robot_id(), t.task->task_id(), t.planner->last_reason());
+    if (t.step.kind != StepKind::kDone) PlanNext(r.robot_id(), t);  // the planner's Done step
+    else t.task.reset();
+    return;
+  }
+  WaitThenPlan(r.robot_id(), t, {t.episode, r.last_frame_seq(), r.action_id(), r.sim_steps()});
+}
+
+void PlannerNode::OnTruth(const Input& in) {
+  Tenant* tp = TenantFor(in.truth.robot_id());
+  if (!tp || in.truth.episode_id() != tp->episode) return;
+  tp->truth.clear();
+  for (const auto& o : in.truth.objects()) tp->truth[o.type()].push_back(o.parent_id());
+  tp->truth_progress = TruthProgress{in.truth.episode_id(), in.truth.frame_seq()};
+}
+
+void PlannerNode::OnPolicy(const Input& in) {
+  if (in.policy.model() != "likelihood" || in.policy.format() != "mnemo.records.LikelihoodModel") return;
+  if (auto it = policy_version_by_writer_.find(in.writer); it != policy_version_by_writer_.end()) {
+    if (in.policy.version() == it->second) return;  // seen again (transient-local, a reconnect)
+    if (in.policy.version() < it->second) {
+      Reject("policy update v" + std::to_string(in.policy.version()),
+             "older than v" + std::to_string(it->second) + " from the same trainer (a replay)");
+      return;
     }
   }
+  records::LikelihoodModel model;
+  auto learned = std::make_shared<planning::LearnedLikelihood>();
+  std::string error;
+  if (!model.ParseFromArray(in.policy.payload().data(), static_cast<int>(in.policy.payload().size())) ||
+      !learned->FromProto(model, &error)) {
+    Reject("policy update v" + std::to_string(in.policy.version()), error.empty() ? "payload does not parse" : error);
+    return;
+  }
+  if (!TakeStepModel(model, &error)) {
+    Reject("policy update v" + std::to_string(in.policy.version()), error);
+    return;
+  }
+  likelihood_ = learned;
+  if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
+  policy_version_ = in.policy.version();
+  policy_version_by_writer_[in.writer] = policy_version_;
+  if (policy_version_by_writer_.size() > 64) {
+    // Bounded against a flood of writers; never the entry of the trainer just adopted.
+    auto victim = policy_version_by_writer_.begin();
+    if (victim->first == in.writer) ++victim;
+    policy_version_by_writer_.erase(victim);
+  }
+  rt_.counters().Get("policy_version") = policy_version_;
+  for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
+  rt_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),
+                 step_model_ ? "from " + std::to_string(step_model_->examples()) + " steps" : std::string("none"));
 }
 
 int PlannerNode::Run() {

@@ -80,6 +80,14 @@ class PlannerNode {
   bool Init(std::string* error);
   void Push(Input in);
   void Handle(Input& in);
+  // One per input kind, on the worker thread.
+  void OnMap(const Input& in);
+  void OnRobot(const Input& in);
+  void OnMemory(const Input& in);
+  void OnTask(const Input& in);
+  void OnResult(const Input& in);
+  void OnTruth(const Input& in);
+  void OnPolicy(const Input& in);
   /// The robot's tenant, made on first use; nullptr (refused, counted) past max_robots.
   Tenant* TenantFor(const std::string& robot);
   void StartTask(const std::string& robot, Tenant& t, const msg::Task& task);

@@ -57,7 +57,7 @@ int TaskPlanner::NearestOfType(const std::string& type, const std::vector<double
 
 Step DoneStep() {
   Step s;
-  s.kind = "done";
+  s.kind = StepKind::kDone;
   s.calls = {{"done", {}}};
   return s;
 }
@@ -76,7 +76,7 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
     if (t < 0) continue;
     const auto& r = map_.receptacles()[t];
     Step s;
-    s.kind = "deliver";
+    s.kind = StepKind::kDeliver;
     s.object = held.name;
     s.category = held.category;
     s.searched = t;  // a delivery that arrives sees what is on the receptacle: a search of it too
@@ -96,7 +96,7 @@ std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryVi
 
 planning::StepFeatures TaskPlanner::FetchFeatures(const KnownObject& o, const MemoryView& m, double distance_m) const {
   planning::StepFeatures f;
-  f.kind = "fetch";
+  f.kind = StepKind::kFetch;
   f.category = o.category;
   f.observations = o.observations;
   f.confidence = o.confidence;
@@ -186,7 +186,7 @@ std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::
 Step TaskPlanner::SearchStep(int i, double distance_m, const std::optional<Eigen::Vector2d>& side, const MemoryView& m) const {
   const auto& r = map_.receptacles()[i];
   Step s;
-  s.kind = "search";
+  s.kind = StepKind::kSearch;
   s.searched = i;
   s.planned_distance_m = distance_m;
   Call nav{"navigate", {r.id}};
@@ -254,95 +254,15 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
         if (auto s = Search(g.subject, from_robot, false, m)) return *s;
         continue;
       }
-      // Go to it (the environment judges "found" by the robot being next to it).
-      const KnownObject* o = pending[0];
-      Step s;
-      s.kind = "fetch";
-      s.object = o->name;
-      Call nav{"navigate", {o->name}, o->centroid};
-      s.calls.push_back(nav);
-      s.calls.push_back({"done", {}});
-      s.target.push_back({"found", {o->name}});
-      done_ = true;
-      reason_ = "found " + o->name;
-      believes_ = true;  // found once it stands there: the step's result says whether it does
-      return s;
+      return FindStep(*pending[0]);
     }
     // A single-instance goal that one instance satisfies holds: moving another is extraneous.
     if (!g.all && satisfied > 0) continue;
-    // The pending instance to fetch: the nearest, by the receptacle it rests on; with the
-    // step-success model, the cheapest counting what a failure costs, and none whose retry the
-    // model expects to fail (given up, as after fetch_attempts without it).
-    const KnownObject* best = nullptr;
-    double best_cost = std::numeric_limits<double>::infinity(), best_p = 1, best_d = -1;
-    planning::StepFeatures best_f;
-    for (const auto* o : pending) {
-      const int r = map_.Find(o->target);
-      const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
-      double p = 1, cost = d;
-      planning::StepFeatures f;
-      if (step_model_) {
-        f = FetchFeatures(*o, m, d);
-        p = step_model_->P(f);
-        if (fetch_failures_.count(o->name) && p < options_.step_retry_below) {
-          unreachable_objects_.insert(o->name);
-          ++given_up_;
-          continue;
-        }
-        cost += (1 - p) * options_.step_failure_cost_m;
-      }
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = o;
-        best_p = p;
-        best_f = f;
-        best_d = d;
-      }
-    }
+    const std::optional<FetchChoice> best = ChooseFetch(pending, m, from_robot, robot_xy);
     if (best) {
       all_hold = false;
-      const int r = map_.Find(best->target);
-      if (step_model_ && r >= 0 && !looked_.count(r) && !verified_.count(best->name) && best_p < options_.step_verify_below) {
-        // Look before acting: from the receptacle's approach point the detector sees the object
-        // again, from another side, and the memory votes on what it is before the pick is risked.
-        auto seen = best_f;
-        seen.looked = true;
-        if (step_model_->P(seen) - best_p >= options_.step_verify_gain) {
-          verified_.insert(best->name);
-          const auto& rec = map_.receptacles()[r];
-          Step s;
-          s.kind = "verify";
-          s.object = best->name;
-          s.searched = r;
-          s.planned_distance_m = from_robot[r];
-          s.calls.push_back({"navigate", {rec.id}});
-          if (rec.container && best->relation == "in") {
-            auto it = m.open.find(rec.id);
-            if (it == m.open.end() || !it->second) s.calls.push_back({"open", {rec.id}});
-          }
-          s.target.push_back({"at", {rec.id}});
-          return s;
-        }
-      }
-      Step s;
-      s.kind = "fetch";
-      s.object = best->name;
-      s.category = best->category;
-      s.planned_distance_m = best_d;
-      // A second try after a failed pick comes from the receptacle's own approach point: the
-      // first stood where the object was believed to be, and saw nothing there.
-      if (fetch_failures_.count(best->name) && r >= 0) {
-        s.calls.push_back({"navigate", {best->target}});
-      } else {
-        s.calls.push_back({"navigate", {best->name}, best->centroid});
-      }
-      if (r >= 0 && map_.receptacles()[r].container && best->relation == "in") {
-        auto it = m.open.find(best->target);
-        if (it == m.open.end() || !it->second) s.calls.push_back({"open", {best->target}});
-      }
-      s.calls.push_back({"pick", {best->name}, best->centroid});
-      s.target.push_back({"holding", {best->name}});
-      return s;
+      if (auto look = VerifyStep(*best, m, from_robot)) return *look;
+      return FetchStep(*best, m);
     }
     // Nothing known to move: a single goal is unmet until one is found; an "all" goal is met
     // once the likely places are exhausted.
@@ -357,8 +277,105 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
   return Done(all_hold ? "goals hold" : "nothing left to try", all_hold);
 }
 
+Step TaskPlanner::FindStep(const KnownObject& o) {
+  // Go to it (the environment judges "found" by the robot being next to it).
+  Step s;
+  s.kind = StepKind::kFetch;
+  s.object = o.name;
+  Call nav{"navigate", {o.name}, o.centroid};
+  s.calls.push_back(nav);
+  s.calls.push_back({"done", {}});
+  s.target.push_back({"found", {o.name}});
+  done_ = true;
+  reason_ = "found " + o.name;
+  believes_ = true;  // found once it stands there: the step's result says whether it does
+  return s;
+}
+
+std::optional<TaskPlanner::FetchChoice> TaskPlanner::ChooseFetch(const std::vector<const KnownObject*>& pending,
+                                                                 const MemoryView& m, const std::vector<double>& from_robot,
+                                                                 const Eigen::Vector2d& robot_xy) {
+  // The nearest, by the receptacle it rests on; with the step-success model, the cheapest
+  // counting what a failure costs, and none whose retry the model expects to fail (given up, as
+  // after fetch_attempts without it).
+  std::optional<FetchChoice> best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const auto* o : pending) {
+    const int r = map_.Find(o->target);
+    const double d = r >= 0 ? from_robot[r] : (o->centroid.head<2>() - robot_xy).norm();
+    double p = 1, cost = d;
+    planning::StepFeatures f;
+    if (step_model_) {
+      f = FetchFeatures(*o, m, d);
+      p = step_model_->P(f);
+      if (fetch_failures_.count(o->name) && p < options_.step_retry_below) {
+        unreachable_objects_.insert(o->name);
+        ++given_up_;
+        continue;
+      }
+      cost += (1 - p) * options_.step_failure_cost_m;
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = FetchChoice{o, p, f, d};
+    }
+  }
+  return best;
+}
+
+std::optional<Step> TaskPlanner::VerifyStep(const FetchChoice& c, const MemoryView& m, const std::vector<double>& from_robot) {
+  const KnownObject& o = *c.object;
+  const int r = map_.Find(o.target);
+  if (!step_model_ || r < 0 || looked_.count(r) || verified_.count(o.name) || c.p >= options_.step_verify_below) {
+    return std::nullopt;
+  }
+  // Look before acting: from the receptacle's approach point the detector sees the object again,
+  // from another side, and the memory votes on what it is before the pick is risked.
+  auto seen = c.features;
+  seen.looked = true;
+  if (step_model_->P(seen) - c.p < options_.step_verify_gain) return std::nullopt;
+  verified_.insert(o.name);
+  const auto& rec = map_.receptacles()[r];
+  Step s;
+  s.kind = StepKind::kVerify;
+  s.object = o.name;
+  s.searched = r;
+  s.planned_distance_m = from_robot[r];
+  s.calls.push_back({"navigate", {rec.id}});
+  if (rec.container && o.relation == "in") {
+    auto it = m.open.find(rec.id);
+    if (it == m.open.end() || !it->second) s.calls.push_back({"open", {rec.id}});
+  }
+  s.target.push_back({"at", {rec.id}});
+  return s;
+}
+
+Step TaskPlanner::FetchStep(const FetchChoice& c, const MemoryView& m) const {
+  const KnownObject& o = *c.object;
+  const int r = map_.Find(o.target);
+  Step s;
+  s.kind = StepKind::kFetch;
+  s.object = o.name;
+  s.category = o.category;
+  s.planned_distance_m = c.distance_m;
+  // A second try after a failed pick comes from the receptacle's own approach point: the first
+  // stood where the object was believed to be, and saw nothing there.
+  if (fetch_failures_.count(o.name) && r >= 0) {
+    s.calls.push_back({"navigate", {o.target}});
+  } else {
+    s.calls.push_back({"navigate", {o.name}, o.centroid});
+  }
+  if (r >= 0 && map_.receptacles()[r].container && o.relation == "in") {
+    auto it = m.open.find(o.target);
+    if (it == m.open.end() || !it->second) s.calls.push_back({"open", {o.target}});
+  }
+  s.calls.push_back({"pick", {o.name}, o.centroid});
+  s.target.push_back({"holding", {o.name}});
+  return s;
+}
+
 void TaskPlanner::OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) {
-  if (step.searched >= 0 && (step.kind == "search" || success)) {  // a delivery only when it arrived
+  if (step.searched >= 0 && (step.kind == StepKind::kSearch || success)) {  // a delivery only when it arrived
     // Searched even when opening failed after arriving: the planner learnt what it could there.
     searched_.insert(step.searched);
     looked_.insert(step.searched);
@@ -369,7 +386,7 @@ void TaskPlanner::OnResult(const Step& step, bool success, FailureCause cause, c
   const bool picks = std::any_of(step.calls.begin(), step.calls.end(), [](const Call& c) { return c.name == "pick"; });
   if (success && picks) {
     holding_ = KnownObject{step.object, step.category, Eigen::Vector3d::Zero(), "held", "", ""};
-  } else if (step.kind == "deliver" && (success || cause == FailureCause::kHandEmpty)) {
+  } else if (step.kind == StepKind::kDeliver && (success || cause == FailureCause::kHandEmpty)) {
     holding_.reset();
   }
   if (success) {
@@ -379,7 +396,7 @@ void TaskPlanner::OnResult(const Step& step, bool success, FailureCause cause, c
   ++failures_;
   reason_ = reason;
   believes_ = false;
-  if (step.kind == "fetch" && !step.object.empty()) {
+  if (step.kind == StepKind::kFetch && !step.object.empty()) {
     if (++fetch_failures_[step.object] >= options_.fetch_attempts) unreachable_objects_.insert(step.object);
   }
 }

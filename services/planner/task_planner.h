@@ -21,6 +21,8 @@
 
 namespace mnemo::planner {
 
+using planning::StepKind;  // the planner's steps are what the step-success model scores
+
 /// A goal predicate: on/within(subject type, target type), found(subject type); `all`: every
 /// instance of the subject.
 struct Goal {
@@ -50,7 +52,7 @@ struct MemoryView {
 struct Step {
   std::vector<planning::Call> calls;
   std::vector<planning::Call> target;  ///< predicates the step should make true
-  std::string kind;                    ///< "search", "verify", "fetch", "deliver", "done"
+  StepKind kind = StepKind::kNone;     ///< search, verify, fetch, deliver, done (llm: the LLM planner's)
   /// Receptacle index this step searches: a search's, or a delivery's that succeeds (it stood at
   /// the receptacle's approach point and saw what it holds); -1 none. A pick is no search: it
   /// stood by the object and saw only part of a large receptacle.
@@ -156,6 +158,21 @@ class TaskPlanner : public StepPlanner {
   bool Satisfies(const KnownObject& o, const Goal& g) const;
   int NearestOfType(const std::string& type, const std::vector<double>& from_robot) const;
   std::optional<Step> Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot);
+  /// A "found" goal's step: go to the object and end the task there.
+  Step FindStep(const KnownObject& o);
+  /// The instance a goal's fetch goes for, with what the step model said of it.
+  struct FetchChoice {
+    const KnownObject* object = nullptr;
+    double p = 1;                    ///< the step model's P(success), 1 without it
+    planning::StepFeatures features; ///< as the model saw the fetch
+    double distance_m = -1;          ///< the map's estimate to it
+  };
+  std::optional<FetchChoice> ChooseFetch(const std::vector<const KnownObject*>& pending, const MemoryView& m,
+                                         const std::vector<double>& from_robot, const Eigen::Vector2d& robot_xy);
+  /// A look from the chosen object's receptacle before its fetch, when the step model expects it
+  /// to raise the fetch's odds enough; nullopt otherwise.
+  std::optional<Step> VerifyStep(const FetchChoice& c, const MemoryView& m, const std::vector<double>& from_robot);
+  Step FetchStep(const FetchChoice& c, const MemoryView& m) const;
   planning::StepFeatures FetchFeatures(const KnownObject& o, const MemoryView& m, double distance_m) const;
   std::optional<Step> Search(const std::string& type, const std::vector<double>& from_robot, bool all, const MemoryView& m);
   /// "All" goals past the first search of every receptacle worth one: the second look worth most.

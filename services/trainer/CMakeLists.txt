@@ -1,5 +1,5 @@
 # trainer_core: DDAFT's episode sampler, the assigner that hands episodes to workers, and the models fitted from experience (no DDS).
-add_library(trainer_core ddaft.cc assigner.cc experience.cc trainer_store.cc trainer_config.cc)
+add_library(trainer_core ddaft.cc assigner.cc experience.cc trainer_store.cc trainer_config.cc policy_learner.cc)
 add_library(mnemo::trainer_core ALIAS trainer_core)
 target_include_directories(trainer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trainer_core PUBLIC mnemo::proto mnemo::core mnemo::planning mnemo::store PRIVATE mnemo::warnings)

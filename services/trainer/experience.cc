@@ -7,6 +7,8 @@
 
 namespace mnemo::trainer {
 
+using planning::StepKind;
+
 namespace {
 
 // The stopping model's evidence: a complete one-goal "all the X" task whose judge gave a percent
@@ -35,7 +37,7 @@ void LearnInstances(const records::EpisodeRecord& r, const std::map<std::string,
 
 // Which step a record's calls were, and what it acted on.
 struct StepTarget {
-  std::string kind;        // "" for steps the model does not score (done, explore, wait)
+  StepKind kind = StepKind::kNone;  // kNone for steps the model does not score (done, explore, wait)
   std::string object;      // entity name (fetch, deliver, find)
   std::string receptacle;  // furniture id it went to or acts at
   bool inside = false;
@@ -45,12 +47,12 @@ StepTarget Classify(const records::StepRecord& s, const std::map<std::string, co
   StepTarget t;
   for (const auto& c : s.calls()) {
     if (c.skill() == "pick" && c.args_size() >= 1) {
-      t.kind = "fetch";
+      t.kind = StepKind::kFetch;
       t.object = c.args(0);
       return t;
     }
     if (c.skill() == "place" && c.args_size() >= 3) {
-      t.kind = "deliver";
+      t.kind = StepKind::kDeliver;
       t.object = c.args(0);
       t.receptacle = c.args(2);
       t.inside = c.args(1) == "within";
@@ -60,10 +62,10 @@ StepTarget Classify(const records::StepRecord& s, const std::map<std::string, co
   if (s.calls_size() == 0 || s.calls(0).skill() != "navigate" || s.calls(0).args_size() != 1) return t;
   const std::string& goal = s.calls(0).args(0);
   if (furniture.count(goal)) {
-    t.kind = "search";
+    t.kind = StepKind::kSearch;
     t.receptacle = goal;
   } else {
-    t.kind = "find";
+    t.kind = StepKind::kFind;
     t.object = goal;
   }
   return t;
@@ -81,7 +83,7 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
   std::map<uint32_t, planning::StepFeatures> features;  // node -> features, for the pairs
   for (const auto& s : r.steps()) {
     const StepTarget t = Classify(s, furniture);
-    if (!t.kind.empty() && s.has_step_feedback()) {
+    if (t.kind != StepKind::kNone && s.has_step_feedback()) {
       planning::StepFeatures f;
       f.kind = t.kind;
       // What the planner saw when it chose the step; records from before it was carried (or a
@@ -95,12 +97,12 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
         f.category = x.category();
         f.observations = static_cast<int>(x.observations());
         f.confidence = x.confidence();
-        if (t.kind != "deliver") {
+        if (t.kind != StepKind::kDeliver) {
           receptacle = x.target();
           f.inside = x.relation() == "in";
         }
       }
-      if (t.kind == "deliver") f.inside = t.inside;
+      if (t.kind == StepKind::kDeliver) f.inside = t.inside;
       for (const auto& x : *before)
         if (!receptacle.empty() && x.target() == receptacle && x.name() != t.object) ++f.clutter;
       f.looked = looked.count(receptacle) > 0;
@@ -111,10 +113,10 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
         features[s.node_id()] = f;
       }
     }
-    if (s.has_step_feedback() && !s.step_value() && (t.kind == "fetch" || t.kind == "find")) failed.insert(t.object);
+    if (s.has_step_feedback() && !s.step_value() && (t.kind == StepKind::kFetch || t.kind == StepKind::kFind)) failed.insert(t.object);
     // What the planner counts as having stood at a receptacle: a search that got there, a
     // delivery that was made.
-    if ((t.kind == "search" && s.calls_executed() >= 1) || (t.kind == "deliver" && s.executed())) looked.insert(t.receptacle);
+    if ((t.kind == StepKind::kSearch && s.calls_executed() >= 1) || (t.kind == StepKind::kDeliver && s.executed())) looked.insert(t.receptacle);
     if (s.has_memory_after()) before = &s.memory_after();
   }
   // Siblings: a failed step is a leaf; the next step from its parent's state that reached its

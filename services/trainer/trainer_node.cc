@@ -18,7 +18,7 @@
 namespace mnemo::trainer {
 
 TrainerNode::TrainerNode(const config::TrainerConfig& c, ServiceRuntime& rt)
-    : config_(c), rt_(rt), likelihood_(LikelihoodOptionsFrom(c)) {}
+    : config_(c), rt_(rt), learner_(LikelihoodOptionsFrom(c)) {}
 
 std::unique_ptr<TrainerNode> TrainerNode::Create(const config::TrainerConfig& config, ServiceRuntime& runtime,
                                                  std::string* error) {
@@ -39,7 +39,7 @@ bool TrainerNode::Init(std::string* error) {
     int relearned = 0;
     const bool ok = state_->ForEachLearned([&](const records::EpisodeRecord& r) {
       if (seen_.insert(r.episode_id()).second) {
-        Learn(r);
+        learner_.Learn(r);
         ++relearned;
       }
       return true;
@@ -101,16 +101,6 @@ bool TrainerNode::OpenState(std::string* error) {
   return true;
 }
 
-ExperienceCounts TrainerNode::Learn(const records::EpisodeRecord& r, size_t* examples, size_t* pairs) {
-  const auto n = LearnFromRecord(r, &likelihood_);
-  auto evidence = StepEvidenceFromRecord(r);
-  if (examples) *examples = evidence.examples.size();
-  if (pairs) *pairs = evidence.pairs.size();
-  steps_.examples.insert(steps_.examples.end(), evidence.examples.begin(), evidence.examples.end());
-  steps_.pairs.insert(steps_.pairs.end(), evidence.pairs.begin(), evidence.pairs.end());
-  return n;
-}
-
 bool TrainerNode::LearnInitialRecords(std::string* error) {
   if (access(config_.initial_records().c_str(), R_OK) != 0) {  // Open would create an empty one
     *error = "initial_records: cannot read " + config_.initial_records();
@@ -129,7 +119,7 @@ bool TrainerNode::LearnInitialRecords(std::string* error) {
       ++skipped;
       return true;
     }
-    Learn(r);
+    learner_.Learn(r);
     ++learned;
     return true;
   }, error);
@@ -364,10 +354,10 @@ void TrainerNode::TakeRecord(const records::EpisodeRecord& r) {
     rt_.counters().Add("duplicate_records");
     return;
   }
-  size_t examples = 0, pairs = 0;
-  const auto n = Learn(r, &examples, &pairs);
-  rt_.counters().Add("step_examples", examples);
-  rt_.counters().Add("step_pairs", pairs);
+  const auto learned = learner_.Learn(r);
+  const ExperienceCounts& n = learned.counts;
+  rt_.counters().Add("step_examples", learned.step_examples);
+  rt_.counters().Add("step_pairs", learned.step_pairs);
   rt_.counters().Add("records");
   rt_.counters().Add("searches", n.searches);
   rt_.counters().Add("found_observations", n.found);
@@ -400,16 +390,11 @@ void TrainerNode::TakeRecord(const records::EpisodeRecord& r) {
 }
 
 void TrainerNode::Publish() {
-  records::LikelihoodModel proto;
-  likelihood_.ToProto(&proto);
-  // The step-success model is refitted from all evidence so far (a few thousand steps: well
-  // under a second), so a version never depends on the order records came in.
   planning::StepSuccessModel::FitOptions fo;
   fo.l2 = config_.step_model_l2();
   fo.category_l2 = config_.step_model_category_l2();
   planning::StepSuccessModel::FitReport fit;
-  const auto step_model = planning::StepSuccessModel::Fit(steps_.examples, steps_.pairs, fo, &fit);
-  if (!step_model.empty()) step_model.ToProto(proto.mutable_step_success());
+  const records::LikelihoodModel proto = learner_.Policy(fo, &fit);
   std::string bytes;
   proto.SerializeToString(&bytes);
   msg::PolicyUpdate u;
@@ -426,8 +411,8 @@ void TrainerNode::Publish() {
   rt_.counters().Get("policy_version") = version_;
   rt_.log().info("published policy version {} ({} likelihood counts, {} records; step model from {} steps and {} pairs, "
                  "log loss {:.3f}{})",
-                 version_, likelihood_.size(), seen_.size(), steps_.examples.size(), steps_.pairs.size(), fit.mean_log_loss,
-                 fit.converged || step_model.empty() ? "" : ", not converged");
+                 version_, learner_.likelihood_counts(), seen_.size(), learner_.step_examples(), learner_.step_pairs(),
+                 fit.mean_log_loss, fit.converged || !proto.has_step_success() ? "" : ", not converged");
 }
 
 int TrainerNode::Run() {

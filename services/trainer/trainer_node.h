@@ -26,6 +26,7 @@
 #include "assigner.h"
 #include "ddaft.h"
 #include "experience.h"
+#include "policy_learner.h"
 #include "trainer_config.h"
 #include "trainer_store.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
@@ -51,9 +52,6 @@ class TrainerNode {
   void Publish();  // lock held
   bool InitEpisodes(std::string* error);
   bool LearnInitialRecords(std::string* error);
-  /// One record into the likelihood and the step model's evidence (lock held); its step
-  /// examples and pairs counted into `examples`/`pairs` when given.
-  ExperienceCounts Learn(const records::EpisodeRecord& r, size_t* examples = nullptr, size_t* pairs = nullptr);
   void HandOut(double now_s);  // lock held
   /// Pool episode `index`'s task, as handed out to `robot_id` under `episode_id`.
   msg::Task TaskOf(size_t index, const std::string& robot_id, const std::string& episode_id) const;
@@ -75,8 +73,7 @@ class TrainerNode {
   config::TrainerConfig config_;
   ServiceRuntime& rt_;
   std::mutex mutex_;
-  planning::LearnedLikelihood likelihood_;
-  trainer::StepEvidence steps_;  // every record's step examples and pairs: refitted each round
+  PolicyLearner learner_;  // every record learned: the policy Publish() sends
   std::set<std::string> seen_;  // episode ids already learned from (a record is learned once)
   int in_round_ = 0;
   uint32_t version_ = 0;

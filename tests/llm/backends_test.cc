@@ -135,7 +135,7 @@ TEST_F(LlmPlannerTest, TheReplyBecomesAStepWithItsTargetStateAndResolvedNames) {
   Serve(R"js([{"contains": "Previous steps: none.", "replies": [{"content": "```\nnavigate(\"Fridge 1\"); open(\"fridge_1\")\n```"}]}])js");
   auto p = Planner();
   const planner::Step s = p->Next({}, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s.kind, "llm") << p->last_reason();
+  ASSERT_EQ(s.kind, planning::StepKind::kLlm) << p->last_reason();
   EXPECT_EQ(planning::FormatCalls(s.calls), "navigate(\"fridge_1\"); open(\"fridge_1\")");
   EXPECT_EQ(planning::FormatTarget(s.target), "at(fridge_1); open(fridge_1)");
   ASSERT_TRUE(s.calls[0].target_position);
@@ -152,11 +152,11 @@ TEST_F(LlmPlannerTest, PreviousStepsAndTheirErrorsAreInTheNextPrompt) {
   auto p = Planner();
   const auto m = Apple("in", "fridge_1");
   const planner::Step s1 = p->Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s1.kind, "llm");
+  ASSERT_EQ(s1.kind, planning::StepKind::kLlm);
   EXPECT_EQ(planning::FormatTarget(s1.target), "at(apple_5); holding(apple_5)");
   p->OnResult(s1, false, FailureCause::kNotFound, "the gripper slipped");
   const planner::Step s2 = p->Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s2.kind, "llm") << p->last_reason();
+  ASSERT_EQ(s2.kind, planning::StepKind::kLlm) << p->last_reason();
   EXPECT_EQ(planning::FormatCalls(s2.calls), "pick(\"apple_5\")");
   EXPECT_EQ(planning::FormatTarget(s2.target), "holding(apple_5)");  // the reply's own Target line
   const std::string prompt = LastUserText(server_.requests().at(1));
@@ -169,7 +169,7 @@ TEST_F(LlmPlannerTest, ABadReplyIsSentBackOnceWithTheParseError) {
             {"contains": "Task:", "replies": [{"content": "I would look in the fridge first."}]}])js");
   auto p = Planner();
   const planner::Step s = p->Next({}, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s.kind, "llm") << p->last_reason();
+  ASSERT_EQ(s.kind, planning::StepKind::kLlm) << p->last_reason();
   EXPECT_EQ(planning::FormatCalls(s.calls), "navigate(\"fridge_1\")");
   ASSERT_EQ(server_.requests().size(), 2u);
   const json second = server_.requests()[1]["messages"];
@@ -185,7 +185,7 @@ TEST_F(LlmPlannerTest, TwoBadRepliesFailTheStepWithTheReasonAndTheNextPromptShow
             {"contains": "Task:", "replies": [{"content": "teleport(\"fridge_1\")"}]}])js");
   auto p = Planner();
   const planner::Step s = p->Next({}, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s.kind, "llm") << p->last_reason();
+  ASSERT_EQ(s.kind, planning::StepKind::kLlm) << p->last_reason();
   EXPECT_EQ(planning::FormatCalls(s.calls), "navigate(\"counter_top_1\")");
   EXPECT_EQ(p->counts().rejected_steps, 1);
   EXPECT_EQ(p->steps(), 2);  // the rejected step counts against the budget
@@ -198,7 +198,7 @@ TEST_F(LlmPlannerTest, AModelThatNeverAnswersAProgramEndsTheTaskWithTheReason) {
   Serve(R"js([{"contains": "Task:", "replies": [{"content": "Sorry, I cannot help with that."}]}])js");
   auto p = Planner();
   const planner::Step s = p->Next({}, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(s.kind, "done");
+  EXPECT_EQ(s.kind, planning::StepKind::kDone);
   EXPECT_TRUE(p->done());
   EXPECT_NE(p->last_reason().find("gave up after 6 failed steps: the model's program was rejected"), std::string::npos) << p->last_reason();
 }
@@ -207,7 +207,7 @@ TEST_F(LlmPlannerTest, AnEndpointFailureEndsTheTaskWithTheReason) {
   Serve(R"js([{"contains": "Task:", "replies": [{"status": 503}]}])js");
   auto p = Planner();
   const planner::Step s = p->Next({}, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(s.kind, "done");
+  EXPECT_EQ(s.kind, planning::StepKind::kDone);
   EXPECT_NE(p->last_reason().find("model endpoint failed: "), std::string::npos) << p->last_reason();
   EXPECT_NE(p->last_reason().find("HTTP 503"), std::string::npos) << p->last_reason();
   EXPECT_EQ(p->counts().endpoint_failures, 1);
@@ -356,7 +356,7 @@ TEST_P(EveryFault, EachBackendFailsSafelyAndSaysWhy) {
   planner::LlmPlanner planner(map, {{"table_1", "room_0", "kitchen"}}, client, "Find an apple.");
   planner.Reset({{"found", "Apple", "", false}});
   const planner::Step step = planner.Next({}, Eigen::Vector2d(3, 3));
-  EXPECT_EQ(step.kind, "done");
+  EXPECT_EQ(step.kind, planning::StepKind::kDone);
   EXPECT_NE(planner.last_reason().find("model endpoint failed: "), std::string::npos) << planner.last_reason();
   // vlm: the frame gets no ops, the memory is unchanged.
   std::vector<uint16_t> depth(32 * 24, 1500);

@@ -25,7 +25,7 @@ struct Truth {
 StepFeatures Draw(std::mt19937_64* rng) {
   std::uniform_real_distribution<double> u(0, 1);
   StepFeatures f;
-  f.kind = "fetch";
+  f.kind = StepKind::kFetch;
   f.retry = u(*rng) < 0.25;
   f.confidence = 0.3 + 0.7 * u(*rng);
   f.distance_m = 8 * u(*rng);

@@ -34,26 +34,26 @@ TEST_F(PlannerTest, SearchesTheLikelyContainerThenFetchesAndDelivers) {
   MemoryView m;
   m.open["fridge_1"] = false;
   const Step s1 = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s1.kind, "search");
+  ASSERT_EQ(s1.kind, StepKind::kSearch);
   EXPECT_EQ(planning::FormatCalls(s1.calls), "navigate(\"fridge_1\"); open(\"fridge_1\")");  // the likely one, opened
   tp.OnResult(s1, true, FailureCause::kNone, "");
   m.open["fridge_1"] = true;
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
   const Step s2 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
-  ASSERT_EQ(s2.kind, "fetch");
+  ASSERT_EQ(s2.kind, StepKind::kFetch);
   EXPECT_EQ(planning::FormatCalls(s2.calls), "navigate(\"apple_5\"); pick(\"apple_5\")");
   ASSERT_TRUE(s2.calls[1].target_position);
   EXPECT_EQ(planning::FormatTarget(s2.target), "holding(apple_5)");
   tp.OnResult(s2, true, FailureCause::kNone, "");
   m.objects[0].state = "held";
   const Step s3 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
-  ASSERT_EQ(s3.kind, "deliver");
+  ASSERT_EQ(s3.kind, StepKind::kDeliver);
   EXPECT_EQ(planning::FormatCalls(s3.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
   EXPECT_EQ(planning::FormatTarget(s3.target), "on(apple_5, dining_table_1)");
   tp.OnResult(s3, true, FailureCause::kNone, "");
   m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
   const Step s4 = tp.Next(m, Eigen::Vector2d(4, 2.2));
-  EXPECT_EQ(s4.kind, "done");
+  EXPECT_EQ(s4.kind, StepKind::kDone);
   EXPECT_EQ(tp.last_reason(), "goals hold");
 }
 
@@ -66,12 +66,12 @@ TEST_F(PlannerTest, NeverSearchesAReceptacleTwiceInAPassAndGivesUpAfterThePasses
   std::set<int> seen;
   for (int k = 0; k < 5; ++k) {
     const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
-    if (s.kind == "done") {
+    if (s.kind == StepKind::kDone) {
       EXPECT_NE(tp.last_reason().find("no Apple"), std::string::npos);
       EXPECT_EQ(seen.size(), 3u);
       return;
     }
-    ASSERT_EQ(s.kind, "search");
+    ASSERT_EQ(s.kind, StepKind::kSearch);
     EXPECT_TRUE(seen.insert(s.searched).second) << "searched twice";
     tp.OnResult(s, true, FailureCause::kNone, "");
   }
@@ -85,7 +85,7 @@ TEST_F(PlannerTest, ASecondPassLooksAgainWhereTheDetectorMayHaveMissed) {
   std::map<int, int> times;
   for (int k = 0; k < 10; ++k) {
     const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
-    if (s.kind == "done") break;
+    if (s.kind == StepKind::kDone) break;
     ++times[s.searched];
     tp.OnResult(s, true, FailureCause::kNone, "");
   }
@@ -99,16 +99,16 @@ TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
   MemoryView m;
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s.kind, "fetch");
+  ASSERT_EQ(s.kind, StepKind::kFetch);
   EXPECT_EQ(s.calls[0].args[0], "apple_5");  // first: where the memory believes the apple is
   tp.OnResult(s, false, FailureCause::kNotInView, "pick: apple_5 is not in view from here");
   const Step again = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(again.kind, "fetch");
+  ASSERT_EQ(again.kind, StepKind::kFetch);
   EXPECT_EQ(again.calls[0].args[0], "counter_top_1") << "the second try approaches from the receptacle's side";
   EXPECT_EQ(again.calls.back().name, "pick");
   tp.OnResult(again, false, FailureCause::kNotInView, "pick: apple_5 is not in view from here");
   const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(next.kind, "search");  // then it looks elsewhere instead
+  EXPECT_EQ(next.kind, StepKind::kSearch);  // then it looks elsewhere instead
 }
 
 // The memory can lose what the robot carries (a confused label re-voted, an entity merged with one
@@ -120,16 +120,16 @@ TEST_F(PlannerTest, AnObjectPickedIsBroughtEvenWhenTheMemoryLosesIt) {
   MemoryView m;
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
   const Step fetch = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(fetch.kind, "fetch");
+  ASSERT_EQ(fetch.kind, StepKind::kFetch);
   tp.OnResult(fetch, true, FailureCause::kNone, "");
   // The memory now shows another apple on the counter top and nothing held.
   m.objects[0] = {"apple_9", "Apple", Eigen::Vector3d(1.1, 0.8, 0.95), "", "on", "counter_top_1"};
   const Step deliver = tp.Next(m, Eigen::Vector2d(1, 1.4));
-  ASSERT_EQ(deliver.kind, "deliver");
+  ASSERT_EQ(deliver.kind, StepKind::kDeliver);
   EXPECT_EQ(planning::FormatCalls(deliver.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
   tp.OnResult(deliver, true, FailureCause::kNone, "");
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"});
-  EXPECT_EQ(tp.Next(m, Eigen::Vector2d(4, 2.2)).kind, "done");
+  EXPECT_EQ(tp.Next(m, Eigen::Vector2d(4, 2.2)).kind, StepKind::kDone);
 
   // A place the world answers with an empty hand ends what the gripper was believed to hold.
   TaskPlanner lost(map_, likelihood_);
@@ -139,9 +139,9 @@ TEST_F(PlannerTest, AnObjectPickedIsBroughtEvenWhenTheMemoryLosesIt) {
   lost.OnResult(lost.Next(m2, Eigen::Vector2d(4, 1.8)), true, FailureCause::kNone, "");
   m2.objects.clear();
   const Step d = lost.Next(m2, Eigen::Vector2d(1, 1.4));
-  ASSERT_EQ(d.kind, "deliver");
+  ASSERT_EQ(d.kind, StepKind::kDeliver);
   lost.OnResult(d, false, FailureCause::kHandEmpty, "place: the hand is empty");
-  EXPECT_EQ(lost.Next(m2, Eigen::Vector2d(4, 2.2)).kind, "search");
+  EXPECT_EQ(lost.Next(m2, Eigen::Vector2d(4, 2.2)).kind, StepKind::kSearch);
 }
 
 planning::StepSuccessModel ModelWith(const std::map<std::string, double>& weights) {
@@ -168,10 +168,10 @@ TEST_F(PlannerTest, TheStepModelGivesUpARetryItExpectsToFail) {
   MemoryView m;
   m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(s.kind, "fetch");  // a first try is never given up
+  ASSERT_EQ(s.kind, StepKind::kFetch);  // a first try is never given up
   tp.OnResult(s, false, FailureCause::kNotFound, "pick: no apple_5 within 50 cm of where it was expected");
   const Step next = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(next.kind, "search");
+  EXPECT_EQ(next.kind, StepKind::kSearch);
   EXPECT_EQ(next.given_up, 1);
 
   const auto hopeful = ModelWith({{"bias", 3.0}, {"retry", -1.0}});  // retries mostly work: try again
@@ -179,7 +179,7 @@ TEST_F(PlannerTest, TheStepModelGivesUpARetryItExpectsToFail) {
   again.SetStepModel(&hopeful);
   again.Reset({{"on", "Apple", "DiningTable", false}});
   again.OnResult(again.Next(m, Eigen::Vector2d(4, 1.8)), false, FailureCause::kNotInView, "pick: apple_5 is not in view from here");
-  EXPECT_EQ(again.Next(m, Eigen::Vector2d(4, 1.8)).kind, "fetch");
+  EXPECT_EQ(again.Next(m, Eigen::Vector2d(4, 1.8)).kind, StepKind::kFetch);
 }
 
 // Two apples to choose from: nearest first without a model; with one, the apple it expects to
@@ -196,7 +196,7 @@ TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
   tp.SetStepModel(&model);
   tp.Reset({{"within", "Apple", "Fridge", false}});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  EXPECT_EQ(s.kind, "fetch");
+  EXPECT_EQ(s.kind, StepKind::kFetch);
   EXPECT_EQ(s.object, "apple_far");
   // The step carries the distance the model was given, the map's path estimate to the object's
   // receptacle (Action.planned_distance_m): what the trainer learns the feature from.
@@ -206,7 +206,7 @@ TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
   TaskPlanner searching(map_, likelihood_);
   searching.Reset({{"within", "Apple", "Fridge", false}});
   const Step look = searching.Next(MemoryView{}, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(look.kind, "search");
+  ASSERT_EQ(look.kind, StepKind::kSearch);
   ASSERT_GE(look.searched, 0);
   EXPECT_DOUBLE_EQ(look.planned_distance_m, from_robot[look.searched]);
   EXPECT_GT(look.planned_distance_m, 0);
@@ -223,36 +223,36 @@ TEST_F(PlannerTest, TheStepModelLooksBeforeAnUncertainPick) {
   tp.SetStepModel(&model);
   tp.Reset({{"on", "Apple", "DiningTable", false}});
   const Step look = tp.Next(m, Eigen::Vector2d(4, 1.8));
-  ASSERT_EQ(look.kind, "verify");
+  ASSERT_EQ(look.kind, StepKind::kVerify);
   EXPECT_EQ(planning::FormatCalls(look.calls), "navigate(\"counter_top_1\")");
   EXPECT_EQ(planning::FormatTarget(look.target), "at(counter_top_1)");
   tp.OnResult(look, true, FailureCause::kNone, "");
   const Step fetch = tp.Next(m, Eigen::Vector2d(1, 1.4));
-  ASSERT_EQ(fetch.kind, "fetch");
+  ASSERT_EQ(fetch.kind, StepKind::kFetch);
   EXPECT_EQ(fetch.object, "apple_5");
 
   const auto no_help = ModelWith({{"bias", 0.0}, {"looked", -1.0}});
   TaskPlanner direct(map_, likelihood_);
   direct.SetStepModel(&no_help);
   direct.Reset({{"on", "Apple", "DiningTable", false}});
-  EXPECT_EQ(direct.Next(m, Eigen::Vector2d(4, 1.8)).kind, "fetch");
+  EXPECT_EQ(direct.Next(m, Eigen::Vector2d(4, 1.8)).kind, StepKind::kFetch);
 }
 
 // "Put all the apples on the dining table" from (6.5, 1.6) by the fridge: the fridge is searched,
 // its apple fetched and delivered; returns the search. The memory `m` follows each step.
 Step DeliverAnAppleFromTheFridge(TaskPlanner& tp, MemoryView* m) {
   const Step search = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
-  EXPECT_EQ(search.kind, "search");
+  EXPECT_EQ(search.kind, StepKind::kSearch);
   EXPECT_EQ(search.calls[0].args[0], "fridge_1");
   tp.OnResult(search, true, FailureCause::kNone, "");
   m->open["fridge_1"] = true;
   m->objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
   const Step fetch = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
-  EXPECT_EQ(fetch.kind, "fetch");
+  EXPECT_EQ(fetch.kind, StepKind::kFetch);
   tp.OnResult(fetch, true, FailureCause::kNone, "");
   m->objects[0].state = "held";
   const Step deliver = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
-  EXPECT_EQ(deliver.kind, "deliver");
+  EXPECT_EQ(deliver.kind, StepKind::kDeliver);
   tp.OnResult(deliver, true, FailureCause::kNone, "");
   m->objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
   return search;
@@ -278,13 +278,13 @@ TEST_F(PlannerTest, AnAllGoalStopsSearchingWhenTheExpectedRestIsNotWorthTheWalk)
   planning::LearnedLikelihood one = base, many = base;
   for (int k = 0; k < 5; ++k) one.ObserveInstances("Apple", 1);   // homes hold one apple
   for (int k = 0; k < 5; ++k) many.ObserveInstances("Apple", 6);  // homes hold six
-  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExpectedValue).kind, "done");
+  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExpectedValue).kind, StepKind::kDone);
   const Step more = next_after_one_delivered(many, AllStop::kExpectedValue);
-  ASSERT_EQ(more.kind, "search");
+  ASSERT_EQ(more.kind, StepKind::kSearch);
   EXPECT_EQ(more.calls[0].args[0], "counter_top_1");  // the fridge was searched, the table delivered to
-  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExhaustive).kind, "search");
+  EXPECT_EQ(next_after_one_delivered(one, AllStop::kExhaustive).kind, StepKind::kSearch);
   // Without a stopping model (uniform-like likelihoods), the summed-P rule searches on.
-  EXPECT_EQ(next_after_one_delivered(base, AllStop::kExpectedValue).kind, "search");
+  EXPECT_EQ(next_after_one_delivered(base, AllStop::kExpectedValue).kind, StepKind::kSearch);
 }
 
 // A second look from the other side: the map offers a stand across the receptacle from where the
@@ -342,8 +342,8 @@ TEST(PlannerSecondLookTest, AnAllGoalLooksAgainFromTheOtherSideOnceEverythingWas
     Eigen::Vector2d at(1.0, 1.6);  // where the counter top was searched from
     for (int k = 0; k < 10; ++k) {
       const Step s = tp.Next(m, at);
-      if (s.kind == "done") return;
-      EXPECT_EQ(s.kind, "search");
+      if (s.kind == StepKind::kDone) return;
+      EXPECT_EQ(s.kind, StepKind::kSearch);
       second_looks->push_back(s);
       tp.OnResult(s, true, FailureCause::kNone, "");
       if (s.calls[0].target_position) at = s.calls[0].target_position->head<2>();

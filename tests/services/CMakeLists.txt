@@ -2,6 +2,9 @@
 mnemo_add_test(NAME camera_source_test LABELS unit
   SOURCES camera_source/tum_replay_test.cc camera_source/sim_source_test.cc camera_source/camera_source_config_test.cc
   LIBS mnemo::camera_source_core opencv_core opencv_imgcodecs)
+mnemo_add_test(NAME camera_source_msg_test LABELS unit
+  SOURCES camera_source/camera_source_msg_test.cc
+  LIBS mnemo::camera_source_msg mnemo::dds)
 mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
   SOURCES camera_source/camera_source_system_test.cc
   LIBS mnemo::dds mnemo::camera_source_core)
@@ -10,6 +13,9 @@ mnemo_add_test(NAME memory_test LABELS unit
   SOURCES memory/ops_test.cc memory/memory_test.cc memory/geometric_proposer_test.cc memory/detections_test.cc
     memory/memory_config_test.cc
   LIBS mnemo::memory_core)
+mnemo_add_test(NAME memory_msg_test LABELS unit
+  SOURCES memory/memory_msg_test.cc
+  LIBS mnemo::memory_msg mnemo::dds)
 mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
   SOURCES memory/memory_system_test.cc
   LIBS mnemo::dds mnemo::memory_msg)
@@ -34,6 +40,7 @@ mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
 add_dependencies(feedback_system_test feedback)
 mnemo_add_test(NAME trainer_test LABELS unit
   SOURCES trainer/trainer_test.cc trainer/assigner_test.cc trainer/trainer_store_test.cc trainer/trainer_config_test.cc
+    trainer/policy_learner_test.cc
   LIBS mnemo::trainer_core SQLite::SQLite3)
 mnemo_add_test(NAME detector_test LABELS unit
   SOURCES detector/detector_test.cc

@@ -26,7 +26,10 @@ namespace {
 
 struct Options {
   std::string train_seeds = "200-247";   // the training pool: one task per home
-  std::string eval_seeds = "300-359";    // held out: never rolled out for training (60: 30 of each task kind)
+  // Held out: never rolled out for training. 120 homes, 60 of each task kind (even seeds are
+  // rearrangements). The default is the development range, the one tuned on; the README's figures
+  // come from a range chosen at the end and run once (docs/benchmarks.md says which).
+  std::string eval_seeds = "300-419";
   std::string privileged_seeds = "10000-10199";
   int rounds = 3;
   int round_episodes = 16;
@@ -56,6 +59,24 @@ nlohmann::json TravelSaved(const Eval& base, const Eval& better) {
   std::vector<double> diff(base.travel_by_home.size());
   for (size_t i = 0; i < diff.size(); ++i) diff[i] = base.travel_by_home[i] - better.travel_by_home[i];
   return MeanWithCi(diff);
+}
+
+// Per held-out home, `after` - `before` success (the same homes, in the same order): the mean
+// with its 95% bootstrap interval, and how many homes `after` gained and lost, so a difference of
+// one or two homes reads as what it is.
+nlohmann::json PairedSuccess(const Eval& before, const Eval& after) {
+  const size_t n = std::min(before.success_by_home.size(), after.success_by_home.size());
+  std::vector<double> d(n);
+  int gained = 0, lost = 0;
+  for (size_t i = 0; i < n; ++i) {
+    d[i] = after.success_by_home[i] - before.success_by_home[i];
+    gained += d[i] > 0;
+    lost += d[i] < 0;
+  }
+  auto j = MeanWithCi(d);
+  j["homes_gained"] = gained;
+  j["homes_lost"] = lost;
+  return j;
 }
 
 // A ratio over the held-out homes, `share(homes)`, at all of them and with a 95% bootstrap interval
@@ -458,6 +479,171 @@ nlohmann::json StepModelSummary(const Eval& with, const Eval& without) {
                         {"rows", rows}}}};
 }
 
+// The stopping model against exhaustive search with the same likelihoods (`model`, named
+// `name`): the held-out "all the X" homes searched exhaustively, and with each
+// --all-instance-values value, against `stopping` (the model's own evaluation).
+nlohmann::json AllStopComparison(const Options& o, const std::string& model, const std::string& name, const Eval& stopping,
+                                 uint64_t efirst, uint64_t elast, bool* ok) {
+  std::fprintf(stderr, "bench train: held-out homes with the %s model, all-the-X searched exhaustively\n", name.c_str());
+  const Eval exhaustive = Evaluate(o, model, efirst, elast, ok, {"planner.all_search_stop=exhaustive"}, true);
+  nlohmann::json all_stop = AllStopSummary(stopping, exhaustive);
+  all_stop["model"] = name;
+  nlohmann::json sweep = nlohmann::json::array();
+  for (double v : o.all_values) {
+    if (!*ok) break;
+    std::fprintf(stderr, "bench train: all-the-X homes, all_instance_value_m %g\n", v);
+    const Eval e = Evaluate(o, model, efirst, elast, ok, {"planner.all_instance_value_m=" + std::to_string(v)}, true);
+    sweep.push_back(AllStopSummary(e, exhaustive));
+    sweep.back()["all_instance_value_m"] = v;
+  }
+  if (!o.all_values.empty()) all_stop["value_sweep"] = sweep;
+  return all_stop;
+}
+
+// EPM Table 3 on our data: zero-shot (no model: uniform likelihoods, no step model) <=
+// demonstrations <= demonstrations + DDAFT, by held-out success (percent complete beside), with
+// each step's paired per-home difference.
+nlohmann::json Table3(const Eval& uniform, const Eval& demo, const Eval& tuned) {
+  auto row = [](const Eval& e) { return nlohmann::json{{"success_rate", e.json["success_rate"]}, {"percent_complete", e.json["percent_complete"]},
+                                                       {"search_cost_travel_m", e.json["search_cost_travel_m"]}}; };
+  return {{"zero_shot", row(uniform)}, {"demonstrations", row(demo)}, {"demonstrations_ddaft", row(tuned)},
+          {"holds", uniform.success <= demo.success && demo.success <= tuned.success},
+          {"holds_on_percent_complete", uniform.complete <= demo.complete && demo.complete <= tuned.complete},
+          {"holds_on_search_cost", uniform.travel >= demo.travel && demo.travel >= tuned.travel},
+          {"paired_success_difference", {{"demonstrations_minus_zero_shot", PairedSuccess(uniform, demo)},
+                                         {"demonstrations_ddaft_minus_demonstrations", PairedSuccess(demo, tuned)}}},
+          {"failures", {{"zero_shot", uniform.json["failures"]}, {"demonstrations", demo.json["failures"]},
+                        {"demonstrations_ddaft", tuned.json["failures"]}}},
+          {"note", "held-out success; zero-shot is the uniform baseline above (no learned model). failures: why "
+                   "the failed homes failed, from the simulator's truth: missed_where_searched (a goal object "
+                   "left undone was on a receptacle the robot stood at), not_searched (every one left undone "
+                   "was where it never stood), budget (the planner's step or failure budget ran out)"}};
+}
+
+// The targets' figures: the share of the cost gap uniform -> privileged that experience closed,
+// every trained arm's final success against zero-shot (the best of them the target's arm), and
+// how many rollouts DDAFT needed to reach uniform sampling's final held-out success.
+nlohmann::json Summarize(const Options& o, const Eval& uniform, const Eval& counted,
+                         const std::map<std::string, std::vector<Eval>>& evals) {
+  nlohmann::json summary;
+  const double gap = uniform.travel - counted.travel;
+  for (const auto& [s, e] : evals) {
+    if (e.empty()) continue;
+    // No gap on these homes (privileged no cheaper than uniform): nothing to close, no share.
+    summary[s]["gap_closed_share"] = gap > 0 ? nlohmann::json((uniform.travel - e.back().travel) / gap) : nlohmann::json(nullptr);
+    summary[s]["gap_closed_paired"] = GapClosed(uniform, counted, e.back());
+    summary[s]["held_out_travel_m_final"] = e.back().travel;
+  }
+  // Every trained arm's final version against zero-shot (uniform likelihoods, no step model),
+  // paired per home. The target's arm is the best of them, chosen on these same homes: with three
+  // arms that flatters the best a little, so its interval must also exclude no gain.
+  std::string best;
+  for (const auto& [s, e] : evals) {
+    if (e.empty()) continue;
+    summary[s]["success_minus_zero_shot"] = PairedSuccess(uniform, e.back());
+    summary[s]["held_out_success_final"] = e.back().success;
+    if (best.empty() || e.back().success > evals.at(best).back().success) best = s;
+  }
+  if (!best.empty()) summary["best_trained_arm"] = best;
+  if (evals.count("ddaft") && evals.count("uniform") && !evals.at("uniform").empty() && !evals.at("ddaft").empty()) {
+    const auto& ddaft = evals.at("ddaft");
+    const double target = evals.at("uniform").back().success;
+    int needed = -1;
+    for (size_t k = 0; k < ddaft.size(); ++k) {
+      if (ddaft[k].success >= target) {
+        needed = static_cast<int>(k + 1) * o.round_episodes;
+        break;
+      }
+    }
+    summary["ddaft_rollouts_to_uniform_final_success"] = needed;
+    summary["uniform_rollouts"] = o.rounds * o.round_episodes;
+    summary["ddaft_minus_uniform_final"] = PairedSuccess(evals.at("uniform").back(), ddaft.back());
+  }
+  summary["held_out_travel_m"] = {{"uniform", uniform.travel}, {"privileged_count", counted.travel}};
+  summary["privileged_travel_saved_vs_uniform_m"] = TravelSaved(uniform, counted);
+  summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel (null when privileged "
+                    "is not cheaper); gap_closed_paired: the same with a 95% bootstrap interval over the held-out homes, "
+                    "resampled jointly for the three policies, and the metres saved per home against uniform";
+  return summary;
+}
+
+// The rows of the README's table, each target judged from its interval where it has one.
+// `out` holds each training run's JSON, `summary` what Summarize() made of them.
+BenchResults Targets(const nlohmann::json& out, const nlohmann::json& summary, const Eval& uniform,
+                     const std::map<std::string, std::vector<Eval>>& evals) {
+  const nlohmann::json& table3 = summary["epm_table3_ordering"];
+  const nlohmann::json& all_stop = summary["all_the_x_stopping_vs_exhaustive"];
+  const nlohmann::json& step_model = summary["step_model_vs_without"];
+  BenchResults results;
+  static const std::map<std::string, std::string> kArmName = {{"ddaft", "DDAFT, untrained start"},
+                                                              {"uniform", "uniform sampling, untrained start"},
+                                                              {"demonstrations_ddaft", "demonstrations + DDAFT"}};
+  const std::string best = summary.value("best_trained_arm", std::string());
+  if (!best.empty()) {
+    const auto& d = summary[best]["success_minus_zero_shot"];
+    results.GainOf("success, best trained arm (" + kArmName.at(best) + ") minus zero-shot, paired", d["mean"].get<double>(),
+                   0.06, CiOf(d));
+    for (const auto& [arm, name] : kArmName) {
+      if (arm == best || !summary.contains(arm) || !summary[arm].contains("success_minus_zero_shot")) continue;
+      const auto& o2 = summary[arm]["success_minus_zero_shot"];
+      results.Reported("success, " + name + " minus zero-shot, paired", o2["mean"].get<double>(), CiOf(o2));
+    }
+  }
+  for (const auto& [arm, name] : kArmName) {
+    if (!summary.contains(arm) || !summary[arm]["gap_closed_paired"].is_object()) continue;
+    const auto& g = summary[arm]["gap_closed_paired"];
+    results.Reported("travel gap uniform -> privileged closed, " + name, g["share"].get<double>(), CiOf(g));
+  }
+  if (summary.contains("ddaft_minus_uniform_final")) {
+    // DDAFT's claim is sample efficiency, and it means something only where uniform sampling
+    // itself learned: its final success at least zero-shot's + 0.04.
+    const double zero = uniform.success, ddaft = evals.at("ddaft").back().success, uni = evals.at("uniform").back().success;
+    const int needed = summary["ddaft_rollouts_to_uniform_final_success"].get<int>();
+    const int budget = summary["uniform_rollouts"].get<int>();
+    char measured[96];
+    std::snprintf(measured, sizeof(measured), "%.3f vs %.3f (zero-shot %.3f), after %s/%d", ddaft, uni, zero,
+                  needed < 0 ? "-" : std::to_string(needed).c_str(), budget);
+    results.Judged("held-out success, DDAFT vs uniform sampling; rollouts to uniform's final", measured,
+                   "DDAFT >= uniform, after <= 70%, uniform >= zero-shot + 0.04",
+                   ddaft >= uni && needed >= 0 && needed <= 0.7 * budget && uni >= zero + 0.04 - 1e-9);
+  }
+  if (all_stop.is_object()) {
+    const auto& pc = all_stop["stopping_model"]["percent_complete"];
+    results.AtLeast("\"all the X\" percent complete", pc["mean"].get<double>(), 0.93, CiOf(pc));
+    const auto& saved = all_stop["travel_saved_m"];
+    results.AtLeast("\"all the X\" travel saved against exhaustive search", saved["mean"].get<double>(), 0.0, CiOf(saved), " m");
+  }
+  if (step_model.is_object() && step_model["fewer_failed_steps_share"].is_object()) {
+    const auto& f = step_model["fewer_failed_steps_share"];
+    results.AtLeast("failed steps avoided by the step model", f["share"].get<double>(), 0.3, CiOf(f));
+    // "Not lower" as a non-inferiority bound: the paired interval's lower end within 0.02 of no
+    // change (an interval whole above 0 would ask the model to raise completeness, which it does
+    // not claim).
+    const auto& g = step_model["percent_complete_gain"];
+    results.AtLeast("percent complete with the step model minus without, paired", g["mean"].get<double>(), -0.02, CiOf(g));
+  }
+  if (table3.is_object()) {
+    auto mean = [&](const char* arm) { return table3[arm]["success_rate"]["mean"].get<double>(); };
+    const auto& d = table3["paired_success_difference"];
+    const Interval first = CiOf(d["demonstrations_minus_zero_shot"]), second = CiOf(d["demonstrations_ddaft_minus_demonstrations"]);
+    char measured[96];
+    std::snprintf(measured, sizeof(measured), "%.2f < %.2f < %.2f", mean("zero_shot"), mean("demonstrations"),
+                  mean("demonstrations_ddaft"));
+    results.Judged("EPM Table 3: success zero-shot < demonstrations < + DDAFT", measured,
+                   "both paired differences' intervals > 0", first.lo > 0 && second.lo > 0);
+  }
+  // The training runs' pipeline: every rollout on the policy it was handed out for, no frame lost.
+  int64_t stale = 0, lost = 0;
+  for (const char* arm : {"ddaft", "uniform", "demonstrations_ddaft"}) {
+    if (!out.contains(arm) || !out[arm].is_object()) continue;
+    stale += out[arm]["stale_policy_rollouts"].get<int64_t>();
+    lost += out[arm]["pipeline"]["frames_lost"].get<int64_t>();
+  }
+  results.AtMost("stale-policy rollouts, all training runs", static_cast<double>(stale), 0);
+  results.AtMost("frames lost, all training runs", static_cast<double>(lost), 0);
+  return results;
+}
+
 int Main(const Options& o) {
   uint64_t tfirst, tlast, efirst, elast, pfirst, plast;
   if (!ParseSeedRange(o.train_seeds, &tfirst, &tlast) || !ParseSeedRange(o.eval_seeds, &efirst, &elast) ||
@@ -513,60 +699,13 @@ int Main(const Options& o) {
                                  "demonstrations+ddaft");
     for (const char* suffix : {"", "-wal", "-shm"}) unlink((db + suffix).c_str());
     rmdir(dir);
-    if (ok && evals[arm].size() >= 2) {
-      // EPM Table 3 on our data: zero-shot (no model: uniform likelihoods, no step model) <=
-      // demonstrations <= demonstrations + DDAFT, by held-out success (percent complete beside).
-      const Eval& demo = evals[arm].front();
-      const Eval& tuned = evals[arm].back();
-      auto row = [](const Eval& e) { return nlohmann::json{{"success_rate", e.json["success_rate"]}, {"percent_complete", e.json["percent_complete"]},
-                                                           {"search_cost_travel_m", e.json["search_cost_travel_m"]}}; };
-      // Per home, `after` - `before` (the same held-out homes): how many homes each step of the
-      // ordering gained and lost, and the mean with its interval, so a difference of one or two
-      // homes reads as what it is.
-      auto paired = [](const Eval& before, const Eval& after) {
-        std::vector<double> d(before.success_by_home.size());
-        int gained = 0, lost = 0;
-        for (size_t i = 0; i < d.size() && i < after.success_by_home.size(); ++i) {
-          d[i] = after.success_by_home[i] - before.success_by_home[i];
-          gained += d[i] > 0;
-          lost += d[i] < 0;
-        }
-        auto j = MeanWithCi(d);
-        j["homes_gained"] = gained;
-        j["homes_lost"] = lost;
-        return j;
-      };
-      table3 = {{"zero_shot", row(uniform)}, {"demonstrations", row(demo)}, {"demonstrations_ddaft", row(tuned)},
-                {"holds", uniform.success <= demo.success && demo.success <= tuned.success},
-                {"holds_on_percent_complete", uniform.complete <= demo.complete && demo.complete <= tuned.complete},
-                {"holds_on_search_cost", uniform.travel >= demo.travel && demo.travel >= tuned.travel},
-                {"paired_success_difference", {{"demonstrations_minus_zero_shot", paired(uniform, demo)},
-                                               {"demonstrations_ddaft_minus_demonstrations", paired(demo, tuned)}}},
-                {"failures", {{"zero_shot", uniform.json["failures"]}, {"demonstrations", demo.json["failures"]},
-                              {"demonstrations_ddaft", tuned.json["failures"]}}},
-                {"note", "held-out success; zero-shot is the uniform baseline above (no learned model). failures: why "
-                         "the failed homes failed, from the simulator's truth: missed_where_searched (a goal object "
-                         "left undone was on a receptacle the robot stood at), not_searched (every one left undone "
-                         "was where it never stood), budget (the planner's step or failure budget ran out)"}};
-    }
+    if (ok && evals[arm].size() >= 2) table3 = Table3(uniform, evals[arm].front(), evals[arm].back());
   }
   // The stopping model's baseline: the first sampler's final model with "all" goals searched
   // exhaustively, on the same held-out homes.
   nlohmann::json all_stop = nullptr;
   if (const auto& s = o.samplers.front(); !evals[s].empty() && !final_models[s].empty()) {
-    std::fprintf(stderr, "bench train: held-out homes with the %s model, all-the-X searched exhaustively\n", s.c_str());
-    const Eval exhaustive = Evaluate(o, final_models[s], efirst, elast, &ok, {"planner.all_search_stop=exhaustive"}, true);
-    all_stop = AllStopSummary(evals[s].back(), exhaustive);
-    all_stop["model"] = s + " final";
-    nlohmann::json sweep = nlohmann::json::array();
-    for (double v : o.all_values) {
-      if (!ok) break;
-      std::fprintf(stderr, "bench train: all-the-X homes, all_instance_value_m %g\n", v);
-      const Eval e = Evaluate(o, final_models[s], efirst, elast, &ok, {"planner.all_instance_value_m=" + std::to_string(v)}, true);
-      sweep.push_back(AllStopSummary(e, exhaustive));
-      sweep.back()["all_instance_value_m"] = v;
-    }
-    if (!o.all_values.empty()) all_stop["value_sweep"] = sweep;
+    all_stop = AllStopComparison(o, final_models[s], s + " final", evals[s].back(), efirst, elast, &ok);
   }
   // The step-success model's baseline: the same final policy with the planner ignoring it.
   nlohmann::json step_model = nullptr;
@@ -578,80 +717,12 @@ int Main(const Options& o) {
   }
   remove_models();
   if (!ok) return 1;
-  // The targets' figures: the share of the cost gap uniform -> privileged that experience closed,
-  // and how many rollouts DDAFT needed to reach uniform sampling's final held-out success.
-  nlohmann::json summary;
-  const double gap = uniform.travel - counted.travel;
-  for (const auto& [s, e] : evals) {
-    if (e.empty()) continue;
-    // No gap on these homes (privileged no cheaper than uniform): nothing to close, no share.
-    summary[s]["gap_closed_share"] = gap > 0 ? nlohmann::json((uniform.travel - e.back().travel) / gap) : nlohmann::json(nullptr);
-    summary[s]["gap_closed_paired"] = GapClosed(uniform, counted, e.back());
-    summary[s]["held_out_travel_m_final"] = e.back().travel;
-  }
-  if (evals.count("ddaft") && evals.count("uniform") && !evals["uniform"].empty()) {
-    const double target = evals["uniform"].back().success;
-    int needed = -1;
-    for (size_t k = 0; k < evals["ddaft"].size(); ++k) {
-      if (evals["ddaft"][k].success >= target) {
-        needed = static_cast<int>(k + 1) * o.round_episodes;
-        break;
-      }
-    }
-    summary["ddaft_rollouts_to_uniform_final_success"] = needed;
-    summary["uniform_rollouts"] = o.rounds * o.round_episodes;
-  }
-  summary["held_out_travel_m"] = {{"uniform", uniform.travel}, {"privileged_count", counted.travel}};
+  nlohmann::json summary = Summarize(o, uniform, counted, evals);
   summary["all_the_x_stopping_vs_exhaustive"] = all_stop;
   summary["step_model_vs_without"] = step_model;
   summary["epm_table3_ordering"] = table3;
-  summary["privileged_travel_saved_vs_uniform_m"] = TravelSaved(uniform, counted);
-  summary["note"] = "gap_closed_share: (uniform - learned) / (uniform - privileged) held-out travel (null when privileged "
-                    "is not cheaper); gap_closed_paired: the same with a 95% bootstrap interval over the held-out homes, "
-                    "resampled jointly for the three policies, and the metres saved per home against uniform";
   out["summary"] = summary;
-  BenchResults results;
-  for (const auto& [arm, name] : {std::pair<std::string, std::string>{"ddaft", "DDAFT, untrained start"},
-                                  {"uniform", "uniform sampling, untrained start"},
-                                  {"demonstrations_ddaft", "demonstrations + DDAFT"}}) {
-    if (!summary.contains(arm) || !summary[arm]["gap_closed_paired"].is_object()) continue;
-    const auto& g = summary[arm]["gap_closed_paired"];
-    results.AtLeast("travel gap uniform -> privileged closed, " + name, g["share"].get<double>(), 0.8, CiOf(g));
-  }
-  if (summary.contains("ddaft_rollouts_to_uniform_final_success")) {
-    const int needed = summary["ddaft_rollouts_to_uniform_final_success"].get<int>();
-    const double share = needed < 0 ? 1e9 : static_cast<double>(needed) / summary["uniform_rollouts"].get<int>();
-    results.AtMost("DDAFT's rollouts to uniform's final success, share of uniform's", needed < 0 ? 1.0 : share, 0.7);
-  }
-  if (all_stop.is_object()) {
-    const auto& pc = all_stop["stopping_model"]["percent_complete"];
-    results.AtLeast("\"all the X\" percent complete", pc["mean"].get<double>(), 0.9, CiOf(pc));
-    const auto& saved = all_stop["travel_saved_m"];
-    results.AtLeast("\"all the X\" travel saved against exhaustive search", saved["mean"].get<double>(), 0.0, CiOf(saved), " m");
-  }
-  if (step_model.is_object() && step_model["fewer_failed_steps_share"].is_object()) {
-    const auto& f = step_model["fewer_failed_steps_share"];
-    results.AtLeast("failed steps avoided by the step model", f["share"].get<double>(), 0.3, CiOf(f));
-  }
-  if (table3.is_object()) {
-    auto mean = [&](const char* arm) { return table3[arm]["success_rate"]["mean"].get<double>(); };
-    const auto& d = table3["paired_success_difference"];
-    const Interval first = CiOf(d["demonstrations_minus_zero_shot"]), second = CiOf(d["demonstrations_ddaft_minus_demonstrations"]);
-    char measured[96];
-    std::snprintf(measured, sizeof(measured), "%.2f < %.2f < %.2f", mean("zero_shot"), mean("demonstrations"),
-                  mean("demonstrations_ddaft"));
-    results.Judged("EPM Table 3: success zero-shot < demonstrations < + DDAFT", measured,
-                   "both paired differences' intervals > 0", first.lo > 0 && second.lo > 0);
-  }
-  // The training runs' pipeline: every rollout on the policy it was handed out for, no frame lost.
-  int64_t stale = 0, lost = 0;
-  for (const char* arm : {"ddaft", "uniform", "demonstrations_ddaft"}) {
-    if (!out.contains(arm) || !out[arm].is_object()) continue;
-    stale += out[arm]["stale_policy_rollouts"].get<int64_t>();
-    lost += out[arm]["pipeline"]["frames_lost"].get<int64_t>();
-  }
-  results.AtMost("stale-policy rollouts, all training runs", static_cast<double>(stale), 0);
-  results.AtMost("frames lost, all training runs", static_cast<double>(lost), 0);
+  const BenchResults results = Targets(out, summary, uniform, evals);
   PrintBenchJson(out, results);
   return 0;
 }

@@ -82,6 +82,12 @@ void BenchResults::AtMost(const std::string& figure, double measured, double bou
   Add(figure, measured, unit, ci, "<= " + Number(bound) + unit, (ci ? ci->hi : measured) <= bound);
 }
 
+void BenchResults::GainOf(const std::string& figure, double measured, double bound, Interval ci, double floor,
+                          const std::string& unit) {
+  Add(figure, measured, unit, ci, ">= " + Number(bound) + unit + ", interval > " + Number(floor) + unit,
+      measured >= bound && ci.lo > floor);
+}
+
 void BenchResults::Reported(const std::string& figure, double measured, std::optional<Interval> ci, const std::string& unit) {
   Add(figure, measured, unit, ci, "", std::nullopt);
 }
@@ -133,6 +139,8 @@ bool ResultsTable(const std::string& dir, std::string* table, std::string* error
   std::string out = "| benchmark | figure | measured | 95% interval | target | met |\n|---|---|---|---|---|---|\n";
   for (const auto& n : names) {
     for (const auto& r : benches[n]["results"]) {
+      // Targets only: a figure reported without one is in the bench's JSON and docs/benchmarks.md.
+      if (r["target"].get<std::string>().empty()) continue;
       const std::string unit = r.value("unit", "");
       const auto& m = r["measured"];
       const std::string measured = m.is_number() ? Number(m.get<double>()) + unit : m.get<std::string>();
@@ -140,7 +148,7 @@ bool ResultsTable(const std::string& dir, std::string* table, std::string* error
       if (r["interval"].is_array()) {
         interval = "[" + Number(r["interval"][0].get<double>()) + ", " + Number(r["interval"][1].get<double>()) + "]";
       }
-      const std::string target = r["target"].get<std::string>().empty() ? "reported" : r["target"].get<std::string>();
+      const std::string target = r["target"].get<std::string>();
       const std::string met = r["met"].is_boolean() ? (r["met"].get<bool>() ? "yes" : "**no**") : "—";
       out += "| `mnemo bench " + n + "` | " + r["figure"].get<std::string>() + " | " + measured + " | " + interval + " | " +
              target + " | " + met + " |\n";

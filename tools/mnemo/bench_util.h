@@ -99,6 +99,11 @@ class BenchResults {
                const std::string& unit = "");
   void AtMost(const std::string& figure, double measured, double bound, std::optional<Interval> ci = {},
               const std::string& unit = "");
+  /// A paired gain whose point estimate must reach `bound` and whose interval must exclude no gain
+  /// (its lower end above `floor`): "at least +0.06, and surely better", where an interval that
+  /// whole sits above +0.06 would ask for more homes than a bench can run.
+  void GainOf(const std::string& figure, double measured, double bound, Interval ci, double floor = 0,
+              const std::string& unit = "");
   /// A figure with no target, reported beside the others.
   void Reported(const std::string& figure, double measured, std::optional<Interval> ci = {}, const std::string& unit = "");
   /// A target stated in words that the bench judged itself (an ordering of three arms).
@@ -121,8 +126,8 @@ class BenchResults {
 void PrintBenchJson(nlohmann::json out, const BenchResults& results);
 
 /// The markdown results table (README, between the results markers) of the bench JSON files in
-/// `dir`: benchmark, figure, measured, 95% interval, target, met. False with `error` naming a file
-/// that is not a bench's JSON.
+/// `dir`: benchmark, figure, measured, 95% interval, target, met; one row per target (figures
+/// reported without one stay in the JSON). False with `error` naming a file that is not a bench's JSON.
 bool ResultsTable(const std::string& dir, std::string* table, std::string* error);
 
 /// Milliseconds a call takes.

@@ -22,11 +22,10 @@
 #include "draw.h"
 #include "eval.h"
 #include "export.h"
-#include "introspect.h"
-#include "monitor.h"
+#include "commands.h"
+#include "dds_tools.h"
 #include "ros2.h"
 #include "run.h"
-#include "task.h"
 #include "service/cli_parse.h"
 
 int main(int argc, char** argv) {
@@ -73,14 +72,19 @@ int main(int argc, char** argv) {
     }
     std::fputs(table.c_str(), stdout);
   });
-  mnemo::tools::AddIntrospectionCommands(app, &exit_code);
-  mnemo::tools::AddRecordCommands(app, &exit_code);
-  mnemo::tools::AddMonitorCommands(app, &exit_code);
+  mnemo::tools::AddTopicsCommand(app, &exit_code);
+  mnemo::tools::AddEchoCommand(app, &exit_code);
+  mnemo::tools::AddHzCommand(app, &exit_code);
+  mnemo::tools::AddRecordCommand(app, &exit_code);
+  mnemo::tools::AddPlayCommand(app, &exit_code);
+  mnemo::tools::AddShmCleanCommand(app, &exit_code);
+  mnemo::tools::AddHealthCommand(app, &exit_code);
   mnemo::tools::AddDrawCommands(app, &exit_code);
   mnemo::tools::AddRunCommand(app, &exit_code);
   mnemo::tools::AddExportCommand(app, &exit_code);
   mnemo::tools::AddEvalCommand(app, &exit_code);
-  mnemo::tools::AddTaskCommands(app, &exit_code);
+  mnemo::tools::AddUpCommand(app, &exit_code);
+  mnemo::tools::AddTaskCommand(app, &exit_code);
   mnemo::tools::AddRos2Commands(app, &exit_code);
 
   int parse_rc = 0;

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/topics.h"
-#include "introspect.h"
+#include "dds_tools.h"
 #include "ros2/names.h"
 
 namespace mnemo::tools {

@@ -9,7 +9,7 @@
 
 #include "bench_util.h"
 #include "core/shutdown.h"
-#include "introspect.h"
+#include "dds_tools.h"
 #include "memory_msg.h"
 #include "replay.h"
 #include "report.h"

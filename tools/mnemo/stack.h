@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/domain_lease.h"
+#include "core/shutdown.h"
 #include "core/subprocess.h"
 #include "dds/endpoint.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
@@ -245,8 +246,22 @@ class Stack {
     uint64_t hash = 1469598103934665603ull;
     std::vector<Eigen::Vector2d> path;  // the robot's true xy (world, m), a point per 5 cm moved
   };
+  /// Waits until `pred` (read under mutex_) holds, `timeout` passes or shutdown is requested;
+  /// whether it holds.
   template <class P>
-  bool WaitUntil(std::chrono::milliseconds timeout, P pred);
+  bool WaitUntil(std::chrono::milliseconds timeout, P pred) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return pred() || ShutdownRequested(); }) && pred();
+  }
+  // Start()'s steps once the services run (each false with `error`):
+  bool OpenParticipant(std::string* error);        ///< the CLI's participant; match_wait_
+  bool Observe(std::string* error);                ///< the readers an episode is followed by
+  bool CreateCommandWriters(std::string* error);   ///< assignments and tasks (unless the trainer hands out), actions (a tour)
+  bool WaitForCommandReaders(std::string* error);  ///< every service that must hear a command matched
+  bool WaitForObservedWriters(std::string* error); ///< every observed topic matched a writer
+  bool FollowTrainer(std::string* error);          ///< trainer_assigns: its hand-outs, followed from the first
+  /// How long the CLI waits for the services to match it (longer with DDS-Security).
+  std::chrono::seconds match_wait_{20};
   /// The episode a sample of (robot, episode) belongs to: the current one or one handed out
   /// already but not yet followed; nullptr for anything else. mutex_ held.
   Episode* Find(const std::string& robot_id, const std::string& episode_id);

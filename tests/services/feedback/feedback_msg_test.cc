@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "dds/skills.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
 
 namespace mnemo::feedback {
 namespace {
@@ -92,6 +94,62 @@ TEST(FeedbackMsg, AStoredRecordIsItsTreeAndItsOwnBytes) {
   records::EpisodeRecord back;
   ASSERT_TRUE(back.ParseFromArray(m.record().data(), static_cast<int>(m.record().size())));
   EXPECT_EQ(back.SerializeAsString(), r.SerializeAsString());
+}
+
+TEST(FeedbackMsg, TheMemoryAfterAStepIsItsMovableObjectsOneSightingPerRelation) {
+  msg::MemoryState m;
+  msg::Entity table;
+  table.name("table_2");
+  table.category("DiningTable");
+  table.is_static(true);
+  msg::Entity mug;
+  mug.name("mug_7");
+  mug.category("Mug");
+  mug.observations(4);
+  mug.confidence(0.75f);
+  msg::EntityRelation on;
+  on.predicate("on");
+  on.target("table_2");
+  mug.relations({on});
+  msg::Entity apple;  // in the hand: no relation
+  apple.name("apple_1");
+  apple.category("Apple");
+  apple.state("held");
+  msg::Entity lost;  // neither held nor anywhere: nothing to say of it
+  lost.name("cup_3");
+  lost.category("Cup");
+  m.entities({table, mug, apple, lost});
+  const auto seen = SightingsOf(m);
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[0].name(), "mug_7");
+  EXPECT_EQ(seen[0].relation(), "on");
+  EXPECT_EQ(seen[0].target(), "table_2");
+  EXPECT_EQ(seen[0].observations(), 4u);
+  EXPECT_FLOAT_EQ(seen[0].confidence(), 0.75f);
+  EXPECT_EQ(seen[1].name(), "apple_1");
+  EXPECT_EQ(seen[1].state(), "held");
+  EXPECT_TRUE(seen[1].relation().empty());
+}
+
+TEST(FeedbackMsg, FurnitureKeepsItsRoomsTypeAndAnUnlistedRoomIsARoom) {
+  msg::StaticMap m;
+  msg::Room kitchen;
+  kitchen.id("room_0");
+  kitchen.type(msg::ROOM_KITCHEN);
+  m.rooms({kitchen});
+  msg::Furniture counter, sofa;
+  counter.id("counter_top_3");
+  counter.type("CounterTop");
+  counter.room_id("room_0");
+  sofa.id("sofa_1");
+  sofa.type("Sofa");
+  sofa.room_id("room_9");
+  m.furniture({counter, sofa});
+  const auto f = FurnitureOf(m);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].type(), "CounterTop");
+  EXPECT_EQ(f[0].room_type(), dds::RoomTypeName(msg::ROOM_KITCHEN));
+  EXPECT_EQ(f[1].room_type(), "room");
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include "experience.h"
 
 namespace mnemo::trainer {
+
+using planning::StepKind;
 namespace {
 
 std::vector<EpisodeSpec> Specs(size_t n) {
@@ -263,11 +265,11 @@ TEST(Experience, JudgedStepsBecomeStepExamplesAndFailedLeavesPairs) {
 
   const StepEvidence e = StepEvidenceFromRecord(r);
   ASSERT_EQ(e.examples.size(), 4u);  // 4 is skipped (plate_2 was not in the memory), 5 was not judged
-  EXPECT_EQ(e.examples[0].x.kind, "search");
+  EXPECT_EQ(e.examples[0].x.kind, StepKind::kSearch);
   EXPECT_TRUE(e.examples[0].success);
   EXPECT_FALSE(e.examples[0].x.looked);
   const auto& pick = e.examples[1].x;
-  EXPECT_EQ(pick.kind, "fetch");
+  EXPECT_EQ(pick.kind, StepKind::kFetch);
   EXPECT_EQ(pick.category, "Mug");
   EXPECT_EQ(pick.observations, 4);
   EXPECT_NEAR(pick.confidence, 0.6, 1e-6);
@@ -279,12 +281,12 @@ TEST(Experience, JudgedStepsBecomeStepExamplesAndFailedLeavesPairs) {
   EXPECT_FALSE(e.examples[1].success);
   EXPECT_TRUE(e.examples[2].x.retry);
   EXPECT_FALSE(e.examples[2].success);
-  EXPECT_EQ(e.examples[3].x.kind, "search");
+  EXPECT_EQ(e.examples[3].x.kind, StepKind::kSearch);
 
   ASSERT_EQ(e.pairs.size(), 2u);  // each failed pick loses to the search that worked from its state
   for (const auto& p : e.pairs) {
-    EXPECT_EQ(p.better.kind, "search");
-    EXPECT_EQ(p.worse.kind, "fetch");
+    EXPECT_EQ(p.better.kind, StepKind::kSearch);
+    EXPECT_EQ(p.worse.kind, StepKind::kFetch);
   }
   EXPECT_FALSE(e.pairs[0].worse.retry);
   EXPECT_TRUE(e.pairs[1].worse.retry);

@@ -1,5 +1,5 @@
 #pragma once
-// The DDS tools of the mnemo CLI: topics, echo, hz, record, play, shm-clean.
+// What the DDS verbs of the mnemo CLI share (topics, echo, hz, record, play, shm-clean, health).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -36,10 +36,7 @@ int64_t NowNs();
 std::string_view QosSummary(dds::QosClass c);
 /// Every process's declared endpoints (dds/contract.h), in the order the topic tables name them.
 std::vector<const dds::Endpoints*> AllEndpoints();
-
-/// `mnemo topics`, `echo`, `hz`, `shm-clean`.
-void AddIntrospectionCommands(CLI::App& app, int* exit_code);
-/// `mnemo record`, `mnemo play` (MCAP).
-void AddRecordCommands(CLI::App& app, int* exit_code);
+/// "10.8 MB": a byte count for people.
+std::string HumanBytes(double bytes);
 
 }  // namespace mnemo::tools

@@ -1,4 +1,4 @@
-#include "monitor.h"
+#include "commands.h"
 
 #include <iostream>
 #include <map>
@@ -10,7 +10,7 @@
 #include "dds/convert.h"
 #include "dds/endpoint.h"
 #include "dds/topics.h"
-#include "introspect.h"
+#include "dds_tools.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 
 namespace mnemo::tools {
@@ -63,7 +63,7 @@ int EchoHealth(int domain, double seconds, int count, const std::string& profile
 
 }  // namespace
 
-void AddMonitorCommands(CLI::App& app, int* exit_code) {
+void AddHealthCommand(CLI::App& app, int* exit_code) {
   struct HealthOpts {
     int domain = 0;
     double seconds = 5.0;

@@ -1,0 +1,38 @@
+#pragma once
+// Pure conversions between camera_source's core (the simulator, its frames) and its messages:
+// what a frame, the robot's state, the judge's truth and the static map say on the wire. No DDS
+// entities: core types in, messages out.
+#include <string>
+
+#include "mnemo/msg/planningPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "sim_source.h"
+
+namespace mnemo::camera_source {
+
+/// The skill a call names, in the world's terms; false for one the world has no name for.
+bool ToWorld(msg::Skill s, world::Skill* out);
+
+msg::CameraIntrinsics IntrinsicsOf(const SimFrame& f);
+/// When the frame was taken (a real camera's stamp, the time its pose is for), else now.
+msg::Time StampOf(const SimFrame& f);
+/// The raw frame into `m`, whose buffers are reused (a 640x480 frame is 1.2 MB): rgb8, 16UC1
+/// depth in mm (little-endian hosts), the detector's mask, at most 128 detections (the IDL bound).
+void FillFrame(const SimFrame& f, const std::string& robot, const std::string& episode, const msg::Time& stamp,
+               const msg::CameraIntrinsics& k, msg::Frame* m);
+/// The frame as JPEG colour and PNG depth and mask (remote viewers, recordings); false with
+/// `error` when an image does not encode.
+bool CompressFrame(const SimFrame& f, const std::string& robot, const std::string& episode, const msg::Time& stamp,
+                   const msg::CameraIntrinsics& k, int jpeg_quality, msg::CompressedFrame* c, std::string* error);
+/// What the robot believes of itself (the localisation estimate; the truth goes to ground truth).
+msg::RobotState RobotStateOf(const world::World& w, const std::string& robot, const std::string& episode,
+                             uint64_t last_frame_seq);
+/// The judge's truth: true poses, every object's place, what was seen (privileged: never a
+/// model's input).
+msg::GroundTruth GroundTruthOf(const SimSource& sim, const std::string& robot, const std::string& episode,
+                               uint64_t last_frame_seq);
+/// The home's static map M^0: rooms, doors, furniture (open or not now), the occupancy grid.
+msg::StaticMap StaticMapOf(const world::World& w, const std::string& robot, const std::string& episode);
+
+}  // namespace mnemo::camera_source
