@@ -59,7 +59,9 @@ TEST(SimSource, AFailedPickSaysWhatTheCloseLookSawAndNamesNoTrueObject) {
     EXPECT_EQ(r.failure_reason.find(any.id + ","), std::string::npos) << r.failure_reason;
   }
   EXPECT_EQ(r.failure_reason.find(" cm,"), std::string::npos) << r.failure_reason;
-  if (!r.seen_instead.empty()) EXPECT_NE(r.failure_reason.find("saw a " + r.seen_instead), std::string::npos) << r.failure_reason;
+  if (!r.seen_instead.empty()) {
+    EXPECT_NE(r.failure_reason.find("saw a " + r.seen_instead), std::string::npos) << r.failure_reason;
+  }
 }
 
 TEST(SimSource, DoneEndsTheEpisodeAndTheTaskIsJudged) {
