@@ -569,6 +569,10 @@ nlohmann::json Summarize(const Options& o, const Eval& uniform, const Eval& coun
 
 // The rows of the README's table, each target judged from its interval where it has one.
 // `out` holds each training run's JSON, `summary` what Summarize() made of them.
+// How much lower a paired held-out figure may be and still count as "not lower" (about two of
+// 120 homes' success; two points of percent complete).
+constexpr double kNonInferiority = 0.02;
+
 BenchResults Targets(const nlohmann::json& out, const nlohmann::json& summary, const Eval& uniform,
                      const std::map<std::string, std::vector<Eval>>& evals) {
   const nlohmann::json& table3 = summary["epm_table3_ordering"];
@@ -596,16 +600,22 @@ BenchResults Targets(const nlohmann::json& out, const nlohmann::json& summary, c
   }
   if (summary.contains("ddaft_minus_uniform_final")) {
     // DDAFT's claim is sample efficiency, and it means something only where uniform sampling
-    // itself learned: its final success at least zero-shot's + 0.04.
+    // itself learned. Both comparisons are judged on their paired intervals, not on the point
+    // estimates: uniform's gain over zero-shot >= 0.04 with its interval above 0 (as GainOf), and
+    // DDAFT not worse than uniform (the mean >= 0, the lower end within kNonInferiority).
     const double zero = uniform.success, ddaft = evals.at("ddaft").back().success, uni = evals.at("uniform").back().success;
     const int needed = summary["ddaft_rollouts_to_uniform_final_success"].get<int>();
     const int budget = summary["uniform_rollouts"].get<int>();
+    const auto& gain = summary["uniform"]["success_minus_zero_shot"];
+    const auto& diff = summary["ddaft_minus_uniform_final"];
+    const bool uniform_learned = gain["mean"].get<double>() >= 0.04 && CiOf(gain).lo > 0;
+    const bool not_worse = diff["mean"].get<double>() >= 0 && CiOf(diff).lo >= -kNonInferiority;
     char measured[96];
     std::snprintf(measured, sizeof(measured), "%.3f vs %.3f (zero-shot %.3f), after %s/%d", ddaft, uni, zero,
                   needed < 0 ? "-" : std::to_string(needed).c_str(), budget);
     results.Judged("held-out success, DDAFT vs uniform sampling; rollouts to uniform's final", measured,
-                   "DDAFT >= uniform, after <= 70%, uniform >= zero-shot + 0.04",
-                   ddaft >= uni && needed >= 0 && needed <= 0.7 * budget && uni >= zero + 0.04 - 1e-9);
+                   "DDAFT >= uniform, after <= 70%, uniform >= zero-shot + 0.04 (paired intervals)",
+                   uniform_learned && not_worse && needed >= 0 && needed <= 0.7 * budget);
   }
   if (all_stop.is_object()) {
     const auto& pc = all_stop["stopping_model"]["percent_complete"];
@@ -616,11 +626,12 @@ BenchResults Targets(const nlohmann::json& out, const nlohmann::json& summary, c
   if (step_model.is_object() && step_model["fewer_failed_steps_share"].is_object()) {
     const auto& f = step_model["fewer_failed_steps_share"];
     results.AtLeast("failed steps avoided by the step model", f["share"].get<double>(), 0.3, CiOf(f));
-    // "Not lower" as a non-inferiority bound: the paired interval's lower end within 0.02 of no
-    // change (an interval whole above 0 would ask the model to raise completeness, which it does
-    // not claim).
+    // "Not lower" as a non-inferiority bound: the paired interval's lower end within
+    // kNonInferiority of no change (an interval whole above 0 would ask the model to raise
+    // completeness, which it does not claim).
     const auto& g = step_model["percent_complete_gain"];
-    results.AtLeast("percent complete with the step model minus without, paired", g["mean"].get<double>(), -0.02, CiOf(g));
+    results.AtLeast("percent complete with the step model minus without, paired", g["mean"].get<double>(), -kNonInferiority,
+                    CiOf(g));
   }
   if (table3.is_object()) {
     auto mean = [&](const char* arm) { return table3[arm]["success_rate"]["mean"].get<double>(); };

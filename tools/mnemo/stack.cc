@@ -36,7 +36,7 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
     return nullptr;
   }
   if (!s->health_reader_->WaitForMatched(s->services_.size(), s->match_wait_)) {
-    *error = "not every service's health writer matched within " + std::to_string(s->match_wait_.count()) + " s";
+    *error = "not every service's health writer matched within " + s->MatchWaitText();
     return nullptr;
   }
   // From here on, it is the supervisor's to start a service that died: started from its thread,

@@ -262,6 +262,8 @@ class Stack {
   bool FollowTrainer(std::string* error);          ///< trainer_assigns: its hand-outs, followed from the first
   /// How long the CLI waits for the services to match it (longer with DDS-Security).
   std::chrono::seconds match_wait_{20};
+  /// match_wait_ for an error message: "20 s".
+  std::string MatchWaitText() const { return std::to_string(match_wait_.count()) + " s"; }
   /// The episode a sample of (robot, episode) belongs to: the current one or one handed out
   /// already but not yet followed; nullptr for anything else. mutex_ held.
   Episode* Find(const std::string& robot_id, const std::string& episode_id);

@@ -29,7 +29,6 @@ bool Stack::CreateCommandWriters(std::string* error) {
 }
 
 bool Stack::WaitForCommandReaders(std::string* error) {
-  const std::string wait_text = std::to_string(match_wait_.count()) + " s";
   // Commands go out only once their readers matched: a sample written before that is lost.
   size_t feedback = options_.feedback_db.empty() ? 0 : 1;
   if (options_.attach && feedback == 0 && tasks_) {
@@ -50,7 +49,7 @@ bool Stack::WaitForCommandReaders(std::string* error) {
   if ((assignments_ && !assignments_->WaitForMatched(1 + feedback, match_wait_)) ||
       (actions_ && !actions_->WaitForMatched(2 + feedback, match_wait_)) ||  // camera_source, memory (and feedback)
       (tasks_ && !tasks_->WaitForMatched(task_readers, match_wait_))) {
-    *error = "the services did not match the CLI's writers within " + wait_text;
+    *error = "the services did not match the CLI's writers within " + MatchWaitText();
     return false;
   }
   return true;
@@ -60,7 +59,6 @@ bool Stack::FollowTrainer(std::string* error) {
   auto& p = *participant_;
   Stack* self = this;
   const std::string robot = options_.robot_id;
-  const std::string wait_text = std::to_string(match_wait_.count()) + " s";
   using namespace dds::topics;
   // The episodes start as soon as the trainer hands them out, so everything the CLI reports
   // must reach it from then on: its readers matched (above) and, for the one writer that says
@@ -73,7 +71,7 @@ bool Stack::FollowTrainer(std::string* error) {
         }
         return false;
       })) {
-    *error = "the feedback service's record writer did not match the CLI within " + wait_text;
+    *error = "the feedback service's record writer did not match the CLI within " + MatchWaitText();
     return false;
   }
   // The trainer hands out the episodes: the CLI follows its robot's, in the order they come.
@@ -99,7 +97,7 @@ bool Stack::FollowTrainer(std::string* error) {
   // Attached (bench scale's drivers), the trainer is the deployment's own.
   if (!options_.attach && !StartService("trainer", TrainerArgs(), error)) return false;
   if (!assignment_reader_->WaitForMatched(1, match_wait_)) {
-    *error = "the trainer's assignment writer did not match the CLI within " + wait_text;
+    *error = "the trainer's assignment writer did not match the CLI within " + MatchWaitText();
     return false;
   }
   return true;

@@ -126,7 +126,6 @@ bool Stack::Observe(std::string* error) {
 }
 
 bool Stack::WaitForObservedWriters(std::string* error) {
-  const std::string wait_text = std::to_string(match_wait_.count()) + " s";
   // ...and the CLI hears everything an episode says from its first sample on.
   std::vector<std::pair<const char*, dds::ReaderBase*>> readers = {
       {"static map", maps_.get()}, {"ground truth", truth_.get()}, {"memory state", memory_.get()},
@@ -139,7 +138,7 @@ bool Stack::WaitForObservedWriters(std::string* error) {
   }
   for (const auto& [what, r] : readers) {
     if (!r->WaitForMatched(1, match_wait_)) {
-      *error = std::string("the CLI's ") + what + " reader matched no service within " + wait_text;
+      *error = std::string("the CLI's ") + what + " reader matched no service within " + MatchWaitText();
       return false;
     }
   }
