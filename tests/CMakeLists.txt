@@ -85,6 +85,7 @@ mnemo_add_test(NAME world_test LABELS unit
   LIBS mnemo::world)
 mnemo_add_test(NAME planning_test LABELS unit
   SOURCES planning/object_search_test.cc planning/program_test.cc planning/task_planner_test.cc planning/step_model_test.cc
+    planning/miss_model_test.cc
     planning/step_gate_test.cc
   LIBS mnemo::planning mnemo::planner_core mnemo::world)
 

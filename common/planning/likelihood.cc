@@ -100,6 +100,7 @@ void LearnedLikelihood::ToProto(records::LikelihoodModel* out) const {
     pi->set_tasks(c.tasks);
     pi->set_instances(c.instances);
   }
+  if (miss_.looks() > 0) miss_.ToProto(out->mutable_perception());
 }
 
 bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::string* error) {
@@ -128,6 +129,8 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
     *error = "likelihood model smoothing parameters must be positive";
     return false;
   }
+  MissModel miss;
+  if (in.has_perception() && !miss.FromProto(in.perception(), error)) return false;
   options_.backoff_strength = in.backoff_strength();
   options_.prior_found = in.prior_found();
   options_.prior_searched = in.prior_searched();
@@ -135,6 +138,7 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
   options_.instance_prior_tasks = in.instance_prior_tasks();
   counts_ = std::move(counts);
   instances_ = std::move(instances);
+  miss_ = std::move(miss);
   DeriveRichness();
   return true;
 }

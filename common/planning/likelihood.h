@@ -9,6 +9,8 @@
 #include <string>
 #include <tuple>
 
+#include "planning/miss_model.h"
+
 namespace mnemo::records {
 class LikelihoodModel;
 }
@@ -25,6 +27,12 @@ class LikelihoodProvider {
   /// when the provider has learned it (the stopping model); nullopt otherwise.
   virtual std::optional<double> ExpectedInstances(const std::string& object_type) const {
     (void)object_type;
+    return std::nullopt;
+  }
+  /// The policy's perception model: the share of what is on or in furniture of this type that
+  /// one look misses (MissModel), when it has learned one; nullopt otherwise.
+  virtual std::optional<double> MissRate(const std::string& receptacle_type) const {
+    (void)receptacle_type;
     return std::nullopt;
   }
 };
@@ -54,6 +62,10 @@ class LearnedLikelihood : public LikelihoodProvider {
   /// Gamma-Poisson shrinkage of the type's mean count towards the mean over all types
   /// (instance_prior_tasks pseudo-tasks); nullopt before any "all" task was learned from.
   std::optional<double> ExpectedInstances(const std::string& object_type) const override;
+  /// The perception model that travels with the policy (records::LikelihoodModel.perception).
+  MissModel& miss() { return miss_; }
+  const MissModel& miss() const { return miss_; }
+  std::optional<double> MissRate(const std::string& receptacle_type) const override { return miss_.Rate(receptacle_type); }
 
   void ToProto(records::LikelihoodModel* out) const;
   /// False with `error` on an unknown format version or bad counts.
@@ -77,6 +89,7 @@ class LearnedLikelihood : public LikelihoodProvider {
     double tasks = 0, instances = 0;
   };
   std::map<std::string, Instances> instances_;
+  MissModel miss_;
 };
 
 /// A user's prior: text lines "ReceptacleType ObjectType p" ('#' comments); unknown pairs get

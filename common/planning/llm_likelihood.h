@@ -45,6 +45,9 @@ class LlmLikelihood : public LikelihoodProvider {
   std::optional<double> ExpectedInstances(const std::string& object_type) const override {
     return fallback_->ExpectedInstances(object_type);
   }
+  std::optional<double> MissRate(const std::string& receptacle_type) const override {
+    return fallback_->MissRate(receptacle_type);
+  }
   const LikelihoodProvider& fallback() const { return *fallback_; }
 
   /// The prompts, public for the benchmark and tests.

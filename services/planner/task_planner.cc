@@ -117,9 +117,12 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
   for (int i = 0; i < map_.size(); ++i) {
     if (!map_.reachable(i)) continue;
     const auto& r = map_.receptacles()[i];
-    const double p = likelihood_.P(r.room_type, r.type, type);
+    double p = likelihood_.P(r.room_type, r.type, type);
     total_mass += p;
     if (searched_.count(i)) continue;
+    // A second pass: what the receptacle holds now was missed by the look before, so it holds
+    // the type with P x its miss rate (where the perception model has one).
+    if (pass_ > 1 && looked_.count(i)) p *= likelihood_.MissRate(r.type).value_or(1.0);
     mass += p;
     unsearched.push_back({i, p, options_.search_cost_m + (r.container ? options_.search_cost_m : 0.0), from_robot[i]});
   }
@@ -162,7 +165,7 @@ std::optional<Step> TaskPlanner::Search(const std::string& type, const std::vect
 
 std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::vector<double>& from_robot,
                                             double value_per_p, const MemoryView& m) {
-  if (options_.all_second_look_share <= 0) return std::nullopt;
+  if (options_.all_second_look_share <= 0) return std::nullopt;  // second looks off
   int best = -1;
   double best_cost = std::numeric_limits<double>::infinity(), best_walk = 0;
   for (const auto& [i, side] : other_side_) {
@@ -171,7 +174,10 @@ std::optional<Step> TaskPlanner::SecondLook(const std::string& type, const std::
     // The walk: to its access point, then around to the other side (a straight-line lower bound).
     const double walk = from_robot[i] + (*side - map_.access_point(i)).norm();
     const double cost = walk + options_.search_cost_m + (r.container ? options_.search_cost_m : 0.0);
-    const double missed = options_.all_second_look_share * value_per_p * likelihood_.P(r.room_type, r.type, type);
+    // The share of what it holds that the first look missed: the policy's perception model's,
+    // learned from earlier looks from the other side, or the configured share before there is one.
+    const double share = likelihood_.MissRate(r.type).value_or(options_.all_second_look_share);
+    const double missed = share * value_per_p * likelihood_.P(r.room_type, r.type, type);
     if (missed >= cost && cost < best_cost) {
       best_cost = cost;
       best_walk = walk;

@@ -71,6 +71,43 @@ StepTarget Classify(const records::StepRecord& s, const std::map<std::string, co
   return t;
 }
 
+// The miss model's evidence: a search of furniture the robot had stood at before in the episode,
+// from its other side (its navigate carried a target position: TaskPlanner's second looks and
+// second passes). What the memory held there before the look, less what the robot itself put
+// there, is what earlier looks saw; objects the look added, which no earlier memory had shown
+// there, are what they missed. Names, not counts: a phantom removed by the look does not cancel
+// an object it found.
+void LearnLooks(const records::EpisodeRecord& r, const std::map<std::string, const records::FurnitureRecord*>& furniture,
+                planning::LearnedLikelihood* model, ExperienceCounts* n) {
+  static const google::protobuf::RepeatedPtrField<records::Sighting> kNothing;
+  const google::protobuf::RepeatedPtrField<records::Sighting>* before = &kNothing;
+  std::map<std::string, std::set<std::string>> ever;  // furniture id -> entity names the memory ever held there
+  std::set<std::string> stood, placed;                // furniture stood at; entities the robot placed
+  for (const auto& s : r.steps()) {
+    const StepTarget t = Classify(s, furniture);
+    const bool arrived = t.kind == StepKind::kSearch && s.has_result() && s.calls_executed() >= 1;
+    if (arrived && stood.count(t.receptacle) && s.calls(0).has_target_position() && s.has_memory_after()) {
+      int seen = 0, found = 0;
+      for (const auto& x : *before)
+        if (x.target() == t.receptacle && !placed.count(x.name())) ++seen;
+      const auto& known = ever[t.receptacle];
+      for (const auto& x : s.memory_after())
+        if (x.target() == t.receptacle && !known.count(x.name())) ++found;
+      model->miss().ObserveLook(furniture.at(t.receptacle)->type(), seen, found);
+      ++n->looks;
+      n->look_seen += seen;
+      n->look_found += found;
+    }
+    const bool delivered = t.kind == StepKind::kDeliver && s.executed();
+    if (delivered) placed.insert(t.object);
+    if (arrived || delivered) stood.insert(t.receptacle);
+    if (!s.has_memory_after()) continue;
+    for (const auto& x : s.memory_after())
+      if (!x.target().empty()) ever[x.target()].insert(x.name());
+    before = &s.memory_after();
+  }
+}
+
 }  // namespace
 
 StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
@@ -175,6 +212,7 @@ ExperienceCounts LearnFromRecord(const records::EpisodeRecord& r, planning::Lear
     }
   }
   LearnInstances(r, furniture, model, &n);
+  LearnLooks(r, furniture, model, &n);
   return n;
 }
 

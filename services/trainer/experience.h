@@ -5,7 +5,9 @@
 // object category the memory then believed on or in it counts as found there, and every other
 // object type known to the episode (the task's goal types and every type its memory ever held)
 // counts as not found there. A one-goal "all the X" task adds how many X its home held (the
-// stopping model), from the judge's percent complete and what the memory believed delivered.
+// stopping model), from the judge's percent complete and what the memory believed delivered. A
+// search of furniture stood at before, from its other side, tells the perception model how much
+// the earlier looks there missed (planning::MissModel).
 #include "mnemo/records/episode.pb.h"
 #include "planning/likelihood.h"
 #include "planning/step_model.h"
@@ -17,6 +19,9 @@ struct ExperienceCounts {
   int found = 0;      ///< (furniture, category) found observations
   int not_found = 0;  ///< (furniture, known type) not-found observations
   int instance_tasks = 0;  ///< "all" tasks that gave the stopping model an instance count
+  int looks = 0;           ///< looks from the other side read into the miss model
+  int look_seen = 0;       ///< objects the memory held there before those looks
+  int look_found = 0;      ///< ... and objects they added
 };
 
 /// Adds `record`'s searches to `model`.

@@ -363,7 +363,10 @@ void TrainerNode::TakeRecord(const records::EpisodeRecord& r) {
   rt_.counters().Add("found_observations", n.found);
   rt_.counters().Add("not_found_observations", n.not_found);
   rt_.counters().Add("instance_count_tasks", n.instance_tasks);
-  rt_.log().info("learned from {}: {} searches ({} found, {} not found)", r.episode_id(), n.searches, n.found, n.not_found);
+  rt_.counters().Add("other_side_looks", n.looks);
+  rt_.counters().Add("other_side_looks_found", n.look_found);
+  rt_.log().info("learned from {}: {} searches ({} found, {} not found), {} looks from the other side ({} of {} seen added)",
+                 r.episode_id(), n.searches, n.found, n.not_found, n.looks, n.look_found, n.look_seen);
   if (++in_round_ >= config_.round_episodes()) {
     in_round_ = 0;
     Publish();

@@ -365,6 +365,18 @@ TEST(PlannerSecondLookTest, AnAllGoalLooksAgainFromTheOtherSideOnceEverythingWas
   std::vector<Step> none;
   run(0.0, &none);
   EXPECT_TRUE(none.empty());
+
+  // With a perception model in the policy its miss rates replace the configured share: looks
+  // from the other side of fridges never found anything, of counter tops often. The fridge,
+  // though expected to hold most apples, is not looked at again; the counter top is.
+  for (int k = 0; k < 40; ++k) l.miss().ObserveLook("Fridge", 5, 0);
+  for (int k = 0; k < 5; ++k) l.miss().ObserveLook("CounterTop", 2, 1);
+  std::vector<Step> learned;
+  run(0.2, &learned);
+  std::set<std::string> again;
+  for (const auto& s : learned) again.insert(s.calls[0].args[0]);
+  EXPECT_FALSE(again.count("fridge_1")) << "a second look where looks miss nothing";
+  EXPECT_TRUE(again.count("counter_top_1")) << "no second look where looks miss half";
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "mnemo/records/likelihood.pb.h"
+#include "planning/miss_model.h"
 #include "planning/program.h"
 #include "stack.h"
 #include "training_homes.h"
@@ -225,6 +226,28 @@ nlohmann::json StepModelJson(const records::LikelihoodModel& policy) {
   return {{"examples", m.examples()}, {"pairs", m.pairs()}, {"mean_log_loss", m.mean_log_loss()}, {"weights", weights}};
 }
 
+// A round's perception model: the looks from the other side it was learned from, and the miss
+// rate overall and per furniture type.
+nlohmann::json PerceptionJson(const records::LikelihoodModel& policy) {
+  if (!policy.has_perception()) return nullptr;
+  planning::MissModel miss;
+  std::string why;
+  if (!miss.FromProto(policy.perception(), &why)) return nullptr;
+  nlohmann::json by_type = nlohmann::json::object();
+  nlohmann::json out = {{"looks", miss.looks()}, {"miss_rate", miss.Rate("").value_or(0)}};
+  for (const auto& m : policy.perception().miss()) {
+    if (m.receptacle_type().empty()) {
+      out["seen"] = m.seen();
+      out["found"] = m.found();
+    } else {
+      by_type[m.receptacle_type()] = {{"looks", m.looks()}, {"seen", m.seen()}, {"found", m.found()},
+                                      {"miss_rate", miss.Rate(m.receptacle_type()).value_or(0)}};
+    }
+  }
+  out["by_receptacle_type"] = by_type;
+  return out;
+}
+
 // The rollouts the trainer hands this stack's robot, followed until `n` of them count as the
 // trainer counts them: one given up before its verdict (its worker lost, its record incomplete)
 // comes again under a new id and is not a rollout; a verdict that came anyway for one a retry
@@ -382,7 +405,7 @@ nlohmann::json TrainWith(const Options& o, const std::string& sampling, uint64_t
       if (r.round == v.round) train_success.push_back(r.success);
     }
     rounds.push_back({{"round", v.round}, {"rollouts", done}, {"policy_version", v.version}, {"model_counts", v.counts},
-                      {"step_model", StepModelJson(v.proto)}, {"train_success_this_round", MeanWithCi(train_success)},
+                      {"step_model", StepModelJson(v.proto)}, {"perception_model", PerceptionJson(v.proto)}, {"train_success_this_round", MeanWithCi(train_success)},
                       {"training_episodes_never_solved", pool.size() - solved.size()}, {"held_out", evals->back().json}});
   }
   const auto stale = std::count_if(rollouts.begin(), rollouts.end(), [](const Rollout& r) { return r.stale; });

@@ -6,6 +6,7 @@
 
 #include "ddaft.h"
 #include "experience.h"
+#include "mnemo/records/likelihood.pb.h"
 
 namespace mnemo::trainer {
 
@@ -211,6 +212,60 @@ TEST(Experience, OnlyReachedFurnitureWithAMemoryReadCountsAsASearch) {
   r.mutable_steps(2)->mutable_calls(0)->set_args(0, "mug_3");  // an object, not furniture
   planning::LearnedLikelihood model;
   EXPECT_EQ(LearnFromRecord(r, &model).searches, 1);
+}
+
+// The miss model's evidence: a search of the counter top, a delivery onto it, then a look at it
+// from its other side that adds a mug no earlier memory had there. The look saw one object there
+// before it (the delivered mug is the robot's own, not a view's) and found one more; a plain
+// revisit without a stand to go to, and a look at furniture never stood at, are no evidence.
+TEST(Experience, ALookFromTheOtherSideTellsTheMissModelWhatEarlierLooksMissed) {
+  records::EpisodeRecord r;
+  for (auto [id, type] : {std::pair<const char*, const char*>{"counter_top_1", "CounterTop"}, {"sofa_1", "Sofa"}}) {
+    auto* f = r.add_furniture();
+    f->set_id(id);
+    f->set_type(type);
+  }
+  auto step = [&](std::vector<std::string> call, bool stand, std::vector<std::pair<std::string, std::string>> after) {
+    auto* s = r.add_steps();
+    auto* c = s->add_calls();
+    c->set_skill(call[0]);
+    for (size_t k = 1; k < call.size(); ++k) c->add_args(call[k]);
+    c->set_has_target_position(stand);
+    s->set_has_result(true);
+    s->set_executed(true);
+    s->set_calls_executed(1);
+    s->set_has_memory_after(true);
+    for (const auto& [name, where] : after) {
+      auto* x = s->add_memory_after();
+      x->set_name(name);
+      x->set_category("Mug");
+      x->set_relation("on");
+      x->set_target(where);
+    }
+  };
+  step({"navigate", "counter_top_1"}, false, {{"mug_1", "counter_top_1"}});
+  step({"place", "mug_9", "on", "counter_top_1"}, false, {{"mug_1", "counter_top_1"}, {"mug_9", "counter_top_1"}});
+  step({"navigate", "counter_top_1"}, false, {{"mug_1", "counter_top_1"}, {"mug_9", "counter_top_1"}});
+  step({"navigate", "sofa_1"}, true, {{"mug_1", "counter_top_1"}, {"mug_9", "counter_top_1"}, {"mug_4", "sofa_1"}});
+  step({"navigate", "counter_top_1"}, true,
+       {{"mug_1", "counter_top_1"}, {"mug_9", "counter_top_1"}, {"mug_2", "counter_top_1"}, {"mug_4", "sofa_1"}});
+  planning::LearnedLikelihood model;
+  const auto n = LearnFromRecord(r, &model);
+  EXPECT_EQ(n.looks, 1);
+  EXPECT_EQ(n.look_seen, 1);
+  EXPECT_EQ(n.look_found, 1);
+  ASSERT_TRUE(model.MissRate("CounterTop"));
+  EXPECT_GT(*model.MissRate("CounterTop"), *model.MissRate("Sofa")) << "the counter top's own look raises its rate most";
+  // It travels with the policy.
+  records::LikelihoodModel proto;
+  model.ToProto(&proto);
+  ASSERT_TRUE(proto.has_perception());
+  planning::LearnedLikelihood back;
+  std::string error;
+  ASSERT_TRUE(back.FromProto(proto, &error)) << error;
+  EXPECT_DOUBLE_EQ(*back.MissRate("CounterTop"), *model.MissRate("CounterTop"));
+  planning::LearnedLikelihood untaught;
+  EXPECT_FALSE(untaught.MissRate("CounterTop")) << "no looks, no rate: the planner keeps its configured share";
 }
 
 // A record's judged steps become the step-success model's examples, each with what the planner
