@@ -16,7 +16,7 @@ std::string PlannerMemoryText(const std::vector<PromptObject>& objects) {
   std::set<std::string> held;
   for (const auto& x : objects) {
     const std::string what = x.category + (x.name.empty() ? "" : " " + x.name);
-    if (x.state == "held") held.insert(what);
+    if (x.state == EntityState::kHeld) held.insert(what);
     else if (!x.relation.empty()) on[x.target].insert(what + " (" + x.relation + ")");
   }
   if (on.empty() && held.empty()) return "Memory: nothing seen yet.";

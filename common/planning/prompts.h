@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/entity_state.h"
+
 namespace mnemo::planning {
 
 struct PromptObject {
@@ -15,7 +17,7 @@ struct PromptObject {
   std::string category;  ///< "Mug"
   std::string relation;  ///< "on" | "in" | "" (held, or nowhere known)
   std::string target;    ///< furniture id when relation is set
-  std::string state;     ///< "held" when in the hand
+  EntityState state = EntityState::kNone;  ///< kHeld when in the hand
 };
 
 /// A piece of the static map, for the house description.

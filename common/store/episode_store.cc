@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+
 namespace mnemo::store {
 namespace {
 
@@ -47,6 +49,22 @@ std::unique_ptr<EpisodeStore> EpisodeStore::Open(const std::string& path, std::s
   auto db = SqliteDb::Open(path, o, error, quarantined);
   if (!db) return nullptr;
   return std::unique_ptr<EpisodeStore>(new EpisodeStore(std::move(db)));
+}
+
+bool EpisodeStore::LimitSize(double mib, std::string* error) {
+  int64_t page_size = 0;
+  {
+    Stmt q(db_->raw(), "PRAGMA page_size");
+    if (!q.ok() || q.Step() != SQLITE_ROW) {
+      *error = db_->Error("cannot read the page size");
+      return false;
+    }
+    page_size = q.ColumnInt(0);
+  }
+  // SQLite's own largest page count stands for "no limit"; it keeps the file's present size as a floor.
+  const int64_t pages = mib > 0 ? std::max<int64_t>(1, static_cast<int64_t>(mib * 1024 * 1024) / std::max<int64_t>(1, page_size))
+                                : 4294967294LL;
+  return db_->Exec(("PRAGMA max_page_count = " + std::to_string(pages)).c_str(), error);
 }
 
 bool EpisodeStore::Has(const std::string& episode_id) {

@@ -49,6 +49,9 @@ class EpisodeStore {
   bool ForEachEpisode(const std::function<bool(const records::EpisodeRecord&)>& visit, std::string* error);
 
   int64_t episode_count();
+  /// Bounds the file to `mib` MiB (never below what it holds now); 0 lifts the bound. False with
+  /// `error` when SQLite refuses.
+  bool LimitSize(double mib, std::string* error);
   const std::string& path() const { return db_->path(); }
   /// Whether the last failed write failed for want of space (the disk, or the file's limit).
   bool last_error_was_full() const { return db_->LastErrorWasFull(); }

@@ -129,15 +129,19 @@ std::unique_ptr<SqliteDb> SqliteDb::Open(const std::string& path, const OpenOpti
 
 SqliteDb::~SqliteDb() { sqlite3_close(db_); }
 
-std::string SqliteDb::Error(const std::string& what) const { return path_ + ": " + what + ": " + sqlite3_errmsg(db_); }
+std::string SqliteDb::Error(const std::string& what) {
+  last_full_ = sqlite3_errcode(db_) == SQLITE_FULL;
+  return path_ + ": " + what + ": " + sqlite3_errmsg(db_);
+}
 
 int SqliteDb::Changes() const { return sqlite3_changes(db_); }
 
-bool SqliteDb::LastErrorWasFull() const { return sqlite3_errcode(db_) == SQLITE_FULL; }
+bool SqliteDb::LastErrorWasFull() const { return last_full_; }
 
 bool SqliteDb::Exec(const char* sql, std::string* error) {
   char* msg = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &msg) != SQLITE_OK) {
+  if (const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &msg); rc != SQLITE_OK) {
+    last_full_ = rc == SQLITE_FULL;
     *error = path_ + ": " + (msg ? msg : "sqlite error");
     sqlite3_free(msg);
     return false;
@@ -148,7 +152,9 @@ bool SqliteDb::Exec(const char* sql, std::string* error) {
 Transaction::Transaction(SqliteDb& db, std::string* error) : db_(db) { ok_ = db_.Exec("BEGIN IMMEDIATE", error); }
 
 Transaction::~Transaction() {
-  if (ok_ && !done_) {
+  // SQLite has rolled back by itself after some errors (SQLITE_FULL among them): a ROLLBACK then
+  // fails, and its error would replace the one that mattered.
+  if (ok_ && !done_ && !sqlite3_get_autocommit(db_.raw())) {
     std::string ignored;
     db_.Exec("ROLLBACK", &ignored);
   }

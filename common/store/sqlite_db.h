@@ -71,17 +71,20 @@ class SqliteDb {
   const std::string& path() const { return path_; }
   /// Runs `sql` (one or more statements); false with `error` naming the file.
   bool Exec(const char* sql, std::string* error);
-  /// "<path>: <what>: <SQLite's last error>".
-  std::string Error(const std::string& what) const;
+  /// "<path>: <what>: <SQLite's last error>", read when the error happened (a rollback after it
+  /// would replace it); it also sets what LastErrorWasFull says.
+  std::string Error(const std::string& what);
   /// Rows the last statement changed.
   int Changes() const;
-  /// Whether the last error was SQLITE_FULL (the disk, or the file's size limit).
+  /// Whether the last error reported (Error, Exec) was SQLITE_FULL: the disk, or the file's size
+  /// limit (PRAGMA max_page_count).
   bool LastErrorWasFull() const;
 
  private:
   SqliteDb(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
   sqlite3* db_;
   std::string path_;
+  bool last_full_ = false;
 };
 
 /// BEGIN IMMEDIATE ... COMMIT, rolled back unless Commit() ran.

@@ -18,7 +18,8 @@ std::vector<planning::PromptObject> MemoryBefore(const records::EpisodeRecord& r
   std::vector<planning::PromptObject> out;
   for (int j = k - 1; j >= 0; --j) {
     if (!r.steps(j).has_memory_after()) continue;
-    for (const auto& x : r.steps(j).memory_after()) out.push_back({x.name(), x.category(), x.relation(), x.target(), x.state()});
+    for (const auto& x : r.steps(j).memory_after())
+      out.push_back({x.name(), x.category(), x.relation(), x.target(), ParseEntityState(x.state()).value_or(EntityState::kNone)});
     break;
   }
   return out;

@@ -12,6 +12,7 @@ bool ValidateConfig(const config::FeedbackConfig& c, const ConfigLoader& loader,
   if (!(c.stale_after_s() > 0 && c.stale_after_s() <= 7 * 86400)) return fail("stale_after_s", "must be in (0, 604800]");
   if (c.max_in_flight() < 1 || c.max_in_flight() > 100000) return fail("max_in_flight", "must be in [1, 100000]");
   if (c.max_steps() < 1 || c.max_steps() > 100000) return fail("max_steps", "must be in [1, 100000]");
+  if (!(c.max_database_mib() >= 0 && c.max_database_mib() <= 1e7)) return fail("max_database_mib", "must be in [0, 1e7] (0: no limit)");
   return true;
 }
 

@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "core/entity_state.h"
 #include "dds/convert.h"
 #include "dds/skills.h"
 
@@ -149,7 +150,7 @@ std::vector<records::Sighting> SightingsOf(const msg::MemoryState& m) {
       x.set_confidence(e.confidence());
       return x;
     };
-    if (e.relations().empty() && e.state() == "held") seen.push_back(sighting());
+    if (e.relations().empty() && ParseEntityState(e.state()) == EntityState::kHeld) seen.push_back(sighting());
     for (const auto& rel : e.relations()) {
       records::Sighting x = sighting();
       x.set_relation(rel.predicate());

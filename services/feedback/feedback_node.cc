@@ -36,6 +36,7 @@ bool FeedbackNode::OpenStore(std::string* error) {
   std::string quarantined;
   store_ = store::EpisodeStore::Open(config_.database(), error, &quarantined);
   if (!store_) return false;
+  if (config_.max_database_mib() > 0 && !store_->LimitSize(config_.max_database_mib(), error)) return false;
   if (!quarantined.empty()) {
     // Its episodes are in the file moved aside, for a user to recover with sqlite3's .recover.
     rt_.counters().Add("databases_quarantined");
@@ -140,7 +141,7 @@ void FeedbackNode::OnEvent(const char* topic, const std::string& robot, const st
   rt_.counters().Add("events");
   std::string error;
   if (const auto* r = collector_.InFlight(episode); r && !store_->Journal(*r, now, &error)) {
-    rt_.Reject("journal_errors", what, error);
+    WriteFailed("journal_errors", what, error);
   }
   StoreFinished(now);
 }
@@ -151,16 +152,26 @@ void FeedbackNode::StoreFinished(double now) {
   for (const auto& episode : never_tasked) {
     rt_.counters().Add("episodes_never_tasked");
     rt_.log().debug("{}: no task, step or verdict ever came (an idle start-up's map): not an episode", episode);
-    if (std::string error; !store_->Discard(episode, &error)) rt_.Reject("journal_errors", episode, error);
+    if (std::string error; !store_->Discard(episode, &error)) WriteFailed("journal_errors", episode, error);
   }
+  // What the store refused before goes first, in the order it finished.
+  finished.insert(finished.begin(), std::make_move_iterator(unstored_.begin()), std::make_move_iterator(unstored_.end()));
+  unstored_.clear();
   for (auto& r : finished) {
     bool inserted = false;
     std::string error;
     if (!store_->Commit(r, now, &inserted, &error)) {
-      // Kept in the journal: the next start resumes it and tries again.
-      rt_.Reject("store_errors", "episode " + r.episode_id(), error);
+      WriteFailed("store_errors", "episode " + r.episode_id(), error);
+      // Tried again on the next tick; past the bound, the journal keeps it for the next start
+      // (when its journal row was written).
+      if (unstored_.size() < kMaxUnstored) {
+        unstored_.push_back(std::move(r));
+      } else {
+        rt_.counters().Add("episodes_left_to_the_journal");
+      }
       continue;
     }
+    WriteSucceeded();
     if (!inserted) {
       rt_.counters().Add("duplicate_episodes");
       continue;
@@ -173,6 +184,29 @@ void FeedbackNode::StoreFinished(double now) {
   }
 }
 
+void FeedbackNode::WriteFailed(const std::string& counter, const std::string& what, const std::string& error) {
+  if (!store_->last_error_was_full()) {
+    rt_.Reject(counter, what, error);
+    return;
+  }
+  rt_.counters().Add("out_of_space");
+  // The last error first: a health sample that says DEGRADED also says why.
+  rt_.Reject(counter, what, "no space left for " + store_->path() + ": " + error);
+  if (!out_of_space_) {
+    out_of_space_ = true;
+    rt_.health().SetState(msg::SERVICE_DEGRADED);
+    rt_.log().error("{}: no space left (the disk, or the file's size limit): episodes wait in memory until it has some",
+                    store_->path());
+  }
+}
+
+void FeedbackNode::WriteSucceeded() {
+  if (!out_of_space_) return;
+  out_of_space_ = false;
+  rt_.health().SetState(msg::SERVICE_RUNNING);
+  rt_.log().info("{}: writable again; {} episodes still to store", store_->path(), unstored_.size());
+}
+
 int FeedbackNode::Run() {
   rt_.AnnounceReady();
   while (!WaitForShutdown(std::chrono::milliseconds(200))) {
@@ -181,6 +215,14 @@ int FeedbackNode::Run() {
     // Readers this writer knows (its side of the match): a launcher waits on it before any
     // episode starts, since a volatile record written before then never reaches that reader.
     rt_.counters().Get("record_readers") = static_cast<int64_t>(records_->matched());
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  StoreFinished(UnixNow());
+  if (!unstored_.empty()) {
+    // Never silently: what the store refused to the end, and where its events still are.
+    rt_.log().error("stopping with {} finished episodes not stored ({}): their events are in the journal where it "
+                    "had room; the next start resumes those", unstored_.size(), store_->path());
+    return kExitFailure;
   }
   return kExitOk;
 }

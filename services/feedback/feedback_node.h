@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "collector.h"
 #include "dds/endpoint.h"
@@ -42,6 +43,11 @@ class FeedbackNode {
   template <class F>
   void OnEvent(const char* topic, const std::string& robot, const std::string& episode, F apply);
   void StoreFinished(double now);  // lock held
+  /// A write the store refused, counted under `counter`. Out of space (the disk, or the file's
+  /// limit), the service turns DEGRADED and its health's last error names the database, until a
+  /// write succeeds again (WriteSucceeded).
+  void WriteFailed(const std::string& counter, const std::string& what, const std::string& error);
+  void WriteSucceeded();
 
   config::FeedbackConfig config_;
   ServiceRuntime& rt_;
@@ -58,6 +64,11 @@ class FeedbackNode {
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   std::map<std::string, std::string> memory_step_;  // robot -> last_action_id already attached
+  // Finished episodes the store refused (a full disk): committed again on every tick, never
+  // dropped while they fit here; beyond kMaxUnstored the journal alone keeps them.
+  static constexpr size_t kMaxUnstored = 256;
+  std::vector<records::EpisodeRecord> unstored_;
+  bool out_of_space_ = false;
 };
 
 }  // namespace mnemo::feedback

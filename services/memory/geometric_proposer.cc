@@ -366,7 +366,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
 
   std::vector<const Entity*> ents;
   for (const auto& [id, e] : memory->entities()) {
-    if (!e.is_static && e.state != "held") ents.push_back(&e);
+    if (!e.is_static && e.state != EntityState::kHeld) ents.push_back(&e);
   }
   const double kForbidden = 1e9;
   std::vector<std::vector<double>> cost(segs.size(), std::vector<double>(ents.size(), kForbidden));
@@ -403,7 +403,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
     if (moved || category != e.category || rel != e.relation || target != e.target) {
-      ops.push_back({OpKind::kUpdate, e.id, segs[i].u, segs[i].v, FormatDescription({category, "", rel, target})});
+      ops.push_back({OpKind::kUpdate, e.id, segs[i].u, segs[i].v, FormatDescription({category, EntityState::kNone, rel, target})});
     } else {
       memory->MarkSeen(e.id, frame.seq);
     }
@@ -458,7 +458,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
-    const std::string desc = FormatDescription({segs[i].label, "", rel, target});
+    const std::string desc = FormatDescription({segs[i].label, EntityState::kNone, rel, target});
     if (moved_id) {
       for (int d : segs[i].detections) report->detection_entity.push_back({d, moved_id});
       moved_here.insert(moved_id);
@@ -511,7 +511,7 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   if (options_.merge_gate_m <= 0) return true;
   std::vector<const Entity*> ents;
   for (const auto& [id, e] : memory->entities()) {
-    if (!e.is_static && e.state != "held" && !acting_on_.count(id)) ents.push_back(&e);
+    if (!e.is_static && e.state != EntityState::kHeld && !acting_on_.count(id)) ents.push_back(&e);
   }
   // Only entities of one category merge: pairs are taken within each category's run (ids
   // ascending within it, as before grouping), not over every pair in the memory.
@@ -632,13 +632,13 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
         }
       }
       if (category != e->category) Outvote(memory, e->id, category);
-      update(*e, {category, "held", "", ""});
+      update(*e, {category, EntityState::kHeld, "", ""});
     }
   } else if (skill == "place" && args.size() == 3) {
     const Entity* e = memory->FindActedOn(args[0]);
-    if (!e || e->state != "held") {
+    if (!e || e->state != EntityState::kHeld) {
       for (const auto& [id, x] : memory->entities()) {
-        if (x.state == "held") e = &x;
+        if (x.state == EntityState::kHeld) e = &x;
       }
     }
     const Furniture* f = memory->FindFurniture(args[2]);
@@ -653,7 +653,7 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
       }
       const Eigen::Vector3d c = in ? Eigen::Vector3d(f->box.center()) : Eigen::Vector3d(xy.x(), xy.y(), f->box.max().z() + 0.05);
       const uint32_t id = e->id;
-      update(*e, {e->category, "", in ? "in" : "on", f->id});
+      update(*e, {e->category, EntityState::kNone, in ? "in" : "on", f->id});
       memory->SetCentroid(id, c);
       tracks_[id] = Track{};  // its old observations were of another place
     }
@@ -661,7 +661,7 @@ std::vector<Op> GeometricProposer::ApplyAction(Memory* memory, const std::string
     const Entity* e = memory->FindByName(args[0]);
     if (e && e->is_static) {
       memory->SetFurnitureOpen(e->name, skill == "open");
-      update(*e, {e->category, skill == "open" ? "open" : "closed", "", ""});
+      update(*e, {e->category, skill == "open" ? EntityState::kOpen : EntityState::kClosed, "", ""});
     }
   }
   if (!out.empty()) memory->BumpVersion();
@@ -673,7 +673,7 @@ void GeometricProposer::OnRobotPose(Memory* memory, const Eigen::Isometry3d& wor
   have_base_ = true;
   std::vector<uint32_t> held;
   for (const auto& [id, e] : memory->entities()) {
-    if (e.state == "held") held.push_back(id);
+    if (e.state == EntityState::kHeld) held.push_back(id);
   }
   // The gripper holds things ahead of the base at arm height.
   for (uint32_t id : held) memory->SetCentroid(id, world_T_base * Eigen::Vector3d(0.3, 0.0, 0.8));

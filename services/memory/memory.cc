@@ -30,7 +30,7 @@ void Memory::Reset(const std::vector<Furniture>& furniture) {
     e.name = f.id;
     e.category = f.type;
     e.centroid = f.box.center();
-    e.state = f.openable ? (f.open ? "open" : "closed") : "";
+    e.state = f.openable ? (f.open ? EntityState::kOpen : EntityState::kClosed) : EntityState::kNone;
     e.is_static = true;
     entities_[e.id] = e;
   }

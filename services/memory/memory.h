@@ -43,7 +43,7 @@ struct Entity {
   std::string name;      ///< unique: static map id for furniture, "<category>_<id>" for objects
   std::string category;  ///< "Mug", "CounterTop"
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< world, metres
-  std::string state;     ///< "", "open", "closed", "held"
+  EntityState state = EntityState::kNone;
   std::string relation;  ///< "", "on", "in"
   std::string target;    ///< name of the entity it rests on/in
   bool is_static = false;

@@ -99,7 +99,7 @@ msg::MemoryState StateOf(const std::string& robot, const std::string& episode, u
     me.name(e.name);
     me.category(e.category);
     me.centroid(dds::ToMsg(e.centroid));
-    me.state(e.state);
+    me.state(std::string(EntityStateName(e.state)));
     if (!e.relation.empty()) {
       msg::EntityRelation rel;
       rel.predicate(e.relation);

@@ -85,7 +85,7 @@ bool SaveMemory(const std::string& path, const Memory& memory, const StoredMemor
     pe->set_name(e.name);
     pe->set_category(e.category);
     ToProto(e.centroid, pe->mutable_centroid());
-    pe->set_state(e.state);
+    pe->set_state(std::string(EntityStateName(e.state)));
     pe->set_relation(e.relation);
     pe->set_target(e.target);
     pe->set_is_static(e.is_static);
@@ -176,7 +176,12 @@ bool LoadMemory(const std::string& path, const std::string& robot_id, Memory* me
     e.name = pe.name();
     e.category = pe.category();
     e.centroid = FromProto(pe.centroid());
-    e.state = pe.state();
+    const auto state = ParseEntityState(pe.state());
+    if (!state) {
+      *error = path + ": entity " + std::to_string(e.id) + " has an unknown state '" + pe.state().substr(0, 32) + "'";
+      return false;
+    }
+    e.state = *state;
     e.relation = pe.relation();
     e.target = pe.target();
     e.is_static = pe.is_static();

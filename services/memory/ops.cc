@@ -78,7 +78,7 @@ bool ValidName(std::string_view s, bool allow_space) {
 
 std::string FormatDescription(const Description& d) {
   std::string out = d.category;
-  if (!d.state.empty()) out += ", " + d.state;
+  if (d.state != EntityState::kNone) out += ", " + std::string(EntityStateName(d.state));
   if (!d.relation.empty()) out += ", " + d.relation + " " + d.target;
   return out;
 }
@@ -101,12 +101,12 @@ bool ParseDescription(std::string_view text, Description* out, std::string* erro
         return false;
       }
       d.category = std::string(tok);
-    } else if (tok == "open" || tok == "closed" || tok == "held") {
-      if (!d.state.empty()) {
+    } else if (const auto state = ParseEntityState(tok); state && *state != EntityState::kNone) {
+      if (d.state != EntityState::kNone) {
         *error = "two states in one description";
         return false;
       }
-      d.state = std::string(tok);
+      d.state = *state;
     } else if (tok.substr(0, 3) == "on " || tok.substr(0, 3) == "in ") {
       const std::string_view target = Trim(tok.substr(3));
       if (!d.relation.empty() || !ValidName(target, false)) {
@@ -123,7 +123,7 @@ bool ParseDescription(std::string_view text, Description* out, std::string* erro
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
-  if (d.state == "held" && !d.relation.empty()) {
+  if (d.state == EntityState::kHeld && !d.relation.empty()) {
     *error = "a held entity rests on nothing";
     return false;
   }

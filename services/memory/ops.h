@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/entity_state.h"
+
 namespace mnemo::memory {
 
 enum class OpKind { kAdd, kUpdate, kRemove, kNoUpdates };
@@ -33,7 +35,7 @@ bool ParseOps(std::string_view text, std::vector<Op>* ops, std::string* error);
 /// "Fridge, open". The category is open vocabulary (letters, digits, spaces, '_' and '-').
 struct Description {
   std::string category;
-  std::string state;     ///< "", "open", "closed", "held"
+  EntityState state = EntityState::kNone;
   std::string relation;  ///< "", "on", "in"
   std::string target;    ///< entity name when relation is set
 };

@@ -127,7 +127,7 @@ bool LlmPlanner::GoalsHold(const MemoryView& memory) const {
   for (const auto& g : goals_) {
     bool held = false;
     for (const auto& o : memory.objects) {
-      if (o.category != g.subject || o.state == "held") continue;
+      if (o.category != g.subject || o.state == EntityState::kHeld) continue;
       if (g.predicate == "found") held = true;
       const int r = map_.Find(o.target);
       if (r < 0 || map_.receptacles()[r].type != g.target) continue;

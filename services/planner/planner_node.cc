@@ -251,11 +251,13 @@ void PlannerNode::PlanNext(const std::string& robot, Tenant& t) {
   MemoryView view;
   if (t.memory) {
     for (const auto& e : t.memory->entities()) {
+      // The memory writes only the enum's names; any other word says nothing of the entity.
+      const EntityState state = ParseEntityState(e.state()).value_or(EntityState::kNone);
       if (e.is_static()) {
-        if (e.state() == "open" || e.state() == "closed") view.open[e.name()] = e.state() == "open";
+        if (state == EntityState::kOpen || state == EntityState::kClosed) view.open[e.name()] = state == EntityState::kOpen;
         continue;
       }
-      KnownObject o{e.name(), e.category(), dds::FromMsg(e.centroid()), e.state(), "", "", static_cast<int>(e.observations()),
+      KnownObject o{e.name(), e.category(), dds::FromMsg(e.centroid()), state, "", "", static_cast<int>(e.observations()),
                     e.confidence()};
       if (!e.relations().empty()) {
         o.relation = e.relations()[0].predicate();

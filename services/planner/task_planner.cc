@@ -37,7 +37,7 @@ void TaskPlanner::Reset(const std::vector<Goal>& goals) {
 }
 
 bool TaskPlanner::Satisfies(const KnownObject& o, const Goal& g) const {
-  if (o.category != g.subject || o.state == "held") return false;
+  if (o.category != g.subject || o.state == EntityState::kHeld) return false;
   const int r = map_.Find(o.target);
   if (r < 0 || map_.receptacles()[r].type != g.target) return false;
   return g.predicate == "on" ? o.relation == "on" : o.relation == "in";
@@ -231,7 +231,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
   // held first; the gripper's own when the memory shows nothing held.
   bool memory_holds = false;
   for (const auto& o : m.objects) {
-    if (o.state != "held") continue;
+    if (o.state != EntityState::kHeld) continue;
     memory_holds = true;
     if (auto s = Deliver(o, m, from_robot)) return *s;
   }
@@ -244,7 +244,7 @@ Step TaskPlanner::Choose(const MemoryView& m, const Eigen::Vector2d& robot_xy) {
     std::vector<const KnownObject*> pending;
     int satisfied = 0;
     for (const auto& o : m.objects) {
-      if (o.category != g.subject || o.state == "held") continue;
+      if (o.category != g.subject || o.state == EntityState::kHeld) continue;
       if (g.predicate == "found") {
         ++satisfied;
         pending.push_back(&o);
@@ -391,7 +391,7 @@ void TaskPlanner::OnResult(const Step& step, bool success, FailureCause cause, c
   }
   const bool picks = std::any_of(step.calls.begin(), step.calls.end(), [](const Call& c) { return c.name == "pick"; });
   if (success && picks) {
-    holding_ = KnownObject{step.object, step.category, Eigen::Vector3d::Zero(), "held", "", ""};
+    holding_ = KnownObject{step.object, step.category, Eigen::Vector3d::Zero(), EntityState::kHeld, "", ""};
   } else if (step.kind == StepKind::kDeliver && (success || cause == FailureCause::kHandEmpty)) {
     holding_.reset();
   }

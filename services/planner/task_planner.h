@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "core/entity_state.h"
 #include "core/failure_cause.h"
 #include "planning/likelihood.h"
 #include "planning/object_search.h"
@@ -37,7 +38,7 @@ struct KnownObject {
   std::string name;       ///< memory entity name, "mug_12"
   std::string category;   ///< "Mug"
   Eigen::Vector3d centroid;
-  std::string state;      ///< "held" when in the hand
+  EntityState state = EntityState::kNone;  ///< kHeld when in the hand
   std::string relation;   ///< "on" | "in" | ""
   std::string target;     ///< receptacle id
   int observations = 0;   ///< views that voted for the entity

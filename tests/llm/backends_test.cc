@@ -121,7 +121,7 @@ class LlmPlannerTest : public ::testing::Test {
     p->Reset({{"on", "Apple", "DiningTable", false}});
     return p;
   }
-  planner::MemoryView Apple(const std::string& relation, const std::string& target, const std::string& state = "") {
+  planner::MemoryView Apple(const std::string& relation, const std::string& target, EntityState state = EntityState::kNone) {
     planner::MemoryView m;
     m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), state, relation, target});
     return m;

@@ -38,20 +38,20 @@ TEST_F(PlannerTest, SearchesTheLikelyContainerThenFetchesAndDelivers) {
   EXPECT_EQ(planning::FormatCalls(s1.calls), "navigate(\"fridge_1\"); open(\"fridge_1\")");  // the likely one, opened
   tp.OnResult(s1, true, FailureCause::kNone, "");
   m.open["fridge_1"] = true;
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), EntityState::kNone, "in", "fridge_1"});
   const Step s2 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
   ASSERT_EQ(s2.kind, StepKind::kFetch);
   EXPECT_EQ(planning::FormatCalls(s2.calls), "navigate(\"apple_5\"); pick(\"apple_5\")");
   ASSERT_TRUE(s2.calls[1].target_position);
   EXPECT_EQ(planning::FormatTarget(s2.target), "holding(apple_5)");
   tp.OnResult(s2, true, FailureCause::kNone, "");
-  m.objects[0].state = "held";
+  m.objects[0].state = EntityState::kHeld;
   const Step s3 = tp.Next(m, Eigen::Vector2d(6.5, 1.6));
   ASSERT_EQ(s3.kind, StepKind::kDeliver);
   EXPECT_EQ(planning::FormatCalls(s3.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
   EXPECT_EQ(planning::FormatTarget(s3.target), "on(apple_5, dining_table_1)");
   tp.OnResult(s3, true, FailureCause::kNone, "");
-  m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+  m.objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), EntityState::kNone, "on", "dining_table_1"};
   const Step s4 = tp.Next(m, Eigen::Vector2d(4, 2.2));
   EXPECT_EQ(s4.kind, StepKind::kDone);
   EXPECT_EQ(tp.last_reason(), "goals hold");
@@ -97,7 +97,7 @@ TEST_F(PlannerTest, AFailedPickIsNotRetriedForever) {
   TaskPlanner tp(map_, likelihood_);
   tp.Reset({{"on", "Apple", "DiningTable", false}});
   MemoryView m;
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1"});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
   ASSERT_EQ(s.kind, StepKind::kFetch);
   EXPECT_EQ(s.calls[0].args[0], "apple_5");  // first: where the memory believes the apple is
@@ -118,24 +118,24 @@ TEST_F(PlannerTest, AnObjectPickedIsBroughtEvenWhenTheMemoryLosesIt) {
   TaskPlanner tp(map_, likelihood_);
   tp.Reset({{"on", "Apple", "DiningTable", false}});
   MemoryView m;
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1"});
   const Step fetch = tp.Next(m, Eigen::Vector2d(4, 1.8));
   ASSERT_EQ(fetch.kind, StepKind::kFetch);
   tp.OnResult(fetch, true, FailureCause::kNone, "");
   // The memory now shows another apple on the counter top and nothing held.
-  m.objects[0] = {"apple_9", "Apple", Eigen::Vector3d(1.1, 0.8, 0.95), "", "on", "counter_top_1"};
+  m.objects[0] = {"apple_9", "Apple", Eigen::Vector3d(1.1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1"};
   const Step deliver = tp.Next(m, Eigen::Vector2d(1, 1.4));
   ASSERT_EQ(deliver.kind, StepKind::kDeliver);
   EXPECT_EQ(planning::FormatCalls(deliver.calls), "navigate(\"dining_table_1\"); place(\"apple_5\", on, \"dining_table_1\")");
   tp.OnResult(deliver, true, FailureCause::kNone, "");
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), EntityState::kNone, "on", "dining_table_1"});
   EXPECT_EQ(tp.Next(m, Eigen::Vector2d(4, 2.2)).kind, StepKind::kDone);
 
   // A place the world answers with an empty hand ends what the gripper was believed to hold.
   TaskPlanner lost(map_, likelihood_);
   lost.Reset({{"on", "Apple", "DiningTable", false}});
   MemoryView m2;
-  m2.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  m2.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1"});
   lost.OnResult(lost.Next(m2, Eigen::Vector2d(4, 1.8)), true, FailureCause::kNone, "");
   m2.objects.clear();
   const Step d = lost.Next(m2, Eigen::Vector2d(1, 1.4));
@@ -166,7 +166,7 @@ TEST_F(PlannerTest, TheStepModelGivesUpARetryItExpectsToFail) {
   tp.SetStepModel(&model);
   tp.Reset({{"on", "Apple", "DiningTable", false}});
   MemoryView m;
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1"});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1"});
   const Step s = tp.Next(m, Eigen::Vector2d(4, 1.8));
   ASSERT_EQ(s.kind, StepKind::kFetch);  // a first try is never given up
   tp.OnResult(s, false, FailureCause::kNotFound, "pick: no apple_5 within 50 cm of where it was expected");
@@ -186,8 +186,8 @@ TEST_F(PlannerTest, TheStepModelGivesUpARetryItExpectsToFail) {
 // pick (seen in many views) beats a nearer one seen once, when the failure risk outweighs the walk.
 TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
   MemoryView m;
-  m.objects.push_back({"apple_near", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1", 1});
-  m.objects.push_back({"apple_far", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1", 20});
+  m.objects.push_back({"apple_near", "Apple", Eigen::Vector3d(4, 3, 0.85), EntityState::kNone, "on", "dining_table_1", 1});
+  m.objects.push_back({"apple_far", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1", 20});
   TaskPlanner plain(map_, likelihood_);
   plain.Reset({{"within", "Apple", "Fridge", false}});
   EXPECT_EQ(plain.Next(m, Eigen::Vector2d(4, 1.8)).object, "apple_near");
@@ -217,7 +217,7 @@ TEST_F(PlannerTest, TheStepModelChoosesTheInstanceLikelierToBePicked) {
 // fetches. A model that says looking does not help fetches at once.
 TEST_F(PlannerTest, TheStepModelLooksBeforeAnUncertainPick) {
   MemoryView m;
-  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), "", "on", "counter_top_1", 1});
+  m.objects.push_back({"apple_5", "Apple", Eigen::Vector3d(1, 0.8, 0.95), EntityState::kNone, "on", "counter_top_1", 1});
   const auto model = ModelWith({{"bias", 0.0}, {"looked", 2.0}});
   TaskPlanner tp(map_, likelihood_);
   tp.SetStepModel(&model);
@@ -246,15 +246,15 @@ Step DeliverAnAppleFromTheFridge(TaskPlanner& tp, MemoryView* m) {
   EXPECT_EQ(search.calls[0].args[0], "fridge_1");
   tp.OnResult(search, true, FailureCause::kNone, "");
   m->open["fridge_1"] = true;
-  m->objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), "", "in", "fridge_1"});
+  m->objects.push_back({"apple_5", "Apple", Eigen::Vector3d(6.5, 0.8, 1.0), EntityState::kNone, "in", "fridge_1"});
   const Step fetch = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
   EXPECT_EQ(fetch.kind, StepKind::kFetch);
   tp.OnResult(fetch, true, FailureCause::kNone, "");
-  m->objects[0].state = "held";
+  m->objects[0].state = EntityState::kHeld;
   const Step deliver = tp.Next(*m, Eigen::Vector2d(6.5, 1.6));
   EXPECT_EQ(deliver.kind, StepKind::kDeliver);
   tp.OnResult(deliver, true, FailureCause::kNone, "");
-  m->objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), "", "on", "dining_table_1"};
+  m->objects[0] = {"apple_5", "Apple", Eigen::Vector3d(4, 3, 0.85), EntityState::kNone, "on", "dining_table_1"};
   return search;
 }
 

@@ -326,7 +326,7 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
   // Centroid error per method over the same entities: those with an identity by their detections.
   const auto& w = sim.world();
   for (const auto& [id, e] : mem.entities()) {
-    if (e.is_static || e.state == "held" || !votes.count(id)) continue;
+    if (e.is_static || e.state == EntityState::kHeld || !votes.count(id)) continue;
     int which = -1, most = 0;
     for (const auto& [obj, n] : votes[id]) {
       if (n > most) {

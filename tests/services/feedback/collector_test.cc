@@ -269,6 +269,27 @@ TEST(EpisodeStore, StoresAnEpisodeOnceAndItsStepsQueryably) {
   EXPECT_EQ(n, 1);
 }
 
+// A file at its size limit refuses the commit, says so (the error names the file, and the store
+// knows it was space, not damage), and keeps nothing half-written; with room again, the same
+// record goes in.
+TEST(EpisodeStore, AFullFileRefusesTheCommitSayingSoAndTakesItOnceThereIsRoom) {
+  const std::string path = test::TempDir("feedback_full") + "/fb.db";
+  std::string error;
+  auto store = store::EpisodeStore::Open(path, &error);
+  ASSERT_TRUE(store) << error;
+  ASSERT_TRUE(store->LimitSize(0.001, &error)) << error;  // below what the schema holds: no page more
+  auto r = Finished("ep_big", std::vector<bool>(200, true), true);
+  for (auto& s : *r.mutable_steps()) s.set_failure_reason(std::string(500, 'x'));
+  bool inserted = false;
+  EXPECT_FALSE(store->Commit(r, 1, &inserted, &error));
+  EXPECT_TRUE(store->last_error_was_full()) << error;
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_FALSE(store->Has("ep_big"));
+  ASSERT_TRUE(store->LimitSize(0, &error)) << error;
+  ASSERT_TRUE(store->Commit(r, 2, &inserted, &error)) << error;
+  EXPECT_TRUE(inserted);
+}
+
 TEST(EpisodeStore, TheJournalKeepsInFlightEpisodesAcrossAReopen) {
   const std::string path = test::TempDir("feedback_journal") + "/fb.db";
   std::string error;

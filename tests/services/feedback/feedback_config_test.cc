@@ -44,6 +44,11 @@ TEST(FeedbackConfig, EveryFieldReachesTheOptionOfItsNameAndABadOneIsNamed) {
   ASSERT_TRUE(test::LoadConfigText("", {"database="}, &e, &l3, &err));
   EXPECT_FALSE(ValidateConfig(e, l3, &err));
   EXPECT_EQ(err.field, "database");
+  config::FeedbackConfig f;
+  ConfigLoader l4;
+  ASSERT_TRUE(test::LoadConfigText("max_database_mib: -1\n", {}, &f, &l4, &err));
+  EXPECT_FALSE(ValidateConfig(f, l4, &err));
+  EXPECT_EQ(err.field, "max_database_mib");
 }
 
 }  // namespace

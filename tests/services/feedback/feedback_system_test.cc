@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <map>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -31,6 +32,15 @@ struct Streams {
   std::unique_ptr<dds::Writer<msg::StepFeedbackPubSubType>> steps;
   std::unique_ptr<dds::Writer<msg::TaskFeedbackPubSubType>> verdicts;
 
+  static Streams Open(dds::Participant& p, std::string* error) {
+    Streams s;
+    s.tasks = dds::Writer<msg::TaskPubSubType>::Create(p, kTasks, error);
+    s.actions = dds::Writer<msg::ActionPubSubType>::Create(p, kActions, error);
+    s.results = dds::Writer<msg::ActionResultPubSubType>::Create(p, kActionResults, error);
+    s.steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(p, kStepFeedback, error);
+    s.verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(p, kTaskFeedback, error);
+    return s;
+  }
   std::vector<dds::WriterBase*> all() { return {tasks.get(), actions.get(), results.get(), steps.get(), verdicts.get()}; }
   // After a crash: the dead reader is dropped once its lease ran out.
   bool Unmatched() {
@@ -151,12 +161,7 @@ TEST(FeedbackSystem, SigkillMidStreamLosesNoAcknowledgedEventAndStoresEachEpisod
   auto p = test::TestParticipant();
   ASSERT_TRUE(p);
   std::string error;
-  Streams s;
-  s.tasks = dds::Writer<msg::TaskPubSubType>::Create(*p, kTasks, &error);
-  s.actions = dds::Writer<msg::ActionPubSubType>::Create(*p, kActions, &error);
-  s.results = dds::Writer<msg::ActionResultPubSubType>::Create(*p, kActionResults, &error);
-  s.steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(*p, kStepFeedback, &error);
-  s.verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(*p, kTaskFeedback, &error);
+  Streams s = Streams::Open(*p, &error);
   Inbox<msg::EpisodeRecord> published;
   Inbox<msg::Health> health;
   auto records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
@@ -215,6 +220,42 @@ TEST(FeedbackSystem, SigkillMidStreamLosesNoAcknowledgedEventAndStoresEachEpisod
   EXPECT_EQ(ep4->nodes()[2].parent_node_id(), 0);  // the failed step 1 and the retry are siblings
   EXPECT_FALSE(ep4->nodes()[1].step_value());
   EXPECT_EQ(feedback->Stop(), 0);
+}
+
+// A database that cannot grow (its size limit, as a full disk would): the collector turns
+// DEGRADED, and its health names the file and the want of space, not a vague store error; the
+// finished episodes it could not store are kept, and a stop with some still unstored says so in
+// its exit code rather than dropping them silently.
+TEST(FeedbackSystem, OutOfSpaceTurnsDegradedNamingTheDatabaseAndAStopWithEpisodesUnstoredFails) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string db = test::TempDir("feedback_full") + "/feedback.db";
+  const std::vector<std::string> argv = {"feedback", "--domain", domain, "--set", "database=" + db,
+                                         "--set", "service.health_period_s=0.2", "--set", "max_database_mib=0.001",
+                                         "--set", "completion_grace_s=0"};
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
+  std::string error;
+  Streams s = Streams::Open(*p, &error);
+  Inbox<msg::Health> health;
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(
+      *p, kHealth, [&](const msg::Health& h) { if (h.service() == "feedback") health.Push(h); }, &error);
+  ASSERT_TRUE(s.tasks && s.actions && s.results && s.steps && s.verdicts && health_reader) << error;
+  auto feedback = test::StartReady(argv);
+  ASSERT_TRUE(feedback);
+  ASSERT_TRUE(s.Matched());
+  auto degraded = [](const msg::Health& h) { return h.state() == msg::SERVICE_DEGRADED; };
+  std::optional<msg::Health> h;
+  // The file holds its schema and no page more: an episode or two fill what room its pages had.
+  for (int e = 0; e < 40 && !h; ++e) {
+    for (int k = 0; k < 2 + 3 * kSteps; ++k) SendEvent(s, "ep_" + std::to_string(e), k);
+    h = health.WaitFor(degraded, e < 39 ? 1s : 20s);
+  }
+  ASSERT_TRUE(h) << "never DEGRADED";
+  EXPECT_NE(h->last_error().find("no space left for " + db), std::string::npos) << h->last_error();
+  bool counted = false;
+  for (const auto& c : h->counters()) counted = counted || (c.name() == "out_of_space" && c.value() > 0);
+  EXPECT_TRUE(counted);
+  EXPECT_NE(feedback->Stop(), 0) << "stopped with episodes unstored, and said nothing";
 }
 
 }  // namespace

@@ -465,7 +465,7 @@ TEST_F(ProposerTest, APickedEntityRenamedWhileThePickWasUnderWayIsHeldAsNamed) {
   const auto ops = p.ApplyAction(&memory_, "pick", {asked});
   ASSERT_EQ(ops.size(), 1u);
   const Entity& e = memory_.entities().begin()->second;
-  EXPECT_EQ(e.state, "held");
+  EXPECT_EQ(e.state, EntityState::kHeld);
   EXPECT_EQ(e.category, "Pillow");
   EXPECT_EQ(e.name, asked);
   // Nothing is resolved for a name whose id the memory does not hold, or a furniture's name.
@@ -482,9 +482,9 @@ TEST(Memory, ACategoryChangeRenamesTheEntity) {
   e.name = "cup_4";
   e.category = "Cup";
   m.Restore({}, {{4, e}}, 5, 1);
-  ASSERT_TRUE(m.SetDescription(4, {"Mug", "", "", ""}));
+  ASSERT_TRUE(m.SetDescription(4, {"Mug", EntityState::kNone, "", ""}));
   EXPECT_EQ(m.Find(4)->name, "mug_4");
-  ASSERT_TRUE(m.SetDescription(4, {"Mug", "held", "", ""}));
+  ASSERT_TRUE(m.SetDescription(4, {"Mug", EntityState::kHeld, "", ""}));
   EXPECT_EQ(m.Find(4)->name, "mug_4");
 }
 
@@ -574,7 +574,7 @@ TEST_F(ProposerTest, RelationsFromGeometryAndHeldObjectsFollowTheGripper) {
   const std::string name = mug->name;
   const auto picked = p.ApplyAction(&memory_, "pick", {name});
   ASSERT_EQ(picked.size(), 1u);
-  EXPECT_EQ(memory_.FindByName(name)->state, "held");
+  EXPECT_EQ(memory_.FindByName(name)->state, EntityState::kHeld);
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
   base.translation() = Eigen::Vector3d(4, 5, 0);
   p.OnRobotPose(&memory_, base);
@@ -587,7 +587,7 @@ TEST_F(ProposerTest, RelationsFromGeometryAndHeldObjectsFollowTheGripper) {
   const auto placed = p.ApplyAction(&memory_, "place", {name, "on", "table_1"});
   ASSERT_EQ(placed.size(), 1u);
   const Entity* after = memory_.FindByName(name);
-  EXPECT_EQ(after->state, "");
+  EXPECT_EQ(after->state, EntityState::kNone);
   EXPECT_EQ(after->target, "table_1");
   EXPECT_NEAR(after->centroid.z(), 1.5, 1e-9);
 }

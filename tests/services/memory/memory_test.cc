@@ -42,7 +42,7 @@ TEST(Memory, StartsFromTheStaticMap) {
   const Entity* f = m.FindByName("fridge_1");
   ASSERT_TRUE(f);
   EXPECT_TRUE(f->is_static);
-  EXPECT_EQ(f->state, "closed");
+  EXPECT_EQ(f->state, EntityState::kClosed);
   EXPECT_EQ(m.version(), 0u);
 }
 
@@ -67,10 +67,10 @@ TEST(Memory, EachOperationAndUnprojection) {
   ASSERT_TRUE(ParseOps("Update " + std::to_string(id) + " (0,0):Cup, held", &ops, &error));
   ASSERT_TRUE(m.Apply(&ops, f.view, &error)) << error;
   EXPECT_EQ(m.Find(id)->category, "Cup");
-  EXPECT_EQ(m.Find(id)->state, "held");
+  EXPECT_EQ(m.Find(id)->state, EntityState::kHeld);
   ASSERT_TRUE(ParseOps("Update 2 (5,5):Fridge, open", &ops, &error));
   ASSERT_TRUE(m.Apply(&ops, f.view, &error)) << error;
-  EXPECT_EQ(m.FindByName("fridge_1")->state, "open");
+  EXPECT_EQ(m.FindByName("fridge_1")->state, EntityState::kOpen);
   ASSERT_TRUE(ParseOps("No updates", &ops, &error));
   ASSERT_TRUE(m.Apply(&ops, f.view, &error));
   EXPECT_EQ(m.version(), 3u);  // No updates changes nothing
@@ -158,7 +158,7 @@ TEST(MemoryStore, RestartResumesWhereItWasAndRefusesBadFiles) {
   EXPECT_EQ(back.next_id(), m.next_id());
   ASSERT_EQ(back.entities().size(), m.entities().size());
   EXPECT_EQ(back.FindByName("mug_3")->centroid, m.FindByName("mug_3")->centroid);
-  EXPECT_EQ(back.FindByName("fridge_1")->state, "open");
+  EXPECT_EQ(back.FindByName("fridge_1")->state, EntityState::kOpen);
   // New ids continue after the restored ones.
   ASSERT_TRUE(ParseOps("Add (1,1):Cup", &ops, &error));
   ASSERT_TRUE(back.Apply(&ops, f.view, &error));

@@ -69,8 +69,8 @@ TEST(Ops, DescriptionsParseIntoStateAndRelation) {
   EXPECT_EQ(d.relation, "in");
   EXPECT_EQ(d.target, "fridge_1");
   ASSERT_TRUE(ParseDescription("Fridge, open", &d, &error));
-  EXPECT_EQ(d.state, "open");
-  EXPECT_EQ(FormatDescription({"Mug", "held", "", ""}), "Mug, held");
+  EXPECT_EQ(d.state, EntityState::kOpen);
+  EXPECT_EQ(FormatDescription({"Mug", EntityState::kHeld, "", ""}), "Mug, held");
   EXPECT_FALSE(ParseDescription("Mug, open, closed", &d, &error));
 }
 
