@@ -284,6 +284,11 @@ class Participant::Directory : public eprosima::fastdds::dds::DomainParticipantL
   std::map<std::string, Entry> entries_;
 };
 
+double Participant::LeaseDurationS() const {
+  const auto& d = participant_->get_qos().wire_protocol().builtin.discovery_config.leaseDuration;
+  return d.seconds + d.nanosec * 1e-9;
+}
+
 bool Participant::Supersedes(const std::string& successor, const std::string& owner) const {
   if (!directory_ || successor.size() < 24 || owner.size() < 24) return false;
   const auto s = directory_->Find(successor), o = directory_->Find(owner);

@@ -223,6 +223,10 @@ class Participant {
   /// keeps no directory.
   bool Supersedes(const std::string& successor, const std::string& owner) const;
 
+  /// How long peers keep this participant after its last announcement (its QoS: the profile's or
+  /// ParticipantOptions::lease_duration_s), seconds.
+  double LeaseDurationS() const;
+
  private:
   class Directory;  // participant GUID prefix -> name and origin, from discovery
   explicit Participant(const ParticipantOptions& o);  // in the .cc: Directory is complete there

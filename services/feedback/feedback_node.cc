@@ -1,5 +1,6 @@
 #include "feedback_node.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/shutdown.h"
@@ -20,6 +21,17 @@ FeedbackNode::FeedbackNode(const config::FeedbackConfig& c, ServiceRuntime& rt)
     : config_(c),
       rt_(rt),
       collector_(CollectorOptionsFrom(c)) {}
+
+FeedbackNode::~FeedbackNode() {
+  memory_.reset();
+  maps_.reset();
+  task_feedback_.reset();
+  step_feedback_.reset();
+  results_.reset();
+  actions_.reset();
+  assignments_.reset();
+  tasks_.reset();
+}
 
 std::unique_ptr<FeedbackNode> FeedbackNode::Create(const config::FeedbackConfig& config, ServiceRuntime& runtime,
                                                    std::string* error) {
@@ -209,7 +221,27 @@ void FeedbackNode::WriteSucceeded() {
 
 int FeedbackNode::Run() {
   rt_.AnnounceReady();
+  // Not below 3 s: a loaded machine (a sanitizer build, -j2) can hold a loop for a second, and
+  // short leases are the tests' own.
+  const double lease_s = std::max(3.0, rt_.participant().LeaseDurationS());
+  auto last_tick = std::chrono::steady_clock::now();
+  bool rejoin = false;
   while (!WaitForShutdown(std::chrono::milliseconds(200))) {
+    const auto tick = std::chrono::steady_clock::now();
+    const double away_s = std::chrono::duration<double>(tick - last_tick).count();
+    last_tick = tick;
+    if (away_s > lease_s) {
+      // The process was stopped (SIGSTOP, a frozen host) longer than the lease: every peer has
+      // dropped it, and Fast DDS 2.9 did not always match it again (Stop.AFeedbackCollector...
+      // lost the episode judged meanwhile under load: the collector heard nothing after it
+      // resumed). A new process is matched like any restart, the journal topics' writers replay
+      // what it missed, and its journal holds what it had: exit for the launcher to restart it.
+      rt_.log().warn("this collector was stopped for {:.1f} s, longer than its lease ({:.1f} s, 3 s at least): its peers dropped it; "
+                     "exiting to be restarted as a new participant", away_s, lease_s);
+      rt_.counters().Add("stalls_past_lease");
+      rejoin = true;
+      break;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     StoreFinished(UnixNow());
     // Readers this writer knows (its side of the match): a launcher waits on it before any
@@ -224,7 +256,7 @@ int FeedbackNode::Run() {
                     "had room; the next start resumes those", unstored_.size(), store_->path());
     return kExitFailure;
   }
-  return kExitOk;
+  return rejoin ? kExitFailure : kExitOk;  // non-zero: a launcher (mnemo, systemd's on-failure) restarts it
 }
 
 }  // namespace mnemo::feedback

@@ -31,6 +31,9 @@ class FeedbackNode {
  public:
   static std::unique_ptr<FeedbackNode> Create(const config::FeedbackConfig& config, ServiceRuntime& runtime,
                                               std::string* error);
+  /// The readers go first: their callbacks use everything else (a replay arriving while the
+  /// collector exits once corrupted the heap when memory_step_ went before them).
+  ~FeedbackNode();
   int Run();
 
  private:

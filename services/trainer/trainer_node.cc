@@ -20,6 +20,12 @@ namespace mnemo::trainer {
 TrainerNode::TrainerNode(const config::TrainerConfig& c, ServiceRuntime& rt)
     : config_(c), rt_(rt), learner_(LikelihoodOptionsFrom(c)) {}
 
+TrainerNode::~TrainerNode() {
+  maps_.reset();
+  health_.reset();
+  records_.reset();
+}
+
 std::unique_ptr<TrainerNode> TrainerNode::Create(const config::TrainerConfig& config, ServiceRuntime& runtime,
                                                  std::string* error) {
   std::unique_ptr<TrainerNode> n(new TrainerNode(config, runtime));

@@ -43,6 +43,9 @@ class TrainerNode {
  public:
   static std::unique_ptr<TrainerNode> Create(const config::TrainerConfig& config, ServiceRuntime& runtime,
                                              std::string* error);
+  /// The readers go first: a record's callback uses the pool, the assigner and the writers,
+  /// declared after its reader.
+  ~TrainerNode();
   int Run();
 
  private:
