@@ -158,7 +158,7 @@ void FeedbackNode::OnEvent(const char* topic, const std::string& robot, const st
   StoreFinished(now);
 }
 
-void FeedbackNode::StoreFinished(double now) {
+void FeedbackNode::StoreFinished(double now, bool retry_unstored) {
   std::vector<std::string> never_tasked;
   auto finished = collector_.TakeFinished(now, &never_tasked);
   for (const auto& episode : never_tasked) {
@@ -166,9 +166,11 @@ void FeedbackNode::StoreFinished(double now) {
     rt_.log().debug("{}: no task, step or verdict ever came (an idle start-up's map): not an episode", episode);
     if (std::string error; !store_->Discard(episode, &error)) WriteFailed("journal_errors", episode, error);
   }
-  // What the store refused before goes first, in the order it finished.
-  finished.insert(finished.begin(), std::make_move_iterator(unstored_.begin()), std::make_move_iterator(unstored_.end()));
-  unstored_.clear();
+  if (retry_unstored) {
+    // What the store refused before goes first, in the order it finished.
+    finished.insert(finished.begin(), std::make_move_iterator(unstored_.begin()), std::make_move_iterator(unstored_.end()));
+    unstored_.clear();
+  }
   for (auto& r : finished) {
     bool inserted = false;
     std::string error;
@@ -243,13 +245,13 @@ int FeedbackNode::Run() {
       break;
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    StoreFinished(UnixNow());
+    StoreFinished(UnixNow(), /*retry_unstored=*/true);
     // Readers this writer knows (its side of the match): a launcher waits on it before any
     // episode starts, since a volatile record written before then never reaches that reader.
     rt_.counters().Get("record_readers") = static_cast<int64_t>(records_->matched());
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  StoreFinished(UnixNow());
+  StoreFinished(UnixNow(), /*retry_unstored=*/true);
   if (!unstored_.empty()) {
     // Never silently: what the store refused to the end, and where its events still are.
     rt_.log().error("stopping with {} finished episodes not stored ({}): their events are in the journal where it "

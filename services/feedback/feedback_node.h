@@ -45,7 +45,10 @@ class FeedbackNode {
   // already (then counted as a duplicate), and journals the episode after it.
   template <class F>
   void OnEvent(const char* topic, const std::string& robot, const std::string& episode, F apply);
-  void StoreFinished(double now);  // lock held
+  /// Stores the episodes the collector finished; with `retry_unstored` (the run loop's tick, not
+  /// every event: a full disk must not turn each event into hundreds of failed commits) the
+  /// refused ones again first. Lock held.
+  void StoreFinished(double now, bool retry_unstored = false);
   /// A write the store refused, counted under `counter`. Out of space (the disk, or the file's
   /// limit), the service turns DEGRADED and its health's last error names the database, until a
   /// write succeeds again (WriteSucceeded).
@@ -67,7 +70,7 @@ class FeedbackNode {
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   std::map<std::string, std::string> memory_step_;  // robot -> last_action_id already attached
-  // Finished episodes the store refused (a full disk): committed again on every tick, never
+  // Finished episodes the store refused (a full disk): committed again on every tick (200 ms), never
   // dropped while they fit here; beyond kMaxUnstored the journal alone keeps them.
   static constexpr size_t kMaxUnstored = 256;
   std::vector<records::EpisodeRecord> unstored_;
