@@ -9,7 +9,7 @@ add_custom_target(mnemo_version_cc
   COMMENT "" VERBATIM)
 add_library(mnemo_core
   core/config.cc core/counters.cc core/domain_lease.cc core/hungarian.cc core/logging.cc core/shutdown.cc
-  core/subprocess.cc core/text.cc core/text_file.cc core/ids.cc core/paths.cc core/mask_runs.cc core/failure_cause.cc core/quarantine.cc ${version_cc})
+  core/subprocess.cc core/text.cc core/text_file.cc core/ids.cc core/paths.cc core/mask_runs.cc core/failure_cause.cc core/quarantine.cc core/service_context.cc ${version_cc})
 add_dependencies(mnemo_core mnemo_version_cc)
 add_library(mnemo::core ALIAS mnemo_core)
 target_include_directories(mnemo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -60,6 +60,7 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   rt->service_ = service;
   rt->logger_ = MakeLogger(service, options.log().level(), error);
   if (!rt->logger_) return nullptr;
+  rt->context_ = std::make_unique<ServiceContext>(rt->logger_);
   dds::ParticipantOptions po;
   po.domain_id = options.dds().domain_id();
   po.profiles_file = options.dds().profiles_file();
@@ -76,11 +77,12 @@ std::unique_ptr<ServiceRuntime> ServiceRuntime::Create(const std::string& servic
   if (!rt->participant_) return nullptr;
   rt->participant_->Declare(endpoints);
   rt->health_ = dds::HealthPublisher::Create(
-      *rt->participant_, service, options.instance(), &rt->counters_,
+      *rt->participant_, service, options.instance(), &rt->counters(),
       std::chrono::milliseconds(static_cast<int64_t>(options.health_period_s() * 1000.0)), error);
   if (!rt->health_) return nullptr;
+  rt->context_->SetLastErrorSink([h = rt->health_.get()](const std::string& text) { h->SetLastError(text); });
   if (rt->participant_->ros2()) {
-    rt->diagnostics_ = ros2::DiagnosticsMirror::Create(*rt->participant_, &rt->counters_, error);
+    rt->diagnostics_ = ros2::DiagnosticsMirror::Create(*rt->participant_, &rt->counters(), error);
     if (!rt->diagnostics_) return nullptr;
   }
   if (!options.health_file().empty() || rt->diagnostics_) {
@@ -106,7 +108,7 @@ void ServiceRuntime::WriteHealthFile(const std::string& path, const msg::Health&
   }
   if (!ok && !health_file_failed_.exchange(true)) {
     // Once: a probe reading it will say the rest.
-    counters_.Add("health_file_errors");
+    counters().Add("health_file_errors");
     logger_->error("cannot write the health file {}", path);
   }
 }
@@ -126,12 +128,5 @@ void ServiceRuntime::AnnounceReady() {
   std::fflush(stdout);
 }
 
-void ServiceRuntime::Reject(const std::string& counter, const std::string& what, const std::string& why) {
-  counters_.Add("inputs_rejected");
-  if (!counter.empty() && counter != "inputs_rejected") counters_.Add(counter);
-  const std::string line = RateLimitedLog::Cut(what, 120) + ": " + RateLimitedLog::Cut(why, 200);
-  health_->SetLastError(line);
-  reject_log_.Warn(*logger_, "rejected " + line);
-}
 
 }  // namespace mnemo

@@ -14,6 +14,7 @@
 #include <atomic>
 
 #include "core/counters.h"
+#include "core/service_context.h"
 #include "core/ownership.h"
 #include "core/rate_limited_log.h"
 #include "dds/endpoint.h"
@@ -56,15 +57,19 @@ class ServiceRuntime {
   ~ServiceRuntime();
 
   dds::Participant& participant() { return *participant_; }
-  Counters& counters() { return counters_; }
+  Counters& counters() { return context_->counters(); }
   spdlog::logger& log() { return *logger_; }
   std::shared_ptr<spdlog::logger> logger() { return logger_; }
+  /// What the service's DDS-free core is given: these counters and logger, and last errors that
+  /// go to the health publisher.
+  ServiceContext& context() { return *context_; }
   dds::HealthPublisher& health() { return *health_; }
 
-  /// A rejected input: counted under `counter` (and in "inputs_rejected"), kept as the health's
-  /// last error, logged at most once a second (with the count of lines held back), long fields
-  /// cut. `what` names the input ("frame 12 of robot_0"), `why` the reason.
-  void Reject(const std::string& counter, const std::string& what, const std::string& why);
+  /// A rejected input (ServiceContext::Reject): counted, the health's last error, logged at a
+  /// bounded rate.
+  void Reject(const std::string& counter, const std::string& what, const std::string& why) {
+    context_->Reject(counter, what, why);
+  }
 
   /// A reader whose samples pass the shared validation layer (dds/validate.h) before
   /// `on_valid` sees them; a refused sample is counted as "rejected/<topic>/<field>" (the
@@ -136,13 +141,12 @@ class ServiceRuntime {
   ServiceRuntime() = default;
   std::string service_;
   std::shared_ptr<spdlog::logger> logger_;
-  Counters counters_;
+  std::unique_ptr<ServiceContext> context_;  // before health_: it publishes these counters
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::HealthPublisher> health_;
   std::unique_ptr<ros2::DiagnosticsMirror> diagnostics_;  // ROS 2 mode: health on /diagnostics
   std::atomic<bool> health_file_failed_{false};          // logged once
   void WriteHealthFile(const std::string& path, const msg::Health& h);
-  RateLimitedLog reject_log_;
 };
 
 }  // namespace mnemo

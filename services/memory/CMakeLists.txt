@@ -11,8 +11,13 @@ add_library(memory_msg memory_msg.cc)
 add_library(mnemo::memory_msg ALIAS memory_msg)
 target_link_libraries(memory_msg PUBLIC memory_core mnemo::dds PRIVATE mnemo::warnings)
 
+# memory_service: the per-robot state machine the node feeds (no participant, no readers or writers).
+add_library(memory_service memory_service.cc)
+add_library(mnemo::memory_service ALIAS memory_service)
+target_link_libraries(memory_service PUBLIC memory_core memory_msg PRIVATE mnemo::warnings)
+
 add_executable(memory main.cc memory_node.cc)
-target_link_libraries(memory PRIVATE memory_core memory_msg mnemo::service mnemo::dds mnemo::warnings)
+target_link_libraries(memory PRIVATE memory_service mnemo::service mnemo::dds mnemo::warnings)
 
 # Installed under lib/mnemo/: the CLI starts it (core/paths.h), users rarely do.
 install(TARGETS memory RUNTIME DESTINATION ${MNEMO_INSTALL_SERVICEDIR})

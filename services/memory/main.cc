@@ -1,5 +1,6 @@
 // memory: the Embodied Perception Memory service.
 //   memory --config deploy/config/memory.pbtxt [--domain 5] [--set state_dir=/var/lib/mnemo]
+#include "memory_config.h"
 #include "memory_node.h"
 #include "memory_topics.h"
 #include "service/service_main.h"

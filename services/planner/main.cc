@@ -1,5 +1,6 @@
 // planner: tasks in, steps (programs of skill calls with target states) out.
 //   planner --config deploy/config/planner.pbtxt [--domain 5] [--set strategy=myopic-learned]
+#include "planner_config.h"
 #include "planner_node.h"
 #include "planner_topics.h"
 #include "service/service_main.h"

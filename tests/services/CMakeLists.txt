@@ -16,6 +16,9 @@ mnemo_add_test(NAME memory_test LABELS unit
 mnemo_add_test(NAME memory_msg_test LABELS unit
   SOURCES memory/memory_msg_test.cc
   LIBS mnemo::memory_msg mnemo::dds)
+mnemo_add_test(NAME memory_service_test LABELS unit
+  SOURCES memory/memory_service_test.cc
+  LIBS mnemo::memory_service)
 mnemo_add_test(NAME memory_system_test LABELS system TIMEOUT 180
   SOURCES memory/memory_system_test.cc
   LIBS mnemo::dds mnemo::memory_msg)
@@ -23,6 +26,9 @@ add_dependencies(memory_system_test camera_source memory)
 mnemo_add_test(NAME planner_test LABELS unit
   SOURCES planner/planner_config_test.cc
   LIBS mnemo::planner_core)
+mnemo_add_test(NAME planner_service_test LABELS unit
+  SOURCES planner/planner_service_test.cc
+  LIBS mnemo::planner_service)
 mnemo_add_test(NAME planner_system_test LABELS system TIMEOUT 120
   SOURCES planner/planner_system_test.cc
   LIBS mnemo::dds mnemo::planning mnemo::world_msg)
