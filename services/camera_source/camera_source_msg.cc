@@ -1,7 +1,11 @@
 #include "camera_source_msg.h"
 
+#include <cmath>
+
+
 #include "dds/convert.h"
 #include "dds/skills.h"
+#include "dds/world_msg.h"
 #include "frame_codec.h"
 
 namespace mnemo::camera_source {
@@ -191,6 +195,100 @@ msg::StaticMap StaticMapOf(const world::World& w, const std::string& robot, cons
   for (uint8_t c : home.grid.cells()) g.cells().push_back(c ? 100 : 0);
   m.grid(g);
   return m;
+}
+
+msg::RobotState CameraRobotStateOf(const Eigen::Isometry3d& world_T_camera, const std::string& robot,
+                                   const std::string& episode, uint64_t last_frame_seq) {
+  const Eigen::Vector3d forward = world_T_camera.linear().col(2);
+  const double yaw = std::hypot(forward.x(), forward.y()) > 1e-6 ? std::atan2(forward.y(), forward.x()) : 0.0;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  base.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  base.translation() = Eigen::Vector3d(world_T_camera.translation().x(), world_T_camera.translation().y(), 0);
+  msg::RobotState s;
+  s.robot_id(robot);
+  s.episode_id(episode);
+  s.stamp(dds::NowTime());
+  s.world_T_camera(dds::ToMsg(world_T_camera));
+  s.world_T_base(dds::ToMsg(base));
+  s.last_frame_seq(last_frame_seq);
+  return s;
+}
+
+bool CallsOf(const msg::Action& a, std::vector<world::SkillCall>* calls, std::string* malformed) {
+  calls->clear();
+  for (const auto& c : a.calls()) {
+    world::Skill s;
+    if (!ToWorld(c.skill(), &s)) {
+      *malformed = "unknown skill value " + std::to_string(static_cast<int>(c.skill()));
+      return false;
+    }
+    world::SkillCall call{s, c.args(), std::nullopt};
+    if (c.has_target_position()) {
+      const auto& tp = c.target_position();
+      if (!std::isfinite(tp.x()) || !std::isfinite(tp.y()) || !std::isfinite(tp.z())) {
+        *malformed = "non-finite target position";
+        return false;
+      }
+      call.target_position = dds::FromMsg(tp);
+    }
+    calls->push_back(call);
+  }
+  return true;
+}
+
+world::Task TaskOf(const msg::Task& t) {
+  world::Task out;
+  out.id = t.task_id();
+  out.instruction = t.instruction();
+  out.goals = dds::GoalsToWorld(t.goals());
+  return out;
+}
+
+msg::ActionResult ResultOf(const StepReport& r, const std::string& robot, const std::string& episode,
+                           const std::string& action_id, uint32_t sim_steps, uint64_t last_frame_seq) {
+  msg::ActionResult res;
+  res.robot_id(robot);
+  res.episode_id(episode);
+  res.action_id(action_id);
+  res.success(r.success);
+  res.calls_executed(r.calls_executed);
+  res.failure_reason(r.failure_reason);
+  res.cause(dds::ToMsg(r.cause));
+  res.seen_instead(r.seen_instead);
+  res.sim_steps(sim_steps);
+  res.travel_m(r.travel_m);
+  res.last_frame_seq(last_frame_seq);
+  res.stamp(dds::NowTime());
+  return res;
+}
+
+msg::StepFeedback StepFeedbackOf(const StepReport& r, const std::string& robot, const std::string& episode,
+                                 const std::string& action_id) {
+  msg::StepFeedback fb;
+  fb.robot_id(robot);
+  fb.episode_id(episode);
+  fb.action_id(action_id);
+  fb.target_reached(r.target_reached);
+  fb.reason(r.target_reason);
+  fb.stamp(dds::NowTime());
+  return fb;
+}
+
+msg::TaskFeedback TaskFeedbackOf(const TaskReport& t, const std::string& robot, const std::string& episode,
+                                 const std::string& task_id) {
+  msg::TaskFeedback tf;
+  tf.robot_id(robot);
+  tf.episode_id(episode);
+  tf.task_id(task_id);
+  tf.success(t.known && t.evaluation.success);
+  tf.percent_complete(t.evaluation.percent_complete);
+  tf.sim_steps(t.sim_steps);
+  tf.planning_cycles(t.planning_cycles);
+  tf.rearrangements(t.rearrangements);
+  tf.extraneous_actions(t.extraneous);
+  tf.travel_m(t.travel_m);
+  tf.stamp(dds::NowTime());
+  return tf;
 }
 
 }  // namespace mnemo::camera_source

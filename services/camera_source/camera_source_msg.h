@@ -4,6 +4,7 @@
 // entities: core types in, messages out.
 #include <string>
 
+#include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
@@ -28,11 +29,31 @@ bool CompressFrame(const SimFrame& f, const std::string& robot, const std::strin
 /// What the robot believes of itself (the localisation estimate; the truth goes to ground truth).
 msg::RobotState RobotStateOf(const world::World& w, const std::string& robot, const std::string& episode,
                              uint64_t last_frame_seq);
+/// The state of a robot that is a camera alone (a recording, a ROS 2 driver): it has no base, so
+/// its footprint stands in, the camera's position on the floor (z = 0) turned to where it looks
+/// (its optical z axis in the floor plane), which is what the memory and planner take from a base.
+msg::RobotState CameraRobotStateOf(const Eigen::Isometry3d& world_T_camera, const std::string& robot,
+                                   const std::string& episode, uint64_t last_frame_seq);
 /// The judge's truth: true poses, every object's place, what was seen (privileged: never a
 /// model's input).
 msg::GroundTruth GroundTruthOf(const SimSource& sim, const std::string& robot, const std::string& episode,
                                uint64_t last_frame_seq);
 /// The home's static map M^0: rooms, doors, furniture (open or not now), the occupancy grid.
 msg::StaticMap StaticMapOf(const world::World& w, const std::string& robot, const std::string& episode);
+
+/// The world's calls of action `a`; false with `malformed` saying why (an unknown skill, a
+/// target position that is not finite) when the action cannot be executed as sent.
+bool CallsOf(const msg::Action& a, std::vector<world::SkillCall>* calls, std::string* malformed);
+/// The world's task of a task message (its goals may be empty: the caller refuses such a task).
+world::Task TaskOf(const msg::Task& t);
+
+/// What the robot reports of action `action_id` (its step `r`) and the judge of its target.
+msg::ActionResult ResultOf(const StepReport& r, const std::string& robot, const std::string& episode,
+                           const std::string& action_id, uint32_t sim_steps, uint64_t last_frame_seq);
+msg::StepFeedback StepFeedbackOf(const StepReport& r, const std::string& robot, const std::string& episode,
+                                 const std::string& action_id);
+/// The judge's verdict on the episode's task.
+msg::TaskFeedback TaskFeedbackOf(const TaskReport& t, const std::string& robot, const std::string& episode,
+                                 const std::string& task_id);
 
 }  // namespace mnemo::camera_source

@@ -3,8 +3,7 @@
 namespace mnemo::planner {
 
 bool StepGate::MemoryReady(const MemoryProgress* m) const {
-  if (!m || m->episode != expect_.episode || m->frame_seq < expect_.frame_seq) return false;
-  return expect_.action_id.empty() || m->last_action_id == expect_.action_id;
+  return m && MemoryHas(*m, expect_.episode, expect_.frame_seq, expect_.action_id);
 }
 
 bool StepGate::RobotReady(const RobotProgress* r) const {

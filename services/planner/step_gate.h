@@ -9,14 +9,11 @@
 #include <cstdint>
 #include <string>
 
+#include "core/memory_progress.h"
+
 namespace mnemo::planner {
 
-/// What the newest memory state says about its progress.
-struct MemoryProgress {
-  std::string episode;
-  uint64_t frame_seq = 0;        ///< newest frame consumed
-  std::string last_action_id;    ///< newest action result applied
-};
+using mnemo::MemoryProgress;
 
 /// What the newest robot state says.
 struct RobotProgress {

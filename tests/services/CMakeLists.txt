@@ -5,6 +5,9 @@ mnemo_add_test(NAME camera_source_test LABELS unit
 mnemo_add_test(NAME camera_source_msg_test LABELS unit
   SOURCES camera_source/camera_source_msg_test.cc
   LIBS mnemo::camera_source_msg mnemo::dds)
+mnemo_add_test(NAME camera_source_service_test LABELS unit
+  SOURCES camera_source/sim_service_test.cc
+  LIBS mnemo::camera_source_service)
 mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
   SOURCES camera_source/camera_source_system_test.cc
   LIBS mnemo::dds mnemo::camera_source_core)

@@ -1,0 +1,78 @@
+#pragma once
+// What every camera_source backend (sim, replay, ROS2) publishes and waits on, at the DDS edge:
+// frames (raw, compressed, and in ROS 2 mode as sensor_msgs), robot state, the episode's static
+// map, and the memory's acknowledgments for back-pressure.
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "core/ownership.h"
+#include "core/rate_limited_log.h"
+#include "dds/endpoint.h"
+#include "memory_ack_wait.h"
+#include "mnemo/config/camera_source.pb.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/worldPubSubTypes.h"
+#include "ros2/mirrors.h"
+#include "service/service_runtime.h"
+#include "sim_source.h"
+
+namespace mnemo::camera_source {
+
+class CameraEdge {
+ public:
+  /// The writers `config` asks for; with `backpressure`, the memory's acknowledgments too.
+  /// `runtime` outlives the edge.
+  static std::unique_ptr<CameraEdge> Create(const config::CameraSourceConfig& config, ServiceRuntime& runtime,
+                                            bool backpressure, std::string* error);
+  /// The acknowledgments' reader goes first: its callback uses the rest.
+  ~CameraEdge();
+
+  /// `f` as a raw frame (a writer that refuses it is re-created once), compressed, and on the
+  /// ROS 2 mirror, of episode `episode`.
+  void PublishFrame(const SimFrame& f, const std::string& episode);
+  void PublishRobotState(const msg::RobotState& s) { robot_state_->Write(s); }
+  void PublishMap(const msg::StaticMap& m) { static_map_->Write(m); }
+
+  /// Back-pressure: waits until the memory serving this robot has `episode` and has consumed
+  /// `frame_seq` (with `any_frame`, only has the episode). True at once without back-pressure or
+  /// when no memory is matched; false when an assignment cut it short, or (counted and logged)
+  /// after sim.memory_ack_timeout_s. Two silent timeouts in a row re-create the frames writer.
+  bool WaitForMemory(const std::string& episode, uint64_t frame_seq, bool any_frame);
+  bool backpressure() const { return memory_acks_ != nullptr; }
+  MemoryAckWait& acks() { return acks_; }
+
+  /// Raw-frame readers matched now (0 without a raw writer).
+  size_t frame_readers() const { return frames_ ? frames_->matched() : 0; }
+  /// Waits up to `timeout` for `n` raw-frame readers; false when fewer matched (or no raw writer).
+  bool WaitForFrameReaders(size_t n, std::chrono::milliseconds timeout) {
+    return frames_ && frames_->WaitForMatched(n, timeout);
+  }
+  bool publishes_raw() const { return frames_ != nullptr; }
+
+ private:
+  CameraEdge(const config::CameraSourceConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {}
+  bool Init(bool backpressure, std::string* error);
+  /// Replaces the frames writer (counted as frame_writer_resets, logged with `why`) and waits up
+  /// to 5 s for the readers the old one had. False when the new writer could not be made.
+  bool ResetFramesWriter(const std::string& why);
+
+  const config::CameraSourceConfig& config_;
+  ServiceRuntime& rt_;
+  std::unique_ptr<dds::Writer<msg::FramePubSubType>> frames_;  // worker thread; re-created by ResetFramesWriter
+  std::unique_ptr<dds::Writer<msg::CompressedFramePubSubType>> compressed_;
+  std::unique_ptr<dds::Writer<msg::RobotStatePubSubType>> robot_state_;
+  std::unique_ptr<dds::Writer<msg::StaticMapPubSubType>> static_map_;
+  std::unique_ptr<ros2::FrameMirror> frame_mirror_;  // ROS 2 mode: images, camera info, tf, detections
+  std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_acks_;
+  msg::Frame frame_msg_;  // reused: megabytes
+  MemoryAckWait acks_;
+  int silent_waits_ = 0;  // consecutive memory waits that timed out with no state heard (worker thread)
+  RateLimitedLog ack_log_;
+  Ownership ack_owners_;  // touched only by memory_acks_' callback
+  std::atomic<const dds::ReaderBase*> ack_reader_{nullptr};
+};
+
+}  // namespace mnemo::camera_source
