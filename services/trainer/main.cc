@@ -2,6 +2,7 @@
 //   trainer --config deploy/config/trainer.pbtxt [--domain 5] [--set round_episodes=8]
 #include "trainer_topics.h"
 #include "service/service_main.h"
+#include "trainer_config.h"
 #include "trainer_node.h"
 
 int main(int argc, char** argv) {

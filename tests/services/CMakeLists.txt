@@ -51,6 +51,9 @@ mnemo_add_test(NAME trainer_test LABELS unit
   SOURCES trainer/trainer_test.cc trainer/assigner_test.cc trainer/trainer_store_test.cc trainer/trainer_config_test.cc
     trainer/policy_learner_test.cc
   LIBS mnemo::trainer_core SQLite::SQLite3)
+mnemo_add_test(NAME trainer_service_test LABELS unit
+  SOURCES trainer/trainer_service_test.cc
+  LIBS mnemo::trainer_service)
 mnemo_add_test(NAME detector_test LABELS unit
   SOURCES detector/detector_test.cc
   LIBS mnemo::detector_core)
