@@ -421,174 +421,198 @@ void World::PersonActs(SkillOutcome* outcome) {
   }
 }
 
+SkillOutcome World::DoNavigate(const SkillCall& call, const std::string& usage) {
+  SkillOutcome out;
+  if (call.args.size() != 1) {
+    out = Fail(FailureCause::kBadCall, usage + "takes one entity");
+    return out;
+  }
+  const int f = FurnitureByName(call.args[0]);
+  const int o = f < 0 && !call.target_position ? ResolveObject(call) : -1;
+  int room = -1;
+  for (size_t r = 0; r < home_.rooms.size() && f < 0 && o < 0; ++r) {
+    if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
+  }
+  if (f >= 0) {
+    // The map's receptacle, driven to as the robot believes it lies.
+    const auto fp = Footprint(home_.furniture[f].box);
+    const Eigen::Vector2d shift = MapToTrue(Eigen::Vector3d(fp.center().x(), fp.center().y(), 0)).head<2>() - fp.center();
+    Goal g{fp.center() + shift, Eigen::AlignedBox2d(fp.min() + shift, fp.max() + shift), options_.approach_m};
+    if (call.target_position) {
+      // A side of it: within approach of this point of it (map frame), still facing its
+      // centre. A second look from another side than the first (the planner's choice).
+      const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
+      g.box = Eigen::AlignedBox2d(p, p);
+    }
+    out = NavigateTo(g);
+  } else if (call.target_position) {
+    // A place where the memory believes an object is: stand at the edge of the receptacle
+    // under that point, within approach of the edge plus however deep inside it lies.
+    const Eigen::Vector2d map_p = call.target_position->head<2>();
+    double depth = 0;
+    for (const auto& furn : home_.furniture) {
+      const auto fp = Footprint(furn.box);
+      if (fp.contains(map_p)) depth = std::max(depth, DepthInside(map_p, fp));
+    }
+    const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
+    out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
+  } else if (o >= 0) {
+    if (o == state_.held) {
+      out = Fail(FailureCause::kBadCall, usage + call.args[0] + " is in the hand");
+      return out;
+    }
+    // By the world's own name (tests, scripted tours): where that object is.
+    const Eigen::Vector2d p = state_.placements[o].position.head<2>();
+    const int pf = state_.placements[o].furniture;
+    const double depth = pf >= 0 ? DepthInside(p, Footprint(home_.furniture[pf].box)) : 0.0;
+    out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
+  } else if (room >= 0) {
+    out = Explore(room);
+    out.views.resize(out.views.empty() ? 0 : out.views.size() - 8);
+  } else {
+    out = Fail(FailureCause::kUnknownName, usage + "unknown entity '" + call.args[0] + "'");
+  }
+  return out;
+}
+
+SkillOutcome World::DoExplore(const SkillCall& call, const std::string& usage) {
+  SkillOutcome out;
+  int room = -1;
+  for (size_t r = 0; r < home_.rooms.size() && call.args.size() == 1; ++r) {
+    if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
+  }
+  out = room < 0 ? Fail(call.args.size() == 1 ? FailureCause::kUnknownName : FailureCause::kBadCall,
+                        usage + (call.args.size() == 1 ? "unknown room '" + call.args[0] + "'" : "takes one room"))
+                 : Explore(room);
+  return out;
+}
+
+SkillOutcome World::DoOpenClose(const SkillCall& call, const std::string& usage) {
+  SkillOutcome out;
+  const bool opening = call.skill == Skill::kOpen;
+  const int f = call.args.size() == 1 ? FurnitureByName(call.args[0]) : -1;
+  if (f < 0) {
+    out = Fail(call.args.size() == 1 ? FailureCause::kUnknownName : FailureCause::kBadCall,
+               usage + (call.args.size() == 1 ? "unknown receptacle '" + call.args[0] + "'" : "takes one receptacle"));
+  } else if (!home_.furniture[f].openable) {
+    out = Fail(FailureCause::kNotOpenable, usage + call.args[0] + " cannot be opened or closed");
+  } else if (DistanceToFurniture(f) > options_.reach_m) {
+    out = Fail(FailureCause::kOutOfReach, usage + call.args[0] + " is out of reach");
+  } else if (state_.open[f] == opening) {
+    out = Fail(opening ? FailureCause::kAlreadyOpen : FailureCause::kAlreadyClosed,
+               usage + call.args[0] + (opening ? " is already open" : " is already closed"));
+  } else {
+    state_.open[f] = opening;
+    out.success = true;
+  }
+  return out;
+}
+
+SkillOutcome World::DoPick(const SkillCall& call, const std::string& usage) {
+  SkillOutcome out;
+  const int o = call.args.size() == 1 ? ResolveObject(call) : -1;
+  if (o < 0) {
+    // What the robot perceives, nothing more: its own name for the object and the radius it
+    // was told; what a close look at the spot saw is the camera's to add (CloseLook).
+    out = Fail(call.args.size() != 1 ? FailureCause::kBadCall : call.target_position ? FailureCause::kNotFound : FailureCause::kUnknownName,
+               usage + (call.args.size() != 1 ? "takes one object"
+                        : call.target_position ? "no " + call.args[0] + " within " +
+                                                     std::to_string(static_cast<int>(options_.pick_radius_m * 100)) +
+                                                     " cm of where it was expected"
+                                               : "unknown object '" + call.args[0] + "'"));
+    if (call.args.size() == 1 && call.target_position) {
+      const auto seen = ObjectsNear(MapToTrue(*call.target_position), options_.look_radius_m, true);
+      if (!seen.empty()) {
+        out.seen_object = seen.front().second;
+        out.seen_instead = home_.objects[out.seen_object].type;
+      }
+    }
+  } else if (in_view_ && o != state_.held &&
+             std::find(in_view_->begin(), in_view_->end(), o) == in_view_->end()) {
+    out = Fail(FailureCause::kNotInView, usage + call.args[0] + " is not in view from here");
+  } else if (state_.held >= 0) {
+    out = Fail(FailureCause::kHandFull, usage + "the hand already holds something");
+  } else if (!ObjectExposed(o)) {
+    out = Fail(FailureCause::kInsideClosed, usage + call.args[0] + " is inside closed " + home_.furniture[state_.placements[o].furniture].id);
+  } else if (!CanReach(o)) {
+    out = Fail(FailureCause::kOutOfReach, usage + call.args[0] + " is out of reach");
+  } else {
+    state_.held = o;
+    state_.placements[o].relation = Relation::kHeld;
+    state_.placements[o].furniture = -1;
+    out.success = true;
+  }
+  return out;
+}
+
+SkillOutcome World::DoPlace(const SkillCall& call, const std::string& usage) {
+  SkillOutcome out;
+  if (call.args.size() != 3) {
+    out = Fail(FailureCause::kBadCall, usage + "takes object, on|within, receptacle");
+    return out;
+  }
+  // The object to place is the one in the hand, whatever the memory calls it.
+  const int o = call.target_position || ObjectByName(call.args[0]) < 0 ? state_.held : ObjectByName(call.args[0]);
+  const std::string rel = Lower(call.args[1]);
+  const int f = FurnitureByName(call.args[2]);
+  if (o < 0) {
+    out = Fail(FailureCause::kHandEmpty, usage + "the hand is empty");
+  } else if (o != state_.held) {
+    out = Fail(FailureCause::kNotHeld, usage + call.args[0] + " is not in the hand");
+  } else if (rel != "on" && rel != "within" && rel != "in") {
+    out = Fail(FailureCause::kBadCall, usage + "relation must be on or within, got '" + call.args[1] + "'");
+  } else if (f < 0) {
+    out = Fail(FailureCause::kUnknownName, usage + "unknown receptacle '" + call.args[2] + "'");
+  } else {
+    const auto& furn = home_.furniture[f];
+    const bool within = rel != "on";
+    if (within != (furn.kind == ReceptacleKind::kContainer)) {
+      out = Fail(FailureCause::kWrongRelation, usage + "things go " + (within ? "on " : "within ") + furn.id + ", not " + rel);
+    } else if (within && !state_.open[f]) {
+      out = Fail(FailureCause::kClosed, usage + furn.id + " is closed");
+    } else if (DistanceToFurniture(f) > options_.reach_m) {
+      out = Fail(FailureCause::kOutOfReach, usage + furn.id + " is out of reach");
+    } else if (!PlaceOn(o, f, within ? Relation::kIn : Relation::kOn, /*near_robot=*/true)) {
+      out = Fail(FailureCause::kDoesNotFit, usage + call.args[0] + " does not fit on " + furn.id);
+    } else {
+      state_.held = -1;
+      out.success = true;
+    }
+  }
+  return out;
+}
+
 SkillOutcome World::Execute(const SkillCall& call) {
   rng_.set_state(state_.rng_state);
   ++state_.steps;
   SkillOutcome out;
-  auto need_args = [&](size_t n) { return call.args.size() == n; };
   const std::string usage = std::string(SkillName(call.skill)) + ": ";
   if (state_.done) {
     out = Fail(FailureCause::kEpisodeDone, "episode is done");
   } else {
     switch (call.skill) {
-      case Skill::kNavigate: {
-        if (!need_args(1)) {
-          out = Fail(FailureCause::kBadCall, usage + "takes one entity");
-          break;
-        }
-        const int f = FurnitureByName(call.args[0]);
-        const int o = f < 0 && !call.target_position ? ResolveObject(call) : -1;
-        int room = -1;
-        for (size_t r = 0; r < home_.rooms.size() && f < 0 && o < 0; ++r) {
-          if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
-        }
-        if (f >= 0) {
-          // The map's receptacle, driven to as the robot believes it lies.
-          const auto fp = Footprint(home_.furniture[f].box);
-          const Eigen::Vector2d shift = MapToTrue(Eigen::Vector3d(fp.center().x(), fp.center().y(), 0)).head<2>() - fp.center();
-          Goal g{fp.center() + shift, Eigen::AlignedBox2d(fp.min() + shift, fp.max() + shift), options_.approach_m};
-          if (call.target_position) {
-            // A side of it: within approach of this point of it (map frame), still facing its
-            // centre. A second look from another side than the first (the planner's choice).
-            const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
-            g.box = Eigen::AlignedBox2d(p, p);
-          }
-          out = NavigateTo(g);
-        } else if (call.target_position) {
-          // A place where the memory believes an object is: stand at the edge of the receptacle
-          // under that point, within approach of the edge plus however deep inside it lies.
-          const Eigen::Vector2d map_p = call.target_position->head<2>();
-          double depth = 0;
-          for (const auto& furn : home_.furniture) {
-            const auto fp = Footprint(furn.box);
-            if (fp.contains(map_p)) depth = std::max(depth, DepthInside(map_p, fp));
-          }
-          const Eigen::Vector2d p = MapToTrue(*call.target_position).head<2>();
-          out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
-        } else if (o >= 0) {
-          if (o == state_.held) {
-            out = Fail(FailureCause::kBadCall, usage + call.args[0] + " is in the hand");
-            break;
-          }
-          // By the world's own name (tests, scripted tours): where that object is.
-          const Eigen::Vector2d p = state_.placements[o].position.head<2>();
-          const int pf = state_.placements[o].furniture;
-          const double depth = pf >= 0 ? DepthInside(p, Footprint(home_.furniture[pf].box)) : 0.0;
-          out = NavigateTo({p, Eigen::AlignedBox2d(p, p), options_.approach_m + depth});
-        } else if (room >= 0) {
-          out = Explore(room);
-          out.views.resize(out.views.empty() ? 0 : out.views.size() - 8);
-        } else {
-          out = Fail(FailureCause::kUnknownName, usage + "unknown entity '" + call.args[0] + "'");
-        }
+      case Skill::kNavigate:
+        out = DoNavigate(call, usage);
         break;
-      }
-      case Skill::kExplore: {
-        int room = -1;
-        for (size_t r = 0; r < home_.rooms.size() && need_args(1); ++r) {
-          if (home_.rooms[r].id == Lower(call.args[0])) room = static_cast<int>(r);
-        }
-        out = room < 0 ? Fail(need_args(1) ? FailureCause::kUnknownName : FailureCause::kBadCall,
-                              usage + (need_args(1) ? "unknown room '" + call.args[0] + "'" : "takes one room"))
-                       : Explore(room);
+      case Skill::kExplore:
+        out = DoExplore(call, usage);
         break;
-      }
       case Skill::kOpen:
-      case Skill::kClose: {
-        const bool opening = call.skill == Skill::kOpen;
-        const int f = need_args(1) ? FurnitureByName(call.args[0]) : -1;
-        if (f < 0) {
-          out = Fail(need_args(1) ? FailureCause::kUnknownName : FailureCause::kBadCall,
-                     usage + (need_args(1) ? "unknown receptacle '" + call.args[0] + "'" : "takes one receptacle"));
-        } else if (!home_.furniture[f].openable) {
-          out = Fail(FailureCause::kNotOpenable, usage + call.args[0] + " cannot be opened or closed");
-        } else if (DistanceToFurniture(f) > options_.reach_m) {
-          out = Fail(FailureCause::kOutOfReach, usage + call.args[0] + " is out of reach");
-        } else if (state_.open[f] == opening) {
-          out = Fail(opening ? FailureCause::kAlreadyOpen : FailureCause::kAlreadyClosed,
-                     usage + call.args[0] + (opening ? " is already open" : " is already closed"));
-        } else {
-          state_.open[f] = opening;
-          out.success = true;
-        }
+      case Skill::kClose:
+        out = DoOpenClose(call, usage);
         break;
-      }
-      case Skill::kPick: {
-        const int o = need_args(1) ? ResolveObject(call) : -1;
-        if (o < 0) {
-          // What the robot perceives, nothing more: its own name for the object and the radius it
-          // was told; what a close look at the spot saw is the camera's to add (CloseLook).
-          out = Fail(!need_args(1) ? FailureCause::kBadCall : call.target_position ? FailureCause::kNotFound : FailureCause::kUnknownName,
-                     usage + (!need_args(1) ? "takes one object"
-                              : call.target_position ? "no " + call.args[0] + " within " +
-                                                           std::to_string(static_cast<int>(options_.pick_radius_m * 100)) +
-                                                           " cm of where it was expected"
-                                                     : "unknown object '" + call.args[0] + "'"));
-          if (need_args(1) && call.target_position) {
-            const auto seen = ObjectsNear(MapToTrue(*call.target_position), options_.look_radius_m, true);
-            if (!seen.empty()) {
-              out.seen_object = seen.front().second;
-              out.seen_instead = home_.objects[out.seen_object].type;
-            }
-          }
-        } else if (in_view_ && o != state_.held &&
-                   std::find(in_view_->begin(), in_view_->end(), o) == in_view_->end()) {
-          out = Fail(FailureCause::kNotInView, usage + call.args[0] + " is not in view from here");
-        } else if (state_.held >= 0) {
-          out = Fail(FailureCause::kHandFull, usage + "the hand already holds something");
-        } else if (!ObjectExposed(o)) {
-          out = Fail(FailureCause::kInsideClosed, usage + call.args[0] + " is inside closed " + home_.furniture[state_.placements[o].furniture].id);
-        } else if (!CanReach(o)) {
-          out = Fail(FailureCause::kOutOfReach, usage + call.args[0] + " is out of reach");
-        } else {
-          state_.held = o;
-          state_.placements[o].relation = Relation::kHeld;
-          state_.placements[o].furniture = -1;
-          out.success = true;
-        }
+      case Skill::kPick:
+        out = DoPick(call, usage);
         break;
-      }
-      case Skill::kPlace: {
-        if (!need_args(3)) {
-          out = Fail(FailureCause::kBadCall, usage + "takes object, on|within, receptacle");
-          break;
-        }
-        // The object to place is the one in the hand, whatever the memory calls it.
-        const int o = call.target_position || ObjectByName(call.args[0]) < 0 ? state_.held : ObjectByName(call.args[0]);
-        const std::string rel = Lower(call.args[1]);
-        const int f = FurnitureByName(call.args[2]);
-        if (o < 0) {
-          out = Fail(FailureCause::kHandEmpty, usage + "the hand is empty");
-        } else if (o != state_.held) {
-          out = Fail(FailureCause::kNotHeld, usage + call.args[0] + " is not in the hand");
-        } else if (rel != "on" && rel != "within" && rel != "in") {
-          out = Fail(FailureCause::kBadCall, usage + "relation must be on or within, got '" + call.args[1] + "'");
-        } else if (f < 0) {
-          out = Fail(FailureCause::kUnknownName, usage + "unknown receptacle '" + call.args[2] + "'");
-        } else {
-          const auto& furn = home_.furniture[f];
-          const bool within = rel != "on";
-          if (within != (furn.kind == ReceptacleKind::kContainer)) {
-            out = Fail(FailureCause::kWrongRelation, usage + "things go " + (within ? "on " : "within ") + furn.id + ", not " + rel);
-          } else if (within && !state_.open[f]) {
-            out = Fail(FailureCause::kClosed, usage + furn.id + " is closed");
-          } else if (DistanceToFurniture(f) > options_.reach_m) {
-            out = Fail(FailureCause::kOutOfReach, usage + furn.id + " is out of reach");
-          } else if (!PlaceOn(o, f, within ? Relation::kIn : Relation::kOn, /*near_robot=*/true)) {
-            out = Fail(FailureCause::kDoesNotFit, usage + call.args[0] + " does not fit on " + furn.id);
-          } else {
-            state_.held = -1;
-            out.success = true;
-          }
-        }
+      case Skill::kPlace:
+        out = DoPlace(call, usage);
         break;
-      }
       case Skill::kWait:
-        out.success = need_args(0);
+        out.success = call.args.empty();
         if (!out.success) out.reason = usage + "takes no arguments";
         break;
       case Skill::kDone:
-        out.success = need_args(0);
+        out.success = call.args.empty();
         if (out.success) state_.done = true;
         else out.reason = usage + "takes no arguments";
         break;

@@ -156,6 +156,12 @@ class World {
     double within;         // stop within this of box
   };
   /// `field`: distances from the robot's position when the caller has them already.
+  // One skill each, for Execute (`usage` prefixes its failure reasons: "pick: ").
+  SkillOutcome DoNavigate(const SkillCall& call, const std::string& usage);
+  SkillOutcome DoExplore(const SkillCall& call, const std::string& usage);
+  SkillOutcome DoOpenClose(const SkillCall& call, const std::string& usage);
+  SkillOutcome DoPick(const SkillCall& call, const std::string& usage);
+  SkillOutcome DoPlace(const SkillCall& call, const std::string& usage);
   SkillOutcome NavigateTo(const Goal& goal, const DistanceField* field = nullptr);
   SkillOutcome Explore(int room);
   void PersonActs(SkillOutcome* outcome);

@@ -10,8 +10,14 @@ add_library(mnemo::feedback_msg ALIAS feedback_msg)
 target_include_directories(feedback_msg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(feedback_msg PUBLIC feedback_core mnemo::dds PRIVATE mnemo::warnings)
 
+# feedback_service: the collector over its store, driven by events (no participant, no readers or
+# writers).
+add_library(feedback_service feedback_service.cc)
+add_library(mnemo::feedback_service ALIAS feedback_service)
+target_link_libraries(feedback_service PUBLIC feedback_msg PRIVATE mnemo::warnings)
+
 add_executable(feedback main.cc feedback_node.cc)
-target_link_libraries(feedback PRIVATE feedback_core feedback_msg mnemo::service mnemo::dds mnemo::warnings)
+target_link_libraries(feedback PRIVATE feedback_service mnemo::service mnemo::dds mnemo::warnings)
 
 # Installed under lib/mnemo/: the CLI starts it (core/paths.h), users rarely do.
 install(TARGETS feedback RUNTIME DESTINATION ${MNEMO_INSTALL_SERVICEDIR})

@@ -43,6 +43,9 @@ mnemo_add_test(NAME feedback_test LABELS unit
 mnemo_add_test(NAME feedback_msg_test LABELS unit
   SOURCES feedback/feedback_msg_test.cc
   LIBS mnemo::feedback_msg mnemo::dds)
+mnemo_add_test(NAME feedback_service_test LABELS unit
+  SOURCES feedback/feedback_service_test.cc
+  LIBS mnemo::feedback_service)
 mnemo_add_test(NAME feedback_system_test LABELS system TIMEOUT 180
   SOURCES feedback/feedback_system_test.cc
   LIBS mnemo::dds mnemo::feedback_core SQLite::SQLite3)
