@@ -387,22 +387,10 @@ eprosima::fastdds::dds::Subscriber* Participant::SubscriberFor(const TopicSpec& 
   return IsRawFrames(spec.qos) ? frames_subscriber_ : subscriber_;
 }
 
-std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {
-  ApplyFastDdsLogLevelOnce();
-  std::unique_ptr<Participant> p(new Participant(options));
-  auto* factory = DomainParticipantFactory::get_instance();
-  DomainParticipantQos qos = factory->get_default_participant_qos();
-  if (options.use_qos_profiles || !options.profile.empty()) {
-    if (p->options_.profiles_file.empty()) p->options_.profiles_file = DefaultProfilesFile();
-    if (!LoadProfilesOnce(p->options_.profiles_file, error)) return nullptr;
-  }
-  if (!options.profile.empty() &&
-      factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
-    *error = "no participant profile '" + options.profile + "' in '" + p->options_.profiles_file + "'";
-    return nullptr;
-  }
+bool Participant::ConfigureQos(eprosima::fastdds::dds::DomainParticipantQos& qos, std::string* error) {
+  const ParticipantOptions options = options_;  // as given; options_ takes what the environment adds
   qos.name(options.name);
-  if (!p->options_.ros2 && options.ros2_from_env) p->options_.ros2 = Ros2FromEnvironment();
+  if (!options_.ros2 && options.ros2_from_env) options_.ros2 = Ros2FromEnvironment();
   {
     char host[256] = {0};
     gethostname(host, sizeof(host) - 1);
@@ -411,7 +399,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid()) + ";start=" + std::to_string(start_ns);
     // rmw_cyclonedds puts a participant into its graph only when its USER_DATA has an enclave
     // (rmw_node.cpp handle_DCPSParticipant); "/" is ROS 2's default enclave.
-    if (p->options_.ros2) origin += ";enclave=/;";
+    if (options_.ros2) origin += ";enclave=/;";
     qos.user_data().data_vec(std::vector<uint8_t>(origin.begin(), origin.end()));
   }
   if (options.lease_duration_s > 0) {
@@ -428,30 +416,30 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
         "GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;"
         "DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC");
   }
-  if (p->options_.security_keystore.empty() && options.security_from_env) {
-    if (const char* env = std::getenv("MNEMO_SECURITY_KEYSTORE"); env && *env) p->options_.security_keystore = env;
+  if (options_.security_keystore.empty() && options.security_from_env) {
+    if (const char* env = std::getenv("MNEMO_SECURITY_KEYSTORE"); env && *env) options_.security_keystore = env;
   }
-  if (!p->options_.security_keystore.empty()) {
-    if (p->options_.ros2) {
+  if (!options_.security_keystore.empty()) {
+    if (options_.ros2) {
       // The keystore's governance and permissions name mnemo/* topics; ROS 2 mode's are rt/...
       // (and ROS 2's SROS2 keystores are made by ros2 security, not tools/make-keystore).
       *error = "ROS 2 naming (service.dds.ros2 / --ros2 / MNEMO_ROS2) cannot be used with DDS-Security on: the "
                "keystore's permissions name mnemo/* topics, not rt/mnemo/*";
-      return nullptr;
+      return false;
     }
     if (options.statistics) {
       // Measured: the _fastdds_statistics_* writers match no governance rule, Fast DDS 2.9 logs
       // that for each and then crashes (SIGSEGV) in the participant.
       *error = "Fast DDS statistics cannot be used with security on (its topics have no access rule; Fast DDS 2.9 "
                "crashes on them): switch off service.dds.statistics / --statistics";
-      return nullptr;
+      return false;
     }
-    if (p->options_.security_identity.empty()) p->options_.security_identity = ToolSecurityIdentity();
+    if (options_.security_identity.empty()) options_.security_identity = ToolSecurityIdentity();
     std::vector<std::pair<std::string, std::string>> props;
-    if (!SecurityProperties(p->options_.security_keystore, p->options_.security_identity, &props, error)) return nullptr;
+    if (!SecurityProperties(options_.security_keystore, options_.security_identity, &props, error)) return false;
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
   }
-  if (p->options_.ros2 && qos.transport().listen_socket_buffer_size == 0) {
+  if (options_.ros2 && qos.transport().listen_socket_buffer_size == 0) {
     // ROS 2 images (a driver's, the mirrors' for ROS 2 tools) come by UDP from another vendor's
     // DDS (no shared memory across vendors), 64 datagrams of 14 kB per 640x480 colour image from
     // Cyclone DDS. The kernel's default 208 kB socket buffer overflowed: measured, a reliable
@@ -471,7 +459,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   }
   if (!peers.empty()) {
     std::vector<std::pair<std::string, uint16_t>> list;
-    if (!ParseInitialPeers(peers, &list, error)) return nullptr;
+    if (!ParseInitialPeers(peers, &list, error)) return false;
     auto& initial = qos.wire_protocol().builtin.initialPeersList;
     initial.clear();
     for (const auto& [ip, port] : list) {
@@ -482,6 +470,62 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
       initial.push_back(l);
     }
   }
+  return true;
+}
+
+bool Participant::CreatePublishersAndSubscribers(std::string* error) {
+  const ParticipantOptions& options = options_;
+  publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
+  // Raw frames in a partition of their host's: measured on two network namespaces joined by a
+  // veth pair, an off-board reader in the default partition matches no raw-frame writer and pulls
+  // nothing across the link, while the robot's own memory (same host, same partition) still gets
+  // them by data-sharing. A partition is a filter, not a wall: with DDS-Security's permissions it
+  // becomes one (governance can restrict partitions per subject).
+  if (options_.frames_partition.empty()) options_.frames_partition = LocalFramesPartition();
+  {
+    eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+    pq.partition().push_back(options_.frames_partition.c_str());
+    eprosima::fastdds::dds::SubscriberQos sq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(options_.frames_partition.c_str());
+    frames_publisher_ = participant_->create_publisher(pq);
+    frames_subscriber_ = participant_->create_subscriber(sq);
+  }
+  if (!publisher_ || !subscriber_ || !frames_publisher_ || !frames_subscriber_) {
+    *error = "Fast DDS could not create a publisher/subscriber";
+    return false;
+  }
+  if (options.use_qos_profiles) {
+    // Checked once here so that a missing profile is a start-up error, not a silent default.
+    for (QosClass c : kAllQosClasses) {
+      DataWriterQos wq;
+      DataReaderQos rq;
+      if (publisher_->get_datawriter_qos_from_profile(std::string(WriterProfile(c)), wq) != ReturnCode_t::RETCODE_OK ||
+          subscriber_->get_datareader_qos_from_profile(std::string(ReaderProfile(c)), rq) != ReturnCode_t::RETCODE_OK) {
+        *error = "profiles file '" + options_.profiles_file + "' lacks " + std::string(WriterProfile(c)) + " or " +
+                 std::string(ReaderProfile(c));
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options, std::string* error) {
+  ApplyFastDdsLogLevelOnce();
+  std::unique_ptr<Participant> p(new Participant(options));
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (options.use_qos_profiles || !options.profile.empty()) {
+    if (p->options_.profiles_file.empty()) p->options_.profiles_file = DefaultProfilesFile();
+    if (!LoadProfilesOnce(p->options_.profiles_file, error)) return nullptr;
+  }
+  if (!options.profile.empty() &&
+      factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    *error = "no participant profile '" + options.profile + "' in '" + p->options_.profiles_file + "'";
+    return nullptr;
+  }
+  if (!p->ConfigureQos(qos, error)) return nullptr;
   // A service's participant keeps a directory of the participants it discovers (Supersedes); a
   // tool brings its own listener. Either way the mask is none: only discovery reaches it.
   eprosima::fastdds::dds::DomainParticipantListener* listener = options.listener;
@@ -499,39 +543,7 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
     }
     return nullptr;
   }
-  p->publisher_ = p->participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
-  p->subscriber_ = p->participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
-  // Raw frames in a partition of their host's: measured on two network namespaces joined by a
-  // veth pair, an off-board reader in the default partition matches no raw-frame writer and pulls
-  // nothing across the link, while the robot's own memory (same host, same partition) still gets
-  // them by data-sharing. A partition is a filter, not a wall: with DDS-Security's permissions it
-  // becomes one (governance can restrict partitions per subject).
-  if (p->options_.frames_partition.empty()) p->options_.frames_partition = LocalFramesPartition();
-  {
-    eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
-    pq.partition().push_back(p->options_.frames_partition.c_str());
-    eprosima::fastdds::dds::SubscriberQos sq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
-    sq.partition().push_back(p->options_.frames_partition.c_str());
-    p->frames_publisher_ = p->participant_->create_publisher(pq);
-    p->frames_subscriber_ = p->participant_->create_subscriber(sq);
-  }
-  if (!p->publisher_ || !p->subscriber_ || !p->frames_publisher_ || !p->frames_subscriber_) {
-    *error = "Fast DDS could not create a publisher/subscriber";
-    return nullptr;
-  }
-  if (options.use_qos_profiles) {
-    // Checked once here so that a missing profile is a start-up error, not a silent default.
-    for (QosClass c : kAllQosClasses) {
-      DataWriterQos wq;
-      DataReaderQos rq;
-      if (p->publisher_->get_datawriter_qos_from_profile(std::string(WriterProfile(c)), wq) != ReturnCode_t::RETCODE_OK ||
-          p->subscriber_->get_datareader_qos_from_profile(std::string(ReaderProfile(c)), rq) != ReturnCode_t::RETCODE_OK) {
-        *error = "profiles file '" + p->options_.profiles_file + "' lacks " + std::string(WriterProfile(c)) + " or " +
-                 std::string(ReaderProfile(c));
-        return nullptr;
-      }
-    }
-  }
+  if (!p->CreatePublishersAndSubscribers(error)) return nullptr;
   return p;
 }
 

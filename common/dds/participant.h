@@ -230,6 +230,11 @@ class Participant {
  private:
   class Directory;  // participant GUID prefix -> name and origin, from discovery
   explicit Participant(const ParticipantOptions& o);  // in the .cc: Directory is complete there
+  /// Create's parts: the participant's QoS from the options (user data, lease, statistics,
+  /// security, transports, initial peers), and its publishers and subscribers (the frames
+  /// partition's too) once it exists, with the QoS profiles checked.
+  bool ConfigureQos(eprosima::fastdds::dds::DomainParticipantQos& qos, std::string* error);
+  bool CreatePublishersAndSubscribers(std::string* error);
 
   ParticipantOptions options_;
   const Endpoints* declared_ = nullptr;
