@@ -67,6 +67,72 @@ bool MaybeWriteReport(const Options& o, const nlohmann::json& out, const std::ve
   return true;
 }
 
+// One episode's entry in the run's JSON (and its judge line on stderr).
+nlohmann::json EpisodeEntry(const Options& o, const EpisodeResult& r) {
+  const auto& fb = r.outcome;
+  const uint64_t seed = r.home_seed;
+  const std::string& episode = r.episode_id;
+  std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s; policy version %u)\n",
+               fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
+               r.planner_belief.c_str(), r.policy_version);
+  nlohmann::json mem = nullptr;
+  if (r.final_memory && r.final_truth) {
+    const auto sc = memory::ScoreMemoryState(*r.final_memory, *r.final_truth);
+    mem = {{"entities", r.final_memory->entities().size()}, {"node_f1", sc.node_f1()}, {"edge_f1", sc.edge_f1()}};
+  }
+  nlohmann::json stored = nullptr;
+  if (r.stored) {
+    size_t failed = 0;
+    for (const auto& n : r.stored->nodes()) failed += !n.step_value();
+    stored = {{"nodes", r.stored->nodes().size()}, {"failed_steps", failed}};
+  } else if (!o.db.empty()) {
+    std::fprintf(stderr, "mnemo run: %s: the feedback service stored no record of it within 10 s\n", episode.c_str());
+  }
+  nlohmann::json e = {{"episode", episode}, {"home_seed", seed}, {"instruction", r.instruction}, {"success", fb.success()},
+                      {"percent_complete", fb.percent_complete()}, {"sim_steps", fb.sim_steps()},
+                      {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
+                      {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
+                      {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
+                      {"memory", mem}, {"seconds", r.seconds}};
+  if (!r.retry_of.empty()) e["retry_of"] = r.retry_of;
+  return e;
+}
+
+// The run's JSON: the PARTNR figures over the verdicts that count, the pipeline's, and every
+// episode's entry.
+nlohmann::json RunSummary(const Options& o, Stack& stack, const std::vector<msg::TaskFeedback>& verdicts, size_t reassigned,
+                          const nlohmann::json& episodes) {
+  std::vector<double> success, complete;
+  double steps_sum = 0, cycles = 0;
+  uint64_t rearr = 0, extra = 0;
+  for (const auto& fb : verdicts) {
+    success.push_back(fb.success() ? 1.0 : 0.0);
+    complete.push_back(fb.percent_complete());
+    steps_sum += fb.sim_steps();
+    cycles += fb.planning_cycles();
+    rearr += fb.rearrangements();
+    extra += fb.extraneous_actions();
+  }
+  const double n = static_cast<double>(success.size());
+  // A user's --config or --set may have chosen other backends: say so rather than the defaults.
+  std::string likelihood = o.learn ? "learned: the trainer's versions, fitted from this run's own episodes"
+                                   : "uniform (--learn runs the trainer)";
+  if (!o.service_configs.empty() || !o.service_sets.empty()) likelihood += "; or as the --config/--set given set it";
+  return {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
+                        {"detector", o.detector},
+                        {"likelihood", likelihood},
+                        {"service_settings", {{"config", o.service_configs}, {"set", o.service_sets}}},
+                        {"feedback_db", o.db.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.db)},
+                        {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
+                                    {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
+                                    {"planning_cycles", n ? cycles / n : 0.0},
+                                    {"extraneous_actions", rearr ? double(extra) / rearr : 0.0}}},
+                        {"pipeline", PipelineFigures(stack)},
+                        {"episodes_handed_out_by", o.trainer_assigns() ? "trainer" : "mnemo run"},
+                        {"episodes_reassigned", reassigned},
+                        {"episodes", episodes}};
+}
+
 int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
   nlohmann::json episodes = nlohmann::json::array();
   std::vector<ReportEpisode> report;
@@ -127,36 +193,12 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
       r = stack.RunTask(seed, stack.EpisodeId("home" + std::to_string(seed) + "_task"), task, PrintStepLine);
     }
     const uint64_t seed = r.home_seed;
-    const std::string& episode = r.episode_id;
     if (!r.finished) {
       failure = r.episode_id + " (home " + std::to_string(seed) + "): " + r.error;
       break;
     }
-    const auto& fb = r.outcome;
-    verdicts.push_back(fb);
-    std::fprintf(stderr, "  judge: %s, %.0f%% complete, %u sim steps, %.1f m (planner: %s; policy version %u)\n",
-                 fb.success() ? "SUCCESS" : "FAILED", 100 * fb.percent_complete(), fb.sim_steps(), fb.travel_m(),
-                 r.planner_belief.c_str(), r.policy_version);
-    nlohmann::json mem = nullptr;
-    if (r.final_memory && r.final_truth) {
-      const auto sc = memory::ScoreMemoryState(*r.final_memory, *r.final_truth);
-      mem = {{"entities", r.final_memory->entities().size()}, {"node_f1", sc.node_f1()}, {"edge_f1", sc.edge_f1()}};
-    }
-    nlohmann::json stored = nullptr;
-    if (r.stored) {
-      size_t failed = 0;
-      for (const auto& n : r.stored->nodes()) failed += !n.step_value();
-      stored = {{"nodes", r.stored->nodes().size()}, {"failed_steps", failed}};
-    } else if (!o.db.empty()) {
-      std::fprintf(stderr, "mnemo run: %s: the feedback service stored no record of it within 10 s\n", episode.c_str());
-    }
-    episodes.push_back({{"episode", episode}, {"home_seed", seed}, {"instruction", r.instruction}, {"success", fb.success()},
-                        {"percent_complete", fb.percent_complete()}, {"sim_steps", fb.sim_steps()},
-                        {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
-                        {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
-                        {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
-                        {"memory", mem}, {"seconds", r.seconds}});
-    if (!r.retry_of.empty()) episodes.back()["retry_of"] = r.retry_of;
+    verdicts.push_back(r.outcome);
+    episodes.push_back(EpisodeEntry(o, r));
     report.push_back({episodes.back(), seed, r.path, r.final_memory, r.final_truth});
     // Progress: a bar and the running success rate.
     const size_t done = verdicts.size(), width = 30, filled = done * width / total;
@@ -165,35 +207,7 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
     std::fprintf(stderr, "  [%s%s] %zu/%llu episodes, success so far %.0f%%\n", std::string(filled, '#').c_str(),
                  std::string(width - filled, '.').c_str(), done, static_cast<unsigned long long>(total), 100 * rate);
   }
-  std::vector<double> success, complete;
-  double steps_sum = 0, cycles = 0;
-  uint64_t rearr = 0, extra = 0;
-  for (const auto& fb : verdicts) {
-    success.push_back(fb.success() ? 1.0 : 0.0);
-    complete.push_back(fb.percent_complete());
-    steps_sum += fb.sim_steps();
-    cycles += fb.planning_cycles();
-    rearr += fb.rearrangements();
-    extra += fb.extraneous_actions();
-  }
-  const double n = static_cast<double>(success.size());
-  // A user's --config or --set may have chosen other backends: say so rather than the defaults.
-  std::string likelihood = o.learn ? "learned: the trainer's versions, fitted from this run's own episodes"
-                                   : "uniform (--learn runs the trainer)";
-  if (!o.service_configs.empty() || !o.service_sets.empty()) likelihood += "; or as the --config/--set given set it";
-  nlohmann::json out = {{"job", "run"}, {"mode", "tasks"}, {"domain", stack.domain()}, {"strategy", o.strategy},
-                        {"detector", o.detector},
-                        {"likelihood", likelihood},
-                        {"service_settings", {{"config", o.service_configs}, {"set", o.service_sets}}},
-                        {"feedback_db", o.db.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.db)},
-                        {"partnr", {{"episodes", success.size()}, {"success_rate", MeanWithCi(success)},
-                                    {"percent_complete", MeanWithCi(complete)}, {"sim_steps", n ? steps_sum / n : 0.0},
-                                    {"planning_cycles", n ? cycles / n : 0.0},
-                                    {"extraneous_actions", rearr ? double(extra) / rearr : 0.0}}},
-                        {"pipeline", PipelineFigures(stack)},
-                        {"episodes_handed_out_by", o.trainer_assigns() ? "trainer" : "mnemo run"},
-                        {"episodes_reassigned", reassigned},
-                        {"episodes", episodes}};
+  nlohmann::json out = RunSummary(o, stack, verdicts, reassigned, episodes);
   if (!failure.empty() || ShutdownRequested()) {
     std::set<uint64_t> done;
     for (const auto& e : episodes) done.insert(e["home_seed"].get<uint64_t>());
