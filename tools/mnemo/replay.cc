@@ -46,6 +46,49 @@ struct Listener {
 
 }  // namespace
 
+// What the memory and the detector made of the pass, from the listener (its lock held).
+void TakeResult(Listener& l, ReplayResult* r) {
+  r->frames_published = static_cast<size_t>(dds::CounterIn(l.health["camera_source"], "replay_frames"));
+  r->last_frame_consumed = l.state ? l.state->frame_seq() : 0;
+  if (l.state) {
+    for (const auto& e : l.state->entities()) {
+      if (e.is_static()) continue;
+      ReplayEntity re;
+      re.id = e.id();
+      re.name = e.name();
+      re.category = e.category();
+      re.centroid = dds::FromMsg(e.centroid());
+      re.observations = e.observations();
+      re.confidence = e.confidence();
+      re.history = l.history[e.id()];
+      r->entities[e.id()] = re;
+    }
+  }
+  r->inference_ms = l.inference_ms;
+  r->frame_detections = l.frame_detections;
+  r->detections = l.detections;
+}
+
+// Every service's counters, once each has sent a health sample after the pass (health goes out
+// once a second: the counters of the last frames are in the next samples).
+void TakeCounters(Listener& l, ReplayResult* r) {
+  r->counters = nlohmann::json::object();
+  std::unique_lock<std::mutex> wait(l.mutex);
+  const auto since = dds::NowTime();
+  l.cv.wait_for(wait, 3s, [&] {
+    for (const char* s : {"memory", "detector", "camera_source"}) {
+      auto it = l.health.find(s);
+      if (it == l.health.end() || it->second.stamp().sec() <= since.sec()) return false;
+    }
+    return true;
+  });
+  for (const auto& [service, h] : l.health) {
+    nlohmann::json c = nlohmann::json::object();
+    for (const auto& kv : h.counters()) c[kv.name()] = kv.value();
+    r->counters[service] = c;
+  }
+}
+
 bool RunReplay(const ReplayOptions& o, ReplayResult* r, std::string* error) {
   camera_source::TumSequence seq;
   if (!camera_source::LoadTumSequence(o.sequence, 0.02, &seq, error)) return false;
@@ -141,44 +184,9 @@ bool RunReplay(const ReplayOptions& o, ReplayResult* r, std::string* error) {
     *error = ShutdownRequested() ? "stopped" : "the replay did not finish within " + std::to_string(o.timeout.count()) + " s";
     return false;
   }
-  r->frames_published = static_cast<size_t>(dds::CounterIn(l.health["camera_source"], "replay_frames"));
-  r->last_frame_consumed = l.state ? l.state->frame_seq() : 0;
-  if (l.state) {
-    for (const auto& e : l.state->entities()) {
-      if (e.is_static()) continue;
-      ReplayEntity re;
-      re.id = e.id();
-      re.name = e.name();
-      re.category = e.category();
-      re.centroid = dds::FromMsg(e.centroid());
-      re.observations = e.observations();
-      re.confidence = e.confidence();
-      re.history = l.history[e.id()];
-      r->entities[e.id()] = re;
-    }
-  }
-  r->inference_ms = l.inference_ms;
-  r->frame_detections = l.frame_detections;
-  r->detections = l.detections;
+  TakeResult(l, r);
   lock.unlock();
-  // Health goes out once a second: the counters of the last frames are in the next samples.
-  r->counters = nlohmann::json::object();
-  {
-    std::unique_lock<std::mutex> wait(l.mutex);
-    const auto since = dds::NowTime();
-    l.cv.wait_for(wait, 3s, [&] {
-      for (const char* s : {"memory", "detector", "camera_source"}) {
-        auto it = l.health.find(s);
-        if (it == l.health.end() || it->second.stamp().sec() <= since.sec()) return false;
-      }
-      return true;
-    });
-    for (const auto& [service, h] : l.health) {
-      nlohmann::json c = nlohmann::json::object();
-      for (const auto& kv : h.counters()) c[kv.name()] = kv.value();
-      r->counters[service] = c;
-    }
-  }
+  TakeCounters(l, r);
   state.reset();
   detections.reset();
   health.reset();
