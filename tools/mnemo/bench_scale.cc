@@ -41,7 +41,9 @@ struct Options {
 
 // One worker count: the stack, W drivers, the figures. False with `error` when the stack or a
 // driver could not start.
-bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::json* out, std::string* error) {
+// The stack a batch of `workers` rollout workers runs: the trainer handing the episodes out, one
+// feedback collector into `db`, memory and planner shared or one each, a camera_source per robot.
+StackOptions ScaleStack(const Options& o, int workers, const std::string& db) {
   StackOptions so;
   so.echo_services = o.verbose;
   so.log_level = "warn";
@@ -72,6 +74,113 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     so.launch.push_back({"camera_source", {"--set", "robot_id=" + robot, "--set", "sim.detector=" + o.detector,
                                            "--set", "service.instance=" + robot}});
   }
+  return so;
+}
+
+// The batch as the drivers' threads see it (under m).
+struct Batch {
+  struct Done {
+    std::string episode, retry_of;
+    double seconds;
+    bool success;
+  };
+  int total = 0;
+  std::mutex m;
+  std::vector<Done> done_episodes;  // rollouts as the trainer counts them
+  int unfinished = 0;
+  size_t max_action_writers = 0;
+  // From the first episode's start (a verdict's arrival less the episode's seconds) to the last
+  // verdict's arrival.
+  std::optional<std::chrono::steady_clock::time_point> first_start, last_done;
+};
+
+// Robot k's driver: follows each episode the trainer hands it until the batch is done.
+void FollowWorker(Stack& driver, int k, Batch* b) {
+  using namespace std::chrono_literals;
+  auto idle_since = std::chrono::steady_clock::now();
+  while (!ShutdownRequested()) {
+    {
+      std::lock_guard<std::mutex> lock(b->m);
+      if (static_cast<int>(b->done_episodes.size()) + b->unfinished >= b->total) return;
+    }
+    // Polled each second: which robot gets the batch's last episodes is the trainer's choice.
+    auto r = driver.FollowNext(1s);
+    if (!r) {
+      if (std::chrono::steady_clock::now() - idle_since < 60s) continue;
+      std::lock_guard<std::mutex> lock(b->m);
+      std::fprintf(stderr, "bench scale: the trainer handed robot_%d nothing for 60 s\n", k);
+      ++b->unfinished;
+      return;
+    }
+    idle_since = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(b->m);
+    // Counted as the trainer counts (it hands a given-up or incomplete episode out again).
+    for (auto it = b->done_episodes.begin(); it != b->done_episodes.end(); ++it) {
+      if (RetryReplaces(*r, it->episode, it->retry_of)) {
+        b->done_episodes.erase(it);
+        break;
+      }
+    }
+    if (std::string why_not; !CountsAsRollout(*r, &why_not)) {
+      std::fprintf(stderr, "bench scale: %s does not count: %s\n", r->episode_id.c_str(), why_not.c_str());
+      continue;
+    }
+    if (!r->finished) {
+      std::fprintf(stderr, "bench scale: %s did not finish: %s\n", r->episode_id.c_str(), r->error.c_str());
+      ++b->unfinished;
+      continue;
+    }
+    b->last_done = std::chrono::steady_clock::now();
+    const auto started = *b->last_done - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                          std::chrono::duration<double>(r->seconds));
+    if (!b->first_start || started < *b->first_start) b->first_start = started;
+    b->done_episodes.push_back({r->episode_id, r->retry_of, r->seconds, r->outcome.success()});
+    b->max_action_writers = std::max(b->max_action_writers, r->action_writers);
+  }
+}
+
+// CPU and memory per service over the batch (several camera_sources summed under one name),
+// the drivers' own beside them; `total_cpu` is set to all of it.
+nlohmann::json ServiceUsageOf(const std::vector<Stack::Usage>& before, const std::vector<Stack::Usage>& after, double driver_cpu,
+                              double wall_s, size_t done, double* total_cpu_out) {
+  std::map<std::string, double> cpu_before;
+  for (const auto& u : before) cpu_before[u.service + "#" + std::to_string(u.pid)] = u.cpu_s;
+  struct PerService {
+    double cpu_s = 0, rss_mb = 0, peak_rss_mb = 0;
+    int processes = 0;
+  };
+  std::map<std::string, PerService> per;
+  double total_cpu = driver_cpu;
+  for (const auto& u : after) {
+    const auto it = cpu_before.find(u.service + "#" + std::to_string(u.pid));
+    auto& p = per[u.service];
+    const double used = u.cpu_s - (it == cpu_before.end() ? 0.0 : it->second);  // a restarted one: all its own
+    p.cpu_s += used;
+    p.rss_mb += u.rss_mb;
+    p.peak_rss_mb = std::max(p.peak_rss_mb, u.peak_rss_mb);
+    ++p.processes;
+    total_cpu += used;
+  }
+  nlohmann::json services = nlohmann::json::object();
+  for (const auto& [name, p] : per) {
+    services[name] = {{"processes", p.processes},
+                      {"cpu_s", p.cpu_s},
+                      {"cpu_s_per_episode", done ? p.cpu_s / done : 0.0},
+                      {"cpu_share", total_cpu > 0 ? p.cpu_s / total_cpu : 0.0},
+                      {"cores_busy", wall_s > 0 ? p.cpu_s / wall_s : 0.0},
+                      {"rss_mb", p.rss_mb},
+                      {"peak_rss_mb_per_process", p.peak_rss_mb}};
+  }
+  services["drivers"] = {{"processes", 1}, {"cpu_s", driver_cpu}, {"cpu_s_per_episode", done ? driver_cpu / done : 0.0},
+                         {"cpu_share", total_cpu > 0 ? driver_cpu / total_cpu : 0.0},
+                         {"cores_busy", wall_s > 0 ? driver_cpu / wall_s : 0.0}};
+  *total_cpu_out = total_cpu;
+  return services;
+}
+
+bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::json* out, std::string* error) {
+  const StackOptions so = ScaleStack(o, workers, db);
+  const int total = workers * o.episodes;
   auto stack = Stack::Start(so, error);
   if (!stack) return false;
   // The trainer hands the first episodes out as soon as the last driver listens, so the CPU
@@ -96,66 +205,13 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
     }
     drivers.push_back(std::move(driver));
   }
-  std::mutex m;
-  struct Done {
-    std::string episode, retry_of;
-    double seconds;
-    bool success;
-  };
-  std::vector<Done> done_episodes;  // rollouts as the trainer counts them (under m)
-  int unfinished = 0;
-  size_t max_action_writers = 0;
+  Batch batch;
+  batch.total = total;
   std::vector<std::thread> threads;
-  // The batch: from the first episode's start (a verdict's arrival less the episode's seconds) to
-  // the last verdict's arrival. Under m.
-  std::optional<std::chrono::steady_clock::time_point> first_start, last_done;
-  for (int k = 0; k < workers; ++k) {
-    threads.emplace_back([&, k] {
-      using namespace std::chrono_literals;
-      auto idle_since = std::chrono::steady_clock::now();
-      while (!ShutdownRequested()) {
-        {
-          std::lock_guard<std::mutex> lock(m);
-          if (static_cast<int>(done_episodes.size()) + unfinished >= total) return;
-        }
-        // Polled each second: which robot gets the batch's last episodes is the trainer's choice.
-        auto r = drivers[k]->FollowNext(1s);
-        if (!r) {
-          if (std::chrono::steady_clock::now() - idle_since < 60s) continue;
-          std::lock_guard<std::mutex> lock(m);
-          std::fprintf(stderr, "bench scale: the trainer handed robot_%d nothing for 60 s\n", k);
-          ++unfinished;
-          return;
-        }
-        idle_since = std::chrono::steady_clock::now();
-        std::lock_guard<std::mutex> lock(m);
-        // Counted as the trainer counts (it hands a given-up or incomplete episode out again).
-        for (auto it = done_episodes.begin(); it != done_episodes.end(); ++it) {
-          if (RetryReplaces(*r, it->episode, it->retry_of)) {
-            done_episodes.erase(it);
-            break;
-          }
-        }
-        if (std::string why_not; !CountsAsRollout(*r, &why_not)) {
-          std::fprintf(stderr, "bench scale: %s does not count: %s\n", r->episode_id.c_str(), why_not.c_str());
-          continue;
-        }
-        if (!r->finished) {
-          std::fprintf(stderr, "bench scale: %s did not finish: %s\n", r->episode_id.c_str(), r->error.c_str());
-          ++unfinished;
-          continue;
-        }
-        last_done = std::chrono::steady_clock::now();
-        const auto started = *last_done - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                              std::chrono::duration<double>(r->seconds));
-        if (!first_start || started < *first_start) first_start = started;
-        done_episodes.push_back({r->episode_id, r->retry_of, r->seconds, r->outcome.success()});
-        max_action_writers = std::max(max_action_writers, r->action_writers);
-      }
-    });
-  }
+  for (int k = 0; k < workers; ++k) threads.emplace_back([&, k] { FollowWorker(*drivers[k], k, &batch); });
   for (auto& t : threads) t.join();
-  const double wall_s = first_start ? std::chrono::duration<double>(*last_done - *first_start).count() : 0.0;
+  const double wall_s =
+      batch.first_start ? std::chrono::duration<double>(*batch.last_done - *batch.first_start).count() : 0.0;
   const double driver_cpu = SelfCpuSeconds() - self_before;
   const auto after = stack->ServiceUsage();
   // The launching stack has no participant; a driver hears every process's health.
@@ -163,50 +219,20 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
   drivers.clear();
   const int stop_rc = stack->Stop();
 
-  // CPU per service over the batch (several camera_sources summed under one name).
-  std::map<std::string, double> cpu_before;
-  for (const auto& u : before) cpu_before[u.service + "#" + std::to_string(u.pid)] = u.cpu_s;
-  struct PerService {
-    double cpu_s = 0, rss_mb = 0, peak_rss_mb = 0;
-    int processes = 0;
-  };
-  std::map<std::string, PerService> per;
-  double total_cpu = driver_cpu;
-  for (const auto& u : after) {
-    const auto it = cpu_before.find(u.service + "#" + std::to_string(u.pid));
-    auto& p = per[u.service];
-    const double used = u.cpu_s - (it == cpu_before.end() ? 0.0 : it->second);  // a restarted one: all its own
-    p.cpu_s += used;
-    p.rss_mb += u.rss_mb;
-    p.peak_rss_mb = std::max(p.peak_rss_mb, u.peak_rss_mb);
-    ++p.processes;
-    total_cpu += used;
-  }
   std::vector<double> seconds, success;
-  for (const auto& d : done_episodes) {
+  for (const auto& d : batch.done_episodes) {
     seconds.push_back(d.seconds);
     success.push_back(d.success ? 1 : 0);
   }
   const size_t done = seconds.size();
-  nlohmann::json services = nlohmann::json::object();
-  for (const auto& [name, p] : per) {
-    services[name] = {{"processes", p.processes},
-                      {"cpu_s", p.cpu_s},
-                      {"cpu_s_per_episode", done ? p.cpu_s / done : 0.0},
-                      {"cpu_share", total_cpu > 0 ? p.cpu_s / total_cpu : 0.0},
-                      {"cores_busy", wall_s > 0 ? p.cpu_s / wall_s : 0.0},
-                      {"rss_mb", p.rss_mb},
-                      {"peak_rss_mb_per_process", p.peak_rss_mb}};
-  }
-  services["drivers"] = {{"processes", 1}, {"cpu_s", driver_cpu}, {"cpu_s_per_episode", done ? driver_cpu / done : 0.0},
-                         {"cpu_share", total_cpu > 0 ? driver_cpu / total_cpu : 0.0},
-                         {"cores_busy", wall_s > 0 ? driver_cpu / wall_s : 0.0}};
+  double total_cpu = 0;
+  const nlohmann::json services = ServiceUsageOf(before, after, driver_cpu, wall_s, done, &total_cpu);
   const double cores = static_cast<double>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
   *out = {{"workers", workers},
           {"episodes", done},
-          {"unfinished", unfinished},
+          {"unfinished", batch.unfinished},
           // 1: every robot was commanded by one planner only (per-worker planners keep to theirs).
-          {"max_planners_per_robot", max_action_writers},
+          {"max_planners_per_robot", batch.max_action_writers},
           {"wall_s", wall_s},
           {"episodes_per_minute", wall_s > 0 ? 60.0 * done / wall_s : 0.0},
           {"episode_seconds", MeanWithCi(seconds)},
