@@ -31,6 +31,55 @@ struct StrategyResult {
   int decisions = 0;
 };
 
+struct Variant {
+  std::string name;
+  planning::SearchStrategy strategy;
+  const planning::LikelihoodProvider* likelihood;
+};
+
+// One home searched by `variant` from the start until it finds a receptacle holding `target`
+// (`truth`: those that do), its travel, searches and cost added to `r`.
+void SearchHome(const Variant& variant, const planning::ReceptacleMap& map, const std::vector<double>& from_start,
+                const std::vector<int>& truth, const std::string& target, const Options& o,
+                const planning::SearchPolicyOptions& po, StrategyResult* r) {
+  std::set<int> searched;
+  int at = -1;  // -1: the start
+  double travel = 0;
+  int n = 0;
+  for (;;) {
+    std::vector<planning::Receptacle> unsearched;
+    for (int i = 0; i < map.size(); ++i) {
+      if (!map.reachable(i) || searched.count(i)) continue;
+      const auto& ri = map.receptacles()[i];
+      unsearched.push_back({i, variant.likelihood->P(ri.room_type, ri.type, target), o.search_cost,
+                            at < 0 ? from_start[i] : map.Between(at, i)});
+    }
+    int next = -1;
+    ++r->decisions;
+    r->decision_ms.push_back(TimeMs([&] {
+      next = planning::NextReceptacle(variant.strategy, unsearched, [&](int a, int b) { return map.Between(a, b); }, truth, po);
+    }));
+    if (next < 0) break;  // everything searched (cannot happen: truth is reachable)
+    travel += at < 0 ? from_start[next] : map.Between(at, next);
+    at = next;
+    searched.insert(next);
+    ++n;
+    if (std::find(truth.begin(), truth.end(), next) != truth.end()) break;
+  }
+  r->travel.push_back(travel);
+  r->searches.push_back(n);
+  r->cost.push_back(travel + n * o.search_cost);
+}
+
+// `a`'s cost minus `b`'s, paired per home (metres), with its 95% interval.
+nlohmann::json PairedCost(std::map<std::string, StrategyResult>& results, const std::string& a, const std::string& b) {
+  std::vector<double> d;
+  const auto& x = results[a].cost;
+  const auto& y = results[b].cost;
+  for (size_t k = 0; k < x.size() && k < y.size(); ++k) d.push_back(x[k] - y[k]);
+  return MeanWithCi(d);
+}
+
 int Run(const Options& o) {
   uint64_t first, last, tfirst, tlast;
   if (!ParseSeedRange(o.seeds, &first, &last) || !ParseSeedRange(o.train_seeds, &tfirst, &tlast) ||
@@ -41,11 +90,6 @@ int Run(const Options& o) {
   size_t train_obs = 0;
   planning::LearnedLikelihood model;
   const double train_ms = TimeMs([&] { model = TrainFromHomes(tfirst, tlast, &train_obs); });
-  struct Variant {
-    std::string name;
-    planning::SearchStrategy strategy;
-    const planning::LikelihoodProvider* likelihood;
-  };
   std::vector<Variant> variants;
   for (auto st : {planning::SearchStrategy::kMyopicOptimistic, planning::SearchStrategy::kMyopicLearned,
                   planning::SearchStrategy::kLsp, planning::SearchStrategy::kOracle}) {
@@ -91,35 +135,7 @@ int Run(const Options& o) {
     ++episodes;
     const std::vector<double> from_start = map->FromPoint(h.start);
     for (const auto& variant : variants) {
-      const auto strategy = variant.strategy;
-      auto& r = results[variant.name];
-      std::set<int> searched;
-      int at = -1;  // -1: the start
-      double travel = 0;
-      int n = 0;
-      for (;;) {
-        std::vector<planning::Receptacle> unsearched;
-        for (int i = 0; i < map->size(); ++i) {
-          if (!map->reachable(i) || searched.count(i)) continue;
-          const auto& ri = map->receptacles()[i];
-          unsearched.push_back({i, variant.likelihood->P(ri.room_type, ri.type, target), o.search_cost,
-                                at < 0 ? from_start[i] : map->Between(at, i)});
-        }
-        int next = -1;
-        ++r.decisions;
-        r.decision_ms.push_back(TimeMs([&] {
-          next = planning::NextReceptacle(strategy, unsearched, [&](int a, int b) { return map->Between(a, b); }, truth, po);
-        }));
-        if (next < 0) break;  // everything searched (cannot happen: truth is reachable)
-        travel += at < 0 ? from_start[next] : map->Between(at, next);
-        at = next;
-        searched.insert(next);
-        ++n;
-        if (std::find(truth.begin(), truth.end(), next) != truth.end()) break;
-      }
-      r.travel.push_back(travel);
-      r.searches.push_back(n);
-      r.cost.push_back(travel + n * o.search_cost);
+      SearchHome(variant, *map, from_start, truth, target, o, po, &results[variant.name]);
     }
   }
   auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
@@ -129,13 +145,7 @@ int Run(const Options& o) {
                  {"mean_searches", mean(r.searches)}, {"decision_ms", Summary(r.decision_ms)}};
   }
   // Paired per-home differences (lsp minus a baseline, metres): negative means lsp is cheaper.
-  auto paired = [&](const std::string& base) {
-    std::vector<double> d;
-    const auto& a = results["lsp"].cost;
-    const auto& b = results[base].cost;
-    for (size_t k = 0; k < a.size() && k < b.size(); ++k) d.push_back(a[k] - b[k]);
-    return MeanWithCi(d);
-  };
+  auto paired = [&](const std::string& base) { return PairedCost(results, "lsp", base); };
   const double lsp = mean(results["lsp"].cost), opt = mean(results["myopic-optimistic"].cost),
                ml = mean(results["myopic-learned"].cost);
   const double red_opt = opt > 0 ? 1 - lsp / opt : 0, red_ml = ml > 0 ? 1 - lsp / ml : 0;
@@ -165,13 +175,7 @@ int Run(const Options& o) {
     out["llm"] = LlmModelJson(o.llm, client->stats(), results["lsp-llm"].decisions);
     out["llm"]["fallbacks_to_learned"] = llm_shared->fallbacks.load();
     out["llm"]["unparsable_answers"] = llm_shared->unparsable.load();
-    out["llm"]["lsp_llm_minus_lsp_m"] = [&] {
-      std::vector<double> d;
-      const auto& a = results["lsp-llm"].cost;
-      const auto& b = results["lsp"].cost;
-      for (size_t k = 0; k < a.size() && k < b.size(); ++k) d.push_back(a[k] - b[k]);
-      return MeanWithCi(d);
-    }();
+    out["llm"]["lsp_llm_minus_lsp_m"] = PairedCost(results, "lsp-llm", "lsp");
   } else {
     out["llm"] = NoLlmEndpoint();
   }
