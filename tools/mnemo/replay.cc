@@ -42,9 +42,39 @@ struct Listener {
   std::vector<double> inference_ms;
   size_t detections = 0;
   std::map<uint64_t, std::vector<ReplayDetection>> frame_detections;
-};
 
-}  // namespace
+  // The state after each frame: an entity whose observations grew was seen in it, and its
+  // centroid then is one point of its history.
+  void OnState(const msg::MemoryState& m) {
+    if (m.robot_id() != robot) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& e : m.entities()) {
+      if (e.is_static()) continue;
+      auto& seen = observations[e.id()];
+      if (e.observations() > seen) history[e.id()].push_back(dds::FromMsg(e.centroid()));
+      seen = e.observations();
+    }
+    state = m;
+    cv.notify_all();
+  }
+  void OnDetections(const msg::Detections& d) {
+    if (d.robot_id() != robot) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    inference_ms.push_back(d.inference_ms());
+    detections += d.detections().size();
+    auto& frame = frame_detections[d.frame_seq()];
+    frame.clear();
+    for (const auto& x : d.detections()) {
+      frame.push_back({x.label().to_string(), x.score(), x.u_min(), x.v_min(), x.u_max(), x.v_max(),
+                       std::vector<uint32_t>(x.mask_rle().begin(), x.mask_rle().end())});
+    }
+  }
+  void OnHealth(const msg::Health& h) {
+    std::lock_guard<std::mutex> lock(mutex);
+    health[h.service()] = h;
+    cv.notify_all();
+  }
+};
 
 // What the memory and the detector made of the pass, from the listener (its lock held).
 void TakeResult(Listener& l, ReplayResult* r) {
@@ -89,6 +119,8 @@ void TakeCounters(Listener& l, ReplayResult* r) {
   }
 }
 
+}  // namespace
+
 bool RunReplay(const ReplayOptions& o, ReplayResult* r, std::string* error) {
   camera_source::TumSequence seq;
   if (!camera_source::LoadTumSequence(o.sequence, 0.02, &seq, error)) return false;
@@ -114,37 +146,10 @@ bool RunReplay(const ReplayOptions& o, ReplayResult* r, std::string* error) {
   Listener l;
   l.robot = o.robot_id;
   using namespace dds::topics;
-  // The state after each frame: an entity whose observations grew was seen in it, and its
-  // centroid then is one point of its history.
-  auto state = dds::Reader<msg::MemoryStatePubSubType>::Create(*participant, kMemoryState, [&](const msg::MemoryState& m) {
-    if (m.robot_id() != l.robot) return;
-    std::lock_guard<std::mutex> lock(l.mutex);
-    for (const auto& e : m.entities()) {
-      if (e.is_static()) continue;
-      auto& seen = l.observations[e.id()];
-      if (e.observations() > seen) l.history[e.id()].push_back(dds::FromMsg(e.centroid()));
-      seen = e.observations();
-    }
-    l.state = m;
-    l.cv.notify_all();
-  }, error);
-  auto detections = dds::Reader<msg::DetectionsPubSubType>::Create(*participant, kDetections, [&](const msg::Detections& d) {
-    if (d.robot_id() != l.robot) return;
-    std::lock_guard<std::mutex> lock(l.mutex);
-    l.inference_ms.push_back(d.inference_ms());
-    l.detections += d.detections().size();
-    auto& frame = l.frame_detections[d.frame_seq()];
-    frame.clear();
-    for (const auto& x : d.detections()) {
-      frame.push_back({x.label().to_string(), x.score(), x.u_min(), x.v_min(), x.u_max(), x.v_max(),
-                       std::vector<uint32_t>(x.mask_rle().begin(), x.mask_rle().end())});
-    }
-  }, error);
-  auto health = dds::Reader<msg::HealthPubSubType>::Create(*participant, kHealth, [&](const msg::Health& h) {
-    std::lock_guard<std::mutex> lock(l.mutex);
-    l.health[h.service()] = h;
-    l.cv.notify_all();
-  }, error);
+  auto state = dds::Reader<msg::MemoryStatePubSubType>::Create(*participant, kMemoryState, [&](const auto& m) { l.OnState(m); }, error);
+  auto detections =
+      dds::Reader<msg::DetectionsPubSubType>::Create(*participant, kDetections, [&](const auto& d) { l.OnDetections(d); }, error);
+  auto health = dds::Reader<msg::HealthPubSubType>::Create(*participant, kHealth, [&](const auto& h) { l.OnHealth(h); }, error);
   if (!state || !detections || !health) return false;
 
   StackOptions so;
