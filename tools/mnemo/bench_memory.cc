@@ -236,6 +236,32 @@ class NaiveTracker {
 };
 
 /// `vlm`: the model writes the ops instead of the geometric proposer (same frames, same scoring).
+// Centroid error per method over the same entities: those with an identity by their detections
+// (`votes`: entity -> object -> detections), against where the object was when last seen
+// (`last_seen_at`) and where it is now.
+void CentroidErrors(const memory::Memory& mem, const memory::GeometricProposer& prop,
+                    std::map<uint32_t, std::map<int, int>>& votes, std::map<uint32_t, std::map<int, Eigen::Vector3d>>& last_seen_at,
+                    const world::World& w, RunResult* r) {
+  for (const auto& [id, e] : mem.entities()) {
+    if (e.is_static || e.state == EntityState::kHeld || !votes.count(id)) continue;
+    int which = -1, most = 0;
+    for (const auto& [obj, n] : votes[id]) {
+      if (n > most) {
+        most = n;
+        which = obj;
+      }
+    }
+    Eigen::Vector3d mean, median;
+    if (which < 0 || !prop.MeanCentroidOf(id, &mean) || !prop.MedianCentroidOf(id, &median)) continue;
+    const Eigen::Vector3d truth = last_seen_at[id][which];
+    r->err_refined.push_back((e.centroid - truth).norm());
+    r->err_mean.push_back((mean - truth).norm());
+    r->err_median.push_back((median - truth).norm());
+    r->err_refined_now.push_back((e.centroid - w.ObjectPosition(which)).norm());
+    r->err_mean_now.push_back((mean - w.ObjectPosition(which)).norm());
+  }
+}
+
 void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memory::VlmProposer* vlm = nullptr) {
   camera_source::SimOptions so;
   so.home_seed = seed;
@@ -323,26 +349,7 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
     for (const auto& id : rooms) sim.ExecuteStep({{world::Skill::kExplore, {id}}}, {});
     std::reverse(rooms.begin(), rooms.end());
   }
-  // Centroid error per method over the same entities: those with an identity by their detections.
-  const auto& w = sim.world();
-  for (const auto& [id, e] : mem.entities()) {
-    if (e.is_static || e.state == EntityState::kHeld || !votes.count(id)) continue;
-    int which = -1, most = 0;
-    for (const auto& [obj, n] : votes[id]) {
-      if (n > most) {
-        most = n;
-        which = obj;
-      }
-    }
-    Eigen::Vector3d mean, median;
-    if (which < 0 || !prop.MeanCentroidOf(id, &mean) || !prop.MedianCentroidOf(id, &median)) continue;
-    const Eigen::Vector3d truth = last_seen_at[id][which];
-    r->err_refined.push_back((e.centroid - truth).norm());
-    r->err_mean.push_back((mean - truth).norm());
-    r->err_median.push_back((median - truth).norm());
-    r->err_refined_now.push_back((e.centroid - w.ObjectPosition(which)).norm());
-    r->err_mean_now.push_back((mean - w.ObjectPosition(which)).norm());
-  }
+  CentroidErrors(mem, prop, votes, last_seen_at, sim.world(), r);
 }
 
 double Rmse(const std::vector<double>& e) {
