@@ -65,36 +65,75 @@ std::string OfferedQosYaml(const dds::TopicSpec& t) {
          "\n  avoid_ros_namespace_conventions: false";
 }
 
-int Record(const RecordOptions& o) {
-  const bool ros2 = dds::Ros2FromEnvironment();
-  std::vector<const dds::TopicSpec*> specs;
+// The topics `o` names (every mnemo topic when none, and in ROS 2 mode the mirrors), less those
+// it excludes; false, with the reason on stderr, for an unknown one or a ROS 2 topic without --ros2.
+bool TopicsToRecord(const RecordOptions& o, bool ros2, std::vector<const dds::TopicSpec*>* specs) {
   if (o.topics.empty()) {
-    for (const auto& t : dds::topics::kAll) specs.push_back(&t);
+    for (const auto& t : dds::topics::kAll) specs->push_back(&t);
     // A ROS 2 bag has the mirrors too (recording them makes them publish); a ROS 2 camera's own
     // topics only when named.
     if (ros2) {
       for (const auto& t : dds::topics::kRos2) {
-        if (t.qos != dds::QosClass::kRosInput) specs.push_back(&t);
+        if (t.qos != dds::QosClass::kRosInput) specs->push_back(&t);
       }
     }
   } else {
     for (const auto& name : o.topics) {
       const auto* t = FindTopicOrExplain("record", name);
-      if (!t) return 2;
-      specs.push_back(t);
+      if (!t) return false;
+      specs->push_back(t);
     }
   }
   for (const auto& name : o.exclude) {
     const auto* t = FindTopicOrExplain("record", name);
-    if (!t) return 2;
-    specs.erase(std::remove(specs.begin(), specs.end(), t), specs.end());
+    if (!t) return false;
+    specs->erase(std::remove(specs->begin(), specs->end(), t), specs->end());
   }
-  for (const auto* t : specs) {
+  for (const auto* t : *specs) {
     if (dds::IsRos2Topic(*t) && !ros2) {
       std::cerr << "mnemo record: " << t->name << " is a ROS 2 topic: record it with --ros2\n";
-      return 2;
+      return false;
     }
   }
+  return true;
+}
+
+// One schema per type and one channel per topic in `writer`, all declared up front; `channel_ids`
+// by topic name. False with `error` when a ROS 2 type has no schema text.
+bool DeclareChannels(mcap::Writer& writer, const std::vector<const dds::TopicSpec*>& specs, bool ros2,
+                     std::map<std::string, uint16_t, std::less<>>* channel_ids, std::string* error) {
+  // One schema per type, one channel per topic, all declared up front.
+  std::map<std::string, uint16_t, std::less<>> schema_ids;
+  for (const auto* t : specs) {
+    if (ros2) {
+      // ROS 2's names for everything, raw frames too (a bag of them plays as a ROS 2 topic).
+      const std::string type = ros2::InterfaceName(t->type);
+      auto& sid = schema_ids[type];
+      if (!sid) {
+        std::string text;
+        if (!ros2::BuiltinStore().SchemaText(type, &text, error)) {
+          return false;
+        }
+        sid = writer.AddSchema(type, "ros2msg", text);
+      }
+      const std::string dds_name = dds::IsRos2Topic(*t) ? std::string(t->name) : ros2::DdsTopicName(t->name);
+      (*channel_ids)[std::string(t->name)] = writer.AddChannel(
+          sid, ros2::RosTopicName(dds_name), "cdr",
+          {{"offered_qos_profiles", OfferedQosYaml(*t)}, {"topic_type_hash", ros2::TypeHashOf(t->type)}});
+      continue;
+    }
+    auto& sid = schema_ids[std::string(t->type)];
+    if (!sid) sid = writer.AddSchema(std::string(t->type), "omgidl", idl::BuiltinSchemaText(t->type));
+    (*channel_ids)[std::string(t->name)] =
+        writer.AddChannel(sid, std::string(t->name), "cdr", {{"qos", std::string(dds::QosClassName(t->qos))}});
+  }
+  return true;
+}
+
+int Record(const RecordOptions& o) {
+  const bool ros2 = dds::Ros2FromEnvironment();
+  std::vector<const dds::TopicSpec*> specs;
+  if (!TopicsToRecord(o, ros2, &specs)) return 2;
   std::string error;
   mcap::WriterOptions wo;
   if (ros2) wo.profile = "ros2";
@@ -103,32 +142,10 @@ int Record(const RecordOptions& o) {
     std::cerr << "mnemo record: " << error << "\n";
     return 1;
   }
-  // One schema per type, one channel per topic, all declared up front.
-  std::map<std::string, uint16_t, std::less<>> schema_ids;
   std::map<std::string, uint16_t, std::less<>> channel_ids;
-  for (const auto* t : specs) {
-    if (ros2) {
-      // ROS 2's names for everything, raw frames too (a bag of them plays as a ROS 2 topic).
-      const std::string type = ros2::InterfaceName(t->type);
-      auto& sid = schema_ids[type];
-      if (!sid) {
-        std::string text;
-        if (!ros2::BuiltinStore().SchemaText(type, &text, &error)) {
-          std::cerr << "mnemo record: " << error << "\n";
-          return 1;
-        }
-        sid = writer->AddSchema(type, "ros2msg", text);
-      }
-      const std::string dds_name = dds::IsRos2Topic(*t) ? std::string(t->name) : ros2::DdsTopicName(t->name);
-      channel_ids[std::string(t->name)] = writer->AddChannel(
-          sid, ros2::RosTopicName(dds_name), "cdr",
-          {{"offered_qos_profiles", OfferedQosYaml(*t)}, {"topic_type_hash", ros2::TypeHashOf(t->type)}});
-      continue;
-    }
-    auto& sid = schema_ids[std::string(t->type)];
-    if (!sid) sid = writer->AddSchema(std::string(t->type), "omgidl", idl::BuiltinSchemaText(t->type));
-    channel_ids[std::string(t->name)] =
-        writer->AddChannel(sid, std::string(t->name), "cdr", {{"qos", std::string(dds::QosClassName(t->qos))}});
+  if (!DeclareChannels(*writer, specs, ros2, &channel_ids, &error)) {
+    std::cerr << "mnemo record: " << error << "\n";
+    return 1;
   }
   auto participant = OpenToolParticipant(o.dds, "mnemo/cli record", nullptr, &error);
   if (!participant) {
