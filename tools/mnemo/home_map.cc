@@ -63,6 +63,48 @@ class LabelPlacer {
 
 }  // namespace
 
+// The legend at column `lx` (pixels), with a 1 m scale bar of `px` pixels.
+void DrawLegend(cv::Mat* image, int lx, int px, const MapLayers& layers) {
+  cv::Mat& img = *image;
+  int ly = kTitleHeight + 10;
+  auto entry = [&](const std::string& text, auto&& swatch) {
+    swatch(cv::Point(lx + 10, ly + 8));
+    cv::putText(img, text, cv::Point(lx + 28, ly + 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
+    ly += 22;
+  };
+  cv::putText(img, "legend", cv::Point(lx, ly + 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
+  ly += 22;
+  for (auto t : {world::RoomType::kKitchen, world::RoomType::kLivingRoom, world::RoomType::kBedroom,
+                 world::RoomType::kBathroom}) {
+    entry(LegendName(t), [&](cv::Point c) { cv::rectangle(img, c - cv::Point(8, 7), c + cv::Point(8, 7), RoomColor(t), cv::FILLED); });
+  }
+  entry("wall", [&](cv::Point c) { cv::rectangle(img, c - cv::Point(8, 3), c + cv::Point(8, 3), kWall, cv::FILLED); });
+  entry("furniture", [&](cv::Point c) {
+    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kFurniture, cv::FILLED);
+    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), cv::Scalar(90, 90, 90), 1);
+  });
+  entry("container (opens)", [&](cv::Point c) {
+    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kFurniture, cv::FILLED);
+    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kContainer, 2);
+  });
+  entry(layers.truth_objects ? "object (truth, at the end)" : "object (truth)",
+        [&](cv::Point c) { cv::circle(img, c, 4, kTruth, cv::FILLED, cv::LINE_AA); });
+  if (!layers.memory_entities.empty()) {
+    entry("object in memory", [&](cv::Point c) {
+      cv::line(img, c + cv::Point(-5, -5), c + cv::Point(5, 5), kMemory, 2, cv::LINE_AA);
+      cv::line(img, c + cv::Point(-5, 5), c + cv::Point(5, -5), kMemory, 2, cv::LINE_AA);
+    });
+  }
+  if (!layers.path.empty()) {
+    entry("robot path", [&](cv::Point c) { cv::line(img, c - cv::Point(8, 0), c + cv::Point(8, 0), kPath, 2, cv::LINE_AA); });
+  }
+  entry("robot start", [&](cv::Point c) { cv::circle(img, c, 6, kStart, cv::FILLED, cv::LINE_AA); });
+  ly += 8;
+  // Scale bar: 1 m.
+  cv::line(img, cv::Point(lx + 2, ly + 8), cv::Point(lx + 2 + px, ly + 8), kText, 2);
+  cv::putText(img, "1 m", cv::Point(lx + px + 10, ly + 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
+}
+
 cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers) {
   const int px = layers.px_per_m;
   const double margin = 0.5;
@@ -144,45 +186,7 @@ cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers) {
                  interior(home.RoomAt(t.xy)), 0.33, 1, kTruth, true);
   }
 
-  // Legend, to the right of the map.
-  const int lx = map_w + 12;
-  int ly = kTitleHeight + 10;
-  auto entry = [&](const std::string& text, auto&& swatch) {
-    swatch(cv::Point(lx + 10, ly + 8));
-    cv::putText(img, text, cv::Point(lx + 28, ly + 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
-    ly += 22;
-  };
-  cv::putText(img, "legend", cv::Point(lx, ly + 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
-  ly += 22;
-  for (auto t : {world::RoomType::kKitchen, world::RoomType::kLivingRoom, world::RoomType::kBedroom,
-                 world::RoomType::kBathroom}) {
-    entry(LegendName(t), [&](cv::Point c) { cv::rectangle(img, c - cv::Point(8, 7), c + cv::Point(8, 7), RoomColor(t), cv::FILLED); });
-  }
-  entry("wall", [&](cv::Point c) { cv::rectangle(img, c - cv::Point(8, 3), c + cv::Point(8, 3), kWall, cv::FILLED); });
-  entry("furniture", [&](cv::Point c) {
-    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kFurniture, cv::FILLED);
-    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), cv::Scalar(90, 90, 90), 1);
-  });
-  entry("container (opens)", [&](cv::Point c) {
-    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kFurniture, cv::FILLED);
-    cv::rectangle(img, c - cv::Point(8, 6), c + cv::Point(8, 6), kContainer, 2);
-  });
-  entry(layers.truth_objects ? "object (truth, at the end)" : "object (truth)",
-        [&](cv::Point c) { cv::circle(img, c, 4, kTruth, cv::FILLED, cv::LINE_AA); });
-  if (!layers.memory_entities.empty()) {
-    entry("object in memory", [&](cv::Point c) {
-      cv::line(img, c + cv::Point(-5, -5), c + cv::Point(5, 5), kMemory, 2, cv::LINE_AA);
-      cv::line(img, c + cv::Point(-5, 5), c + cv::Point(5, -5), kMemory, 2, cv::LINE_AA);
-    });
-  }
-  if (!layers.path.empty()) {
-    entry("robot path", [&](cv::Point c) { cv::line(img, c - cv::Point(8, 0), c + cv::Point(8, 0), kPath, 2, cv::LINE_AA); });
-  }
-  entry("robot start", [&](cv::Point c) { cv::circle(img, c, 6, kStart, cv::FILLED, cv::LINE_AA); });
-  ly += 8;
-  // Scale bar: 1 m.
-  cv::line(img, cv::Point(lx + 2, ly + 8), cv::Point(lx + 2 + px, ly + 8), kText, 2);
-  cv::putText(img, "1 m", cv::Point(lx + px + 10, ly + 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
+  DrawLegend(&img, map_w + 12, px, layers);  // to the right of the map
   return img;
 }
 
