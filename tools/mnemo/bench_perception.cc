@@ -114,6 +114,76 @@ std::map<std::string, int> LabelledObjects(const std::string& folder) {
   return out;
 }
 
+// What the whole run adds up over its sequences.
+struct Totals {
+  std::vector<double> inference_ms, spread_cm, view_spread_cm, update_ms;
+  size_t objects = 0, matched_entities = 0, unmatched_entities = 0, objects_without_entity = 0, frames_lost = 0;
+  size_t labelled_objects = 0, labelled_entities = 0;
+};
+
+// One sequence's replay against the objects its detections saw (ground-truth free), into `t`; its
+// entry in the JSON.
+nlohmann::json AnalyseSequence(const std::string& folder, const ReplayResult& r, const Options& o, Totals* t) {
+  std::string error;
+  const auto views = ViewCentres(r, &error);
+  const auto clusters = Clusters(views, o.cluster_gate_m);
+  std::vector<int> entities_of(clusters.size(), 0);
+  nlohmann::json entities = nlohmann::json::array();
+  for (const auto& [id, e] : r.entities) {
+    int best = -1;
+    double best_d = o.match_gate_m;
+    for (size_t c = 0; c < clusters.size(); ++c) {
+      if (views[clusters[c][0]].label != e.category) continue;
+      const double d = (Mean(views, clusters[c]) - e.centroid).norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = static_cast<int>(c);
+      }
+    }
+    // The entity's centroid after each view that saw it, against where it ends: how steady the
+    // memory's estimate is over the views (the first view alone places it, later ones refine).
+    std::vector<double> mine;
+    for (const auto& p : e.history) mine.push_back(100 * (p - e.centroid).norm());
+    if (best >= 0) {
+      ++entities_of[best];
+      ++t->matched_entities;
+      if (e.history.size() >= 2) t->spread_cm.insert(t->spread_cm.end(), mine.begin(), mine.end());
+    } else {
+      ++t->unmatched_entities;
+    }
+    entities.push_back({{"name", e.name}, {"centroid_m", {e.centroid.x(), e.centroid.y(), e.centroid.z()}},
+                        {"views", e.history.size()}, {"object", best},
+                        {"centroid_spread_cm", {{"p50", Percentile(mine, 0.5)}, {"p90", Percentile(mine, 0.9)}}}});
+  }
+  nlohmann::json objects_json = nlohmann::json::array();
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    const Eigen::Vector3d m = Mean(views, clusters[c]);
+    std::vector<double> spread;
+    for (size_t i : clusters[c]) spread.push_back(100 * (views[i].p - m).norm());
+    if (clusters[c].size() >= 2) t->view_spread_cm.insert(t->view_spread_cm.end(), spread.begin(), spread.end());
+    if (entities_of[c] == 0) ++t->objects_without_entity;
+    objects_json.push_back({{"label", views[clusters[c][0]].label}, {"views", clusters[c].size()},
+                            {"centre_m", {m.x(), m.y(), m.z()}}, {"entities", entities_of[c]},
+                            {"view_centre_spread_cm", {{"p50", Percentile(spread, 0.5)}, {"p90", Percentile(spread, 0.9)}}}});
+  }
+  t->objects += clusters.size();
+  const auto labelled = LabelledObjects(folder);
+  nlohmann::json by_label = nlohmann::json::object();
+  for (const auto& [type, count] : labelled) {
+    int n = 0;
+    for (const auto& [id, e] : r.entities) n += e.category == type;
+    by_label[type] = {{"objects", count}, {"entities", n}};
+    t->labelled_objects += count;
+    t->labelled_entities += n;
+  }
+  t->inference_ms.insert(t->inference_ms.end(), r.inference_ms.begin(), r.inference_ms.end());
+  const auto& mem = r.counters.value("memory", nlohmann::json::object());
+  if (mem.value("frames", 0) > 0) t->update_ms.push_back(mem.value("update_us", 0) / 1000.0 / mem.value("frames", 1));
+  t->frames_lost += mem.value("frames_lost", 0) + mem.value("frames_dropped", 0) + mem.value("frames_without_detections", 0);
+  return {{"sequence", folder}, {"replay", ReplayJson(r)}, {"objects_seen_by_the_detector", objects_json},
+          {"entities", entities}, {"labelled_objects", by_label}};
+}
+
 int Main(const Options& o) {
   StackOptions so;
   std::string error;
@@ -122,9 +192,7 @@ int Main(const Options& o) {
     return 2;
   }
   nlohmann::json per_sequence = nlohmann::json::array();
-  std::vector<double> inference_ms, spread_cm, view_spread_cm, update_ms;
-  size_t objects = 0, matched_entities = 0, unmatched_entities = 0, objects_without_entity = 0, frames_lost = 0;
-  size_t labelled_objects = 0, labelled_entities = 0;
+  Totals t;
   for (const auto& folder : o.sequences) {
     std::fprintf(stderr, "bench perception: %s\n", folder.c_str());
     ReplayOptions ro;
@@ -137,67 +205,11 @@ int Main(const Options& o) {
       std::fprintf(stderr, "bench perception: %s: %s\n", folder.c_str(), error.c_str());
       return 1;
     }
-    const auto views = ViewCentres(r, &error);
-    const auto clusters = Clusters(views, o.cluster_gate_m);
-    std::vector<int> entities_of(clusters.size(), 0);
-    nlohmann::json entities = nlohmann::json::array();
-    for (const auto& [id, e] : r.entities) {
-      int best = -1;
-      double best_d = o.match_gate_m;
-      for (size_t c = 0; c < clusters.size(); ++c) {
-        if (views[clusters[c][0]].label != e.category) continue;
-        const double d = (Mean(views, clusters[c]) - e.centroid).norm();
-        if (d <= best_d) {
-          best_d = d;
-          best = static_cast<int>(c);
-        }
-      }
-      // The entity's centroid after each view that saw it, against where it ends: how steady the
-      // memory's estimate is over the views (the first view alone places it, later ones refine).
-      std::vector<double> mine;
-      for (const auto& p : e.history) mine.push_back(100 * (p - e.centroid).norm());
-      if (best >= 0) {
-        ++entities_of[best];
-        ++matched_entities;
-        if (e.history.size() >= 2) spread_cm.insert(spread_cm.end(), mine.begin(), mine.end());
-      } else {
-        ++unmatched_entities;
-      }
-      entities.push_back({{"name", e.name}, {"centroid_m", {e.centroid.x(), e.centroid.y(), e.centroid.z()}},
-                          {"views", e.history.size()}, {"object", best},
-                          {"centroid_spread_cm", {{"p50", Percentile(mine, 0.5)}, {"p90", Percentile(mine, 0.9)}}}});
-    }
-    nlohmann::json objects_json = nlohmann::json::array();
-    for (size_t c = 0; c < clusters.size(); ++c) {
-      const Eigen::Vector3d m = Mean(views, clusters[c]);
-      std::vector<double> spread;
-      for (size_t i : clusters[c]) spread.push_back(100 * (views[i].p - m).norm());
-      if (clusters[c].size() >= 2) view_spread_cm.insert(view_spread_cm.end(), spread.begin(), spread.end());
-      if (entities_of[c] == 0) ++objects_without_entity;
-      objects_json.push_back({{"label", views[clusters[c][0]].label}, {"views", clusters[c].size()},
-                              {"centre_m", {m.x(), m.y(), m.z()}}, {"entities", entities_of[c]},
-                              {"view_centre_spread_cm", {{"p50", Percentile(spread, 0.5)}, {"p90", Percentile(spread, 0.9)}}}});
-    }
-    objects += clusters.size();
-    const auto labelled = LabelledObjects(folder);
-    nlohmann::json by_label = nlohmann::json::object();
-    for (const auto& [type, count] : labelled) {
-      int n = 0;
-      for (const auto& [id, e] : r.entities) n += e.category == type;
-      by_label[type] = {{"objects", count}, {"entities", n}};
-      labelled_objects += count;
-      labelled_entities += n;
-    }
-    inference_ms.insert(inference_ms.end(), r.inference_ms.begin(), r.inference_ms.end());
-    const auto& mem = r.counters.value("memory", nlohmann::json::object());
-    if (mem.value("frames", 0) > 0) update_ms.push_back(mem.value("update_us", 0) / 1000.0 / mem.value("frames", 1));
-    frames_lost += mem.value("frames_lost", 0) + mem.value("frames_dropped", 0) + mem.value("frames_without_detections", 0);
-    per_sequence.push_back({{"sequence", folder}, {"replay", ReplayJson(r)}, {"objects_seen_by_the_detector", objects_json},
-                            {"entities", entities}, {"labelled_objects", by_label}});
+    per_sequence.push_back(AnalyseSequence(folder, r, o, &t));
   }
-  const size_t objects_with_entity = objects - objects_without_entity;
-  const double per_object = objects_with_entity ? static_cast<double>(matched_entities) / objects_with_entity : 0.0;
-  const double fps = inference_ms.empty() ? 0.0 : 1000.0 / Percentile(inference_ms, 0.5);
+  const size_t objects_with_entity = t.objects - t.objects_without_entity;
+  const double per_object = objects_with_entity ? static_cast<double>(t.matched_entities) / objects_with_entity : 0.0;
+  const double fps = t.inference_ms.empty() ? 0.0 : 1000.0 / Percentile(t.inference_ms, 0.5);
   nlohmann::json out = {
       {"benchmark", "perception"},
       {"path", "camera_source (REPLAY, waiting for the memory) -> detector (CENTERNET unless --set) -> memory, over DDS"},
@@ -209,25 +221,25 @@ int Main(const Options& o) {
        "within match_gate_m of an object of its label is that object's; entities per object = matched entities / objects "
        "with at least one. Centroid spread: an entity's centroid after each view that saw it, against its centroid at the "
        "end. Labelled objects (objects.txt beside the frames, counted by a person) are reported beside"},
-      {"detector", {{"frames", inference_ms.size()}, {"inference_ms", Summary(inference_ms)},
+      {"detector", {{"frames", t.inference_ms.size()}, {"inference_ms", Summary(t.inference_ms)},
                     {"frames_per_s_one_core", fps}, {"note", "the model runner is one Node.js process on one thread"}}},
-      {"objects_seen_by_the_detector", objects},
-      {"objects_without_an_entity", objects_without_entity},
-      {"entities_matched", matched_entities},
-      {"entities_matching_no_object", unmatched_entities},
+      {"objects_seen_by_the_detector", t.objects},
+      {"objects_without_an_entity", t.objects_without_entity},
+      {"entities_matched", t.matched_entities},
+      {"entities_matching_no_object", t.unmatched_entities},
       {"entities_per_object", per_object},
-      {"memory_centroid_spread_cm", Summary(spread_cm)},
-      {"view_centre_spread_cm", Summary(view_spread_cm)},
-      {"labelled", {{"objects", labelled_objects}, {"entities_of_their_types", labelled_entities}}},
-      {"memory_update_ms_mean", update_ms.empty() ? 0.0 : std::accumulate(update_ms.begin(), update_ms.end(), 0.0) / update_ms.size()},
+      {"memory_centroid_spread_cm", Summary(t.spread_cm)},
+      {"view_centre_spread_cm", Summary(t.view_spread_cm)},
+      {"labelled", {{"objects", t.labelled_objects}, {"entities_of_their_types", t.labelled_entities}}},
+      {"memory_update_ms_mean", t.update_ms.empty() ? 0.0 : std::accumulate(t.update_ms.begin(), t.update_ms.end(), 0.0) / t.update_ms.size()},
       {"sequences", per_sequence}};
   BenchResults results;
   results.AtLeast("detector frames per second, one core, 640x480", fps, 5);
   results.AtMost("entities per object the detector saw", per_object, 1.2);
-  results.AtMost("entity centroid spread across its views, p50", Percentile(spread_cm, 0.5), 10, std::nullopt, " cm");
-  results.Reported("entity centroid spread across its views, p90", Percentile(spread_cm, 0.9), std::nullopt, " cm");
-  results.Reported("entities matching no object", static_cast<double>(unmatched_entities));
-  results.AtMost("frames lost or applied without detections", static_cast<double>(frames_lost), 0);
+  results.AtMost("entity centroid spread across its views, p50", Percentile(t.spread_cm, 0.5), 10, std::nullopt, " cm");
+  results.Reported("entity centroid spread across its views, p90", Percentile(t.spread_cm, 0.9), std::nullopt, " cm");
+  results.Reported("entities matching no object", static_cast<double>(t.unmatched_entities));
+  results.AtMost("frames lost or applied without detections", static_cast<double>(t.frames_lost), 0);
   PrintBenchJson(out, results);
   return 0;
 }
