@@ -80,6 +80,18 @@ nlohmann::json PairedCost(std::map<std::string, StrategyResult>& results, const 
   return MeanWithCi(d);
 }
 
+double MeanOf(const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); }
+
+// Each strategy's mean cost (with its interval), travel, searches and decision time.
+nlohmann::json StrategiesJson(const std::map<std::string, StrategyResult>& results) {
+  nlohmann::json per = nlohmann::json::object();
+  for (const auto& [name, r] : results) {
+    per[name] = {{"mean_cost_m", MeanOf(r.cost)}, {"cost_m", MeanWithCi(r.cost)}, {"mean_travel_m", MeanOf(r.travel)},
+                 {"mean_searches", MeanOf(r.searches)}, {"decision_ms", Summary(r.decision_ms)}};
+  }
+  return per;
+}
+
 int Run(const Options& o) {
   uint64_t first, last, tfirst, tlast;
   if (!ParseSeedRange(o.seeds, &first, &last) || !ParseSeedRange(o.train_seeds, &tfirst, &tlast) ||
@@ -138,16 +150,11 @@ int Run(const Options& o) {
       SearchHome(variant, *map, from_start, truth, target, o, po, &results[variant.name]);
     }
   }
-  auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
-  nlohmann::json per = nlohmann::json::object();
-  for (const auto& [name, r] : results) {
-    per[name] = {{"mean_cost_m", mean(r.cost)}, {"cost_m", MeanWithCi(r.cost)}, {"mean_travel_m", mean(r.travel)},
-                 {"mean_searches", mean(r.searches)}, {"decision_ms", Summary(r.decision_ms)}};
-  }
+  const nlohmann::json per = StrategiesJson(results);
   // Paired per-home differences (lsp minus a baseline, metres): negative means lsp is cheaper.
   auto paired = [&](const std::string& base) { return PairedCost(results, "lsp", base); };
-  const double lsp = mean(results["lsp"].cost), opt = mean(results["myopic-optimistic"].cost),
-               ml = mean(results["myopic-learned"].cost);
+  const double lsp = MeanOf(results["lsp"].cost), opt = MeanOf(results["myopic-optimistic"].cost),
+               ml = MeanOf(results["myopic-learned"].cost);
   const double red_opt = opt > 0 ? 1 - lsp / opt : 0, red_ml = ml > 0 ? 1 - lsp / ml : 0;
   const double p50 = Percentile(results["lsp"].decision_ms, 0.5);
   nlohmann::json out = {
