@@ -38,7 +38,7 @@ class Collector {
   // Each On* returns false with `why` when the event is refused (too many episodes or steps, an
   // episode another robot started). An episode leaves the collector when TakeFinished() returns it;
   // a later event of it would start a new entry, so the caller drops events of stored episodes
-  // first (FeedbackNode asks the store: idempotency lives there, not here).
+  // first (FeedbackService asks the store: idempotency lives there, not here).
   bool OnTask(double now, const std::string& robot, const std::string& episode, const std::string& task_id,
               const std::string& instruction, const std::vector<records::GoalRecord>& goals, std::string* why);
   bool OnAssignment(double now, const std::string& robot, const std::string& episode, uint64_t home_seed, std::string* why);
