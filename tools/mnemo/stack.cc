@@ -3,6 +3,8 @@
 // (stack_drive.cc), and waits until every side has matched; Stop() (stack_supervise.cc) ends it.
 #include "stack.h"
 
+#include <algorithm>
+
 #include <unistd.h>
 
 #include <chrono>
@@ -38,6 +40,22 @@ std::unique_ptr<Stack> Stack::Start(const StackOptions& options, std::string* er
   if (!s->health_reader_->WaitForMatched(s->services_.size(), s->match_wait_)) {
     *error = "not every service's health writer matched within " + s->MatchWaitText();
     return nullptr;
+  }
+  const bool runs_memory = std::any_of(s->services_.begin(), s->services_.end(), [](const Service& v) { return v.name == "memory"; });
+  if (options.planner && runs_memory) {
+    // The planner plans an episode's first step once the memory's state says it has the first
+    // view. Its memory reader matching the memory's writer is discovery between two services,
+    // which no CLI writer waits for: a first task sent before it (ROS 2 mode, 2 runs in 10) waited
+    // out memory_wait_s. The planner's health counts the states it heard; the start-up view's
+    // comes once that match is in. Bounded: a run goes on without it, as before.
+    s->WaitUntil(s->match_wait_, [&] {
+      auto it = s->health_.find("planner");
+      if (it == s->health_.end()) return false;
+      for (const auto& c : it->second.counters()) {
+        if (c.name() == "memory_states") return c.value() >= 1;
+      }
+      return false;
+    });
   }
   // From here on, it is the supervisor's to start a service that died: started from its thread,
   // which lives until Stop(), as Subprocess's PR_SET_PDEATHSIG needs.
