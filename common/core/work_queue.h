@@ -75,11 +75,6 @@ class WorkQueue {
     }
   }
 
-  size_t size() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return queue_.size();
-  }
-
  private:
   template <class F>
   static void Guarded(F f, const std::function<void(const std::exception&)>& failed) {
@@ -90,7 +85,7 @@ class WorkQueue {
     }
   }
 
-  mutable std::mutex mutex_;
+  std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Input> queue_;
   size_t bounded_ = 0;
