@@ -15,6 +15,13 @@ struct MemoryProgress {
   std::string last_action_id;  ///< newest action result applied
 };
 
+/// The progress a memory state (any type with episode_id(), frame_seq(), last_action_id(): the
+/// mnemo/memory/state sample) reports.
+template <class State>
+MemoryProgress ProgressOf(const State& m) {
+  return MemoryProgress{m.episode_id(), m.frame_seq(), m.last_action_id()};
+}
+
 /// True when `m` is of `episode`, has consumed frame `frame_seq` (any frame, with `any_frame`: the
 /// memory has the episode's map), and, unless `action_id` is empty, has applied its result.
 inline bool MemoryHas(const MemoryProgress& m, const std::string& episode, uint64_t frame_seq,

@@ -129,7 +129,7 @@ void PlannerService::WaitThenPlan(const std::string& robot, Tenant& t, StepGate:
 
 void PlannerService::PlanIfReady(const std::string& robot, Tenant& t) {
   std::optional<MemoryProgress> mem;
-  if (t.memory) mem = MemoryProgress{t.memory->episode_id(), t.memory->frame_seq(), t.memory->last_action_id()};
+  if (t.memory) mem = ProgressOf(*t.memory);
   const TruthProgress* truth = t.truth_progress ? &*t.truth_progress : nullptr;
   const RobotProgress* robot_progress = t.robot ? &*t.robot : nullptr;
   const auto verdict = t.gate.Check(mem ? &*mem : nullptr, robot_progress, truth, std::chrono::steady_clock::now());

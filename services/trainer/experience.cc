@@ -71,24 +71,56 @@ StepTarget Classify(const records::StepRecord& s, const std::map<std::string, co
   return t;
 }
 
+using Furniture = std::map<std::string, const records::FurnitureRecord*>;
+using Sightings = google::protobuf::RepeatedPtrField<records::Sighting>;
+
+// What the planner counts as having stood at a receptacle: a search that got there, a delivery
+// that was made.
+bool StoodAt(const StepTarget& t, const records::StepRecord& s) {
+  return (t.kind == StepKind::kSearch && s.calls_executed() >= 1) || (t.kind == StepKind::kDeliver && s.executed());
+}
+
+// A step as the planner lived it: what it did, the memory it was chosen on (the newest read
+// before it; none at the episode's start) and the receptacles the robot had stood at before it.
+struct LivedStep {
+  const records::StepRecord& step;
+  const StepTarget& target;
+  const Sightings& before;
+  const std::set<std::string>& stood;
+};
+
+// Calls `visit(const LivedStep&)` for each of the record's steps, in order. Both learners read
+// the record this way, so "the memory the step was chosen on" and "stood at" mean one thing.
+template <class Visit>
+void Walk(const records::EpisodeRecord& r, const Furniture& furniture, Visit&& visit) {
+  static const Sightings kNothing;
+  const Sightings* before = &kNothing;
+  std::set<std::string> stood;
+  for (const auto& s : r.steps()) {
+    const StepTarget t = Classify(s, furniture);
+    visit(LivedStep{s, t, *before, stood});
+    if (StoodAt(t, s)) stood.insert(t.receptacle);
+    if (s.has_memory_after()) before = &s.memory_after();
+  }
+}
+
 // The miss model's evidence: a search of furniture the robot had stood at before in the episode,
 // from its other side (its navigate carried a target position: TaskPlanner's second looks and
 // second passes). What the memory held there before the look, less what the robot itself put
 // there, is what earlier looks saw; objects the look added, which no earlier memory had shown
 // there, are what they missed. Names, not counts: a phantom removed by the look does not cancel
 // an object it found.
-void LearnLooks(const records::EpisodeRecord& r, const std::map<std::string, const records::FurnitureRecord*>& furniture,
-                planning::LearnedLikelihood* model, ExperienceCounts* n) {
-  static const google::protobuf::RepeatedPtrField<records::Sighting> kNothing;
-  const google::protobuf::RepeatedPtrField<records::Sighting>* before = &kNothing;
+void LearnLooks(const records::EpisodeRecord& r, const Furniture& furniture, planning::LearnedLikelihood* model,
+                ExperienceCounts* n) {
   std::map<std::string, std::set<std::string>> ever;  // furniture id -> entity names the memory ever held there
-  std::set<std::string> stood, placed;                // furniture stood at; entities the robot placed
-  for (const auto& s : r.steps()) {
-    const StepTarget t = Classify(s, furniture);
-    const bool arrived = t.kind == StepKind::kSearch && s.has_result() && s.calls_executed() >= 1;
-    if (arrived && stood.count(t.receptacle) && s.calls(0).has_target_position() && s.has_memory_after()) {
+  std::set<std::string> placed;                       // entities the robot placed
+  Walk(r, furniture, [&](const LivedStep& l) {
+    const auto& s = l.step;
+    const auto& t = l.target;
+    if (t.kind == StepKind::kSearch && StoodAt(t, s) && l.stood.count(t.receptacle) && s.calls(0).has_target_position() &&
+        s.has_memory_after()) {
       int seen = 0, found = 0;
-      for (const auto& x : *before)
+      for (const auto& x : l.before)
         if (x.target() == t.receptacle && !placed.count(x.name())) ++seen;
       const auto& known = ever[t.receptacle];
       for (const auto& x : s.memory_after())
@@ -98,28 +130,23 @@ void LearnLooks(const records::EpisodeRecord& r, const std::map<std::string, con
       n->look_seen += seen;
       n->look_found += found;
     }
-    const bool delivered = t.kind == StepKind::kDeliver && s.executed();
-    if (delivered) placed.insert(t.object);
-    if (arrived || delivered) stood.insert(t.receptacle);
-    if (!s.has_memory_after()) continue;
+    if (t.kind == StepKind::kDeliver && s.executed()) placed.insert(t.object);
     for (const auto& x : s.memory_after())
       if (!x.target().empty()) ever[x.target()].insert(x.name());
-    before = &s.memory_after();
-  }
+  });
 }
 
 }  // namespace
 
 StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
   StepEvidence out;
-  std::map<std::string, const records::FurnitureRecord*> furniture;
+  Furniture furniture;
   for (const auto& f : r.furniture()) furniture[f.id()] = &f;
-  static const google::protobuf::RepeatedPtrField<records::Sighting> kNothing;
-  const google::protobuf::RepeatedPtrField<records::Sighting>* before = &kNothing;  // the memory the planner read
-  std::set<std::string> looked, failed;  // receptacles stood at; objects whose fetch failed
+  std::set<std::string> failed;                         // objects whose fetch failed
   std::map<uint32_t, planning::StepFeatures> features;  // node -> features, for the pairs
-  for (const auto& s : r.steps()) {
-    const StepTarget t = Classify(s, furniture);
+  Walk(r, furniture, [&](const LivedStep& l) {
+    const auto& s = l.step;
+    const auto& t = l.target;
     if (t.kind != StepKind::kNone && s.has_step_feedback()) {
       planning::StepFeatures f;
       f.kind = t.kind;
@@ -128,7 +155,7 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
       f.distance_m = s.planned_distance_m() >= 0 ? s.planned_distance_m() : s.travel_m();
       std::string receptacle = t.receptacle;
       bool known = t.object.empty();
-      for (const auto& x : *before) {
+      for (const auto& x : l.before) {
         if (t.object.empty() || x.name() != t.object) continue;
         known = true;
         f.category = x.category();
@@ -140,9 +167,9 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
         }
       }
       if (t.kind == StepKind::kDeliver) f.inside = t.inside;
-      for (const auto& x : *before)
+      for (const auto& x : l.before)
         if (!receptacle.empty() && x.target() == receptacle && x.name() != t.object) ++f.clutter;
-      f.looked = looked.count(receptacle) > 0;
+      f.looked = l.stood.count(receptacle) > 0;
       f.retry = !t.object.empty() && failed.count(t.object) > 0;
       // An object the memory did not hold when the step was chosen: its features are unknown.
       if (known) {
@@ -151,11 +178,7 @@ StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
       }
     }
     if (s.has_step_feedback() && !s.step_value() && (t.kind == StepKind::kFetch || t.kind == StepKind::kFind)) failed.insert(t.object);
-    // What the planner counts as having stood at a receptacle: a search that got there, a
-    // delivery that was made.
-    if ((t.kind == StepKind::kSearch && s.calls_executed() >= 1) || (t.kind == StepKind::kDeliver && s.executed())) looked.insert(t.receptacle);
-    if (s.has_memory_after()) before = &s.memory_after();
-  }
+  });
   // Siblings: a failed step is a leaf; the next step from its parent's state that reached its
   // target is preferred over it.
   for (int i = 0; i < r.steps_size(); ++i) {

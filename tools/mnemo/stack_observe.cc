@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "core/memory_progress.h"
 #include "core/shutdown.h"
 #include "dds/convert.h"
 #include "dds/topics.h"
@@ -188,7 +189,11 @@ std::optional<msg::GroundTruth> Stack::WaitForGroundTruth(std::chrono::milliseco
 }
 
 std::optional<msg::MemoryState> Stack::WaitForMemory(uint64_t min_frame_seq, std::chrono::milliseconds timeout) {
-  if (!WaitUntil(timeout, [&] { return ep_.memory && ep_.memory->frame_seq() >= min_frame_seq; })) return std::nullopt;
+  // The episode's memory state, by the same check the camera's back-pressure and the planner's
+  // step gate make.
+  if (!WaitUntil(timeout, [&] { return ep_.memory && MemoryHas(ProgressOf(*ep_.memory), ep_.id, min_frame_seq); })) {
+    return std::nullopt;
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   return ep_.memory;
 }
