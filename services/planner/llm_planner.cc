@@ -48,17 +48,7 @@ LlmPlanner::LlmPlanner(const planning::ReceptacleMap& map, std::vector<planning:
 void LlmPlanner::Reset(const std::vector<Goal>& goals) {
   goals_ = goals;
   history_.clear();
-  steps_ = failures_ = 0;
-  done_ = false;
-  reason_.clear();
-  believes_ = false;
-}
-
-Step LlmPlanner::Done(const std::string& why, bool believes_goals_hold) {
-  done_ = true;
-  reason_ = why;
-  believes_ = believes_goals_hold;
-  return DoneStep();
+  ResetRun();
 }
 
 void LlmPlanner::SplitReply(const std::string& reply, std::string* program, std::string* target) {
@@ -196,13 +186,7 @@ Step LlmPlanner::Next(const MemoryView& memory, const Eigen::Vector2d&) {
 void LlmPlanner::OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) {
   if (step.kind == StepKind::kDone) return;
   history_.push_back({planning::FormatCalls(step.calls), success, reason});
-  if (success) {
-    failures_ = 0;
-    return;
-  }
-  ++failures_;
-  reason_ = reason;
-  believes_ = false;
+  CountOutcome(success, reason);
 }
 
 }  // namespace mnemo::planner

@@ -39,10 +39,6 @@ class LlmPlanner : public StepPlanner {
   void Reset(const std::vector<Goal>& goals) override;
   Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy) override;
   void OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) override;
-  int steps() const override { return steps_; }
-  bool done() const override { return done_; }
-  const std::string& last_reason() const override { return reason_; }
-  bool believes_goals_hold() const override { return believes_; }
   const LlmPlannerCounts& counts() const { return counts_; }
 
   /// The program and optional target of a reply: "Program:"/"Target:" lines, or the first line
@@ -53,7 +49,6 @@ class LlmPlanner : public StepPlanner {
   /// One parse of `reply` into `step`; false with `error` (what the model is told).
   bool Interpret(const std::string& reply, const MemoryView& memory, Step* step, std::string* error) const;
   bool GoalsHold(const MemoryView& memory) const;
-  Step Done(const std::string& why, bool believes_goals_hold = false);
 
   const planning::ReceptacleMap& map_;
   std::vector<planning::PromptFurniture> house_;
@@ -62,10 +57,6 @@ class LlmPlanner : public StepPlanner {
   LlmPlannerOptions options_;
   std::vector<Goal> goals_;
   std::vector<planning::PromptStep> history_;
-  int steps_ = 0, failures_ = 0;
-  bool done_ = false;
-  std::string reason_;
-  bool believes_ = false;  // believes_goals_hold()
   LlmPlannerCounts counts_;
 };
 

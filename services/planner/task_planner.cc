@@ -29,10 +29,7 @@ void TaskPlanner::Reset(const std::vector<Goal>& goals) {
   looked_.clear();
   verified_.clear();
   holding_.reset();
-  steps_ = failures_ = 0;
-  done_ = false;
-  reason_.clear();
-  believes_ = false;
+  ResetRun();
   at_ = -1;
 }
 
@@ -62,11 +59,28 @@ Step DoneStep() {
   return s;
 }
 
-Step TaskPlanner::Done(const std::string& why, bool believes_goals_hold) {
+void StepPlanner::ResetRun() {
+  steps_ = failures_ = 0;
+  done_ = false;
+  reason_.clear();
+  believes_ = false;
+}
+
+Step StepPlanner::Done(const std::string& why, bool believes_goals_hold) {
   done_ = true;
   reason_ = why;
   believes_ = believes_goals_hold;
   return DoneStep();
+}
+
+void StepPlanner::CountOutcome(bool success, const std::string& reason) {
+  if (success) {
+    failures_ = 0;
+    return;
+  }
+  ++failures_;
+  reason_ = reason;
+  believes_ = false;
 }
 
 std::optional<Step> TaskPlanner::Deliver(const KnownObject& held, const MemoryView& m, const std::vector<double>& from_robot) {
@@ -395,14 +409,8 @@ void TaskPlanner::OnResult(const Step& step, bool success, FailureCause cause, c
   } else if (step.kind == StepKind::kDeliver && (success || cause == FailureCause::kHandEmpty)) {
     holding_.reset();
   }
-  if (success) {
-    failures_ = 0;
-    return;
-  }
-  ++failures_;
-  reason_ = reason;
-  believes_ = false;
-  if (step.kind == StepKind::kFetch && !step.object.empty()) {
+  CountOutcome(success, reason);
+  if (!success && step.kind == StepKind::kFetch && !step.object.empty()) {
     if (++fetch_failures_[step.object] >= options_.fetch_attempts) unreachable_objects_.insert(step.object);
   }
 }

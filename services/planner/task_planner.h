@@ -116,7 +116,8 @@ struct PlannerOptions {
 Step DoneStep();
 
 /// What the planner service drives per robot: the model-based TaskPlanner or the llm program
-/// planner (llm_planner.h).
+/// planner (llm_planner.h). Both keep a task's run the same way (steps taken, consecutive
+/// failures, how it ended), here once.
 class StepPlanner {
  public:
   virtual ~StepPlanner() = default;
@@ -125,13 +126,27 @@ class StepPlanner {
   virtual Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy) = 0;
   /// The outcome of the last step from Next().
   virtual void OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) = 0;
-  virtual int steps() const = 0;
-  virtual bool done() const = 0;
+  int steps() const { return steps_; }
+  bool done() const { return done_; }
   /// "goals hold" when the planner believes the task done, else why it stopped or last failed.
-  virtual const std::string& last_reason() const = 0;
+  const std::string& last_reason() const { return reason_; }
   /// Whether it ended believing, from its memory, that the goals hold (the judge's verdict is
   /// the world's): a planner's own claim, typed, so no one reads it from last_reason's words.
-  virtual bool believes_goals_hold() const = 0;
+  bool believes_goals_hold() const { return believes_; }
+
+ protected:
+  /// A new task: no steps, failures or ending.
+  void ResetRun();
+  /// Ends the task with `why`; the step that says so.
+  Step Done(const std::string& why, bool believes_goals_hold = false);
+  /// A step's outcome: a success clears the consecutive failures; a failure counts one and is
+  /// the reason given until the next.
+  void CountOutcome(bool success, const std::string& reason);
+  int steps_ = 0;
+  int failures_ = 0;  ///< consecutive failed steps
+  bool done_ = false;
+  std::string reason_;
+  bool believes_ = false;  ///< believes_goals_hold()
 };
 
 class TaskPlanner : public StepPlanner {
@@ -144,10 +159,6 @@ class TaskPlanner : public StepPlanner {
   Step Next(const MemoryView& memory, const Eigen::Vector2d& robot_xy) override;
   void OnResult(const Step& step, bool success, FailureCause cause, const std::string& reason) override;
 
-  int steps() const override { return steps_; }
-  bool done() const override { return done_; }
-  const std::string& last_reason() const override { return reason_; }
-  bool believes_goals_hold() const override { return believes_; }
   /// The step-success model to choose fetches with (borrowed; null: nearest first, a fixed
   /// number of attempts, no verification).
   void SetStepModel(const planning::StepSuccessModel* model) { step_model_ = model; }
@@ -181,7 +192,6 @@ class TaskPlanner : public StepPlanner {
                                  const MemoryView& m);
   /// Searching receptacle `i`: go there (to `side` of it when set), open it unless known open.
   Step SearchStep(int i, double distance_m, const std::optional<Eigen::Vector2d>& side, const MemoryView& m) const;
-  Step Done(const std::string& why, bool believes_goals_hold = false);
 
   const planning::ReceptacleMap& map_;
   const planning::LikelihoodProvider& likelihood_;
@@ -205,10 +215,6 @@ class TaskPlanner : public StepPlanner {
   // carries (a confused label re-voted, an entity merged with one seen elsewhere); the planner
   // then still brings it, instead of trying to pick something else with a full hand.
   std::optional<KnownObject> holding_;
-  int steps_ = 0, failures_ = 0;
-  bool done_ = false;
-  std::string reason_;
-  bool believes_ = false;  // believes_goals_hold()
   int at_ = -1;  // receptacle the robot stands at after the last step, -1 unknown
 };
 
