@@ -40,44 +40,43 @@ bool ValidConstantName(const std::string& s) {
   return std::regex_match(s, kRe);
 }
 
+// A primitive's name in a ROS 2 .msg file and in the .idl rosidl generates from it.
+struct PrimitiveNames {
+  idl::Kind kind;
+  const char* msg;
+  const char* idl;
+};
+constexpr PrimitiveNames kPrimitives[] = {
+    {idl::Kind::kBool, "bool", "boolean"},
+    {idl::Kind::kOctet, "uint8", "uint8"},  // uint8[] is what sensor_msgs uses for bytes
+    {idl::Kind::kChar, "char", "uint8"},
+    {idl::Kind::kInt8, "int8", "int8"},
+    {idl::Kind::kUInt8, "uint8", "uint8"},
+    {idl::Kind::kInt16, "int16", "int16"},
+    {idl::Kind::kUInt16, "uint16", "uint16"},
+    {idl::Kind::kInt32, "int32", "int32"},
+    {idl::Kind::kUInt32, "uint32", "uint32"},
+    {idl::Kind::kInt64, "int64", "int64"},
+    {idl::Kind::kUInt64, "uint64", "uint64"},
+    {idl::Kind::kFloat32, "float32", "float"},
+    {idl::Kind::kFloat64, "float64", "double"},
+    {idl::Kind::kEnum, "uint32", "uint32"},
+};
+
+const PrimitiveNames* NamesOf(idl::Kind k) {
+  for (const auto& p : kPrimitives)
+    if (p.kind == k) return &p;
+  return nullptr;
+}
+
 const char* MsgPrimitive(idl::Kind k) {
-  switch (k) {
-    case idl::Kind::kBool: return "bool";
-    case idl::Kind::kOctet: return "uint8";  // uint8[] is what sensor_msgs uses for bytes
-    case idl::Kind::kChar: return "char";
-    case idl::Kind::kInt8: return "int8";
-    case idl::Kind::kUInt8: return "uint8";
-    case idl::Kind::kInt16: return "int16";
-    case idl::Kind::kUInt16: return "uint16";
-    case idl::Kind::kInt32: return "int32";
-    case idl::Kind::kUInt32: return "uint32";
-    case idl::Kind::kInt64: return "int64";
-    case idl::Kind::kUInt64: return "uint64";
-    case idl::Kind::kFloat32: return "float32";
-    case idl::Kind::kFloat64: return "float64";
-    case idl::Kind::kEnum: return "uint32";
-    default: return nullptr;
-  }
+  const auto* p = NamesOf(k);
+  return p ? p->msg : nullptr;
 }
 
 const char* IdlPrimitive(idl::Kind k) {
-  switch (k) {
-    case idl::Kind::kBool: return "boolean";
-    case idl::Kind::kOctet: return "uint8";
-    case idl::Kind::kChar: return "uint8";
-    case idl::Kind::kInt8: return "int8";
-    case idl::Kind::kUInt8: return "uint8";
-    case idl::Kind::kInt16: return "int16";
-    case idl::Kind::kUInt16: return "uint16";
-    case idl::Kind::kInt32: return "int32";
-    case idl::Kind::kUInt32: return "uint32";
-    case idl::Kind::kInt64: return "int64";
-    case idl::Kind::kUInt64: return "uint64";
-    case idl::Kind::kFloat32: return "float";
-    case idl::Kind::kFloat64: return "double";
-    case idl::Kind::kEnum: return "uint32";
-    default: return nullptr;
-  }
+  const auto* p = NamesOf(k);
+  return p ? p->idl : nullptr;
 }
 
 struct Context {
