@@ -28,6 +28,7 @@ class Ownership {
   Verdict Check(const std::string& key, const std::string& writer, OwnerAlive owner_alive, Supersedes supersedes) {
     auto it = owners_.find(key);
     if (it == owners_.end()) {
+      if (owners_.size() >= kMaxKeys && !EvictGone(owner_alive)) return Verdict::kForeign;
       owners_[key] = writer;
       return Verdict::kNewOwner;
     }
@@ -45,9 +46,23 @@ class Ownership {
     return Check(key, writer, owner_alive, [](const std::string&, const std::string&) { return false; });
   }
   void Forget(const std::string& key) { owners_.erase(key); }
+  /// Keys kept at most: a flood of made-up robot ids costs a bounded table. When full, a key whose
+  /// owner is gone makes room; while every owner is alive a new key is refused (kForeign), never
+  /// a live owner's evicted.
+  static constexpr size_t kMaxKeys = 4096;
   size_t size() const { return owners_.size(); }
 
  private:
+  template <class OwnerAlive>
+  bool EvictGone(OwnerAlive owner_alive) {
+    for (auto it = owners_.begin(); it != owners_.end(); ++it) {
+      if (!owner_alive(it->second)) {
+        owners_.erase(it);
+        return true;
+      }
+    }
+    return false;
+  }
   std::map<std::string, std::string> owners_;  // key -> writer id
 };
 

@@ -297,6 +297,10 @@ bool Participant::Supersedes(const std::string& successor, const std::string& ow
          s->origin.pid != o->origin.pid && s->origin.start_ns > o->origin.start_ns && o->origin.start_ns > 0;
 }
 
+bool Participant::Present(const std::string& writer) const {
+  return !directory_ || directory_->Find(writer).has_value();
+}
+
 std::string LocalFramesPartition() {
   char host[256] = {0};
   gethostname(host, sizeof(host) - 1);

@@ -222,6 +222,10 @@ class Participant {
   /// another host never does. False for a participant made with its own listener (tools), which
   /// keeps no directory.
   bool Supersedes(const std::string& successor, const std::string& owner) const;
+  /// Whether the participant of writer `writer` (its first 24 hex digits suffice) is on the
+  /// domain: discovered, and neither gone nor dropped at its lease's end. True for a participant
+  /// made with its own listener (tools keep no directory), which cannot tell.
+  bool Present(const std::string& writer) const;
 
   /// How long peers keep this participant after its last announcement (its QoS: the profile's or
   /// ParticipantOptions::lease_duration_s), seconds.

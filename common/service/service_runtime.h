@@ -3,6 +3,7 @@
 // loading with clear errors, the logger, the participant, the health publisher and the
 // readiness line. Services keep their main() to: parse, load, validate, Create, run.
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,7 +94,8 @@ class ServiceRuntime {
 
   /// As Subscribe, with who wrote each sample (SampleMeta::writer), for ownership checks.
   template <class PubSubType, class F>
-  std::unique_ptr<dds::Reader<PubSubType>> SubscribeWithMeta(const dds::TopicSpec& topic, F on_valid, std::string* error) {
+  std::unique_ptr<dds::Reader<PubSubType>> SubscribeWithMeta(const dds::TopicSpec& topic, F on_valid, std::string* error,
+                                                             const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
     return dds::Reader<PubSubType>::CreateWithMeta(
         participant(), topic,
         [this, topic, on_valid](const typename PubSubType::type& m, const dds::SampleMeta& meta) {
@@ -104,7 +106,36 @@ class ServiceRuntime {
           }
           on_valid(m, meta);
         },
-        error);
+        error, qos);
+  }
+
+  /// A reader of per-robot samples that takes each robot's from one writer only: the first to
+  /// speak for the robot, its restart (a handover), or a successor once it is gone (Owns). Others
+  /// are refused and counted as "foreign/<topic>". `on_owned(m, took_over)` sees the rest;
+  /// `took_over` is true for the first sample of a new owner (its versions start again).
+  template <class PubSubType, class F>
+  std::unique_ptr<dds::Reader<PubSubType>> SubscribeOwned(const dds::TopicSpec& topic, F on_owned, std::string* error,
+                                                          const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
+    // Lives as long as the reader's callback, which holds it; the reader is set once made.
+    struct Owners {
+      std::mutex mutex;  // Fast DDS may call one reader's listener from more than one thread
+      Ownership table;
+      std::atomic<const dds::ReaderBase*> reader{nullptr};
+    };
+    auto owners = std::make_shared<Owners>();
+    auto r = SubscribeWithMeta<PubSubType>(
+        topic,
+        [this, topic, owners, on_owned](const typename PubSubType::type& m, const dds::SampleMeta& meta) {
+          bool took_over = false;
+          {
+            std::lock_guard<std::mutex> lock(owners->mutex);
+            if (!Owns(owners->table, owners->reader, topic.name, std::string(m.robot_id()), meta.writer, &took_over)) return;
+          }
+          on_owned(m, took_over);
+        },
+        error, qos);
+    if (r) owners->reader = r.get();
+    return r;
   }
 
   /// Ownership of per-robot state (core/ownership.h): true when `writer` may speak for `key` on
@@ -123,14 +154,32 @@ class ServiceRuntime {
         },
         [&](const std::string& successor, const std::string& owner) { return participant().Supersedes(successor, owner); });
     if (took_over) *took_over = verdict == Ownership::Verdict::kNewOwner || verdict == Ownership::Verdict::kHandover;
-    if (verdict == Ownership::Verdict::kHandover) {
-      counters().Add("handovers/" + topic);
-      log().info("{}: {} restarted: its new writer {}... takes over at once", topic, key, writer.substr(0, 12));
+    return Ruled(verdict, topic, key, "writer " + writer.substr(0, 12), "the owner of " + key + " (still alive)");
+  }
+
+  /// Per-robot ownership by process, shared by the topics one process writes for a robot (e.g.
+  /// a camera_source's map, results and verdicts): FromOwner.
+  struct ProcessOwnership {
+    std::mutex mutex;  // the readers of several topics share it
+    Ownership table;   // robot -> participant prefix (24 hex digits)
+  };
+  /// As Owns, by process rather than by writer: true when `writer`'s participant may speak for
+  /// `key` on `topic`. The first process to speak for the key on any topic sharing `owners` owns
+  /// it; its restart on the same host takes over at once, and any other once it left the domain.
+  /// A sample from another process is counted as "foreign/<topic>" and logged; `owner_role`
+  /// names the owner in the message ("the camera_source that judges robot_0").
+  bool FromOwner(ProcessOwnership& owners, std::string_view topic_name, const std::string& key, const std::string& writer,
+                 const std::string& owner_role) {
+    const std::string topic(topic_name);
+    const std::string process = writer.substr(0, 24);
+    Ownership::Verdict verdict;
+    {
+      std::lock_guard<std::mutex> lock(owners.mutex);
+      verdict = owners.table.Check(
+          key, process, [&](const std::string& owner) { return participant().Present(owner); },
+          [&](const std::string& successor, const std::string& owner) { return participant().Supersedes(successor, owner); });
     }
-    if (verdict != Ownership::Verdict::kForeign) return true;
-    Reject("foreign/" + topic, topic + " sample for " + key,
-           "written by " + writer.substr(0, 12) + "..., not by the owner of " + key + " (still alive)");
-    return false;
+    return Ruled(verdict, topic, key, "process " + process.substr(0, 12), owner_role + " (still on the domain)");
   }
 
   /// Marks the service RUNNING and prints "mnemo-ready <service> domain=<id>" on stdout: the line
@@ -138,6 +187,20 @@ class ServiceRuntime {
   void AnnounceReady();
 
  private:
+  /// Owns' and FromOwner's verdict, counted and logged: a handover as "handovers/<topic>", a
+  /// foreign sample as "foreign/<topic>" (false). `who` is the sender ("writer 0f1e..."),
+  /// `owner` whom the key belongs to.
+  bool Ruled(Ownership::Verdict verdict, const std::string& topic, const std::string& key, const std::string& who,
+             const std::string& owner) {
+    if (verdict == Ownership::Verdict::kHandover) {
+      counters().Add("handovers/" + topic);
+      log().info("{}: {} restarted: its new {}... takes over at once", topic, key, who);
+    }
+    if (verdict != Ownership::Verdict::kForeign) return true;
+    Reject("foreign/" + topic, topic + " sample for " + key, "written by " + who + "..., not by " + owner);
+    return false;
+  }
+
   ServiceRuntime() = default;
   std::string service_;
   std::shared_ptr<spdlog::logger> logger_;

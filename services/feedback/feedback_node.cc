@@ -37,6 +37,10 @@ bool FeedbackNode::Subscribe(std::string* error) {
   FeedbackService& s = *service_;
   // The journal topics' writers keep their recent events for this reader (QosClass::kJournal): a
   // collector that comes back reads them again, and what it stored already is counted and dropped.
+  // A robot's map, results and verdicts come from one process (the camera_source that judges it),
+  // its actions from one planner and its memory states from one memory (From): another writer on
+  // the domain (a second stack, a `mnemo play`) is refused and counted, so it cannot become a
+  // stored verdict or step value.
   const auto replay = p.JournalReplayQos();
   tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, [&s](const msg::Task& t) {
     std::vector<records::GoalRecord> goals;
@@ -50,36 +54,42 @@ bool FeedbackNode::Subscribe(std::string* error) {
       return c.OnAssignment(now, a.robot_id(), a.episode_id(), a.home_seed(), why);
     });
   }, error, &replay);
-  actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, [&s](const msg::Action& a) {
+  actions_ = rt_.SubscribeWithMeta<msg::ActionPubSubType>(kActions, [this, &s](const msg::Action& a, const dds::SampleMeta& meta) {
+    if (!From(planners_, kActions, a.robot_id(), meta.writer, "planner")) return;
     const records::StepRecord step = ToRecord(a);
     s.On("action", a.robot_id(), a.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnAction(now, a.robot_id(), a.episode_id(), a.step_index(), step, why);
     });
   }, error, &replay);
-  results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, [&s](const msg::ActionResult& r) {
+  results_ = rt_.SubscribeWithMeta<msg::ActionResultPubSubType>(kActionResults, [this, &s](const msg::ActionResult& r, const dds::SampleMeta& meta) {
+    if (!From(judges_, kActionResults, r.robot_id(), meta.writer, "camera_source")) return;
     s.On("result", r.robot_id(), r.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnResult(now, r.robot_id(), r.episode_id(), r.action_id(), r.success(), r.calls_executed(), r.failure_reason(),
                         r.travel_m(), r.sim_steps(), why);
     });
   }, error, &replay);
-  step_feedback_ = rt_.Subscribe<msg::StepFeedbackPubSubType>(kStepFeedback, [&s](const msg::StepFeedback& f) {
+  step_feedback_ = rt_.SubscribeWithMeta<msg::StepFeedbackPubSubType>(kStepFeedback, [this, &s](const msg::StepFeedback& f, const dds::SampleMeta& meta) {
+    if (!From(judges_, kStepFeedback, f.robot_id(), meta.writer, "camera_source")) return;
     s.On("step feedback", f.robot_id(), f.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnStepFeedback(now, f.robot_id(), f.episode_id(), f.action_id(), f.target_reached(), f.reason(), why);
     });
   }, error, &replay);
-  task_feedback_ = rt_.Subscribe<msg::TaskFeedbackPubSubType>(kTaskFeedback, [&s](const msg::TaskFeedback& f) {
+  task_feedback_ = rt_.SubscribeWithMeta<msg::TaskFeedbackPubSubType>(kTaskFeedback, [this, &s](const msg::TaskFeedback& f, const dds::SampleMeta& meta) {
+    if (!From(judges_, kTaskFeedback, f.robot_id(), meta.writer, "camera_source")) return;
     const records::OutcomeRecord o = ToRecord(f);
     s.On("task feedback", f.robot_id(), f.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnTaskFeedback(now, f.robot_id(), f.episode_id(), o, why);
     });
   }, error, &replay);
-  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [&s](const msg::StaticMap& m) {
+  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this, &s](const msg::StaticMap& m, const dds::SampleMeta& meta) {
+    if (!From(judges_, kStaticMap, m.robot_id(), meta.writer, "camera_source")) return;
     const std::vector<records::FurnitureRecord> furniture = FurnitureOf(m);
     s.On("static map", m.robot_id(), m.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnStaticMap(now, m.robot_id(), m.episode_id(), furniture, why);
     });
   }, error);
-  memory_ = rt_.Subscribe<msg::MemoryStatePubSubType>(kMemoryState, [&s](const msg::MemoryState& m) {
+  memory_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState, [this, &s](const msg::MemoryState& m, const dds::SampleMeta& meta) {
+    if (!From(memories_, kMemoryState, m.robot_id(), meta.writer, "memory")) return;
     if (!s.FirstMemoryAfter(m.robot_id(), m.last_action_id())) return;
     const std::vector<records::Sighting> seen = SightingsOf(m);
     s.On("memory state", m.robot_id(), m.episode_id(), [&](Collector& c, double now, std::string* why) {
@@ -87,6 +97,11 @@ bool FeedbackNode::Subscribe(std::string* error) {
     });
   }, error);
   return tasks_ && assignments_ && actions_ && results_ && step_feedback_ && task_feedback_ && maps_ && memory_;
+}
+
+bool FeedbackNode::From(ServiceRuntime::ProcessOwnership& owners, const dds::TopicSpec& topic, const std::string& robot,
+                        const std::string& writer, const char* role) {
+  return rt_.FromOwner(owners, topic.name, robot, writer, std::string("the ") + role + " of " + robot);
 }
 
 int FeedbackNode::Run() {

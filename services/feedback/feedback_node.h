@@ -33,6 +33,10 @@ class FeedbackNode : private FeedbackPort {
  private:
   FeedbackNode(const config::FeedbackConfig& c, ServiceRuntime& rt) : config_(c), rt_(rt) {}
   bool Subscribe(std::string* error);  ///< the record writer and every event reader
+  /// Whether `writer`'s process speaks for `robot` on `topic` (ServiceRuntime::FromOwner); `role`
+  /// names the owner in the refusal.
+  bool From(ServiceRuntime::ProcessOwnership& owners, const dds::TopicSpec& topic, const std::string& robot,
+            const std::string& writer, const char* role);
   void PublishRecord(const msg::EpisodeRecord& r) override { records_->Write(r); }
   void SetDegraded(bool degraded) override {
     rt_.health().SetState(degraded ? msg::SERVICE_DEGRADED : msg::SERVICE_RUNNING);
@@ -50,6 +54,9 @@ class FeedbackNode : private FeedbackPort {
   std::unique_ptr<dds::Reader<msg::TaskFeedbackPubSubType>> task_feedback_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
+  // Per robot, the process each kind of event must come from (its map, results and verdicts: the
+  // camera_source that judges it). Outlive the readers: ~FeedbackNode resets those first.
+  ServiceRuntime::ProcessOwnership judges_, planners_, memories_;
 };
 
 }  // namespace mnemo::feedback

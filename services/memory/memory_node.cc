@@ -43,15 +43,10 @@ bool MemoryNode::Init(std::string* error) {
                                       " waiting (the source is faster than the memory)");
       });
   auto push = [this](const auto& m) { queue_.Push(m); };
-  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, const dds::SampleMeta& meta) {
-    if (rt_.Owns(map_owners_, map_reader_, kStaticMap.name, m.robot_id(), meta.writer)) queue_.Push(m);
-  }, error);
-  map_reader_ = maps_.get();
+  auto push_owned = [this](const auto& m, bool) { queue_.Push(m); };
+  maps_ = rt_.SubscribeOwned<msg::StaticMapPubSubType>(kStaticMap, push_owned, error);
   frames_ = rt_.Subscribe<msg::FramePubSubType>(kFrames, push, error);
-  robot_states_ = rt_.SubscribeWithMeta<msg::RobotStatePubSubType>(kRobotState, [this](const auto& s, const dds::SampleMeta& meta) {
-    if (rt_.Owns(state_owners_, state_reader_, kRobotState.name, s.robot_id(), meta.writer)) queue_.Push(s);
-  }, error);
-  state_reader_ = robot_states_.get();
+  robot_states_ = rt_.SubscribeOwned<msg::RobotStatePubSubType>(kRobotState, push_owned, error);
   actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, push, error);
   results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, push, error);
   detections_ = rt_.Subscribe<msg::DetectionsPubSubType>(kDetections, push, error);

@@ -61,8 +61,6 @@ class MemoryNode : private MemoryPort {
   std::unique_ptr<dds::Reader<msg::DetectionsPubSubType>> detections_;
   // A robot's map and pose are its camera_source's: a foreign map must not reset its memory. Each
   // touched only by its reader's callback.
-  Ownership map_owners_, state_owners_;
-  std::atomic<const dds::ReaderBase*> map_reader_{nullptr}, state_reader_{nullptr};
 };
 
 }  // namespace mnemo::memory

@@ -29,17 +29,11 @@ bool PlannerNode::Init(std::string* error) {
   status_ = dds::Writer<msg::TaskStatusPubSubType>::Create(p, kTaskStatus, error);
   if (!actions_ || !status_) return false;
   auto push = [this](const auto& m) { queue_.Push(m); };
-  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, const dds::SampleMeta& meta) {
-    if (rt_.Owns(map_owners_, map_reader_, kStaticMap.name, m.robot_id(), meta.writer)) queue_.Push(m);
-  }, error);
-  map_reader_ = maps_.get();
-  memory_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m, const dds::SampleMeta& meta) {
-    MemoryInput in{m};
-    if (!rt_.Owns(memory_owners_, memory_reader_, kMemoryState.name, m.robot_id(), meta.writer, &in.new_owner)) return;
+  maps_ = rt_.SubscribeOwned<msg::StaticMapPubSubType>(kStaticMap, [this](const auto& m, bool) { queue_.Push(m); }, error);
+  memory_ = rt_.SubscribeOwned<msg::MemoryStatePubSubType>(kMemoryState, [this](const auto& m, bool took_over) {
     rt_.counters().Add("memory_states");
-    queue_.Push(std::move(in));
+    queue_.Push(MemoryInput{m, took_over});
   }, error);
-  memory_reader_ = memory_.get();
   robots_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, push, error);
   tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, push, error);
   results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, push, error);
@@ -48,7 +42,10 @@ bool PlannerNode::Init(std::string* error) {
     if (!(truth_ = rt_.Subscribe<msg::GroundTruthPubSubType>(kGroundTruth, push, error))) return false;
   }
   if (service_->follows_policy()) {
+    // One trainer's policies: a second stack's trainer, or a forged update from any other process,
+    // is refused while it is on the domain (its restart takes over at once).
     policy_ = rt_.SubscribeWithMeta<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u, const dds::SampleMeta& meta) {
+      if (!rt_.FromOwner(trainers_, kPolicy.name, "policy", meta.writer, "the trainer whose policies this planner follows")) return;
       queue_.Push(PolicyInput{u, meta.writer});
     }, error);
     if (!policy_) return false;

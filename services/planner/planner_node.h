@@ -50,6 +50,9 @@ class PlannerNode : private PlannerPort {
   WorkQueue<Input> queue_;
   std::unique_ptr<dds::Writer<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Writer<msg::TaskStatusPubSubType>> status_;
+  // The process whose policies the planner follows (key "policy"); outlives the readers. A robot's
+  // map is its camera_source's and its memory state its memory's (SubscribeOwned).
+  ServiceRuntime::ProcessOwnership trainers_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots_;
@@ -57,10 +60,6 @@ class PlannerNode : private PlannerPort {
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;  // likelihood learned or llm only
-  // The robot's map is its camera_source's, its memory state its memory's: only the owner of a
-  // robot's state may change it. Each touched only by its reader's callback.
-  Ownership map_owners_, memory_owners_;
-  std::atomic<const dds::ReaderBase*> map_reader_{nullptr}, memory_reader_{nullptr};
 };
 
 }  // namespace mnemo::planner

@@ -38,17 +38,26 @@ bool TrainerNode::Init(std::string* error) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!(service_ = TrainerService::Create(config_, rt_.context(), *this, error))) return false;
   }
-  records_ = rt_.Subscribe<msg::EpisodeRecordPubSubType>(kEpisodeRecords, [this](const msg::EpisodeRecord& r) {
+  // What it learns comes from one collector, and a worker's health and maps from the worker's
+  // own process (FromOwner): another process on the domain cannot feed it records, make it
+  // believe a worker restarted, or start an episode for it.
+  records_ = rt_.SubscribeWithMeta<msg::EpisodeRecordPubSubType>(kEpisodeRecords, [this](const msg::EpisodeRecord& r,
+                                                                                        const dds::SampleMeta& meta) {
+    if (!rt_.FromOwner(collectors_, kEpisodeRecords.name, "records", meta.writer, "the collector this trainer learns from")) return;
     std::lock_guard<std::mutex> lock(mutex_);
     service_->OnRecord(r);
   }, error);
   if (!records_) return false;
   if (!service_->hands_out()) return true;
-  health_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [this](const msg::Health& h) {
+  health_ = dds::Reader<msg::HealthPubSubType>::CreateWithMeta(p, kHealth, [this](const msg::Health& h, const dds::SampleMeta& meta) {
+    // Only a worker's (a simulated camera_source naming its robot) is read; ids bounded before use.
+    if (h.service() != "camera_source" || h.robot_id().empty() || h.robot_id().size() > 63) return;
+    if (!rt_.FromOwner(workers_, kHealth.name, h.robot_id(), meta.writer, "the worker of " + h.robot_id())) return;
     std::lock_guard<std::mutex> lock(mutex_);
     service_->OnHealth(h);
   }, error);
-  maps_ = rt_.Subscribe<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m) {
+  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, [this](const msg::StaticMap& m, const dds::SampleMeta& meta) {
+    if (!rt_.FromOwner(workers_, kStaticMap.name, m.robot_id(), meta.writer, "the worker of " + m.robot_id())) return;
     std::lock_guard<std::mutex> lock(mutex_);
     service_->OnStaticMap(m);
   }, error);

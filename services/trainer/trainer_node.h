@@ -47,6 +47,8 @@ class TrainerNode : private TrainerPort {
   std::unique_ptr<dds::Writer<msg::EpisodeAssignmentPubSubType>> assignments_;  // episodes only
   std::unique_ptr<dds::Writer<msg::TaskPubSubType>> tasks_;                     // episodes only
   std::unique_ptr<TrainerService> service_;
+  // The collector (key "records") and, per robot, the worker process; outlive the readers.
+  ServiceRuntime::ProcessOwnership collectors_, workers_;
   std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records_;
   std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_;      // episodes only
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;     // episodes only

@@ -45,6 +45,26 @@ TEST(Ownership, ARestartOfTheOwnerTakesOverAtOnceAndNoOneElseDoes) {
   EXPECT_EQ(o.Check("robot_0", "camera_a2", is_alive, restart_of), Ownership::Verdict::kOwner);
 }
 
+// 2000 ghost maps once made 64 memory tenants: a flood of made-up keys costs a bounded table, and
+// the live owners keep their keys through it.
+TEST(Ownership, AFloodOfKeysIsBoundedAndNeverEvictsALiveOwner) {
+  Ownership o;
+  std::set<std::string> alive = {"camera_a", "flooder"};
+  auto is_alive = [&](const std::string& w) { return alive.count(w) > 0; };
+  ASSERT_EQ(o.Check("robot_0", "camera_a", is_alive), Ownership::Verdict::kNewOwner);
+  int refused = 0;
+  for (size_t k = 0; k < Ownership::kMaxKeys + 100; ++k) {
+    if (o.Check("ghost_" + std::to_string(k), "flooder", is_alive) == Ownership::Verdict::kForeign) ++refused;
+  }
+  EXPECT_EQ(o.size(), Ownership::kMaxKeys);
+  EXPECT_EQ(refused, 101) << "while every owner is alive, a new key is refused";
+  EXPECT_EQ(o.Check("robot_0", "camera_a", is_alive), Ownership::Verdict::kOwner) << "the live owner kept its key";
+  EXPECT_EQ(o.Check("robot_0", "flooder", is_alive), Ownership::Verdict::kForeign);
+  alive.erase("flooder");  // the flooder left: its keys make room
+  EXPECT_EQ(o.Check("robot_1", "camera_b", is_alive), Ownership::Verdict::kNewOwner);
+  EXPECT_EQ(o.size(), Ownership::kMaxKeys);
+}
+
 TEST(Ids, OnlySafeBoundedIdsPass) {
   std::string why;
   EXPECT_TRUE(ValidRobotId("robot_0", &why));

@@ -11,6 +11,7 @@
 
 #include "core/inbox.h"
 #include "dds/endpoint.h"
+#include "dds/health_publisher.h"
 #include "dds/topics.h"
 #include "dds_test_support.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
@@ -256,6 +257,76 @@ TEST(FeedbackSystem, OutOfSpaceTurnsDegradedNamingTheDatabaseAndAStopWithEpisode
   for (const auto& c : h->counters()) counted = counted || (c.name() == "out_of_space" && c.value() > 0);
   EXPECT_TRUE(counted);
   EXPECT_NE(feedback->Stop(), 0) << "stopped with episodes unstored, and said nothing";
+}
+
+// Another process on the domain (a second stack, a `mnemo play`) speaks for a robot whose judge and
+// planner are alive: its verdict, step values and actions are refused and counted, and the episode
+// is stored as the real judge saw it (before: the forged verdict became the stored one and the
+// real steps were dropped).
+TEST(FeedbackSystem, AnotherProcessCannotForgeAStoredVerdictOrStepValue) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string db = test::TempDir("feedback_forged") + "/feedback.db";
+  auto p = test::TestParticipant("mnemo/judge");
+  auto forger = test::TestParticipant("mnemo/forger");
+  ASSERT_TRUE(p && forger);
+  std::string error;
+  Streams s = Streams::Open(*p, &error);
+  Streams f = Streams::Open(*forger, &error);
+  Inbox<msg::EpisodeRecord> published;
+  Inbox<msg::Health> health;
+  auto records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
+      *p, kEpisodeRecords, [&](const msg::EpisodeRecord& r) { published.Push(r); }, &error);
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(
+      *p, kHealth, [&](const msg::Health& h) { if (h.service() == "feedback") health.Push(h); }, &error);
+  ASSERT_TRUE(records && health_reader) << error;
+  auto feedback = test::StartReady({"feedback", "--domain", domain, "--set", "database=" + db, "--set",
+                                    "service.health_period_s=0.2"});
+  ASSERT_TRUE(feedback);
+  ASSERT_TRUE(s.Matched() && f.Matched() && records->WaitForMatched(1, 20s));
+
+  // The real stream up to step 0's value (acknowledged: the collector has it, so its processes
+  // speak for robot_0), then the forger's verdict, step value and action for the same episode.
+  const std::string ep = "ep_forged";
+  for (int k = 0; k <= 3; ++k) SendEvent(s, ep, k);
+  msg::TaskFeedback verdict;
+  verdict.robot_id("robot_0");
+  verdict.episode_id(ep);
+  verdict.task_id(ep);
+  verdict.success(false);
+  verdict.sim_steps(999);
+  Streams::Send(f.verdicts, verdict);
+  msg::StepFeedback step;
+  step.robot_id("robot_0");
+  step.episode_id(ep);
+  step.action_id(ep + "_a0");
+  step.target_reached(false);
+  Streams::Send(f.steps, step);
+  msg::Action ghost;
+  ghost.robot_id("robot_0");
+  ghost.episode_id(ep);
+  ghost.task_id(ep);
+  ghost.action_id("ghost");
+  ghost.step_index(7);
+  ghost.program("done()");
+  msg::SkillCall done;
+  done.skill(msg::SKILL_DONE);
+  ghost.calls().push_back(done);
+  Streams::Send(f.actions, ghost);
+  for (int k = 4; k < 2 + 3 * kSteps; ++k) SendEvent(s, ep, k);
+
+  const auto stored = published.WaitFor([&](const msg::EpisodeRecord& r) { return r.episode_id() == ep; }, 30s);
+  ASSERT_TRUE(stored) << "the episode was not stored";
+  EXPECT_TRUE(stored->outcome().success()) << "the forged verdict was stored";
+  EXPECT_NE(stored->outcome().sim_steps(), 999u);
+  ASSERT_EQ(stored->nodes().size(), static_cast<size_t>(kSteps)) << "a forged action became a step";
+  EXPECT_TRUE(stored->nodes()[0].step_value()) << "the forged step value overwrote the judge's";
+  auto counted = [&](const std::string& counter) {
+    return health.WaitFor([&](const msg::Health& h) { return dds::CounterIn(h, counter) >= 1; }, 10s).has_value();
+  };
+  EXPECT_TRUE(counted("foreign/mnemo/feedback/task"));
+  EXPECT_TRUE(counted("foreign/mnemo/feedback/step"));
+  EXPECT_TRUE(counted("foreign/mnemo/planner/actions"));
+  EXPECT_EQ(feedback->Stop(), 0);
 }
 
 }  // namespace

@@ -81,6 +81,20 @@ TEST(PlannerSystem, AcceptsAVersionedPolicyUpdateAndRejectsAMalformedOne) {
   EXPECT_EQ(dds::CounterIn(*replay, "policy_version", -1), 7);
   ASSERT_TRUE(writer->Write(SomePolicy(9)));
   EXPECT_TRUE(health.WaitFor([](const msg::Health& h) { return dds::CounterIn(h, "policy_version", -1) == 9; }));
+
+  // Another process (a second stack's trainer, a forger) while this one is on the domain: its
+  // version 999999 is refused and counted, and the planner keeps following the first.
+  auto stranger = test::TestParticipant("mnemo/stranger");
+  ASSERT_TRUE(stranger);
+  auto forged = dds::Writer<msg::PolicyUpdatePubSubType>::Create(*stranger, dds::topics::kPolicy, &error);
+  ASSERT_TRUE(forged && forged->WaitForMatched(1, 20s));
+  ASSERT_TRUE(forged->Write(SomePolicy(999999)));
+  const auto refused = health.WaitFor(
+      [](const msg::Health& h) { return dds::CounterIn(h, "foreign/mnemo/trainer/policy") >= 1; });
+  ASSERT_TRUE(refused) << "a policy from another process was not refused";
+  EXPECT_EQ(dds::CounterIn(*refused, "policy_version", -1), 9);
+  ASSERT_TRUE(writer->Write(SomePolicy(10)));
+  EXPECT_TRUE(health.WaitFor([](const msg::Health& h) { return dds::CounterIn(h, "policy_version", -1) == 10; }));
   EXPECT_EQ(planner->Stop(), 0);
 }
 
