@@ -49,24 +49,30 @@ bool CameraSourceNode::InitSim(std::string* error) {
   // Actions are validated here rather than by Subscribe: one that names this robot and has a
   // usable action_id but is otherwise malformed is answered with a failed result (its sender
   // must not wait for it); one that cannot be addressed is only counted and logged.
-  actions_ = dds::Reader<msg::ActionPubSubType>::Create(
+  //
+  // Only one process commands this robot (FromOwner): its actions come from one planner, its
+  // tasks and assignments from one commander (the trainer that hands it out, or the CLI); another
+  // process on the domain cannot move it mid-episode.
+  actions_ = dds::Reader<msg::ActionPubSubType>::CreateWithMeta(
       p, kActions,
-      [this, me](const msg::Action& a) {
+      [this, me](const msg::Action& a, const dds::SampleMeta& meta) {
         std::string why;
         if (!ValidRobotId(a.robot_id(), &why) || !ValidId(a.action_id(), &why)) {
           rt_.Reject("rejected/mnemo/planner/actions/id", "action", "robot_id or action_id " + why);
           return;
         }
         if (a.robot_id() != me) return;  // another robot's
+        if (!rt_.FromOwner(planners_, kActions.name, me, meta.writer, "the planner of " + me)) return;
         rt_.counters().Add("actions_received");
         queue_.Push(a);
       },
       error);
-  tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, [this, me](const msg::Task& t) {
-    if (t.robot_id() == me) queue_.Push(t);
+  tasks_ = rt_.SubscribeWithMeta<msg::TaskPubSubType>(kTasks, [this, me](const msg::Task& t, const dds::SampleMeta& meta) {
+    if (t.robot_id() == me && rt_.FromOwner(commanders_, kTasks.name, me, meta.writer, "the commander of " + me)) queue_.Push(t);
   }, error);
-  assignments_ = rt_.Subscribe<msg::EpisodeAssignmentPubSubType>(kAssignments, [this, me](const msg::EpisodeAssignment& a) {
-    if (a.robot_id() != me) return;
+  assignments_ = rt_.SubscribeWithMeta<msg::EpisodeAssignmentPubSubType>(kAssignments, [this, me](const msg::EpisodeAssignment& a,
+                                                                                                 const dds::SampleMeta& meta) {
+    if (a.robot_id() != me || !rt_.FromOwner(commanders_, kAssignments.name, me, meta.writer, "the commander of " + me)) return;
     // A new episode is waiting: the step in flight (a stale one, if this robot hung) stops
     // waiting for the memory, so the assignment is not held up behind it.
     edge_->acks().AssignmentArrived();

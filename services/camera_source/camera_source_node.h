@@ -62,6 +62,8 @@ class CameraSourceNode : private SimPort {
   std::unique_ptr<dds::Writer<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Writer<msg::StepFeedbackPubSubType>> step_feedback_;
   std::unique_ptr<dds::Writer<msg::TaskFeedbackPubSubType>> task_feedback_;
+  // The processes that command this robot (FromOwner); outlive the readers.
+  ServiceRuntime::ProcessOwnership planners_, commanders_;
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::TaskPubSubType>> tasks_;
   std::unique_ptr<dds::Reader<msg::EpisodeAssignmentPubSubType>> assignments_;

@@ -28,7 +28,11 @@ std::unique_ptr<MemoryService> MemoryService::Create(const config::MemoryConfig&
 }
 
 MemoryService::MemoryService(const config::MemoryConfig& config, ServiceContext& ctx, MemoryPort& port)
-    : config_(config), ctx_(ctx), port_(port), tenants_(config.robots(), config.max_robots()) {}
+    : config_(config), ctx_(ctx), port_(port), tenants_(config.robots(), config.max_robots()) {
+  // A tenant that never consumed a frame holds only a map (a ghost map, or a robot that went
+  // quiet before its first frame): it may make room for a new robot.
+  tenants_.EvictWhen([](const Tenant& t) { return !t.any_frame; });
+}
 
 MemoryService::~MemoryService() {
   for (auto& [robot, t] : tenants_) Save(robot, t);

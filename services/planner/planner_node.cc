@@ -35,7 +35,10 @@ bool PlannerNode::Init(std::string* error) {
     queue_.Push(MemoryInput{m, took_over});
   }, error);
   robots_ = rt_.Subscribe<msg::RobotStatePubSubType>(kRobotState, push, error);
-  tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, push, error);
+  // A robot's tasks come from one commander (the trainer that hands its episodes out, or the CLI).
+  tasks_ = rt_.SubscribeWithMeta<msg::TaskPubSubType>(kTasks, [this](const msg::Task& t, const dds::SampleMeta& meta) {
+    if (rt_.FromOwner(commanders_, kTasks.name, t.robot_id(), meta.writer, "the commander of " + t.robot_id())) queue_.Push(t);
+  }, error);
   results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, push, error);
   if (config_.demonstrator()) {
     rt_.log().warn("demonstrator: searches by the privileged {} (for demonstrations, never for evaluation)", kGroundTruth.name);

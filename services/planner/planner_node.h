@@ -53,6 +53,7 @@ class PlannerNode : private PlannerPort {
   // The process whose policies the planner follows (key "policy"); outlives the readers. A robot's
   // map is its camera_source's and its memory state its memory's (SubscribeOwned).
   ServiceRuntime::ProcessOwnership trainers_;
+  ServiceRuntime::ProcessOwnership commanders_;  // per robot, who gives it tasks
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robots_;

@@ -17,7 +17,10 @@ std::unique_ptr<PlannerService> PlannerService::Create(const config::PlannerConf
 }
 
 PlannerService::PlannerService(const config::PlannerConfig& c, ServiceContext& ctx, PlannerPort& port)
-    : config_(c), ctx_(ctx), port_(port), options_(PlannerOptionsFrom(c)), tenants_(c.robots(), c.max_robots()) {}
+    : config_(c), ctx_(ctx), port_(port), options_(PlannerOptionsFrom(c)), tenants_(c.robots(), c.max_robots()) {
+  // A robot never given a task (a ghost map, a robot state with no task behind it) may make room.
+  tenants_.EvictWhen([](const Tenant& t) { return !t.task && !t.pending; });
+}
 
 bool PlannerService::follows_policy() const { return config_.likelihood() == "learned" || config_.likelihood() == "llm"; }
 

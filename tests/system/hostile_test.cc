@@ -201,6 +201,35 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   asg.task(t);
   ASSERT_TRUE(assignments->Write(asg));
   ASSERT_TRUE(tasks->Write(t));
+  // 8. Another process commands the robot mid-episode (a second stack, a `mnemo play`): its
+  //    assignment, task and action are refused and counted, and the episode goes on.
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) {
+    return h.service() == "camera_source" && dds::CounterIn(h, "steps_succeeded") + dds::CounterIn(h, "steps_failed") >= 1;
+  }, 60s)) << "the episode never took a step";
+  auto stranger = test::TestParticipant("mnemo/stranger");
+  ASSERT_TRUE(stranger);
+  auto stranger_assignments = dds::Writer<msg::EpisodeAssignmentPubSubType>::Create(*stranger, kAssignments, &error);
+  auto stranger_tasks = dds::Writer<msg::TaskPubSubType>::Create(*stranger, kTasks, &error);
+  auto stranger_actions = dds::Writer<msg::ActionPubSubType>::Create(*stranger, kActions, &error);
+  ASSERT_TRUE(stranger_assignments && stranger_tasks && stranger_actions) << error;
+  ASSERT_TRUE(stranger_assignments->WaitForMatched(1, 20s) && stranger_tasks->WaitForMatched(2, 20s) &&
+              stranger_actions->WaitForMatched(1, 20s));
+  msg::Task hijack_task = t;
+  hijack_task.episode_id("hijacked");
+  msg::EpisodeAssignment stolen = asg;  // well-formed: only its sender is wrong
+  stolen.assignment_id("hijacked");
+  stolen.episode_id("hijacked");
+  stolen.task(hijack_task);
+  ASSERT_TRUE(stranger_assignments->Write(stolen));
+  ASSERT_TRUE(stranger_tasks->Write(hijack_task));
+  msg::Action move = a;
+  move.episode_id("after_probe");
+  move.action_id("stranger_1");
+  ASSERT_TRUE(stranger_actions->Write(move));
+  EXPECT_TRUE(counted("camera_source", "foreign/mnemo/trainer/assignments", 1)) << "another process's assignment";
+  EXPECT_TRUE(counted("camera_source", "foreign/mnemo/planner/tasks", 1)) << "another process's task (camera)";
+  EXPECT_TRUE(counted("planner", "foreign/mnemo/planner/tasks", 1)) << "another process's task (planner)";
+  EXPECT_TRUE(counted("camera_source", "foreign/mnemo/planner/actions", 1)) << "another process's action";
   const auto done = outcomes.WaitFor([](const msg::TaskFeedback& fb) { return fb.episode_id() == "after_probe"; }, 120s);
   ASSERT_TRUE(done) << "no verdict for the normal episode";
   EXPECT_TRUE(done->success()) << done->percent_complete();

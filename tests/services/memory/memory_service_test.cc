@@ -209,12 +209,37 @@ TEST_F(MemoryServiceTest, RobotsPastMaxRobotsAndRobotsOfOtherWorkersAreRefused) 
   c.set_robots("robot_0,robot_1");
   Make(c);
   service_->OnStaticMap(Map("robot_0", "ep_1"));
+  service_->OnFrame(Frame("robot_0", "ep_1", 1));  // a live episode: never evicted
   service_->OnStaticMap(Map("robot_1", "ep_2"));
   service_->OnStaticMap(Map("robot_7", "ep_3"));
   EXPECT_EQ(service_->robots(), 1u);
   EXPECT_EQ(Count("robots_refused"), 1);
   EXPECT_EQ(Count("other_robots_skipped"), 1);
+  EXPECT_EQ(Count("tenants_evicted"), 0);
   EXPECT_NE(ctx_.last_error().find("max_robots=1"), std::string::npos) << ctx_.last_error();
+}
+
+// 2000 ghost maps once filled max_robots and locked robot_0 out. A tenant that holds only a map
+// (no frame followed) makes room, the stalest first; robots with frames keep theirs.
+TEST_F(MemoryServiceTest, GhostMapsPastMaxRobotsMakeRoomForARealRobotAndNeverCostALiveOne) {
+  config::MemoryConfig c;
+  c.set_max_robots(3);
+  Make(c);
+  service_->OnStaticMap(Map("robot_live", "ep_0"));
+  service_->OnFrame(Frame("robot_live", "ep_0", 1));
+  for (int k = 0; k < 2000; ++k) service_->OnStaticMap(Map("ghost_" + std::to_string(k), "ep_g"));
+  EXPECT_EQ(service_->robots(), 3u);
+  EXPECT_EQ(Count("robots_refused"), 0);
+  EXPECT_EQ(Count("tenants_evicted"), 1998);
+  service_->OnStaticMap(Map("robot_0", "ep_1"));
+  service_->OnFrame(Frame("robot_0", "ep_1", 1));
+  EXPECT_EQ(Count("frames"), 2) << "robot_0 was served";
+  // Both live robots are kept; a ghost takes the one slot left.
+  service_->OnStaticMap(Map("ghost_x", "ep_g"));
+  service_->OnFrame(Frame("robot_live", "ep_0", 2));
+  service_->OnFrame(Frame("robot_0", "ep_1", 2));
+  EXPECT_EQ(Count("frames"), 4);
+  EXPECT_EQ(Count("frames_before_map"), 0) << "a live robot lost its tenant (and its map)";
 }
 
 }  // namespace
