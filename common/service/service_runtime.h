@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -48,6 +49,16 @@ bool LoadServiceConfig(const ServiceArgs& args, google::protobuf::Message* confi
 /// Checks the common options; the error names the field under `prefix` (e.g. "service").
 bool ValidateServiceOptions(const config::ServiceOptions& options, const google::protobuf::Message& root,
                             const ConfigLoader& loader, const std::string& prefix, ConfigError* error);
+
+/// A sample's robot id as a std::string (a bounded IDL string is a fastcdr fixed_string).
+template <class M>
+std::string RobotOf(const M& m) {
+  if constexpr (std::is_same_v<std::decay_t<decltype(m.robot_id())>, std::string>) {
+    return m.robot_id();
+  } else {
+    return m.robot_id().to_string();
+  }
+}
 
 class ServiceRuntime {
  public:
@@ -129,7 +140,7 @@ class ServiceRuntime {
           bool took_over = false;
           {
             std::lock_guard<std::mutex> lock(owners->mutex);
-            if (!Owns(owners->table, owners->reader, topic.name, std::string(m.robot_id()), meta.writer, &took_over)) return;
+            if (!Owns(owners->table, owners->reader, topic.name, RobotOf(m), meta.writer, &took_over)) return;
           }
           on_owned(m, took_over);
         },

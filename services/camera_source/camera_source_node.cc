@@ -1,5 +1,7 @@
 #include "camera_source_node.h"
 
+#include "core/stall_watch.h"
+
 #include "core/ids.h"
 #include "dds/topics.h"
 
@@ -93,10 +95,13 @@ int CameraSourceNode::Run() {
   if (ros2_) return ros2_->Run();
   sim_->Start();
   rt_.AnnounceReady();
+  // A rollout worker stopped past its lease is restarted as a new participant (StallWatch): its
+  // episode in flight is given up either way, by the trainer once worker_lost_s passed.
+  const StallWatch stall(rt_.participant().LeaseDurationS(), rt_.context());
   // Never take the robot down for one bad input.
   queue_.Run([this](Input& in) { Handle(in); }, [] {},
              [this](const std::exception& e) { rt_.Reject("inputs_rejected", "input", e.what()); });
-  return kExitOk;
+  return stall.stalled() ? kExitFailure : kExitOk;
 }
 
 }  // namespace mnemo::camera_source

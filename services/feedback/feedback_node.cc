@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "core/shutdown.h"
+#include "core/stall_watch.h"
 #include "dds/topics.h"
 #include "feedback_msg.h"
 
@@ -106,27 +107,10 @@ bool FeedbackNode::From(ServiceRuntime::ProcessOwnership& owners, const dds::Top
 
 int FeedbackNode::Run() {
   rt_.AnnounceReady();
-  // Not below 3 s: a loaded machine (a sanitizer build, -j2) can hold a loop for a second, and
-  // short leases are the tests' own.
-  const double lease_s = std::max(3.0, rt_.participant().LeaseDurationS());
-  auto last_tick = std::chrono::steady_clock::now();
-  bool rejoin = false;
+  // Stop.AFeedbackCollector... lost the episode judged during a stop past the lease: the
+  // collector heard nothing after it resumed.
+  const StallWatch stall(rt_.participant().LeaseDurationS(), rt_.context());
   while (!WaitForShutdown(std::chrono::milliseconds(200))) {
-    const auto tick = std::chrono::steady_clock::now();
-    const double away_s = std::chrono::duration<double>(tick - last_tick).count();
-    last_tick = tick;
-    if (away_s > lease_s) {
-      // The process was stopped (SIGSTOP, a frozen host) longer than the lease: every peer has
-      // dropped it, and Fast DDS 2.9 did not always match it again (Stop.AFeedbackCollector...
-      // lost the episode judged meanwhile under load: the collector heard nothing after it
-      // resumed). A new process is matched like any restart, the journal topics' writers replay
-      // what it missed, and its journal holds what it had: exit for the launcher to restart it.
-      rt_.log().warn("this collector was stopped for {:.1f} s, longer than its lease ({:.1f} s, 3 s at least): its peers dropped it; "
-                     "exiting to be restarted as a new participant", away_s, lease_s);
-      rt_.counters().Add("stalls_past_lease");
-      rejoin = true;
-      break;
-    }
     service_->Tick();
     // Readers this writer knows (its side of the match): a launcher waits on it before any
     // episode starts, since a volatile record written before then never reaches that reader.
@@ -139,7 +123,7 @@ int FeedbackNode::Run() {
                     "had room; the next start resumes those", left, service_->path());
     return kExitFailure;
   }
-  return rejoin ? kExitFailure : kExitOk;  // non-zero: a launcher (mnemo, systemd's on-failure) restarts it
+  return stall.stalled() ? kExitFailure : kExitOk;  // non-zero: a launcher (mnemo, systemd's on-failure) restarts it
 }
 
 }  // namespace mnemo::feedback

@@ -1,5 +1,7 @@
 #include "memory_node.h"
 
+#include "core/stall_watch.h"
+
 #include <chrono>
 
 #include "dds/topics.h"
@@ -42,14 +44,21 @@ bool MemoryNode::Init(std::string* error) {
                                       ": more than max_queued_frames=" + std::to_string(config_.max_queued_frames()) +
                                       " waiting (the source is faster than the memory)");
       });
-  auto push = [this](const auto& m) { queue_.Push(m); };
-  auto push_owned = [this](const auto& m, bool) { queue_.Push(m); };
-  maps_ = rt_.SubscribeOwned<msg::StaticMapPubSubType>(kStaticMap, push_owned, error);
-  frames_ = rt_.Subscribe<msg::FramePubSubType>(kFrames, push, error);
-  robot_states_ = rt_.SubscribeOwned<msg::RobotStatePubSubType>(kRobotState, push_owned, error);
-  actions_ = rt_.Subscribe<msg::ActionPubSubType>(kActions, push, error);
-  results_ = rt_.Subscribe<msg::ActionResultPubSubType>(kActionResults, push, error);
-  detections_ = rt_.Subscribe<msg::DetectionsPubSubType>(kDetections, push, error);
+  // A robot's map, pose, frames and results are its camera_source's, its actions its planner's
+  // and its detections its detector's (FromOwner): another process on the domain (a second stack,
+  // a `mnemo play` of an earlier run with the same episode ids) cannot reset or feed its memory.
+  auto from = [this](ServiceRuntime::ProcessOwnership& owners, const dds::TopicSpec& topic, const char* role) {
+    return [this, &owners, topic, role](const auto& m, const dds::SampleMeta& meta) {
+      const std::string robot = RobotOf(m);
+      if (rt_.FromOwner(owners, topic.name, robot, meta.writer, std::string("the ") + role + " of " + robot)) queue_.Push(m);
+    };
+  };
+  maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, from(cameras_, kStaticMap, "camera_source"), error);
+  frames_ = rt_.SubscribeWithMeta<msg::FramePubSubType>(kFrames, from(cameras_, kFrames, "camera_source"), error);
+  robot_states_ = rt_.SubscribeWithMeta<msg::RobotStatePubSubType>(kRobotState, from(cameras_, kRobotState, "camera_source"), error);
+  actions_ = rt_.SubscribeWithMeta<msg::ActionPubSubType>(kActions, from(planners_, kActions, "planner"), error);
+  results_ = rt_.SubscribeWithMeta<msg::ActionResultPubSubType>(kActionResults, from(cameras_, kActionResults, "camera_source"), error);
+  detections_ = rt_.SubscribeWithMeta<msg::DetectionsPubSubType>(kDetections, from(detectors_, kDetections, "detector"), error);
   return maps_ && frames_ && robot_states_ && actions_ && results_ && detections_;
 }
 
@@ -88,9 +97,10 @@ void MemoryNode::WriteFailed(const std::string& robot, std::string_view topic) {
 int MemoryNode::Run() {
   rt_.AnnounceReady();
   // Frames whose detections did not come within detections_wait_s go out when the queue is idle.
+  const StallWatch stall(rt_.participant().LeaseDurationS(), rt_.context());
   queue_.Run([this](Input& in) { Handle(in); }, [this] { service_->Tick(); },
              [this](const std::exception& e) { rt_.Reject("inputs_rejected", "input", e.what()); });
-  return kExitOk;
+  return stall.stalled() ? kExitFailure : kExitOk;  // stalled past the lease: to be restarted
 }
 
 }  // namespace mnemo::memory

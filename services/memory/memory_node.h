@@ -53,14 +53,14 @@ class MemoryNode : private MemoryPort {
   std::unique_ptr<dds::Writer<msg::MemoryUpdatePubSubType>> updates_;
   std::unique_ptr<dds::Writer<msg::MemoryStatePubSubType>> state_;
   std::unique_ptr<ros2::MemoryMirror> markers_;  // ROS 2 mode: the entities as RViz markers
+  // Per robot, the processes its inputs must come from; outlive the readers.
+  ServiceRuntime::ProcessOwnership cameras_, planners_, detectors_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_states_;
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::DetectionsPubSubType>> detections_;
-  // A robot's map and pose are its camera_source's: a foreign map must not reset its memory. Each
-  // touched only by its reader's callback.
 };
 
 }  // namespace mnemo::memory

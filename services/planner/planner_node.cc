@@ -1,5 +1,7 @@
 #include "planner_node.h"
 
+#include "core/stall_watch.h"
+
 #include "dds/topics.h"
 
 namespace mnemo::planner {
@@ -73,9 +75,10 @@ void PlannerNode::Handle(Input& in) {
 
 int PlannerNode::Run() {
   rt_.AnnounceReady();
+  const StallWatch stall(rt_.participant().LeaseDurationS(), rt_.context());
   queue_.Run([this](Input& in) { Handle(in); }, [this] { service_->Tick(); },
              [this](const std::exception& e) { rt_.Reject("inputs_rejected", "input", e.what()); });
-  return kExitOk;
+  return stall.stalled() ? kExitFailure : kExitOk;  // stalled past the lease: to be restarted
 }
 
 }  // namespace mnemo::planner

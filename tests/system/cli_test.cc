@@ -742,7 +742,9 @@ void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::s
     EXPECT_EQ(per_home[home].second, 1) << "home " << home << " stored complete " << per_home[home].second << " times\n" << log;
     extra_rows += per_home[home].first - 1;
   }
-  EXPECT_LE(extra_rows, service == "camera_source" && signal == SIGKILL ? 1 : 0) << log;
+  // A camera_source killed, or stopped past worker_lost_s, loses its episode in flight: stored
+  // incomplete beside its retry.
+  EXPECT_LE(extra_rows, service == "camera_source" ? 1 : 0) << log;
 }
 TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
@@ -752,6 +754,14 @@ TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun
 // twice).
 TEST(Stop, AFeedbackCollectorStoppedLongerThanTheLeaseLosesNoEpisode) { KillMidRun("feedback", SIGSTOP, 30s); }
 TEST(Stop, ATrainerStoppedLongerThanTheLeaseRunsNoHomeTwice) { KillMidRun("trainer", SIGSTOP, 30s); }
+// The rest of the fault matrix: a camera_source, memory or planner stopped longer than the lease
+// comes back into the run (StallWatch restarts it as a new participant: Fast DDS 2.9 did not
+// always match a resumed one again, and the run hung), and every home is still stored complete once.
+TEST(Stop, ACameraSourceStoppedLongerThanTheLeaseComesBackAndTheBatchCompletes) {
+  KillMidRun("camera_source", SIGSTOP, 30s);
+}
+TEST(Stop, AMemoryStoppedLongerThanTheLeaseComesBackAndTheBatchCompletes) { KillMidRun("memory", SIGSTOP, 30s); }
+TEST(Stop, APlannerStoppedLongerThanTheLeaseComesBackAndTheBatchCompletes) { KillMidRun("planner", SIGSTOP, 30s); }
 
 // The trainer hands out mnemo run's episodes. A rollout worker that hangs mid-episode (SIGSTOP:
 // its health stops, its process stays) loses its episode: after worker_lost_s the trainer gives
