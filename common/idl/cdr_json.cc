@@ -102,6 +102,15 @@ class Decoder {
     return PrimitiveSize(t.kind);
   }
 
+  // An integer of T's size, little-endian, as T (its sign from the two's complement bits).
+  template <class T>
+  bool Integer(nlohmann::json* out) {
+    uint64_t v = 0;
+    if (!Raw(sizeof(T), &v)) return false;
+    *out = static_cast<T>(v);
+    return true;
+  }
+
   bool Value(const TypeRef& t, nlohmann::json* out) {
     uint64_t v = 0;
     switch (t.kind) {
@@ -110,38 +119,14 @@ class Decoder {
         if (v > 1) return Fail("boolean " + std::to_string(v));
         *out = v == 1;
         return true;
-      case Kind::kOctet: case Kind::kUInt8: case Kind::kChar:
-        if (!Raw(1, &v)) return false;
-        *out = static_cast<uint8_t>(v);
-        return true;
-      case Kind::kInt8:
-        if (!Raw(1, &v)) return false;
-        *out = static_cast<int8_t>(v);
-        return true;
-      case Kind::kInt16:
-        if (!Raw(2, &v)) return false;
-        *out = static_cast<int16_t>(v);
-        return true;
-      case Kind::kUInt16:
-        if (!Raw(2, &v)) return false;
-        *out = static_cast<uint16_t>(v);
-        return true;
-      case Kind::kInt32:
-        if (!Raw(4, &v)) return false;
-        *out = static_cast<int32_t>(v);
-        return true;
-      case Kind::kUInt32:
-        if (!Raw(4, &v)) return false;
-        *out = static_cast<uint32_t>(v);
-        return true;
-      case Kind::kInt64:
-        if (!Raw(8, &v)) return false;
-        *out = static_cast<int64_t>(v);
-        return true;
-      case Kind::kUInt64:
-        if (!Raw(8, &v)) return false;
-        *out = v;
-        return true;
+      case Kind::kOctet: case Kind::kUInt8: case Kind::kChar: return Integer<uint8_t>(out);
+      case Kind::kInt8: return Integer<int8_t>(out);
+      case Kind::kInt16: return Integer<int16_t>(out);
+      case Kind::kUInt16: return Integer<uint16_t>(out);
+      case Kind::kInt32: return Integer<int32_t>(out);
+      case Kind::kUInt32: return Integer<uint32_t>(out);
+      case Kind::kInt64: return Integer<int64_t>(out);
+      case Kind::kUInt64: return Integer<uint64_t>(out);
       case Kind::kFloat32: {
         if (!Raw(4, &v)) return false;
         const uint32_t bits = static_cast<uint32_t>(v);
