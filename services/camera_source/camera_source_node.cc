@@ -1,8 +1,7 @@
 #include "camera_source_node.h"
 
-#include "core/stall_watch.h"
-
 #include "core/ids.h"
+#include "core/stall_watch.h"
 #include "dds/topics.h"
 
 namespace mnemo::camera_source {

@@ -1,6 +1,5 @@
 #include "feedback_node.h"
 
-#include <algorithm>
 #include <chrono>
 
 #include "core/shutdown.h"

@@ -1,9 +1,8 @@
 #include "memory_node.h"
 
-#include "core/stall_watch.h"
-
 #include <chrono>
 
+#include "core/stall_watch.h"
 #include "dds/topics.h"
 
 namespace mnemo::memory {

@@ -1,7 +1,6 @@
 #include "planner_node.h"
 
 #include "core/stall_watch.h"
-
 #include "dds/topics.h"
 
 namespace mnemo::planner {
