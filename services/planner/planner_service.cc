@@ -18,8 +18,9 @@ std::unique_ptr<PlannerService> PlannerService::Create(const config::PlannerConf
 
 PlannerService::PlannerService(const config::PlannerConfig& c, ServiceContext& ctx, PlannerPort& port)
     : config_(c), ctx_(ctx), port_(port), options_(PlannerOptionsFrom(c)), tenants_(c.robots(), c.max_robots()) {
-  // A robot never given a task (a ghost map, a robot state with no task behind it) may make room.
-  tenants_.EvictWhen([](const Tenant& t) { return !t.task && !t.pending; });
+  // A robot never given a task (a ghost map, a robot state with no task behind it) may make room;
+  // one between its tasks keeps its map for the next.
+  tenants_.EvictWhen([](const Tenant& t) { return !t.ever_tasked; });
 }
 
 bool PlannerService::follows_policy() const { return config_.likelihood() == "learned" || config_.likelihood() == "llm"; }
@@ -265,6 +266,7 @@ void PlannerService::OnTask(const msg::Task& task) {
   // The current task is transient-local: a task already taken up may be seen again (a
   // reconnect); it is not restarted.
   if (t.task && t.task->task_id() == task.task_id() && t.task->episode_id() == task.episode_id()) return;
+  t.ever_tasked = true;
   t.pending = task;  // starts once its episode's map, robot pose and policy are in (maybe now)
   t.pending_since = std::chrono::steady_clock::now();
   MaybeStartPending(task.robot_id(), t);

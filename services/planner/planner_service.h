@@ -74,6 +74,7 @@ class PlannerService {
     Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
     std::string robot_episode;         // the episode robot_xy belongs to
     std::optional<msg::Task> task;     // the task being worked on
+    bool ever_tasked = false;          // any task came for this robot (then never evicted)
     std::optional<msg::Task> pending;  // arrived before the map, or before its policy version
     std::chrono::steady_clock::time_point pending_since;
     std::unique_ptr<StepPlanner> planner;  // TaskPlanner, or LlmPlanner (program_planner: llm)

@@ -50,8 +50,7 @@ bool TrainerNode::Init(std::string* error) {
   if (!records_) return false;
   if (!service_->hands_out()) return true;
   health_ = dds::Reader<msg::HealthPubSubType>::CreateWithMeta(p, kHealth, [this](const msg::Health& h, const dds::SampleMeta& meta) {
-    // Only a worker's (a simulated camera_source naming its robot) is read; ids bounded before use.
-    if (h.service() != "camera_source" || h.robot_id().empty() || h.robot_id().size() > 63) return;
+    if (!TrainerService::IsWorkerHealth(h)) return;  // its robot id is bounded before it keys the table
     if (!rt_.FromOwner(workers_, kHealth.name, h.robot_id(), meta.writer, "the worker of " + h.robot_id())) return;
     std::lock_guard<std::mutex> lock(mutex_);
     service_->OnHealth(h);

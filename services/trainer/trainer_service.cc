@@ -380,13 +380,8 @@ void TrainerService::Publish() {
 }
 
 void TrainerService::OnHealth(const msg::Health& h) {
-  // Workers: a simulated camera_source's health names its robot; its instance changes when it
-  // restarts. (Health has no entry in the validation layer: only these two short strings are
-  // used, bounded here.)
-  if (!assigner_ || h.service() != "camera_source" || h.robot_id().empty() || h.robot_id().size() > 63 ||
-      h.instance().size() > 256) {
-    return;
-  }
+  // A worker's instance changes when it restarts.
+  if (!assigner_ || !IsWorkerHealth(h)) return;
   assigner_->Heard(h.robot_id(), h.instance(), h.state() == msg::SERVICE_STOPPING, port_.Now());
 }
 

@@ -67,6 +67,11 @@ class TrainerService {
   void OnRecord(const msg::EpisodeRecord& r);
   /// A service's health: a simulated camera_source's names a rollout worker.
   void OnHealth(const msg::Health& h);
+  /// A rollout worker's health: a simulated camera_source's, naming its robot, with short ids
+  /// (Health has no entry in the validation layer: only these strings are used, bounded here).
+  static bool IsWorkerHealth(const msg::Health& h) {
+    return h.service() == "camera_source" && !h.robot_id().empty() && h.robot_id().size() <= 63 && h.instance().size() <= 256;
+  }
   /// A static map: its worker started the episode.
   void OnStaticMap(const msg::StaticMap& m);
   /// Lost workers, timeouts, idle workers, records stored while none reached this trainer.

@@ -263,5 +263,40 @@ TEST(PlannerMsg, AGridWhoseCellsAreNotWidthTimesHeightIsNamed) {
   EXPECT_TRUE(ReceptacleMapOf(Map("ep_1"), Eigen::Vector2d::Zero())->reachable(0));
 }
 
+// Ghost maps past max_robots make room for a new robot; a robot that was given a task keeps its
+// tenant (and its map) between tasks, however stale.
+TEST_F(PlannerServiceTest, GhostMapsMakeRoomButARobotThatWasGivenATaskKeepsItsTenant) {
+  config::PlannerConfig c;
+  c.set_max_robots(2);
+  Make(c);
+  auto map_of = [](const std::string& robot, const std::string& episode) {
+    msg::StaticMap m = Map(episode);
+    m.robot_id(robot);
+    return m;
+  };
+  service_->OnMap(map_of("robot_0", "ep_1"));
+  service_->OnRobot(Robot("ep_1", 1));
+  service_->OnTask(Task("ep_1"));  // robot_0 was given a task, and it started
+  ASSERT_EQ(port_.statuses.size(), 1u);
+  service_->OnMap(map_of("robot_0", "ep_2"));  // its next episode: between tasks, the map is all it holds
+  for (int k = 0; k < 100; ++k) service_->OnMap(map_of("ghost_" + std::to_string(k), "ep_g"));
+  EXPECT_EQ(Count("tenants_evicted"), 99) << "each ghost made room for the next";
+  EXPECT_EQ(Count("robots_refused"), 0);
+  service_->OnMap(map_of("robot_1", "ep_2"));
+  EXPECT_EQ(Count("tenants_evicted"), 100) << "the new robot took a ghost's place";
+  // Only robot_1 (no task yet) may go now: robot_0 was given one.
+  service_->OnMap(map_of("ghost_x", "ep_g"));
+  EXPECT_EQ(Count("tenants_evicted"), 101);
+  service_->OnMap(map_of("ghost_y", "ep_g"));
+  EXPECT_EQ(Count("tenants_evicted"), 102);
+  EXPECT_EQ(Count("robots_refused"), 0);
+  // robot_0 kept its map through it all: its next task starts on it.
+  service_->OnTask(Task("ep_2"));
+  service_->OnRobot(Robot("ep_2", 1));
+  service_->OnMemory(Memory("ep_2", 1), false);
+  ASSERT_EQ(port_.actions.size(), 1u) << "robot_0 lost its tenant, and its map with it";
+  EXPECT_EQ(port_.actions[0].episode_id(), "ep_2");
+}
+
 }  // namespace
 }  // namespace mnemo::planner
