@@ -83,6 +83,9 @@ mnemo_add_test(NAME world_test LABELS unit
   SOURCES world/home_generator_test.cc world/grid_test.cc world/statistics_test.cc world/world_test.cc
     world/tasks_test.cc world/renderer_test.cc
   LIBS mnemo::world)
+mnemo_add_test(NAME home_map_test LABELS unit
+  SOURCES tools/home_map_test.cc
+  LIBS mnemo::home_map mnemo::world)
 mnemo_add_test(NAME planning_test LABELS unit
   SOURCES planning/object_search_test.cc planning/program_test.cc planning/task_planner_test.cc planning/step_model_test.cc
     planning/miss_model_test.cc

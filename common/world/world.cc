@@ -307,6 +307,7 @@ SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precompute
   SkillOutcome out;
   out.success = true;
   out.travel_m = best;
+  if (path.size() > 1) out.route = path;
   double since = 0;
   for (size_t k = 1; k < path.size(); ++k) {
     since += (path[k] - path[k - 1]).norm();

@@ -46,6 +46,9 @@ struct SkillOutcome {
   std::string reason;
   double travel_m = 0;            ///< path length driven
   std::vector<RobotPose> views;   ///< poses passed through, in order; a frame is rendered at each
+  /// The floor path the base drove, start to stop (world frame, metres; empty when it did not
+  /// move). For drawing the route actually driven; the frames follow `views`.
+  std::vector<Eigen::Vector2d> route;
   std::vector<std::string> moved_by_person;  ///< objects the person moved after this skill
   /// A pick that found nothing of the commanded category at the commanded position: the
   /// nearest exposed object the camera sees from where the robot stands, within

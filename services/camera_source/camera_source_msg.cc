@@ -124,7 +124,7 @@ msg::RobotState RobotStateOf(const world::World& w, const std::string& robot, co
 }
 
 msg::GroundTruth GroundTruthOf(const SimSource& sim, const std::string& robot, const std::string& episode,
-                               uint64_t last_frame_seq) {
+                               uint64_t last_frame_seq, const std::vector<Eigen::Vector2d>& route) {
   const auto& w = sim.world();
   msg::GroundTruth g;
   g.robot_id(robot);
@@ -145,6 +145,8 @@ msg::GroundTruth GroundTruthOf(const SimSource& sim, const std::string& robot, c
   }
   for (int o : sim.observed_objects()) g.observed_ids().push_back(w.home().objects[o].id);
   for (int o : sim.last_visible()) g.visible_ids().push_back(w.home().objects[o].id);
+  g.route().reserve(route.size());
+  for (const auto& p : route) g.route().push_back(dds::ToMsg(Eigen::Vector3d(p.x(), p.y(), 0.0)));
   return g;
 }
 

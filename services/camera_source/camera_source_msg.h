@@ -35,9 +35,9 @@ msg::RobotState RobotStateOf(const world::World& w, const std::string& robot, co
 msg::RobotState CameraRobotStateOf(const Eigen::Isometry3d& world_T_camera, const std::string& robot,
                                    const std::string& episode, uint64_t last_frame_seq);
 /// The judge's truth: true poses, every object's place, what was seen (privileged: never a
-/// model's input).
+/// model's input). `route`: the floor path driven since the previous sample (world frame, m).
 msg::GroundTruth GroundTruthOf(const SimSource& sim, const std::string& robot, const std::string& episode,
-                               uint64_t last_frame_seq);
+                               uint64_t last_frame_seq, const std::vector<Eigen::Vector2d>& route = {});
 /// The home's static map M^0: rooms, doors, furniture (open or not now), the occupancy grid.
 msg::StaticMap StaticMapOf(const world::World& w, const std::string& robot, const std::string& episode);
 

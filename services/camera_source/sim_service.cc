@@ -30,10 +30,10 @@ void SimService::OnFrame(const SimFrame& f) {
   port_.PublishFrame(f, episode_id_);
 }
 
-void SimService::PublishState() {
+void SimService::PublishState(const std::vector<Eigen::Vector2d>& route) {
   port_.PublishRobotState(RobotStateOf(sim_->world(), config_.robot_id(), episode_id_, last_frame_seq_));
   if (config_.sim().publish_ground_truth()) {
-    port_.PublishGroundTruth(GroundTruthOf(*sim_, config_.robot_id(), episode_id_, last_frame_seq_));
+    port_.PublishGroundTruth(GroundTruthOf(*sim_, config_.robot_id(), episode_id_, last_frame_seq_, route));
   }
 }
 
@@ -70,7 +70,7 @@ void SimService::OnAction(const msg::Action& a) {
   }
   const msg::ActionResult res =
       ResultOf(r, config_.robot_id(), answered, a.action_id(), sim_->world().state().steps, last_frame_seq_);
-  PublishState();
+  PublishState(r.route);
   port_.PublishResult(res);
   port_.PublishStepFeedback(StepFeedbackOf(r, config_.robot_id(), answered, a.action_id()));
   if (r.episode_done) {

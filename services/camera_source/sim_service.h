@@ -56,7 +56,7 @@ class SimService {
   /// The episode's map, then its first view, then robot state and ground truth once the memory
   /// consumed it (a planner that waits for that state plans on the same memory every run).
   void StartEpisode();
-  void PublishState();
+  void PublishState(const std::vector<Eigen::Vector2d>& route = {});  // route: driven since the last state
   void Reject(const std::string& what, const std::string& why) { ctx_.Reject("inputs_rejected", what, why); }
 
   const config::CameraSourceConfig config_;

@@ -85,6 +85,7 @@ StepReport SimSource::ExecuteStep(const std::vector<world::SkillCall>& calls, co
     }
     const auto outcome = world_->Execute(call);
     r.travel_m += outcome.travel_m;
+    r.route.insert(r.route.end(), outcome.route.begin(), outcome.route.end());
     for (const auto& v : outcome.views) Emit(v);
     if (!outcome.success) {
       r.success = false;

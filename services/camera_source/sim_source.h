@@ -52,6 +52,7 @@ struct StepReport {
   std::string failure_reason;
   std::string seen_instead;  ///< a failed pick: what the close look (world::CloseLook) labels the object at the spot
   double travel_m = 0;
+  std::vector<Eigen::Vector2d> route;  ///< the floor path driven by the step's calls (world frame, m)
   bool target_reached = false;  ///< step-level feedback: target state (or, without one, success)
   std::string target_reason;
   bool episode_done = false;    ///< a Done[] call ran

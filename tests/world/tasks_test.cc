@@ -112,7 +112,9 @@ TEST(Tasks, FourHundredTasksArePlausibleAndInCorrectEnglish) {
       for (const char* wrong : {"potatos", "tomatos", "boxs", "knifes", "watchs", "breads", "c ds"}) {
         EXPECT_EQ(t.instruction.find(wrong), std::string::npos) << t.instruction;
       }
-      if (k == TaskKind::kMultiObject) EXPECT_NE(t.instruction.find(PluralWords(g.subject)), std::string::npos);
+      if (k == TaskKind::kMultiObject) {
+        EXPECT_NE(t.instruction.find(PluralWords(g.subject)), std::string::npos);
+      }
     }
   }
   EXPECT_EQ(made, 400);

@@ -258,6 +258,40 @@ TEST(WorldNavigation, ARobotSentToAnObjectStopsWithNoWallBetweenThem) {
   EXPECT_GT(checked, 60);
 }
 
+// The route a navigation reports is the floor the base drove: it starts where the robot stood,
+// ends where it stands, steps a grid cell or so at a time, and passes through doors, never
+// through a wall (the run report draws it; a line from pose to pose cut through walls).
+TEST(WorldNavigation, TheRouteDrivenRunsFromStartToStopThroughNoWall) {
+  int crossed_rooms = 0;
+  for (uint64_t seed = 100; seed < 103; ++seed) {
+    const Home home = GenerateHome(seed);
+    WorldOptions o;
+    o.localisation.enabled = false;
+    World w(home, o);
+    for (const auto& f : home.furniture) {
+      const Eigen::Vector2d from = w.state().robot.xy;
+      const int room_before = home.RoomAt(from);
+      const auto out = w.Execute({Skill::kNavigate, {f.id}});
+      if (!out.success || out.travel_m < 0.2) continue;
+      ASSERT_GE(out.route.size(), 2u) << f.id;
+      EXPECT_LT((out.route.front() - from).norm(), 0.1) << "home " << seed << " to " << f.id;
+      EXPECT_LT((out.route.back() - w.state().robot.xy).norm(), 1e-9) << "home " << seed << " to " << f.id;
+      for (size_t k = 1; k < out.route.size(); ++k) {
+        EXPECT_LT((out.route[k] - out.route[k - 1]).norm(), 0.2) << "home " << seed << " to " << f.id << " jumps at " << k;
+      }
+      for (const auto& p : out.route) {
+        for (const auto& wl : home.walls) {
+          const Eigen::AlignedBox2d box(wl.box.min().head<2>(), wl.box.max().head<2>());
+          EXPECT_FALSE(box.contains(p)) << "home " << seed << ": the route to " << f.id << " runs through a wall at "
+                                        << p.transpose();
+        }
+      }
+      crossed_rooms += home.RoomAt(w.state().robot.xy) != room_before;
+    }
+  }
+  EXPECT_GT(crossed_rooms, 5) << "too few routes through a door to tell";
+}
+
 // A pick needs its object seen from where the base stands; the renderer says what that is.
 TEST_F(WorldTest, PickNeedsTheObjectInView) {
   World w(fx_.home, Exact());

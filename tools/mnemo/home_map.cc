@@ -1,6 +1,7 @@
 #include "home_map.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
@@ -31,33 +32,66 @@ const cv::Scalar kWall(60, 60, 60), kFurniture(175, 175, 175), kContainer(40, 40
 constexpr int kLegendWidth = 250, kTitleHeight = 34;
 
 // Places labels so that they stay inside a given area (their room, clear of its walls) and do not
-// overlap each other: the first candidate position that fits wins; a label that fits nowhere is
-// left out rather than drawn over a wall or another label.
+// overlap each other. The first candidate position that fits wins. When none fits, the label goes
+// to the nearest free spot on rings around the thing it names, inside its area or else anywhere on
+// the map, with a leader line back to it; when even that fails it is drawn at its first
+// candidate over whatever is there. A label is never left out: a map that silently loses the
+// name of a piece of furniture cannot be read against the run's text.
 class LabelPlacer {
  public:
-  explicit LabelPlacer(cv::Mat* img) : img_(img) {}
+  LabelPlacer(cv::Mat* img, const cv::Rect& map) : img_(img), map_(map) {}
 
-  bool Place(const std::string& text, const std::vector<cv::Point>& anchors, const cv::Rect& area, double scale,
-             int thickness, const cv::Scalar& color, bool backdrop) {
+  /// `origin`: the thing the label names (a leader line starts there); `anchors`: centres of the
+  /// text box to try first, in order. Returns how it was placed.
+  enum class Placed { kAtAnchor, kWithLeader, kOverlapping };
+  Placed Place(const std::string& text, cv::Point origin, const std::vector<cv::Point>& anchors, const cv::Rect& area,
+               double scale, int thickness, const cv::Scalar& color, bool backdrop) {
     int base = 0;
     const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
+    auto box_at = [&](cv::Point a) {  // anchor = centre of the text box
+      return cv::Rect(a.x - size.width / 2 - 2, a.y - size.height / 2 - 2, size.width + 4, size.height + base + 4);
+    };
+    auto fits = [&](const cv::Rect& box, const cv::Rect& in) {
+      return (box & in) == box &&
+             std::none_of(taken_.begin(), taken_.end(), [&](const cv::Rect& t) { return (t & box).area() > 0; });
+    };
     for (const auto& a : anchors) {
-      // Anchor = centre of the text box.
-      const cv::Rect box(a.x - size.width / 2 - 2, a.y - size.height / 2 - 2, size.width + 4, size.height + base + 4);
-      if ((box & area) != box) continue;
-      if (std::any_of(taken_.begin(), taken_.end(), [&](const cv::Rect& t) { return (t & box).area() > 0; })) continue;
-      if (backdrop) cv::rectangle(*img_, box, cv::Scalar(255, 255, 255), cv::FILLED);
-      cv::putText(*img_, text, cv::Point(box.x + 2, box.y + 2 + size.height), cv::FONT_HERSHEY_SIMPLEX, scale, color,
-                  thickness, cv::LINE_AA);
-      taken_.push_back(box);
-      return true;
+      if (fits(box_at(a), area)) {
+        Draw(text, box_at(a), size, scale, thickness, color, backdrop);
+        return Placed::kAtAnchor;
+      }
     }
-    return false;
+    for (const cv::Rect& in : {area, map_}) {
+      // Rings 14 px apart, out to 280 px (about 4.5 m at 60 px/m), 24 directions each.
+      for (int r = 14; r <= 280; r += 14) {
+        for (int k = 0; k < 24; ++k) {
+          const double t = 2 * M_PI * k / 24;
+          const cv::Rect box = box_at(origin + cv::Point(static_cast<int>(r * std::cos(t)), static_cast<int>(r * std::sin(t))));
+          if (!fits(box, in)) continue;
+          // The leader runs from the thing to the box's nearest edge point.
+          const cv::Point edge(std::clamp(origin.x, box.x, box.x + box.width), std::clamp(origin.y, box.y, box.y + box.height));
+          cv::line(*img_, origin, edge, color, 1, cv::LINE_AA);
+          Draw(text, box, size, scale, thickness, color, backdrop);
+          return Placed::kWithLeader;
+        }
+      }
+    }
+    Draw(text, box_at(anchors.empty() ? origin : anchors.front()), size, scale, thickness, color, backdrop);
+    return Placed::kOverlapping;
   }
   void Reserve(const cv::Rect& r) { taken_.push_back(r); }
 
  private:
+  void Draw(const std::string& text, const cv::Rect& box, cv::Size size, double scale, int thickness,
+            const cv::Scalar& color, bool backdrop) {
+    if (backdrop) cv::rectangle(*img_, box, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(*img_, text, cv::Point(box.x + 2, box.y + 2 + size.height), cv::FONT_HERSHEY_SIMPLEX, scale, color,
+                thickness, cv::LINE_AA);
+    taken_.push_back(box);
+  }
+
   cv::Mat* img_;
+  cv::Rect map_;  // the map's pixels (the legend and title are not for labels)
   std::vector<cv::Rect> taken_;
 };
 
@@ -105,7 +139,7 @@ void DrawLegend(cv::Mat* image, int lx, int px, const MapLayers& layers) {
   cv::putText(img, "1 m", cv::Point(lx + px + 10, ly + 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
 }
 
-cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers) {
+cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers, LabelCounts* counts) {
   const int px = layers.px_per_m;
   const double margin = 0.5;
   const int map_w = static_cast<int>((home.bounds.sizes().x() + 2 * margin) * px);
@@ -156,7 +190,15 @@ cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers) {
 
   // Labels: rooms first (they matter most), then furniture, then objects, each kept inside its
   // room's interior (the room box minus its walls) and off every label already placed.
-  LabelPlacer labels(&img);
+  LabelPlacer labels(&img, cv::Rect(0, kTitleHeight, map_w, map_h));
+  LabelCounts placed;
+  auto count = [&placed](LabelPlacer::Placed how) {
+    switch (how) {
+      case LabelPlacer::Placed::kAtAnchor: ++placed.at_anchor; break;
+      case LabelPlacer::Placed::kWithLeader: ++placed.with_leader; break;
+      case LabelPlacer::Placed::kOverlapping: ++placed.overlapping; break;
+    }
+  };
   auto interior = [&](int room) {
     if (room < 0) return cv::Rect(0, kTitleHeight, map_w, map_h);
     const auto& b = home.rooms[room].box;
@@ -171,22 +213,23 @@ cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers) {
     for (double fy : {0.12, 0.5, 0.88}) {
       for (double fx : {0.5, 0.3, 0.7}) anchors.emplace_back(in.x + static_cast<int>(fx * in.width), in.y + static_cast<int>(fy * in.height));
     }
-    labels.Place(text, anchors, in, 0.55, 2, kText, false);
+    count(labels.Place(text, anchors[4], anchors, in, 0.55, 2, kText, false));
   }
   for (const auto& f : home.furniture) {
     const cv::Rect b = Box(f.box.min().head<2>(), f.box.max().head<2>());
     const cv::Point c(b.x + b.width / 2, b.y + b.height / 2);
-    labels.Place(f.id, {c, c + cv::Point(0, b.height / 2 + 9), c - cv::Point(0, b.height / 2 + 9),
+    count(labels.Place(f.id, c, {c, c + cv::Point(0, b.height / 2 + 9), c - cv::Point(0, b.height / 2 + 9),
                         c + cv::Point(b.width / 2 + 40, 0), c - cv::Point(b.width / 2 + 40, 0)},
-                 interior(f.room), 0.38, 1, kText, true);
+                       interior(f.room), 0.38, 1, kText, true));
   }
   for (const auto& t : truth) {
     const cv::Point c = P(t.xy);
-    labels.Place(t.label, {c + cv::Point(0, 12), c - cv::Point(0, 12), c + cv::Point(40, 0), c - cv::Point(40, 0)},
-                 interior(home.RoomAt(t.xy)), 0.33, 1, kTruth, true);
+    count(labels.Place(t.label, c, {c + cv::Point(0, 12), c - cv::Point(0, 12), c + cv::Point(40, 0), c - cv::Point(40, 0)},
+                       interior(home.RoomAt(t.xy)), 0.33, 1, kTruth, true));
   }
 
   DrawLegend(&img, map_w + 12, px, layers);  // to the right of the map
+  if (counts) *counts = placed;
   return img;
 }
 

@@ -31,6 +31,15 @@ struct MapLayers {
   int px_per_m = 60;
 };
 
-cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers);
+/// How the labels went on a map: every room, furniture and object label is drawn, at one of its
+/// own spots, or farther off with a leader line, or (when the map has no free room) over others.
+struct LabelCounts {
+  int at_anchor = 0;
+  int with_leader = 0;
+  int overlapping = 0;
+  int total() const { return at_anchor + with_leader + overlapping; }
+};
+
+cv::Mat DrawHomeMap(const world::Home& home, const MapLayers& layers, LabelCounts* labels = nullptr);
 
 }  // namespace mnemo::tools

@@ -43,10 +43,14 @@ bool Stack::Observe(std::string* error) {
     std::lock_guard<std::mutex> lock(self->mutex_);
     if (auto* e = find(m)) {
       e->truth = m;
-      const Eigen::Vector2d xy(m.true_world_T_base().position().x(), m.true_world_T_base().position().y());
+      // The route driven since the last sample (through doors), then where the base stands.
       // Bounded: a point per 5 cm moved, at most 20000 (1 km) per episode.
       auto& path = e->path;
-      if ((path.empty() || (path.back() - xy).norm() >= 0.05) && path.size() < 20000) path.push_back(xy);
+      auto add = [&path](const Eigen::Vector2d& xy) {
+        if ((path.empty() || (path.back() - xy).norm() >= 0.05) && path.size() < 20000) path.push_back(xy);
+      };
+      for (const auto& q : m.route()) add({q.x(), q.y()});
+      add({m.true_world_T_base().position().x(), m.true_world_T_base().position().y()});
     }
     self->cv_.notify_all();
   }, error);
