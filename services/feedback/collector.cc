@@ -28,8 +28,20 @@ std::string Missing(const records::EpisodeRecord& record) {
   return "";
 }
 
+namespace {
+
+// Whether the judge (the camera_source that runs the robot's world) has spoken for a journalled
+// episode: its map, a step's result or value, or the verdict.
+bool Judged(const records::EpisodeRecord& r) {
+  if (r.has_outcome() || r.furniture_size() > 0) return true;
+  return std::any_of(r.steps().begin(), r.steps().end(),
+                     [](const records::StepRecord& s) { return s.has_result() || s.has_step_feedback(); });
+}
+
+}  // namespace
+
 Collector::Entry* Collector::EntryFor(double now, const std::string& robot, const std::string& episode,
-                                      std::string* why) {
+                                      std::string* why, bool judge) {
   if (episode.empty()) {
     *why = "no episode_id";
     return nullptr;
@@ -37,15 +49,18 @@ Collector::Entry* Collector::EntryFor(double now, const std::string& robot, cons
   auto it = episodes_.find(episode);
   if (it == episodes_.end()) {
     if (episodes_.size() >= options_.max_in_flight) {
-      *why = "already collecting max_in_flight=" + std::to_string(options_.max_in_flight) + " episodes";
-      return nullptr;
-    }
-    // A robot runs one episode at a time: one still waiting for its verdict is over.
-    for (auto& [id, other] : episodes_) {
-      if (other.record.robot_id() == robot && other.verdict_at < 0 && other.superseded_by.empty()) {
-        other.superseded_by = episode;
-        other.superseded_at = now;
+      auto stalest = episodes_.end();
+      for (auto o = episodes_.begin(); o != episodes_.end(); ++o) {
+        if (!o->second.judged && (stalest == episodes_.end() || o->second.last_event < stalest->second.last_event)) {
+          stalest = o;
+        }
       }
+      if (stalest == episodes_.end()) {
+        *why = "already collecting max_in_flight=" + std::to_string(options_.max_in_flight) + " judged episodes";
+        return nullptr;
+      }
+      evicted_.push_back(stalest->first);
+      episodes_.erase(stalest);
     }
     it = episodes_.emplace(episode, Entry{}).first;
     it->second.record.set_episode_id(episode);
@@ -54,6 +69,18 @@ Collector::Entry* Collector::EntryFor(double now, const std::string& robot, cons
   } else if (it->second.record.robot_id() != robot) {
     *why = "episode " + episode + " belongs to " + it->second.record.robot_id() + ", not " + robot;
     return nullptr;
+  }
+  if (judge && !it->second.judged) {
+    it->second.judged = true;
+    // The judge started this episode: a robot runs one at a time, so its others still waiting
+    // for their verdicts are over. Only the judge's word moves a robot on, not another writer's
+    // task or action for it.
+    for (auto& [id, other] : episodes_) {
+      if (id != episode && other.record.robot_id() == robot && other.verdict_at < 0 && other.superseded_by.empty()) {
+        other.superseded_by = episode;
+        other.superseded_at = now;
+      }
+    }
   }
   it->second.last_event = now;
   it->second.record.set_last_event_unix_s(now);
@@ -115,7 +142,7 @@ bool Collector::OnAction(double now, const std::string& robot, const std::string
 bool Collector::OnResult(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
                          bool executed, uint32_t calls_executed, const std::string& failure_reason, double travel_m,
                          uint32_t sim_steps, std::string* why) {
-  Entry* e = EntryFor(now, robot, episode, why);
+  Entry* e = EntryFor(now, robot, episode, why, /*judge=*/true);
   if (!e) return false;
   records::StepRecord* s = StepFor(*e, action_id, why);
   if (!s) return false;
@@ -130,7 +157,7 @@ bool Collector::OnResult(double now, const std::string& robot, const std::string
 
 bool Collector::OnStepFeedback(double now, const std::string& robot, const std::string& episode,
                                const std::string& action_id, bool reached, const std::string& reason, std::string* why) {
-  Entry* e = EntryFor(now, robot, episode, why);
+  Entry* e = EntryFor(now, robot, episode, why, /*judge=*/true);
   if (!e) return false;
   records::StepRecord* s = StepFor(*e, action_id, why);
   if (!s) return false;
@@ -142,7 +169,7 @@ bool Collector::OnStepFeedback(double now, const std::string& robot, const std::
 
 bool Collector::OnStaticMap(double now, const std::string& robot, const std::string& episode,
                             const std::vector<records::FurnitureRecord>& furniture, std::string* why) {
-  Entry* e = EntryFor(now, robot, episode, why);
+  Entry* e = EntryFor(now, robot, episode, why, /*judge=*/true);
   if (!e) return false;
   e->record.clear_furniture();
   for (const auto& f : furniture) *e->record.add_furniture() = f;
@@ -164,15 +191,17 @@ bool Collector::OnMemoryAfter(double now, const std::string& robot, const std::s
 
 bool Collector::OnTaskFeedback(double now, const std::string& robot, const std::string& episode,
                                const records::OutcomeRecord& o, std::string* why) {
-  Entry* e = EntryFor(now, robot, episode, why);
+  Entry* e = EntryFor(now, robot, episode, why, /*judge=*/true);
   if (!e) return false;
   *e->record.mutable_outcome() = o;
   e->verdict_at = now;
   return true;
 }
 
-std::vector<records::EpisodeRecord> Collector::TakeFinished(double now, std::vector<std::string>* never_tasked) {
+std::vector<records::EpisodeRecord> Collector::TakeFinished(double now, Dropped* dropped) {
   std::vector<records::EpisodeRecord> out;
+  if (dropped) dropped->evicted.insert(dropped->evicted.end(), evicted_.begin(), evicted_.end());
+  evicted_.clear();
   for (auto it = episodes_.begin(); it != episodes_.end();) {
     Entry& e = it->second;
     const std::string missing = Missing(e.record);
@@ -187,7 +216,12 @@ std::vector<records::EpisodeRecord> Collector::TakeFinished(double now, std::vec
     }
     const auto& r = e.record;
     if (r.task_id().empty() && !r.has_home_seed() && r.steps_size() == 0 && !r.has_outcome()) {
-      if (never_tasked) never_tasked->push_back(r.episode_id());
+      if (dropped) dropped->never_tasked.push_back(r.episode_id());
+      it = episodes_.erase(it);
+      continue;
+    }
+    if (!e.judged) {  // stale or superseded, and no judge ever spoke for it
+      if (dropped) dropped->never_judged.push_back(r.episode_id());
       it = episodes_.erase(it);
       continue;
     }
@@ -216,6 +250,7 @@ void Collector::Resume(records::EpisodeRecord record, double now) {
   for (int k = 0; k < record.steps_size(); ++k) e.step_by_action[record.steps(k).action_id()] = k;
   // The verdict's grace and the staleness clock restart now: the collector was down, not the robot.
   e.verdict_at = record.has_outcome() ? now : -1;
+  e.judged = Judged(record);
   e.last_event = now;
   e.record = std::move(record);
   episodes_[e.record.episode_id()] = std::move(e);

@@ -36,7 +36,8 @@ class Collector {
   explicit Collector(CollectorOptions options) : options_(options) {}
 
   // Each On* returns false with `why` when the event is refused (too many episodes or steps, an
-  // episode another robot started). An episode leaves the collector when TakeFinished() returns it;
+  // episode another robot started). At max_in_flight, a new episode takes the place of the
+  // stalest one no judge has spoken for (Dropped::evicted); with none such it is refused. An episode leaves the collector when TakeFinished() returns it;
   // a later event of it would start a new entry, so the caller drops events of stored episodes
   // first (FeedbackService asks the store: idempotency lives there, not here).
   bool OnTask(double now, const std::string& robot, const std::string& episode, const std::string& task_id,
@@ -61,12 +62,24 @@ class Collector {
   bool OnTaskFeedback(double now, const std::string& robot, const std::string& episode, const records::OutcomeRecord& o,
                       std::string* why);
 
+  /// What left the collector without a record, for the caller to count, log and clear from its
+  /// journal.
+  struct Dropped {
+    /// Never an episode: no task, assignment, step or verdict ever came (only a map, as an idle
+    /// camera_source publishes at start-up).
+    std::vector<std::string> never_tasked;
+    /// Never judged: no judge event (map, result, step value or verdict) ever came before it
+    /// went stale. What a judge never saw is not an episode of this stack: another writer's
+    /// ghost actions or tasks for a robot no camera_source speaks for.
+    std::vector<std::string> never_judged;
+    /// Never judged and the stalest such, evicted to make room for a new episode while
+    /// max_in_flight were in flight: a flood of ghosts cannot lock real episodes out.
+    std::vector<std::string> evicted;
+  };
   /// Episodes that are done now: complete ones, ones whose grace after the verdict ran out, and
   /// stale ones (incomplete, with the reason). Their trees are built; they leave the collector.
-  /// One that was never an episode (no task, assignment, step or verdict ever came: only a map,
-  /// as an idle camera_source publishes at start-up) leaves without a record; its id goes in
-  /// `never_tasked` for the caller to count and to clear from its journal.
-  std::vector<records::EpisodeRecord> TakeFinished(double now, std::vector<std::string>* never_tasked = nullptr);
+  /// What leaves without a record goes in `dropped`.
+  std::vector<records::EpisodeRecord> TakeFinished(double now, Dropped* dropped = nullptr);
 
   /// The in-flight record of `episode` (for the journal), or nullptr.
   const records::EpisodeRecord* InFlight(const std::string& episode) const;
@@ -80,16 +93,20 @@ class Collector {
     std::map<std::string, int> step_by_action;  // action_id -> index in record.steps
     double verdict_at = -1;                     // when the verdict came (collector clock)
     double last_event = 0;
-    // The robot started another episode before this one's verdict (its camera_source was
+    bool judged = false;  // a judge event (map, result, step value, verdict) came
+    // The robot's judge started another episode before this one's verdict (its camera_source was
     // restarted, or the run moved on): this one is stored, incomplete, after the grace.
     std::string superseded_by;
     double superseded_at = -1;
   };
-  Entry* EntryFor(double now, const std::string& robot, const std::string& episode, std::string* why);
+  // `judge`: the event is the judge's (map, result, step value, verdict).
+  Entry* EntryFor(double now, const std::string& robot, const std::string& episode, std::string* why,
+                  bool judge = false);
   records::StepRecord* StepFor(Entry& e, const std::string& action_id, std::string* why);
 
   CollectorOptions options_;
   std::map<std::string, Entry> episodes_;  // by episode_id
+  std::vector<std::string> evicted_;       // since the last TakeFinished
 };
 
 }  // namespace mnemo::feedback

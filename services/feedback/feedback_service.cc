@@ -83,12 +83,27 @@ size_t FeedbackService::unstored() const {
 }
 
 void FeedbackService::StoreFinished(double now, bool retry_unstored) {
-  std::vector<std::string> never_tasked;
-  auto finished = collector_.TakeFinished(now, &never_tasked);
-  for (const auto& episode : never_tasked) {
+  Collector::Dropped dropped;
+  auto finished = collector_.TakeFinished(now, &dropped);
+  auto discard = [&](const std::string& episode) {
+    if (std::string error; !store_->Discard(episode, &error)) WriteFailed("journal_errors", episode, error);
+  };
+  for (const auto& episode : dropped.never_tasked) {
     ctx_.counters().Add("episodes_never_tasked");
     ctx_.log().debug("{}: no task, step or verdict ever came (an idle start-up's map): not an episode", episode);
-    if (std::string error; !store_->Discard(episode, &error)) WriteFailed("journal_errors", episode, error);
+    discard(episode);
+  }
+  for (const auto& episode : dropped.never_judged) {
+    ctx_.counters().Add("episodes_never_judged");
+    ctx_.log().warn("{}: dropped, not stored: no judge (map, result, step value or verdict) ever spoke for it; "
+                    "its events came from another writer only", episode);
+    discard(episode);
+  }
+  for (const auto& episode : dropped.evicted) {
+    ctx_.counters().Add("episodes_evicted_unjudged");
+    ctx_.log().warn("{}: evicted unstored to make room (max_in_flight episodes in flight): no judge ever spoke for it",
+                    episode);
+    discard(episode);
   }
   if (retry_unstored) {
     // What the store refused before goes first, in the order it finished.

@@ -113,6 +113,7 @@ TEST(FeedbackCollector, AMissingStepValueWaitsForTheGraceThenStoresIncompleteSay
 TEST(FeedbackCollector, AnEpisodeWithoutAVerdictGoesStale) {
   Collector c({5.0, /*stale_after_s=*/60.0});
   std::string why;
+  ASSERT_TRUE(c.OnStaticMap(0, "robot_0", "ep", {}, &why));
   ASSERT_TRUE(c.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
   EXPECT_TRUE(c.TakeFinished(59).empty());
   const auto done = c.TakeFinished(60);
@@ -127,19 +128,28 @@ TEST(FeedbackCollector, AnEpisodeWithoutAVerdictGoesStale) {
 TEST(FeedbackCollector, AnEpisodeWithoutAVerdictIsOverWhenItsRobotStartsTheNext) {
   Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/900.0});
   std::string why;
-  ASSERT_TRUE(c.OnTask(0, "robot_0", "killed", "killed", "x", {}, &why));
-  ASSERT_TRUE(c.OnTask(0, "robot_1", "other", "other", "x", {}, &why));
-  ASSERT_TRUE(c.OnTask(0, "robot_2", "late", "late", "x", {}, &why));
-  ASSERT_TRUE(c.OnTask(10, "robot_0", "next", "next", "x", {}, &why));   // supersedes "killed"
-  ASSERT_TRUE(c.OnTask(10, "robot_2", "after", "after", "x", {}, &why)); // supersedes "late"...
+  for (const auto& [robot, episode] : std::vector<std::pair<std::string, std::string>>{
+           {"robot_0", "killed"}, {"robot_1", "other"}, {"robot_2", "late"}}) {
+    ASSERT_TRUE(c.OnStaticMap(0, robot, episode, {}, &why));
+    ASSERT_TRUE(c.OnTask(0, robot, episode, episode, "x", {}, &why));
+  }
+  // Another writer's task for robot_0 does not move it on; its judge's map of the next one does.
+  ASSERT_TRUE(c.OnTask(5, "robot_0", "forged", "forged", "x", {}, &why));
+  EXPECT_TRUE(c.TakeFinished(14).empty());
+  ASSERT_TRUE(c.OnStaticMap(10, "robot_0", "next", {}, &why));  // supersedes "killed"
+  ASSERT_TRUE(c.OnStaticMap(10, "robot_2", "after", {}, &why)); // supersedes "late"...
   ASSERT_TRUE(c.OnTaskFeedback(12, "robot_2", "late", Outcome(true), &why));  // ...whose verdict crossed it
   const auto verdicts = c.TakeFinished(14.9);
   ASSERT_EQ(verdicts.size(), 1u);  // "late" has all it needs: stored complete, not as superseded
   EXPECT_EQ(verdicts[0].episode_id(), "late");
   EXPECT_TRUE(verdicts[0].complete()) << verdicts[0].incomplete_reason();
-  const auto done = c.TakeFinished(15);
+  Collector::Dropped dropped;
+  const auto done = c.TakeFinished(15, &dropped);
   ASSERT_EQ(done.size(), 1u);
   EXPECT_EQ(done[0].episode_id(), "killed");
+  // The other writer's task for robot_0 was over with "killed": no judge spoke for it, so it
+  // leaves unstored.
+  EXPECT_EQ(dropped.never_judged, std::vector<std::string>{"forged"});
   EXPECT_FALSE(done[0].complete());
   EXPECT_NE(done[0].incomplete_reason().find("robot_0 started episode next before its verdict"), std::string::npos)
       << done[0].incomplete_reason();
@@ -154,31 +164,77 @@ TEST(FeedbackCollector, AnEpisodeThatOnlyEverHadAMapLeavesWithoutARecord) {
   ASSERT_TRUE(c.OnStaticMap(0, "robot_0", "episode_0", {}, &why)) << why;
   ASSERT_TRUE(c.OnStaticMap(1, "robot_0", "real", {}, &why)) << why;
   ASSERT_TRUE(c.OnTask(1, "robot_0", "real", "real", "x", {}, &why)) << why;
-  std::vector<std::string> never_tasked;
-  EXPECT_TRUE(c.TakeFinished(10, &never_tasked).empty());
-  EXPECT_EQ(never_tasked, std::vector<std::string>{"episode_0"});
+  Collector::Dropped dropped;
+  EXPECT_TRUE(c.TakeFinished(10, &dropped).empty());
+  EXPECT_EQ(dropped.never_tasked, std::vector<std::string>{"episode_0"});
   EXPECT_EQ(c.InFlight("episode_0"), nullptr);
   EXPECT_NE(c.InFlight("real"), nullptr);  // a task came: it is an episode, stored when it is over
-  never_tasked.clear();
-  const auto stale = c.TakeFinished(1000, &never_tasked);
+  dropped = {};
+  const auto stale = c.TakeFinished(1000, &dropped);
   ASSERT_EQ(stale.size(), 1u);
   EXPECT_EQ(stale[0].episode_id(), "real");
-  EXPECT_TRUE(never_tasked.empty());
+  EXPECT_TRUE(dropped.never_tasked.empty());
 }
 
 TEST(FeedbackCollector, RefusesAnotherRobotsEventsAndTooManyEpisodesOrSteps) {
   Collector c({5.0, 60.0, /*max_in_flight=*/2, /*max_steps=*/2});
   std::string why;
-  ASSERT_TRUE(c.OnTask(0, "robot_0", "a", "a", "x", {}, &why));
+  ASSERT_TRUE(c.OnStaticMap(0, "robot_0", "a", {}, &why));
   EXPECT_FALSE(c.OnTask(0, "robot_1", "a", "a", "x", {}, &why));
   EXPECT_NE(why.find("belongs to robot_0"), std::string::npos) << why;
-  ASSERT_TRUE(c.OnTask(0, "robot_0", "b", "b", "x", {}, &why));
-  EXPECT_FALSE(c.OnTask(0, "robot_0", "c", "c", "x", {}, &why));
+  ASSERT_TRUE(c.OnStaticMap(0, "robot_1", "b", {}, &why));
+  EXPECT_FALSE(c.OnTask(0, "robot_2", "c", "c", "x", {}, &why));
   EXPECT_NE(why.find("max_in_flight=2"), std::string::npos) << why;
   ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 0, Step("a0", "done()"), &why));
   ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 1, Step("a1", "done()"), &why));
   EXPECT_FALSE(c.OnAction(0, "robot_0", "a", 2, Step("a2", "done()"), &why));
   EXPECT_FALSE(c.OnResult(0, "robot_0", "a", "", true, 1, "", 0, 1, &why));  // no action id
+}
+
+// Another writer's actions for robots no camera_source speaks for (made-up ids: no pin can
+// refuse them, their sender is the first to speak) fill max_in_flight. Each new episode then takes
+// the place of the stalest such ghost, so a real episode is still collected and stored; a judged
+// episode is never evicted; ghosts that go stale leave without a record.
+TEST(FeedbackCollector, GhostEpisodesNoJudgeSpokeForNeitherLockOutNorBecomeRecords) {
+  Collector c({5.0, /*stale_after_s=*/60.0, /*max_in_flight=*/4});
+  std::string why;
+  ASSERT_TRUE(c.OnStaticMap(0, "robot_0", "live", {}, &why));
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "live", "live", "x", {}, &why));
+  for (int k = 0; k < 300; ++k) {
+    const std::string ghost = "ghost_" + std::to_string(k);
+    ASSERT_TRUE(c.OnAction(1 + k * 0.01, ghost, ghost, 0, Step(ghost + "/a0", "done()"), &why)) << why;
+  }
+  EXPECT_EQ(c.in_flight(), 4u);
+  EXPECT_NE(c.InFlight("live"), nullptr) << "a judged episode was evicted";
+  EXPECT_NE(c.InFlight("ghost_299"), nullptr);
+  // A real episode comes: its map takes a ghost's place.
+  ASSERT_TRUE(c.OnStaticMap(10, "robot_1", "real", {}, &why)) << why;
+  ASSERT_TRUE(c.OnTask(10, "robot_1", "real", "real", "x", {}, &why));
+  ASSERT_TRUE(c.OnAction(10, "robot_1", "real", 0, Step("r0", "done()"), &why));
+  ASSERT_TRUE(c.OnResult(10, "robot_1", "real", "r0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(c.OnStepFeedback(10, "robot_1", "real", "r0", true, "", &why));
+  ASSERT_TRUE(c.OnTaskFeedback(10, "robot_1", "real", Outcome(true), &why));
+  Collector::Dropped dropped;
+  const auto done = c.TakeFinished(10, &dropped);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].episode_id(), "real");
+  EXPECT_TRUE(done[0].complete()) << done[0].incomplete_reason();
+  EXPECT_EQ(dropped.evicted.size(), 298u);  // 300 ghosts into 3 free places, then one more for "real"
+  EXPECT_EQ(dropped.evicted.front(), "ghost_0");  // the stalest first
+  // With every place judged, a new episode is refused (never a live one evicted).
+  ASSERT_TRUE(c.OnStaticMap(11, "robot_2", "r2", {}, &why));
+  ASSERT_TRUE(c.OnStaticMap(11, "robot_3", "r3", {}, &why));
+  ASSERT_TRUE(c.OnStaticMap(11, "robot_4", "r4", {}, &why));
+  EXPECT_FALSE(c.OnStaticMap(11, "robot_5", "r5", {}, &why));
+  EXPECT_NE(why.find("max_in_flight=4 judged"), std::string::npos) << why;
+  // Ghosts that go stale leave without a record; judged ones are stored, incomplete.
+  Collector ghosts({5.0, 60.0});
+  ASSERT_TRUE(ghosts.OnAction(0, "ghost", "g", 0, Step("g0", "done()"), &why));
+  ASSERT_TRUE(ghosts.OnTask(0, "ghost", "g", "g", "x", {}, &why));
+  dropped = {};
+  EXPECT_TRUE(ghosts.TakeFinished(60, &dropped).empty());
+  EXPECT_EQ(dropped.never_judged, std::vector<std::string>{"g"});
+  EXPECT_EQ(ghosts.in_flight(), 0u);
 }
 
 TEST(FeedbackCollector, AResumedEpisodeCompletesAndCountsTheRestart) {

@@ -259,30 +259,58 @@ TEST(FeedbackSystem, OutOfSpaceTurnsDegradedNamingTheDatabaseAndAStopWithEpisode
   EXPECT_NE(feedback->Stop(), 0) << "stopped with episodes unstored, and said nothing";
 }
 
+// A collector process, the judge's and planner's streams from one participant and a forger's
+// from another, and what the collector publishes: its stored records and its health.
+struct ForgeBench {
+  std::string db;
+  std::unique_ptr<dds::Participant> p, forger;
+  Streams s, f;
+  Inbox<msg::EpisodeRecord> published;
+  Inbox<msg::Health> health;
+  std::unique_ptr<dds::Reader<msg::EpisodeRecordPubSubType>> records;
+  std::unique_ptr<dds::Reader<msg::HealthPubSubType>> health_reader;
+  std::unique_ptr<Subprocess> feedback;
+};
+
+// Fails the test (an empty bench) when any part cannot be made or matched.
+void OpenForgeBench(const std::string& name, const std::vector<std::string>& sets, ForgeBench* b) {
+  const std::string domain = std::to_string(test::TestDomain());
+  b->db = test::TempDir(name) + "/feedback.db";
+  b->p = test::TestParticipant("mnemo/judge");
+  b->forger = test::TestParticipant("mnemo/forger");
+  ASSERT_TRUE(b->p && b->forger);
+  std::string error;
+  b->s = Streams::Open(*b->p, &error);
+  b->f = Streams::Open(*b->forger, &error);
+  b->records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
+      *b->p, kEpisodeRecords, [b](const msg::EpisodeRecord& r) { b->published.Push(r); }, &error);
+  b->health_reader = dds::Reader<msg::HealthPubSubType>::Create(
+      *b->p, kHealth, [b](const msg::Health& h) { if (h.service() == "feedback") b->health.Push(h); }, &error);
+  ASSERT_TRUE(b->records && b->health_reader) << error;
+  std::vector<std::string> argv = {"feedback", "--domain", domain, "--set", "database=" + b->db, "--set",
+                                   "service.health_period_s=0.2"};
+  for (const auto& set : sets) {
+    argv.push_back("--set");
+    argv.push_back(set);
+  }
+  b->feedback = test::StartReady(argv);
+  ASSERT_TRUE(b->feedback);
+  ASSERT_TRUE(b->s.Matched() && b->f.Matched() && b->records->WaitForMatched(1, 20s));
+}
+
 // Another process on the domain (a second stack, a `mnemo play`) speaks for a robot whose judge and
 // planner are alive: its verdict, step values and actions are refused and counted, and the episode
 // is stored as the real judge saw it (before: the forged verdict became the stored one and the
 // real steps were dropped).
 TEST(FeedbackSystem, AnotherProcessCannotForgeAStoredVerdictOrStepValue) {
-  const std::string domain = std::to_string(test::TestDomain());
-  const std::string db = test::TempDir("feedback_forged") + "/feedback.db";
-  auto p = test::TestParticipant("mnemo/judge");
-  auto forger = test::TestParticipant("mnemo/forger");
-  ASSERT_TRUE(p && forger);
-  std::string error;
-  Streams s = Streams::Open(*p, &error);
-  Streams f = Streams::Open(*forger, &error);
-  Inbox<msg::EpisodeRecord> published;
-  Inbox<msg::Health> health;
-  auto records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
-      *p, kEpisodeRecords, [&](const msg::EpisodeRecord& r) { published.Push(r); }, &error);
-  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(
-      *p, kHealth, [&](const msg::Health& h) { if (h.service() == "feedback") health.Push(h); }, &error);
-  ASSERT_TRUE(records && health_reader) << error;
-  auto feedback = test::StartReady({"feedback", "--domain", domain, "--set", "database=" + db, "--set",
-                                    "service.health_period_s=0.2"});
-  ASSERT_TRUE(feedback);
-  ASSERT_TRUE(s.Matched() && f.Matched() && records->WaitForMatched(1, 20s));
+  ForgeBench b;
+  OpenForgeBench("feedback_forged", {}, &b);
+  if (HasFatalFailure()) return;
+  Streams& s = b.s;
+  Streams& f = b.f;
+  auto& published = b.published;
+  auto& health = b.health;
+  auto& feedback = b.feedback;
 
   // The real stream up to step 0's value (acknowledged: the collector has it, so its processes
   // speak for robot_0), then the forger's verdict, step value and action for the same episode.
@@ -327,6 +355,55 @@ TEST(FeedbackSystem, AnotherProcessCannotForgeAStoredVerdictOrStepValue) {
   EXPECT_TRUE(counted("foreign/mnemo/feedback/step"));
   EXPECT_TRUE(counted("foreign/mnemo/planner/actions"));
   EXPECT_EQ(feedback->Stop(), 0);
+}
+
+// Another writer floods the collector with actions for 300 robots no camera_source speaks for
+// (made-up ids: no pin can refuse them, the forger is the first to speak for each), more than its
+// max_in_flight (the default, 256). A real episode that follows is still stored, complete; the
+// ghosts are evicted or go stale unstored, each counted, and none becomes a record.
+TEST(FeedbackSystem, AFloodOfGhostActionsForMadeUpRobotsNeitherLocksOutARealEpisodeNorIsStored) {
+  ForgeBench b;
+  OpenForgeBench("feedback_ghosts", {"stale_after_s=3"}, &b);
+  if (HasFatalFailure()) return;
+  Streams& s = b.s;
+  Streams& f = b.f;
+  auto& published = b.published;
+  auto& health = b.health;
+  auto& feedback = b.feedback;
+  const std::string& db = b.db;
+
+  msg::SkillCall done;
+  done.skill(msg::SKILL_DONE);
+  for (int k = 0; k < 300; ++k) {
+    msg::Action ghost;
+    ghost.robot_id("ghost_" + std::to_string(k));
+    ghost.episode_id("ghost_ep_" + std::to_string(k));
+    ghost.task_id(ghost.episode_id());
+    ghost.action_id("a0");
+    ghost.program("done()");
+    ghost.calls().push_back(done);
+    ASSERT_TRUE(f.actions->Write(ghost));
+  }
+  ASSERT_TRUE(f.actions->WaitForAcknowledgments(20s));
+  // The collector took them all: with 256 in flight, 44 made room for the rest.
+  EXPECT_TRUE(health.WaitFor([&](const msg::Health& h) { return dds::CounterIn(h, "episodes_evicted_unjudged") >= 44; },
+                             20s))
+      << "the ghosts did not fill max_in_flight";
+
+  // The real episode (its judge's verdict and step values come from the judge process).
+  const std::string ep = "ep_real";
+  for (int k = 0; k < 2 + 3 * kSteps; ++k) SendEvent(s, ep, k);
+  const auto stored = published.WaitFor([&](const msg::EpisodeRecord& r) { return r.episode_id() == ep; }, 30s);
+  ASSERT_TRUE(stored) << "the real episode was not stored";
+  EXPECT_TRUE(stored->outcome().success());
+  // The ghosts left go stale (3 s) and leave unstored.
+  EXPECT_TRUE(health.WaitFor([&](const msg::Health& h) {
+    return dds::CounterIn(h, "episodes_never_judged") + dds::CounterIn(h, "episodes_evicted_unjudged") >= 300;
+  }, 30s)) << "the ghosts were neither evicted nor dropped";
+  EXPECT_EQ(feedback->Stop(), 0);
+  const auto rows = StoredEpisodes(db);
+  EXPECT_EQ(rows.size(), 1u) << "a ghost became a record";  // (StoredEpisodes checks each row is complete)
+  EXPECT_EQ(rows.count(ep), 1u);
 }
 
 }  // namespace
