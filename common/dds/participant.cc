@@ -25,6 +25,7 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/utils/md5.h>
 
+#include "core/ids.h"
 #include "core/paths.h"
 #include "ros2/names.h"
 
@@ -262,6 +263,34 @@ class Participant::Directory : public eprosima::fastdds::dds::DomainParticipantL
       entries_.erase(prefix);
     }
   }
+  // Called inside Fast DDS's discovery of the writer, before it is matched to any reader: a
+  // writer's first sample always finds its partition here.
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    const std::string writer = GuidHex(info.info.guid());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_WRITER || info.status == Status::CHANGED_QOS_WRITER) {
+      std::string robot;
+      for (const auto& name : info.info.m_qos.m_partition.getNames()) {
+        const std::string r = RobotOfPartition(name);
+        // Partitions of two robots bind it to none it may speak for.
+        robot = robot.empty() || robot == r ? r : "\n";
+      }
+      if (robot.empty()) {
+        writer_robots_.erase(writer);
+      } else {
+        writer_robots_[writer] = robot;
+      }
+    } else {
+      writer_robots_.erase(writer);
+    }
+  }
+  std::string WriterRobot(const std::string& writer_id) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = writer_robots_.find(writer_id);
+    return it == writer_robots_.end() ? std::string() : it->second;
+  }
   /// The entry of writer `writer_id` (WriterIdOf: its first 24 hex digits are its participant's prefix).
   std::optional<Entry> Find(const std::string& writer_id) const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -280,8 +309,19 @@ class Participant::Directory : public eprosima::fastdds::dds::DomainParticipantL
     }
     return out;
   }
+  // As WriterIdOf: the prefix, then the entity id.
+  static std::string GuidHex(const eprosima::fastrtps::rtps::GUID_t& g) {
+    static const char* kHex = "0123456789abcdef";
+    std::string out = PrefixHex(g.guidPrefix);
+    for (auto b : g.entityId.value) {
+      out.push_back(kHex[b >> 4]);
+      out.push_back(kHex[b & 0xf]);
+    }
+    return out;
+  }
   mutable std::mutex mutex_;
   std::map<std::string, Entry> entries_;
+  std::map<std::string, std::string> writer_robots_;  // writer id -> robot, for writers in a robot partition
 };
 
 double Participant::LeaseDurationS() const {
@@ -299,6 +339,31 @@ bool Participant::Supersedes(const std::string& successor, const std::string& ow
 
 bool Participant::Present(const std::string& writer) const {
   return !directory_ || directory_->Find(writer).has_value();
+}
+
+std::string Participant::WriterRobot(const std::string& writer) const {
+  return directory_ ? directory_->WriterRobot(writer) : std::string();
+}
+
+std::string RobotPartition(const std::string& robot) { return "mnemo.robot." + robot; }
+
+// Not "mnemo.robot.<robot>.host...": readers' "mnemo.robot.*" would match it, and so would the
+// permissions' criterion that lets every identity read robot partitions, raw frames included.
+std::string RobotFramesPartition(const std::string& robot, const std::string& frames_partition) {
+  const std::string tail = frames_partition.rfind("mnemo.", 0) == 0 ? frames_partition.substr(6) : frames_partition;
+  return "mnemo.frames." + robot + "." + tail;
+}
+
+std::string RobotOfPartition(const std::string& partition) {
+  for (const std::string prefix : {"mnemo.robot.", "mnemo.frames."}) {
+    if (partition.rfind(prefix, 0) != 0) continue;
+    const std::string rest = partition.substr(prefix.size());
+    const std::string robot = rest.substr(0, rest.find('.'));
+    // A pattern ("mnemo.robot.*", a reader's) names no robot.
+    if (robot.empty() || robot.find_first_of("*?[]") != std::string::npos) return "";
+    return robot;
+  }
+  return "";
 }
 
 std::string LocalFramesPartition() {
@@ -439,6 +504,15 @@ bool Participant::ConfigureQos(eprosima::fastdds::dds::DomainParticipantQos& qos
       return false;
     }
     if (options_.security_identity.empty()) options_.security_identity = ToolSecurityIdentity();
+    // "camera_source.robot_0": a robot's own identity, whose permissions let it write in its
+    // robot's partitions only (tools/make-keystore --robot).
+    if (const auto dot = options_.security_identity.find('.'); dot != std::string::npos) {
+      bound_robot_ = options_.security_identity.substr(dot + 1);
+      if (std::string why; !ValidRobotId(bound_robot_, &why)) {
+        *error = "security identity '" + options_.security_identity + "': its robot id " + why;
+        return false;
+      }
+    }
     std::vector<std::pair<std::string, std::string>> props;
     if (!SecurityProperties(options_.security_keystore, options_.security_identity, &props, error)) return false;
     for (auto& [k, v] : props) qos.properties().properties().emplace_back(k, v);
@@ -479,22 +553,34 @@ bool Participant::ConfigureQos(eprosima::fastdds::dds::DomainParticipantQos& qos
 
 bool Participant::CreatePublishersAndSubscribers(std::string* error) {
   const ParticipantOptions& options = options_;
-  publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
   // Raw frames in a partition of their host's: measured on two network namespaces joined by a
   // veth pair, an off-board reader in the default partition matches no raw-frame writer and pulls
   // nothing across the link, while the robot's own memory (same host, same partition) still gets
   // them by data-sharing. A partition is a filter, not a wall: with DDS-Security's permissions it
   // becomes one (governance can restrict partitions per subject).
   if (options_.frames_partition.empty()) options_.frames_partition = LocalFramesPartition();
-  {
-    eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
-    pq.partition().push_back(options_.frames_partition.c_str());
-    eprosima::fastdds::dds::SubscriberQos sq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
-    sq.partition().push_back(options_.frames_partition.c_str());
-    frames_publisher_ = participant_->create_publisher(pq);
-    frames_subscriber_ = participant_->create_subscriber(sq);
+  eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+  eprosima::fastdds::dds::SubscriberQos sq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
+  eprosima::fastdds::dds::PublisherQos fpq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+  eprosima::fastdds::dds::SubscriberQos fsq = eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
+  fsq.partition().push_back(options_.frames_partition.c_str());
+  if (!bound_robot_.empty()) {
+    // A robot's identity writes in its robot's partitions only (its permissions allow no other).
+    pq.partition().push_back(RobotPartition(bound_robot_).c_str());
+    fpq.partition().push_back(RobotFramesPartition(bound_robot_, options_.frames_partition).c_str());
+  } else {
+    fpq.partition().push_back(options_.frames_partition.c_str());
   }
+  if (!options_.security_keystore.empty()) {
+    // With security, readers also read every robot's partitions ("" keeps the default one).
+    sq.partition().push_back("");
+    sq.partition().push_back((RobotPartition("*")).c_str());
+    fsq.partition().push_back(RobotFramesPartition("*", options_.frames_partition).c_str());
+  }
+  publisher_ = participant_->create_publisher(pq);
+  subscriber_ = participant_->create_subscriber(sq);
+  frames_publisher_ = participant_->create_publisher(fpq);
+  frames_subscriber_ = participant_->create_subscriber(fsq);
   if (!publisher_ || !subscriber_ || !frames_publisher_ || !frames_subscriber_) {
     *error = "Fast DDS could not create a publisher/subscriber";
     return false;

@@ -132,6 +132,15 @@ std::string LocalDiscoveryPeers(uint32_t domain, const eprosima::fastrtps::rtps:
 /// "mnemo.host.<hostname>": the raw frames partition of this host.
 std::string LocalFramesPartition();
 
+/// Robot partitions (docs/operations/security.md, "Per-robot identities"): a participant bound
+/// to a robot writes in "mnemo.robot.<robot>", and its raw frames in
+/// RobotFramesPartition(robot, frames_partition): "mnemo.frames.<robot>.host.<hostname>" for the
+/// host partition "mnemo.host.<hostname>". Robot ids hold no '.', so the robot parses back.
+std::string RobotPartition(const std::string& robot);
+std::string RobotFramesPartition(const std::string& robot, const std::string& frames_partition);
+/// The robot of a robot partition (either kind), "" for any other partition.
+std::string RobotOfPartition(const std::string& partition);
+
 /// The identity a tool's participant takes with security on: $MNEMO_SECURITY_IDENTITY, else
 /// `fallback` ("monitor": read everything, publish nothing). Services never read the variable:
 /// they inherit their launcher's environment, and one identity for all would defeat the
@@ -227,6 +236,16 @@ class Participant {
   /// made with its own listener (tools keep no directory), which cannot tell.
   bool Present(const std::string& writer) const;
 
+  /// The robot writer `writer` (SampleMeta::writer) is bound to: the robot of its partition
+  /// RobotPartition(robot) (or a frames partition in it), "" for a writer in no robot's partition
+  /// or not discovered (and for a participant made with its own listener). With DDS-Security the
+  /// binding is the permissions': a robot identity may write in its robot's partitions only
+  /// (tools/make-keystore --robot), and remote writers are checked against them at matching.
+  std::string WriterRobot(const std::string& writer) const;
+  /// The robot this participant speaks for only ("" for none): the ROBOT of a security identity
+  /// "<service>.<ROBOT>" while security is on. Its writers are in the robot's partitions.
+  const std::string& bound_robot() const { return bound_robot_; }
+
   /// How long peers keep this participant after its last announcement (its QoS: the profile's or
   /// ParticipantOptions::lease_duration_s), seconds.
   double LeaseDurationS() const;
@@ -241,6 +260,7 @@ class Participant {
   bool CreatePublishersAndSubscribers(std::string* error);
 
   ParticipantOptions options_;
+  std::string bound_robot_;  // set with security on, from the identity
   const Endpoints* declared_ = nullptr;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

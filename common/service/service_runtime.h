@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -60,6 +61,12 @@ std::string RobotOf(const M& m) {
   }
 }
 
+/// Whether a message type carries a robot id (every per-robot topic's does).
+template <class M, class = void>
+struct HasRobotId : std::false_type {};
+template <class M>
+struct HasRobotId<M, std::void_t<decltype(std::declval<const M&>().robot_id())>> : std::true_type {};
+
 class ServiceRuntime {
  public:
   /// Makes the logger `service`, the participant (held to `endpoints`, the service's declared
@@ -87,20 +94,12 @@ class ServiceRuntime {
   /// `on_valid` sees them; a refused sample is counted as "rejected/<topic>/<field>" (the
   /// reason's first word names the field) and in inputs_rejected, kept as the last error and
   /// logged at a bounded rate. nullptr with `error` when the reader cannot be made.
+  /// A sample from a writer bound to another robot (BoundTo) is refused as "foreign/<topic>".
   template <class PubSubType, class F>
   std::unique_ptr<dds::Reader<PubSubType>> Subscribe(const dds::TopicSpec& topic, F on_valid, std::string* error,
                                                      const eprosima::fastdds::dds::DataReaderQos* qos = nullptr) {
-    return dds::Reader<PubSubType>::Create(
-        participant(), topic,
-        [this, topic, on_valid](const typename PubSubType::type& m) {
-          const std::string why = dds::Check(m);
-          if (!why.empty()) {
-            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
-            return;
-          }
-          on_valid(m);
-        },
-        error, qos);
+    return SubscribeWithMeta<PubSubType>(
+        topic, [on_valid](const typename PubSubType::type& m, const dds::SampleMeta&) { on_valid(m); }, error, qos);
   }
 
   /// As Subscribe, with who wrote each sample (SampleMeta::writer), for ownership checks.
@@ -115,9 +114,27 @@ class ServiceRuntime {
             Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
             return;
           }
+          if constexpr (HasRobotId<typename PubSubType::type>::value) {
+            if (!BoundTo(topic.name, meta.writer, RobotOf(m))) return;
+          }
           on_valid(m, meta);
         },
         error, qos);
+  }
+
+  /// Whether `writer` may speak for `robot` by its binding: a writer in a robot's partition
+  /// (Participant::WriterRobot; with DDS-Security its permissions allow a robot's identity no
+  /// other) speaks for that robot only. Another robot's sample from it is counted as
+  /// "foreign/<topic>" and logged. An unbound writer, or an empty `robot`, passes: ownership
+  /// (FromOwner, Owns) decides among those.
+  bool BoundTo(std::string_view topic_name, const std::string& writer, const std::string& robot) {
+    if (robot.empty()) return true;
+    const std::string bound = participant().WriterRobot(writer);
+    if (bound.empty() || bound == robot) return true;
+    const std::string topic(topic_name);
+    Reject("foreign/" + topic, topic + " sample for " + robot,
+           "written by writer " + writer.substr(0, 12) + "... in robot " + bound + "'s partition: a robot's identity speaks for it only");
+    return false;
   }
 
   /// A reader of per-robot samples that takes each robot's from one writer only: the first to

@@ -51,7 +51,10 @@ bool TrainerNode::Init(std::string* error) {
   if (!service_->hands_out()) return true;
   health_ = dds::Reader<msg::HealthPubSubType>::CreateWithMeta(p, kHealth, [this](const msg::Health& h, const dds::SampleMeta& meta) {
     if (!TrainerService::IsWorkerHealth(h)) return;  // its robot id is bounded before it keys the table
-    if (!rt_.FromOwner(workers_, kHealth.name, h.robot_id(), meta.writer, "the worker of " + h.robot_id())) return;
+    if (!rt_.BoundTo(kHealth.name, meta.writer, h.robot_id()) ||
+        !rt_.FromOwner(workers_, kHealth.name, h.robot_id(), meta.writer, "the worker of " + h.robot_id())) {
+      return;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     service_->OnHealth(h);
   }, error);

@@ -3,6 +3,8 @@
 // goes by SHM multicast (loopback has no multicast).
 #include "dds/participant.h"
 
+#include <fnmatch.h>
+
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -66,6 +68,22 @@ size_t CountKind(const std::vector<Locator_t>& ls, int32_t kind) {
   size_t n = 0;
   for (const auto& l : ls) n += l.kind == kind;
   return n;
+}
+
+// Robot partitions parse back to their robot; host partitions, readers' patterns and others name
+// none. A robot's frames partition must not fall under "mnemo.robot.*", the pattern every
+// identity may read (docs/operations/security.md).
+TEST(Participants, RobotPartitionsNameTheirRobotAndFramesPartitionsStayOutOfTheReadersPattern) {
+  EXPECT_EQ(RobotPartition("robot_0"), "mnemo.robot.robot_0");
+  EXPECT_EQ(RobotFramesPartition("robot_0", "mnemo.host.box"), "mnemo.frames.robot_0.host.box");
+  EXPECT_EQ(RobotOfPartition("mnemo.robot.robot_0"), "robot_0");
+  EXPECT_EQ(RobotOfPartition("mnemo.frames.robot-7.host.box"), "robot-7");
+  for (const std::string none : {"", "mnemo.host.box", "mnemo.robot.*", "mnemo.frames.*.host.box", "mnemo.robot.",
+                                 "other.robot.robot_0"}) {
+    EXPECT_EQ(RobotOfPartition(none), "") << none;
+  }
+  EXPECT_NE(fnmatch("mnemo.robot.*", RobotFramesPartition("robot_0", "mnemo.host.box").c_str(), 0), 0);
+  EXPECT_EQ(fnmatch("mnemo.frames.*", RobotFramesPartition("robot_0", "mnemo.host.box").c_str(), 0), 0);
 }
 
 TEST(Participants, UnicastGoesByUdpAndAStockFastDdsPeerAndTheStackFindEachOther) {

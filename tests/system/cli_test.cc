@@ -20,7 +20,14 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/inbox.h"
+#include "dds/endpoint.h"
+#include "dds/health_publisher.h"
 #include "dds/topics.h"
+#include "dds_test_support.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
+#include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/records/episode.pb.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -882,6 +889,73 @@ TEST(Trainer, AKilledTrainerResumesTheRunWithNoHomeRunTwiceAndNoIdUsedAgain) {
   for (const auto& id : ids) EXPECT_EQ(rows.count(id) ? rows[id] : -1, 1) << id;
   // The run's state file goes with the run.
   EXPECT_NE(access((db + ".trainer-" + ids.begin()->substr(0, ids.begin()->find('/'))).c_str(), F_OK), 0);
+}
+
+// Another process on the domain of a running batch (no security): mid-batch it announces
+// robot_0's camera_source leaving and coming back as another instance (forged Health, which made
+// the trainer believe the worker restarted and drop homes), and publishes 300 well-formed
+// episode records of episodes nobody ran. The trainer refuses both, counted, learns only the
+// batch's own records, and the batch runs each home once, none handed out again.
+TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string db = test::TempDir("trainer_strangers") + "/feedback.db";
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", domain, "--seeds", "0-3", "--gt-detector", "--db", db,
+            "--report", "", "--log-level", "info", "--set", "trainer.service.health_period_s=0.2"};
+  std::string error;
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  ASSERT_TRUE(run->WaitForLine("/home1_task to robot_0", 120s)) << Joined(run->Lines());
+  auto forger = test::TestParticipant("mnemo/forger");
+  ASSERT_TRUE(forger);
+  Inbox<msg::Health> trainer_health;
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(*forger, dds::topics::kHealth, [&](const msg::Health& h) {
+    if (h.service() == "trainer") trainer_health.Push(h);
+  }, &error);
+  auto health = dds::Writer<msg::HealthPubSubType>::Create(*forger, dds::topics::kHealth, &error);
+  auto records = dds::Writer<msg::EpisodeRecordPubSubType>::Create(*forger, dds::topics::kEpisodeRecords, &error);
+  ASSERT_TRUE(health_reader && health && records) << error;
+  ASSERT_TRUE(records->WaitForMatched(1, 30s) && health->WaitForMatched(1, 30s));
+  for (const auto state : {msg::SERVICE_STOPPING, msg::SERVICE_RUNNING}) {
+    msg::Health h;
+    h.service("camera_source");
+    h.instance("camera_source@forged:1");
+    h.robot_id("robot_0");
+    h.state(state);
+    ASSERT_TRUE(health->Write(h));
+  }
+  for (int k = 0; k < 300; ++k) {
+    records::EpisodeRecord r;
+    r.set_episode_id("forged/" + std::to_string(k));
+    r.set_robot_id("robot_0");
+    r.set_complete(true);
+    r.mutable_outcome()->set_success(k % 2 == 0);
+    msg::EpisodeRecord m;
+    m.episode_id(r.episode_id());
+    m.robot_id(r.robot_id());
+    const std::string bytes = r.SerializeAsString();
+    m.record().assign(bytes.begin(), bytes.end());
+    ASSERT_TRUE(records->Write(m));
+  }
+  ASSERT_TRUE(records->WaitForAcknowledgments(30s) && health->WaitForAcknowledgments(30s));
+  const auto refused = trainer_health.WaitFor([](const msg::Health& h) {
+    return dds::CounterIn(h, "foreign/mnemo/health") >= 2 && dds::CounterIn(h, "foreign/mnemo/feedback/episodes") >= 300;
+  }, 30s);
+  EXPECT_TRUE(refused) << "the trainer did not refuse the stranger's health and records";
+  ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Joined(run->Lines());
+  const std::string log = Joined(run->Lines());
+  const auto j = JsonOf(run->Lines());
+  ASSERT_TRUE(j.is_object()) << log;
+  EXPECT_EQ(j["episodes_reassigned"], 0) << log;
+  ASSERT_EQ(j["episodes"].size(), 4u) << log;
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i)) << log;
+  int learned = 0;
+  for (const auto& l : run->Lines()) {
+    if (l.find("[trainer]") == std::string::npos || l.find("learned from ") == std::string::npos) continue;
+    ++learned;
+    EXPECT_EQ(l.find("forged/"), std::string::npos) << l;
+  }
+  EXPECT_EQ(learned, 4) << log;
 }
 
 // The launch descriptions shipped in deploy/launch load, and say which process runs where.

@@ -14,10 +14,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/inbox.h"
 #include "dds/endpoint.h"
+#include "dds/health_publisher.h"
 #include "dds/participant.h"
 #include "dds/raw_type.h"
 #include "dds/topics.h"
+#include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
@@ -317,6 +320,179 @@ TEST(Security, TheSecuredStackCompletesATaskWhileStrangersNeitherReadNorAct) {
   for (const auto& r : seen_by_stranger.readers) EXPECT_EQ(r->matched(), 0u) << r->spec().name;
   for (const auto& r : seen_by_impostor.readers) EXPECT_EQ(r->matched(), 0u) << r->spec().name;
   up->Stop();
+}
+
+// Per-robot identities (tools/make-keystore --robot): robot_1's camera_source key, stolen, can
+// speak for robot_1 only. Its writers live in robot_1's partition (its permissions allow no
+// other, checked locally here and by every remote at matching), and the collector refuses its
+// samples for robot_0 even when it speaks first for robot_0's episode, so it never becomes
+// robot_0's judge. robot_0's own camera identity is then heard, and the episode is stored with
+// its verdict and step values. The memory matches robot_0's raw-frame writer, in robot_0's frames
+// partition on this host.
+TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
+  const std::string keystore = test::MakeKeystore("keystore_robots", {"--robot", "robot_0", "--robot", "robot_1"});
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string db = test::TempDir("secured_feedback") + "/feedback.db";
+  const std::vector<std::string> secured = {"--domain", domain, "--set", "service.dds.security_keystore=" + keystore,
+                                            "--set", "service.health_period_s=0.2"};
+  auto with = [&](std::vector<std::string> argv) {
+    argv.insert(argv.end(), secured.begin(), secured.end());
+    return argv;
+  };
+  auto feedback = test::StartReady(with({"feedback", "--set", "database=" + db}), 60s);
+  auto memory = test::StartReady(with({"memory", "--set", "state_dir=" + test::TempDir("secured_memory")}), 60s);
+  ASSERT_TRUE(feedback && memory);
+  std::string error;
+  auto judge = Peer(keystore, "camera_source.robot_0", &error);
+  ASSERT_TRUE(judge) << error;
+  auto thief = Peer(keystore, "camera_source.robot_1", &error);
+  ASSERT_TRUE(thief) << error;
+  auto commander = Peer(keystore, "trainer", &error);
+  ASSERT_TRUE(commander) << error;
+  auto planner = Peer(keystore, "planner", &error);
+  ASSERT_TRUE(planner) << error;
+  auto monitor = Peer(keystore, "monitor", &error);
+  ASSERT_TRUE(monitor) << error;
+  EXPECT_EQ(judge->bound_robot(), "robot_0");
+  EXPECT_EQ(thief->bound_robot(), "robot_1");
+  EXPECT_EQ(planner->bound_robot(), "");
+
+  // The thief's permissions: no writer outside robot_1's partitions, not even in the default one.
+  for (const std::string& partition : {std::string(), dds::RobotPartition("robot_0")}) {
+    eprosima::fastdds::dds::PublisherQos pq = eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+    if (!partition.empty()) pq.partition().push_back(partition.c_str());
+    auto* pub = thief->raw()->create_publisher(pq);
+    ASSERT_NE(pub, nullptr);
+    std::string terr;
+    auto* topic = thief->GetTopic(dds::topics::kTaskFeedback,
+                                  eprosima::fastdds::dds::TypeSupport(new msg::TaskFeedbackPubSubType()), &terr);
+    ASSERT_NE(topic, nullptr) << terr;
+    EXPECT_EQ(pub->create_datawriter(topic, eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT), nullptr)
+        << "robot_1's identity made a verdict writer in partition '" << partition << "'";
+  }
+
+  Inbox<msg::Health> health;
+  Inbox<msg::EpisodeRecord> stored;
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(*monitor, dds::topics::kHealth,
+                                                                 [&](const msg::Health& h) { health.Push(h); }, &error);
+  auto records = dds::Reader<msg::EpisodeRecordPubSubType>::Create(
+      *monitor, dds::topics::kEpisodeRecords, [&](const msg::EpisodeRecord& r) { stored.Push(r); }, &error);
+  auto tasks = dds::Writer<msg::TaskPubSubType>::Create(*commander, dds::topics::kTasks, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*planner, dds::topics::kActions, &error);
+  auto results = dds::Writer<msg::ActionResultPubSubType>::Create(*judge, dds::topics::kActionResults, &error);
+  auto steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(*judge, dds::topics::kStepFeedback, &error);
+  auto verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(*judge, dds::topics::kTaskFeedback, &error);
+  auto maps = dds::Writer<msg::StaticMapPubSubType>::Create(*judge, dds::topics::kStaticMap, &error);
+  auto forged_verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(*thief, dds::topics::kTaskFeedback, &error);
+  auto forged_steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(*thief, dds::topics::kStepFeedback, &error);
+  auto forged_maps = dds::Writer<msg::StaticMapPubSubType>::Create(*thief, dds::topics::kStaticMap, &error);
+  ASSERT_TRUE(health_reader && records && tasks && actions && results && steps && verdicts && maps && forged_verdicts &&
+              forged_steps && forged_maps)
+      << error;
+  // The collector (and the memory, for maps) matched each: the thief's writers too, in robot_1's
+  // partition, which its permissions allow.
+  for (dds::WriterBase* w : std::initializer_list<dds::WriterBase*>{
+           tasks.get(), actions.get(), results.get(), steps.get(), verdicts.get(), forged_verdicts.get(), forged_steps.get()}) {
+    ASSERT_TRUE(w->WaitForMatched(1, 60s)) << w->spec().name;
+  }
+  ASSERT_TRUE(maps->WaitForMatched(2, 60s) && forged_maps->WaitForMatched(2, 60s) && records->WaitForMatched(1, 60s));
+  auto frames = dds::Writer<msg::FramePubSubType>::Create(*judge, dds::topics::kFrames, &error);
+  ASSERT_TRUE(frames) << error;
+  EXPECT_TRUE(frames->WaitForMatched(1, 60s)) << "the memory does not read frames in robot_0's partition";
+
+  const std::string ep = "ep_secured";
+  // The thief speaks first for robot_0's episode: its map, a step value and a failed verdict.
+  msg::StaticMap forged_map;
+  forged_map.robot_id("robot_0");
+  forged_map.episode_id(ep);
+  forged_map.grid().resolution_m(0.05);
+  ASSERT_TRUE(forged_maps->Write(forged_map));
+  msg::StepFeedback forged_step;
+  forged_step.robot_id("robot_0");
+  forged_step.episode_id(ep);
+  forged_step.action_id("a0");
+  forged_step.target_reached(false);
+  ASSERT_TRUE(forged_steps->Write(forged_step));
+  msg::TaskFeedback forged_verdict;
+  forged_verdict.robot_id("robot_0");
+  forged_verdict.episode_id(ep);
+  forged_verdict.task_id(ep);
+  forged_verdict.success(false);
+  forged_verdict.sim_steps(999);
+  ASSERT_TRUE(forged_verdicts->Write(forged_verdict));
+  for (auto* w : std::initializer_list<dds::WriterBase*>{forged_maps.get(), forged_steps.get(), forged_verdicts.get()}) {
+    ASSERT_TRUE(w->WaitForAcknowledgments(20s)) << w->spec().name;
+  }
+  auto counted = [&](const std::string& service, const std::string& counter) {
+    return health.WaitFor(
+        [&](const msg::Health& h) { return h.service() == service && dds::CounterIn(h, counter) >= 1; }, 30s).has_value();
+  };
+  EXPECT_TRUE(counted("feedback", "foreign/mnemo/feedback/task")) << "robot_1's verdict for robot_0";
+  EXPECT_TRUE(counted("feedback", "foreign/mnemo/feedback/step")) << "robot_1's step value for robot_0";
+  EXPECT_TRUE(counted("memory", "foreign/mnemo/world/static_map")) << "robot_1's map for robot_0";
+
+  // robot_0's episode, from its own identities.
+  msg::StaticMap map;
+  map.robot_id("robot_0");
+  map.episode_id(ep);
+  map.grid().resolution_m(0.05);
+  ASSERT_TRUE(maps->Write(map));
+  msg::Task t;
+  t.robot_id("robot_0");
+  t.episode_id(ep);
+  t.task_id(ep);
+  t.instruction("Put the mug on the table");
+  msg::GoalPredicate g;
+  g.predicate("on");
+  g.subject("Mug");
+  g.target("DiningTable");
+  t.goals().push_back(g);
+  ASSERT_TRUE(tasks->Write(t));
+  msg::Action a;
+  a.robot_id("robot_0");
+  a.episode_id(ep);
+  a.task_id(ep);
+  a.action_id("a0");
+  a.program("done()");
+  msg::SkillCall done;
+  done.skill(msg::SKILL_DONE);
+  a.calls().push_back(done);
+  ASSERT_TRUE(actions->Write(a));
+  ASSERT_TRUE(actions->WaitForAcknowledgments(20s));
+  msg::ActionResult r;
+  r.robot_id("robot_0");
+  r.episode_id(ep);
+  r.action_id("a0");
+  r.success(true);
+  r.calls_executed(1);
+  ASSERT_TRUE(results->Write(r));
+  msg::StepFeedback step;
+  step.robot_id("robot_0");
+  step.episode_id(ep);
+  step.action_id("a0");
+  step.target_reached(true);
+  ASSERT_TRUE(steps->Write(step));
+  ASSERT_TRUE(steps->WaitForAcknowledgments(20s) && results->WaitForAcknowledgments(20s));
+  msg::TaskFeedback verdict;
+  verdict.robot_id("robot_0");
+  verdict.episode_id(ep);
+  verdict.task_id(ep);
+  verdict.success(true);
+  verdict.percent_complete(1.0);
+  verdict.sim_steps(12);
+  ASSERT_TRUE(verdicts->Write(verdict));
+
+  const auto record = stored.WaitFor([&](const msg::EpisodeRecord& e) { return e.episode_id() == ep; }, 60s);
+  ASSERT_TRUE(record) << "robot_0's episode was not stored: its judge was refused?";
+  EXPECT_TRUE(record->outcome().success()) << "the stolen key's verdict was stored";
+  EXPECT_EQ(record->outcome().sim_steps(), 12u);
+  ASSERT_EQ(record->nodes().size(), 1u);
+  EXPECT_TRUE(record->nodes()[0].step_value()) << "the stolen key's step value was stored";
+  const auto mem = health.WaitFor([](const msg::Health& h) { return h.service() == "memory"; }, 10s);
+  ASSERT_TRUE(mem);
+  EXPECT_GE(dds::CounterIn(*mem, "episodes"), 1) << "the memory did not take robot_0's own map";
+  EXPECT_EQ(feedback->Stop(), 0);
+  memory->Stop();
 }
 
 // A keystore's files are checked before Fast DDS sees them: a missing one is named, and a
