@@ -341,6 +341,13 @@ bool Participant::Present(const std::string& writer) const {
   return !directory_ || directory_->Find(writer).has_value();
 }
 
+std::optional<ParticipantOrigin> Participant::OriginOf(const std::string& writer) const {
+  if (!directory_) return std::nullopt;
+  const auto e = directory_->Find(writer);
+  if (!e) return std::nullopt;
+  return e->origin;
+}
+
 std::string Participant::WriterRobot(const std::string& writer) const {
   return directory_ ? directory_->WriterRobot(writer) : std::string();
 }

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -236,6 +237,9 @@ class Participant {
   /// made with its own listener (tools keep no directory), which cannot tell.
   bool Present(const std::string& writer) const;
 
+  /// Where writer `writer`'s participant runs (host, pid, start; from its USER_DATA), if it was
+  /// discovered (nullopt for a participant made with its own listener).
+  std::optional<ParticipantOrigin> OriginOf(const std::string& writer) const;
   /// The robot writer `writer` (SampleMeta::writer) is bound to: the robot of its partition
   /// RobotPartition(robot) (or a frames partition in it), "" for a writer in no robot's partition
   /// or not discovered (and for a participant made with its own listener). With DDS-Security the

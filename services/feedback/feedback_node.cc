@@ -38,18 +38,22 @@ bool FeedbackNode::Subscribe(std::string* error) {
   // The journal topics' writers keep their recent events for this reader (QosClass::kJournal): a
   // collector that comes back reads them again, and what it stored already is counted and dropped.
   // A robot's map, results and verdicts come from one process (the camera_source that judges it),
-  // its actions from one planner and its memory states from one memory (From): another writer on
-  // the domain (a second stack, a `mnemo play`) is refused and counted, so it cannot become a
-  // stored verdict or step value.
+  // its actions from one planner, its memory states from one memory and its tasks and
+  // assignments from one commander (From): another writer on the domain (a second stack, a
+  // `mnemo play`) is refused and counted, so it cannot become a stored verdict, step value or
+  // instruction.
   const auto replay = p.JournalReplayQos();
-  tasks_ = rt_.Subscribe<msg::TaskPubSubType>(kTasks, [&s](const msg::Task& t) {
+  tasks_ = rt_.SubscribeWithMeta<msg::TaskPubSubType>(kTasks, [this, &s](const msg::Task& t, const dds::SampleMeta& meta) {
+    if (!From(commanders_, kTasks, t.robot_id(), meta.writer, "commander")) return;
     std::vector<records::GoalRecord> goals;
     for (const auto& g : t.goals()) goals.push_back(ToRecord(g));
     s.On("task", t.robot_id(), t.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnTask(now, t.robot_id(), t.episode_id(), t.task_id(), t.instruction(), goals, why);
     });
   }, error);
-  assignments_ = rt_.Subscribe<msg::EpisodeAssignmentPubSubType>(kAssignments, [&s](const msg::EpisodeAssignment& a) {
+  assignments_ = rt_.SubscribeWithMeta<msg::EpisodeAssignmentPubSubType>(kAssignments, [this, &s](const msg::EpisodeAssignment& a,
+                                                                                                 const dds::SampleMeta& meta) {
+    if (!From(commanders_, kAssignments, a.robot_id(), meta.writer, "commander")) return;
     s.On("assignment", a.robot_id(), a.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnAssignment(now, a.robot_id(), a.episode_id(), a.home_seed(), why);
     });

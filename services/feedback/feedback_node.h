@@ -55,8 +55,9 @@ class FeedbackNode : private FeedbackPort {
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_;
   // Per robot, the process each kind of event must come from (its map, results and verdicts: the
-  // camera_source that judges it). Outlive the readers: ~FeedbackNode resets those first.
-  ServiceRuntime::ProcessOwnership judges_, planners_, memories_;
+  // camera_source that judges it; its tasks and assignments: the commander, as camera_source
+  // pins it). Outlive the readers: ~FeedbackNode resets those first.
+  ServiceRuntime::ProcessOwnership judges_, planners_, memories_, commanders_;
 };
 
 }  // namespace mnemo::feedback

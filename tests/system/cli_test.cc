@@ -900,8 +900,11 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
   const std::string domain = std::to_string(test::TestDomain());
   const std::string db = test::TempDir("trainer_strangers") + "/feedback.db";
   Subprocess::Options o;
+  // Frames paced as a camera's (20 Hz): the batch, and the trainer, must still run while the
+  // forgeries come and its health says how they fared (unpaced, 4 homes take about 4 s).
   o.argv = {test::BinaryPath("mnemo"), "run", "--domain", domain, "--seeds", "0-3", "--gt-detector", "--db", db,
-            "--report", "", "--log-level", "info", "--set", "trainer.service.health_period_s=0.2"};
+            "--report", "", "--log-level", "info", "--set", "trainer.service.health_period_s=0.2",
+            "--set", "camera_source.sim.frame_rate_hz=20"};
   std::string error;
   auto run = Subprocess::Start(o, &error);
   ASSERT_TRUE(run) << error;
@@ -956,6 +959,64 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
     EXPECT_EQ(l.find("forged/"), std::string::npos) << l;
   }
   EXPECT_EQ(learned, 4) << log;
+}
+
+// `mnemo play` of a whole recorded run (every topic, as `mnemo record` writes it by default)
+// next to a live run on the same domain, the same robot id and the same homes: the played map,
+// frames, tasks, actions, results, verdicts, memory states, records, health and policies are all
+// another process's, refused by the live stack's pins. The live batch runs each home once, every
+// one stored complete, and nothing of the recorded run is stored.
+TEST(Cli, APlayOfARecordedRunNextToALiveRunChangesNothingInIt) {
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string dir = test::TempDir("play_beside");
+  const std::string file = dir + "/run.mcap";
+  auto rec = RunMnemo({"record", "-o", file, "--domain", domain});
+  ASSERT_TRUE(rec);
+  const auto first = RunJson({"--seeds", "0-0", "--gt-detector", "--db", dir + "/recorded.db"});
+  ASSERT_TRUE(first.is_object());
+  const std::string recorded_episode = first["episodes"][0]["episode"];
+  rec->Signal(SIGINT);
+  ASSERT_EQ(rec->Wait(30s).value_or(-1), 0) << Joined(rec->Lines());
+
+  const std::string db = dir + "/live.db";
+  Subprocess::Options o;
+  o.argv = {test::BinaryPath("mnemo"), "run", "--domain", domain, "--seeds", "0-2", "--gt-detector", "--db", db,
+            "--report", "", "--log-level", "info"};
+  std::string error;
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  ASSERT_TRUE(run->WaitForLine("/home0_task to robot_0", 120s)) << Joined(run->Lines());
+  auto play = RunMnemo({"play", file, "--domain", domain, "--rate", "2"});
+  ASSERT_TRUE(play);
+  EXPECT_EQ(play->Wait(120s).value_or(-1), 0) << Joined(play->Lines());
+  const bool live_during_play = !run->Wait(0s).has_value();
+  ASSERT_EQ(run->Wait(180s).value_or(-1), 0) << Joined(run->Lines());
+  const std::string played = Joined(play->Lines()), log = Joined(run->Lines());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(played, m, std::regex(R"((\d+) messages played)"))) << played;
+  std::printf("played %s messages beside the live run (%s)\n", m[1].str().c_str(),
+              live_during_play ? "it was still running when the play ended" : "it ended first");
+  EXPECT_GT(std::stoi(m[1]), 100) << played;
+  // The CLI heard the played health and assignments, and followed none of them.
+  EXPECT_NE(log.find("from processes it did not start"), std::string::npos) << log;
+  const auto j = JsonOf(run->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(run->Lines());
+  EXPECT_EQ(j["episodes_reassigned"], 0);
+  ASSERT_EQ(j["episodes"].size(), 3u);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(j["episodes"][i]["home_seed"], static_cast<int>(i));
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT episode_id, complete FROM episodes", -1, &q, nullptr), SQLITE_OK);
+  std::map<std::string, int> rows;
+  while (sqlite3_step(q) == SQLITE_ROW) rows[reinterpret_cast<const char*>(sqlite3_column_text(q, 0))] = sqlite3_column_int(q, 1);
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  std::string all;
+  for (const auto& [id, complete] : rows) all += id + " " + std::to_string(complete) + "\n";
+  EXPECT_EQ(rows.size(), 3u) << all;
+  EXPECT_EQ(rows.count(recorded_episode), 0u) << "the played episode was stored:\n" << all;
+  for (const auto& e : j["episodes"]) EXPECT_EQ(rows.count(e["episode"]) ? rows[e["episode"]] : -1, 1) << all;
 }
 
 // The launch descriptions shipped in deploy/launch load, and say which process runs where.

@@ -167,7 +167,17 @@ TEST(Hostile, EveryProbeInputIsRejectedCountedAndTheStackStillWorks) {
   };
   EXPECT_TRUE(counted("camera_source", "rejected/mnemo/planner/actions/", 1)) << "empty action_id";
   EXPECT_TRUE(counted("planner", "rejected/mnemo/robot/action_results/action_id", 1)) << "empty result id";
-  EXPECT_TRUE(counted("memory", "rejected/mnemo/camera/frames/principal", 1)) << "NaN cx";
+  {
+    // The frame writer matched the memory's reader, but with data-sharing the reader may match
+    // the writer later and miss a volatile sample written before (seen once under -j2 load): the
+    // frame goes again until the memory has judged one, each copy refused alike.
+    bool refused = counted("memory", "rejected/mnemo/camera/frames/principal", 1).has_value();
+    for (int again = 0; again < 5 && !refused; ++again) {
+      ASSERT_TRUE(frames->Write(f));
+      refused = counted("memory", "rejected/mnemo/camera/frames/principal", 1).has_value();
+    }
+    EXPECT_TRUE(refused) << "NaN cx";
+  }
   EXPECT_TRUE(counted("memory", "rejected/mnemo/world/static_map/robot_id", 1)) << "path traversal";
   EXPECT_TRUE(counted("memory", "rejected/mnemo/world/static_map/furniture", 1)) << "1e7 m box (memory)";
   EXPECT_TRUE(counted("planner", "rejected/mnemo/world/static_map/furniture", 1)) << "1e7 m box (planner)";

@@ -23,7 +23,7 @@ std::vector<Eigen::Vector2d> Tour(world::World& w) {
   std::vector<Eigen::Vector2d> path{w.state().robot.xy};
   for (const auto& room : w.home().rooms) {
     auto out = w.Execute({world::Skill::kExplore, {room.id}});
-    for (const auto& v : out.views) path.push_back(v.xy);
+    path.insert(path.end(), out.route.begin(), out.route.end());  // the floor driven, through doors
   }
   return path;
 }

@@ -208,6 +208,10 @@ int RunTasks(const Options& o, uint64_t first, uint64_t last, Stack& stack) {
                  std::string(width - filled, '.').c_str(), done, static_cast<unsigned long long>(total), 100 * rate);
   }
   nlohmann::json out = RunSummary(o, stack, verdicts, reassigned, episodes);
+  if (const int64_t n = stack.strangers_ignored(); n > 0) {
+    std::fprintf(stderr, "mnemo run: ignored %lld health samples and assignments from processes it did not start "
+                 "(another stack, or a `mnemo play`, on its domain)\n", static_cast<long long>(n));
+  }
   if (!failure.empty() || ShutdownRequested()) {
     std::set<uint64_t> done;
     for (const auto& e : episodes) done.insert(e["home_seed"].get<uint64_t>());

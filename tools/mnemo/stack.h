@@ -6,6 +6,7 @@
 //
 // The CLI's own participant publishes assignments and tasks and listens to what the services
 // say; it keeps only the current episode's samples (bounded), never the whole run's.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -212,6 +213,8 @@ class Stack {
 
   // Lower-level access for the exploration tour.
   dds::Writer<msg::EpisodeAssignmentPubSubType>& assignments() { return *assignments_; }
+  /// Health and assignments from processes this CLI did not start, ignored (OwnProcess).
+  int64_t strangers_ignored() const { return strangers_ignored_.load(); }
   dds::Writer<msg::ActionPubSubType>& actions() { return *actions_; }
   /// Starts collecting samples of `episode_id` (dropping the previous episode's).
   void BeginEpisode(const std::string& episode_id);
@@ -298,6 +301,13 @@ class Stack {
   std::condition_variable supervisor_cv_;
   std::thread supervisor_;
   std::unique_ptr<dds::Participant> participant_;
+  // The pids of the services this CLI started (restarts included): unless attached, it follows
+  // only their health and assignments, so another process on the domain (a `mnemo play` of an
+  // earlier run, a second stack) cannot hand it an episode or speak for its services.
+  mutable std::mutex pids_mutex_;
+  std::set<int> own_pids_;
+  bool OwnProcess(const std::string& writer) const;
+  std::atomic<int64_t> strangers_ignored_{0};
   std::mutex mutex_;
   std::condition_variable cv_;
   Episode ep_;

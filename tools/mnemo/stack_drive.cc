@@ -77,8 +77,12 @@ bool Stack::FollowTrainer(std::string* error) {
   // The trainer hands out the episodes: the CLI follows its robot's, in the order they come.
   // Created last, once the CLI hears everything an episode says: a trainer that is already
   // running (bench scale's drivers attach to one) hands out as soon as this reader matches.
-  assignment_reader_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::Create(p, kAssignments,
-      [=](const msg::EpisodeAssignment& a) {
+  assignment_reader_ = dds::Reader<msg::EpisodeAssignmentPubSubType>::CreateWithMeta(p, kAssignments,
+      [=](const msg::EpisodeAssignment& a, const dds::SampleMeta& meta) {
+        if (!self->OwnProcess(meta.writer)) {  // only its own trainer hands it episodes
+          ++self->strangers_ignored_;
+          return;
+        }
         std::lock_guard<std::mutex> lock(self->mutex_);
         // A re-sent assignment (same id) or one of another robot is not a new episode.
         if (a.robot_id() != robot || a.episode_id().empty() || a.episode_id() == self->ep_.id ||

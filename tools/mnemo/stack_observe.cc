@@ -102,7 +102,12 @@ bool Stack::Observe(std::string* error) {
     if (auto* e = find(st)) e->status = st;
     self->cv_.notify_all();
   }, error);
-  health_reader_ = dds::Reader<msg::HealthPubSubType>::Create(p, kHealth, [=](const msg::Health& h) {
+  health_reader_ = dds::Reader<msg::HealthPubSubType>::CreateWithMeta(p, kHealth, [=](const msg::Health& h,
+                                                                                  const dds::SampleMeta& meta) {
+    if (!self->OwnProcess(meta.writer)) {
+      ++self->strangers_ignored_;
+      return;
+    }
     std::lock_guard<std::mutex> lock(self->mutex_);
     self->health_[h.service()] = h;  // the newest of each service
     self->health_by_instance_[{h.service(), h.instance()}] = h;

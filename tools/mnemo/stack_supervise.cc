@@ -17,6 +17,16 @@ namespace mnemo::tools {
 
 using namespace std::chrono_literals;
 
+bool Stack::OwnProcess(const std::string& writer) const {
+  if (options_.attach) return true;  // the deployment's services are not the CLI's children
+  const auto origin = participant_->OriginOf(writer);
+  if (!origin) return false;
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  std::lock_guard<std::mutex> lock(pids_mutex_);
+  return origin->host == host && own_pids_.count(origin->pid) > 0;
+}
+
 std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::vector<std::string>& args,
                                           std::string* error) {
   Subprocess::Options o;
@@ -38,6 +48,11 @@ std::unique_ptr<Subprocess> Stack::Launch(const std::string& name, const std::ve
   if (!p) {
     *error = name + " did not start: " + *error;
     return nullptr;
+  }
+  {
+    // Before it can speak: its participant is made after the process starts.
+    std::lock_guard<std::mutex> lock(pids_mutex_);
+    own_pids_.insert(p->pid());
   }
   if (!p->WaitForLine("mnemo-ready", 30s)) {
     // Its own words say why (a bad option, a config error): they belong in our message.

@@ -340,6 +340,17 @@ TEST(FeedbackSystem, AnotherProcessCannotForgeAStoredVerdictOrStepValue) {
   done.skill(msg::SKILL_DONE);
   ghost.calls().push_back(done);
   Streams::Send(f.actions, ghost);
+  msg::Task task;
+  task.robot_id("robot_0");
+  task.episode_id(ep);
+  task.task_id(ep);
+  task.instruction("Throw the mug away");
+  msg::GoalPredicate goal;  // well-formed: only its sender is wrong
+  goal.predicate("in");
+  goal.subject("Mug");
+  goal.target("GarbageCan");
+  task.goals().push_back(goal);
+  Streams::Send(f.tasks, task);
   for (int k = 4; k < 2 + 3 * kSteps; ++k) SendEvent(s, ep, k);
 
   const auto stored = published.WaitFor([&](const msg::EpisodeRecord& r) { return r.episode_id() == ep; }, 30s);
@@ -348,12 +359,14 @@ TEST(FeedbackSystem, AnotherProcessCannotForgeAStoredVerdictOrStepValue) {
   EXPECT_NE(stored->outcome().sim_steps(), 999u);
   ASSERT_EQ(stored->nodes().size(), static_cast<size_t>(kSteps)) << "a forged action became a step";
   EXPECT_TRUE(stored->nodes()[0].step_value()) << "the forged step value overwrote the judge's";
+  EXPECT_EQ(stored->task().instruction(), "Put the mug on the table") << "the forged task became the stored one";
   auto counted = [&](const std::string& counter) {
     return health.WaitFor([&](const msg::Health& h) { return dds::CounterIn(h, counter) >= 1; }, 10s).has_value();
   };
   EXPECT_TRUE(counted("foreign/mnemo/feedback/task"));
   EXPECT_TRUE(counted("foreign/mnemo/feedback/step"));
   EXPECT_TRUE(counted("foreign/mnemo/planner/actions"));
+  EXPECT_TRUE(counted("foreign/mnemo/planner/tasks"));
   EXPECT_EQ(feedback->Stop(), 0);
 }
 
