@@ -581,7 +581,7 @@ bool Participant::CreatePublishersAndSubscribers(std::string* error) {
   if (!options_.security_keystore.empty()) {
     // With security, readers also read every robot's partitions ("" keeps the default one).
     sq.partition().push_back("");
-    sq.partition().push_back((RobotPartition("*")).c_str());
+    sq.partition().push_back(RobotPartition("*").c_str());
     fsq.partition().push_back(RobotFramesPartition("*", options_.frames_partition).c_str());
   }
   publisher_ = participant_->create_publisher(pq);
