@@ -755,6 +755,11 @@ void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::s
 }
 TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
+// The rest of the KILL matrix with the default lease (the trainer's is
+// Trainer.AKilledTrainerResumes...): the restarted process is matched at once and the batch
+// stores every home once.
+TEST(Kill, APlannerKilledMidRunWithTheDefaultLeaseIsRestartedAndTheBatchCompletes) { KillMidRun("planner"); }
+TEST(Kill, AFeedbackCollectorKilledMidRunWithTheDefaultLeaseLosesNoEpisode) { KillMidRun("feedback"); }
 // SIGSTOP for 30 s, longer than the lease: the collector stores the episode judged meanwhile (the
 // journal topics' writers kept its events), and the trainer, whose own stall is not the workers'
 // silence, gives nothing back (before: the episode was lost and the batch failed; or home 1 ran
