@@ -924,31 +924,40 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
   auto records = dds::Writer<msg::EpisodeRecordPubSubType>::Create(*forger, dds::topics::kEpisodeRecords, &error);
   ASSERT_TRUE(health_reader && health && records) << error;
   ASSERT_TRUE(records->WaitForMatched(1, 30s) && health->WaitForMatched(1, 30s));
-  for (const auto state : {msg::SERVICE_STOPPING, msg::SERVICE_RUNNING}) {
-    msg::Health h;
-    h.service("camera_source");
-    h.instance("camera_source@forged:1");
-    h.robot_id("robot_0");
-    h.state(state);
-    ASSERT_TRUE(health->Write(h));
+  // The forgeries go again until the trainer's health shows it refused them: "matched" may be the
+  // CLI's reader before the trainer's, and a sample written before the trainer matched is not
+  // its (volatile). Each copy is refused alike.
+  auto forge = [&] {
+    for (const auto state : {msg::SERVICE_STOPPING, msg::SERVICE_RUNNING}) {
+      msg::Health h;
+      h.service("camera_source");
+      h.instance("camera_source@forged:1");
+      h.robot_id("robot_0");
+      h.state(state);
+      ASSERT_TRUE(health->Write(h));
+    }
+    for (int k = 0; k < 300; ++k) {
+      records::EpisodeRecord r;
+      r.set_episode_id("forged/" + std::to_string(k));
+      r.set_robot_id("robot_0");
+      r.set_complete(true);
+      r.mutable_outcome()->set_success(k % 2 == 0);
+      msg::EpisodeRecord m;
+      m.episode_id(r.episode_id());
+      m.robot_id(r.robot_id());
+      const std::string bytes = r.SerializeAsString();
+      m.record().assign(bytes.begin(), bytes.end());
+      ASSERT_TRUE(records->Write(m));
+    }
+    ASSERT_TRUE(records->WaitForAcknowledgments(30s) && health->WaitForAcknowledgments(30s));
+  };
+  std::optional<msg::Health> refused;
+  for (int attempt = 0; attempt < 4 && !refused; ++attempt) {
+    forge();
+    refused = trainer_health.WaitFor([](const msg::Health& h) {
+      return dds::CounterIn(h, "foreign/mnemo/health") >= 2 && dds::CounterIn(h, "foreign/mnemo/feedback/episodes") >= 300;
+    }, 8s);
   }
-  for (int k = 0; k < 300; ++k) {
-    records::EpisodeRecord r;
-    r.set_episode_id("forged/" + std::to_string(k));
-    r.set_robot_id("robot_0");
-    r.set_complete(true);
-    r.mutable_outcome()->set_success(k % 2 == 0);
-    msg::EpisodeRecord m;
-    m.episode_id(r.episode_id());
-    m.robot_id(r.robot_id());
-    const std::string bytes = r.SerializeAsString();
-    m.record().assign(bytes.begin(), bytes.end());
-    ASSERT_TRUE(records->Write(m));
-  }
-  ASSERT_TRUE(records->WaitForAcknowledgments(30s) && health->WaitForAcknowledgments(30s));
-  const auto refused = trainer_health.WaitFor([](const msg::Health& h) {
-    return dds::CounterIn(h, "foreign/mnemo/health") >= 2 && dds::CounterIn(h, "foreign/mnemo/feedback/episodes") >= 300;
-  }, 30s);
   EXPECT_TRUE(refused) << "the trainer did not refuse the stranger's health and records";
   ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Joined(run->Lines());
   const std::string log = Joined(run->Lines());
@@ -991,7 +1000,7 @@ TEST(Cli, APlayOfARecordedRunNextToALiveRunChangesNothingInIt) {
   auto run = Subprocess::Start(o, &error);
   ASSERT_TRUE(run) << error;
   ASSERT_TRUE(run->WaitForLine("/home0_task to robot_0", 120s)) << Joined(run->Lines());
-  auto play = RunMnemo({"play", file, "--domain", domain, "--rate", "2"});
+  auto play = RunMnemo({"play", file, "--domain", domain, "--rate", "2", "--wait-readers", "10"});
   ASSERT_TRUE(play);
   EXPECT_EQ(play->Wait(120s).value_or(-1), 0) << Joined(play->Lines());
   const bool live_during_play = !run->Wait(0s).has_value();
@@ -1002,8 +1011,12 @@ TEST(Cli, APlayOfARecordedRunNextToALiveRunChangesNothingInIt) {
   std::printf("played %s messages beside the live run (%s)\n", m[1].str().c_str(),
               live_during_play ? "it was still running when the play ended" : "it ended first");
   EXPECT_GT(std::stoi(m[1]), 100) << played;
-  // The CLI heard the played health and assignments, and followed none of them.
-  EXPECT_NE(log.find("from processes it did not start"), std::string::npos) << log;
+  // Whether the CLI heard played health or assignments depends on when its readers matched the
+  // player's writers (volatile samples): said, not asserted. Before Stack::OwnProcess, a played
+  // assignment it did hear made it follow and report a played episode (2 runs in 4).
+  std::printf("the CLI %s\n", log.find("from processes it did not start") != std::string::npos
+                                   ? "ignored played health or assignments"
+                                   : "heard no played health or assignment");
   const auto j = JsonOf(run->Lines());
   ASSERT_TRUE(j.is_object()) << Joined(run->Lines());
   EXPECT_EQ(j["episodes_reassigned"], 0);
