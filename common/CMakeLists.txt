@@ -63,8 +63,11 @@ target_include_directories(mnemo_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_geometry PUBLIC Eigen3::Eigen PRIVATE mnemo::warnings)
 
 add_library(mnemo_world world/household_stats.cc world/home_generator.cc world/world.cc world/tasks.cc
-  world/renderer.cc world/detector.cc world/raycast.cc)
+  world/renderer.cc world/depth_noise.cc world/detector.cc world/raycast.cc)
 add_library(mnemo::world ALIAS mnemo_world)
+# The noise and raster kernels must round as their portable forms do: no fused multiply-adds, even where
+# a build enables FMA (-march=native).
+set_source_files_properties(world/depth_noise.cc world/renderer.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(mnemo_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core mnemo::geometry PRIVATE nlohmann_json::nlohmann_json mnemo::warnings)
 

@@ -1,9 +1,67 @@
 #include "geometry/grid.h"
 
+#include <algorithm>
 #include <cmath>
-#include <queue>
+#include <cstring>
+#include <functional>
 
 namespace mnemo::geometry {
+namespace {
+
+// Dijkstra's queue, exact: it pops the least (distance, cell) pair first, as a binary heap of
+// those pairs does, so the order of equal distances, and with it every parent and every float
+// sum, is the same. A radix heap on the distance (Ahuja et al. 1990) can, because Dijkstra's
+// distances are monotone: nothing pushed is nearer than the last popped (every step adds a
+// positive length). A key is the distance's bits (a non-negative float orders as its bits) above
+// the cell. Keys of the last popped distance wait in bucket 0, sorted by cell; nothing joins them
+// while they drain.
+class RadixQueue {
+ public:
+  static uint64_t Key(float d, int cell) {
+    uint32_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    return (static_cast<uint64_t>(bits) << 32) | static_cast<uint32_t>(cell);
+  }
+  static float Distance(uint64_t key) {
+    const uint32_t bits = static_cast<uint32_t>(key >> 32);
+    float d;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  static int Cell(uint64_t key) { return static_cast<int>(static_cast<uint32_t>(key)); }
+
+  bool empty() const { return size_ == 0; }
+  void Push(uint64_t key) {
+    buckets_[BucketOf(key)].push_back(key);
+    ++size_;
+  }
+  uint64_t Pop() {  // requires !empty()
+    if (buckets_[0].empty()) {
+      int b = 1;
+      while (buckets_[b].empty()) ++b;
+      last_ = *std::min_element(buckets_[b].begin(), buckets_[b].end()) >> 32;
+      for (uint64_t k : buckets_[b]) buckets_[BucketOf(k)].push_back(k);
+      buckets_[b].clear();
+      std::sort(buckets_[0].begin(), buckets_[0].end(), std::greater<uint64_t>());  // least cell last
+    }
+    const uint64_t k = buckets_[0].back();
+    buckets_[0].pop_back();
+    --size_;
+    return k;
+  }
+
+ private:
+  // Bucket b > 0 holds distances whose highest bit differing from the last popped is bit b - 1.
+  int BucketOf(uint64_t key) const {
+    const uint32_t diff = static_cast<uint32_t>(key >> 32) ^ last_;
+    return diff == 0 ? 0 : 32 - __builtin_clz(diff);
+  }
+  std::vector<uint64_t> buckets_[33];
+  uint32_t last_ = 0;
+  size_t size_ = 0;
+};
+
+}  // namespace
 
 Eigen::Vector2i OccupancyGrid::CellOf(const Eigen::Vector2d& p) const {
   return {static_cast<int>(std::floor((p.y() - origin_.y()) / resolution_)),
@@ -73,33 +131,57 @@ DistanceField::DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& s
     snapped_ = true;
   }
   start_valid_ = true;
-  using Item = std::pair<float, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  const int s_idx = grid.Index(s.x(), s.y());
-  dist_[s_idx] = 0.0f;
-  open.emplace(0.0f, s_idx);
+  // Dijkstra runs on a copy of the grid with a border of blocked cells (a neighbour's test is one
+  // load, with no bounds check) and keeps its cells by their index in that copy, so it never
+  // divides to find a row (Dijkstra here was a tenth of a rollout's CPU, measured with perf). A
+  // padded index grows with the grid's index, so the queue's order, and with it every tie, every
+  // float sum and every parent, is what a plain Dijkstra on (distance, cell) gives (a test holds
+  // it to one).
+  const int w = grid.width(), h = grid.height(), pw = w + 2;
+  const size_t padded = static_cast<size_t>(pw) * (h + 2);
+  std::vector<uint8_t> blocked(padded, 1);
+  std::vector<float> dist(padded, kUnreachable);
+  std::vector<int8_t> came_by(padded, -1);  // the step k that reached the cell
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j < w; ++j) blocked[static_cast<size_t>(i + 1) * pw + j + 1] = grid.cells()[grid.Index(i, j)] != 0;
+  }
   const float res = static_cast<float>(grid.resolution());
   const float diag = res * 1.41421356f;
   static const int kDi[8] = {-1, 1, 0, 0, -1, -1, 1, 1};
   static const int kDj[8] = {0, 0, -1, 1, -1, 1, -1, 1};
-  const int w = grid.width();
+  int step[8], padded_step[8];
+  for (int k = 0; k < 8; ++k) {
+    step[k] = kDi[k] * w + kDj[k];
+    padded_step[k] = kDi[k] * pw + kDj[k];
+  }
+  RadixQueue open;
+  const int from = (s.x() + 1) * pw + s.y() + 1;
+  dist[from] = 0.0f;
+  open.Push(RadixQueue::Key(0.0f, from));
   while (!open.empty()) {
-    const auto [d, idx] = open.top();
-    open.pop();
-    if (d > dist_[idx]) continue;
-    const int i = idx / w, j = idx % w;
+    const uint64_t key = open.Pop();
+    const float d = RadixQueue::Distance(key);
+    const int p = RadixQueue::Cell(key);
+    if (d > dist[p]) continue;
     for (int k = 0; k < 8; ++k) {
-      const int ni = i + kDi[k], nj = j + kDj[k];
-      if (grid.Occupied(ni, nj)) continue;
+      const int q = p + padded_step[k];
+      if (blocked[q]) continue;
       // No corner cutting: a diagonal step needs both orthogonal neighbours free.
-      if (k >= 4 && (grid.Occupied(i + kDi[k], j) || grid.Occupied(i, j + kDj[k]))) continue;
-      const int nidx = ni * w + nj;
+      if (k >= 4 && (blocked[p + kDi[k] * pw] || blocked[p + kDj[k]])) continue;
       const float nd = d + (k < 4 ? res : diag);
-      if (nd < dist_[nidx]) {
-        dist_[nidx] = nd;
-        parent_[nidx] = idx;
-        open.emplace(nd, nidx);
+      if (nd < dist[q]) {
+        dist[q] = nd;
+        came_by[q] = static_cast<int8_t>(k);
+        open.Push(RadixQueue::Key(nd, q));
       }
+    }
+  }
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j < w; ++j) {
+      const size_t q = static_cast<size_t>(i + 1) * pw + j + 1;
+      const int idx = grid.Index(i, j);
+      dist_[idx] = dist[q];
+      if (came_by[q] >= 0) parent_[idx] = idx - step[came_by[q]];
     }
   }
 }

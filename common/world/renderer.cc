@@ -4,6 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MNEMO_RASTER_AVX2 1
+#endif
+
 namespace mnemo::world {
 namespace {
 
@@ -18,6 +23,70 @@ void ColorOf(const std::string& key, uint8_t out[3]) {
   out[2] = static_cast<uint8_t>(60 + ((h >> 16) & 0xff) % 180);
 }
 
+// Where one row of a triangle starts: its barycentric weights at pixel x0 and their steps along x.
+struct RowStart {
+  double w0, w1, dw0, dw1;
+};
+
+RowStart RowOf(const double* u, const double* v, int a, int b, int c, double inv, int x0, int y) {
+  // Pixel (x, y) samples the image point (x, y): integer pixel coordinates are pixel centres,
+  // the convention unprojection uses (X = (u - cx) z / fx).
+  const double py = y;
+  const double px0 = x0;
+  return {((u[b] - px0) * (v[c] - py) - (u[c] - px0) * (v[b] - py)) * inv,
+          ((u[c] - px0) * (v[a] - py) - (u[a] - px0) * (v[c] - py)) * inv, -(v[c] - py - (v[b] - py)) * inv,
+          -(v[a] - py - (v[c] - py)) * inv};
+}
+
+#ifdef MNEMO_RASTER_AVX2
+// Four rows y..y+3 of one triangle at once, a row per lane, bit for bit what the portable loop in
+// DrawPolygon writes. Each lane steps its row's weights pixel by pixel exactly as that loop does
+// (their roundings are part of the result), which a lane per pixel could not; and a triangle's
+// pixels are distinct, so filling its rows side by side changes no outcome of a depth test.
+__attribute__((target("avx2"))) void FillFourRowsAvx2(const RowStart* rows, int x0, int x1, int y, int width,
+                                                       const double* iz, const uint8_t* color, uint16_t id, float* zbuf,
+                                                       uint16_t* instance, uint8_t* rgb) {
+  __m256d w0 = _mm256_setr_pd(rows[0].w0, rows[1].w0, rows[2].w0, rows[3].w0);
+  __m256d w1 = _mm256_setr_pd(rows[0].w1, rows[1].w1, rows[2].w1, rows[3].w1);
+  const __m256d dw0 = _mm256_setr_pd(rows[0].dw0, rows[1].dw0, rows[2].dw0, rows[3].dw0);
+  const __m256d dw1 = _mm256_setr_pd(rows[0].dw1, rows[1].dw1, rows[2].dw1, rows[3].dw1);
+  const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+  const __m256d iza = _mm256_set1_pd(iz[0]), izb = _mm256_set1_pd(iz[1]), izc = _mm256_set1_pd(iz[2]);
+  const __m128i rows_apart = _mm_setr_epi32(0, width, 2 * width, 3 * width);
+  for (int x = x0; x <= x1; ++x, w0 = _mm256_add_pd(w0, dw0), w1 = _mm256_add_pd(w1, dw1)) {
+    const __m256d w2 = _mm256_sub_pd(_mm256_sub_pd(one, w0), w1);
+    // "not less than 0", as the portable loop's `w < 0` rejects: NaN weights count as inside.
+    const __m256d inside = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(w0, zero, _CMP_NLT_UQ), _mm256_cmp_pd(w1, zero, _CMP_NLT_UQ)),
+                                         _mm256_cmp_pd(w2, zero, _CMP_NLT_UQ));
+    const int in = _mm256_movemask_pd(inside);
+    if (in == 0) continue;
+    const __m256d q = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(w0, iza), _mm256_mul_pd(w1, izb)), _mm256_mul_pd(w2, izc));
+    const __m128 zv = _mm256_cvtpd_ps(_mm256_div_pd(one, q));
+    const __m128i at = _mm_add_epi32(_mm_set1_epi32(y * width + x), rows_apart);
+    // The depth test, `z >= zbuf` rejecting as in the portable loop.
+    const int nearer = in & _mm_movemask_ps(_mm_cmp_ps(zv, _mm_i32gather_ps(zbuf, at, 4), _CMP_NGE_UQ));
+    if (nearer == 0) continue;
+    alignas(16) float z[4];
+    _mm_store_ps(z, zv);
+    for (int l = 0; l < 4; ++l) {
+      if (!(nearer & (1 << l))) continue;
+      const int idx = (y + l) * width + x;
+      zbuf[idx] = z[l];
+      instance[idx] = id;
+      uint8_t* px = rgb + static_cast<size_t>(idx) * 3;
+      px[0] = color[0];
+      px[1] = color[1];
+      px[2] = color[2];
+    }
+  }
+}
+
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
 }  // namespace
 
 CameraModel CameraModel::Kinect(int width, int height) {
@@ -30,8 +99,15 @@ CameraModel CameraModel::Kinect(int width, int height) {
   return c;
 }
 
-Renderer::Renderer(const Home& home, const CameraModel& camera) : home_(&home), camera_(camera) {
+Renderer::Renderer(const Home& home, const CameraModel& camera, RasterKernel kernel) : home_(&home), camera_(camera) {
   ids_.furniture_count = static_cast<int>(home.furniture.size());
+#ifdef MNEMO_RASTER_AVX2
+  const bool has_avx2 = HasAvx2();
+#else
+  const bool has_avx2 = false;
+#endif
+  avx2_ = kernel != RasterKernel::kPortable && has_avx2;
+  kernel_available_ = kernel != RasterKernel::kAvx2 || has_avx2;
 }
 
 void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color[3], uint16_t id, RenderedFrame* out,
@@ -65,15 +141,19 @@ void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color
     if (x0 > x1 || y0 > y1) continue;
     const double inv = 1.0 / area;
     // Barycentric weights are affine in (x, y): step them incrementally along a row.
-    for (int y = y0; y <= y1; ++y) {
-      // Pixel (x, y) samples the image point (x, y): integer pixel coordinates are pixel centres,
-      // the convention unprojection uses (X = (u - cx) z / fx).
-      const double py = y;
-      const double px0 = x0;
-      double w0 = ((u[b] - px0) * (v[c] - py) - (u[c] - px0) * (v[b] - py)) * inv;
-      double w1 = ((u[c] - px0) * (v[a] - py) - (u[a] - px0) * (v[c] - py)) * inv;
-      const double dw0 = -(v[c] - py - (v[b] - py)) * inv;
-      const double dw1 = -(v[a] - py - (v[c] - py)) * inv;
+    int y = y0;
+#ifdef MNEMO_RASTER_AVX2
+    if (avx2_) {
+      const double corner_iz[3] = {iz[a], iz[b], iz[c]};
+      for (; y + 3 <= y1; y += 4) {
+        const RowStart rows[4] = {RowOf(u, v, a, b, c, inv, x0, y), RowOf(u, v, a, b, c, inv, x0, y + 1),
+                                  RowOf(u, v, a, b, c, inv, x0, y + 2), RowOf(u, v, a, b, c, inv, x0, y + 3)};
+        FillFourRowsAvx2(rows, x0, x1, y, w, corner_iz, color, id, zbuf->data(), out->instance.data(), out->rgb.data());
+      }
+    }
+#endif
+    for (; y <= y1; ++y) {
+      auto [w0, w1, dw0, dw1] = RowOf(u, v, a, b, c, inv, x0, y);
       for (int x = x0; x <= x1; ++x, w0 += dw0, w1 += dw1) {
         const double w2 = 1.0 - w0 - w1;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
@@ -184,41 +264,6 @@ void Renderer::Render(const World& world, const Eigen::Isometry3d& world_T_camer
   for (size_t i = 0; i < n; ++i) {
     const float z = zbuf_[i];
     if (z >= camera_.min_depth_m && z <= camera_.max_depth_m) out->depth_mm[i] = static_cast<uint16_t>(z * 1000.0f + 0.5f);
-  }
-}
-
-namespace {
-
-// One pixel's noisy depth, bit for bit what `d + rng.Normal(0.0, sigma)` rounded to millimetres
-// gives, from the same two draws, faster. std::cos was the simulator's largest cost (a quarter of
-// `mnemo bench memory`'s CPU, measured with perf). cosf is several times cheaper and within
-// |arg - float(arg)| + 1 float ulp < 5e-7 of cos(arg) (glibc's cosf: < 0.6 ulp). The result is an
-// integer, so the float cosine decides it whenever the noisy depth is farther than twice that
-// error (times the scale, plus 1e-6 mm of slack for rounding) from a rounding boundary or the clamp;
-// otherwise the double cosine decides, as Rng::Normal computes it: an estimated few pixels in
-// 10^5 (twice the margin over each millimetre: 2e-5-4e-5 at 1-3 m, not counted at run time).
-uint16_t NoisyDepth(uint16_t d, double sigma, Rng& rng) {
-  const double u1 = 1.0 - rng.Uniform();  // Rng::Normal's draws, in its order
-  const double u2 = rng.Uniform();
-  const double scale = sigma * std::sqrt(-2.0 * std::log(u1));
-  const double arg = 6.283185307179586 * u2;
-  const double fast = d + scale * static_cast<double>(std::cos(static_cast<float>(arg)));
-  const double margin = std::abs(scale) * 1e-6 + 1e-6;
-  const double lo = fast - margin + 0.5, hi = fast + margin + 0.5;
-  if (lo >= 1.5 && hi <= 65535.0 && std::floor(lo) == std::floor(hi)) return static_cast<uint16_t>(lo);
-  const double noisy = d + (0.0 + scale * std::cos(arg));
-  return static_cast<uint16_t>(std::clamp(noisy, 1.0, 65535.0) + 0.5);
-}
-
-}  // namespace
-
-void ApplyDepthNoise(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
-  if (o.depth_sigma_a_mm <= 0 && o.depth_sigma_b_mm <= 0) return;
-  for (auto& d : *depth_mm) {
-    if (d == 0) continue;
-    const double z = d * 0.001;
-    const double sigma = o.depth_sigma_a_mm + o.depth_sigma_b_mm * (z - 0.4) * (z - 0.4);
-    d = NoisyDepth(d, sigma, rng);
   }
 }
 

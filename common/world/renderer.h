@@ -38,9 +38,15 @@ struct RenderedFrame {
   std::vector<uint16_t> instance;   ///< see InstanceIds
 };
 
+/// How the rasteriser fills a triangle. Every kernel writes the same bits (a test holds them to
+/// one another); kAuto picks the fastest this CPU runs.
+enum class RasterKernel { kAuto, kPortable, kAvx2 };
+
 class Renderer {
  public:
-  Renderer(const Home& home, const CameraModel& camera);
+  Renderer(const Home& home, const CameraModel& camera, RasterKernel kernel = RasterKernel::kAuto);
+  /// False when the kernel asked for cannot run on this CPU (the portable one runs instead).
+  bool kernel_available() const { return kernel_available_; }
   /// Renders the world's current state from `world_T_camera` (optical frame) into `out`
   /// (buffers reused between calls).
   void Render(const World& world, const Eigen::Isometry3d& world_T_camera, RenderedFrame* out) const;
@@ -60,6 +66,8 @@ class Renderer {
   const Home* home_;  // borrowed; must outlive the renderer
   CameraModel camera_;
   InstanceIds ids_;
+  bool avx2_ = false;
+  bool kernel_available_ = true;
   mutable std::vector<float> zbuf_;
 };
 
@@ -70,7 +78,16 @@ struct NoiseOptions {
   double depth_sigma_b_mm = 1.9;
 };
 
-/// Adds depth noise in place (invalid pixels stay 0).
+/// Adds depth noise in place (invalid pixels stay 0): each valid pixel d becomes
+/// `d + rng.Normal(0, sigma(d))` rounded to millimetres and clamped to [1, 65535], bit for bit,
+/// whichever kernel runs (world/depth_noise.cc).
 void ApplyDepthNoise(const NoiseOptions& options, Rng& rng, std::vector<uint16_t>* depth_mm);
+
+namespace detail {
+/// The kernels behind ApplyDepthNoise, for the tests that hold them to one another. kAuto picks
+/// the fastest this CPU runs. Returns false, changing nothing, when `kernel` cannot run here.
+enum class NoiseKernel { kAuto, kPortable, kAvx2 };
+bool ApplyDepthNoiseWith(NoiseKernel kernel, const NoiseOptions& options, Rng& rng, std::vector<uint16_t>* depth_mm);
+}  // namespace detail
 
 }  // namespace mnemo::world

@@ -1,8 +1,13 @@
 #include "geometry/grid.h"
 
 #include <cmath>
+#include <queue>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
+
+#include "world/world.h"
 
 namespace mnemo::geometry {
 namespace {
@@ -60,6 +65,72 @@ TEST(OccupancyGrid, InflationGrowsObstaclesByTheRadius) {
   const OccupancyGrid g = RoomWithWall().Inflated(0.25);
   EXPECT_TRUE(g.OccupiedAt(Eigen::Vector2d(1.8, 0.5)));   // 0.15 m from the wall face
   EXPECT_FALSE(g.OccupiedAt(Eigen::Vector2d(1.6, 0.5)));  // 0.35 m away
+}
+
+// Dijkstra as plainly as it can be written, bounds checked at every step: what DistanceField
+// must equal, distance for distance and parent for parent (routes, travel and so outcomes
+// follow from both).
+std::pair<std::vector<float>, std::vector<int>> PlainDijkstra(const OccupancyGrid& g, int start) {
+  std::vector<float> dist(g.cells().size(), DistanceField::kUnreachable);
+  std::vector<int> parent(dist.size(), -1);
+  std::priority_queue<std::pair<float, int>, std::vector<std::pair<float, int>>, std::greater<>> open;
+  dist[start] = 0.0f;
+  open.emplace(0.0f, start);
+  const float res = static_cast<float>(g.resolution()), diag = res * 1.41421356f;
+  const int di[8] = {-1, 1, 0, 0, -1, -1, 1, 1}, dj[8] = {0, 0, -1, 1, -1, 1, -1, 1};
+  while (!open.empty()) {
+    const auto [d, idx] = open.top();
+    open.pop();
+    if (d > dist[idx]) continue;
+    const int i = idx / g.width(), j = idx % g.width();
+    for (int k = 0; k < 8; ++k) {
+      if (g.Occupied(i + di[k], j + dj[k])) continue;
+      if (k >= 4 && (g.Occupied(i + di[k], j) || g.Occupied(i, j + dj[k]))) continue;
+      const int n = g.Index(i + di[k], j + dj[k]);
+      const float nd = d + (k < 4 ? res : diag);
+      if (nd < dist[n]) {
+        dist[n] = nd;
+        parent[n] = idx;
+        open.emplace(nd, n);
+      }
+    }
+  }
+  return {std::move(dist), std::move(parent)};
+}
+
+TEST(DistanceField, EqualsPlainDijkstraBitForBitOnGeneratedHomes) {
+  int compared = 0;
+  for (uint64_t seed : {3ull, 8ull}) {
+    const world::World w(world::GenerateHome(seed));
+    const OccupancyGrid& g = w.nav_grid();
+    for (const auto& room : w.home().rooms) {
+      const Eigen::Vector2d at = room.box.center().head<2>();
+      const DistanceField field(g, at);
+      const auto c = g.CellOf(at);
+      if (!field.start_valid() || field.snapped() || g.Occupied(c.x(), c.y())) continue;
+      const auto [dist, parent] = PlainDijkstra(g, g.Index(c.x(), c.y()));
+      for (int i = 0; i < g.height(); ++i) {
+        for (int j = 0; j < g.width(); ++j) {
+          const int idx = g.Index(i, j);
+          ASSERT_EQ(field.At(i, j), dist[idx]) << "seed " << seed << " cell " << i << "," << j;
+          if (!std::isfinite(dist[idx]) || (i * 7 + j) % 97 != 0) continue;
+          // The path must retrace the plain parents (sampled cells; a path is up to a few
+          // hundred cells long).
+          const auto path = field.PathTo(i, j);
+          ASSERT_FALSE(path.empty());
+          int at_cell = idx;
+          for (auto it = path.rbegin(); it != path.rend(); ++it, at_cell = at_cell < 0 ? -1 : parent[at_cell]) {
+            ASSERT_GE(at_cell, 0);
+            const auto pc = g.CellOf(*it);
+            ASSERT_EQ(g.Index(pc.x(), pc.y()), at_cell) << "seed " << seed << " path to " << i << "," << j;
+          }
+          ASSERT_EQ(at_cell, -1);
+        }
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 3);
 }
 
 }  // namespace

@@ -302,31 +302,39 @@ TEST(Noise, DepthNoiseGrowsWithDistanceAsSpecified) {
   for (auto v : invalid) EXPECT_EQ(v, 0);
 }
 
-// ApplyDepthNoise takes a faster cosine where it cannot change the millimetre: its frames must be
-// bit for bit those of the plain formula on Rng::Normal's draws, near and far, with a noise model
-// strong enough to put many values near a rounding boundary and against the clamp.
-TEST(Noise, FastDepthNoiseIsBitIdenticalToTheNormalsItStandsFor) {
-  Rng pick(11);
-  for (const auto& [a, b] : {std::pair{1.2, 1.9}, std::pair{40.0, 400.0}, std::pair{0.001, 0.0}}) {
-    NoiseOptions o;
-    o.depth_sigma_a_mm = a;
-    o.depth_sigma_b_mm = b;
-    std::vector<uint16_t> depth(200000);
-    for (auto& v : depth) v = static_cast<uint16_t>(pick.Int(0, 12000));
-    depth[0] = 1;
-    depth[1] = 65535;
-    std::vector<uint16_t> expected = depth;
-    Rng reference(7), fast(7);
-    for (auto& d : expected) {
-      if (d == 0) continue;
-      const double z = d * 0.001;
-      const double sigma = a + b * (z - 0.4) * (z - 0.4);
-      d = static_cast<uint16_t>(std::clamp(d + reference.Normal(0.0, sigma), 1.0, 65535.0) + 0.5);
+// ApplyDepthNoise's kernels approximate where they cannot change the millimetre: each one's frames
+// must be bit for bit those of the plain formula on Rng::Normal's draws, near and far, with noise
+// models strong enough to put many values near a rounding boundary and against the clamp, and
+// invalid pixels scattered so that the vector kernel's batches and tails fall everywhere.
+TEST(Noise, EveryDepthNoiseKernelIsBitIdenticalToTheNormalsItStandsFor) {
+  using detail::NoiseKernel;
+  int kernels_run = 0;
+  for (const auto kernel : {NoiseKernel::kPortable, NoiseKernel::kAvx2, NoiseKernel::kAuto}) {
+    Rng pick(11);
+    for (const auto& [a, b] : {std::pair{1.2, 1.9}, std::pair{40.0, 400.0}, std::pair{0.001, 0.0}, std::pair{1e4, 0.0}}) {
+      NoiseOptions o;
+      o.depth_sigma_a_mm = a;
+      o.depth_sigma_b_mm = b;
+      std::vector<uint16_t> depth(200001);
+      for (auto& v : depth) v = pick.Bernoulli(0.1) ? 0 : static_cast<uint16_t>(pick.Int(1, 12000));
+      depth[0] = 1;
+      depth[1] = 65535;
+      depth[2] = 65534;
+      std::vector<uint16_t> expected = depth;
+      Rng reference(7), tested(7);
+      for (auto& d : expected) {
+        if (d == 0) continue;
+        const double z = d * 0.001;
+        const double sigma = a + b * (z - 0.4) * (z - 0.4);
+        d = static_cast<uint16_t>(std::clamp(d + reference.Normal(0.0, sigma), 1.0, 65535.0) + 0.5);
+      }
+      if (!detail::ApplyDepthNoiseWith(kernel, o, tested, &depth)) break;  // not on this CPU
+      EXPECT_EQ(depth, expected) << "kernel " << static_cast<int>(kernel) << ", sigma " << a << " + " << b << " (z - 0.4)^2";
+      EXPECT_EQ(tested.state(), reference.state());  // the same draws, no more, no fewer
+      if (a == 1.2) ++kernels_run;
     }
-    ApplyDepthNoise(o, fast, &depth);
-    EXPECT_EQ(depth, expected) << "sigma " << a << " + " << b << " (z - 0.4)^2";
-    EXPECT_EQ(fast.state(), reference.state());  // the same draws, no more, no fewer
   }
+  EXPECT_GE(kernels_run, 2);  // the portable kernel and the one ApplyDepthNoise picks, at least
 }
 
 }  // namespace
@@ -359,6 +367,34 @@ TEST(Renderer, AgreesWithRayCastingOnGeneratedHomes) {
   ASSERT_GT(compared, 10000);
   // Edges between surfaces may round either way; everything else must match.
   EXPECT_GT(static_cast<double>(agree) / compared, 0.98);
+}
+
+// The AVX2 raster kernel writes every pixel's colour, depth and instance id bit for bit as the
+// portable one does, on the views of real tours (near walls, through doors, opened containers),
+// at odd sizes so that triangles end in every remainder of four rows.
+TEST(Renderer, EveryRasterKernelWritesTheSameBits) {
+  int frames = 0;
+  for (uint64_t seed : {2ull, 9ull}) {
+    World w(GenerateHome(seed));
+    const auto tour = w.Execute({Skill::kExplore, {w.home().rooms[0].id}});
+    ASSERT_TRUE(tour.success);
+    for (const auto& [width, height] : {std::pair{320, 240}, std::pair{161, 121}}) {
+      const CameraModel cam = CameraModel::Kinect(width, height);
+      Renderer portable(w.home(), cam, RasterKernel::kPortable), fast(w.home(), cam, RasterKernel::kAvx2);
+      if (!fast.kernel_available()) GTEST_SKIP() << "no AVX2 on this CPU";
+      RenderedFrame a, b;
+      for (size_t k = 0; k < tour.views.size(); k += 2) {
+        const auto pose = w.CameraPose(tour.views[k]);
+        portable.Render(w, pose, &a);
+        fast.Render(w, pose, &b);
+        ASSERT_EQ(a.rgb, b.rgb) << "seed " << seed << " view " << k << " at " << width << "x" << height;
+        ASSERT_EQ(a.depth_mm, b.depth_mm) << "seed " << seed << " view " << k;
+        ASSERT_EQ(a.instance, b.instance) << "seed " << seed << " view " << k;
+        ++frames;
+      }
+    }
+  }
+  EXPECT_GT(frames, 20);
 }
 
 }  // namespace

@@ -1,0 +1,258 @@
+// Depth noise, the simulator's largest cost: two draws, a log, a square root and a cosine per
+// valid pixel (perf on `mnemo bench scale`: half of camera_source's CPU). Every kernel here gives
+// bit for bit the millimetres of `d + rng.Normal(0.0, sigma)` rounded (Rng::Normal's formula on its
+// draws, in its order), so frames, op streams and outcomes do not depend on which one ran.
+//
+// The trick both fast kernels use: the result is an integer, so an approximation of the noisy depth
+// decides it whenever it lies farther than its error bound from a rounding boundary or the clamp;
+// otherwise the exact formula (std::log, std::cos) decides. Rng is splitmix64, a counter: the k-th
+// draw from now is a function of state + k * gamma alone, so the vector kernel computes four
+// pixels' draws at once and the stream is the same as one pixel after another.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "world/renderer.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MNEMO_NOISE_AVX2 1
+#endif
+
+namespace mnemo::world {
+namespace {
+
+constexpr uint64_t kGamma = 0x9e3779b97f4a7c15ull;  // splitmix64's increment (world/rng.h)
+
+double SigmaMm(const NoiseOptions& o, uint16_t d) {
+  const double z = d * 0.001;
+  return o.depth_sigma_a_mm + o.depth_sigma_b_mm * (z - 0.4) * (z - 0.4);
+}
+
+// The reference: Rng::Normal's formula on draws u1, u2, rounded to millimetres and clamped.
+uint16_t ExactNoisyDepth(uint16_t d, double sigma, double u1, double u2) {
+  const double noisy = d + (0.0 + sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+  return static_cast<uint16_t>(std::clamp(noisy, 1.0, 65535.0) + 0.5);
+}
+
+// The portable kernel. cosf is several times cheaper than cos and within |arg - float(arg)| + 1
+// float ulp < 5e-7 of cos(arg) (glibc's cosf: < 0.6 ulp), so it decides whenever the noisy depth
+// is farther than twice that error (times the scale, plus 1e-6 mm of slack for rounding) from a
+// boundary: all but an estimated few pixels in 10^5 (2e-5-4e-5 at 1-3 m, not counted at run time).
+uint16_t PortableNoisyDepth(uint16_t d, double sigma, Rng& rng) {
+  const double u1 = 1.0 - rng.Uniform();  // Rng::Normal's draws, in its order
+  const double u2 = rng.Uniform();
+  const double scale = sigma * std::sqrt(-2.0 * std::log(u1));
+  const double arg = 6.283185307179586 * u2;
+  const double fast = d + scale * static_cast<double>(std::cos(static_cast<float>(arg)));
+  const double margin = std::abs(scale) * 1e-6 + 1e-6;
+  const double lo = fast - margin + 0.5, hi = fast + margin + 0.5;
+  if (lo >= 1.5 && hi <= 65535.0 && std::floor(lo) == std::floor(hi)) return static_cast<uint16_t>(lo);
+  return ExactNoisyDepth(d, sigma, u1, u2);
+}
+
+void PortableKernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+  for (auto& d : *depth_mm) {
+    if (d != 0) d = PortableNoisyDepth(d, SigmaMm(o, d), rng);
+  }
+}
+
+#ifdef MNEMO_NOISE_AVX2
+// Four lanes of splitmix64's output mix. AVX2 has no 64-bit multiply: (a * b) mod 2^64 is
+// lo(a) lo(b) + ((hi(a) lo(b) + lo(a) hi(b)) << 32).
+__attribute__((target("avx2"))) inline __m256i MulConst64(__m256i a, uint64_t b) {
+  const __m256i bl = _mm256_set1_epi64x(static_cast<int64_t>(b & 0xffffffffull));
+  const __m256i bh = _mm256_set1_epi64x(static_cast<int64_t>(b >> 32));
+  const __m256i cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), bl), _mm256_mul_epu32(a, bh));
+  return _mm256_add_epi64(_mm256_mul_epu32(a, bl), _mm256_slli_epi64(cross, 32));
+}
+
+__attribute__((target("avx2"))) inline __m256i Mix(__m256i z) {
+  z = MulConst64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 30)), 0xbf58476d1ce4e5b9ull);
+  z = MulConst64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 27)), 0x94d049bb133111ebull);
+  return _mm256_xor_si256(z, _mm256_srli_epi64(z, 31));
+}
+
+__attribute__((target("avx2"))) inline __m256d c(double v) { return _mm256_set1_pd(v); }
+
+// k[0] + z (k[1] + z (k[2] + ...)), by Horner's rule; no fused multiply-adds (see CMakeLists).
+template <size_t N>
+__attribute__((target("avx2"))) inline __m256d Horner(__m256d z, const double (&k)[N]) {
+  __m256d r = c(k[N - 1]);
+  for (size_t i = N - 1; i-- > 0;) r = _mm256_add_pd(c(k[i]), _mm256_mul_pd(z, r));
+  return r;
+}
+
+// Rng::Uniform exactly: (x >> 11) * 2^-53. The 53-bit integer is converted as two halves, each
+// exact through the 2^52 exponent trick, and their sum is exact (it fits 53 bits).
+__attribute__((target("avx2"))) inline __m256d Uniform(__m256i x) {
+  const __m256i v = _mm256_srli_epi64(x, 11);
+  const __m256i magic = _mm256_set1_epi64x(0x4330000000000000ll);  // the bits of 2^52
+  const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
+  const __m256d hi = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(v, 32), magic)), two52);
+  const __m256d lo = _mm256_sub_pd(
+      _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(v, _mm256_set1_epi64x(0xffffffffll)), magic)), two52);
+  const __m256d n = _mm256_add_pd(_mm256_mul_pd(hi, _mm256_set1_pd(4294967296.0)), lo);
+  return _mm256_mul_pd(n, _mm256_set1_pd(1.0 / 9007199254740992.0));
+}
+
+// log(x) for normal x > 0: fdlibm's e_log.c without its special cases (x = 2^k m, m in
+// [sqrt(2)/2, sqrt(2)), f = m - 1, its degree-14 series in s = f / (2 + f)). fdlibm bounds its
+// error by 1 ulp; the kernel assumes 1e-13 relative, and the bit-identity test checks the outcome.
+__attribute__((target("avx2"))) inline __m256d Log(__m256d x) {
+  const __m256i bits = _mm256_castpd_si256(x);
+  __m256i k = _mm256_sub_epi64(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(1023));
+  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000fffffffffffffll)),
+                                                  _mm256_set1_epi64x(0x3ff0000000000000ll)));
+  const __m256d big = _mm256_cmp_pd(m, _mm256_set1_pd(1.4142135623730951), _CMP_GT_OQ);
+  m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
+  k = _mm256_sub_epi64(k, _mm256_castpd_si256(big));  // the mask is all ones (-1) where halved
+  // k is in [-1074, 1024]: an exact double through the same exponent trick, offset by 2^11.
+  const __m256d dk = _mm256_sub_pd(
+      _mm256_castsi256_pd(_mm256_or_si256(_mm256_add_epi64(k, _mm256_set1_epi64x(2048)), _mm256_set1_epi64x(0x4330000000000000ll))),
+      _mm256_set1_pd(4503599627370496.0 + 2048.0));
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d f = _mm256_sub_pd(m, one);  // exact (Sterbenz)
+  const __m256d s = _mm256_div_pd(f, _mm256_add_pd(_mm256_set1_pd(2.0), f));
+  const __m256d z = _mm256_mul_pd(s, s);
+  const __m256d w = _mm256_mul_pd(z, z);
+  const __m256d t1 = _mm256_mul_pd(w, Horner(w, {3.999999999940941908e-01, 2.222219843214978396e-01, 1.531383769920937332e-01}));
+  const __m256d t2 = _mm256_mul_pd(
+      z, Horner(w, {6.666666666666735130e-01, 2.857142874366239149e-01, 1.818357216161805012e-01, 1.479819860511658591e-01}));
+  const __m256d r = _mm256_add_pd(t2, t1);
+  const __m256d hfsq = _mm256_mul_pd(_mm256_mul_pd(c(0.5), f), f);
+  // log = k ln2_hi - ((hfsq - (s (hfsq + R) + k ln2_lo)) - f)
+  const __m256d inner = _mm256_add_pd(_mm256_mul_pd(s, _mm256_add_pd(hfsq, r)), _mm256_mul_pd(dk, c(1.90821492927058770002e-10)));
+  return _mm256_sub_pd(_mm256_mul_pd(dk, c(6.93147180369123816490e-01)), _mm256_sub_pd(_mm256_sub_pd(hfsq, inner), f));
+}
+
+// cos(a) for a in [0, 2 pi): a = k pi/2 + x with |x| <= pi/4 (Cody-Waite with fdlibm's 33-bit
+// pi/2, so k pi/2 is exact for k <= 4 and a - k pi/2 is exact by Sterbenz), then fdlibm's
+// k_cos.c / k_sin.c polynomials by quadrant. Absolute error about 1e-16; assumed 1e-13.
+__attribute__((target("avx2"))) inline __m256d Cos(__m256d a) {
+  const __m256d k = _mm256_round_pd(_mm256_mul_pd(a, c(6.36619772367581382433e-01)), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m256d x = _mm256_sub_pd(_mm256_sub_pd(a, _mm256_mul_pd(k, c(1.57079632673412561417e+00))),
+                                  _mm256_mul_pd(k, c(6.07710050650619224932e-11)));
+  const __m256d z = _mm256_mul_pd(x, x);
+  // k_cos: 1 - (z/2 - z r), r = z (C1 + z (C2 + ... + z C6))
+  const __m256d rc = _mm256_mul_pd(z, Horner(z, {4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
+                                                  -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11}));
+  const __m256d cosx = _mm256_sub_pd(c(1.0), _mm256_sub_pd(_mm256_mul_pd(c(0.5), z), _mm256_mul_pd(z, rc)));
+  // k_sin: x + x z (S1 + z (S2 + ... + z S6))
+  const __m256d rs = Horner(z, {8.33333333332248946124e-03, -1.98412698298579493134e-04, 2.75573137070700676789e-06,
+                                -2.50507602534068634195e-08, 1.58969099521155010221e-10});
+  const __m256d sinx = _mm256_add_pd(x, _mm256_mul_pd(_mm256_mul_pd(z, x), _mm256_add_pd(c(-1.66666666666666324348e-01), _mm256_mul_pd(z, rs))));
+  // Quadrant q = k mod 4: cos x, -sin x, -cos x, sin x.
+  const __m256d q = _mm256_sub_pd(k, _mm256_mul_pd(c(4.0), _mm256_floor_pd(_mm256_mul_pd(k, c(0.25)))));
+  const __m256d odd = _mm256_or_pd(_mm256_cmp_pd(q, c(1.0), _CMP_EQ_OQ), _mm256_cmp_pd(q, c(3.0), _CMP_EQ_OQ));
+  const __m256d neg = _mm256_or_pd(_mm256_cmp_pd(q, c(1.0), _CMP_EQ_OQ), _mm256_cmp_pd(q, c(2.0), _CMP_EQ_OQ));
+  const __m256d v = _mm256_blendv_pd(cosx, sinx, odd);
+  return _mm256_xor_pd(v, _mm256_and_pd(neg, c(-0.0)));
+}
+
+// Pixels `at[0..n)` of `depth`, all valid, whose draws start at counter `state`: the first pixel
+// draws state + gamma and state + 2 gamma, the next the two after, and so on.
+__attribute__((target("avx2"))) void Avx2Batch(const NoiseOptions& o, uint64_t state, const uint32_t* at, int n,
+                                                uint16_t* depth) {
+  // Lane l's first draw: state + (2l + 1) gamma; each step of four pixels moves on 8 gamma.
+  __m256i ctr = _mm256_add_epi64(_mm256_set1_epi64x(static_cast<int64_t>(state)),
+                                 _mm256_setr_epi64x(static_cast<int64_t>(kGamma), static_cast<int64_t>(3 * kGamma),
+                                                    static_cast<int64_t>(5 * kGamma), static_cast<int64_t>(7 * kGamma)));
+  const __m256i gamma = _mm256_set1_epi64x(static_cast<int64_t>(kGamma));
+  const __m256i step = _mm256_set1_epi64x(static_cast<int64_t>(8 * kGamma));
+  int i = 0;
+  for (; i + 4 <= n; i += 4, ctr = _mm256_add_epi64(ctr, step)) {
+    const uint16_t d0 = depth[at[i]], d1 = depth[at[i + 1]], d2 = depth[at[i + 2]], d3 = depth[at[i + 3]];
+    const __m256d d = _mm256_setr_pd(d0, d1, d2, d3);
+    const __m256d z = _mm256_mul_pd(d, c(0.001));
+    const __m256d t = _mm256_sub_pd(z, c(0.4));
+    const __m256d sigma = _mm256_add_pd(c(o.depth_sigma_a_mm), _mm256_mul_pd(_mm256_mul_pd(c(o.depth_sigma_b_mm), t), t));
+    const __m256d u1 = _mm256_sub_pd(c(1.0), Uniform(Mix(ctr)));
+    const __m256d u2 = Uniform(Mix(_mm256_add_epi64(ctr, gamma)));
+    const __m256d scale = _mm256_mul_pd(sigma, _mm256_sqrt_pd(_mm256_mul_pd(c(-2.0), Log(u1))));
+    const __m256d fast = _mm256_add_pd(d, _mm256_mul_pd(scale, Cos(_mm256_mul_pd(c(6.283185307179586), u2))));
+    // Both approximations within 1e-13 (above), the roundings of d + scale cos within 1e-10 mm.
+    const __m256d abs_scale = _mm256_andnot_pd(c(-0.0), scale);
+    const __m256d margin = _mm256_add_pd(_mm256_mul_pd(abs_scale, c(1e-12)), c(1e-9));
+    const __m256d lo = _mm256_add_pd(_mm256_sub_pd(fast, margin), c(0.5));
+    const __m256d hi = _mm256_add_pd(_mm256_add_pd(fast, margin), c(0.5));
+    // NaN-safe: an ordered compare fails, so a lane that is not plainly inside goes the exact way.
+    const __m256d ok = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(lo, c(1.5), _CMP_GE_OQ), _mm256_cmp_pd(hi, c(65535.0), _CMP_LE_OQ)),
+                                     _mm256_cmp_pd(_mm256_floor_pd(lo), _mm256_floor_pd(hi), _CMP_EQ_OQ));
+    const int ok_lanes = _mm256_movemask_pd(ok);
+    alignas(16) int32_t mm[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(mm), _mm256_cvttpd_epi32(_mm256_and_pd(lo, ok)));
+    const uint16_t in[4] = {d0, d1, d2, d3};
+    for (int l = 0; l < 4; ++l) {
+      if (ok_lanes & (1 << l)) {
+        depth[at[i + l]] = static_cast<uint16_t>(mm[l]);
+        continue;
+      }
+      Rng draws;
+      draws.set_state(state + (2 * static_cast<uint64_t>(i + l)) * kGamma);
+      const double lu1 = 1.0 - draws.Uniform(), lu2 = draws.Uniform();
+      depth[at[i + l]] = ExactNoisyDepth(in[l], SigmaMm(o, in[l]), lu1, lu2);
+    }
+  }
+  Rng rest;  // the last 0-3 pixels, one at a time on the same stream
+  rest.set_state(state + 2 * static_cast<uint64_t>(i) * kGamma);
+  for (; i < n; ++i) depth[at[i]] = PortableNoisyDepth(depth[at[i]], SigmaMm(o, depth[at[i]]), rest);
+}
+
+void Avx2Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+  // Valid pixels go in batches (invalid ones draw nothing); a batch is a few kB, in L1.
+  constexpr int kBatch = 256;
+  uint32_t at[kBatch];
+  uint64_t state = rng.state();
+  int n = 0;
+  uint16_t* d = depth_mm->data();
+  const size_t size = depth_mm->size();
+  for (size_t i = 0; i < size; ++i) {
+    if (d[i] == 0) continue;
+    at[n++] = static_cast<uint32_t>(i);
+    if (n == kBatch) {
+      Avx2Batch(o, state, at, n, d);
+      state += 2 * static_cast<uint64_t>(n) * kGamma;
+      n = 0;
+    }
+  }
+  if (n > 0) Avx2Batch(o, state, at, n, d);
+  state += 2 * static_cast<uint64_t>(n) * kGamma;
+  rng.set_state(state);
+}
+
+bool HasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
+}  // namespace
+
+namespace detail {
+
+bool ApplyDepthNoiseWith(NoiseKernel kernel, const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+#ifdef MNEMO_NOISE_AVX2
+  const bool avx2 = HasAvx2();
+#else
+  const bool avx2 = false;
+#endif
+  if (kernel == NoiseKernel::kAvx2 && !avx2) return false;
+  if (o.depth_sigma_a_mm <= 0 && o.depth_sigma_b_mm <= 0) return true;
+#ifdef MNEMO_NOISE_AVX2
+  if (kernel != NoiseKernel::kPortable && avx2) {
+    Avx2Kernel(o, rng, depth_mm);
+    return true;
+  }
+#endif
+  PortableKernel(o, rng, depth_mm);
+  return true;
+}
+
+}  // namespace detail
+
+void ApplyDepthNoise(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+  detail::ApplyDepthNoiseWith(detail::NoiseKernel::kAuto, o, rng, depth_mm);
+}
+
+}  // namespace mnemo::world
