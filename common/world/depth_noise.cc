@@ -150,75 +150,74 @@ __attribute__((target("avx2"))) inline __m256d Cos(__m256d a) {
   return _mm256_xor_pd(v, _mm256_and_pd(neg, c(-0.0)));
 }
 
-// Pixels `at[0..n)` of `depth`, all valid, whose draws start at counter `state`: the first pixel
-// draws state + gamma and state + 2 gamma, the next the two after, and so on.
-__attribute__((target("avx2"))) void Avx2Batch(const NoiseOptions& o, uint64_t state, const uint32_t* at, int n,
-                                                uint16_t* depth) {
-  // Lane l's first draw: state + (2l + 1) gamma; each step of four pixels moves on 8 gamma.
-  __m256i ctr = _mm256_add_epi64(_mm256_set1_epi64x(static_cast<int64_t>(state)),
-                                 _mm256_setr_epi64x(static_cast<int64_t>(kGamma), static_cast<int64_t>(3 * kGamma),
-                                                    static_cast<int64_t>(5 * kGamma), static_cast<int64_t>(7 * kGamma)));
-  const __m256i gamma = _mm256_set1_epi64x(static_cast<int64_t>(kGamma));
-  const __m256i step = _mm256_set1_epi64x(static_cast<int64_t>(8 * kGamma));
-  int i = 0;
-  for (; i + 4 <= n; i += 4, ctr = _mm256_add_epi64(ctr, step)) {
-    const uint16_t d0 = depth[at[i]], d1 = depth[at[i + 1]], d2 = depth[at[i + 2]], d3 = depth[at[i + 3]];
-    const __m256d d = _mm256_setr_pd(d0, d1, d2, d3);
-    const __m256d z = _mm256_mul_pd(d, c(0.001));
-    const __m256d t = _mm256_sub_pd(z, c(0.4));
-    const __m256d sigma = _mm256_add_pd(c(o.depth_sigma_a_mm), _mm256_mul_pd(_mm256_mul_pd(c(o.depth_sigma_b_mm), t), t));
-    const __m256d u1 = _mm256_sub_pd(c(1.0), Uniform(Mix(ctr)));
-    const __m256d u2 = Uniform(Mix(_mm256_add_epi64(ctr, gamma)));
-    const __m256d scale = _mm256_mul_pd(sigma, _mm256_sqrt_pd(_mm256_mul_pd(c(-2.0), Log(u1))));
-    const __m256d fast = _mm256_add_pd(d, _mm256_mul_pd(scale, Cos(_mm256_mul_pd(c(6.283185307179586), u2))));
-    // Both approximations within 1e-13 (above), the roundings of d + scale cos within 1e-10 mm.
-    const __m256d abs_scale = _mm256_andnot_pd(c(-0.0), scale);
-    const __m256d margin = _mm256_add_pd(_mm256_mul_pd(abs_scale, c(1e-12)), c(1e-9));
-    const __m256d lo = _mm256_add_pd(_mm256_sub_pd(fast, margin), c(0.5));
-    const __m256d hi = _mm256_add_pd(_mm256_add_pd(fast, margin), c(0.5));
-    // NaN-safe: an ordered compare fails, so a lane that is not plainly inside goes the exact way.
-    const __m256d ok = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(lo, c(1.5), _CMP_GE_OQ), _mm256_cmp_pd(hi, c(65535.0), _CMP_LE_OQ)),
-                                     _mm256_cmp_pd(_mm256_floor_pd(lo), _mm256_floor_pd(hi), _CMP_EQ_OQ));
-    const int ok_lanes = _mm256_movemask_pd(ok);
-    alignas(16) int32_t mm[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(mm), _mm256_cvttpd_epi32(_mm256_and_pd(lo, ok)));
-    const uint16_t in[4] = {d0, d1, d2, d3};
-    for (int l = 0; l < 4; ++l) {
-      if (ok_lanes & (1 << l)) {
-        depth[at[i + l]] = static_cast<uint16_t>(mm[l]);
-        continue;
-      }
-      Rng draws;
-      draws.set_state(state + (2 * static_cast<uint64_t>(i + l)) * kGamma);
-      const double lu1 = 1.0 - draws.Uniform(), lu2 = draws.Uniform();
-      depth[at[i + l]] = ExactNoisyDepth(in[l], SigmaMm(o, in[l]), lu1, lu2);
-    }
+// Four neighbouring pixels px[0..4), all valid, whose draws start at counter `state`: pixel l
+// draws state + (2l + 1) gamma, then state + (2l + 2) gamma.
+__attribute__((target("avx2"))) void Avx2Four(const NoiseOptions& o, uint64_t state, __m128i in16, uint16_t* px) {
+  const __m256i ctr = _mm256_add_epi64(_mm256_set1_epi64x(static_cast<int64_t>(state)),
+                                       _mm256_setr_epi64x(static_cast<int64_t>(kGamma), static_cast<int64_t>(3 * kGamma),
+                                                          static_cast<int64_t>(5 * kGamma), static_cast<int64_t>(7 * kGamma)));
+  const __m256d d = _mm256_cvtepi32_pd(_mm_cvtepu16_epi32(in16));
+  const __m256d z = _mm256_mul_pd(d, c(0.001));
+  const __m256d t = _mm256_sub_pd(z, c(0.4));
+  const __m256d sigma = _mm256_add_pd(c(o.depth_sigma_a_mm), _mm256_mul_pd(_mm256_mul_pd(c(o.depth_sigma_b_mm), t), t));
+  const __m256d u1 = _mm256_sub_pd(c(1.0), Uniform(Mix(ctr)));
+  const __m256d u2 = Uniform(Mix(_mm256_add_epi64(ctr, _mm256_set1_epi64x(static_cast<int64_t>(kGamma)))));
+  const __m256d scale = _mm256_mul_pd(sigma, _mm256_sqrt_pd(_mm256_mul_pd(c(-2.0), Log(u1))));
+  const __m256d fast = _mm256_add_pd(d, _mm256_mul_pd(scale, Cos(_mm256_mul_pd(c(6.283185307179586), u2))));
+  // Both approximations within 1e-13 (above), the roundings of d + scale cos within 1e-10 mm.
+  const __m256d abs_scale = _mm256_andnot_pd(c(-0.0), scale);
+  const __m256d margin = _mm256_add_pd(_mm256_mul_pd(abs_scale, c(1e-12)), c(1e-9));
+  const __m256d lo = _mm256_add_pd(_mm256_sub_pd(fast, margin), c(0.5));
+  const __m256d hi = _mm256_add_pd(_mm256_add_pd(fast, margin), c(0.5));
+  // NaN-safe: an ordered compare fails, so a lane that is not plainly inside goes the exact way.
+  const __m256d ok = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(lo, c(1.5), _CMP_GE_OQ), _mm256_cmp_pd(hi, c(65535.0), _CMP_LE_OQ)),
+                                   _mm256_cmp_pd(_mm256_floor_pd(lo), _mm256_floor_pd(hi), _CMP_EQ_OQ));
+  const int ok_lanes = _mm256_movemask_pd(ok);
+  const __m128i mm = _mm256_cvttpd_epi32(_mm256_and_pd(lo, ok));  // in [1, 65535] where ok
+  if (ok_lanes == 0xf) {
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(px), _mm_packus_epi32(mm, mm));
+    return;
   }
-  Rng rest;  // the last 0-3 pixels, one at a time on the same stream
-  rest.set_state(state + 2 * static_cast<uint64_t>(i) * kGamma);
-  for (; i < n; ++i) depth[at[i]] = PortableNoisyDepth(depth[at[i]], SigmaMm(o, depth[at[i]]), rest);
+  alignas(16) int32_t fastest[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(fastest), mm);
+  for (int l = 0; l < 4; ++l) {
+    if (ok_lanes & (1 << l)) {
+      px[l] = static_cast<uint16_t>(fastest[l]);
+      continue;
+    }
+    Rng draws;
+    draws.set_state(state + 2 * static_cast<uint64_t>(l) * kGamma);
+    const double lu1 = 1.0 - draws.Uniform(), lu2 = draws.Uniform();
+    px[l] = ExactNoisyDepth(px[l], SigmaMm(o, px[l]), lu1, lu2);
+  }
 }
 
-void Avx2Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
-  // Valid pixels go in batches (invalid ones draw nothing); a batch is a few kB, in L1.
-  constexpr int kBatch = 256;
-  uint32_t at[kBatch];
+__attribute__((target("avx2"))) void Avx2Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+  // Four pixels at a time where all four are valid (most of a frame); elsewhere one at a time,
+  // an invalid pixel drawing nothing. Either way the draws go to the valid pixels in order.
+  Rng one_by_one = rng;
   uint64_t state = rng.state();
-  int n = 0;
   uint16_t* d = depth_mm->data();
   const size_t size = depth_mm->size();
-  for (size_t i = 0; i < size; ++i) {
-    if (d[i] == 0) continue;
-    at[n++] = static_cast<uint32_t>(i);
-    if (n == kBatch) {
-      Avx2Batch(o, state, at, n, d);
-      state += 2 * static_cast<uint64_t>(n) * kGamma;
-      n = 0;
+  size_t i = 0;
+  for (; i + 4 <= size; i += 4) {
+    const __m128i four = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(d + i));
+    if ((_mm_movemask_epi8(_mm_cmpeq_epi16(four, _mm_setzero_si128())) & 0xff) == 0) {
+      Avx2Four(o, state, four, d + i);
+      state += 8 * kGamma;
+      continue;
     }
+    one_by_one.set_state(state);
+    for (size_t k = i; k < i + 4; ++k) {
+      if (d[k] != 0) d[k] = PortableNoisyDepth(d[k], SigmaMm(o, d[k]), one_by_one);
+    }
+    state = one_by_one.state();
   }
-  if (n > 0) Avx2Batch(o, state, at, n, d);
-  state += 2 * static_cast<uint64_t>(n) * kGamma;
-  rng.set_state(state);
+  one_by_one.set_state(state);
+  for (; i < size; ++i) {
+    if (d[i] != 0) d[i] = PortableNoisyDepth(d[i], SigmaMm(o, d[i]), one_by_one);
+  }
+  rng.set_state(one_by_one.state());
 }
 
 bool HasAvx2() {
