@@ -42,8 +42,12 @@ nlohmann::json BenchResolution(int width, int height, const Options& o, uint64_t
   int64_t compared = 0, agree = 0;
   uint64_t current = ~0ull;
   std::unique_ptr<world::World> w;
-  std::unique_ptr<world::Renderer> r;
-  world::RenderedFrame f;
+  std::unique_ptr<world::Renderer> r, plain;  // plain: the portable raster kernel, the baseline
+  world::RenderedFrame f, plain_frame;
+  // The simulator's fast kernels against their plain forms on the same views, in this run: their
+  // times, and every frame compared bit for bit (world.md, "Frames").
+  std::vector<double> plain_render_ms, noise_ms, plain_noise_ms;
+  int differing = 0;
   world::Rng rng(7);
   std::vector<uint16_t> mask, depth, inst;
   const world::DetectorOptions faulty;
@@ -53,13 +57,23 @@ nlohmann::json BenchResolution(int width, int height, const Options& o, uint64_t
       current = views[k].first;
       w = std::make_unique<world::World>(world::GenerateHome(current));
       r = std::make_unique<world::Renderer>(w->home(), world::CameraModel::Kinect(width, height));
+      plain = std::make_unique<world::Renderer>(w->home(), world::CameraModel::Kinect(width, height),
+                                                world::RasterKernel::kPortable);
     }
     const auto pose = w->CameraPose(views[k].second);
     render_ms.push_back(TimeMs([&] { r->Render(*w, pose, &f); }));
-    pipeline_ms.push_back(render_ms.back() + TimeMs([&] {
-                            world::Detect(*w, r->ids(), f, r->camera(), pose, faulty, rng, &mask);
-                            world::ApplyDepthNoise(noise, rng, &f.depth_mm);
-                          }));
+    plain_render_ms.push_back(TimeMs([&] { plain->Render(*w, pose, &plain_frame); }));
+    bool same = f.rgb == plain_frame.rgb && f.depth_mm == plain_frame.depth_mm && f.instance == plain_frame.instance;
+    pipeline_ms.push_back(render_ms.back() + TimeMs([&] { world::Detect(*w, r->ids(), f, r->camera(), pose, faulty, rng, &mask); }));
+    world::Rng plain_rng = rng;  // the same draws for both noise kernels
+    std::vector<uint16_t> plain_depth = f.depth_mm;
+    noise_ms.push_back(TimeMs([&] { world::ApplyDepthNoise(noise, rng, &f.depth_mm); }));
+    pipeline_ms.back() += noise_ms.back();
+    plain_noise_ms.push_back(TimeMs([&] {
+      world::detail::ApplyDepthNoiseWith(world::detail::NoiseKernel::kPortable, noise, plain_rng, &plain_depth);
+    }));
+    same = same && plain_depth == f.depth_mm && plain_rng.state() == rng.state();
+    differing += same ? 0 : 1;
     if (static_cast<int>(raycast_ms.size()) < o.baseline_frames && k % 7 == 0) {
       r->Render(*w, pose, &f);  // noiseless again for the comparison
       raycast_ms.push_back(TimeMs([&] { world::RaycastDepth(w->home(), *w, r->camera(), r->ids(), pose, &depth, &inst); }));
@@ -75,6 +89,13 @@ nlohmann::json BenchResolution(int width, int height, const Options& o, uint64_t
           {"render_ms", Summary(render_ms)},
           {"pipeline_ms", Summary(pipeline_ms)},
           {"baseline_raycast_ms", Summary(raycast_ms)},
+          {"plain_kernels",
+           {{"render_ms", Summary(plain_render_ms)},
+            {"noise_ms", Summary(plain_noise_ms)},
+            {"fast_noise_ms", Summary(noise_ms)},
+            {"render_speedup", p50 > 0 ? Percentile(plain_render_ms, 0.5) / p50 : 0.0},
+            {"noise_speedup", Percentile(noise_ms, 0.5) > 0 ? Percentile(plain_noise_ms, 0.5) / Percentile(noise_ms, 0.5) : 0.0},
+            {"frames_differing", differing}}},
           {"speedup_vs_raycast", p50 > 0 ? Percentile(raycast_ms, 0.5) / p50 : 0.0},
           {"raycast_agreement", compared ? static_cast<double>(agree) / compared : 0.0}};
 }
@@ -126,6 +147,8 @@ int Run(const Options& o) {
   results.AtMost("home generation p50", Percentile(gen_ms, 0.5), 50.0, std::nullopt, " ms");
   results.AtMost("render p50, 320x240", render[0]["render_ms"]["p50"].get<double>(), 10.0, std::nullopt, " ms");
   results.AtMost("render p50, 640x480", render[1]["render_ms"]["p50"].get<double>(), 40.0, std::nullopt, " ms");
+  results.AtMost("frames the fast and plain kernels render or noise differently",
+                 render[0]["plain_kernels"]["frames_differing"].get<int>() + render[1]["plain_kernels"]["frames_differing"].get<int>(), 0);
   PrintBenchJson(out, results);
   return 0;
 }
