@@ -50,6 +50,7 @@ void WriterBase::on_publication_matched(eprosima::fastdds::dds::DataWriter*,
   {
     std::lock_guard<std::mutex> lock(mutex_);
     matched_ = static_cast<size_t>(status.current_count);
+    if (status.current_count_change > 0) readers_matched_total_ += static_cast<uint64_t>(status.current_count_change);
   }
   cv_.notify_all();
 }

@@ -45,6 +45,9 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   /// out) or `timeout` passed; true when so.
   bool WaitForMatchedAtMost(size_t count, std::chrono::milliseconds timeout);
   size_t matched() const;
+  /// Readers matched so far, each new match counted (a reader that comes back counts again): a
+  /// sample written before the count moved may have missed the newcomer (volatile durability).
+  uint64_t readers_matched_total() const { return readers_matched_total_.load(); }
   /// Blocks until every matched reliable reader acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
   const TopicSpec& spec() const { return spec_; }
@@ -70,6 +73,7 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   size_t matched_ = 0;
+  std::atomic<uint64_t> readers_matched_total_{0};
 };
 
 template <class PubSubType>

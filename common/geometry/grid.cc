@@ -106,9 +106,17 @@ OccupancyGrid OccupancyGrid::Inflated(double radius) const {
 }
 
 DistanceField::DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& start)
-    : grid_(&grid),
-      dist_(static_cast<size_t>(grid.width()) * grid.height(), kUnreachable),
-      parent_(dist_.size(), -1) {
+    : grid_(&grid), dist_(static_cast<size_t>(grid.width()) * grid.height(), kUnreachable), parent_(dist_.size(), -1) {
+  Search(start, nullptr);
+}
+
+DistanceField::DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& start, const std::vector<int>& settle)
+    : grid_(&grid), dist_(static_cast<size_t>(grid.width()) * grid.height(), kUnreachable), parent_(dist_.size(), -1) {
+  Search(start, &settle);
+}
+
+void DistanceField::Search(const Eigen::Vector2d& start, const std::vector<int>* settle) {
+  const OccupancyGrid& grid = *grid_;
   Eigen::Vector2i s = grid.CellOf(start);
   if (grid.Occupied(s.x(), s.y())) {
     // A believed pose a few centimetres inside an inflated obstacle (localisation error, a
@@ -154,15 +162,30 @@ DistanceField::DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& s
     step[k] = kDi[k] * w + kDj[k];
     padded_step[k] = kDi[k] * pw + kDj[k];
   }
+  // Cells still to settle, when only some are wanted: a cell's distance is final when it leaves
+  // the queue (every later one is at least as far), and so are its parents.
+  std::vector<uint8_t> wanted;
+  size_t unsettled = 0;
+  if (settle) {
+    wanted.assign(padded, 0);
+    for (int idx : *settle) {
+      if (idx < 0 || idx >= w * h) continue;
+      const size_t q = static_cast<size_t>(idx / w + 1) * pw + idx % w + 1;
+      if (blocked[q] || wanted[q]) continue;
+      wanted[q] = 1;
+      ++unsettled;
+    }
+  }
   RadixQueue open;
   const int from = (s.x() + 1) * pw + s.y() + 1;
   dist[from] = 0.0f;
   open.Push(RadixQueue::Key(0.0f, from));
-  while (!open.empty()) {
+  while (!open.empty() && (!settle || unsettled > 0)) {
     const uint64_t key = open.Pop();
     const float d = RadixQueue::Distance(key);
     const int p = RadixQueue::Cell(key);
     if (d > dist[p]) continue;
+    if (settle && wanted[p] && --unsettled == 0) break;
     for (int k = 0; k < 8; ++k) {
       const int q = p + padded_step[k];
       if (blocked[q]) continue;

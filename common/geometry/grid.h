@@ -47,6 +47,10 @@ class DistanceField {
  public:
   static constexpr float kUnreachable = std::numeric_limits<float>::infinity();
   DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& start);
+  /// The same search, stopped once every free cell of `settle` (grid indices) has its final
+  /// distance. Those cells' distances and paths are the full field's, bit for bit; any other
+  /// cell's may be too high (not yet final) or unreachable. Callers read `settle` only.
+  DistanceField(const OccupancyGrid& grid, const Eigen::Vector2d& start, const std::vector<int>& settle);
 
   float At(int i, int j) const { return grid_->InBounds(i, j) ? dist_[grid_->Index(i, j)] : kUnreachable; }
   float At(const Eigen::Vector2d& p) const;
@@ -60,6 +64,8 @@ class DistanceField {
   static constexpr int kSnapCells = 6;
 
  private:
+  void Search(const Eigen::Vector2d& start, const std::vector<int>* settle);  // settle: null for every cell
+
   const OccupancyGrid* grid_;  // borrowed; must outlive the field
   std::vector<float> dist_;
   std::vector<int> parent_;

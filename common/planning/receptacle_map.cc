@@ -40,10 +40,15 @@ ReceptacleMap::ReceptacleMap(const geometry::OccupancyGrid& grid, std::vector<Re
       }
     }
   }
+  for (size_t i = 0; i < n; ++i) {
+    if (!reachable_[i]) continue;
+    const auto c = nav_.CellOf(access_[i]);
+    access_cells_.push_back(nav_.Index(c.x(), c.y()));
+  }
   between_.assign(n * n, std::numeric_limits<double>::infinity());
   for (size_t i = 0; i < n; ++i) {
     if (!reachable_[i]) continue;
-    const geometry::DistanceField f(nav_, access_[i]);
+    const geometry::DistanceField f(nav_, access_[i], access_cells_);
     for (size_t j = 0; j < n; ++j) {
       if (reachable_[j]) between_[i * n + j] = i == j ? 0.0 : f.At(access_[j]);
     }
@@ -58,7 +63,7 @@ int ReceptacleMap::Find(const std::string& id) const {
 }
 
 std::vector<double> ReceptacleMap::FromPoint(const Eigen::Vector2d& p) const {
-  const geometry::DistanceField f(nav_, p);
+  const geometry::DistanceField f(nav_, p, access_cells_);
   std::vector<double> out(receptacles_.size(), std::numeric_limits<double>::infinity());
   for (size_t i = 0; i < receptacles_.size(); ++i) {
     if (reachable_[i]) out[i] = f.At(access_[i]);

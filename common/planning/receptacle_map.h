@@ -50,6 +50,7 @@ class ReceptacleMap {
   std::vector<ReceptacleInfo> receptacles_;
   geometry::OccupancyGrid nav_;
   std::vector<Eigen::Vector2d> access_;
+  std::vector<int> access_cells_;      // nav_ cells of the reachable access points: all a search needs
   std::vector<bool> reachable_;
   std::vector<double> between_;
   geometry::OccupancyGrid raw_;        // the static map as given: walls and furniture, not inflated

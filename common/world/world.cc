@@ -264,7 +264,17 @@ int World::ResolveObject(const SkillCall& call) const {
 
 SkillOutcome World::NavigateTo(const Goal& goal, const DistanceField* precomputed) {
   std::optional<DistanceField> own;
-  if (!precomputed) own.emplace(nav_, state_.robot.xy);
+  if (!precomputed) {
+    // Only the cells around the goal are read (below, up to goal.within + 0.4 m): the search
+    // stops once they are settled.
+    const auto lo = nav_.CellOf(goal.box.min() - Eigen::Vector2d::Constant(goal.within + 0.4));
+    const auto hi = nav_.CellOf(goal.box.max() + Eigen::Vector2d::Constant(goal.within + 0.4));
+    std::vector<int> around;
+    for (int i = std::max(0, lo.x()); i <= std::min(nav_.height() - 1, hi.x()); ++i) {
+      for (int j = std::max(0, lo.y()); j <= std::min(nav_.width() - 1, hi.y()); ++j) around.push_back(nav_.Index(i, j));
+    }
+    own.emplace(nav_, state_.robot.xy, around);
+  }
   const DistanceField& field = precomputed ? *precomputed : *own;
   if (!field.start_valid()) {
     // The base ended up inside an inflated obstacle (a restored or noisy pose): step out first.

@@ -1,9 +1,16 @@
 #include "camera_edge.h"
 
+#include <algorithm>
+#include <vector>
+
 #include "camera_source_msg.h"
 #include "dds/topics.h"
 
 namespace mnemo::camera_source {
+namespace {
+// How long a memory wait goes before frames a newly matched reader missed are sent again.
+constexpr std::chrono::milliseconds kResendAfter{500};
+}  // namespace
 
 std::unique_ptr<CameraEdge> CameraEdge::Create(const config::CameraSourceConfig& config, ServiceRuntime& runtime,
                                                bool backpressure, std::string* error) {
@@ -50,9 +57,20 @@ bool CameraEdge::Init(bool backpressure, std::string* error) {
 bool CameraEdge::WaitForMemory(const std::string& episode, uint64_t frame_seq, bool any_frame) {
   if (!memory_acks_ || memory_acks_->matched() == 0) return true;  // no memory serves this robot
   const double timeout_s = config_.sim().memory_ack_timeout_s();
-  bool heard_nothing = false;
-  const auto result =
-      acks_.Wait(episode, frame_seq, any_frame, std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000)), &heard_nothing);
+  // In slices: between them, frames a newly matched memory missed go out again. An ack comes
+  // within milliseconds, so a healthy run never reaches a slice's end.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  bool heard_nothing = true;
+  MemoryAckWait::Result result;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    bool heard_nothing_now = false;
+    result = acks_.Wait(episode, frame_seq, any_frame, std::clamp(left, std::chrono::milliseconds(0), kResendAfter),
+                        &heard_nothing_now);
+    heard_nothing = heard_nothing && heard_nothing_now;
+    if (result != MemoryAckWait::Result::kTimedOut || left <= kResendAfter) break;
+    SendAgainWhatANewReaderMissed(episode);
+  }
   if (result == MemoryAckWait::Result::kCut) {
     rt_.counters().Add("memory_waits_cut_by_assignment");
     return false;
@@ -93,6 +111,26 @@ bool CameraEdge::ResetFramesWriter(const std::string& why) {
   return true;
 }
 
+void CameraEdge::SendAgainWhatANewReaderMissed(const std::string& episode) {
+  if (!frames_) return;
+  const uint64_t matched_total = frames_->readers_matched_total();
+  std::vector<SentFrame*> missed;
+  for (auto& s : sent_) {
+    if (s.used && s.episode == episode && s.readers_matched_before != matched_total && !acks_.Consumed(episode, s.seq)) {
+      missed.push_back(&s);
+    }
+  }
+  if (missed.empty()) return;
+  std::sort(missed.begin(), missed.end(), [](const SentFrame* a, const SentFrame* b) { return a->seq < b->seq; });
+  // A memory that got one already drops the copy (it counts frames_duplicate).
+  for (SentFrame* s : missed) {
+    s->readers_matched_before = matched_total;
+    if (frames_->Write(s->msg)) rt_.counters().Add("frames_sent_again");
+  }
+  rt_.log().info("a frames reader matched after frames {} to {} of {} went out unconsumed; sent them again", missed.front()->seq,
+                 missed.back()->seq, episode);
+}
+
 void CameraEdge::PublishFrame(const SimFrame& f, const std::string& episode) {
   rt_.counters().Add("frames");
   // A frame written while no reader is matched reaches nobody; it is not lost between camera
@@ -101,8 +139,13 @@ void CameraEdge::PublishFrame(const SimFrame& f, const std::string& episode) {
   const msg::CameraIntrinsics k = IntrinsicsOf(f);
   const msg::Time stamp = StampOf(f);
   if (frames_ || (frame_mirror_ && frame_mirror_->AnyReader())) {
-    auto& m = frame_msg_;  // kept: its buffers are reused frame after frame
+    SentFrame& sent = sent_[next_sent_++ % sent_.size()];
+    auto& m = sent.msg;  // kept: its buffers are reused
     FillFrame(f, config_.robot_id(), episode.substr(0, 63), stamp, k, &m);
+    sent.episode = episode;
+    sent.seq = f.seq;
+    sent.readers_matched_before = frames_ ? frames_->readers_matched_total() : 0;
+    sent.used = frames_ != nullptr;
     if (frames_ && !frames_->Write(m)) {
       rt_.counters().Add("frames_not_written");
       if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !frames_->Write(m)) {

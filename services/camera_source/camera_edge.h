@@ -2,6 +2,7 @@
 // What every camera_source backend (sim, replay, ROS2) publishes and waits on, at the DDS edge:
 // frames (raw, compressed, and in ROS 2 mode as sensor_msgs), robot state, the episode's static
 // map, and the memory's acknowledgments for back-pressure.
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -58,6 +59,10 @@ class CameraEdge {
   /// Replaces the frames writer (counted as frame_writer_resets, logged with `why`) and waits up
   /// to 5 s for the readers the old one had. False when the new writer could not be made.
   bool ResetFramesWriter(const std::string& why);
+  /// Writes again the frames of `episode` the memory has not consumed that went out before a
+  /// frames reader matched: a memory restarted mid-step (its frames reader is new) never got
+  /// them, and would otherwise be waited for until sim.memory_ack_timeout_s.
+  void SendAgainWhatANewReaderMissed(const std::string& episode);
 
   const config::CameraSourceConfig& config_;
   ServiceRuntime& rt_;
@@ -67,7 +72,17 @@ class CameraEdge {
   std::unique_ptr<dds::Writer<msg::StaticMapPubSubType>> static_map_;
   std::unique_ptr<ros2::FrameMirror> frame_mirror_;  // ROS 2 mode: images, camera info, tf, detections
   std::unique_ptr<dds::Reader<msg::MemoryStatePubSubType>> memory_acks_;
-  msg::Frame frame_msg_;  // reused: megabytes
+  // The raw frames last written (worker thread), their buffers reused frame after frame: a few
+  // megabytes. Frames in flight are at most sim.frames_in_flight + 1, fewer than these.
+  struct SentFrame {
+    msg::Frame msg;
+    std::string episode;
+    uint64_t seq = 0;
+    uint64_t readers_matched_before = 0;  // frames_->readers_matched_total() when it was written
+    bool used = false;
+  };
+  std::array<SentFrame, 4> sent_;
+  size_t next_sent_ = 0;
   MemoryAckWait acks_;
   int silent_waits_ = 0;  // consecutive memory waits that timed out with no state heard (worker thread)
   RateLimitedLog ack_log_;

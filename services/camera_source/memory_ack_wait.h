@@ -40,6 +40,11 @@ class MemoryAckWait {
     }
     cv_.notify_all();
   }
+  /// Whether the memory's newest state says it consumed frame `frame_seq` of `episode`.
+  bool Consumed(const std::string& episode, uint64_t frame_seq) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return acks_heard_ > 0 && MemoryHas(ack_, episode, frame_seq);
+  }
   /// An assignment was received / taken up by the worker. Thread-safe.
   void AssignmentArrived() {
     {

@@ -210,7 +210,8 @@ std::vector<records::EpisodeRecord> Collector::TakeFinished(double now, Dropped*
     const bool stale = e.verdict_at < 0 && now - e.last_event >= options_.stale_after_s;
     // The grace lets a verdict that crossed the next episode's first event still arrive.
     const bool superseded = e.verdict_at < 0 && e.superseded_at >= 0 && now - e.superseded_at >= options_.completion_grace_s;
-    if (!complete && !grace_over && !stale && !superseded) {
+    const bool assignment_may_come = !e.record.has_home_seed() && now - started_at_ < options_.completion_grace_s;
+    if ((!complete || assignment_may_come) && !grace_over && !stale && !superseded) {
       ++it;
       continue;
     }

@@ -85,6 +85,11 @@ class Collector {
   const records::EpisodeRecord* InFlight(const std::string& episode) const;
   /// Resumes an episode from the journal after a restart (its restart count goes up by one).
   void Resume(records::EpisodeRecord record, double now);
+  /// When this collector started listening. For completion_grace_s after it, a complete episode
+  /// with no assignment waits for one: a collector that comes back reads the journal topics again
+  /// in no order across topics, so a whole episode run while it was down may come before its
+  /// assignment (and would be stored without its home seed).
+  void Started(double now) { started_at_ = now; }
   size_t in_flight() const { return episodes_.size(); }
 
  private:
@@ -105,6 +110,7 @@ class Collector {
   records::StepRecord* StepFor(Entry& e, const std::string& action_id, std::string* why);
 
   CollectorOptions options_;
+  double started_at_ = -1e300;             // collector clock; long ago unless Started()
   std::map<std::string, Entry> episodes_;  // by episode_id
   std::vector<std::string> evicted_;       // since the last TakeFinished
 };

@@ -34,6 +34,7 @@ bool FeedbackService::Open(std::string* error) {
   // were missed while it was down are stored as incomplete when their grace or staleness runs out.
   std::vector<std::string> bad;
   const double now = UnixNow();
+  collector_.Started(now);
   for (auto& r : store_->InFlight(&bad)) {
     ctx_.log().info("resuming episode {} of {} ({} steps so far{})", r.episode_id(), r.robot_id(), r.steps_size(),
                     r.has_outcome() ? ", verdict in" : "");

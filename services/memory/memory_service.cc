@@ -168,6 +168,12 @@ void MemoryService::OnFrame(const msg::Frame& f) {
     t.early_frames.push_back(f);
     return;
   }
+  if (t.any_received && f.seq() <= t.received_seq) {
+    // A frame sent again (the camera repeats frames a newly matched memory may have missed, and
+    // this one had them): applying it twice would count its views twice.
+    ctx_.counters().Add("frames_duplicate");
+    return;
+  }
   if (t.any_received && f.seq() > t.received_seq + 1) {
     // Sequence numbers are consecutive per camera: a gap is frames lost before they got here.
     ctx_.counters().Add("frames_lost", static_cast<int64_t>(f.seq() - t.received_seq - 1));

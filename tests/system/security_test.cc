@@ -353,9 +353,13 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   ASSERT_TRUE(planner) << error;
   auto monitor = Peer(keystore, "monitor", &error);
   ASSERT_TRUE(monitor) << error;
+  // A planner of robot_1's own (the per-worker layout), whose key was stolen too.
+  auto planner_thief = Peer(keystore, "planner.robot_1", &error);
+  ASSERT_TRUE(planner_thief) << error;
   EXPECT_EQ(judge->bound_robot(), "robot_0");
   EXPECT_EQ(thief->bound_robot(), "robot_1");
   EXPECT_EQ(planner->bound_robot(), "");
+  EXPECT_EQ(planner_thief->bound_robot(), "robot_1");
 
   // The thief's permissions: no writer outside robot_1's partitions, not even in the default one.
   for (const std::string& partition : {std::string(), dds::RobotPartition("robot_0")}) {
@@ -386,13 +390,15 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   auto forged_verdicts = dds::Writer<msg::TaskFeedbackPubSubType>::Create(*thief, dds::topics::kTaskFeedback, &error);
   auto forged_steps = dds::Writer<msg::StepFeedbackPubSubType>::Create(*thief, dds::topics::kStepFeedback, &error);
   auto forged_maps = dds::Writer<msg::StaticMapPubSubType>::Create(*thief, dds::topics::kStaticMap, &error);
+  auto forged_actions = dds::Writer<msg::ActionPubSubType>::Create(*planner_thief, dds::topics::kActions, &error);
   ASSERT_TRUE(health_reader && records && tasks && actions && results && steps && verdicts && maps && forged_verdicts &&
-              forged_steps && forged_maps)
+              forged_steps && forged_maps && forged_actions)
       << error;
   // The collector (and the memory, for maps) matched each: the thief's writers too, in robot_1's
   // partition, which its permissions allow.
-  for (dds::WriterBase* w : std::initializer_list<dds::WriterBase*>{
-           tasks.get(), actions.get(), results.get(), steps.get(), verdicts.get(), forged_verdicts.get(), forged_steps.get()}) {
+  for (dds::WriterBase* w : std::initializer_list<dds::WriterBase*>{tasks.get(), actions.get(), results.get(), steps.get(),
+                                                                    verdicts.get(), forged_verdicts.get(), forged_steps.get(),
+                                                                    forged_actions.get()}) {
     ASSERT_TRUE(w->WaitForMatched(1, 60s)) << w->spec().name;
   }
   ASSERT_TRUE(maps->WaitForMatched(2, 60s) && forged_maps->WaitForMatched(2, 60s) && records->WaitForMatched(1, 60s));
@@ -420,7 +426,19 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   forged_verdict.success(false);
   forged_verdict.sim_steps(999);
   ASSERT_TRUE(forged_verdicts->Write(forged_verdict));
-  for (auto* w : std::initializer_list<dds::WriterBase*>{forged_maps.get(), forged_steps.get(), forged_verdicts.get()}) {
+  // And robot_1's planner commands robot_0 first: the step stored must be robot_0's planner's.
+  msg::Action forged_action;
+  forged_action.robot_id("robot_0");
+  forged_action.episode_id(ep);
+  forged_action.task_id(ep);
+  forged_action.action_id("a0");
+  forged_action.program("wait()");
+  msg::SkillCall wait;
+  wait.skill(msg::SKILL_WAIT);
+  forged_action.calls().push_back(wait);
+  ASSERT_TRUE(forged_actions->Write(forged_action));
+  for (auto* w : std::initializer_list<dds::WriterBase*>{forged_maps.get(), forged_steps.get(), forged_verdicts.get(),
+                                                         forged_actions.get()}) {
     ASSERT_TRUE(w->WaitForAcknowledgments(20s)) << w->spec().name;
   }
   auto counted = [&](const std::string& service, const std::string& counter) {
@@ -430,6 +448,7 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   EXPECT_TRUE(counted("feedback", "foreign/mnemo/feedback/task")) << "robot_1's verdict for robot_0";
   EXPECT_TRUE(counted("feedback", "foreign/mnemo/feedback/step")) << "robot_1's step value for robot_0";
   EXPECT_TRUE(counted("memory", "foreign/mnemo/world/static_map")) << "robot_1's map for robot_0";
+  EXPECT_TRUE(counted("feedback", "foreign/mnemo/planner/actions")) << "robot_1's planner's action for robot_0";
 
   // robot_0's episode, from its own identities.
   msg::StaticMap map;
@@ -488,6 +507,7 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   EXPECT_EQ(record->outcome().sim_steps(), 12u);
   ASSERT_EQ(record->nodes().size(), 1u);
   EXPECT_TRUE(record->nodes()[0].step_value()) << "the stolen key's step value was stored";
+  EXPECT_EQ(record->nodes()[0].action().program(), "done()") << "the stolen planner key's step was stored";
   const auto mem = health.WaitFor([](const msg::Health& h) { return h.service() == "memory"; }, 10s);
   ASSERT_TRUE(mem);
   EXPECT_GE(dds::CounterIn(*mem, "episodes"), 1) << "the memory did not take robot_0's own map";

@@ -133,5 +133,40 @@ TEST(DistanceField, EqualsPlainDijkstraBitForBitOnGeneratedHomes) {
   EXPECT_GE(compared, 3);
 }
 
+// A search stopped once some cells are settled gives those cells the full field's distances and
+// paths, bit for bit: near cells, far ones, blocked ones and cells out of the grid among them.
+TEST(DistanceField, AStoppedSearchGivesTheCellsItSettledTheirFullDistancesAndPaths) {
+  const world::World w(world::GenerateHome(6));
+  const OccupancyGrid& g = w.nav_grid();
+  int checked = 0;
+  for (const auto& room : w.home().rooms) {
+    const Eigen::Vector2d from = room.box.center().head<2>();
+    const DistanceField full(g, from);
+    if (!full.start_valid()) continue;
+    for (int pick = 1; pick <= 3; ++pick) {
+      std::vector<int> settle = {-5, g.width() * g.height() + 3};
+      for (int idx = pick * 7919 % 97; idx < g.width() * g.height(); idx += 97 * pick * pick) settle.push_back(idx);
+      const DistanceField part(g, from, settle);
+      for (int idx : settle) {
+        if (idx < 0 || idx >= g.width() * g.height()) continue;
+        const int i = idx / g.width(), j = idx % g.width();
+        ASSERT_EQ(part.At(i, j), full.At(i, j)) << "cell " << i << "," << j;
+        ASSERT_EQ(part.PathTo(i, j), full.PathTo(i, j)) << "cell " << i << "," << j;
+        ++checked;
+      }
+    }
+    // A handful of cells near the start: the search must stop long before the home is covered.
+    const auto c = g.CellOf(from);
+    std::vector<int> near;
+    for (int di = -2; di <= 2; ++di) near.push_back(g.Index(c.x() + di, c.y()));
+    const DistanceField close(g, from, near);
+    for (int idx : near) ASSERT_EQ(close.At(idx / g.width(), idx % g.width()), full.At(idx / g.width(), idx % g.width()));
+    int reached = 0;
+    for (int idx = 0; idx < g.width() * g.height(); ++idx) reached += std::isfinite(close.At(idx / g.width(), idx % g.width()));
+    EXPECT_LT(reached, g.width() * g.height() / 10) << "a search for cells next to the start covered the home";
+  }
+  EXPECT_GT(checked, 100);
+}
+
 }  // namespace
 }  // namespace mnemo::geometry

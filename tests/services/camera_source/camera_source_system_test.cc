@@ -12,8 +12,10 @@
 #include <gtest/gtest.h>
 
 #include "dds/endpoint.h"
+#include "dds/health_publisher.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
+#include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
@@ -181,6 +183,56 @@ TEST(CameraSourceSystem, AnUnreadableLoopingReplayBacksOff) {
   size_t lines = proc->Lines().size();
   EXPECT_LT(cpu, 1.0) << "a core was burnt";
   EXPECT_LT(lines, 30u) << "the log was flooded";
+  EXPECT_EQ(proc->Stop(), 0);
+}
+
+// A memory that matches the camera's frames only after some went out (a memory restarted
+// mid-step: its frames reader is new, and raw frames are volatile) gets them written again while
+// the camera waits for it, instead of a wait of sim.memory_ack_timeout_s for frames it never had.
+// Seen in Kill.AMemoryKilledMidRun... once the simulator got fast enough to send frames during
+// the memory's restart.
+TEST(CameraSourceSystem, FramesANewlyMatchedMemoryMissedGoOutAgain) {
+  auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set", "robot_id=robot_t",
+                                "--set", "sim.home_seed=4", "--set", "sim.memory_ack_timeout_s=30", "--set",
+                                "service.health_period_s=0.2"});
+  ASSERT_TRUE(proc);
+  auto p = test::TestParticipant();
+  ASSERT_TRUE(p);
+  std::string error;
+  Inbox<msg::StaticMap> maps;
+  Inbox<msg::Health> health;
+  auto map_reader = dds::Reader<msg::StaticMapPubSubType>::Create(*p, dds::topics::kStaticMap, [&](const auto& m) { maps.Push(m); }, &error);
+  auto health_reader = dds::Reader<msg::HealthPubSubType>::Create(*p, dds::topics::kHealth, [&](const auto& h) { health.Push(h); }, &error);
+  auto acks = dds::Writer<msg::MemoryStatePubSubType>::Create(*p, dds::topics::kMemoryState, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*p, dds::topics::kActions, &error);
+  ASSERT_TRUE(map_reader && health_reader && acks && actions) << error;
+  const auto map = maps.WaitFor([](const msg::StaticMap& m) { return m.robot_id() == "robot_t"; });
+  ASSERT_TRUE(map);
+  ASSERT_TRUE(acks->WaitForMatched(1, 20s) && actions->WaitForMatched(1, 20s));
+  // The memory has the map, and no frames reader yet: the first frames of a step go out to nobody.
+  msg::MemoryState ack;
+  ack.robot_id("robot_t");
+  ack.episode_id(map->episode_id());
+  ASSERT_TRUE(acks->Write(ack));
+  ASSERT_TRUE(acks->WaitForAcknowledgments(10s));
+  ASSERT_TRUE(actions->Write(MakeAction("e1", msg::SKILL_EXPLORE, {map->furniture().front().room_id()})));
+  ASSERT_TRUE(health.WaitFor([](const msg::Health& h) {
+    return h.service() == "camera_source" && dds::CounterIn(h, "frames_without_reader") >= 2;
+  }, 20s)) << "the camera sent no frames before a reader matched";
+  // Now the memory's frames reader matches: it must get those frames while the camera waits.
+  Inbox<uint64_t> seqs;
+  auto frames = dds::Reader<msg::FramePubSubType>::Create(*p, dds::topics::kFrames, [&](const msg::Frame& f) { seqs.Push(f.seq()); }, &error);
+  ASSERT_TRUE(frames) << error;
+  const auto first = seqs.WaitFor([](uint64_t) { return true; }, 10s);
+  ASSERT_TRUE(first) << "the frames sent before the reader matched never came";
+  const auto again = health.WaitFor([](const msg::Health& h) {
+    return h.service() == "camera_source" && dds::CounterIn(h, "frames_sent_again") >= 1;
+  }, 10s);
+  EXPECT_TRUE(again);
+  // Consumed: the camera goes on with the step.
+  ack.frame_seq(*first + 8);
+  ASSERT_TRUE(acks->Write(ack));
+  EXPECT_TRUE(seqs.WaitFor([&](uint64_t s) { return s > *first + 2; }, 10s)) << "the camera did not go on";
   EXPECT_EQ(proc->Stop(), 0);
 }
 

@@ -110,6 +110,33 @@ TEST(FeedbackCollector, AMissingStepValueWaitsForTheGraceThenStoresIncompleteSay
   EXPECT_EQ(c.in_flight(), 0u);
 }
 
+// A collector that comes back reads the journal topics again, in no order across topics: a whole
+// episode run while it was down may come complete before its assignment. Just after its start it
+// waits for the assignment (to the grace); later, an episode no assignment handed out (`mnemo
+// task`) is stored at once.
+TEST(FeedbackCollector, JustAfterItStartsACompleteEpisodeWaitsForItsAssignment) {
+  Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/100.0});
+  c.Started(100);
+  Feed(c, 101, "replayed", {true}, true);
+  EXPECT_TRUE(c.TakeFinished(101.5).empty()) << "stored before its assignment could come";
+  std::string why;
+  ASSERT_TRUE(c.OnAssignment(101.6, "robot_0", "replayed", 2, &why)) << why;
+  auto done = c.TakeFinished(101.6);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_TRUE(done[0].complete());
+  EXPECT_EQ(done[0].home_seed(), 2u);
+  // None comes: stored complete once the grace after the start is over.
+  Feed(c, 102, "never_assigned", {true}, true);
+  EXPECT_TRUE(c.TakeFinished(104.9).empty());
+  done = c.TakeFinished(105.0);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_TRUE(done[0].complete());
+  EXPECT_FALSE(done[0].has_home_seed());
+  // Long after the start, nothing waits.
+  Feed(c, 200, "task_of_mnemo_task", {true}, true);
+  EXPECT_EQ(c.TakeFinished(200).size(), 1u);
+}
+
 TEST(FeedbackCollector, AnEpisodeWithoutAVerdictGoesStale) {
   Collector c({5.0, /*stale_after_s=*/60.0});
   std::string why;
