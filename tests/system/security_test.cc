@@ -427,16 +427,20 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   forged_verdict.sim_steps(999);
   ASSERT_TRUE(forged_verdicts->Write(forged_verdict));
   // And robot_1's planner commands robot_0 first: the step stored must be robot_0's planner's.
-  msg::Action forged_action;
-  forged_action.robot_id("robot_0");
-  forged_action.episode_id(ep);
-  forged_action.task_id(ep);
-  forged_action.action_id("a0");
-  forged_action.program("wait()");
-  msg::SkillCall wait;
-  wait.skill(msg::SKILL_WAIT);
-  forged_action.calls().push_back(wait);
-  ASSERT_TRUE(forged_actions->Write(forged_action));
+  // robot_0's one step of episode `ep`, as `skill`.
+  auto step_of = [&](const char* program, msg::Skill skill) {
+    msg::Action a;
+    a.robot_id("robot_0");
+    a.episode_id(ep);
+    a.task_id(ep);
+    a.action_id("a0");
+    a.program(program);
+    msg::SkillCall call;
+    call.skill(skill);
+    a.calls().push_back(call);
+    return a;
+  };
+  ASSERT_TRUE(forged_actions->Write(step_of("wait()", msg::SKILL_WAIT)));
   for (auto* w : std::initializer_list<dds::WriterBase*>{forged_maps.get(), forged_steps.get(), forged_verdicts.get(),
                                                          forged_actions.get()}) {
     ASSERT_TRUE(w->WaitForAcknowledgments(20s)) << w->spec().name;
@@ -467,16 +471,7 @@ TEST(Security, ARobotsIdentityWritesOnlyItsOwnRobotsSamples) {
   g.target("DiningTable");
   t.goals().push_back(g);
   ASSERT_TRUE(tasks->Write(t));
-  msg::Action a;
-  a.robot_id("robot_0");
-  a.episode_id(ep);
-  a.task_id(ep);
-  a.action_id("a0");
-  a.program("done()");
-  msg::SkillCall done;
-  done.skill(msg::SKILL_DONE);
-  a.calls().push_back(done);
-  ASSERT_TRUE(actions->Write(a));
+  ASSERT_TRUE(actions->Write(step_of("done()", msg::SKILL_DONE)));
   ASSERT_TRUE(actions->WaitForAcknowledgments(20s));
   msg::ActionResult r;
   r.robot_id("robot_0");
