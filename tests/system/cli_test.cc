@@ -164,7 +164,8 @@ nlohmann::json RunJson(const std::vector<std::string>& args, std::string* log = 
   std::string error;
   auto p = Subprocess::Start(o, &error);
   EXPECT_TRUE(p) << error;
-  EXPECT_EQ(p->Wait(std::chrono::seconds(150)).value_or(-1), 0);
+  if (!p) return nlohmann::json();
+  EXPECT_EQ(p->Wait(std::chrono::seconds(150)).value_or(-1), 0) << Joined(p->Lines());
   return JsonOf(p->Lines(), log);
 }
 
@@ -986,8 +987,9 @@ TEST(Cli, APlayOfARecordedRunNextToALiveRunChangesNothingInIt) {
   const std::string file = dir + "/run.mcap";
   auto rec = RunMnemo({"record", "-o", file, "--domain", domain});
   ASSERT_TRUE(rec);
-  const auto first = RunJson({"--seeds", "0-0", "--gt-detector", "--db", dir + "/recorded.db"});
-  ASSERT_TRUE(first.is_object());
+  std::string recorded_log;
+  const auto first = RunJson({"--seeds", "0-0", "--gt-detector", "--db", dir + "/recorded.db"}, &recorded_log);
+  ASSERT_TRUE(first.is_object() && first["episodes"].size() == 1u) << recorded_log;
   const std::string recorded_episode = first["episodes"][0]["episode"];
   rec->Signal(SIGINT);
   ASSERT_EQ(rec->Wait(30s).value_or(-1), 0) << Joined(rec->Lines());
