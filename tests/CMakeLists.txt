@@ -53,7 +53,7 @@ mnemo_add_test(NAME dds_test LABELS dds
 find_package(SQLite3 REQUIRED)
 mnemo_add_test(NAME system_test LABELS system TIMEOUT 300
   SOURCES system/cli_test.cc system/transport_bench_test.cc system/hostile_test.cc system/tools_test.cc system/deploy_test.cc
-  LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg nlohmann_json::nlohmann_json SQLite::SQLite3
+  LIBS mnemo::dds mnemo::idl mnemo::world mnemo::world_msg mnemo::memory_core nlohmann_json::nlohmann_json SQLite::SQLite3
     opencv_core opencv_imgcodecs)
 add_dependencies(system_test mnemo camera_source memory planner feedback trainer bare_participant cyclone_peer)
 # The delivery test starts 100 processes back to back (one a second or faster): run beside the

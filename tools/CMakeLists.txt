@@ -8,7 +8,7 @@ target_link_libraries(mnemo_home_map PUBLIC mnemo::world opencv_core PRIVATE ope
 
 add_executable(mnemo mnemo/main.cc
   mnemo/topics.cc mnemo/echo.cc mnemo/hz.cc mnemo/record.cc mnemo/play.cc mnemo/shm_clean.cc mnemo/health.cc
-  mnemo/up.cc mnemo/task.cc mnemo/run.cc mnemo/replay.cc mnemo/export.cc mnemo/eval.cc mnemo/draw.cc mnemo/ros2.cc
+  mnemo/up.cc mnemo/task.cc mnemo/run.cc mnemo/replay.cc mnemo/export.cc mnemo/export_epm.cc mnemo/eval.cc mnemo/draw.cc mnemo/ros2.cc
   mnemo/dds_tools.cc mnemo/stack.cc mnemo/stack_args.cc mnemo/stack_supervise.cc mnemo/stack_observe.cc
   mnemo/stack_drive.cc mnemo/launch.cc mnemo/training_homes.cc mnemo/report.cc
   mnemo/bench_util.cc mnemo/bench_llm.cc mnemo/bench_perception.cc mnemo/bench_transport.cc mnemo/bench_iceoryx.cc

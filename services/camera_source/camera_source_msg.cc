@@ -58,6 +58,26 @@ msg::Time StampOf(const SimFrame& f) {
   return stamp;
 }
 
+namespace {
+// The simulated detector's boxes, as far as the IDL bound (128) holds them.
+std::vector<msg::Detection> DetectionsOf(const SimFrame& f) {
+  std::vector<msg::Detection> out;
+  for (const auto& det : f.detections) {
+    if (out.size() >= 128) break;
+    msg::Detection md;
+    md.label(det.label.substr(0, 47));
+    md.score(det.score);
+    md.u_min(det.u_min);
+    md.v_min(det.v_min);
+    md.u_max(det.u_max);
+    md.v_max(det.v_max);
+    md.mask_value(det.mask_value);
+    out.push_back(md);
+  }
+  return out;
+}
+}  // namespace
+
 void FillFrame(const SimFrame& f, const std::string& robot, const std::string& episode, const msg::Time& stamp,
                const msg::CameraIntrinsics& k, msg::Frame* out) {
   auto& m = *out;
@@ -74,19 +94,7 @@ void FillFrame(const SimFrame& f, const std::string& robot, const std::string& e
   m.depth().assign(d, d + f.image.depth_mm.size() * 2);  // little-endian hosts (x86, arm64)
   const auto* mk = reinterpret_cast<const uint8_t*>(f.mask.data());
   m.mask().assign(mk, mk + f.mask.size() * 2);
-  m.detections().clear();
-  for (const auto& det : f.detections) {
-    if (m.detections().size() >= 128) break;  // IDL bound
-    msg::Detection md;
-    md.label(det.label.substr(0, 47));
-    md.score(det.score);
-    md.u_min(det.u_min);
-    md.v_min(det.v_min);
-    md.u_max(det.u_max);
-    md.v_max(det.v_max);
-    md.mask_value(det.mask_value);
-    m.detections().push_back(md);
-  }
+  m.detections(DetectionsOf(f));
 }
 
 bool CompressFrame(const SimFrame& f, const std::string& robot, const std::string& episode, const msg::Time& stamp,
@@ -101,6 +109,8 @@ bool CompressFrame(const SimFrame& f, const std::string& robot, const std::strin
   c.intrinsics(k);
   c.color_format("jpeg");
   c.depth_format("png16");
+  // The mask's values mean nothing without the boxes that name them.
+  c.detections(DetectionsOf(f));
   return EncodeJpeg(f.image.rgb.data(), w, h, jpeg_quality, &c.color(), error) &&
          EncodePng16(f.image.depth_mm.data(), w, h, &c.depth(), error) &&
          (f.mask.empty() || EncodePng16(f.mask.data(), w, h, &c.mask(), error));

@@ -1,7 +1,7 @@
 # memory_core: the EPM without DDS: ops and their text form, M^t, the geometric and vlm proposers, Ceres
 # centroid refinement, perception metrics, the on-disk store.
 add_library(memory_core ops.cc memory.cc centroid_refiner.cc geometric_proposer.cc vlm_proposer.cc perception_metrics.cc memory_store.cc
-  detections.cc memory_config.cc)
+  detections.cc memory_config.cc epm_dataset.cc)
 add_library(mnemo::memory_core ALIAS memory_core)
 target_include_directories(memory_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(memory_core PUBLIC Eigen3::Eigen mnemo::core mnemo::proto mnemo::llm PRIVATE Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)

@@ -14,7 +14,7 @@ mnemo_add_test(NAME camera_source_system_test LABELS system TIMEOUT 180
 add_dependencies(camera_source_system_test camera_source)
 mnemo_add_test(NAME memory_test LABELS unit
   SOURCES memory/ops_test.cc memory/memory_test.cc memory/geometric_proposer_test.cc memory/detections_test.cc
-    memory/memory_config_test.cc
+    memory/memory_config_test.cc memory/epm_dataset_test.cc
   LIBS mnemo::memory_core)
 mnemo_add_test(NAME memory_msg_test LABELS unit
   SOURCES memory/memory_msg_test.cc

@@ -28,6 +28,7 @@
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/records/episode.pb.h"
+#include "ops.h"
 #include "test_support.h"
 
 namespace mnemo {
@@ -544,6 +545,102 @@ TEST(Cli, EvalScoresARunFromItsRecordingAndItsDatabaseAlike) {
     auto p = RunMnemo(bad);
     EXPECT_EQ(p->Wait(30s).value_or(-1), 2) << Joined(p->Lines());
   }
+}
+
+// `mnemo export --recording`: a run recorded with its compressed frames becomes EPM update rows
+// for fine-tuning a VLM. Every row's prompt is the vlm proposer's request for its frame (the
+// memory before the frame as its text), its answer reads with the proposer's op parser and
+// refers only to entities of that memory and pixels of its image, and its image is the frame.
+TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
+  const std::string dir = test::TempDir("export_epm");
+  const std::string domain = std::to_string(test::TestDomain());
+  const std::string mcap = dir + "/run.mcap", db = dir + "/feedback.db";
+  auto rec = RunMnemo({"record", "-o", mcap, "--domain", domain, "--topic", "mnemo/camera/frames_compressed", "--topic",
+                       "mnemo/memory/updates", "--topic", "mnemo/memory/state"});
+  ASSERT_TRUE(rec->WaitForLine("recording 3 topic", 30s)) << Joined(rec->Lines());
+  std::string log;
+  const auto run = RunJson({"--seeds", "1-1", "--db", db, "--set", "camera_source.publish_compressed=true"}, &log);
+  ASSERT_TRUE(run.is_object() && run["episodes"].size() == 1u) << log;
+  rec->Signal(SIGINT);
+  ASSERT_EQ(rec->Wait(30s).value_or(-1), 0) << Joined(rec->Lines());
+
+  auto p = RunMnemo({"export", "--db", db, "--out", dir + "/ds", "--recording", mcap});
+  ASSERT_EQ(p->Wait(120s).value_or(-1), 0) << Joined(p->Lines());
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object()) << Joined(p->Lines());
+  const auto& e = j["epm"];
+  std::printf("epm: %s\n", e.dump().c_str());
+  const int rows = e["rows"], updates = e["memory_updates"];
+  // The run's episode, and ops outside any (frames before the first task) when the memory saw some.
+  EXPECT_GE(e["episodes"], 1);
+  EXPECT_EQ(e["episodes_without_record"], 0);
+  EXPECT_EQ(rows + e["skipped"]["no_frame"].get<int>() + e["skipped"]["no_memory_before"].get<int>(), updates);
+  // Frames and states are best effort and keep-last for a recorder: a few may be lost under
+  // load, never most.
+  EXPECT_GT(rows, updates * 3 / 4) << e.dump();
+
+  std::ifstream in(dir + "/ds/epm.jsonl");
+  std::string line;
+  int n = 0, corrected = 0, images_checked = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto r = nlohmann::json::parse(line);
+    for (const char* key : {"episode_id", "robot_id", "frame_seq", "images", "width", "height", "camera_pose", "intrinsics",
+                            "memory_before", "messages", "ops", "ops_as_run", "corrections", "weight", "episode_success"}) {
+      ASSERT_TRUE(r.contains(key)) << key << " missing: " << line.substr(0, 300);
+    }
+    const int w = r["width"], h = r["height"];
+    ASSERT_EQ(r["messages"].size(), 3u);
+    EXPECT_EQ(r["messages"][0]["role"], "system");
+    const auto& user = r["messages"][1];
+    ASSERT_EQ(user["role"], "user");
+    ASSERT_EQ(user["content"].size(), 2u);
+    EXPECT_EQ(user["content"][0]["type"], "image");
+    const std::string text = user["content"][1]["text"];
+    const std::string memory_before = r["memory_before"];
+    EXPECT_NE(text.find("Memory:\n" + memory_before + "\nOperations:"), std::string::npos) << text;
+    EXPECT_EQ(r["messages"][2]["content"][0]["text"], r["ops"]);
+    // The answer, as the vlm proposer parses a reply.
+    std::vector<memory::Op> ops;
+    std::string why;
+    ASSERT_TRUE(memory::ParseOps(r["ops"].get<std::string>(), &ops, &why)) << why << ": " << r["ops"];
+    std::set<uint32_t> ids;
+    std::istringstream mem(memory_before);
+    for (std::string l; std::getline(mem, l);) {
+      if (const size_t colon = l.find(':'); colon != std::string::npos && l != "(empty)") ids.insert(std::stoul(l.substr(0, colon)));
+    }
+    for (const auto& op : ops) {
+      if (op.kind == memory::OpKind::kUpdate || op.kind == memory::OpKind::kRemove) {
+        EXPECT_TRUE(ids.count(op.id)) << "op on entity " << op.id << " not in the memory before: " << r["ops"];
+      }
+      if (op.kind == memory::OpKind::kAdd || op.kind == memory::OpKind::kUpdate) {
+        EXPECT_TRUE(op.u >= 0 && op.u < w && op.v >= 0 && op.v < h) << r["ops"];
+      }
+    }
+    // The geometric proposer adds only what a detector reported: the prompt shows those boxes.
+    if (r["ops"].get<std::string>().rfind("Add", 0) == 0) EXPECT_EQ(text.find("Detections: none"), std::string::npos) << text;
+    const bool same = r["ops"] == r["ops_as_run"];
+    corrected += !same;
+    EXPECT_EQ(same, r["corrections"]["relabelled"] == 0 && r["corrections"]["dropped"] == 0) << line.substr(0, 300);
+    EXPECT_GT(r["weight"].get<double>(), 0);
+    EXPECT_EQ(r["episode_success"].is_boolean(), !r["episode_id"].get<std::string>().empty()) << line.substr(0, 300);
+    if (n % 10 == 1) {  // the image is the frame
+      const cv::Mat img = cv::imread(dir + "/ds/" + r["images"][0].get<std::string>());
+      ASSERT_FALSE(img.empty()) << r["images"][0];
+      EXPECT_EQ(img.cols, w);
+      EXPECT_EQ(img.rows, h);
+      ++images_checked;
+    }
+  }
+  EXPECT_EQ(n, rows);
+  EXPECT_EQ(corrected > 0, e["ops_relabelled"].get<int>() + e["ops_dropped"].get<int>() > 0);
+  std::printf("%d rows, %d corrected by feedback, %d images read\n", n, corrected, images_checked);
+
+  // A file that is no recording: refused, naming it.
+  std::ofstream(dir + "/not.mcap") << "not a recording";
+  auto bad = RunMnemo({"export", "--db", db, "--out", dir + "/ds2", "--recording", dir + "/not.mcap"});
+  EXPECT_EQ(bad->Wait(30s).value_or(-1), 2);
+  EXPECT_NE(Joined(bad->Lines()).find("not.mcap"), std::string::npos) << Joined(bad->Lines());
 }
 
 // `mnemo up` keeps the stack running; `mnemo task` gives it tasks one at a time, in words, and

@@ -43,6 +43,17 @@ TEST(CameraSourceMsg, AFrameCarriesItsImagesBitForBitAndAtMostTheIdlsDetections)
   ASSERT_TRUE(CompressFrame(f, "robot_0", "e1", StampOf(f), k, 90, &c, &error)) << error;
   EXPECT_FALSE(c.color().empty());
   EXPECT_FALSE(c.depth().empty());
+  // The compressed frame names its mask's values with the same boxes (a reader off the robot, and
+  // mnemo export's EPM prompts, read them).
+  world::Detection mug;
+  mug.label = "Mug";
+  mug.score = 0.8f;
+  mug.u_min = 10, mug.v_min = 20, mug.u_max = 30, mug.v_max = 40, mug.mask_value = 1;
+  f.detections.assign(2, mug);
+  f.detections[1].mask_value = 2;
+  ASSERT_TRUE(CompressFrame(f, "robot_0", "e1", StampOf(f), k, 90, &c, &error)) << error;
+  FillFrame(f, "robot_0", "e1", StampOf(f), k, &m);
+  EXPECT_EQ(c.detections(), m.detections());
 }
 
 TEST(CameraSourceMsg, TheStaticMapIsTheHomesAndTheTruthItsObjects) {
