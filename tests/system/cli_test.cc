@@ -337,7 +337,7 @@ TEST(Cli, BenchTrainRunsARoundOfEachSamplerAndEvaluatesItsVersion) {
 // complete side by side; every service's CPU and memory is reported.
 void ExpectScaleRows(const std::string& deployment) {
   Subprocess::Options o;
-  o.argv = {test::BinaryPath("mnemo"), "bench", "scale", "--workers", "1", "2", "--episodes", "1", "--deployment", deployment};
+  o.argv = {test::BinaryPath("mnemo"), "bench", "scale", "--workers", "1", "2", "--episodes", "2", "--deployment", deployment};
   std::string error;
   auto p = Subprocess::Start(o, &error);
   ASSERT_TRUE(p) << error;
@@ -348,7 +348,7 @@ void ExpectScaleRows(const std::string& deployment) {
     const auto& r = j["by_workers"][k];
     const int workers = k + 1;
     EXPECT_EQ(r["workers"], workers);
-    EXPECT_EQ(r["episodes"], workers) << r.dump();
+    EXPECT_EQ(r["episodes"], 2) << r.dump();  // the same two homes at each worker count
     EXPECT_EQ(r["unfinished"], 0) << r.dump();
     EXPECT_EQ(r["max_planners_per_robot"], 1) << r.dump();
     EXPECT_GT(r["episodes_per_minute"].get<double>(), 0);

@@ -29,7 +29,11 @@ namespace {
 
 struct Options {
   std::vector<int> workers = {1, 2, 4};
-  int episodes = 4;  ///< per worker
+  /// At every worker count, the same homes (first_seed on), shared out among the W robots: the
+  /// W rows are paired by home. Per worker, as before, W = 1 ran other homes than W = 2, and with
+  /// 4 the figures moved by 10% with the homes drawn (0.94 CPU-s per episode on 400-403, 0.84 on
+  /// 400-423).
+  int episodes = 24;
   uint64_t first_seed = 400;  // seeds no test uses
   std::string detector = "faulty";
   /// shared: one multi-tenant memory and planner serve every robot (what `mnemo run` scales to);
@@ -51,7 +55,7 @@ StackOptions ScaleStack(const Options& o, int workers, const std::string& db) {
   // The trainer hands the episodes out, as in a rollout deployment: homes first_seed.. in order,
   // each to the next idle robot, workers x episodes in all, and nothing before every robot, the
   // feedback collector and every driver listen.
-  const int total = workers * o.episodes;
+  const int total = o.episodes;
   uint64_t last_seed = o.first_seed;  // the pool: the first `total` homes from first_seed with a task
   world::Task task;
   for (int n = 0; n < total; ++last_seed) n += TaskForHome(last_seed, &task);
@@ -180,7 +184,7 @@ nlohmann::json ServiceUsageOf(const std::vector<Stack::Usage>& before, const std
 
 bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::json* out, std::string* error) {
   const StackOptions so = ScaleStack(o, workers, db);
-  const int total = workers * o.episodes;
+  const int total = o.episodes;
   auto stack = Stack::Start(so, error);
   if (!stack) return false;
   // The trainer hands the first episodes out as soon as the last driver listens, so the CPU
@@ -265,7 +269,7 @@ int Main(const Options& o) {
   nlohmann::json rows = nlohmann::json::array();
   double baseline_rate = 0;
   for (int w : o.workers) {
-    std::fprintf(stderr, "bench scale: %d worker(s), %d episodes each ...\n", w, o.episodes);
+    std::fprintf(stderr, "bench scale: %d worker(s), %d episodes among them ...\n", w, o.episodes);
     nlohmann::json row;
     std::string error;
     const std::string db = std::string(dir) + "/feedback_w" + std::to_string(w) + ".db";
@@ -293,7 +297,7 @@ int Main(const Options& o) {
   results.AtMost("frames lost, every W", static_cast<double>(frames_lost), 0);
   const nlohmann::json out = {
       {"benchmark", "scale"},
-      {"config", {{"episodes_per_worker", o.episodes}, {"detector", o.detector}, {"first_seed", o.first_seed},
+      {"config", {{"episodes_per_worker_count", o.episodes}, {"detector", o.detector}, {"first_seed", o.first_seed},
                   {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
                   {"deployment", o.deployment},
                   {"processes", o.deployment == "shared"
@@ -313,7 +317,7 @@ void AddScaleBench(CLI::App& bench, int* exit_code) {
   auto o = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand("scale", "rollout throughput for 1, 2, 4 simulated robots through the real services");
   cmd->add_option("--workers", o->workers, "worker (robot) counts to measure")->capture_default_str();
-  cmd->add_option("--episodes", o->episodes, "episodes per worker")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--episodes", o->episodes, "episodes at each worker count: the same homes, shared out among the workers")->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--first-seed", o->first_seed, "first home seed (the trainer hands out homes from it, in order)")->capture_default_str();
   cmd->add_option("--detector", o->detector, "gt | faulty | hard")->capture_default_str()->check(CLI::IsMember({"gt", "faulty", "hard"}));
   cmd->add_option("--deployment", o->deployment,
