@@ -51,8 +51,16 @@ void WriterBase::on_publication_matched(eprosima::fastdds::dds::DataWriter*,
     std::lock_guard<std::mutex> lock(mutex_);
     matched_ = static_cast<size_t>(status.current_count);
     if (status.current_count_change > 0) readers_matched_total_ += static_cast<uint64_t>(status.current_count_change);
+    const std::string reader = WriterIdOf(status.last_subscription_handle);
+    if (status.current_count_change > 0) matched_readers_.insert(reader);
+    if (status.current_count_change < 0) matched_readers_.erase(reader);
   }
   cv_.notify_all();
+}
+
+std::vector<std::string> WriterBase::matched_readers() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {matched_readers_.begin(), matched_readers_.end()};
 }
 
 bool WriterBase::WaitForMatched(size_t count, std::chrono::milliseconds timeout) {

@@ -48,6 +48,9 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   /// Readers matched so far, each new match counted (a reader that comes back counts again): a
   /// sample written before the count moved may have missed the newcomer (volatile durability).
   uint64_t readers_matched_total() const { return readers_matched_total_.load(); }
+  /// The readers matched now, by id (WriterIdOf of the reader's handle: its participant's prefix,
+  /// then its entity id; Participant::OriginOf tells whose it is).
+  std::vector<std::string> matched_readers() const;
   /// Blocks until every matched reliable reader acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout);
   const TopicSpec& spec() const { return spec_; }
@@ -73,6 +76,7 @@ class WriterBase : public eprosima::fastdds::dds::DataWriterListener {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   size_t matched_ = 0;
+  std::set<std::string> matched_readers_;
   std::atomic<uint64_t> readers_matched_total_{0};
 };
 

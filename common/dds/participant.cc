@@ -241,6 +241,7 @@ ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data) {
     if (field.rfind("host=", 0) == 0) o.host = field.substr(5);
     if (field.rfind("pid=", 0) == 0) o.pid = std::atoi(field.c_str() + 4);
     if (field.rfind("start=", 0) == 0) o.start_ns = std::atoll(field.c_str() + 6);
+    if (field == "role=observer") o.observer = true;
     start = end + 1;
   }
   return o;
@@ -473,6 +474,7 @@ bool Participant::ConfigureQos(eprosima::fastdds::dds::DomainParticipantQos& qos
     const int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                                  std::chrono::system_clock::now().time_since_epoch()).count();
     std::string origin = "host=" + std::string(host) + ";pid=" + std::to_string(getpid()) + ";start=" + std::to_string(start_ns);
+    if (options.observer) origin += ";role=observer";
     // rmw_cyclonedds puts a participant into its graph only when its USER_DATA has an enclave
     // (rmw_node.cpp handle_DCPSParticipant); "/" is ROS 2's default enclave.
     if (options_.ros2) origin += ";enclave=/;";

@@ -47,6 +47,10 @@ struct ParticipantOptions {
   bool statistics = false;
   /// Publish the IDL of each type this participant writes on mnemo/types (see topics.h).
   bool announce_types = true;
+  /// A tool that watches or plays (mnemo record, echo, hz, topics, health, play): said in its
+  /// USER_DATA ("role=observer"), so that the stack's waits for its own readers
+  /// (WriterBase::matched_readers, Participant::OriginOf) do not count this one's.
+  bool observer = false;
   /// The DDS partition raw frames (mnemo/camera/frames) are written and read in; every other
   /// topic uses the default partition. Empty: LocalFramesPartition(), this host's own, so raw
   /// frames reach only readers on the same host unless a reader elsewhere names the robot's
@@ -167,6 +171,7 @@ struct ParticipantOrigin {
   std::string host;
   int pid = 0;
   int64_t start_ns = 0;  ///< when the participant was made, unix ns ("start=")
+  bool observer = false;  ///< a tool's ("role=observer"; ParticipantOptions::observer)
 };
 ParticipantOrigin ParseOrigin(const std::vector<uint8_t>& user_data);
 

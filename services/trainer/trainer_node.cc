@@ -20,6 +20,16 @@ std::unique_ptr<TrainerNode> TrainerNode::Create(const config::TrainerConfig& co
   return n;
 }
 
+size_t TrainerNode::AssignmentReaders() const {
+  if (!assignments_) return 0;
+  size_t n = 0;
+  for (const auto& reader : assignments_->matched_readers()) {
+    const auto origin = rt_.participant().OriginOf(reader);
+    n += !origin || !origin->observer;
+  }
+  return n;
+}
+
 double TrainerNode::Now() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }

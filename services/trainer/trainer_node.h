@@ -35,7 +35,9 @@ class TrainerNode : private TrainerPort {
   void PublishAssignment(const msg::EpisodeAssignment& a) override { assignments_->Write(a); }
   void PublishTask(const msg::Task& t) override { tasks_->Write(t); }
   void DisposeTask(const msg::Task& t) override { tasks_->Dispose(t); }
-  size_t AssignmentReaders() const override { return assignments_ ? assignments_->matched() : 0; }
+  /// The stack's readers of the assignments: a tool's (mnemo record, echo) are not counted, or
+  /// wait_for_readers would be met before a worker listened.
+  size_t AssignmentReaders() const override;
   size_t RecordWriters() const override { return records_ ? records_->matched() : 0; }
   uint64_t RecordWriterMatchesTotal() const override { return records_ ? records_->writers_matched_total() : 0; }
   double Now() const override;

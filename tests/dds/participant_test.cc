@@ -4,7 +4,9 @@
 #include "dds/participant.h"
 
 #include <fnmatch.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -14,7 +16,10 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
+#include "dds/endpoint.h"
+#include "dds/topics.h"
 #include "dds_test_support.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
 
 namespace mnemo::dds {
 namespace {
@@ -202,6 +207,47 @@ TEST(Participants, ASecuredParticipantHasOneMetatrafficChannelAndStillFindsItsLo
   EXPECT_EQ(b.meta_unicast.size(), 1u);
   EXPECT_TRUE(a_saw.WaitForAuthorized(1));
   EXPECT_TRUE(b_saw.WaitForAuthorized(1));
+}
+
+// A tool's participant (mnemo record, echo) says so in its USER_DATA, and a writer tells its
+// readers apart: the trainer's wait for the workers' readers counts no recorder's.
+TEST(Participants, AToolsReadersAreKnownAsAnObserversToTheWritersTheyMatch) {
+  std::string error;
+  ParticipantOptions o;
+  o.domain_id = test::TestDomain();
+  o.name = "mnemo/test/trainer";
+  auto trainer = Participant::Create(o, &error);
+  ASSERT_TRUE(trainer) << error;
+  o.name = "mnemo/test/worker";
+  auto worker = Participant::Create(o, &error);
+  ASSERT_TRUE(worker) << error;
+  o.name = "mnemo/test/recorder";
+  o.observer = true;
+  auto recorder = Participant::Create(o, &error);
+  ASSERT_TRUE(recorder) << error;
+  auto writer = Writer<msg::EpisodeAssignmentPubSubType>::Create(*trainer, topics::kAssignments, &error);
+  ASSERT_TRUE(writer) << error;
+  auto heard = [](const msg::EpisodeAssignment&) {};
+  auto recorded = Reader<msg::EpisodeAssignmentPubSubType>::Create(*recorder, topics::kAssignments, heard, &error);
+  ASSERT_TRUE(recorded) << error;
+  auto worked = Reader<msg::EpisodeAssignmentPubSubType>::Create(*worker, topics::kAssignments, heard, &error);
+  ASSERT_TRUE(worked) << error;
+  ASSERT_TRUE(writer->WaitForMatched(2, 30s));
+  auto observers = [&] {
+    std::vector<bool> out;
+    for (const auto& r : writer->matched_readers()) {
+      const auto origin = trainer->OriginOf(r);
+      EXPECT_TRUE(origin) << r;
+      if (origin) EXPECT_EQ(origin->pid, getpid());
+      out.push_back(origin && origin->observer);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  EXPECT_EQ(observers(), (std::vector<bool>{false, true}));
+  recorded.reset();
+  ASSERT_TRUE(writer->WaitForMatchedAtMost(1, 30s));
+  EXPECT_EQ(observers(), (std::vector<bool>{false}));
 }
 
 }  // namespace

@@ -1085,12 +1085,9 @@ TEST(Cli, APlayOfARecordedRunNextToALiveRunChangesNothingInIt) {
   auto rec = RunMnemo({"record", "-o", file, "--domain", domain});
   ASSERT_TRUE(rec);
   std::string recorded_log;
-  // The recorder's reader of assignments counts among the trainer's wait_for_readers (3: the
-  // camera, the collector, the CLI): under load the trainer handed out before the camera
-  // listened, and the run got no episode in 60 s. Known, not mended (issue #34's note).
-  const auto first = RunJson({"--seeds", "0-0", "--gt-detector", "--db", dir + "/recorded.db", "--set",
-                              "trainer.episodes.wait_for_readers=4"},
-                             &recorded_log);
+  // The recorder reads the assignments too, and counts in none of the trainer's
+  // wait_for_readers (3: the camera, the collector, the CLI): it is a tool's participant.
+  const auto first = RunJson({"--seeds", "0-0", "--gt-detector", "--db", dir + "/recorded.db"}, &recorded_log);
   ASSERT_TRUE(first.is_object() && first["episodes"].size() == 1u) << recorded_log;
   const std::string recorded_episode = first["episodes"][0]["episode"];
   rec->Signal(SIGINT);

@@ -49,6 +49,7 @@ std::unique_ptr<dds::Participant> OpenToolParticipant(const DdsOptions& o, const
   po.name = name;
   po.listener = listener;
   po.frames_partition = o.frames_partition;
+  po.observer = true;  // its readers count in no wait of the stack's (the trainer's wait_for_readers)
   return dds::Participant::Create(po, error);
 }
 

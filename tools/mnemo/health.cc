@@ -32,6 +32,7 @@ int EchoHealth(int domain, double seconds, int count, const std::string& profile
   po.domain_id = domain;
   po.profile = profile;
   po.name = "mnemo/cli";
+  po.observer = true;
   auto participant = dds::Participant::Create(po, &error);
   if (!participant) {
     std::cerr << "mnemo health: " << error << "\n";
