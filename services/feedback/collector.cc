@@ -141,7 +141,7 @@ bool Collector::OnAction(double now, const std::string& robot, const std::string
 
 bool Collector::OnResult(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
                          bool executed, uint32_t calls_executed, const std::string& failure_reason, double travel_m,
-                         uint32_t sim_steps, std::string* why) {
+                         uint32_t sim_steps, FailureCause cause, const std::string& seen_instead, std::string* why) {
   Entry* e = EntryFor(now, robot, episode, why, /*judge=*/true);
   if (!e) return false;
   records::StepRecord* s = StepFor(*e, action_id, why);
@@ -150,6 +150,8 @@ bool Collector::OnResult(double now, const std::string& robot, const std::string
   s->set_executed(executed);
   s->set_calls_executed(calls_executed);
   s->set_failure_reason(failure_reason);
+  s->set_failure_cause(cause == FailureCause::kNone ? "" : FailureCauseName(cause));
+  s->set_seen_instead(seen_instead);
   s->set_travel_m(travel_m);
   s->set_sim_steps(sim_steps);
   return true;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/failure_cause.h"
 #include "mnemo/records/episode.pb.h"
 
 namespace mnemo::feedback {
@@ -48,7 +49,7 @@ class Collector {
                 const records::StepRecord& step, std::string* why);
   bool OnResult(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
                 bool executed, uint32_t calls_executed, const std::string& failure_reason, double travel_m,
-                uint32_t sim_steps, std::string* why);
+                uint32_t sim_steps, FailureCause cause, const std::string& seen_instead, std::string* why);
   bool OnStepFeedback(double now, const std::string& robot, const std::string& episode, const std::string& action_id,
                       bool reached, const std::string& reason, std::string* why);
   /// The episode's furniture (from its static map); replaces what was there.

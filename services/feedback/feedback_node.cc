@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "core/shutdown.h"
+#include "dds/skills.h"
 #include "core/stall_watch.h"
 #include "dds/topics.h"
 #include "feedback_msg.h"
@@ -69,7 +70,7 @@ bool FeedbackNode::Subscribe(std::string* error) {
     if (!From(judges_, kActionResults, r.robot_id(), meta.writer, "camera_source")) return;
     s.On("result", r.robot_id(), r.episode_id(), [&](Collector& c, double now, std::string* why) {
       return c.OnResult(now, r.robot_id(), r.episode_id(), r.action_id(), r.success(), r.calls_executed(), r.failure_reason(),
-                        r.travel_m(), r.sim_steps(), why);
+                        r.travel_m(), r.sim_steps(), dds::FromMsg(r.cause()), r.seen_instead(), why);
     });
   }, error, &replay);
   step_feedback_ = rt_.SubscribeWithMeta<msg::StepFeedbackPubSubType>(kStepFeedback, [this, &s](const msg::StepFeedback& f, const dds::SampleMeta& meta) {

@@ -4,14 +4,9 @@
 #include <cmath>
 #include <map>
 
+#include "core/failure_cause.h"
+
 namespace mnemo::memory {
-namespace {
-
-// The camera's words after a failed pick (camera_source's SimSource: "...; a close look there saw
-// a Cup" or "... saw nothing").
-constexpr const char* kCloseLook = "a close look there saw ";
-
-}  // namespace
 
 bool EntityIdOfName(const std::string& name, uint32_t* id) {
   const size_t us = name.rfind('_');
@@ -39,17 +34,15 @@ LabelFeedback LabelFeedbackOf(const records::EpisodeRecord& r) {
         f.relabel.erase(id);
         continue;
       }
-      // The call that failed: only its reason is about it, and only with a close look's report.
+      // The call that failed: only a pick that found nothing of its kind where the memory had it
+      // is followed by a close look (camera_source's SimSource), whose report is typed.
       if (c > ran || !s.has_result() || s.executed()) break;
-      const std::string& why = s.failure_reason();
-      const size_t at = why.rfind(kCloseLook);
-      if (at == std::string::npos) break;
-      std::string seen = why.substr(at + std::char_traits<char>::length(kCloseLook));
-      if (seen == "nothing") {
+      if (s.failure_cause() != FailureCauseName(FailureCause::kNotFound)) break;
+      if (s.seen_instead().empty()) {
         f.phantom.insert(id);
         f.relabel.erase(id);
-      } else if (seen.rfind("a ", 0) == 0 && seen.size() > 2) {
-        f.relabel[id] = seen.substr(2);
+      } else {
+        f.relabel[id] = s.seen_instead();
         f.phantom.erase(id);
       }
       f.confirmed.erase(id);

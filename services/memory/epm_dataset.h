@@ -34,9 +34,10 @@ struct LabelFeedback {
   bool empty() const { return relabel.empty() && phantom.empty() && confirmed.empty(); }
 };
 
-/// Reads every pick of `r`: the failed call of a step that failed with a close look's report in
-/// its reason ("...; a close look there saw a Cup" / "... saw nothing"), and the picks that ran.
-/// The newest report about an entity wins; a later successful pick of it clears a phantom.
+/// Reads every pick of `r`: the failed call of a step that failed as not found (its typed cause,
+/// StepRecord.failure_cause), with its close look's report (StepRecord.seen_instead: a category,
+/// "" nothing), and the picks that ran. The newest report about an entity wins; a later
+/// successful pick of it clears a phantom.
 LabelFeedback LabelFeedbackOf(const records::EpisodeRecord& r);
 
 /// The entity id a movable entity's memory name ends in ("teddy_bear_27" -> 27; Memory::EntityName);

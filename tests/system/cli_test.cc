@@ -571,9 +571,12 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
   const auto& e = j["epm"];
   std::printf("epm: %s\n", e.dump().c_str());
   const int rows = e["rows"], updates = e["memory_updates"];
-  // The run's episode, and ops outside any (frames before the first task) when the memory saw some.
+  // The run's episode, and camera_source's idle start-up view ("episode_0", which no record
+  // holds) when the recorder matched in time to hear its frames.
+  const std::string episode = run["episodes"][0]["episode"];
   EXPECT_GE(e["episodes"], 1);
-  EXPECT_EQ(e["episodes_without_record"], 0);
+  EXPECT_LE(e["episodes_without_record"].get<int>(), 1);
+  int rows_of_the_run = 0;
   EXPECT_EQ(rows + e["skipped"]["no_frame"].get<int>() + e["skipped"]["no_memory_before"].get<int>(), updates);
   // Frames and states are best effort and keep-last for a recorder: a few may be lost under
   // load, never most.
@@ -623,7 +626,8 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
     corrected += !same;
     EXPECT_EQ(same, r["corrections"]["relabelled"] == 0 && r["corrections"]["dropped"] == 0) << line.substr(0, 300);
     EXPECT_GT(r["weight"].get<double>(), 0);
-    EXPECT_EQ(r["episode_success"].is_boolean(), !r["episode_id"].get<std::string>().empty()) << line.substr(0, 300);
+    EXPECT_EQ(r["episode_success"].is_boolean(), r["episode_id"] == episode) << line.substr(0, 300);
+    rows_of_the_run += r["episode_id"] == episode;
     if (n % 10 == 1) {  // the image is the frame
       const cv::Mat img = cv::imread(dir + "/ds/" + r["images"][0].get<std::string>());
       ASSERT_FALSE(img.empty()) << r["images"][0];
@@ -633,6 +637,7 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
     }
   }
   EXPECT_EQ(n, rows);
+  EXPECT_GT(rows_of_the_run, rows * 3 / 4);
   EXPECT_EQ(corrected > 0, e["ops_relabelled"].get<int>() + e["ops_dropped"].get<int>() > 0);
   std::printf("%d rows, %d corrected by feedback, %d images read\n", n, corrected, images_checked);
 

@@ -38,7 +38,7 @@ void Feed(Collector& c, double t, const std::string& ep, const std::vector<bool>
   for (size_t k = 0; k < reached.size(); ++k) {
     const std::string id = ep + "_a" + std::to_string(k);
     ASSERT_TRUE(c.OnAction(t, "robot_0", ep, k, Step(id, "pick(\"mug_1\")"), &why)) << why;
-    ASSERT_TRUE(c.OnResult(t, "robot_0", ep, id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, &why));
+    ASSERT_TRUE(c.OnResult(t, "robot_0", ep, id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, FailureCause::kNone, "", &why));
     ASSERT_TRUE(c.OnStepFeedback(t, "robot_0", ep, id, reached[k], "", &why));
   }
   ASSERT_TRUE(c.OnTaskFeedback(t, "robot_0", ep, Outcome(success), &why));
@@ -78,7 +78,7 @@ TEST(FeedbackTree, EventsInAnyOrderGiveTheSameTree) {
   const std::vector<bool> reached = {true, false, true};
   for (int k = 2; k >= 0; --k) {
     const std::string id = "ep_a" + std::to_string(k);
-    ASSERT_TRUE(shuffled.OnResult(0, "robot_0", "ep", id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, &why));
+    ASSERT_TRUE(shuffled.OnResult(0, "robot_0", "ep", id, reached[k], 1, reached[k] ? "" : "not in view", 1.0, k + 1, FailureCause::kNone, "", &why));
     ASSERT_TRUE(shuffled.OnAction(0, "robot_0", "ep", k, Step(id, "pick(\"mug_1\")"), &why));
   }
   EXPECT_TRUE(shuffled.TakeFinished(0).empty());  // no step values and no task yet
@@ -100,7 +100,7 @@ TEST(FeedbackCollector, AMissingStepValueWaitsForTheGraceThenStoresIncompleteSay
   std::string why;
   ASSERT_TRUE(c.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
   ASSERT_TRUE(c.OnAction(0, "robot_0", "ep", 0, Step("a0", "done()"), &why));
-  ASSERT_TRUE(c.OnResult(0, "robot_0", "ep", "a0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(c.OnResult(0, "robot_0", "ep", "a0", true, 1, "", 0, 1, FailureCause::kNone, "", &why));
   ASSERT_TRUE(c.OnTaskFeedback(1, "robot_0", "ep", Outcome(true), &why));
   EXPECT_TRUE(c.TakeFinished(5.9).empty());
   const auto done = c.TakeFinished(6.0);
@@ -108,6 +108,26 @@ TEST(FeedbackCollector, AMissingStepValueWaitsForTheGraceThenStoresIncompleteSay
   EXPECT_FALSE(done[0].complete());
   EXPECT_EQ(done[0].incomplete_reason(), "no step feedback for a0");
   EXPECT_EQ(c.in_flight(), 0u);
+}
+
+// A failed step keeps its cause typed, and a not-found pick what the close look saw (the EPM
+// dataset's corrections read these, never the reason's words).
+TEST(FeedbackCollector, AFailedStepKeepsItsCauseAndTheCloseLooksReport) {
+  Collector c({/*completion_grace_s=*/5.0, /*stale_after_s=*/100.0});
+  std::string why;
+  ASSERT_TRUE(c.OnTask(0, "robot_0", "ep", "ep", "x", {}, &why));
+  ASSERT_TRUE(c.OnAction(0, "robot_0", "ep", 0, Step("a0", "pick(mug_3)"), &why));
+  ASSERT_TRUE(c.OnResult(0, "robot_0", "ep", "a0", false, 0, "pick: no mug_3 within 15 cm", 0, 1, FailureCause::kNotFound, "Cup",
+                         &why));
+  ASSERT_TRUE(c.OnAction(0, "robot_0", "ep", 1, Step("a1", "done()"), &why));
+  ASSERT_TRUE(c.OnResult(0, "robot_0", "ep", "a1", true, 1, "", 0, 2, FailureCause::kNone, "", &why));
+  ASSERT_TRUE(c.OnTaskFeedback(1, "robot_0", "ep", Outcome(false), &why));
+  const auto done = c.TakeFinished(10);
+  ASSERT_EQ(done.size(), 1u);
+  ASSERT_EQ(done[0].steps_size(), 2);
+  EXPECT_EQ(done[0].steps(0).failure_cause(), "not_found");
+  EXPECT_EQ(done[0].steps(0).seen_instead(), "Cup");
+  EXPECT_EQ(done[0].steps(1).failure_cause(), "");
 }
 
 // A collector that comes back reads the journal topics again, in no order across topics: a whole
@@ -215,7 +235,7 @@ TEST(FeedbackCollector, RefusesAnotherRobotsEventsAndTooManyEpisodesOrSteps) {
   ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 0, Step("a0", "done()"), &why));
   ASSERT_TRUE(c.OnAction(0, "robot_0", "a", 1, Step("a1", "done()"), &why));
   EXPECT_FALSE(c.OnAction(0, "robot_0", "a", 2, Step("a2", "done()"), &why));
-  EXPECT_FALSE(c.OnResult(0, "robot_0", "a", "", true, 1, "", 0, 1, &why));  // no action id
+  EXPECT_FALSE(c.OnResult(0, "robot_0", "a", "", true, 1, "", 0, 1, FailureCause::kNone, "", &why));  // no action id
 }
 
 // Another writer's actions for robots no camera_source speaks for (made-up ids: no pin can
@@ -238,7 +258,7 @@ TEST(FeedbackCollector, GhostEpisodesNoJudgeSpokeForNeitherLockOutNorBecomeRecor
   ASSERT_TRUE(c.OnStaticMap(10, "robot_1", "real", {}, &why)) << why;
   ASSERT_TRUE(c.OnTask(10, "robot_1", "real", "real", "x", {}, &why));
   ASSERT_TRUE(c.OnAction(10, "robot_1", "real", 0, Step("r0", "done()"), &why));
-  ASSERT_TRUE(c.OnResult(10, "robot_1", "real", "r0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(c.OnResult(10, "robot_1", "real", "r0", true, 1, "", 0, 1, FailureCause::kNone, "", &why));
   ASSERT_TRUE(c.OnStepFeedback(10, "robot_1", "real", "r0", true, "", &why));
   ASSERT_TRUE(c.OnTaskFeedback(10, "robot_1", "real", Outcome(true), &why));
   Collector::Dropped dropped;
@@ -272,7 +292,7 @@ TEST(FeedbackCollector, AResumedEpisodeCompletesAndCountsTheRestart) {
   records::EpisodeRecord journal = *before.InFlight("ep");
   Collector after({});
   after.Resume(journal, 100);
-  ASSERT_TRUE(after.OnResult(101, "robot_0", "ep", "a0", true, 1, "", 0, 1, &why));
+  ASSERT_TRUE(after.OnResult(101, "robot_0", "ep", "a0", true, 1, "", 0, 1, FailureCause::kNone, "", &why));
   ASSERT_TRUE(after.OnStepFeedback(101, "robot_0", "ep", "a0", true, "", &why));
   ASSERT_TRUE(after.OnTaskFeedback(101, "robot_0", "ep", Outcome(true), &why));
   const auto done = after.TakeFinished(101);

@@ -30,7 +30,7 @@ void Episode(FeedbackService& s, const std::string& ep) {
     return ok(c.OnAction(now, "robot_0", ep, 0, step, why), *why);
   });
   s.On("result", "robot_0", ep, [&](Collector& c, double now, std::string* why) {
-    return ok(c.OnResult(now, "robot_0", ep, ep + "/0", true, 1, "", 2.0, 3, why), *why);
+    return ok(c.OnResult(now, "robot_0", ep, ep + "/0", true, 1, "", 2.0, 3, FailureCause::kNone, "", why), *why);
   });
   s.On("step feedback", "robot_0", ep, [&](Collector& c, double now, std::string* why) {
     return ok(c.OnStepFeedback(now, "robot_0", ep, ep + "/0", true, "", why), *why);

@@ -184,6 +184,9 @@ TEST(FeedbackSystem, SigkillMidStreamLosesNoAcknowledgedEventAndStoresEachEpisod
     for (int k = 0; k < n_events; ++k) {
       SendEvent(s, ep, k);
       if (e == kKillEpisode && k == kKillAfterEvent) {
+        // The episodes before are stored first (they then count no restart): sent back to back,
+        // the last of them was at times still unstored when the kill came (3 runs in 4 alone).
+        ASSERT_TRUE(published.WaitFor([](const msg::EpisodeRecord& r) { return r.episode_id() == "ep_3"; }, 30s));
         feedback->Signal(SIGKILL);
         feedback->Wait(10s);
         ASSERT_TRUE(s.Unmatched());

@@ -6,8 +6,11 @@ namespace mnemo::memory {
 namespace {
 
 // One step of `r`: a program of picks (and a navigate before them), `ran` of whose calls ran; a
-// step that stopped short failed with `reason`.
-void AddStep(records::EpisodeRecord* r, const std::vector<std::string>& picks, int ran, const std::string& reason) {
+// step that stopped short failed with `cause` ("not_found", "out_of_reach") and, after a not-found
+// pick, a close look that saw `seen` ("" nothing). The reason text says the same for a reader, and
+// nothing is read from it.
+void AddStep(records::EpisodeRecord* r, const std::vector<std::string>& picks, int ran, const std::string& cause,
+             const std::string& seen = "") {
   auto* s = r->add_steps();
   s->set_node_id(r->steps_size() - 1);
   auto* nav = s->add_calls();
@@ -22,18 +25,22 @@ void AddStep(records::EpisodeRecord* r, const std::vector<std::string>& picks, i
   s->set_has_result(true);
   s->set_calls_executed(ran);
   s->set_executed(ran == s->calls_size());
-  if (!s->executed()) s->set_failure_reason(reason);
+  if (!s->executed()) {
+    s->set_failure_cause(cause);
+    s->set_seen_instead(seen);
+    s->set_failure_reason("pick: " + picks[ran - 1] + " failed (" + cause + ")" + (cause == "not_found" ? "; a close look there saw a Mug" : ""));
+  }
 }
 
 TEST(EpmDataset, ACloseLookAfterAFailedPickRelabelsOrUnmasksAPhantomAndAPickConfirms) {
   records::EpisodeRecord r;
-  AddStep(&r, {"mug_12"}, 1, "pick: no mug_12 within 15 cm of where it was expected; a close look there saw a Cup");
-  AddStep(&r, {"apple_4"}, 1, "pick: no apple_4 within 15 cm of where it was expected; a close look there saw nothing");
+  AddStep(&r, {"mug_12"}, 1, "not_found", "Cup");
+  AddStep(&r, {"apple_4"}, 1, "not_found", "");
   AddStep(&r, {"book_7"}, 2, "");
-  // Out of reach says nothing about the label; nor does a call after the failed one.
-  AddStep(&r, {"vase_9", "bowl_3"}, 1, "pick: vase_9 is out of reach");
+  // Out of reach says nothing about the label (whatever its text); nor does a call after the failed one.
+  AddStep(&r, {"vase_9", "bowl_3"}, 1, "out_of_reach");
   // A phantom picked later after all (the robot found it on a second look) is no phantom.
-  AddStep(&r, {"pen_5"}, 1, "pick: no pen_5 within 15 cm of where it was expected; a close look there saw nothing");
+  AddStep(&r, {"pen_5"}, 1, "not_found", "");
   AddStep(&r, {"pen_5"}, 2, "");
   const LabelFeedback f = LabelFeedbackOf(r);
   EXPECT_EQ(f.relabel, (std::map<uint32_t, std::string>{{12, "Cup"}}));
