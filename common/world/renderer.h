@@ -86,7 +86,7 @@ void ApplyDepthNoise(const NoiseOptions& options, Rng& rng, std::vector<uint16_t
 namespace detail {
 /// The kernels behind ApplyDepthNoise, for the tests that hold them to one another. kAuto picks
 /// the fastest this CPU runs. Returns false, changing nothing, when `kernel` cannot run here.
-enum class NoiseKernel { kAuto, kPortable, kAvx2 };
+enum class NoiseKernel { kAuto, kPortable, kAvx2, kAvx512 };
 bool ApplyDepthNoiseWith(NoiseKernel kernel, const NoiseOptions& options, Rng& rng, std::vector<uint16_t>* depth_mm);
 }  // namespace detail
 

@@ -17,7 +17,7 @@ add_library(mnemo::memory_service ALIAS memory_service)
 target_link_libraries(memory_service PUBLIC memory_core memory_msg PRIVATE mnemo::warnings)
 
 add_executable(memory main.cc memory_node.cc)
-target_link_libraries(memory PRIVATE memory_service mnemo::service mnemo::dds mnemo::warnings)
+target_link_libraries(memory PRIVATE memory_service mnemo::service mnemo::dds opencv_core mnemo::warnings)
 
 # Installed under lib/mnemo/: the CLI starts it (core/paths.h), users rarely do.
 install(TARGETS memory RUNTIME DESTINATION ${MNEMO_INSTALL_SERVICEDIR})

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include <opencv2/core/utility.hpp>
+
 #include "core/stall_watch.h"
 #include "dds/topics.h"
 
@@ -24,6 +26,11 @@ MemoryNode::~MemoryNode() {
 }
 
 bool MemoryNode::Init(std::string* error) {
+  // The memory's OpenCV work is a distance transform per segment, well under a millisecond.
+  // OpenCV's TBB pool woke a worker for each one, and the worker then spun in sched_yield:
+  // 140k calls per 24 episodes (perf trace on `bench scale`), on the core that camera_source
+  // needs. One thread gives the same pixels: the transform's passes do not depend on the split.
+  cv::setNumThreads(1);
   auto& p = rt_.participant();
   using namespace dds::topics;
   updates_ = dds::Writer<msg::MemoryUpdatePubSubType>::Create(p, kMemoryUpdates, error);

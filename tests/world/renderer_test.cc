@@ -309,7 +309,7 @@ TEST(Noise, DepthNoiseGrowsWithDistanceAsSpecified) {
 TEST(Noise, EveryDepthNoiseKernelIsBitIdenticalToTheNormalsItStandsFor) {
   using detail::NoiseKernel;
   int kernels_run = 0;
-  for (const auto kernel : {NoiseKernel::kPortable, NoiseKernel::kAvx2, NoiseKernel::kAuto}) {
+  for (const auto kernel : {NoiseKernel::kPortable, NoiseKernel::kAvx2, NoiseKernel::kAvx512, NoiseKernel::kAuto}) {
     Rng pick(11);
     for (const auto& [a, b] : {std::pair{1.2, 1.9}, std::pair{40.0, 400.0}, std::pair{0.001, 0.0}, std::pair{1e4, 0.0}}) {
       NoiseOptions o;
