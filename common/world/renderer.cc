@@ -81,8 +81,64 @@ __attribute__((target("avx2"))) void FillFourRowsAvx2(const RowStart* rows, int 
   }
 }
 
+// Eight rows y..y+7 at once, a row per lane, as FillFourRowsAvx2 (the same operations per lane, so
+// the same bits): a frame's wide floor and wall triangles are scanned with half the passes.
+#define MNEMO_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
+// GCC 12's intrinsics fill unused lanes from _mm512_undefined_*(), a self-initialised variable
+// that -Wmaybe-uninitialized reports at every use (a known false positive of the headers).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+MNEMO_AVX512 void FillEightRowsAvx512(const RowStart* rows, int x0, int x1, int y, int width, const double* iz,
+                                      const uint8_t* color, uint16_t id, float* zbuf, uint16_t* instance, uint8_t* rgb) {
+  alignas(64) double start0[8], start1[8], step0[8], step1[8];
+  for (int l = 0; l < 8; ++l) {
+    start0[l] = rows[l].w0;
+    start1[l] = rows[l].w1;
+    step0[l] = rows[l].dw0;
+    step1[l] = rows[l].dw1;
+  }
+  __m512d w0 = _mm512_load_pd(start0), w1 = _mm512_load_pd(start1);
+  const __m512d dw0 = _mm512_load_pd(step0), dw1 = _mm512_load_pd(step1);
+  const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  const __m512d iza = _mm512_set1_pd(iz[0]), izb = _mm512_set1_pd(iz[1]), izc = _mm512_set1_pd(iz[2]);
+  const __m256i rows_apart = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(width));
+  for (int x = x0; x <= x1; ++x, w0 = _mm512_add_pd(w0, dw0), w1 = _mm512_add_pd(w1, dw1)) {
+    const __m512d w2 = _mm512_sub_pd(_mm512_sub_pd(one, w0), w1);
+    // "not less than 0", as the portable loop's `w < 0` rejects: NaN weights count as inside.
+    const __mmask8 in = _mm512_cmp_pd_mask(w0, zero, _CMP_NLT_UQ) & _mm512_cmp_pd_mask(w1, zero, _CMP_NLT_UQ) &
+                        _mm512_cmp_pd_mask(w2, zero, _CMP_NLT_UQ);
+    if (in == 0) continue;
+    const __m512d q = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(w0, iza), _mm512_mul_pd(w1, izb)), _mm512_mul_pd(w2, izc));
+    const __m256 zv = _mm512_cvtpd_ps(_mm512_div_pd(one, q));
+    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(y * width + x), rows_apart);
+    // The depth test, `z >= zbuf` rejecting as in the portable loop; only the lanes inside read.
+    const __mmask8 nearer = in & _mm256_cmp_ps_mask(zv, _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), in, at, zbuf, 4), _CMP_NGE_UQ);
+    if (nearer == 0) continue;
+    alignas(32) float z[8];
+    _mm256_store_ps(z, zv);
+    for (int l = 0; l < 8; ++l) {
+      if (!(nearer & (1 << l))) continue;
+      const int idx = (y + l) * width + x;
+      zbuf[idx] = z[l];
+      instance[idx] = id;
+      uint8_t* px = rgb + static_cast<size_t>(idx) * 3;
+      px[0] = color[0];
+      px[1] = color[1];
+      px[2] = color[2];
+    }
+  }
+}
+#pragma GCC diagnostic pop
+#undef MNEMO_AVX512
+
 bool HasAvx2() {
   static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+bool HasAvx512() {
+  static const bool has =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
   return has;
 }
 #endif
@@ -102,12 +158,13 @@ CameraModel CameraModel::Kinect(int width, int height) {
 Renderer::Renderer(const Home& home, const CameraModel& camera, RasterKernel kernel) : home_(&home), camera_(camera) {
   ids_.furniture_count = static_cast<int>(home.furniture.size());
 #ifdef MNEMO_RASTER_AVX2
-  const bool has_avx2 = HasAvx2();
+  const bool has_avx2 = HasAvx2(), has_avx512 = HasAvx512();
 #else
-  const bool has_avx2 = false;
+  const bool has_avx2 = false, has_avx512 = false;
 #endif
   avx2_ = kernel != RasterKernel::kPortable && has_avx2;
-  kernel_available_ = kernel != RasterKernel::kAvx2 || has_avx2;
+  avx512_ = (kernel == RasterKernel::kAuto || kernel == RasterKernel::kAvx512) && has_avx512;
+  kernel_available_ = (kernel != RasterKernel::kAvx2 || has_avx2) && (kernel != RasterKernel::kAvx512 || has_avx512);
 }
 
 void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color[3], uint16_t id, RenderedFrame* out,
@@ -145,6 +202,11 @@ void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color
 #ifdef MNEMO_RASTER_AVX2
     if (avx2_) {
       const double corner_iz[3] = {iz[a], iz[b], iz[c]};
+      for (; avx512_ && y + 7 <= y1; y += 8) {
+        RowStart rows[8];
+        for (int l = 0; l < 8; ++l) rows[l] = RowOf(u, v, a, b, c, inv, x0, y + l);
+        FillEightRowsAvx512(rows, x0, x1, y, w, corner_iz, color, id, zbuf->data(), out->instance.data(), out->rgb.data());
+      }
       for (; y + 3 <= y1; y += 4) {
         const RowStart rows[4] = {RowOf(u, v, a, b, c, inv, x0, y), RowOf(u, v, a, b, c, inv, x0, y + 1),
                                   RowOf(u, v, a, b, c, inv, x0, y + 2), RowOf(u, v, a, b, c, inv, x0, y + 3)};

@@ -40,7 +40,7 @@ struct RenderedFrame {
 
 /// How the rasteriser fills a triangle. Every kernel writes the same bits (a test holds them to
 /// one another); kAuto picks the fastest this CPU runs.
-enum class RasterKernel { kAuto, kPortable, kAvx2 };
+enum class RasterKernel { kAuto, kPortable, kAvx2, kAvx512 };
 
 class Renderer {
  public:
@@ -67,6 +67,7 @@ class Renderer {
   CameraModel camera_;
   InstanceIds ids_;
   bool avx2_ = false;
+  bool avx512_ = false;  // eight rows at a time; implies avx2_ for the remaining rows
   bool kernel_available_ = true;
   mutable std::vector<float> zbuf_;
 };

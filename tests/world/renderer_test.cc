@@ -374,26 +374,32 @@ TEST(Renderer, AgreesWithRayCastingOnGeneratedHomes) {
 // at odd sizes so that triangles end in every remainder of four rows.
 TEST(Renderer, EveryRasterKernelWritesTheSameBits) {
   int frames = 0;
-  for (uint64_t seed : {2ull, 9ull}) {
-    World w(GenerateHome(seed));
-    const auto tour = w.Execute({Skill::kExplore, {w.home().rooms[0].id}});
-    ASSERT_TRUE(tour.success);
-    for (const auto& [width, height] : {std::pair{320, 240}, std::pair{161, 121}}) {
-      const CameraModel cam = CameraModel::Kinect(width, height);
-      Renderer portable(w.home(), cam, RasterKernel::kPortable), fast(w.home(), cam, RasterKernel::kAvx2);
-      if (!fast.kernel_available()) GTEST_SKIP() << "no AVX2 on this CPU";
-      RenderedFrame a, b;
-      for (size_t k = 0; k < tour.views.size(); k += 2) {
-        const auto pose = w.CameraPose(tour.views[k]);
-        portable.Render(w, pose, &a);
-        fast.Render(w, pose, &b);
-        ASSERT_EQ(a.rgb, b.rgb) << "seed " << seed << " view " << k << " at " << width << "x" << height;
-        ASSERT_EQ(a.depth_mm, b.depth_mm) << "seed " << seed << " view " << k;
-        ASSERT_EQ(a.instance, b.instance) << "seed " << seed << " view " << k;
-        ++frames;
+  for (const RasterKernel kernel : {RasterKernel::kAvx2, RasterKernel::kAvx512}) {
+    for (uint64_t seed : {2ull, 9ull}) {
+      World w(GenerateHome(seed));
+      const auto tour = w.Execute({Skill::kExplore, {w.home().rooms[0].id}});
+      ASSERT_TRUE(tour.success);
+      // 161x121: rows left over after the eight- and four-row passes, and odd widths.
+      for (const auto& [width, height] : {std::pair{320, 240}, std::pair{161, 121}}) {
+        const CameraModel cam = CameraModel::Kinect(width, height);
+        Renderer portable(w.home(), cam, RasterKernel::kPortable), fast(w.home(), cam, kernel);
+        if (!fast.kernel_available()) continue;  // not on this CPU
+        RenderedFrame a, b;
+        for (size_t k = 0; k < tour.views.size(); k += 2) {
+          const auto pose = w.CameraPose(tour.views[k]);
+          portable.Render(w, pose, &a);
+          fast.Render(w, pose, &b);
+          const std::string at = "kernel " + std::to_string(static_cast<int>(kernel)) + ", seed " + std::to_string(seed) +
+                                 ", view " + std::to_string(k) + ", " + std::to_string(width) + "x" + std::to_string(height);
+          ASSERT_EQ(a.rgb, b.rgb) << at;
+          ASSERT_EQ(a.depth_mm, b.depth_mm) << at;
+          ASSERT_EQ(a.instance, b.instance) << at;
+          ++frames;
+        }
       }
     }
   }
+  if (frames == 0) GTEST_SKIP() << "no vector kernel on this CPU";
   EXPECT_GT(frames, 20);
 }
 

@@ -213,7 +213,13 @@ void Stack::Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out
   // The judge's step values come on their own topic, in either order with the results, so a line
   // may have gone out with the result's success standing in. Counting failed steps from those
   // would depend on arrival order: the episode's lines take the judge's values once they are in.
+  // The final memory is the state that consumed the episode's last frame (the last ground truth
+  // names it). Taken as it stood, it raced the memory's last acknowledgements: one home gave 53 or
+  // 52 entities from one op stream, run to run.
   if (ep_.outcome.has_value()) {
+    WaitUntil(2s, [&] {
+      return !ep_.truth || (ep_.memory && MemoryHas(ProgressOf(*ep_.memory), ep_.id, ep_.truth->frame_seq()));
+    });
     WaitUntil(2s, [&] {
       for (const auto& l : out->steps) {
         if (!ep_.target_reached.count(l.action_id)) return false;
