@@ -274,7 +274,7 @@ void Renderer::Render(const World& world, const Eigen::Isometry3d& world_T_camer
   out->width = w;
   out->height = h;
   out->rgb.assign(n * 3, 0);
-  out->depth_mm.assign(n, 0);
+  out->depth_mm.resize(n);  // every pixel written below
   out->instance.assign(n, 0);
   zbuf_.assign(n, std::numeric_limits<float>::infinity());
   const Eigen::Isometry3d camera_T_world = world_T_camera.inverse();
@@ -323,9 +323,16 @@ void Renderer::Render(const World& world, const Eigen::Isometry3d& world_T_camer
     DrawBox(Eigen::AlignedBox3d(c - half, c + half), camera_T_world, color, ids_.Object(static_cast<int>(o)), -1, out,
             &zbuf_);
   }
+  // Branch-free, so that it vectorises: millimetres inside the sensor's range, 0 (invalid) outside
+  // it and where nothing was drawn (infinity).
+  const double near = camera_.min_depth_m, far = camera_.max_depth_m;  // compared in double, as before
+  const float* zb = zbuf_.data();
+  uint16_t* depth = out->depth_mm.data();
   for (size_t i = 0; i < n; ++i) {
-    const float z = zbuf_[i];
-    if (z >= camera_.min_depth_m && z <= camera_.max_depth_m) out->depth_mm[i] = static_cast<uint16_t>(z * 1000.0f + 0.5f);
+    const float z = zb[i];
+    const bool in_range = z >= near && z <= far;
+    const float mm = in_range ? z * 1000.0f + 0.5f : 0.0f;  // in [0.5, 65535] for any range up to 65 m
+    depth[i] = static_cast<uint16_t>(static_cast<int32_t>(mm));
   }
 }
 
