@@ -98,12 +98,14 @@ std::vector<Op> ExpressibleOps(const std::vector<Op>& ops, const std::vector<Eig
     out.push_back(std::move(op));
   }
   std::vector<Op> kept;
+  const Eigen::Isometry3d camera_T_world = frame.world_T_camera.inverse();
   for (Op& op : out) {
     if (op.kind != OpKind::kRemove && op.u < 0) {
-      // The op's entity where the memory has it after the frame: where the model would point.
+      // The op's entity where the memory has it after the frame (its last op's position, world
+      // frame), in the camera's frame: where the model would point.
       Eigen::Vector3d c = Eigen::Vector3d::Constant(std::nan(""));
       for (size_t i = 0; i < ops.size() && i < positions.size(); ++i) {
-        if (ops[i].id == op.id && ops[i].kind != OpKind::kRemove) c = frame.world_T_camera.inverse() * positions[i];
+        if (ops[i].id == op.id && ops[i].kind != OpKind::kRemove) c = camera_T_world * positions[i];
       }
       const double u = frame.fx * c.x() / c.z() + frame.cx, v = frame.fy * c.y() / c.z() + frame.cy;
       if (!(c.z() > 0) || !(u >= 0 && u < frame.width && v >= 0 && v < frame.height)) {

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -585,9 +586,11 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
   std::ifstream in(dir + "/ds/epm.jsonl");
   std::string line;
   int n = 0, corrected = 0, images_checked = 0;
+  std::set<std::string> images;
   while (std::getline(in, line)) {
     ++n;
     const auto r = nlohmann::json::parse(line);
+    if (r.contains("images")) images.insert(r["images"][0].get<std::string>());
     for (const char* key : {"episode_id", "robot_id", "frame_seq", "images", "width", "height", "camera_pose", "intrinsics",
                             "memory_before", "messages", "ops", "ops_as_run", "corrections", "weight", "episode_success"}) {
       ASSERT_TRUE(r.contains(key)) << key << " missing: " << line.substr(0, 300);
@@ -638,6 +641,13 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
   }
   EXPECT_EQ(n, rows);
   EXPECT_GT(rows_of_the_run, rows * 3 / 4);
+  // Exactly the rows' images are written: none for frames that ended in no row.
+  size_t files = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/ds/epm_frames")) {
+    ++files;
+    EXPECT_TRUE(images.count("epm_frames/" + f.path().filename().string())) << f.path() << " is in no row";
+  }
+  EXPECT_EQ(files, images.size());
   EXPECT_EQ(corrected > 0, e["ops_relabelled"].get<int>() + e["ops_dropped"].get<int>() > 0);
   std::printf("%d rows, %d corrected by feedback, %d images read\n", n, corrected, images_checked);
 

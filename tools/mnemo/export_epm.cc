@@ -51,6 +51,7 @@ struct Timed {
 
 struct FrameData {
   std::string image;  // path relative to the output folder
+  std::vector<uint8_t> jpeg;  // written there only when a row uses the frame
   msg::Pose pose;
   msg::CameraIntrinsics k;
   std::vector<memory::DetectionView> detections;
@@ -130,6 +131,14 @@ struct Recorded {
   std::map<Key, std::vector<Timed<msg::MemoryUpdate>>> updates;
 };
 
+// `m` as PubSubType's message, or false with `bad` naming the topic and the type it is not.
+template <class PubSubType>
+bool Decode(const mcap::Message& m, const std::string& topic, const char* type, typename PubSubType::type* out, std::string* bad) {
+  if (FromCdr<PubSubType>(m, out)) return true;
+  *bad = "a message on " + topic + " is not a " + type;
+  return false;
+}
+
 bool ReadRecording(const EpmExportOptions& o, Recorded* rec, std::string* error) {
   std::map<uint16_t, std::string> topic_of;
   std::string bad;
@@ -139,45 +148,27 @@ bool ReadRecording(const EpmExportOptions& o, Recorded* rec, std::string* error)
     const std::string& topic = topic_of[m.channel_id];
     if (topic == "mnemo/camera/frames_compressed") {
       msg::CompressedFrame f;
-      if (!FromCdr<msg::CompressedFramePubSubType>(m, &f)) {
-        bad = "a message on " + topic + " is not a CompressedFrame";
-        return false;
-      }
+      if (!Decode<msg::CompressedFramePubSubType>(m, topic, "CompressedFrame", &f, &bad)) return false;
       if (f.color_format() != "jpeg") return true;  // nothing a VLM is sent
       FrameData d;
       d.image = "epm_frames/" + FileSafe(f.episode_id()) + "_" + std::to_string(f.seq()) + ".jpg";
-      const std::string path = o.out_dir + "/" + d.image;
-      std::ofstream img(path, std::ios::binary | std::ios::trunc);
-      img.write(reinterpret_cast<const char*>(f.color().data()), static_cast<std::streamsize>(f.color().size()));
-      if (!img) {
-        bad = path + ": cannot write";
-        return false;
-      }
+      d.jpeg = std::move(f.color());
       d.pose = f.world_T_camera();
       d.k = f.intrinsics();
       d.detections = ViewsOf(f.detections());
       rec->frames[{f.robot_id(), f.episode_id(), f.seq()}] = std::move(d);
     } else if (topic == "mnemo/perception/detections") {
       msg::Detections d;
-      if (!FromCdr<msg::DetectionsPubSubType>(m, &d)) {
-        bad = "a message on " + topic + " is not a Detections";
-        return false;
-      }
+      if (!Decode<msg::DetectionsPubSubType>(m, topic, "Detections", &d, &bad)) return false;
       auto& v = rec->detections[{d.robot_id().to_string(), d.frame_seq()}];
       for (const auto& x : d.detections()) v.push_back({x.label().to_string(), x.score(), x.u_min(), x.v_min(), x.u_max(), x.v_max(), 0});
     } else if (topic == "mnemo/memory/state") {
       Timed<msg::MemoryState> s{m.publish_time, {}};
-      if (!FromCdr<msg::MemoryStatePubSubType>(m, &s.msg)) {
-        bad = "a message on " + topic + " is not a MemoryState";
-        return false;
-      }
+      if (!Decode<msg::MemoryStatePubSubType>(m, topic, "MemoryState", &s.msg, &bad)) return false;
       rec->states[{s.msg.robot_id(), s.msg.episode_id()}].push_back(std::move(s));
     } else if (topic == "mnemo/memory/updates") {
       Timed<msg::MemoryUpdate> u{m.publish_time, {}};
-      if (!FromCdr<msg::MemoryUpdatePubSubType>(m, &u.msg)) {
-        bad = "a message on " + topic + " is not a MemoryUpdate";
-        return false;
-      }
+      if (!Decode<msg::MemoryUpdatePubSubType>(m, topic, "MemoryUpdate", &u.msg, &bad)) return false;
       rec->updates[{u.msg.robot_id(), u.msg.episode_id()}].push_back(std::move(u));
     }
     return true;
@@ -334,6 +325,13 @@ bool ExportEpm(const EpmExportOptions& o, store::EpisodeStore* store, EpmExportC
                   {"corrections", {{"relabelled", corrected.relabelled}, {"dropped", corrected.dropped}, {"inexpressible", inexpressible}}},
                   {"weight", fb == feedback.end() ? 1.0 : fb->second.weight},
                   {"episode_success", fb != feedback.end() && fb->second.has_outcome ? json(fb->second.success) : json(nullptr)}};
+      const std::string image_path = o.out_dir + "/" + f.image;
+      std::ofstream img(image_path, std::ios::binary | std::ios::trunc);
+      img.write(reinterpret_cast<const char*>(f.jpeg.data()), static_cast<std::streamsize>(f.jpeg.size()));
+      if (!img) {
+        *error = image_path + ": cannot write";
+        return false;
+      }
       out << row.dump() << "\n";
       ++n->rows;
     }
