@@ -231,8 +231,8 @@ bool HasAvx2() {
   return has;
 }
 
-// Eight lanes, in single precision (perf on `mnemo bench scale`: the AVX2 kernel was a fifth of the
-// stack's CPU, its double log and cosine most of it). AVX-512DQ multiplies 64-bit lanes for
+// Sixteen lanes, in single precision (perf on `mnemo bench scale`: the AVX2 kernel was a fifth of
+// the stack's CPU, its double log and cosine most of it). AVX-512DQ multiplies 64-bit lanes for
 // splitmix64 and converts them to floats natively, and masks let a batch hold invalid pixels: a
 // valid pixel's draws follow from its rank among the batch's valid pixels (an expand of the
 // consecutive counters), so only the tail and the lanes near a boundary go one by one.
