@@ -39,6 +39,21 @@ RowStart RowOf(const double* u, const double* v, int a, int b, int c, double inv
 }
 
 #ifdef MNEMO_RASTER_AVX2
+// Column x of rows y..y+lanes-1: the lanes of `nearer` passed the depth test at depths z[lane].
+inline void WriteLanes(int lanes, unsigned nearer, const float* z, int x, int y, int width, const uint8_t* color, uint16_t id,
+                       float* zbuf, uint16_t* instance, uint8_t* rgb) {
+  for (int l = 0; l < lanes; ++l) {
+    if (!(nearer & (1u << l))) continue;
+    const int idx = (y + l) * width + x;
+    zbuf[idx] = z[l];
+    instance[idx] = id;
+    uint8_t* px = rgb + static_cast<size_t>(idx) * 3;
+    px[0] = color[0];
+    px[1] = color[1];
+    px[2] = color[2];
+  }
+}
+
 // Four rows y..y+3 of one triangle at once, a row per lane, bit for bit what the portable loop in
 // DrawPolygon writes. Each lane steps its row's weights pixel by pixel exactly as that loop does
 // (their roundings are part of the result), which a lane per pixel could not; and a triangle's
@@ -68,16 +83,7 @@ __attribute__((target("avx2"))) void FillFourRowsAvx2(const RowStart* rows, int 
     if (nearer == 0) continue;
     alignas(16) float z[4];
     _mm_store_ps(z, zv);
-    for (int l = 0; l < 4; ++l) {
-      if (!(nearer & (1 << l))) continue;
-      const int idx = (y + l) * width + x;
-      zbuf[idx] = z[l];
-      instance[idx] = id;
-      uint8_t* px = rgb + static_cast<size_t>(idx) * 3;
-      px[0] = color[0];
-      px[1] = color[1];
-      px[2] = color[2];
-    }
+    WriteLanes(4, static_cast<unsigned>(nearer), z, x, y, width, color, id, zbuf, instance, rgb);
   }
 }
 
@@ -116,16 +122,7 @@ MNEMO_AVX512 void FillEightRowsAvx512(const RowStart* rows, int x0, int x1, int 
     if (nearer == 0) continue;
     alignas(32) float z[8];
     _mm256_store_ps(z, zv);
-    for (int l = 0; l < 8; ++l) {
-      if (!(nearer & (1 << l))) continue;
-      const int idx = (y + l) * width + x;
-      zbuf[idx] = z[l];
-      instance[idx] = id;
-      uint8_t* px = rgb + static_cast<size_t>(idx) * 3;
-      px[0] = color[0];
-      px[1] = color[1];
-      px[2] = color[2];
-    }
+    WriteLanes(8, static_cast<unsigned>(nearer), z, x, y, width, color, id, zbuf, instance, rgb);
   }
 }
 #pragma GCC diagnostic pop
