@@ -14,11 +14,7 @@
 #include <cstring>
 
 #include "world/renderer.h"
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#define MNEMO_NOISE_AVX2 1
-#endif
+#include "world/simd.h"
 
 namespace mnemo::world {
 namespace {
@@ -66,27 +62,27 @@ void PortableKernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* dept
   }
 }
 
-#ifdef MNEMO_NOISE_AVX2
+#ifdef MNEMO_WORLD_SIMD
 // Four lanes of splitmix64's output mix. AVX2 has no 64-bit multiply: (a * b) mod 2^64 is
 // lo(a) lo(b) + ((hi(a) lo(b) + lo(a) hi(b)) << 32).
-__attribute__((target("avx2"))) inline __m256i MulConst64(__m256i a, uint64_t b) {
+MNEMO_AVX2 inline __m256i MulConst64(__m256i a, uint64_t b) {
   const __m256i bl = _mm256_set1_epi64x(static_cast<int64_t>(b & 0xffffffffull));
   const __m256i bh = _mm256_set1_epi64x(static_cast<int64_t>(b >> 32));
   const __m256i cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), bl), _mm256_mul_epu32(a, bh));
   return _mm256_add_epi64(_mm256_mul_epu32(a, bl), _mm256_slli_epi64(cross, 32));
 }
 
-__attribute__((target("avx2"))) inline __m256i Mix(__m256i z) {
+MNEMO_AVX2 inline __m256i Mix(__m256i z) {
   z = MulConst64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 30)), 0xbf58476d1ce4e5b9ull);
   z = MulConst64(_mm256_xor_si256(z, _mm256_srli_epi64(z, 27)), 0x94d049bb133111ebull);
   return _mm256_xor_si256(z, _mm256_srli_epi64(z, 31));
 }
 
-__attribute__((target("avx2"))) inline __m256d c(double v) { return _mm256_set1_pd(v); }
+MNEMO_AVX2 inline __m256d c(double v) { return _mm256_set1_pd(v); }
 
 // k[0] + z (k[1] + z (k[2] + ...)), by Horner's rule; no fused multiply-adds (see CMakeLists).
 template <size_t N>
-__attribute__((target("avx2"))) inline __m256d Horner(__m256d z, const double (&k)[N]) {
+MNEMO_AVX2 inline __m256d Horner(__m256d z, const double (&k)[N]) {
   __m256d r = c(k[N - 1]);
   for (size_t i = N - 1; i-- > 0;) r = _mm256_add_pd(c(k[i]), _mm256_mul_pd(z, r));
   return r;
@@ -94,7 +90,7 @@ __attribute__((target("avx2"))) inline __m256d Horner(__m256d z, const double (&
 
 // Rng::Uniform exactly: (x >> 11) * 2^-53. The 53-bit integer is converted as two halves, each
 // exact through the 2^52 exponent trick, and their sum is exact (it fits 53 bits).
-__attribute__((target("avx2"))) inline __m256d Uniform(__m256i x) {
+MNEMO_AVX2 inline __m256d Uniform(__m256i x) {
   const __m256i v = _mm256_srli_epi64(x, 11);
   const __m256i magic = _mm256_set1_epi64x(0x4330000000000000ll);  // the bits of 2^52
   const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
@@ -108,7 +104,7 @@ __attribute__((target("avx2"))) inline __m256d Uniform(__m256i x) {
 // log(x) for normal x > 0: fdlibm's e_log.c without its special cases (x = 2^k m, m in
 // [sqrt(2)/2, sqrt(2)), f = m - 1, its degree-14 series in s = f / (2 + f)). fdlibm bounds its
 // error by 1 ulp; the kernel assumes 1e-13 relative, and the bit-identity test checks the outcome.
-__attribute__((target("avx2"))) inline __m256d Log(__m256d x) {
+MNEMO_AVX2 inline __m256d Log(__m256d x) {
   const __m256i bits = _mm256_castpd_si256(x);
   __m256i k = _mm256_sub_epi64(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(1023));
   __m256d m = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000fffffffffffffll)),
@@ -138,7 +134,7 @@ __attribute__((target("avx2"))) inline __m256d Log(__m256d x) {
 // cos(a) for a in [0, 2 pi): a = k pi/2 + x with |x| <= pi/4 (Cody-Waite with fdlibm's 33-bit
 // pi/2, so k pi/2 is exact for k <= 4 and a - k pi/2 is exact by Sterbenz), then fdlibm's
 // k_cos.c / k_sin.c polynomials by quadrant. Absolute error about 1e-16; assumed 1e-13.
-__attribute__((target("avx2"))) inline __m256d Cos(__m256d a) {
+MNEMO_AVX2 inline __m256d Cos(__m256d a) {
   const __m256d k = _mm256_round_pd(_mm256_mul_pd(a, c(6.36619772367581382433e-01)), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m256d x = _mm256_sub_pd(_mm256_sub_pd(a, _mm256_mul_pd(k, c(1.57079632673412561417e+00))),
                                   _mm256_mul_pd(k, c(6.07710050650619224932e-11)));
@@ -161,7 +157,7 @@ __attribute__((target("avx2"))) inline __m256d Cos(__m256d a) {
 
 // Four neighbouring pixels px[0..4), all valid, whose draws start at counter `state`: pixel l
 // draws state + (2l + 1) gamma, then state + (2l + 2) gamma.
-__attribute__((target("avx2"))) void Avx2Four(const NoiseOptions& o, uint64_t state, __m128i in16, uint16_t* px) {
+MNEMO_AVX2 void Avx2Four(const NoiseOptions& o, uint64_t state, __m128i in16, uint16_t* px) {
   const __m256i ctr = _mm256_add_epi64(_mm256_set1_epi64x(static_cast<int64_t>(state)),
                                        _mm256_setr_epi64x(static_cast<int64_t>(kGamma), static_cast<int64_t>(3 * kGamma),
                                                           static_cast<int64_t>(5 * kGamma), static_cast<int64_t>(7 * kGamma)));
@@ -198,7 +194,7 @@ __attribute__((target("avx2"))) void Avx2Four(const NoiseOptions& o, uint64_t st
   }
 }
 
-__attribute__((target("avx2"))) void Avx2Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
+MNEMO_AVX2 void Avx2Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
   // Four pixels at a time where all four are valid (most of a frame); elsewhere one at a time,
   // an invalid pixel drawing nothing. Either way the draws go to the valid pixels in order.
   Rng one_by_one = rng;
@@ -226,10 +222,6 @@ __attribute__((target("avx2"))) void Avx2Kernel(const NoiseOptions& o, Rng& rng,
   rng.set_state(one_by_one.state());
 }
 
-bool HasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
 
 // Sixteen lanes, in single precision (perf on `mnemo bench scale`: the AVX2 kernel was a fifth of
 // the stack's CPU, its double log and cosine most of it). AVX-512DQ multiplies 64-bit lanes for
@@ -246,7 +238,7 @@ bool HasAvx2() {
 //                within 2e-7: |dcos| <= 4e-6.
 // The double sum d + sigma s_f cos_f then decides whenever it lies farther than that from a
 // rounding boundary (about 1 pixel in 10^4 does not, at 1-3 m), else the exact formula does.
-#define MNEMO_AVX512 __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl")))
+//
 // GCC 12's intrinsics fill unused lanes from _mm512_undefined_*(), a self-initialised variable
 // that -Wmaybe-uninitialized reports at every use (a known false positive of the headers).
 #pragma GCC diagnostic push
@@ -397,13 +389,7 @@ MNEMO_AVX512 void Avx512Kernel(const NoiseOptions& o, Rng& rng, std::vector<uint
   rng.set_state(one_by_one.state());
 }
 #pragma GCC diagnostic pop
-#undef MNEMO_AVX512
 
-bool HasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-  return has;
-}
 #endif
 
 }  // namespace
@@ -411,14 +397,14 @@ bool HasAvx512() {
 namespace detail {
 
 bool ApplyDepthNoiseWith(NoiseKernel kernel, const NoiseOptions& o, Rng& rng, std::vector<uint16_t>* depth_mm) {
-#ifdef MNEMO_NOISE_AVX2
-  const bool avx2 = HasAvx2(), avx512 = HasAvx512();
+#ifdef MNEMO_WORLD_SIMD
+  const bool avx2 = simd::HasAvx2(), avx512 = simd::HasAvx512();
 #else
   const bool avx2 = false, avx512 = false;
 #endif
   if ((kernel == NoiseKernel::kAvx2 && !avx2) || (kernel == NoiseKernel::kAvx512 && !avx512)) return false;
   if (o.depth_sigma_a_mm <= 0 && o.depth_sigma_b_mm <= 0) return true;
-#ifdef MNEMO_NOISE_AVX2
+#ifdef MNEMO_WORLD_SIMD
   if ((kernel == NoiseKernel::kAvx512 || kernel == NoiseKernel::kAuto) && avx512) {
     Avx512Kernel(o, rng, depth_mm);
     return true;

@@ -4,10 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#define MNEMO_RASTER_AVX2 1
-#endif
+#include "world/simd.h"
 
 namespace mnemo::world {
 namespace {
@@ -38,7 +35,7 @@ RowStart RowOf(const double* u, const double* v, int a, int b, int c, double inv
           -(v[a] - py - (v[c] - py)) * inv};
 }
 
-#ifdef MNEMO_RASTER_AVX2
+#ifdef MNEMO_WORLD_SIMD
 // Column x of rows y..y+lanes-1: the lanes of `nearer` passed the depth test at depths z[lane].
 inline void WriteLanes(int lanes, unsigned nearer, const float* z, int x, int y, int width, const uint8_t* color, uint16_t id,
                        float* zbuf, uint16_t* instance, uint8_t* rgb) {
@@ -58,7 +55,7 @@ inline void WriteLanes(int lanes, unsigned nearer, const float* z, int x, int y,
 // DrawPolygon writes. Each lane steps its row's weights pixel by pixel exactly as that loop does
 // (their roundings are part of the result), which a lane per pixel could not; and a triangle's
 // pixels are distinct, so filling its rows side by side changes no outcome of a depth test.
-__attribute__((target("avx2"))) void FillFourRowsAvx2(const RowStart* rows, int x0, int x1, int y, int width,
+MNEMO_AVX2 void FillFourRowsAvx2(const RowStart* rows, int x0, int x1, int y, int width,
                                                        const double* iz, const uint8_t* color, uint16_t id, float* zbuf,
                                                        uint16_t* instance, uint8_t* rgb) {
   __m256d w0 = _mm256_setr_pd(rows[0].w0, rows[1].w0, rows[2].w0, rows[3].w0);
@@ -89,7 +86,6 @@ __attribute__((target("avx2"))) void FillFourRowsAvx2(const RowStart* rows, int 
 
 // Eight rows y..y+7 at once, a row per lane, as FillFourRowsAvx2 (the same operations per lane, so
 // the same bits): a frame's wide floor and wall triangles are scanned with half the passes.
-#define MNEMO_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
 // GCC 12's intrinsics fill unused lanes from _mm512_undefined_*(), a self-initialised variable
 // that -Wmaybe-uninitialized reports at every use (a known false positive of the headers).
 #pragma GCC diagnostic push
@@ -126,18 +122,6 @@ MNEMO_AVX512 void FillEightRowsAvx512(const RowStart* rows, int x0, int x1, int 
   }
 }
 #pragma GCC diagnostic pop
-#undef MNEMO_AVX512
-
-bool HasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-
-bool HasAvx512() {
-  static const bool has =
-      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-  return has;
-}
 #endif
 
 }  // namespace
@@ -154,8 +138,8 @@ CameraModel CameraModel::Kinect(int width, int height) {
 
 Renderer::Renderer(const Home& home, const CameraModel& camera, RasterKernel kernel) : home_(&home), camera_(camera) {
   ids_.furniture_count = static_cast<int>(home.furniture.size());
-#ifdef MNEMO_RASTER_AVX2
-  const bool has_avx2 = HasAvx2(), has_avx512 = HasAvx512();
+#ifdef MNEMO_WORLD_SIMD
+  const bool has_avx2 = simd::HasAvx2(), has_avx512 = simd::HasAvx512();
 #else
   const bool has_avx2 = false, has_avx512 = false;
 #endif
@@ -196,7 +180,7 @@ void Renderer::DrawPolygon(const Eigen::Vector3d* in, int n, const uint8_t color
     const double inv = 1.0 / area;
     // Barycentric weights are affine in (x, y): step them incrementally along a row.
     int y = y0;
-#ifdef MNEMO_RASTER_AVX2
+#ifdef MNEMO_WORLD_SIMD
     if (avx2_) {
       const double corner_iz[3] = {iz[a], iz[b], iz[c]};
       for (; avx512_ && y + 7 <= y1; y += 8) {
