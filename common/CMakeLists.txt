@@ -43,7 +43,7 @@ target_link_libraries(mnemo_mcap PRIVATE ZLIB::ZLIB mnemo::warnings)
 
 # mnemo_dds: the Fast DDS edge: participant, typed endpoints, conversions, health.
 add_library(mnemo_dds dds/participant.cc dds/endpoint.cc dds/topics.cc dds/convert.cc dds/health_publisher.cc dds/validate.cc
-  dds/skills.cc dds/raw_type.cc dds/type_announcer.cc dds/contract.cc)
+  dds/skills.cc dds/raw_type.cc dds/type_announcer.cc dds/contract.cc dds/plain_frame.cc)
 add_library(mnemo::dds ALIAS mnemo_dds)
 target_include_directories(mnemo_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_dds PUBLIC mnemo::core mnemo::msgs Eigen3::Eigen fastrtps PRIVATE mnemo::idl mnemo::ros2_names mnemo::warnings)

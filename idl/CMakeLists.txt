@@ -1,14 +1,12 @@
 # DDS types (fastddsgen) and protobuf schemas (protoc), generated into the build tree at build time.
 
 set(MNEMO_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/mnemo/msg)
-set(MNEMO_IDL_FILES common sensor world memory planning feedback training health types perception)
+set(MNEMO_IDL_FILES common sensor world memory planning feedback training health types perception plain_frame)
 # common/ embeds the same files (mnemo::idl, for tools and recordings).
 set(MNEMO_IDL_FILES ${MNEMO_IDL_FILES} PARENT_SCOPE)
 set(MNEMO_IDL_DIR ${MNEMO_IDL_DIR} PARENT_SCOPE)
 set(MNEMO_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mnemo/msg)
-# Generated but not embedded: plain_frame.idl has fixed-size arrays, which common/idl's reader
-# does not take yet (see the file).
-set(generated_idl ${MNEMO_IDL_FILES} plain_frame)
+set(generated_idl ${MNEMO_IDL_FILES})
 
 set(idl_sources)
 set(idl_outputs)

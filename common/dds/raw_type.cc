@@ -7,6 +7,7 @@
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/perceptionPubSubTypes.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/trainingPubSubTypes.h"
@@ -33,6 +34,7 @@ std::unique_ptr<TopicDataType> GeneratedType(std::string_view type_name) {
   // Every type a mnemo topic carries (topics.h); the others are only nested in these.
   static const std::map<std::string, Factory, std::less<>> kTypes = {
       {"mnemo::msg::Frame", &Make<msg::FramePubSubType>},
+      {"mnemo::msg::PlainFrame", &Make<msg::PlainFramePubSubType>},
       {"mnemo::msg::CompressedFrame", &Make<msg::CompressedFramePubSubType>},
       {"mnemo::msg::Detections", &Make<msg::DetectionsPubSubType>},
       {"mnemo::msg::RobotState", &Make<msg::RobotStatePubSubType>},

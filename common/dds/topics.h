@@ -56,6 +56,10 @@ struct TopicSpec {
 
 namespace topics {
 inline constexpr TopicSpec kFrames{"mnemo/camera/frames", "mnemo::msg::Frame", QosClass::kFrames};
+// The same raw frames as plain types (PlainFrame), lent from the writer's data-sharing pool and
+// read in place by readers on this host: no serialisation, one copy out at the reader. The
+// memory reads both raw topics; camera_source writes either or both (publish_lent, publish_raw).
+inline constexpr TopicSpec kLentFrames{"mnemo/camera/frames_lent", "mnemo::msg::PlainFrame", QosClass::kLoanedFrames};
 inline constexpr TopicSpec kCompressedFrames{"mnemo/camera/frames_compressed", "mnemo::msg::CompressedFrame",
                                              QosClass::kCompressed};
 // A real detector's output per frame (Frame.seq), for frames that carry no detections of their own.
@@ -82,8 +86,8 @@ inline constexpr TopicSpec kHealth{"mnemo/health", "mnemo::msg::Health", QosClas
 // objects in discovery, so this is where tools (mnemo echo, recorders) learn the types.
 inline constexpr TopicSpec kTypes{"mnemo/types", "mnemo::msg::TypeDescription", QosClass::kState};
 
-inline constexpr std::array<TopicSpec, 19> kAll{
-    kFrames, kCompressedFrames, kDetections, kRobotState, kStaticMap, kGroundTruth, kActionResults, kMemoryUpdates, kMemoryState,
+inline constexpr std::array<TopicSpec, 20> kAll{
+    kFrames, kLentFrames, kCompressedFrames, kDetections, kRobotState, kStaticMap, kGroundTruth, kActionResults, kMemoryUpdates, kMemoryState,
     kTasks, kActions, kTaskStatus, kStepFeedback, kTaskFeedback, kEpisodeRecords, kAssignments, kPolicy, kHealth,
     kTypes};
 

@@ -95,6 +95,16 @@ class Decoder {
     return true;
   }
 
+  // nlohmann throws when dumping invalid UTF-8: such a string (its bytes at `raw`) becomes a marker.
+  static nlohmann::json JsonString(std::string s, const char* raw) {
+    try {
+      (void)nlohmann::json(s).dump();
+      return s;
+    } catch (const nlohmann::json::exception&) {
+      return nlohmann::json{{"invalid_utf8_base64", Base64(reinterpret_cast<const uint8_t*>(raw), s.size())}};
+    }
+  }
+
   static size_t MinSize(const TypeRef& t) {
     if (t.kind == Kind::kString || t.kind == Kind::kSequence) return 4;
     if (t.kind == Kind::kStruct) return 1;  // every struct has a field; each takes a byte at least
@@ -164,14 +174,8 @@ class Decoder {
         if (t.bound != 0 && n - 1 > t.bound) return Fail("string of " + std::to_string(n - 1) + " over the bound " + std::to_string(t.bound));
         if (data_[pos_ + n - 1] != 0) return Fail("string without its terminating NUL");
         std::string s(reinterpret_cast<const char*>(data_ + pos_), n - 1);
+        *out = JsonString(std::move(s), reinterpret_cast<const char*>(data_ + pos_));
         pos_ += n;
-        // nlohmann throws when dumping invalid UTF-8; replace such strings with a marker.
-        try {
-          (void)nlohmann::json(s).dump();
-          *out = std::move(s);
-        } catch (const nlohmann::json::exception&) {
-          *out = nlohmann::json{{"invalid_utf8_base64", Base64(data_ + pos_ - n, n - 1)}};
-        }
         return true;
       }
       case Kind::kSequence: {
@@ -203,6 +207,15 @@ class Decoder {
         if (e.kind == Kind::kOctet || e.kind == Kind::kUInt8) {
           *out = t.bound > options_.max_inline_bytes ? nlohmann::json{{"size", t.bound}} : nlohmann::json(Base64(data_ + pos_, t.bound));
           pos_ += t.bound;
+          return true;
+        }
+        if (e.kind == Kind::kChar) {
+          // A fixed char array holds a NUL-terminated string (PlainFrame's ids): the text up to
+          // the first NUL, or all of it when it fills the array.
+          const auto* c = reinterpret_cast<const char*>(data_ + pos_);
+          std::string text(c, strnlen(c, t.bound));
+          pos_ += t.bound;
+          *out = JsonString(std::move(text), c);
           return true;
         }
         *out = nlohmann::json::array();

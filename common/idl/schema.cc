@@ -230,7 +230,7 @@ class Parser {
       }
       if (!Type(&f.type)) return false;
       if (!Ident(&f.name)) return false;
-      if (Peek().type == Token::kPunct && Peek().text == "[") return Fail("arrays are not supported");
+      if (!Dimensions(&f.type)) return false;
       if (!Expect(";")) return false;
       for (const auto& other : s.fields) {
         if (other.name == f.name) return Fail("field '" + f.name + "' appears twice in " + s.name);
@@ -241,6 +241,26 @@ class Parser {
     if (s.fields.empty()) return Fail("struct " + s.name + " has no fields");
     if (Defined(s.name)) return Fail("'" + s.name + "' is defined twice");
     schema_->structs_[s.name] = std::move(s);
+    return true;
+  }
+
+  // `name[N][M]` after a field's name: an array of N arrays of M elements (the first dimension
+  // is the outermost, as in C and IDL). A dimension must be a literal: mnemo's IDL has no
+  // constants in array sizes, so a name there is refused rather than looked up.
+  bool Dimensions(TypeRef* type) {
+    std::vector<uint32_t> dims;
+    while (Accept("[")) {
+      uint32_t n = 0;
+      if (!Bound(&n) || !Expect("]")) return false;
+      dims.push_back(n);
+    }
+    for (auto it = dims.rbegin(); it != dims.rend(); ++it) {
+      auto element = std::make_shared<TypeRef>(std::move(*type));
+      *type = TypeRef();
+      type->kind = Kind::kArray;
+      type->bound = *it;
+      type->element = std::move(element);
+    }
     return true;
   }
 

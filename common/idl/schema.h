@@ -4,9 +4,9 @@
 // schemas) so other tools decode them too.
 //
 // The subset is the one mnemo's idl/ uses: modules, structs, enums, constants, `@key`, the
-// primitive types, bounded and unbounded strings and sequences. Anything else (unions, arrays,
-// typedefs, inheritance) is refused with the line it is on, never guessed at. A schema built in
-// code (AddStruct: ROS 2's messages, common/ros2) may also hold fixed-size arrays. Plain C++, no DDS.
+// primitive types, bounded and unbounded strings and sequences, and fixed-size arrays with
+// literal sizes (PlainFrame's pixels). Anything else (unions, typedefs, inheritance) is refused
+// with the line it is on, never guessed at. Plain C++, no DDS.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -19,7 +19,7 @@ namespace mnemo::idl {
 enum class Kind {
   kBool, kOctet, kChar, kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kInt64, kUInt64,
   kFloat32, kFloat64, kString, kSequence, kStruct, kEnum,
-  kArray,  ///< T[N]: N elements, no count on the wire (not in mnemo's IDL; schemas built in code)
+  kArray,  ///< T[N]: N elements, no count on the wire
 };
 
 struct TypeRef {

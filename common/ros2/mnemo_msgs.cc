@@ -103,6 +103,17 @@ bool MsgType(const idl::TypeRef& t, Context* c, std::string* out) {
     *out = element + (t.bound ? "[<=" + std::to_string(t.bound) + "]" : "[]");
     return true;
   }
+  if (t.kind == idl::Kind::kArray) {
+    // ROS 2 messages have one-dimensional fixed arrays of anything but arrays and sequences.
+    std::string element;
+    if (!t.element || t.element->kind == idl::Kind::kSequence || t.element->kind == idl::Kind::kArray) {
+      *c->error = c->owner + ": an array of arrays or sequences has no ROS 2 form";
+      return false;
+    }
+    if (!MsgType(*t.element, c, &element)) return false;
+    *out = element + "[" + std::to_string(t.bound) + "]";
+    return true;
+  }
   if (t.kind == idl::Kind::kStruct) {
     if (!LocalName(t.name, out)) {
       *c->error = c->owner + ": " + t.name + " is not in module mnemo::msg";
@@ -116,13 +127,22 @@ bool MsgType(const idl::TypeRef& t, Context* c, std::string* out) {
   return true;
 }
 
+// A member's IDL declaration: "string<64> robot_id", "octet color[921600]" (an array's size
+// follows the name).
+std::string IdlMember(const idl::TypeRef& t, const std::string& name);
+
 std::string IdlType(const idl::TypeRef& t) {
+  if (t.kind == idl::Kind::kArray) return IdlType(*t.element);  // the size goes after the name (IdlMember)
   if (t.kind == idl::Kind::kString) return t.bound ? "string<" + std::to_string(t.bound) + ">" : "string";
   if (t.kind == idl::Kind::kSequence) {
     return "sequence<" + IdlType(*t.element) + (t.bound ? ", " + std::to_string(t.bound) : "") + ">";
   }
   if (t.kind == idl::Kind::kStruct) return "mnemo_msgs::msg::dds_::" + t.name.substr(kModule.size()) + "_";
   return IdlPrimitive(t.kind);
+}
+
+std::string IdlMember(const idl::TypeRef& t, const std::string& name) {
+  return IdlType(t) + " " + name + (t.kind == idl::Kind::kArray ? "[" + std::to_string(t.bound) + "]" : "");
 }
 
 std::string PackageXml(const std::string& version) {
@@ -218,7 +238,7 @@ bool GenerateMnemoMsgs(const idl::Schema& schema, const std::string& version, Mn
       if (field != f.name) fields += "  # " + f.name + " in the IDL";
       if (f.key) fields += std::string(field != f.name ? ";" : "  #") + " a DDS key in mnemo's own naming";
       fields += "\n";
-      idl_fields += "  " + IdlType(f.type) + " " + field + ";\n";
+      idl_fields += "  " + IdlMember(f.type, field) + ";\n";
     }
     std::string constants, idl_constants;
     for (const auto& e : c.enums) {

@@ -122,6 +122,39 @@ class ServiceRuntime {
         error, qos);
   }
 
+  /// As SubscribeWithMeta, for a plain type taken by loan (dds::LoanReader, data-sharing on this
+  /// host): `decode(sample, &message, &why)` copies out of the loan what the service keeps, as a
+  /// `Message`, and the loan goes back; the message is then checked and bound like any other
+  /// sample and given to `on_valid(message&, meta)`, which may move from it. A decode that fails
+  /// is counted as "rejected/<topic>/decode" and logged.
+  template <class PubSubType, class Message, class D, class F>
+  std::unique_ptr<dds::LoanReader<PubSubType, std::pair<Message, dds::SampleMeta>>> SubscribeLent(
+      const dds::TopicSpec& topic, D decode, F on_valid, std::string* error) {
+    using Item = std::pair<Message, dds::SampleMeta>;
+    return dds::LoanReader<PubSubType, Item>::Create(
+        participant(), topic,
+        [this, topic, decode](const typename PubSubType::type& lent, const dds::SampleMeta& meta) -> std::optional<Item> {
+          std::optional<Item> item(std::in_place);
+          std::string why;
+          if (!decode(lent, &item->first, &why)) {
+            Reject("rejected/" + std::string(topic.name) + "/decode", std::string(topic.name) + " sample", why);
+            return std::nullopt;
+          }
+          item->second = meta;
+          return item;
+        },
+        [this, topic, on_valid](Item&& item) {
+          const std::string why = dds::Check(item.first);
+          if (!why.empty()) {
+            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
+            return;
+          }
+          if (!BoundTo(topic.name, item.second.writer, RobotOf(item.first))) return;
+          on_valid(item.first, item.second);
+        },
+        error);
+  }
+
   /// Whether `writer` may speak for `robot` by its binding: a writer in a robot's partition
   /// (Participant::WriterRobot; with DDS-Security its permissions allow a robot's identity no
   /// other) speaks for that robot only. Another robot's sample from it is counted as

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "camera_source_msg.h"
+#include "dds/plain_frame.h"
 #include "dds/topics.h"
 
 namespace mnemo::camera_source {
@@ -25,6 +26,7 @@ bool CameraEdge::Init(bool backpressure, std::string* error) {
   auto& p = rt_.participant();
   using namespace dds::topics;
   if (config_.publish_raw() && !(frames_ = dds::Writer<msg::FramePubSubType>::Create(p, kFrames, error))) return false;
+  if (config_.publish_lent() && !(lent_ = dds::Writer<msg::PlainFramePubSubType>::Create(p, kLentFrames, error))) return false;
   if (config_.publish_compressed() &&
       !(compressed_ = dds::Writer<msg::CompressedFramePubSubType>::Create(p, kCompressedFrames, error))) {
     return false;
@@ -37,7 +39,7 @@ bool CameraEdge::Init(bool backpressure, std::string* error) {
       !(frame_mirror_ = ros2::FrameMirror::Create(p, config_.robot_id(), {!ros2_camera}, &rt_.counters(), error))) {
     return false;
   }
-  if (!backpressure || !frames_) return true;
+  if (!backpressure || (!frames_ && !lent_)) return true;
   const std::string me = config_.robot_id();
   // The memory's state is its acknowledgment: which episode it has and which frame it consumed.
   memory_acks_ = rt_.SubscribeWithMeta<msg::MemoryStatePubSubType>(kMemoryState,
@@ -83,7 +85,7 @@ bool CameraEdge::WaitForMemory(const std::string& episode, uint64_t frame_seq, b
   } else {
     silent_waits_ = 0;
   }
-  if (silent_waits_ >= 2 && frames_ && frames_->matched() > 0) {
+  if (silent_waits_ >= 2 && RawReadersMatched() > 0) {
     silent_waits_ = 0;
     ResetFramesWriter("the memory was silent through two waits of " + std::to_string(timeout_s) + " s");
   }
@@ -95,25 +97,67 @@ bool CameraEdge::ResetFramesWriter(const std::string& why) {
   // was SIGKILLed: writes fail (why inside Fast DDS is not isolated) or reach nobody
   // (docs/known-issues.md, "Restarts after SIGKILL"). A new writer is a new pool; the readers
   // match it as a new endpoint.
-  const size_t readers = frames_ ? frames_->matched() : 0;
   rt_.counters().Add("frame_writer_resets");
-  rt_.log().warn("re-creating the frames writer ({} reader(s) matched): {}", readers, why);
-  frames_.reset();
-  std::string error;
-  frames_ = dds::Writer<msg::FramePubSubType>::Create(rt_.participant(), dds::topics::kFrames, &error);
-  if (!frames_) {
-    rt_.counters().Add("frame_writer_failures");
-    rt_.log().error("re-creating the frames writer: {}", error);
-    return false;
-  }
+  rt_.log().warn("re-creating the raw-frame writers ({} reader(s) matched): {}", RawReadersMatched(), why);
   // The readers had the old writer; a frame written before they match the new one is lost.
-  if (readers > 0) frames_->WaitForMatched(readers, std::chrono::seconds(5));
-  return true;
+  auto recreate = [this](auto& writer, const dds::TopicSpec& topic) {
+    if (!writer) return true;
+    const size_t readers = writer->matched();
+    writer.reset();
+    std::string error;
+    writer = std::remove_reference_t<decltype(*writer)>::Create(rt_.participant(), topic, &error);
+    if (!writer) {
+      rt_.counters().Add("frame_writer_failures");
+      rt_.log().error("re-creating the writer of {}: {}", topic.name, error);
+      return false;
+    }
+    if (readers > 0) writer->WaitForMatched(readers, std::chrono::seconds(5));
+    return true;
+  };
+  const bool copied = recreate(frames_, dds::topics::kFrames);
+  const bool lent = recreate(lent_, dds::topics::kLentFrames);
+  return copied && lent;
+}
+
+uint64_t CameraEdge::RawReadersMatchedTotal() const {
+  return (frames_ ? frames_->readers_matched_total() : 0) + (lent_ ? lent_->readers_matched_total() : 0);
+}
+
+bool CameraEdge::CopiedFrameNeeded() const {
+  if (!frames_ || frames_->matched() == 0) return false;
+  if (!lent_) return true;
+  // A reader's id is its participant's GUID prefix (24 hex digits), then its entity id.
+  constexpr size_t kPrefix = 24;
+  const auto lent_readers = lent_->matched_readers();
+  for (const auto& r : frames_->matched_readers()) {
+    const bool same_participant = std::any_of(lent_readers.begin(), lent_readers.end(), [&](const std::string& l) {
+      return l.compare(0, kPrefix, r, 0, kPrefix) == 0;
+    });
+    if (!same_participant) return true;
+  }
+  return false;
+}
+
+bool CameraEdge::WriteRaw(const msg::Frame& m) {
+  bool ok = true;
+  // Nobody on the lent topic: no slot is filled (a volatile frame written to no reader is gone).
+  if (lent_ && lent_->matched() > 0) {
+    std::string why;
+    auto loan = lent_->Borrow(&why);
+    if (loan && !dds::FillPlainFrame(m, &*loan, &why)) loan = {};  // a Frame within its IDL bounds always fits
+    if (!loan || !lent_->Publish(std::move(loan))) {
+      ok = false;
+      rt_.counters().Add("frames_not_lent");
+      lend_log_.Warn(rt_.log(), "frame " + std::to_string(m.seq()) + " was not lent: " + (why.empty() ? "the writer refused it" : why));
+    }
+  }
+  if (CopiedFrameNeeded()) ok = frames_->Write(m) && ok;
+  return ok;
 }
 
 void CameraEdge::SendAgainWhatANewReaderMissed(const std::string& episode) {
-  if (!frames_) return;
-  const uint64_t matched_total = frames_->readers_matched_total();
+  if (!frames_ && !lent_) return;
+  const uint64_t matched_total = RawReadersMatchedTotal();
   std::vector<SentFrame*> missed;
   for (auto& s : sent_) {
     if (s.used && s.episode == episode && s.readers_matched_before != matched_total && !acks_.Consumed(episode, s.seq)) {
@@ -125,7 +169,7 @@ void CameraEdge::SendAgainWhatANewReaderMissed(const std::string& episode) {
   // A memory that got one already drops the copy (it counts frames_duplicate).
   for (SentFrame* s : missed) {
     s->readers_matched_before = matched_total;
-    if (frames_->Write(s->msg)) rt_.counters().Add("frames_sent_again");
+    if (WriteRaw(s->msg)) rt_.counters().Add("frames_sent_again");
   }
   rt_.log().info("a frames reader matched after frames {} to {} of {} went out unconsumed; sent them again", missed.front()->seq,
                  missed.back()->seq, episode);
@@ -135,20 +179,21 @@ void CameraEdge::PublishFrame(const SimFrame& f, const std::string& episode) {
   rt_.counters().Add("frames");
   // A frame written while no reader is matched reaches nobody; it is not lost between camera
   // and memory (there is no memory yet, e.g. the view at start-up), but it is counted.
-  if (frames_ && frames_->matched() == 0) rt_.counters().Add("frames_without_reader");
+  const bool raw = frames_ || lent_;
+  if (raw && RawReadersMatched() == 0) rt_.counters().Add("frames_without_reader");
   const msg::CameraIntrinsics k = IntrinsicsOf(f);
   const msg::Time stamp = StampOf(f);
-  if (frames_ || (frame_mirror_ && frame_mirror_->AnyReader())) {
+  if (raw || (frame_mirror_ && frame_mirror_->AnyReader())) {
     SentFrame& sent = sent_[next_sent_++ % sent_.size()];
     auto& m = sent.msg;  // kept: its buffers are reused
     FillFrame(f, config_.robot_id(), episode.substr(0, 63), stamp, k, &m);
     sent.episode = episode;
     sent.seq = f.seq;
-    sent.readers_matched_before = frames_ ? frames_->readers_matched_total() : 0;
-    sent.used = frames_ != nullptr;
-    if (frames_ && !frames_->Write(m)) {
+    sent.readers_matched_before = RawReadersMatchedTotal();
+    sent.used = raw;
+    if (raw && !WriteRaw(m)) {
       rt_.counters().Add("frames_not_written");
-      if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !frames_->Write(m)) {
+      if (ResetFramesWriter("writing frame " + std::to_string(f.seq) + " failed") && !WriteRaw(m)) {
         rt_.counters().Add("frames_not_written_after_reset");
       }
     }

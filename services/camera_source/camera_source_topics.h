@@ -9,6 +9,7 @@ inline const dds::Endpoints& Endpoints() {
   using namespace dds::topics;
   static const dds::Endpoints e{"camera_source",
                                 {{&kFrames, "publish_raw"},
+                                 {&kLentFrames, "publish_lent"},
                                  {&kCompressedFrames, "publish_compressed"},
                                  {&kRobotState, ""},
                                  {&kStaticMap, ""},

@@ -5,6 +5,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "core/stall_watch.h"
+#include "dds/plain_frame.h"
 #include "dds/topics.h"
 
 namespace mnemo::memory {
@@ -19,6 +20,7 @@ MemoryNode::~MemoryNode() {
   detections_.reset();
   maps_.reset();
   frames_.reset();
+  lent_frames_.reset();
   robot_states_.reset();
   actions_.reset();
   results_.reset();
@@ -61,11 +63,22 @@ bool MemoryNode::Init(std::string* error) {
   };
   maps_ = rt_.SubscribeWithMeta<msg::StaticMapPubSubType>(kStaticMap, from(cameras_, kStaticMap, "camera_source"), error);
   frames_ = rt_.SubscribeWithMeta<msg::FramePubSubType>(kFrames, from(cameras_, kFrames, "camera_source"), error);
+  const bool with_color = config_.proposer() == "vlm";  // the geometric proposer reads depth, mask and boxes
+  lent_frames_ = rt_.SubscribeLent<msg::PlainFramePubSubType, msg::Frame>(
+      kLentFrames,
+      [with_color](const msg::PlainFrame& p, msg::Frame* f, std::string* why) { return dds::FrameOfPlain(p, with_color, f, why); },
+      [this](msg::Frame& f, const dds::SampleMeta& meta) {
+        const std::string robot = RobotOf(f);
+        if (!rt_.FromOwner(cameras_, kLentFrames.name, robot, meta.writer, "the camera_source of " + robot)) return;
+        rt_.counters().Add("frames_lent");  // of all frames received: the rest came copied
+        queue_.Push(std::move(f));
+      },
+      error);
   robot_states_ = rt_.SubscribeWithMeta<msg::RobotStatePubSubType>(kRobotState, from(cameras_, kRobotState, "camera_source"), error);
   actions_ = rt_.SubscribeWithMeta<msg::ActionPubSubType>(kActions, from(planners_, kActions, "planner"), error);
   results_ = rt_.SubscribeWithMeta<msg::ActionResultPubSubType>(kActionResults, from(cameras_, kActionResults, "camera_source"), error);
   detections_ = rt_.SubscribeWithMeta<msg::DetectionsPubSubType>(kDetections, from(detectors_, kDetections, "detector"), error);
-  return maps_ && frames_ && robot_states_ && actions_ && results_ && detections_;
+  return maps_ && frames_ && lent_frames_ && robot_states_ && actions_ && results_ && detections_;
 }
 
 void MemoryNode::Handle(Input& in) {

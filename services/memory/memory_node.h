@@ -15,6 +15,7 @@
 #include "mnemo/config/memory.pb.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
 #include "mnemo/msg/perceptionPubSubTypes.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
@@ -57,6 +58,9 @@ class MemoryNode : private MemoryPort {
   ServiceRuntime::ProcessOwnership cameras_, planners_, detectors_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
+  // The same frames lent (mnemo/camera/frames_lent): copied out of the camera's pool into the
+  // queue's Frame, colour only for the vlm proposer. A camera sends a memory one or the other.
+  std::unique_ptr<dds::LoanReader<msg::PlainFramePubSubType, std::pair<msg::Frame, dds::SampleMeta>>> lent_frames_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_states_;
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;

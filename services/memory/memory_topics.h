@@ -11,6 +11,7 @@ inline const dds::Endpoints& Endpoints() {
                                 {{&kMemoryUpdates, ""}, {&kMemoryState, ""}, {&kRosMarkers, "ros2"}},
                                 {{&kStaticMap, ""},
                                  {&kFrames, ""},
+                                 {&kLentFrames, ""},
                                  {&kRobotState, ""},
                                  {&kActions, ""},
                                  {&kActionResults, ""},

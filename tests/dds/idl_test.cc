@@ -9,6 +9,7 @@
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include "dds/plain_frame.h"
 #include "dds/raw_type.h"
 #include "dds/skills.h"
 #include "idl/builtin.h"
@@ -244,6 +245,83 @@ TEST(Idl, SchemaDecoderReadsWhatFastCdrWrites) {
   EXPECT_DOUBLE_EQ(j["intrinsics"]["fx"].get<double>(), 525.0);
   EXPECT_EQ(j["detections"][0]["u_max"], 17);
   EXPECT_FLOAT_EQ(j["detections"][0]["score"].get<float>(), 0.5f);
+}
+
+Frame SmallFrame() {
+  Frame f;
+  f.robot_id(std::string(64, 'r'));  // fills robot_id[64]: no room for a NUL
+  f.episode_id("ep-3");
+  f.seq(41);
+  f.stamp().sec(7);
+  f.world_T_camera().position().y(-2.5);
+  f.intrinsics().width(4);
+  f.intrinsics().height(2);
+  f.intrinsics().fx(100);
+  f.intrinsics().depth_scale(0.001);
+  f.color_encoding("rgb8");
+  f.depth_encoding("16UC1");
+  for (int i = 0; i < 4 * 2 * 3; ++i) f.color().push_back(static_cast<uint8_t>(i + 1));
+  for (int i = 0; i < 4 * 2 * 2; ++i) f.depth().push_back(static_cast<uint8_t>(200 - i));
+  for (int i = 0; i < 4 * 2 * 2; ++i) f.mask().push_back(static_cast<uint8_t>(i % 3));
+  for (int k = 0; k < 2; ++k) {
+    Detection d;
+    d.label(k == 0 ? "mug" : std::string(48, 'l'));
+    d.score(0.25f * (k + 1));
+    d.u_max(3);
+    d.v_max(1);
+    d.mask_value(static_cast<uint16_t>(k + 1));
+    f.detections().push_back(d);
+  }
+  return f;
+}
+
+// The lent form carries a frame both ways, whatever an earlier sample left in the slot; the
+// reader takes colour only when asked, and a length past its array is refused, not read.
+TEST(PlainFrame, CarriesAFrameThereAndBackAndRefusesLengthsPastItsArrays) {
+  auto slot = std::make_unique<PlainFrame>();
+  std::memset(slot.get(), 0x5a, sizeof(PlainFrame));  // an older sample's bytes
+  const Frame f = SmallFrame();
+  std::string why;
+  ASSERT_TRUE(dds::FillPlainFrame(f, slot.get(), &why)) << why;
+  EXPECT_EQ(slot->color_bytes(), 24u);
+  EXPECT_EQ(slot->detection_count(), 2u);
+  Frame back;
+  ASSERT_TRUE(dds::FrameOfPlain(*slot, true, &back, &why)) << why;
+  EXPECT_TRUE(back == f);
+  ASSERT_TRUE(dds::FrameOfPlain(*slot, false, &back, &why)) << why;
+  EXPECT_TRUE(back.color().empty());
+  EXPECT_EQ(back.depth(), f.depth());
+  EXPECT_EQ(back.detections()[1].label(), f.detections()[1].label());
+
+  slot->detection_count(129);
+  EXPECT_FALSE(dds::FrameOfPlain(*slot, false, &back, &why));
+  EXPECT_NE(why.find("detection_count"), std::string::npos) << why;
+  slot->detection_count(2);
+  slot->depth_bytes(614401);
+  EXPECT_FALSE(dds::FrameOfPlain(*slot, false, &back, &why));
+  slot->depth_bytes(16);
+  slot->color_bytes(921601);
+  EXPECT_FALSE(dds::FrameOfPlain(*slot, false, &back, &why));  // refused even when colour is not taken
+  Frame big = f;
+  big.detections().resize(129);
+  EXPECT_FALSE(dds::FillPlainFrame(big, slot.get(), &why));
+}
+
+// `mnemo echo mnemo/camera/frames_lent` and recordings decode a lent frame with the schema:
+// char arrays as their text, pixels as sizes.
+TEST(Idl, SchemaDecoderReadsALentFrame) {
+  auto slot = std::make_unique<PlainFrame>();
+  std::string why;
+  ASSERT_TRUE(dds::FillPlainFrame(SmallFrame(), slot.get(), &why)) << why;
+  const auto j = DecodeGenerated<PlainFramePubSubType>(*slot, "mnemo::msg::PlainFrame");
+  EXPECT_EQ(j["robot_id"], std::string(64, 'r'));
+  EXPECT_EQ(j["episode_id"], "ep-3");
+  EXPECT_EQ(j["seq"], 41);
+  EXPECT_EQ(j["color_bytes"], 24);
+  EXPECT_EQ(j["color"]["size"], 921600);
+  EXPECT_EQ(j["detections"][0]["label"], "mug");
+  EXPECT_EQ(j["detections"][1]["mask_value"], 2);
+  EXPECT_EQ(j["detections"].size(), 128u);
 }
 
 TEST(Idl, EveryTopicTypeHasItsIdlAndARawTypeOfTheSameShape) {

@@ -30,7 +30,7 @@ TEST(IdlSchema, EveryTopicTypeOfMnemoParses) {
 
 TEST(IdlSchema, EachTypesTextStandsAlone) {
   // What a recording embeds must parse without the other files (MCAP readers follow no #include).
-  for (const char* type : {"mnemo::msg::Health", "mnemo::msg::MemoryState", "mnemo::msg::CompressedFrame"}) {
+  for (const char* type : {"mnemo::msg::Health", "mnemo::msg::MemoryState", "mnemo::msg::CompressedFrame", "mnemo::msg::PlainFrame"}) {
     const std::string text = BuiltinSchemaText(type);
     ASSERT_FALSE(text.empty()) << type;
     EXPECT_EQ(text.find("#include"), std::string::npos);
@@ -48,7 +48,9 @@ TEST(IdlSchema, RefusesWhatItDoesNotUnderstandWithTheLine) {
     const char* expect;
   };
   const Case cases[] = {
-      {"module a {\n struct S {\n  long x[3];\n };\n};", "line 3"},
+      {"module a {\n struct S {\n  long x[N];\n };\n};", "line 3"},  // a size must be a literal
+      {"module a {\n struct S {\n  long x[0];\n };\n};", "line 3"},
+      {"module a {\n struct S {\n  long x[3;\n };\n};", "line 3"},
       {"module a {\n union U switch (long) { case 1: long x; };\n};", "line 2"},
       {"module a {\n typedef long T;\n};", "line 2"},
       {"module a {\n struct S {\n  Unknown u;\n };\n};", "Unknown"},
@@ -61,6 +63,41 @@ TEST(IdlSchema, RefusesWhatItDoesNotUnderstandWithTheLine) {
     EXPECT_FALSE(Schema::Parse(c.text, &s, &error)) << c.text;
     EXPECT_NE(error.find(c.expect), std::string::npos) << c.text << " -> " << error;
   }
+}
+
+// Fixed-size arrays (PlainFrame's pixels and ids): the first size is the outermost, as in C.
+TEST(IdlSchema, ReadsFixedArraysOuterSizeFirst) {
+  Schema s;
+  std::string error;
+  ASSERT_TRUE(Schema::Parse("module a { struct P { long x; }; struct S { char id[8]; P ps[2]; octet m[2][3]; }; };", &s, &error))
+      << error;
+  const StructDef* def = s.FindStruct("a::S");
+  ASSERT_NE(def, nullptr);
+  ASSERT_EQ(def->fields.size(), 3u);
+  EXPECT_EQ(def->fields[0].type.kind, Kind::kArray);
+  EXPECT_EQ(def->fields[0].type.bound, 8u);
+  EXPECT_EQ(def->fields[0].type.element->kind, Kind::kChar);
+  EXPECT_EQ(def->fields[1].type.element->name, "a::P");
+  const TypeRef& m = def->fields[2].type;
+  ASSERT_EQ(m.kind, Kind::kArray);
+  EXPECT_EQ(m.bound, 2u);
+  ASSERT_EQ(m.element->kind, Kind::kArray);
+  EXPECT_EQ(m.element->bound, 3u);
+  EXPECT_EQ(m.element->element->kind, Kind::kOctet);
+  // On the wire: no counts, 8 chars, two longs, six octets. A char array reads as its text up
+  // to the first NUL; a full one (no NUL) as all of it.
+  const uint8_t cdr[] = {0, 1, 0, 0,  'r', 'o', 'b', 'o', 't', 0, 'x', 'y',  7, 0, 0, 0,  9, 0, 0, 0,  1, 2, 3, 4, 5, 6};
+  nlohmann::json j;
+  ASSERT_TRUE(DecodeCdr(s, "a::S", cdr, sizeof cdr, {}, &j, &error)) << error;
+  EXPECT_EQ(j["id"], "robot");
+  EXPECT_EQ(j["ps"][1]["x"], 9);
+  EXPECT_EQ(j["m"][1], "BAUG");  // octets in base64: 4, 5, 6
+  uint8_t full[sizeof cdr];
+  std::memcpy(full, cdr, sizeof cdr);
+  full[9] = 'z';
+  ASSERT_TRUE(DecodeCdr(s, "a::S", full, sizeof full, {}, &j, &error)) << error;
+  EXPECT_EQ(j["id"], "robotzxy");
+  EXPECT_FALSE(DecodeCdr(s, "a::S", cdr, sizeof cdr - 1, {}, &j, &error));  // one octet short
 }
 
 TEST(IdlSchema, ResolvesNamesInTheInnermostScopeFirst) {

@@ -113,14 +113,15 @@ TEST(Ros2, ARos2NodeDecodesEveryMirrorAndSeesEveryTopicAsARos2Topic) {
     const std::string topic = e["topic"], type = e["type"];
     if (topic.rfind("DCPS", 0) == 0 || topic.rfind("ros_discovery_info", 0) == 0) continue;
     type_of[topic] = type;
-    EXPECT_TRUE(topic.rfind("rt/", 0) == 0 || topic == "mnemo/camera/frames") << topic << " is not a ROS 2 topic";
+    EXPECT_TRUE(topic.rfind("rt/", 0) == 0 || topic == "mnemo/camera/frames" || topic == "mnemo/camera/frames_lent")
+        << topic << " is not a ROS 2 topic";
     EXPECT_EQ(e["user_data"], ros2::TypeHashUserData(ros2::TypeHashOf(type))) << topic << " " << type;
     ++with_hash;
   }
   EXPECT_GT(with_hash, 50);
   for (const auto& t : dds::topics::kAll) {
-    if (t.name == dds::topics::kFrames.name) {
-      EXPECT_EQ(type_of[std::string(t.name)], "mnemo::msg::Frame");
+    if (dds::IsRawFrames(t.qos)) {
+      EXPECT_EQ(type_of[std::string(t.name)], t.type);
       continue;
     }
     if (t.name == dds::topics::kDetections.name) continue;  // no process of this run has it

@@ -128,7 +128,7 @@ TEST(Security, EachIdentityMayPublishExactlyWhatTheTopicTableGivesIt) {
       }
       std::string rerr;
       auto r = dds::RawReader::Create(*p, spec, [](const dds::RawSample&, const dds::RawMeta&) {}, &rerr);
-      const bool may_read = spec.name != dds::topics::kFrames.name || id == "memory" || id == "detector" || id == "monitor";
+      const bool may_read = !dds::IsRawFrames(spec.qos) || id == "memory" || id == "detector" || id == "monitor";
       EXPECT_EQ(r != nullptr, may_read) << id << " reader on " << spec.name << ": " << rerr;
     }
     std::string terr;

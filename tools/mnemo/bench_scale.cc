@@ -40,6 +40,9 @@ struct Options {
   /// per-worker: each robot has its own memory and planner, restricted to it with `robots`
   /// (deploy/k8s/rollout-worker.yaml's pods).
   std::string deployment = "shared";
+  /// lent: camera_source lends each raw frame to the memory (mnemo/camera/frames_lent, the
+  /// default); copied: it serialises them on mnemo/camera/frames, as before lending.
+  std::string frames = "lent";
   bool verbose = false;
 };
 
@@ -76,7 +79,8 @@ StackOptions ScaleStack(const Options& o, int workers, const std::string& db) {
       so.launch.push_back({"planner", {"--set", "robots=" + robot, "--set", "service.instance=" + robot}});
     }
     so.launch.push_back({"camera_source", {"--set", "robot_id=" + robot, "--set", "sim.detector=" + o.detector,
-                                           "--set", "service.instance=" + robot}});
+                                           "--set", "service.instance=" + robot, "--set",
+                                           std::string("publish_lent=") + (o.frames == "lent" ? "true" : "false")}});
   }
   return so;
 }
@@ -300,6 +304,7 @@ int Main(const Options& o) {
       {"config", {{"episodes_per_worker_count", o.episodes}, {"detector", o.detector}, {"first_seed", o.first_seed},
                   {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
                   {"deployment", o.deployment},
+                  {"frames", o.frames},
                   {"processes", o.deployment == "shared"
                                     ? "W camera_source (one per robot) + one multi-tenant memory and planner + feedback + trainer"
                                     : "W x (camera_source + memory + planner serving only that robot) + feedback + trainer"},
@@ -324,6 +329,9 @@ void AddScaleBench(CLI::App& bench, int* exit_code) {
                   "shared (one multi-tenant memory and planner) | per-worker (a memory and planner per robot)")
       ->capture_default_str()
       ->check(CLI::IsMember({"shared", "per-worker"}));
+  cmd->add_option("--frames", o->frames, "lent (camera_source lends raw frames to the memory) | copied (serialised, as before)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"lent", "copied"}));
   cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");
   cmd->callback([o, exit_code] { *exit_code = Main(*o); });
 }

@@ -65,11 +65,15 @@ std::string OfferedQosYaml(const dds::TopicSpec& t) {
          "\n  avoid_ros_namespace_conventions: false";
 }
 
-// The topics `o` names (every mnemo topic when none, and in ROS 2 mode the mirrors), less those
+// The topics `o` names (every mnemo topic but the lent frames when none, and in ROS 2 mode the mirrors), less those
 // it excludes; false, with the reason on stderr, for an unknown one or a ROS 2 topic without --ros2.
 bool TopicsToRecord(const RecordOptions& o, bool ros2, std::vector<const dds::TopicSpec*>* specs) {
   if (o.topics.empty()) {
-    for (const auto& t : dds::topics::kAll) specs->push_back(&t);
+    // Lent frames are the raw frames again, padded to 640x480 (2.2 MB a sample whatever the
+    // image): recorded only when named. The copied topic carries the same frames at their size.
+    for (const auto& t : dds::topics::kAll) {
+      if (t.qos != dds::QosClass::kLoanedFrames) specs->push_back(&t);
+    }
     // A ROS 2 bag has the mirrors too (recording them makes them publish); a ROS 2 camera's own
     // topics only when named.
     if (ros2) {
@@ -218,7 +222,7 @@ void AddRecordCommand(CLI::App& app, int* exit_code) {
       "record", "record topics to an MCAP file (Foxglove and MCAP tools open it; with --ros2 a rosbag2 MCAP file)");
   record->add_option("-o,--out", r->out, "the .mcap file to write")->required();
   record->add_option("--topic", r->topics,
-                     "a topic to record (repeat; default: every mnemo topic, with --ros2 also the ROS 2 mirror topics)");
+                     "a topic to record (repeat; default: every mnemo topic but mnemo/camera/frames_lent, with --ros2 also the ROS 2 mirror topics)");
   record->add_option("--exclude", r->exclude, "a topic not to record (repeat), e.g. mnemo/camera/frames");
   record->add_option("--seconds", r->seconds, "stop after this long (0: at Ctrl-C)");
   record->add_flag("--quiet", r->quiet, "no progress on stderr");

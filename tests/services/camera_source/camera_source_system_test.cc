@@ -13,9 +13,11 @@
 
 #include "dds/endpoint.h"
 #include "dds/health_publisher.h"
+#include "dds/plain_frame.h"
 #include "mnemo/msg/feedbackPubSubTypes.h"
 #include "mnemo/msg/healthPubSubTypes.h"
 #include "mnemo/msg/memoryPubSubTypes.h"
+#include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
@@ -241,6 +243,60 @@ TEST(CameraSourceSystem, FramesANewlyMatchedMemoryMissedGoOutAgain) {
 
 namespace mnemo {
 namespace {
+
+// A process that reads both raw topics (as the memory does) is sent each frame once, lent; a
+// process that reads only the copied topic (the detector, a DDS tool) still gets every frame
+// copied, and the two carry the same frame.
+TEST(CameraSourceSystem, LendsFramesToLocalReadersOfBothTopicsAndCopiesThemForTheRest) {
+  auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set", "robot_id=robot_t"});
+  ASSERT_TRUE(proc);
+  auto both = test::TestParticipant("mnemo/test-both");
+  auto copying = test::TestParticipant("mnemo/test-copying");
+  ASSERT_TRUE(both && copying);
+  std::string error;
+  Inbox<msg::Frame> lent, copied_to_both, copied;
+  auto lent_reader = dds::LoanReader<msg::PlainFramePubSubType, msg::Frame>::Create(
+      *both, dds::topics::kLentFrames,
+      [](const msg::PlainFrame& p, const dds::SampleMeta&) -> std::optional<msg::Frame> {
+        msg::Frame f;
+        std::string why;
+        if (!dds::FrameOfPlain(p, true, &f, &why)) return std::nullopt;
+        return f;
+      },
+      [&](msg::Frame&& f) { lent.Push(f); }, &error);
+  ASSERT_TRUE(lent_reader) << error;
+  auto both_copied = dds::Reader<msg::FramePubSubType>::Create(*both, dds::topics::kFrames, [&](const msg::Frame& f) { copied_to_both.Push(f); }, &error);
+  auto actions = dds::Writer<msg::ActionPubSubType>::Create(*both, dds::topics::kActions, &error);
+  ASSERT_TRUE(both_copied && actions) << error;
+  ASSERT_TRUE(lent_reader->WaitForMatched(1, 20s) && both_copied->WaitForMatched(1, 20s) && actions->WaitForMatched(1, 20s));
+
+  ASSERT_TRUE(actions->Write(MakeAction("l1", msg::SKILL_EXPLORE, {"living_room_1"})));
+  ASSERT_TRUE(lent.WaitForCount(5, 30s)) << "no lent frames";
+  // From the first lent frame on, the camera knew this process reads the lent topic: nothing
+  // after it came copied (before it, the copied reader may have matched first).
+  const uint64_t first_lent = lent.Items().front().seq();
+  for (const auto& f : copied_to_both.Items()) EXPECT_LT(f.seq(), first_lent) << "frame " << f.seq() << " came both ways";
+
+  // A copying-only reader joins: it is sent every frame copied from then on.
+  auto copying_reader = dds::Reader<msg::FramePubSubType>::Create(*copying, dds::topics::kFrames, [&](const msg::Frame& f) { copied.Push(f); }, &error);
+  ASSERT_TRUE(copying_reader) << error;
+  ASSERT_TRUE(copying_reader->WaitForMatched(1, 20s));
+  ASSERT_TRUE(actions->Write(MakeAction("l2", msg::SKILL_EXPLORE, {"living_room_1"})));
+  ASSERT_TRUE(copied.WaitForCount(5, 30s)) << "a reader of the copied topic only got no frames";
+  const uint64_t newest = copied.Items().back().seq();
+  ASSERT_TRUE(lent.WaitFor([&](const msg::Frame& f) { return f.seq() >= newest; }, 10s)) << "lending stopped";
+  int compared = 0;
+  for (const auto& c : copied.Items()) {
+    for (const auto& l : lent.Items()) {
+      if (l.seq() != c.seq()) continue;
+      EXPECT_TRUE(l == c) << "the lent and the copied frame " << c.seq() << " differ";
+      EXPECT_FALSE(c.depth().empty());
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 3);
+  EXPECT_EQ(proc->Stop(), 0);
+}
 
 // Off-board route: JPEG colour and 16-bit PNG depth on frames_compressed, decodable.
 TEST(CameraSourceSystem, PublishesCompressedFramesForOffBoardReaders) {
