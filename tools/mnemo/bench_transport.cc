@@ -364,12 +364,21 @@ std::chrono::milliseconds Budget(const Options& o) {
   return std::chrono::milliseconds(static_cast<int64_t>(o.seconds * 1000) + 40000);
 }
 
+// The DDS variants' receiving process (`bench transport-receiver`): one participant and its
+// reader, as in a service. The receiver ran in the bench's own process before, after the earlier
+// variants' participants there: after `project` and `fastdds_defaults` the loans' p99 read
+// 1.01-1.04 ms in every full run of 2026-12-25, and 0.21-0.28 ms with loans alone or after one
+// other variant; what the earlier participants leave in a process is not isolated, and a
+// service never has it. It stops once it has every frame the publisher sends, or when its stdin
+// closes (frames were lost), and prints what it measured as one line "received {json}".
 template <class PST>
-bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error) {
-  auto lease = DomainLease::Acquire(error);
-  if (!lease) return false;
-  auto participant = dds::Participant::Create(MakeParticipantOptions(v, lease->domain_id(), "mnemo/bench-receiver"), error);
-  if (!participant) return false;
+int ReceiveFrames(const Variant& v, int domain, const Options& o) {
+  std::string error;
+  auto participant = dds::Participant::Create(MakeParticipantOptions(v, domain, "mnemo/bench-receiver"), &error);
+  if (!participant) {
+    std::fprintf(stderr, "transport-receiver: %s\n", error.c_str());
+    return 1;
+  }
   Received rx;
   auto latency_of = [](const msg::Time& stamp) {
     return std::chrono::duration<double, std::milli>(Clock::now() - dds::FromMsgTime(stamp)).count();
@@ -390,22 +399,65 @@ bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error)
           const bool intact = f.color_bytes() == color && FrameIntact(f.color().data(), color, f.seq());
           return Seen{latency_of(f.stamp()), f.seq(), intact};
         },
-        [&](Seen&& s) { rx.Add(s.ms, s.seq, s.intact, o.warmup); }, error);
+        [&](Seen&& s) { rx.Add(s.ms, s.seq, s.intact, o.warmup); }, &error);
   } else {
     reader = dds::Reader<PST>::Create(
         *participant, FrameTopic<PST>(),
-        [&](const typename PST::type& f) { rx.Add(latency_of(f.stamp()), f.seq(), true, o.warmup); }, error);
+        [&](const typename PST::type& f) { rx.Add(latency_of(f.stamp()), f.seq(), true, o.warmup); }, &error);
   }
-  if (!reader) return false;
-
-  Subprocess::Options so;
-  so.argv = {paths::ExecutablePath(), "bench", "transport-publisher", "--variant", v.name, "--domain", std::to_string(lease->domain_id()),
-             "--width", std::to_string(o.width), "--height", std::to_string(o.height), "--rate", std::to_string(o.rate_hz),
-             "--seconds", std::to_string(o.seconds), "--warmup", std::to_string(o.warmup)};
+  if (!reader) {
+    std::fprintf(stderr, "transport-receiver: %s\n", error.c_str());
+    return 1;
+  }
+  // The bench closes stdin when the publisher is done and the drain is over.
+  std::thread([] {
+    while (std::getc(stdin) != EOF) {
+    }
+    RequestShutdown();
+  }).detach();
   const double cpu0 = SelfCpuSeconds();
+  std::printf("mnemo-ready transport-receiver\n");
+  std::fflush(stdout);
+  const int64_t total = o.warmup + static_cast<int64_t>(o.seconds * o.rate_hz + 0.5);  // as the publisher sends
+  while (reader->received() < total && !WaitForShutdown(std::chrono::milliseconds(10))) {
+  }
+  const double cpu = SelfCpuSeconds() - cpu0;
+  const int64_t reader_lost = reader->lost();
+  reader.reset();
+  std::lock_guard<std::mutex> lock(rx.mutex);
+  const nlohmann::json out = {{"latency_ms", rx.latency_ms}, {"warmup_latency_ms", rx.warmup_latency_ms}, {"seqs", rx.seqs},
+                              {"corrupt", rx.corrupt},       {"reader_lost", reader_lost},           {"cpu_s", cpu}};
+  std::printf("received %s\n", out.dump().c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+// One DDS variant: the receiving and the publishing process, each on its own, on a domain of
+// their own.
+bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error) {
+  auto lease = DomainLease::Acquire(error);
+  if (!lease) return false;
+  auto argv = [&](const char* role) {
+    return std::vector<std::string>{paths::ExecutablePath(), "bench", role, "--variant", v.name, "--domain",
+                                    std::to_string(lease->domain_id()), "--width", std::to_string(o.width), "--height",
+                                    std::to_string(o.height), "--rate", std::to_string(o.rate_hz), "--seconds",
+                                    std::to_string(o.seconds), "--warmup", std::to_string(o.warmup)};
+  };
+  Subprocess::Options ro;
+  ro.argv = argv("transport-receiver");
+  ro.pipe_stdin = true;
+  auto receiver = Subprocess::Start(ro, error);
+  if (!receiver) return false;
+  if (!receiver->WaitForLine("mnemo-ready transport-receiver", std::chrono::seconds(20))) {
+    receiver->Stop();
+    *error = v.name + ": the receiver did not start" + Tail(*receiver);
+    return false;
+  }
+  Subprocess::Options so;
+  so.argv = argv("transport-publisher");
   auto child = Subprocess::Start(so, error);
   if (!child) return false;
-  // The publisher prints its figures when done, then waits for this reader to go.
+  // The publisher prints its figures when done, then waits for the reader to go.
   if (!child->WaitForLine("cpu_s ", Budget(o))) {
     child->Stop();
     *error = v.name + ": publisher did not finish" + Tail(*child);
@@ -417,20 +469,30 @@ bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error)
     *error = v.name + ": publisher reported no count" + Tail(*child);
     return false;
   }
-  // Samples sent may still be on their way through the reader's listener; give them a moment.
-  const int total = std::stoi(*sent) + o.warmup;
-  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  while (std::chrono::steady_clock::now() < drain_until && reader->received() < total) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // The receiver stops by itself once it has every frame; frames still on their way through its
+  // listener get 2 s, then it is told to stop (what it misses is lost).
+  if (!receiver->Wait(std::chrono::seconds(2))) receiver->CloseStdin();
+  if (!Finish(*receiver, v.name + ": receiver", std::chrono::seconds(20), error)) return false;
+  const auto line = LineValue(*receiver, "received");
+  if (!line) {
+    *error = v.name + ": the receiver reported nothing" + Tail(*receiver);
+    return false;
   }
-  const double receiver_cpu = SelfCpuSeconds() - cpu0;
-  const int64_t reader_lost = reader->lost();
-  reader.reset();
   if (!Finish(*child, v.name + ": publisher", std::chrono::seconds(20), error)) return false;
+  const auto r = nlohmann::json::parse(*line, nullptr, false);
+  if (r.is_discarded()) {
+    *error = v.name + ": the receiver's report is not JSON";
+    return false;
+  }
+  Received rx;
+  rx.latency_ms = r["latency_ms"].get<std::vector<double>>();
+  rx.warmup_latency_ms = r["warmup_latency_ms"].get<std::vector<double>>();
+  rx.seqs = r["seqs"].get<std::vector<uint64_t>>();
+  rx.corrupt = r["corrupt"].get<int>();
   *m = FromReceived(rx, std::stoi(*sent), o);
-  m->reader_lost = reader_lost;
+  m->reader_lost = r["reader_lost"].get<int64_t>();
   m->publisher_cpu_s = std::stod(*cpu);
-  m->receiver_cpu_s = receiver_cpu;
+  m->receiver_cpu_s = r["cpu_s"].get<double>();
   return true;
 }
 
@@ -528,9 +590,7 @@ void RunMemcpy(const Options& o, Measured* m) {
 
 bool RunOne(const Variant& v, const Options& o, Measured* m, std::string* error) {
   switch (v.path) {
-    case Path::kBounded: return RunDds<msg::FramePubSubType>(v, o, m, error);
-    case Path::kUnbounded: return RunDds<msg::CompressedFramePubSubType>(v, o, m, error);
-    case Path::kLoans: return RunDds<msg::PlainFramePubSubType>(v, o, m, error);
+    case Path::kBounded: case Path::kUnbounded: case Path::kLoans: return RunDds(v, o, m, error);
     case Path::kIceoryx: return RunIceoryx(v, o, m, error);
     case Path::kMemcpy: RunMemcpy(o, m); return true;
   }
@@ -625,31 +685,40 @@ void AddTransportBench(CLI::App& bench, int* exit_code) {
   cmd->add_option("--warmup", opts->warmup, "frames sent first and left out of the figures")->capture_default_str();
   cmd->callback([opts, exit_code] { *exit_code = RunBench(*opts); });
 
-  auto popts = std::make_shared<Options>();
-  auto variant = std::make_shared<std::string>("project");
-  auto domain = std::make_shared<int>(0);
-  auto* pub = bench.add_subcommand("transport-publisher", "internal: the publishing process of `bench transport`");
-  pub->group("");  // hidden from help
-  pub->add_option("--variant", *variant)->required();
-  pub->add_option("--domain", *domain)->required();
-  pub->add_option("--width", popts->width);
-  pub->add_option("--height", popts->height);
-  pub->add_option("--rate", popts->rate_hz);
-  pub->add_option("--seconds", popts->seconds);
-  pub->add_option("--warmup", popts->warmup);
-  pub->callback([popts, variant, domain, exit_code] {
-    Variant v;
-    if (!FindVariant(*variant, &v)) {
-      *exit_code = 2;
-      return;
-    }
-    switch (v.path) {
-      case Path::kBounded: *exit_code = PublishFrames<msg::FramePubSubType>(v, *domain, *popts); break;
-      case Path::kUnbounded: *exit_code = PublishFrames<msg::CompressedFramePubSubType>(v, *domain, *popts); break;
-      case Path::kLoans: *exit_code = PublishFrames<msg::PlainFramePubSubType>(v, *domain, *popts); break;
-      default: *exit_code = 2;
-    }
-  });
+  // The two processes of a DDS variant; both hidden from help.
+  for (const bool publisher : {true, false}) {
+    auto popts = std::make_shared<Options>();
+    auto variant = std::make_shared<std::string>("project");
+    auto domain = std::make_shared<int>(0);
+    auto* sub = bench.add_subcommand(publisher ? "transport-publisher" : "transport-receiver",
+                                     publisher ? "internal: the publishing process of `bench transport`"
+                                               : "internal: the receiving process of `bench transport`");
+    sub->group("");
+    sub->add_option("--variant", *variant)->required();
+    sub->add_option("--domain", *domain)->required();
+    sub->add_option("--width", popts->width);
+    sub->add_option("--height", popts->height);
+    sub->add_option("--rate", popts->rate_hz);
+    sub->add_option("--seconds", popts->seconds);
+    sub->add_option("--warmup", popts->warmup);
+    sub->callback([popts, variant, domain, exit_code, publisher] {
+      Variant v;
+      if (!FindVariant(*variant, &v)) {
+        *exit_code = 2;
+        return;
+      }
+      auto run = [&](auto pst) {
+        using PST = decltype(pst);
+        return publisher ? PublishFrames<PST>(v, *domain, *popts) : ReceiveFrames<PST>(v, *domain, *popts);
+      };
+      switch (v.path) {
+        case Path::kBounded: *exit_code = run(msg::FramePubSubType()); break;
+        case Path::kUnbounded: *exit_code = run(msg::CompressedFramePubSubType()); break;
+        case Path::kLoans: *exit_code = run(msg::PlainFramePubSubType()); break;
+        default: *exit_code = 2;
+      }
+    });
+  }
 
   auto shape = std::make_shared<iceoryx_bench::FrameShape>();
   auto role = std::make_shared<std::string>();
