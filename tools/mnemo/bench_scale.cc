@@ -40,9 +40,9 @@ struct Options {
   /// per-worker: each robot has its own memory and planner, restricted to it with `robots`
   /// (deploy/k8s/rollout-worker.yaml's pods).
   std::string deployment = "shared";
-  /// lent: camera_source lends each raw frame to the memory (mnemo/camera/frames_lent, the
-  /// default); copied: it serialises them on mnemo/camera/frames, as before lending.
-  std::string frames = "lent";
+  /// copied: camera_source serialises raw frames on mnemo/camera/frames (the default, what
+  /// `mnemo run` does); lent: it lends each to the memory (mnemo/camera/frames_lent, publish_lent).
+  std::string frames = "copied";
   bool verbose = false;
 };
 
@@ -329,7 +329,7 @@ void AddScaleBench(CLI::App& bench, int* exit_code) {
                   "shared (one multi-tenant memory and planner) | per-worker (a memory and planner per robot)")
       ->capture_default_str()
       ->check(CLI::IsMember({"shared", "per-worker"}));
-  cmd->add_option("--frames", o->frames, "lent (camera_source lends raw frames to the memory) | copied (serialised, as before)")
+  cmd->add_option("--frames", o->frames, "copied (serialised, the default) | lent (camera_source lends raw frames to the memory: publish_lent)")
       ->capture_default_str()
       ->check(CLI::IsMember({"lent", "copied"}));
   cmd->add_flag("--verbose", o->verbose, "echo the services' log lines");

@@ -248,7 +248,8 @@ namespace {
 // process that reads only the copied topic (the detector, a DDS tool) still gets every frame
 // copied, and the two carry the same frame.
 TEST(CameraSourceSystem, LendsFramesToLocalReadersOfBothTopicsAndCopiesThemForTheRest) {
-  auto proc = test::StartReady({"camera_source", "--domain", std::to_string(test::TestDomain()), "--set", "robot_id=robot_t"});
+  auto proc = test::StartReady(
+      {"camera_source", "--domain", std::to_string(test::TestDomain()), "--set", "robot_id=robot_t", "--set", "publish_lent=true"});
   ASSERT_TRUE(proc);
   auto both = test::TestParticipant("mnemo/test-both");
   auto copying = test::TestParticipant("mnemo/test-copying");
