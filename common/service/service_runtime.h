@@ -109,15 +109,7 @@ class ServiceRuntime {
     return dds::Reader<PubSubType>::CreateWithMeta(
         participant(), topic,
         [this, topic, on_valid](const typename PubSubType::type& m, const dds::SampleMeta& meta) {
-          const std::string why = dds::Check(m);
-          if (!why.empty()) {
-            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
-            return;
-          }
-          if constexpr (HasRobotId<typename PubSubType::type>::value) {
-            if (!BoundTo(topic.name, meta.writer, RobotOf(m))) return;
-          }
-          on_valid(m, meta);
+          if (Admits(topic, m, meta)) on_valid(m, meta);
         },
         error, qos);
   }
@@ -144,15 +136,25 @@ class ServiceRuntime {
           return item;
         },
         [this, topic, on_valid](Item&& item) {
-          const std::string why = dds::Check(item.first);
-          if (!why.empty()) {
-            Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
-            return;
-          }
-          if (!BoundTo(topic.name, item.second.writer, RobotOf(item.first))) return;
-          on_valid(item.first, item.second);
+          if (Admits(topic, item.first, item.second)) on_valid(item.first, item.second);
         },
         error);
+  }
+
+  /// What every subscription checks of a sample before the service sees it: its fields
+  /// (dds::Check; a refusal counted as "rejected/<topic>/<first word of why>") and, for per-robot
+  /// types, the writer's binding (BoundTo).
+  template <class M>
+  bool Admits(const dds::TopicSpec& topic, const M& m, const dds::SampleMeta& meta) {
+    const std::string why = dds::Check(m);
+    if (!why.empty()) {
+      Reject("rejected/" + std::string(topic.name) + "/" + why.substr(0, why.find(' ')), std::string(topic.name) + " sample", why);
+      return false;
+    }
+    if constexpr (HasRobotId<M>::value) {
+      if (!BoundTo(topic.name, meta.writer, RobotOf(m))) return false;
+    }
+    return true;
   }
 
   /// Whether `writer` may speak for `robot` by its binding: a writer in a robot's partition

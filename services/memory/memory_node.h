@@ -58,8 +58,10 @@ class MemoryNode : private MemoryPort {
   ServiceRuntime::ProcessOwnership cameras_, planners_, detectors_;
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
-  // The same frames lent (mnemo/camera/frames_lent): copied out of the camera's pool into the
-  // queue's Frame, colour only for the vlm proposer. A camera sends a memory one or the other.
+  // The same frames lent (mnemo/camera/frames_lent, a camera with publish_lent): copied out of
+  // the camera's pool into the queue's Frame, colour only for the vlm proposer. Such a camera
+  // also sends the copy while another process reads only mnemo/camera/frames; the memory then
+  // drops whichever of the two comes second (frames_duplicate).
   std::unique_ptr<dds::LoanReader<msg::PlainFramePubSubType, std::pair<msg::Frame, dds::SampleMeta>>> lent_frames_;
   std::unique_ptr<dds::Reader<msg::RobotStatePubSubType>> robot_states_;
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;

@@ -432,6 +432,12 @@ int ReceiveFrames(const Variant& v, int domain, const Options& o) {
   return 0;
 }
 
+// A type passed as a value (C++17 has no std::type_identity).
+template <class T>
+struct TypeTag {
+  using type = T;
+};
+
 // One DDS variant: the receiving and the publishing process, each on its own, on a domain of
 // their own.
 bool RunDds(const Variant& v, const Options& o, Measured* m, std::string* error) {
@@ -707,14 +713,14 @@ void AddTransportBench(CLI::App& bench, int* exit_code) {
         *exit_code = 2;
         return;
       }
-      auto run = [&](auto pst) {
-        using PST = decltype(pst);
+      auto run = [&](auto tag) {
+        using PST = typename decltype(tag)::type;
         return publisher ? PublishFrames<PST>(v, *domain, *popts) : ReceiveFrames<PST>(v, *domain, *popts);
       };
       switch (v.path) {
-        case Path::kBounded: *exit_code = run(msg::FramePubSubType()); break;
-        case Path::kUnbounded: *exit_code = run(msg::CompressedFramePubSubType()); break;
-        case Path::kLoans: *exit_code = run(msg::PlainFramePubSubType()); break;
+        case Path::kBounded: *exit_code = run(TypeTag<msg::FramePubSubType>()); break;
+        case Path::kUnbounded: *exit_code = run(TypeTag<msg::CompressedFramePubSubType>()); break;
+        case Path::kLoans: *exit_code = run(TypeTag<msg::PlainFramePubSubType>()); break;
         default: *exit_code = 2;
       }
     });
