@@ -1,4 +1,4 @@
-# mnemo_core: plain C++ (no DDS): config, logging, shutdown, counters, subprocesses, domain leases,
+# mnemo_core: plain C++ (no DDS): config, logging, shutdown, the heap, counters, subprocesses, domain leases,
 # where the installed files are, and the version with the commit it was built from.
 set(version_cc ${CMAKE_CURRENT_BINARY_DIR}/version.cc)
 set(MNEMO_BUILD_COMMIT "" CACHE STRING "the commit to report when building outside a git checkout (default: git's)")
@@ -8,7 +8,7 @@ add_custom_target(mnemo_version_cc
   BYPRODUCTS ${version_cc}
   COMMENT "" VERBATIM)
 add_library(mnemo_core
-  core/config.cc core/counters.cc core/domain_lease.cc core/hungarian.cc core/logging.cc core/shutdown.cc
+  core/config.cc core/counters.cc core/domain_lease.cc core/heap.cc core/hungarian.cc core/logging.cc core/shutdown.cc
   core/subprocess.cc core/text.cc core/text_file.cc core/ids.cc core/paths.cc core/mask_runs.cc core/failure_cause.cc core/quarantine.cc core/service_context.cc ${version_cc})
 add_dependencies(mnemo_core mnemo_version_cc)
 add_library(mnemo::core ALIAS mnemo_core)

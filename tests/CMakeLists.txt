@@ -45,7 +45,7 @@ add_custom_target(mnemo_unit_tests)
 
 mnemo_add_test(NAME core_test LABELS unit
   SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc core/ownership_test.cc
-    core/paths_test.cc core/entity_state_test.cc
+    core/paths_test.cc core/entity_state_test.cc core/heap_test.cc
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc dds/participant_test.cc dds/ros2_naming_test.cc

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/heap.h"
 #include "core/shutdown.h"
 #include "core/version.h"
 #include "service/cli_parse.h"
@@ -19,6 +20,7 @@ template <class Config, class Node, class Validate>
 int RunServiceMain(int argc, char** argv, const char* name, const char* description, Validate validate,
                    const dds::Endpoints& endpoints) {
   InstallShutdownHandler();  // first: every thread started later inherits the blocked signals
+  KeepFrameBuffersInHeap();  // before any thread makes an arena of its own
   CLI::App app{description};
   app.set_version_flag("--version", std::string(name) + " " + VersionString());
   ServiceArgs args;

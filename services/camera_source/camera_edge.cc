@@ -140,18 +140,28 @@ bool CameraEdge::CopiedFrameNeeded() const {
 
 bool CameraEdge::WriteRaw(const msg::Frame& m) {
   bool ok = true;
-  // Nobody on the lent topic: no slot is filled (a volatile frame written to no reader is gone).
-  if (lent_ && lent_->matched() > 0) {
-    std::string why;
-    auto loan = lent_->Borrow(&why);
-    if (loan && !dds::FillPlainFrame(m, &*loan, &why)) loan = {};  // a Frame within its IDL bounds always fits
-    if (!loan || !lent_->Publish(std::move(loan))) {
-      ok = false;
-      rt_.counters().Add("frames_not_lent");
-      lend_log_.Warn(rt_.log(), "frame " + std::to_string(m.seq()) + " was not lent: " + (why.empty() ? "the writer refused it" : why));
+  try {
+    // Nobody on the lent topic: no slot is filled (a volatile frame written to no reader is gone).
+    if (lent_ && lent_->matched() > 0) {
+      std::string why;
+      auto loan = lent_->Borrow(&why);
+      if (loan && !dds::FillPlainFrame(m, &*loan, &why)) loan = {};  // a Frame within its IDL bounds always fits
+      if (!loan || !lent_->Publish(std::move(loan))) {
+        ok = false;
+        rt_.counters().Add("frames_not_lent");
+        lend_log_.Warn(rt_.log(), "frame " + std::to_string(m.seq()) + " was not lent: " + (why.empty() ? "the writer refused it" : why));
+      }
     }
+    if (CopiedFrameNeeded()) ok = frames_->Write(m) && ok;
+  } catch (const std::exception& e) {
+    // Fast DDS's data-sharing writer locks a mutex in each local reader's shared memory, with a
+    // timeout: a reader's process stopped or killed while holding it makes the write throw
+    // (boost::interprocess, "Interprocess mutex timeout when locking"). A failed write, so the
+    // caller re-creates the writers, rather than an input rejected with the writers kept.
+    rt_.counters().Add("frame_write_exceptions");
+    lend_log_.Warn(rt_.log(), "writing frame " + std::to_string(m.seq()) + " threw: " + e.what());
+    return false;
   }
-  if (CopiedFrameNeeded()) ok = frames_->Write(m) && ok;
   return ok;
 }
 

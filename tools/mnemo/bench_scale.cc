@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -270,6 +271,14 @@ int Main(const Options& o) {
     std::perror("bench scale: mkdtemp");
     return 1;
   }
+  // The feedback databases are the bench's scratch: gone on every way out.
+  struct RemoveOnExit {
+    std::string path;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  } scratch{dir};
   nlohmann::json rows = nlohmann::json::array();
   double baseline_rate = 0;
   for (int w : o.workers) {

@@ -17,6 +17,7 @@
 #include "bench_train.h"
 #include "bench_util.h"
 #include "bench_world.h"
+#include "core/heap.h"
 #include "core/shutdown.h"
 #include "core/version.h"
 #include "draw.h"
@@ -30,6 +31,7 @@
 
 int main(int argc, char** argv) {
   mnemo::InstallShutdownHandler();
+  mnemo::KeepFrameBuffersInHeap();  // its robot drivers and monitors read frames too
   CLI::App app{"mnemo: embodied planning stack tools"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mnemo " + mnemo::VersionString());
