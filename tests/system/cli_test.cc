@@ -353,6 +353,9 @@ void ExpectScaleRows(const std::string& deployment) {
     EXPECT_EQ(r["unfinished"], 0) << r.dump();
     EXPECT_EQ(r["max_planners_per_robot"], 1) << r.dump();
     EXPECT_GT(r["episodes_per_minute"].get<double>(), 0);
+    const double cores = j["config"]["cores"].get<double>();
+    EXPECT_DOUBLE_EQ(r["episodes_per_minute_per_core"].get<double>(), r["episodes_per_minute"].get<double>() / cores);
+    EXPECT_NEAR(r["episodes_per_cpu_minute"].get<double>(), 60.0 * 2 / r["cpu_s_total"].get<double>(), 1e-9) << r.dump();
     // Counted over every camera_source and memory: each frame published was consumed.
     EXPECT_EQ(r["pipeline"]["frames_lost"], 0) << r["pipeline"].dump();
     EXPECT_GT(r["pipeline"]["frames_published"].get<int>(), 0) << r["pipeline"].dump();
@@ -624,7 +627,9 @@ TEST(Cli, ExportTurnsARecordedRunIntoEpmRowsTheVlmProposersParserReads) {
       }
     }
     // The geometric proposer adds only what a detector reported: the prompt shows those boxes.
-    if (r["ops"].get<std::string>().rfind("Add", 0) == 0) EXPECT_EQ(text.find("Detections: none"), std::string::npos) << text;
+    if (r["ops"].get<std::string>().rfind("Add", 0) == 0) {
+      EXPECT_EQ(text.find("Detections: none"), std::string::npos) << text;
+    }
     const bool same = r["ops"] == r["ops_as_run"];
     corrected += !same;
     EXPECT_EQ(same, r["corrections"]["relabelled"] == 0 && r["corrections"]["dropped"] == 0) << line.substr(0, 300);

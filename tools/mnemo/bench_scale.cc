@@ -244,6 +244,9 @@ bool RunCount(const Options& o, int workers, const std::string& db, nlohmann::js
           {"max_planners_per_robot", batch.max_action_writers},
           {"wall_s", wall_s},
           {"episodes_per_minute", wall_s > 0 ? 60.0 * done / wall_s : 0.0},
+          // Per core of this machine, busy or not; and per core-minute the stack actually used.
+          {"episodes_per_minute_per_core", wall_s > 0 ? 60.0 * done / wall_s / cores : 0.0},
+          {"episodes_per_cpu_minute", total_cpu > 0 ? 60.0 * done / total_cpu : 0.0},
           {"episode_seconds", MeanWithCi(seconds)},
           {"success_rate", MeanWithCi(success)},
           {"cpu_s_total", total_cpu},
