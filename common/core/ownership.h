@@ -45,6 +45,11 @@ class Ownership {
   Verdict Check(const std::string& key, const std::string& writer, OwnerAlive owner_alive) {
     return Check(key, writer, owner_alive, [](const std::string&, const std::string&) { return false; });
   }
+  /// True when `writer` owns `key` now (no claim made).
+  bool Owns(const std::string& key, const std::string& writer) const {
+    auto it = owners_.find(key);
+    return it != owners_.end() && it->second == writer;
+  }
   void Forget(const std::string& key) { owners_.erase(key); }
   /// Keys kept at most: a flood of made-up robot ids costs a bounded table. When full, a key whose
   /// owner is gone makes room; while every owner is alive a new key is refused (kForeign), never

@@ -230,17 +230,30 @@ class ServiceRuntime {
   /// `key` on `topic`. The first process to speak for the key on any topic sharing `owners` owns
   /// it; its restart on the same host takes over at once, and any other once it left the domain.
   /// A sample from another process is counted as "foreign/<topic>" and logged; `owner_role`
-  /// names the owner in the message ("the camera_source that judges robot_0").
+  /// names the owner in the message ("the camera_source that judges robot_0"). A non-empty
+  /// `may_not_claim` says why this sample cannot make its process the owner (the trainer's
+  /// records: not of an episode it handed out); it is then taken only from the current owner.
   bool FromOwner(ProcessOwnership& owners, std::string_view topic_name, const std::string& key, const std::string& writer,
-                 const std::string& owner_role) {
+                 const std::string& owner_role, const std::string& may_not_claim = "") {
     const std::string topic(topic_name);
     const std::string process = writer.substr(0, 24);
-    Ownership::Verdict verdict;
+    Ownership::Verdict verdict = Ownership::Verdict::kForeign;
+    bool claim_refused = false;
     {
       std::lock_guard<std::mutex> lock(owners.mutex);
-      verdict = owners.table.Check(
-          key, process, [&](const std::string& owner) { return participant().Present(owner); },
-          [&](const std::string& successor, const std::string& owner) { return participant().Supersedes(successor, owner); });
+      claim_refused = !may_not_claim.empty() && !owners.table.Owns(key, process);
+      if (!claim_refused) {
+        verdict = owners.table.Check(
+            key, process, [&](const std::string& owner) { return participant().Present(owner); },
+            [&](const std::string& successor, const std::string& owner) { return participant().Supersedes(successor, owner); });
+      }
+    }
+    if (claim_refused) {
+      counters().Add("claims_refused/" + topic);
+      Reject("foreign/" + topic, topic + " sample for " + key,
+             "written by process " + process.substr(0, 12) + "..., which is not " + owner_role + " and may not become it: " +
+                 may_not_claim);
+      return false;
     }
     return Ruled(verdict, topic, key, "process " + process.substr(0, 12), owner_role + " (still on the domain)");
   }

@@ -66,7 +66,7 @@ bool MemoryNode::Init(std::string* error) {
   const bool with_color = config_.proposer() == "vlm";  // the geometric proposer reads depth, mask and boxes
   lent_frames_ = rt_.SubscribeLent<msg::PlainFramePubSubType, msg::Frame>(
       kLentFrames,
-      [with_color](const msg::PlainFrame& p, msg::Frame* f, std::string* why) { return dds::FrameOfPlain(p, with_color, f, why); },
+      [with_color](const msg::PlainFrame& plain, msg::Frame* f, std::string* why) { return dds::FrameOfPlain(plain, with_color, f, why); },
       [this](msg::Frame& f, const dds::SampleMeta& meta) {
         const std::string robot = RobotOf(f);
         if (!rt_.FromOwner(cameras_, kLentFrames.name, robot, meta.writer, "the camera_source of " + robot)) return;

@@ -50,11 +50,19 @@ bool TrainerNode::Init(std::string* error) {
   }
   // What it learns comes from one collector, and a worker's health and maps from the worker's
   // own process (FromOwner): another process on the domain cannot feed it records, make it
-  // believe a worker restarted, or start an episode for it.
+  // believe a worker restarted, or start an episode for it. A trainer that hands out episodes
+  // takes its collector to be the first process to send the record of an episode a worker holds:
+  // a stranger's records of other episodes, sent before the collector's first, do not make it
+  // the collector.
   records_ = rt_.SubscribeWithMeta<msg::EpisodeRecordPubSubType>(kEpisodeRecords, [this](const msg::EpisodeRecord& r,
                                                                                         const dds::SampleMeta& meta) {
-    if (!rt_.FromOwner(collectors_, kEpisodeRecords.name, "records", meta.writer, "the collector this trainer learns from")) return;
     std::lock_guard<std::mutex> lock(mutex_);
+    const std::string may_not_claim =
+        service_->hands_out() && !service_->Holds(r.episode_id()) ? "its record is not of an episode this trainer handed out" : "";
+    if (!rt_.FromOwner(collectors_, kEpisodeRecords.name, "records", meta.writer, "the collector this trainer learns from",
+                       may_not_claim)) {
+      return;
+    }
     service_->OnRecord(r);
   }, error);
   if (!records_) return false;

@@ -78,6 +78,8 @@ class TrainerService {
   void Tick();
 
   bool hands_out() const { return assigner_ != nullptr; }
+  /// A worker holds `episode_id`, handed out by this trainer: its record is due.
+  bool Holds(const std::string& episode_id) const { return assigner_ && !assigner_->HolderOf(episode_id).empty(); }
   uint32_t policy_version() const { return version_; }
 
  private:

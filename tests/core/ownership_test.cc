@@ -28,6 +28,19 @@ TEST(Ownership, TheFirstWriterOwnsAKeyUntilItIsGone) {
   EXPECT_EQ(o.Check("robot_0", "intruder", is_alive), Ownership::Verdict::kNewOwner);
 }
 
+// Owns asks without claiming: what a reader uses for a sample that may not make its writer the
+// owner (a trainer's records of an episode it did not hand out).
+TEST(Ownership, OwnsAsksWithoutClaiming) {
+  Ownership o;
+  auto is_alive = [](const std::string&) { return true; };
+  EXPECT_FALSE(o.Owns("records", "collector"));
+  EXPECT_EQ(o.size(), 0u) << "asking claimed the key";
+  EXPECT_EQ(o.Check("records", "collector", is_alive), Ownership::Verdict::kNewOwner);
+  EXPECT_TRUE(o.Owns("records", "collector"));
+  EXPECT_FALSE(o.Owns("records", "stranger"));
+  EXPECT_FALSE(o.Owns("robot_0", "collector")) << "keys are owned apart";
+}
+
 // A restart of the owner's service (what Participant::Supersedes says) takes over while the dead
 // process's writer is still matched; anyone else still waits for the owner to be gone.
 TEST(Ownership, ARestartOfTheOwnerTakesOverAtOnceAndNoOneElseDoes) {

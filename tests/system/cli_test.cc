@@ -1014,11 +1014,13 @@ TEST(Trainer, AKilledTrainerResumesTheRunWithNoHomeRunTwiceAndNoIdUsedAgain) {
   EXPECT_NE(access((db + ".trainer-" + ids.begin()->substr(0, ids.begin()->find('/'))).c_str(), F_OK), 0);
 }
 
-// Another process on the domain of a running batch (no security): mid-batch it announces
-// robot_0's camera_source leaving and coming back as another instance (forged Health, which made
-// the trainer believe the worker restarted and drop homes), and publishes 300 well-formed
-// episode records of episodes nobody ran. The trainer refuses both, counted, learns only the
-// batch's own records, and the batch runs each home once, none handed out again.
+// Another process on the domain of a running batch (no security): from the first hand-out on, it
+// announces robot_0's camera_source leaving and coming back as another instance (forged Health,
+// which made the trainer believe the worker restarted and drop homes), and publishes 300
+// well-formed episode records of episodes nobody ran. The first come before the collector's first
+// record, when the trainer has no collector yet: they must not make the stranger its collector.
+// The trainer refuses both, counted, learns only the batch's own records, and the batch runs each
+// home once, none handed out again.
 TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
   const std::string domain = std::to_string(test::TestDomain());
   const std::string db = test::TempDir("trainer_strangers") + "/feedback.db";
@@ -1029,9 +1031,8 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
             "--report", "", "--log-level", "info", "--set", "trainer.service.health_period_s=0.2",
             "--set", "camera_source.sim.frame_rate_hz=20"};
   std::string error;
-  auto run = Subprocess::Start(o, &error);
-  ASSERT_TRUE(run) << error;
-  ASSERT_TRUE(run->WaitForLine("/home1_task to robot_0", 120s)) << Joined(run->Lines());
+  // Made before the run, so that discovery is over when the first episode is handed out: the
+  // forgeries then reach the trainer well before home 0's record (93 frames at 20 Hz).
   auto forger = test::TestParticipant("mnemo/forger");
   ASSERT_TRUE(forger);
   Inbox<msg::Health> trainer_health;
@@ -1041,7 +1042,11 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
   auto health = dds::Writer<msg::HealthPubSubType>::Create(*forger, dds::topics::kHealth, &error);
   auto records = dds::Writer<msg::EpisodeRecordPubSubType>::Create(*forger, dds::topics::kEpisodeRecords, &error);
   ASSERT_TRUE(health_reader && health && records) << error;
-  ASSERT_TRUE(records->WaitForMatched(1, 30s) && health->WaitForMatched(1, 30s));
+  auto run = Subprocess::Start(o, &error);
+  ASSERT_TRUE(run) << error;
+  ASSERT_TRUE(run->WaitForLine("/home0_task to robot_0", 120s)) << Joined(run->Lines());
+  // The records' readers: the trainer's and the CLI's.
+  ASSERT_TRUE(records->WaitForMatched(2, 30s) && health->WaitForMatched(1, 30s));
   // The forgeries go again until the trainer's health shows it refused them: "matched" may be the
   // CLI's reader before the trainer's, and a sample written before the trainer matched is not
   // its (volatile). Each copy is refused alike.
@@ -1076,7 +1081,11 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
       return dds::CounterIn(h, "foreign/mnemo/health") >= 2 && dds::CounterIn(h, "foreign/mnemo/feedback/episodes") >= 300;
     }, 8s);
   }
-  EXPECT_TRUE(refused) << "the trainer did not refuse the stranger's health and records";
+  ASSERT_TRUE(refused) << "the trainer did not refuse the stranger's health and records";
+  // Refused while the trainer had learned nothing, so had no collector yet: the case where the
+  // first records writer used to become the collector.
+  EXPECT_EQ(dds::CounterIn(*refused, "records"), 0) << "the forgeries came after the collector's first record";
+  EXPECT_GE(dds::CounterIn(*refused, "claims_refused/mnemo/feedback/episodes"), 300);
   ASSERT_EQ(run->Wait(240s).value_or(-1), 0) << Joined(run->Lines());
   const std::string log = Joined(run->Lines());
   const auto j = JsonOf(run->Lines());
