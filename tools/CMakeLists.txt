@@ -13,7 +13,7 @@ add_executable(mnemo mnemo/main.cc
   mnemo/stack_drive.cc mnemo/launch.cc mnemo/training_homes.cc mnemo/report.cc
   mnemo/bench_util.cc mnemo/bench_llm.cc mnemo/bench_perception.cc mnemo/bench_transport.cc mnemo/bench_iceoryx.cc
   mnemo/bench_world.cc mnemo/bench_memory.cc mnemo/bench_search.cc mnemo/bench_tasks.cc mnemo/bench_train.cc
-  mnemo/bench_scale.cc)
+  mnemo/bench_scale.cc mnemo/bench_recovery.cc)
 target_link_libraries(mnemo PRIVATE mnemo::home_map mnemo::service mnemo::dds mnemo::world_msg mnemo::core mnemo::world mnemo::camera_source_core mnemo::memory_core mnemo::memory_msg mnemo::planning mnemo::planner_core mnemo::feedback_core mnemo::trainer_core mnemo::detector_core mnemo::idl mnemo::mcap mnemo::llm mnemo::ros2 mnemo::ros2_names CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)
 add_dependencies(mnemo camera_source memory planner detector)

@@ -1,5 +1,6 @@
 #include "core/subprocess.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 
 namespace mnemo {
 
@@ -202,6 +204,38 @@ Subprocess::~Subprocess() {
   CloseStdin();
   Stop();
   if (reader_.joinable()) reader_.join();
+}
+
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> out;
+  DIR* d = opendir("/proc");
+  if (!d) return out;
+  while (dirent* e = readdir(d)) {
+    const pid_t pid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (pid <= 0) continue;
+    std::ifstream status("/proc/" + std::string(e->d_name) + "/status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("PPid:", 0) == 0) {
+        if (std::atoi(line.c_str() + 5) == parent) out.push_back(pid);
+        break;
+      }
+    }
+  }
+  closedir(d);
+  return out;
+}
+
+pid_t ChildNamed(pid_t parent, const std::string& name) {
+  for (pid_t c : ChildrenOf(parent)) {
+    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
+    std::string argv0;
+    std::getline(cmdline, argv0, '\0');
+    if (argv0.size() > name.size() && argv0.compare(argv0.size() - name.size() - 1, std::string::npos, "/" + name) == 0) {
+      return c;
+    }
+  }
+  return 0;
 }
 
 }  // namespace mnemo

@@ -89,4 +89,9 @@ class Subprocess {
   std::optional<int> status_;
 };
 
+/// The running children of `parent` (from /proc; Linux).
+std::vector<pid_t> ChildrenOf(pid_t parent);
+/// The child of `parent` running the binary `name` (its argv[0] ends in "/name"), or 0.
+pid_t ChildNamed(pid_t parent, const std::string& name);
+
 }  // namespace mnemo

@@ -67,39 +67,6 @@ TEST(Cli, UnknownCommandExitsNonZero) {
   EXPECT_NE(p->Wait(30s).value_or(0), 0);
 }
 
-std::vector<pid_t> ChildrenOf(pid_t parent) {
-  std::vector<pid_t> out;
-  DIR* d = opendir("/proc");
-  if (!d) return out;
-  while (dirent* e = readdir(d)) {
-    const pid_t pid = static_cast<pid_t>(atoi(e->d_name));
-    if (pid <= 0) continue;
-    std::ifstream status("/proc/" + std::string(e->d_name) + "/status");
-    std::string line;
-    while (std::getline(status, line)) {
-      if (line.rfind("PPid:", 0) == 0) {
-        if (atoi(line.c_str() + 5) == parent) out.push_back(pid);
-        break;
-      }
-    }
-  }
-  closedir(d);
-  return out;
-}
-
-/// The child of `parent` running the binary `name` (argv[0] ends in "/name"), or 0.
-pid_t ChildNamed(pid_t parent, const std::string& name) {
-  for (pid_t c : ChildrenOf(parent)) {
-    std::ifstream cmdline("/proc/" + std::to_string(c) + "/cmdline");
-    std::string argv0;
-    std::getline(cmdline, argv0, '\0');
-    if (argv0.size() > name.size() && argv0.compare(argv0.size() - name.size() - 1, std::string::npos, "/" + name) == 0) {
-      return c;
-    }
-  }
-  return 0;
-}
-
 bool Alive(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   std::string line;
@@ -872,6 +839,25 @@ void KillMidRun(const std::string& service, int signal = SIGKILL, std::chrono::s
   EXPECT_LE(extra_rows, service == "camera_source" ? 1 : 0) << log;
 }
 TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("camera_source"); }
+
+// bench recovery runs the batch above twice, with no kill and with the memory SIGKILLed at the
+// third hand-out, and reads each run's own longest wait for a memory update per episode: the
+// killed run's is the restart's, far above a frame's, and only at the home it was killed in.
+TEST(Cli, BenchRecoveryMeasuresAMemoryRestartsStallAgainstABatchWithNoKill) {
+  auto p = RunMnemo({"bench", "recovery", "--repeats", "1"});
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->Wait(400s).value_or(-1), 0) << Joined(p->Lines());
+  const auto j = JsonOf(p->Lines());
+  ASSERT_TRUE(j.is_object() && j["arms"].size() == 2) << Joined(p->Lines());
+  const auto& none = j["arms"][0];
+  const auto& killed = j["arms"][1];
+  ASSERT_TRUE(none["killed"].is_null() && killed["killed"] == "memory") << j.dump();
+  ASSERT_TRUE(none["completed"].get<bool>() && killed["completed"].get<bool>()) << j.dump();
+  ASSERT_EQ(killed["per_episode"].size(), 4u) << j.dump();
+  const double restart = killed["per_episode"][2].get<double>();
+  EXPECT_GT(restart, 5 * none["longest_memory_update_wait_s"].get<double>()) << j.dump();
+  for (int i : {0, 1}) EXPECT_LT(killed["per_episode"][i].get<double>(), restart) << "home " << i << ": before the kill\n" << j.dump();
+}
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
 // The rest of the KILL matrix with the default lease (the trainer's is
 // Trainer.AKilledTrainerResumes...): the restarted process is matched at once and the batch

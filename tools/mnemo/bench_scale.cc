@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -268,27 +267,15 @@ int Main(const Options& o) {
       return 2;
     }
   }
-  char dir_template[] = "/tmp/mnemo-bench-scale-XXXXXX";
-  const char* dir = mkdtemp(dir_template);
-  if (!dir) {
-    std::perror("bench scale: mkdtemp");
-    return 1;
-  }
-  // The feedback databases are the bench's scratch: gone on every way out.
-  struct RemoveOnExit {
-    std::string path;
-    ~RemoveOnExit() {
-      std::error_code ec;
-      std::filesystem::remove_all(path, ec);
-    }
-  } scratch{dir};
+  const auto scratch = ScratchDir::Make("scale");
+  if (!scratch) return 1;
   nlohmann::json rows = nlohmann::json::array();
   double baseline_rate = 0;
   for (int w : o.workers) {
     std::fprintf(stderr, "bench scale: %d worker(s), %d episodes among them ...\n", w, o.episodes);
     nlohmann::json row;
     std::string error;
-    const std::string db = std::string(dir) + "/feedback_w" + std::to_string(w) + ".db";
+    const std::string db = scratch->path() + "/feedback_w" + std::to_string(w) + ".db";
     if (!RunCount(o, w, db, &row, &error)) {
       std::fprintf(stderr, "bench scale: %d workers: %s\n", w, error.c_str());
       return 1;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -156,6 +157,21 @@ bool ResultsTable(const std::string& dir, std::string* table, std::string* error
   }
   *table = out;
   return true;
+}
+
+std::optional<ScratchDir> ScratchDir::Make(const std::string& bench) {
+  std::string path = "/tmp/mnemo-bench-" + bench + "-XXXXXX";
+  if (!mkdtemp(path.data())) {
+    std::perror(("bench " + bench + ": mkdtemp").c_str());
+    return std::nullopt;
+  }
+  return ScratchDir(path);
+}
+
+ScratchDir::~ScratchDir() {
+  if (path_.empty()) return;
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
 }
 
 }  // namespace mnemo::tools

@@ -125,6 +125,23 @@ class BenchResults {
 /// keeps, from which the README's results table is made.
 void PrintBenchJson(nlohmann::json out, const BenchResults& results);
 
+/// A bench's scratch directory (/tmp/mnemo-bench-<name>-XXXXXX), removed with all it holds when
+/// this goes out of scope, on every way out of the bench.
+class ScratchDir {
+ public:
+  /// nullopt, after saying why on stderr, when it cannot be made.
+  static std::optional<ScratchDir> Make(const std::string& bench);
+  ScratchDir(ScratchDir&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir();
+  const std::string& path() const { return path_; }
+
+ private:
+  explicit ScratchDir(std::string path) : path_(std::move(path)) {}
+  std::string path_;
+};
+
 /// The markdown results table (README, between the results markers) of the bench JSON files in
 /// `dir`: benchmark, figure, measured, 95% interval, target, met; one row per target (figures
 /// reported without one stay in the JSON). False with `error` naming a file that is not a bench's JSON.

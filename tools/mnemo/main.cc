@@ -11,6 +11,7 @@
 #include "bench_transport.h"
 #include "bench_memory.h"
 #include "bench_perception.h"
+#include "bench_recovery.h"
 #include "bench_scale.h"
 #include "bench_search.h"
 #include "bench_tasks.h"
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   mnemo::tools::AddTasksBench(*bench, &exit_code);
   mnemo::tools::AddTrainBench(*bench, &exit_code);
   mnemo::tools::AddScaleBench(*bench, &exit_code);
+  mnemo::tools::AddRecoveryBench(*bench, &exit_code);
   auto results_dir = std::make_shared<std::string>("docs/benchmarks");
   auto* results = bench->add_subcommand("results", "the README's results table, made from the benches' JSON files");
   results->add_option("--dir", *results_dir, "the JSON files `mnemo bench <name> > DIR/<name>.json` wrote")->capture_default_str();

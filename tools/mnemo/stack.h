@@ -137,6 +137,8 @@ struct EpisodeResult {
   std::string planner_belief;     ///< the planner's final status message ("believes goals hold")
   std::vector<StepLine> steps;
   uint64_t memory_updates = 0;
+  /// The longest the CLI waited for the memory's next update (from following the episode on), s.
+  double longest_memory_update_wait_s = 0;
   uint64_t op_stream_hash = 0;    ///< FNV-1a over every op of the episode, in order
   double seconds = 0;
   std::optional<msg::GroundTruth> final_truth;   ///< the judge's truth after the last step
@@ -246,6 +248,10 @@ class Stack {
     std::map<std::string, bool> target_reached;
     std::vector<std::string> result_order;
     uint64_t updates = 0;
+    // The CLI's steady clock: when it began following the episode or last heard an update, and
+    // the longest wait for the next (a memory restart shows here).
+    std::optional<std::chrono::steady_clock::time_point> last_update;
+    double longest_update_wait_s = 0;
     uint64_t hash = 1469598103934665603ull;
     std::vector<Eigen::Vector2d> path;  // the robot's true xy (world, m), a point per 5 cm moved
   };

@@ -64,6 +64,11 @@ bool Stack::Observe(std::string* error) {
     auto* e = find(u);
     if (!e) return;
     ++e->updates;
+    const auto now = std::chrono::steady_clock::now();
+    if (e->last_update) {
+      e->longest_update_wait_s = std::max(e->longest_update_wait_s, std::chrono::duration<double>(now - *e->last_update).count());
+    }
+    e->last_update = now;
     for (const auto& op : u.ops()) {
       Mix(&e->hash, std::to_string(static_cast<int>(op.kind())) + " " + std::to_string(op.entity_id()) + " " + op.description());
     }
@@ -170,6 +175,8 @@ void Stack::BeginEpisode(const std::string& episode_id) {
     ep_ = Episode{};
     ep_.id = episode_id;
   }
+  // Heard nothing yet: the wait for its first update counts from here.
+  if (!ep_.last_update) ep_.last_update = std::chrono::steady_clock::now();
 }
 
 Stack::Episode* Stack::Find(const std::string& robot_id, const std::string& episode_id) {
@@ -241,6 +248,7 @@ void Stack::Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out
   }
   if (ep_.status) out->planner_belief = ep_.status->message();
   out->memory_updates = ep_.updates;
+  out->longest_memory_update_wait_s = ep_.longest_update_wait_s;
   out->op_stream_hash = ep_.hash;
   out->final_truth = ep_.truth;
   out->final_memory = ep_.memory;
