@@ -140,8 +140,8 @@ int Main(const Options& o) {
     double& worst = r["killed"].is_null() ? worst_none : worst_kill;
     worst = std::max(worst, w);
   }
-  results.Reported("no kill: longest wait for the memory's next update, worst batch", worst_none, {}, "s");
-  results.AtMost("memory SIGKILL: longest wait for its next update, worst batch", worst_kill, 3.0, {}, "s");
+  results.Reported("no kill: longest wait for the memory's next update, worst batch", worst_none, {}, " s");
+  results.AtMost("memory SIGKILL: longest wait for its next update, worst batch", worst_kill, 3.0, {}, " s");
   results.AtMost("batches not completed with every home once", incomplete, 0);
   const nlohmann::json out = {
       {"benchmark", "recovery"},
