@@ -18,6 +18,8 @@ size_t MappedBlocks() { return mallinfo2().hblks; }
 TEST(Heap, AFrameSizedBufferComesFromTheHeapOnceKeptThereAndNotFromAMappingOfItsOwn) {
   constexpr size_t kLentFrameBytes = 2'200'000;
   // glibc's default: a fresh mapping, page-faulted in anew each time (the cost this removes).
+  // Set again by hand: a block freed earlier in this process may have raised the threshold.
+  ASSERT_EQ(mallopt(M_MMAP_THRESHOLD, 128 * 1024), 1);
   const size_t before_default = MappedBlocks();
   void* a = std::malloc(kLentFrameBytes);
   ASSERT_NE(a, nullptr);
