@@ -20,7 +20,8 @@ template <class Config, class Node, class Validate>
 int RunServiceMain(int argc, char** argv, const char* name, const char* description, Validate validate,
                    const dds::Endpoints& endpoints) {
   InstallShutdownHandler();  // first: every thread started later inherits the blocked signals
-  KeepFrameBuffersInHeap();  // before any thread makes an arena of its own
+  // Before any thread makes an arena of its own; refused, frames only cost more page faults.
+  if (!KeepFrameBuffersInHeap()) std::fprintf(stderr, "%s: the C library refused the heap thresholds (core/heap.h)\n", name);
   CLI::App app{description};
   app.set_version_flag("--version", std::string(name) + " " + VersionString());
   ServiceArgs args;

@@ -36,7 +36,6 @@ struct Options {
 };
 
 struct Arm {
-  std::string killed;  // "" for the baseline
   bool completed = false;
   std::string error;
   double longest_wait_s = 0;  // for the memory's next update, over every episode
@@ -48,7 +47,6 @@ constexpr int kKillAtHome = 2;  // at its hand-out: two homes in, two to go
 
 Arm RunArm(const Options& o, const std::string& service, const std::string& scratch) {
   Arm arm;
-  arm.killed = service;
   std::string error;
   auto lease = DomainLease::Acquire(&error);
   if (!lease) {
@@ -116,6 +114,8 @@ int Main(const Options& o) {
   nlohmann::json rows = nlohmann::json::array();
   BenchResults results;
   int incomplete = 0;
+  // The worst batch of each arm; one that never completed counts as the whole wait.
+  double worst_kill = 0, worst_none = 0;
   for (int k = 0; k < o.repeats; ++k) {
     for (const std::string service : {"", "memory"}) {
       std::fprintf(stderr, "bench recovery: %s, batch %d of %d\n", service.empty() ? "no kill (baseline)" : "SIGKILL of the memory",
@@ -123,6 +123,8 @@ int Main(const Options& o) {
       const Arm a = RunArm(o, service, scratch->path() + "/" + std::to_string(k));
       if (!a.error.empty()) std::fprintf(stderr, "bench recovery: %s\n", a.error.c_str());
       incomplete += a.completed ? 0 : 1;
+      double& worst = service.empty() ? worst_none : worst_kill;
+      worst = std::max(worst, a.completed ? a.longest_wait_s : o.timeout_s);
       rows.push_back({{"killed", service.empty() ? nlohmann::json(nullptr) : nlohmann::json(service)},
                       {"batch", k},
                       {"completed", a.completed},
@@ -132,13 +134,6 @@ int Main(const Options& o) {
       if (ShutdownRequested()) break;
     }
     if (ShutdownRequested()) break;
-  }
-  // The worst batch of each arm; one that never completed counts as the whole wait.
-  double worst_kill = 0, worst_none = 0;
-  for (const auto& r : rows) {
-    const double w = r["completed"].get<bool>() ? r["longest_memory_update_wait_s"].get<double>() : o.timeout_s;
-    double& worst = r["killed"].is_null() ? worst_none : worst_kill;
-    worst = std::max(worst, w);
   }
   results.Reported("no kill: longest wait for the memory's next update, worst batch", worst_none, {}, " s");
   results.AtMost("memory SIGKILL: longest wait for its next update, worst batch", worst_kill, 3.0, {}, " s");

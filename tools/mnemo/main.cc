@@ -32,7 +32,8 @@
 
 int main(int argc, char** argv) {
   mnemo::InstallShutdownHandler();
-  mnemo::KeepFrameBuffersInHeap();  // its robot drivers and monitors read frames too
+  // Its robot drivers and monitors read frames too; refused, frames only cost more page faults.
+  if (!mnemo::KeepFrameBuffersInHeap()) std::fprintf(stderr, "mnemo: the C library refused the heap thresholds (core/heap.h)\n");
   CLI::App app{"mnemo: embodied planning stack tools"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mnemo " + mnemo::VersionString());
