@@ -889,7 +889,10 @@ TEST(Trainer, AWorkerThatHangsMidEpisodeLosesItToARetryAndTheBatchCompletes) {
   Subprocess::Options o;
   o.argv = {test::BinaryPath("mnemo"), "run", "--domain", std::to_string(test::TestDomain()), "--seeds", "0-1",
             "--gt-detector", "--db", db, "--report", "", "--set", "trainer.episodes.worker_lost_s=3",
-            "--set", "feedback.completion_grace_s=1"};
+            "--set", "feedback.completion_grace_s=1",
+            // Frames paced as a camera's (20 Hz): home 0 then runs seconds past its first step, so
+            // the stop lands in it. Unpaced, it could end before the stop (the stop then hit home 1).
+            "--set", "camera_source.sim.frame_rate_hz=20"};
   std::string error;
   auto run = Subprocess::Start(o, &error);
   ASSERT_TRUE(run) << error;
