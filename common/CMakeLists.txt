@@ -73,7 +73,7 @@ target_link_libraries(mnemo_world PUBLIC Eigen3::Eigen mnemo::core mnemo::geomet
 
 # mnemo_planning: what planner and trainer share: likelihood models, object search, programs.
 add_library(mnemo_planning planning/likelihood.cc planning/llm_likelihood.cc planning/object_search.cc planning/receptacle_map.cc
-  planning/miss_model.cc planning/program.cc planning/prompts.cc planning/step_model.cc)
+  planning/miss_model.cc planning/label_model.cc planning/program.cc planning/prompts.cc planning/step_model.cc)
 add_library(mnemo::planning ALIAS mnemo_planning)
 target_include_directories(mnemo_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mnemo_planning PUBLIC mnemo::geometry mnemo::core mnemo::proto mnemo::llm PRIVATE Ceres::ceres mnemo::warnings)

@@ -45,7 +45,7 @@ add_custom_target(mnemo_unit_tests)
 
 mnemo_add_test(NAME core_test LABELS unit
   SOURCES core/config_test.cc core/counters_test.cc core/subprocess_test.cc core/domain_lease_test.cc core/ownership_test.cc
-    core/paths_test.cc core/entity_state_test.cc core/heap_test.cc
+    core/paths_test.cc core/entity_state_test.cc core/heap_test.cc core/policy_versions_test.cc
   LIBS mnemo::core mnemo::service)
 mnemo_add_test(NAME dds_test LABELS dds
   SOURCES dds/endpoint_test.cc dds/idl_test.cc dds/health_test.cc dds/participant_test.cc dds/ros2_naming_test.cc
@@ -88,7 +88,7 @@ mnemo_add_test(NAME home_map_test LABELS unit
   LIBS mnemo::home_map mnemo::world)
 mnemo_add_test(NAME planning_test LABELS unit
   SOURCES planning/object_search_test.cc planning/program_test.cc planning/task_planner_test.cc planning/step_model_test.cc
-    planning/miss_model_test.cc
+    planning/miss_model_test.cc planning/label_model_test.cc
     planning/step_gate_test.cc
   LIBS mnemo::planning mnemo::planner_core mnemo::world)
 

@@ -1,5 +1,7 @@
 #include "core/ids.h"
 
+#include <cctype>
+
 #include "core/rate_limited_log.h"
 
 namespace mnemo {
@@ -33,5 +35,17 @@ bool Check(const std::string& id, const std::string& extra, std::string* why) {
 
 bool ValidId(const std::string& id, std::string* why) { return Check(id, ".:/", why); }
 bool ValidRobotId(const std::string& id, std::string* why) { return Check(id, "", why); }
+
+bool EntityIdOfName(const std::string& name, uint32_t* id) {
+  const size_t us = name.rfind('_');
+  if (us == std::string::npos || us + 1 >= name.size() || name.size() - us - 1 > 9) return false;
+  uint32_t v = 0;
+  for (size_t i = us + 1; i < name.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
+    v = v * 10 + static_cast<uint32_t>(name[i] - '0');
+  }
+  *id = v;
+  return true;
+}
 
 }  // namespace mnemo

@@ -100,7 +100,10 @@ void LearnedLikelihood::ToProto(records::LikelihoodModel* out) const {
     pi->set_tasks(c.tasks);
     pi->set_instances(c.instances);
   }
-  if (miss_.looks() > 0) miss_.ToProto(out->mutable_perception());
+  if (miss_.looks() > 0 || !labels_.empty()) {
+    miss_.ToProto(out->mutable_perception());
+    labels_.ToProto(out->mutable_perception());
+  }
 }
 
 bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::string* error) {
@@ -130,7 +133,8 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
     return false;
   }
   MissModel miss;
-  if (in.has_perception() && !miss.FromProto(in.perception(), error)) return false;
+  LabelModel labels;
+  if (in.has_perception() && (!miss.FromProto(in.perception(), error) || !labels.FromProto(in.perception(), error))) return false;
   options_.backoff_strength = in.backoff_strength();
   options_.prior_found = in.prior_found();
   options_.prior_searched = in.prior_searched();
@@ -139,6 +143,7 @@ bool LearnedLikelihood::FromProto(const records::LikelihoodModel& in, std::strin
   counts_ = std::move(counts);
   instances_ = std::move(instances);
   miss_ = std::move(miss);
+  labels_ = std::move(labels);
   DeriveRichness();
   return true;
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <tuple>
 
+#include "planning/label_model.h"
 #include "planning/miss_model.h"
 
 namespace mnemo::records {
@@ -66,6 +67,9 @@ class LearnedLikelihood : public LikelihoodProvider {
   MissModel& miss() { return miss_; }
   const MissModel& miss() const { return miss_; }
   std::optional<double> MissRate(const std::string& receptacle_type) const override { return miss_.Rate(receptacle_type); }
+  /// The perception model's labels: what the memory's entities turned out to be (the memory reads it).
+  LabelModel& labels() { return labels_; }
+  const LabelModel& labels() const { return labels_; }
 
   void ToProto(records::LikelihoodModel* out) const;
   /// False with `error` on an unknown format version or bad counts.
@@ -90,6 +94,7 @@ class LearnedLikelihood : public LikelihoodProvider {
   };
   std::map<std::string, Instances> instances_;
   MissModel miss_;
+  LabelModel labels_;
 };
 
 /// A user's prior: text lines "ReceptacleType ObjectType p" ('#' comments); unknown pairs get

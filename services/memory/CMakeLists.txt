@@ -4,7 +4,7 @@ add_library(memory_core ops.cc memory.cc centroid_refiner.cc geometric_proposer.
   detections.cc memory_config.cc epm_dataset.cc)
 add_library(mnemo::memory_core ALIAS memory_core)
 target_include_directories(memory_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(memory_core PUBLIC Eigen3::Eigen mnemo::core mnemo::proto mnemo::llm PRIVATE Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)
+target_link_libraries(memory_core PUBLIC Eigen3::Eigen mnemo::core mnemo::proto mnemo::llm mnemo::planning PRIVATE Ceres::ceres opencv_core opencv_imgproc opencv_imgcodecs mnemo::warnings)
 
 # memory_msg: the core's view of its DDS messages (metrics of a published state).
 add_library(memory_msg memory_msg.cc)

@@ -1,24 +1,12 @@
 #include "epm_dataset.h"
 
-#include <cctype>
 #include <cmath>
 #include <map>
 
 #include "core/failure_cause.h"
+#include "core/ids.h"
 
 namespace mnemo::memory {
-
-bool EntityIdOfName(const std::string& name, uint32_t* id) {
-  const size_t us = name.rfind('_');
-  if (us == std::string::npos || us + 1 >= name.size() || name.size() - us - 1 > 9) return false;
-  uint32_t v = 0;
-  for (size_t i = us + 1; i < name.size(); ++i) {
-    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
-    v = v * 10 + static_cast<uint32_t>(name[i] - '0');
-  }
-  *id = v;
-  return true;
-}
 
 LabelFeedback LabelFeedbackOf(const records::EpisodeRecord& r) {
   LabelFeedback f;

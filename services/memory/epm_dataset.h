@@ -19,6 +19,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/ids.h"
 #include "memory.h"
 #include "mnemo/records/episode.pb.h"
 #include "ops.h"
@@ -40,9 +41,7 @@ struct LabelFeedback {
 /// successful pick of it clears a phantom.
 LabelFeedback LabelFeedbackOf(const records::EpisodeRecord& r);
 
-/// The entity id a movable entity's memory name ends in ("teddy_bear_27" -> 27; Memory::EntityName);
-/// false for a name that ends in no number. Only picks are read, and only objects are picked.
-bool EntityIdOfName(const std::string& name, uint32_t* id);
+using mnemo::EntityIdOfName;  // core/ids.h: only picks are read, and only objects are picked
 
 struct CorrectedOps {
   std::vector<Op> ops;  ///< "No updates" is the empty batch (FormatOps)

@@ -222,12 +222,30 @@ void GeometricProposer::Outvote(Memory* memory, uint32_t id, const std::string& 
   memory->SetConfidence(id, Confidence(t));
 }
 
-float GeometricProposer::Confidence(const Track& t) {
+std::string GeometricProposer::Category(const Track& t) const {
+  if (!labels_) return ArgMax(t.label_evidence);
+  std::map<std::string, double> posterior;  // category -> the evidence its labels lend it
+  for (const auto& [label, v] : t.label_evidence) {
+    labels_->ForEachTruth(label, [&](const std::string& category, double share) { posterior[category] += v * share; });
+  }
+  return ArgMax(posterior);
+}
+
+float GeometricProposer::Confidence(const Track& t) const {
   double total = 0;
   for (const auto& [label, v] : t.votes) total += v;
   if (total <= 0) return 1.0f;
-  const auto it = t.scored.find(ArgMax(t.label_evidence));
-  return static_cast<float>(std::clamp(it == t.scored.end() ? 0.0 : it->second / total, 0.0, 1.0));
+  if (!labels_) {
+    const auto it = t.scored.find(ArgMax(t.label_evidence));
+    return static_cast<float>(std::clamp(it == t.scored.end() ? 0.0 : it->second / total, 0.0, 1.0));
+  }
+  // The score-weighted share of views whose labels turn out to be the category, times the chance
+  // that an entity of that label is there at all.
+  const std::string category = Category(t);
+  double share = 0;
+  for (const auto& [label, v] : t.scored) share += v * labels_->TruthShare(label, category);
+  const double there = 1.0 - labels_->GoneRate(category).value_or(0.0);
+  return static_cast<float>(std::clamp(share / total * there, 0.0, 1.0));
 }
 
 Eigen::Vector3d GeometricProposer::Estimate(const Memory& memory, const Track& t) const {
@@ -398,7 +416,7 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     if (moved) t = Track{};
     Observe(&t, segs[i]);
     t.misses = 0;
-    const std::string category = ArgMax(t.label_evidence);
+    const std::string category = Category(t);
     const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
@@ -443,7 +461,9 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
       candidates_.push_back({segs[i], 1, frame.seq, {segs[i]}});
       c = &candidates_.back();
     }
-    if (c->sightings < options_.min_sightings) continue;
+    // A label the robot's checks often found nothing behind needs one more sighting.
+    const bool doubtful = labels_ && labels_->GoneRate(segs[i].label).value_or(0.0) >= options_.gone_gate;
+    if (c->sightings < options_.min_sightings + (doubtful ? 1 : 0)) continue;
     Track t;
     for (const auto& view : c->views) Observe(&t, view);
     uint32_t moved_id = 0;
@@ -458,7 +478,8 @@ bool GeometricProposer::ProcessFrame(Memory* memory, const FrameView& frame, con
     const Eigen::Vector3d est = Estimate(*memory, t);
     std::string rel, target;
     InferRelation(*memory, est, &rel, &target);
-    const std::string desc = FormatDescription({segs[i].label, EntityState::kNone, rel, target});
+    // The candidate's views all carry its label; with a label model, what that label turns out to be.
+    const std::string desc = FormatDescription({Category(t), EntityState::kNone, rel, target});
     if (moved_id) {
       for (int d : segs[i].detections) report->detection_entity.push_back({d, moved_id});
       moved_here.insert(moved_id);
@@ -513,9 +534,14 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   for (const auto& [id, e] : memory->entities()) {
     if (!e.is_static && e.state != EntityState::kHeld && !acting_on_.count(id)) ents.push_back(&e);
   }
-  // Only entities of one category merge: pairs are taken within each category's run (ids
-  // ascending within it, as before grouping), not over every pair in the memory.
+  // Entities of one category merge: pairs are taken within each category's run (ids ascending
+  // within it, as before grouping), not over every pair in the memory. With a label model, also
+  // entities of two categories it says are confused (ProposerOptions::confused_share).
   std::stable_sort(ents.begin(), ents.end(), [](const Entity* a, const Entity* b) { return a->category < b->category; });
+  const bool across = labels_ != nullptr;
+  const auto confused = [&](const std::string& a, const std::string& b) {
+    return std::max(labels_->TruthShare(a, b), labels_->TruthShare(b, a)) >= options_.confused_share;
+  };
   const auto weight = [&](uint32_t id) {
     double w = 0;
     if (const Track* t = FindTrack(id))
@@ -525,10 +551,11 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
   std::vector<Op> ops;
   std::set<uint32_t> gone, kept;
   for (size_t a = 0; a < ents.size(); ++a) {
-    for (size_t b = a + 1; b < ents.size() && ents[b]->category == ents[a]->category; ++b) {
+    for (size_t b = a + 1; b < ents.size() && (across || ents[b]->category == ents[a]->category); ++b) {
       const Entity& ea = *ents[a];
       const Entity& eb = *ents[b];
       if (gone.count(ea.id) || gone.count(eb.id)) continue;
+      if (ea.category != eb.category && !confused(ea.category, eb.category)) continue;
       if ((ea.centroid - eb.centroid).norm() >= options_.merge_gate_m) continue;
       if (given.count(ea.id) && given.count(eb.id)) continue;  // two objects in this very view
       if (const Track* ta = FindTrack(ea.id)) {
@@ -577,9 +604,10 @@ bool GeometricProposer::MergeTwins(Memory* memory, const FrameView& frame, const
     memory->SetConfidence(id, Confidence(t));
     // The merged views may put it on other furniture. No pixel: the position is the refinement's.
     const Entity& e = *memory->Find(id);
-    Description d{e.category, e.state, "", ""};
+    // The merged votes may name another category (only when categories merged).
+    Description d{across ? Category(t) : e.category, e.state, "", ""};
     InferRelation(*memory, est, &d.relation, &d.target);
-    if (d.relation != e.relation || d.target != e.target) {
+    if (d.category != e.category || d.relation != e.relation || d.target != e.target) {
       memory->SetDescription(id, d);
       ops.push_back({OpKind::kUpdate, id, -1, -1, FormatDescription(d)});
     }

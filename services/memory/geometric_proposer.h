@@ -6,12 +6,14 @@
 // depth image, yet are absent for several frames. Centroids are refined with Ceres. Held objects
 // follow the gripper; relations come from geometry (which furniture supports or contains it).
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "centroid_refiner.h"
 #include "memory.h"
+#include "planning/label_model.h"
 
 namespace mnemo::memory {
 
@@ -56,6 +58,12 @@ struct ProposerOptions {
   /// detection; twice is two objects) or in the current frame. 0 disables.
   double merge_gate_m = 0.5;
   int merge_codetected_frames = 2;
+  /// With a label model: two categories of which one's entities turned out to be the other at
+  /// least this often are ones the detector confuses. Their entities merge as one category's do
+  /// (merge_gate_m, the codetection rule), under the category their votes together say: one
+  /// object labelled one way from some viewpoints and the other way from others becomes two
+  /// entities, each fed by its own label's views and each holding up the other's negative evidence.
+  double confused_share = 0.1;
   int remove_after_misses = 4;       ///< frames expected-visible-but-absent before Remove
   double negative_max_range_m = 2.5; ///< beyond this a miss is no evidence (detectors miss far things)
   double min_expected_px = 20;       ///< expected smaller than this in the image: no evidence
@@ -65,6 +73,9 @@ struct ProposerOptions {
   /// doubtful views score lower, and a closer view is more trustworthy. 0: 1 / distance alone.
   /// 2 measured best of 0, 1 and 2 on bench memory (faulty detector).
   double label_score_power = 2;
+  /// With a learned label model (GeometricProposer::SetLabelModel): a label whose entities were
+  /// gone at least this often when the robot came to check needs one more sighting before Add.
+  double gone_gate = 0.5;
   /// A segment whose interior (weighted as by mask_interior_power) has valid depth on less than this
   /// share is ignored: an object beyond the sensor's range, its mask's depth all bleed. 0: off.
   double min_valid_depth_share = 0.5;
@@ -102,6 +113,12 @@ struct FrameReport {
 class GeometricProposer {
  public:
   explicit GeometricProposer(const ProposerOptions& options = {}) : options_(options) {}
+
+  /// What the robot's checks taught it about its labels (the policy's perception model; shared,
+  /// read-only; nullptr: none, every label taken at its word). With one, an entity's category is
+  /// the posterior over what its views' labels turn out to be, its confidence that share times
+  /// the chance that something is there, and a label often gone needs one more sighting.
+  void SetLabelModel(std::shared_ptr<const planning::LabelModel> model) { labels_ = std::move(model); }
 
   /// Proposes and applies this frame's ops to `memory`. `mask` is the detector's label image
   /// (width*height, value = Detection::mask_value). False with `error` only if the memory
@@ -194,8 +211,11 @@ class GeometricProposer {
   /// Drops a track's oldest views beyond max_observations (its points with them).
   void KeepLastViews(Track* t) const;
   Eigen::Vector3d Estimate(const Memory& memory, const Track& t) const;
-  /// Entity::confidence of a track's winning label.
-  static float Confidence(const Track& t);
+  /// The track's category: its label evidence's winner, or with a label model the winner of what
+  /// the evidence's labels turn out to be.
+  std::string Category(const Track& t) const;
+  /// Entity::confidence of a track's category.
+  float Confidence(const Track& t) const;
   /// `label` outweighs every view of entity `id` so far (later views still add to it), as a look
   /// from within reach or the gripper's own knowledge does; the entity's confidence follows.
   void Outvote(Memory* memory, uint32_t id, const std::string& label);
@@ -211,6 +231,7 @@ class GeometricProposer {
   void ForgetTrack(uint32_t id);
 
   ProposerOptions options_;
+  std::shared_ptr<const planning::LabelModel> labels_;
   Eigen::Isometry3d last_base_ = Eigen::Isometry3d::Identity();  // world_T_base, from OnRobotPose
   bool have_base_ = false;
   std::map<uint32_t, Track> tracks_;

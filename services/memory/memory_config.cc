@@ -2,8 +2,15 @@
 
 #include <sys/stat.h>
 
+#include <fstream>
+#include <sstream>
+
+#include <google/protobuf/text_format.h>
+
 #include "core/robot_set.h"
 #include "llm/chat_client.h"
+#include "mnemo/records/likelihood.pb.h"
+#include "planning/likelihood.h"
 
 namespace mnemo::memory {
 
@@ -27,6 +34,11 @@ bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, C
   if (c.max_robots() < 1 || c.max_robots() > 10000) return fail("max_robots", "must be in [1, 10000]");
   if (!(c.detections_wait_s() > 0 && c.detections_wait_s() <= 60)) return fail("detections_wait_s", "must be in (0, 60] seconds");
   if (!(c.moved_extent_share() >= 0 && c.moved_extent_share() <= 2)) return fail("moved_extent_share", "must be in [0, 2]");
+  if (!(c.gone_gate() > 0 && c.gone_gate() <= 1)) return fail("gone_gate", "must be in (0, 1]");
+  if (!c.perception_file().empty()) {
+    std::string why;
+    if (!LoadLabelModel(c.perception_file(), &why)) return fail("perception_file", why);
+  }
   {
     RobotSet robots;
     std::string bad;
@@ -64,7 +76,26 @@ ProposerOptions ProposerOptionsFrom(const config::MemoryConfig& c) {
   po.merge_gate_m = c.merge_gate_m();
   po.merge_codetected_frames = c.merge_codetected_frames();
   po.moved_extent_share = c.moved_extent_share();
+  po.gone_gate = c.gone_gate();
   return po;
+}
+
+std::shared_ptr<const planning::LabelModel> LoadLabelModel(const std::string& path, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = "cannot open '" + path + "'";
+    return nullptr;
+  }
+  std::stringstream buf;
+  buf << in.rdbuf();
+  records::LikelihoodModel model;
+  planning::LearnedLikelihood policy;
+  std::string why = "does not parse";
+  if (!google::protobuf::TextFormat::ParseFromString(buf.str(), &model) || !policy.FromProto(model, &why)) {
+    *error = path + ": not a LikelihoodModel (" + why + ")";
+    return nullptr;
+  }
+  return std::make_shared<const planning::LabelModel>(policy.labels());
 }
 
 DetectionJoinOptions DetectionJoinOptionsFrom(const config::MemoryConfig& c) {

@@ -2,6 +2,7 @@
 // The memory service's config: validated once, and turned into the options of its parts here,
 // one name per field from the proto to the core (memory.proto says what each field means).
 // `mnemo bench memory` builds its proposer from the same defaults.
+#include <memory>
 #include <string>
 
 #include "core/config.h"
@@ -17,6 +18,9 @@ namespace mnemo::memory {
 bool ValidateConfig(const config::MemoryConfig& c, const ConfigLoader& loader, ConfigError* error);
 
 ProposerOptions ProposerOptionsFrom(const config::MemoryConfig& c);
+/// The label model in `path` (a LikelihoodModel in protobuf text format: its perception model's
+/// labels); nullptr with `error` naming the file and what is wrong.
+std::shared_ptr<const planning::LabelModel> LoadLabelModel(const std::string& path, std::string* error);
 DetectionJoinOptions DetectionJoinOptionsFrom(const config::MemoryConfig& c);
 VlmOptions VlmOptionsFrom(const config::MemoryConfig& c);
 

@@ -17,6 +17,7 @@ std::unique_ptr<MemoryNode> MemoryNode::Create(const config::MemoryConfig& confi
 }
 
 MemoryNode::~MemoryNode() {
+  policy_.reset();
   detections_.reset();
   maps_.reset();
   frames_.reset();
@@ -78,6 +79,16 @@ bool MemoryNode::Init(std::string* error) {
   actions_ = rt_.SubscribeWithMeta<msg::ActionPubSubType>(kActions, from(planners_, kActions, "planner"), error);
   results_ = rt_.SubscribeWithMeta<msg::ActionResultPubSubType>(kActionResults, from(cameras_, kActionResults, "camera_source"), error);
   detections_ = rt_.SubscribeWithMeta<msg::DetectionsPubSubType>(kDetections, from(detectors_, kDetections, "detector"), error);
+  if (config_.follow_policy()) {
+    // One trainer's policies: another stack's trainer, or a forged update, is refused while it is
+    // on the domain (its restart takes over at once).
+    policy_ = rt_.SubscribeWithMeta<msg::PolicyUpdatePubSubType>(kPolicy, [this](const auto& u, const dds::SampleMeta& meta) {
+      if (rt_.FromOwner(trainers_, kPolicy.name, "policy", meta.writer, "the trainer whose policies this memory follows")) {
+        queue_.Push(PolicyInput{u, meta.writer});
+      }
+    }, error);
+    if (!policy_) return false;
+  }
   return maps_ && frames_ && lent_frames_ && robot_states_ && actions_ && results_ && detections_;
 }
 
@@ -91,6 +102,7 @@ void MemoryNode::Handle(Input& in) {
         if constexpr (std::is_same_v<T, msg::Action>) service_->OnAction(m);
         if constexpr (std::is_same_v<T, msg::ActionResult>) service_->OnResult(m);
         if constexpr (std::is_same_v<T, msg::Detections>) service_->OnDetections(m);
+        if constexpr (std::is_same_v<T, PolicyInput>) service_->OnPolicy(m.update, m.writer);
       },
       in);
 }

@@ -18,6 +18,7 @@
 #include "mnemo/msg/plain_framePubSubTypes.h"
 #include "mnemo/msg/planningPubSubTypes.h"
 #include "mnemo/msg/sensorPubSubTypes.h"
+#include "mnemo/msg/trainingPubSubTypes.h"
 #include "mnemo/msg/worldPubSubTypes.h"
 #include "ros2/mirrors.h"
 #include "service/service_runtime.h"
@@ -32,7 +33,12 @@ class MemoryNode : private MemoryPort {
   int Run();
 
  private:
-  using Input = std::variant<msg::StaticMap, msg::Frame, msg::RobotState, msg::Action, msg::ActionResult, msg::Detections>;
+  struct PolicyInput {
+    msg::PolicyUpdate update;
+    std::string writer;  // the trainer's writer (SampleMeta::writer)
+  };
+  using Input =
+      std::variant<msg::StaticMap, msg::Frame, msg::RobotState, msg::Action, msg::ActionResult, msg::Detections, PolicyInput>;
 
   MemoryNode(const config::MemoryConfig& config, ServiceRuntime& runtime) : config_(config), rt_(runtime) {}
   bool Init(std::string* error);
@@ -56,6 +62,7 @@ class MemoryNode : private MemoryPort {
   std::unique_ptr<ros2::MemoryMirror> markers_;  // ROS 2 mode: the entities as RViz markers
   // Per robot, the processes its inputs must come from; outlive the readers.
   ServiceRuntime::ProcessOwnership cameras_, planners_, detectors_;
+  ServiceRuntime::ProcessOwnership trainers_;  // follow_policy: the one whose policies it follows
   std::unique_ptr<dds::Reader<msg::StaticMapPubSubType>> maps_;
   std::unique_ptr<dds::Reader<msg::FramePubSubType>> frames_;
   // The same frames lent (mnemo/camera/frames_lent, a camera with publish_lent): copied out of
@@ -67,6 +74,7 @@ class MemoryNode : private MemoryPort {
   std::unique_ptr<dds::Reader<msg::ActionPubSubType>> actions_;
   std::unique_ptr<dds::Reader<msg::ActionResultPubSubType>> results_;
   std::unique_ptr<dds::Reader<msg::DetectionsPubSubType>> detections_;
+  std::unique_ptr<dds::Reader<msg::PolicyUpdatePubSubType>> policy_;  // follow_policy only
 };
 
 }  // namespace mnemo::memory

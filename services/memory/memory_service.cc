@@ -11,12 +11,20 @@
 #include "memory_config.h"
 #include "memory_msg.h"
 #include "memory_store.h"
+#include "mnemo/records/likelihood.pb.h"
+#include "planning/likelihood.h"
 
 namespace mnemo::memory {
 
 std::unique_ptr<MemoryService> MemoryService::Create(const config::MemoryConfig& config, ServiceContext& ctx, MemoryPort& port,
                                                      std::string* error) {
   std::unique_ptr<MemoryService> s(new MemoryService(config, ctx, port));
+  if (!config.perception_file().empty()) {
+    s->labels_ = LoadLabelModel(config.perception_file(), error);
+    if (!s->labels_) return nullptr;
+    ctx.log().info("label model from {}: {} checks, {} said what an entity was", config.perception_file(),
+                   s->labels_->checks(), s->labels_->truths());
+  }
   if (config.proposer() == "vlm") {
     llm::ClientOptions o;
     if (!llm::OptionsFromConfig(config.vlm(), &o, error)) return nullptr;
@@ -48,10 +56,34 @@ MemoryService::Tenant* MemoryService::TenantFor(const std::string& robot) {
   Tenant* t = tenants_.Get(robot, ctx_, &made, ValidRobotId);
   if (made) {
     t->proposer = std::make_unique<GeometricProposer>(ProposerOptionsFrom(config_));
+    t->proposer->SetLabelModel(labels_);
     t->join = DetectionJoin<msg::Frame, msg::Detections>(DetectionJoinOptionsFrom(config_));
     if (vlm_client_) t->vlm = std::make_unique<VlmProposer>(vlm_client_, VlmOptionsFrom(config_));
   }
   return t;
+}
+
+void MemoryService::OnPolicy(const msg::PolicyUpdate& u, const std::string& writer) {
+  if (u.model() != "likelihood" || u.format() != "mnemo.records.LikelihoodModel") return;
+  const std::string what = "policy update v" + std::to_string(u.version());
+  std::string why;
+  if (!policy_versions_.IsNew(writer, u.version(), &why)) {
+    if (!why.empty()) ctx_.Reject("policies_rejected", what, why);
+    return;
+  }
+  records::LikelihoodModel model;
+  planning::LearnedLikelihood policy;
+  std::string error;
+  if (!model.ParseFromArray(u.payload().data(), static_cast<int>(u.payload().size())) || !policy.FromProto(model, &error)) {
+    ctx_.Reject("policies_rejected", what, error.empty() ? "payload does not parse" : error);
+    return;
+  }
+  policy_versions_.Adopted(writer, u.version());
+  labels_ = std::make_shared<const planning::LabelModel>(policy.labels());
+  for (auto& [robot, t] : tenants_) t.proposer->SetLabelModel(labels_);
+  ctx_.counters().Get("policy_version") = u.version();
+  ctx_.log().info("label model of policy version {}: {} checks, {} said what an entity was", u.version(), labels_->checks(),
+                  labels_->truths());
 }
 
 void MemoryService::Resume() {

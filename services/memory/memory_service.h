@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/policy_versions.h"
 #include "core/service_context.h"
 #include "core/tenants.h"
 #include "detections.h"
@@ -26,6 +27,7 @@
 #include "mnemo/msg/perception.h"
 #include "mnemo/msg/planning.h"
 #include "mnemo/msg/sensor.h"
+#include "mnemo/msg/training.h"
 #include "mnemo/msg/world.h"
 #include "vlm_proposer.h"
 
@@ -63,6 +65,11 @@ class MemoryService {
   void OnRobotState(const msg::RobotState& s);
   void OnAction(const msg::Action& a);
   void OnResult(const msg::ActionResult& r);
+  /// A policy from the trainer this memory follows (follow_policy; `writer` its DDS writer): its
+  /// perception model's labels replace the ones every robot's proposer uses, from the next frame
+  /// on. An older version from the same writer is refused as a replay, one that does not parse
+  /// is refused; both counted (policies_rejected) and the last good model kept.
+  void OnPolicy(const msg::PolicyUpdate& u, const std::string& writer);
   /// Frames whose detections did not come within detections_wait_s are consumed.
   void Tick();
 
@@ -114,6 +121,9 @@ class MemoryService {
   MemoryPort& port_;
   Tenants<Tenant> tenants_;
   std::shared_ptr<llm::ChatClient> vlm_client_;  // proposer vlm; shared by every robot's VlmProposer
+  // perception_file's, then the newest followed policy's; shared by every robot's proposer.
+  std::shared_ptr<const planning::LabelModel> labels_;
+  PolicyVersions policy_versions_;
   RateLimitedLog drop_log_;
   RateLimitedLog vlm_log_;
 };

@@ -15,7 +15,8 @@ inline const dds::Endpoints& Endpoints() {
                                  {&kRobotState, ""},
                                  {&kActions, ""},
                                  {&kActionResults, ""},
-                                 {&kDetections, "frames without detections of their own"}}};
+                                 {&kDetections, "frames without detections of their own"},
+                                 {&kPolicy, "follow_policy"}}};
   return e;
 }
 

@@ -302,12 +302,10 @@ void PlannerService::OnTruth(const msg::GroundTruth& g) {
 void PlannerService::OnPolicy(const msg::PolicyUpdate& u, const std::string& writer) {
   if (u.model() != "likelihood" || u.format() != "mnemo.records.LikelihoodModel") return;
   const std::string what = "policy update v" + std::to_string(u.version());
-  if (auto it = policy_version_by_writer_.find(writer); it != policy_version_by_writer_.end()) {
-    if (u.version() == it->second) return;  // seen again (transient-local, a reconnect)
-    if (u.version() < it->second) {
-      Reject(what, "older than v" + std::to_string(it->second) + " from the same trainer (a replay)");
-      return;
-    }
+  std::string why;
+  if (!policy_versions_.IsNew(writer, u.version(), &why)) {
+    if (!why.empty()) Reject(what, why);
+    return;
   }
   records::LikelihoodModel model;
   auto learned = std::make_shared<planning::LearnedLikelihood>();
@@ -323,13 +321,7 @@ void PlannerService::OnPolicy(const msg::PolicyUpdate& u, const std::string& wri
   likelihood_ = learned;
   if (llm_likelihood_) likelihood_ = std::make_shared<planning::LlmLikelihood>(llm_likelihood_, learned);
   policy_version_ = u.version();
-  policy_version_by_writer_[writer] = policy_version_;
-  if (policy_version_by_writer_.size() > 64) {
-    // Bounded against a flood of writers; never the entry of the trainer just adopted.
-    auto victim = policy_version_by_writer_.begin();
-    if (victim->first == writer) ++victim;
-    policy_version_by_writer_.erase(victim);
-  }
+  policy_versions_.Adopted(writer, policy_version_);
   ctx_.counters().Get("policy_version") = policy_version_;
   for (auto& [robot, t] : tenants_) MaybeStartPending(robot, t);  // a task that waited for it
   ctx_.log().info("policy version {} ({} counts, step model {}) from the next episode on", policy_version_, learned->size(),

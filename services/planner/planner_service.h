@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "core/policy_versions.h"
 #include "core/service_context.h"
 #include "core/tenants.h"
 #include "llm_planner.h"
@@ -119,10 +120,7 @@ class PlannerService {
   std::shared_ptr<llm::ChatClient> llm_;                             // likelihood or program_planner llm
   std::shared_ptr<planning::LlmLikelihood::Shared> llm_likelihood_;  // likelihood llm: answers across policies
   uint32_t policy_version_ = 0;
-  // The newest policy version adopted from each trainer writer. A trainer's versions only go up:
-  // an older one from the same writer is a replay and refused, the same one again is ignored. A
-  // restarted trainer is a new writer and starts its own count.
-  std::map<std::string, uint32_t> policy_version_by_writer_;
+  PolicyVersions policy_versions_;  // the newest adopted from each trainer writer
 };
 
 }  // namespace mnemo::planner

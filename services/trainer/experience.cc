@@ -5,6 +5,9 @@
 #include <map>
 #include <set>
 
+#include "core/failure_cause.h"
+#include "core/ids.h"
+
 namespace mnemo::trainer {
 
 using planning::StepKind;
@@ -136,6 +139,71 @@ void LearnLooks(const records::EpisodeRecord& r, const Furniture& furniture, pla
   });
 }
 
+
+// The label model's evidence: the robot's own checks of entities its memory held.
+//  - A pick of an entity: one that ran says its label was right; one that found nothing of its
+//    kind there carries the close look's report (seen_instead): another category, or nothing.
+//  - A search that stood at furniture the memory held entities on or in: each one (not placed
+//    there by the robot) is gone after it, or still held (the same entity id), under its label or
+//    another (the memory's closer views said so).
+// The label is the memory's before the step: what the planner acted on.
+void LearnLabels(const records::EpisodeRecord& r, const Furniture& furniture, planning::LearnedLikelihood* model,
+                 ExperienceCounts* n) {
+  std::set<std::string> placed;  // entities the robot placed: their whereabouts are its own doing
+  planning::LabelModel& labels = model->labels();
+  const auto check = [&](const std::string& label, bool gone, const std::string& truth) {
+    labels.ObserveCheck(label, gone);
+    ++n->label_checks;
+    n->label_gone += gone;
+    if (!truth.empty()) {
+      labels.ObserveTruth(label, truth);
+      ++n->label_truths;
+    }
+  };
+  Walk(r, furniture, [&](const LivedStep& l) {
+    const auto& s = l.step;
+    const auto label_of = [&](const std::string& name) -> const records::Sighting* {
+      for (const auto& x : l.before)
+        if (x.name() == name) return &x;
+      return nullptr;
+    };
+    const int ran = static_cast<int>(s.calls_executed());
+    for (int c = 0; c < s.calls_size() && c <= ran; ++c) {
+      const auto& call = s.calls(c);
+      if (call.skill() != "pick" || call.args_size() != 1) continue;
+      const records::Sighting* x = label_of(call.args(0));
+      if (!x || x->category().empty()) break;
+      if (c < ran) {
+        check(x->category(), false, x->category());
+      } else if (s.has_result() && !s.executed() && s.failure_cause() == FailureCauseName(FailureCause::kNotFound)) {
+        check(x->category(), s.seen_instead().empty(), s.seen_instead());
+      }
+      break;
+    }
+    const auto& t = l.target;
+    if (t.kind == StepKind::kSearch && StoodAt(t, s) && s.has_memory_after()) {
+      std::map<uint32_t, const records::Sighting*> after;
+      for (const auto& y : s.memory_after()) {
+        uint32_t id = 0;
+        if (EntityIdOfName(y.name(), &id)) after[id] = &y;
+      }
+      for (const auto& x : l.before) {
+        uint32_t id = 0;
+        if (x.target() != t.receptacle || x.category().empty() || placed.count(x.name()) || !EntityIdOfName(x.name(), &id)) continue;
+        const auto it = after.find(id);
+        if (it == after.end()) {
+          check(x.category(), true, "");
+        } else {
+          // The memory's own opinion after more views, its label kept or changed: counting only
+          // the changes would make every label look confused.
+          check(x.category(), false, it->second->category());
+        }
+      }
+    }
+    if (t.kind == StepKind::kDeliver && s.executed()) placed.insert(t.object);
+  });
+}
+
 }  // namespace
 
 StepEvidence StepEvidenceFromRecord(const records::EpisodeRecord& r) {
@@ -236,6 +304,7 @@ ExperienceCounts LearnFromRecord(const records::EpisodeRecord& r, planning::Lear
   }
   LearnInstances(r, furniture, model, &n);
   LearnLooks(r, furniture, model, &n);
+  LearnLabels(r, furniture, model, &n);
   return n;
 }
 

@@ -7,7 +7,8 @@
 // counts as not found there. A one-goal "all the X" task adds how many X its home held (the
 // stopping model), from the judge's percent complete and what the memory believed delivered. A
 // search of furniture stood at before, from its other side, tells the perception model how much
-// the earlier looks there missed (planning::MissModel).
+// the earlier looks there missed (planning::MissModel). Picks of entities and visits to the
+// furniture they were held at tell it what the memory's labels turn out to be (planning::LabelModel).
 #include "mnemo/records/episode.pb.h"
 #include "planning/likelihood.h"
 #include "planning/step_model.h"
@@ -22,6 +23,9 @@ struct ExperienceCounts {
   int looks = 0;           ///< looks from the other side read into the miss model
   int look_seen = 0;       ///< objects the memory held there before those looks
   int look_found = 0;      ///< ... and objects they added
+  int label_checks = 0;    ///< picks and visits that checked an entity the memory held (planning::LabelModel)
+  int label_gone = 0;      ///< ... that found nothing of it
+  int label_truths = 0;    ///< ... that said what it was (a pick that ran, a close look, a relabel)
 };
 
 /// Adds `record`'s searches to `model`.

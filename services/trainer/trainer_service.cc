@@ -326,8 +326,13 @@ void TrainerService::TakeRecord(const records::EpisodeRecord& r) {
   ctx_.counters().Add("instance_count_tasks", n.instance_tasks);
   ctx_.counters().Add("other_side_looks", n.looks);
   ctx_.counters().Add("other_side_looks_found", n.look_found);
-  ctx_.log().info("learned from {}: {} searches ({} found, {} not found), {} looks from the other side ({} of {} seen added)",
-                 r.episode_id(), n.searches, n.found, n.not_found, n.looks, n.look_found, n.look_seen);
+  ctx_.counters().Add("label_checks", n.label_checks);
+  ctx_.counters().Add("label_checks_gone", n.label_gone);
+  ctx_.counters().Add("label_truths", n.label_truths);
+  ctx_.log().info("learned from {}: {} searches ({} found, {} not found), {} looks from the other side ({} of {} seen added), "
+                  "{} entity checks ({} gone, {} said what it was)",
+                  r.episode_id(), n.searches, n.found, n.not_found, n.looks, n.look_found, n.look_seen, n.label_checks,
+                  n.label_gone, n.label_truths);
   if (++in_round_ >= config_.round_episodes()) {
     in_round_ = 0;
     Publish();

@@ -245,6 +245,20 @@ TEST(Cli, RunWithLearnPlansLaterEpisodesWithTheTrainersVersions) {
   EXPECT_GE(last, 1u) << "the planner never used a learned version";
 }
 
+// memory.follow_policy: the memory takes the label model of each policy the trainer publishes
+// (the real processes; the versions come from the run's own episodes).
+TEST(Cli, RunWithLearnAndFollowPolicyGivesTheMemoryTheTrainersLabelModel) {
+  const auto j = RunJson({"--seeds", "0-2", "--learn", "--set", "memory.follow_policy=true"});
+  ASSERT_TRUE(j.is_object());
+  ASSERT_EQ(j["episodes"].size(), 3u);
+  EXPECT_GE(j["pipeline"]["memory_policy_version"].get<int64_t>(), 1) << j["pipeline"].dump();
+  EXPECT_EQ(j["pipeline"]["memory_policies_rejected"].get<int64_t>(), 0) << j["pipeline"].dump();
+  // Without it, the memory never reads a policy.
+  const auto plain = RunJson({"--seeds", "0-0", "--learn"});
+  ASSERT_TRUE(plain.is_object());
+  EXPECT_EQ(plain["pipeline"]["memory_policy_version"].get<int64_t>(), 0) << plain["pipeline"].dump();
+}
+
 // Demonstrations: a run with the demonstrator planner fills a feedback database; a trainer started
 // from it (initial_records) publishes a version learned from it before the first rollout, so the
 // first episode of the next run already plans with a learned policy.

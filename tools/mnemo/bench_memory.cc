@@ -1,17 +1,25 @@
 #include "bench_memory.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <set>
+
+#include <google/protobuf/text_format.h>
 
 #include "bench_llm.h"
 #include "bench_util.h"
 #include "geometric_proposer.h"
 #include "memory_config.h"
 #include "perception_metrics.h"
+#include "planning/likelihood.h"
+#include "policy_learner.h"
+#include "store/episode_store.h"
 #include "sim_source.h"
 #include "vlm_proposer.h"
 
@@ -57,6 +65,8 @@ struct Options {
   int width = 320, height = 240;
   int synthetic_trials = 300;
   int min_sightings = 1;  // for the faulty detector
+  std::string perception_db;    // feedback database to fit the label model from ("": no such arm)
+  std::string save_perception;  // where to write the fitted model (text LikelihoodModel), "" nowhere
   LlmBenchOptions llm;
 };
 
@@ -165,6 +175,7 @@ struct RunResult {
   int adds = 0, updates = 0, removes = 0, frames = 0;
   int frames_rejected = 0;  // the memory refused the proposer's batch: a bug, fails the bench
   int vlm_asked = 0, vlm_rejected = 0, vlm_failed = 0;  // with the vlm proposer
+  std::vector<double> home_node_f1;  // per home, in the order run: what paired comparisons pair
 };
 
 // What the memory's logic is worth: every detection becomes or updates an entity by label and
@@ -262,7 +273,8 @@ void CentroidErrors(const memory::Memory& mem, const memory::GeometricProposer& 
   }
 }
 
-void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memory::VlmProposer* vlm = nullptr) {
+void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memory::VlmProposer* vlm = nullptr,
+                std::shared_ptr<const planning::LabelModel> labels = nullptr) {
   camera_source::SimOptions so;
   so.home_seed = seed;
   so.width = o.width;
@@ -275,6 +287,8 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
   // A trusted detector never needs a second sighting.
   po.min_sightings = faulty ? o.min_sightings : 1;  // --min-sightings 2: the stricter variant
   memory::GeometricProposer prop(po);
+  prop.SetLabelModel(std::move(labels));
+  memory::MetricsOverTime home;  // this home's alone
   camera_source::SimSource* sim_ptr = nullptr;
   std::unique_ptr<NaiveTracker> naive;
   std::map<uint32_t, std::map<int, int>> votes;  // entity -> object -> detections
@@ -332,7 +346,9 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
       gt_index.push_back(obj);
     }
     const memory::Memory naive_memory = naive->AsMemory();
-    r->metrics.Add(memory::ScoreGraph(mem, gt));
+    const memory::GraphScores scores = memory::ScoreGraph(mem, gt);
+    r->metrics.Add(scores);
+    home.Add(scores);
     r->naive.Add(memory::ScoreGraph(naive_memory, gt));
     r->errors.Add(mem, gt, gt_index, detected, detected_right);
     r->naive_errors.Add(naive_memory, gt, gt_index, detected, detected_right);
@@ -350,6 +366,51 @@ void RunEpisode(uint64_t seed, bool faulty, const Options& o, RunResult* r, memo
     std::reverse(rooms.begin(), rooms.end());
   }
   CentroidErrors(mem, prop, votes, last_seen_at, sim.world(), r);
+  r->home_node_f1.push_back(home.node_f1());
+}
+
+// The label model the trainer would fit from the complete episodes of a feedback database (its
+// own learner: trainer::PolicyLearner), written to `save` as a text LikelihoodModel when given
+// (a memory's perception_file). nullptr after saying why on stderr.
+std::shared_ptr<const planning::LabelModel> FitLabelModel(const std::string& db, const std::string& save, nlohmann::json* about) {
+  std::string error;
+  if (access(db.c_str(), R_OK) != 0) {  // Open would create an empty one
+    std::fprintf(stderr, "bench memory: --perception-db: cannot read %s\n", db.c_str());
+    return nullptr;
+  }
+  auto store = store::EpisodeStore::Open(db, &error);
+  trainer::PolicyLearner learner;
+  int episodes = 0;
+  if (!store || !store->ForEachEpisode([&](const records::EpisodeRecord& r) {
+        if (r.complete()) {
+          learner.Learn(r);
+          ++episodes;
+        }
+        return true;
+      }, &error)) {
+    std::fprintf(stderr, "bench memory: --perception-db %s: %s\n", db.c_str(), error.c_str());
+    return nullptr;
+  }
+  const records::LikelihoodModel policy = learner.Policy({});
+  planning::LearnedLikelihood model;
+  if (!model.FromProto(policy, &error)) {
+    std::fprintf(stderr, "bench memory: the fitted policy does not load: %s\n", error.c_str());
+    return nullptr;
+  }
+  if (!save.empty()) {
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(policy, &text);
+    std::ofstream out(save);
+    if (!(out << text) || !out.flush()) {
+      std::fprintf(stderr, "bench memory: --save-perception: cannot write %s\n", save.c_str());
+      return nullptr;
+    }
+  }
+  const auto& labels = model.labels();
+  *about = {{"feedback_database", db}, {"episodes", episodes}, {"checks", labels.checks()},
+            {"gone_rate", labels.GoneRate("").value_or(0)}, {"truths", labels.truths()},
+            {"source", "the robot's own picks and visits in those episodes (trainer::PolicyLearner), never the simulator's truth"}};
+  return std::make_shared<const planning::LabelModel>(labels);
 }
 
 double Rmse(const std::vector<double>& e) {
@@ -436,21 +497,43 @@ int Run(const Options& o) {
     std::fprintf(stderr, "bench memory: --seeds A-B, 0 < width <= 640, 0 < height <= 480\n");
     return 2;
   }
-  RunResult gt, faulty;
+  std::shared_ptr<const planning::LabelModel> labels;
+  nlohmann::json label_model_about;
+  if (!o.perception_db.empty() && !(labels = FitLabelModel(o.perception_db, o.save_perception, &label_model_about))) return 2;
+  RunResult gt, faulty, learned;
   for (uint64_t s = first; s <= last; ++s) {
     std::fprintf(stderr, "bench memory: home %lu\n", static_cast<unsigned long>(s));
     RunEpisode(s, false, o, &gt);
     RunEpisode(s, true, o, &faulty);
+    if (labels) RunEpisode(s, true, o, &learned, nullptr, labels);
   }
   const auto synth = SyntheticOutliers(o.synthetic_trials);
   std::vector<double> all_ms = gt.update_ms;
   all_ms.insert(all_ms.end(), faulty.update_ms.begin(), faulty.update_ms.end());
   const double ceres_ratio = Rmse(faulty.err_mean) > 0 ? Rmse(faulty.err_refined) / Rmse(faulty.err_mean) : 1.0;
   BenchResults results;
+  // #36 replaced "+0.15 over the naive tracker" (above the ceiling) by the share of the gap.
   const double gain = faulty.metrics.node_f1() - faulty.naive.node_f1();
-  results.AtLeast("node F1 minus naive tracker's, faulty", gain, 0.15);
+  results.Reported("node F1 minus naive tracker's, faulty", gain);
   const double headroom = faulty.errors.Ceiling() - faulty.naive.node_f1();
-  results.Reported("share of the naive -> ceiling node F1 gap, faulty", headroom > 0 ? gain / headroom : 0.0);
+  results.AtLeast("share of the naive -> ceiling node F1 gap, faulty", headroom > 0 ? gain / headroom : 0.0, 0.70);
+  nlohmann::json label_arm = "no --perception-db given: the learned label model's rows are left out";
+  if (labels) {
+    std::vector<double> diff;
+    int gained = 0, lost = 0;
+    for (size_t i = 0; i < learned.home_node_f1.size(); ++i) {
+      diff.push_back(learned.home_node_f1[i] - faulty.home_node_f1[i]);
+      gained += diff.back() > 1e-9;
+      lost += diff.back() < -1e-9;
+    }
+    const nlohmann::json paired = MeanWithCi(diff);
+    results.GainOf("node F1, learned label model minus none, faulty, paired per home", paired["mean"].get<double>(), 0.02,
+                   CiOf(paired));
+    label_arm = Scores(learned);
+    label_arm.erase("centroid_rmse_m");
+    label_arm["model"] = label_model_about;
+    label_arm["node_f1_minus_without"] = {{"paired_per_home", paired}, {"homes_gained", gained}, {"homes_lost", lost}};
+  }
   results.AtLeast("node F1, GT detector", gt.metrics.node_f1(), 0.9);
   results.AtMost("centroid RMSE, Ceres / running mean, faulty", ceres_ratio, 0.8, std::nullopt, "x");
   results.AtMost("update time p50", Percentile(all_ms, 0.5), 5.0, std::nullopt, " ms");
@@ -462,6 +545,7 @@ int Run(const Options& o) {
                   {"tour", "explore every room, then again in reverse"}, {"nodes", "objects (furniture is given by the static map)"}}},
       {"ground_truth_detector", Scores(gt)},
       {"faulty_detector", Scores(faulty)},
+      {"faulty_detector_learned_labels", label_arm},
       {"synthetic_centroid_outliers", synth},
       {"update_ms_per_frame", Summary(all_ms)},
       {"paper_reference_different_data", {{"dataset", "PARTNR (EPM paper, Table 2)"}, {"epm_node_f1", 0.34}, {"epm_edge_f1", 0.46},
@@ -507,6 +591,12 @@ void AddMemoryBench(CLI::App& bench, int* exit_code) {
   cmd->add_option("--height", o->height)->capture_default_str();
   cmd->add_option("--synthetic-trials", o->synthetic_trials)->capture_default_str();
   cmd->add_option("--min-sightings", o->min_sightings, "sightings before Add with the faulty detector")->capture_default_str();
+  cmd->add_option("--perception-db", o->perception_db,
+                  "a feedback database (mnemo run --db) to fit the label model from, as the trainer does: adds the faulty "
+                  "detector's rows with it, paired per home against without")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--save-perception", o->save_perception,
+                  "with --perception-db: write the fitted policy here (protobuf text; a memory's perception_file)");
   AddLlmBenchOptions(cmd, &o->llm);
   cmd->callback([o, exit_code] { *exit_code = Run(*o); });
 }

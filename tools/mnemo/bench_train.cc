@@ -16,6 +16,7 @@
 #include "bench_util.h"
 #include "core/shutdown.h"
 #include "mnemo/records/likelihood.pb.h"
+#include "planning/label_model.h"
 #include "planning/miss_model.h"
 #include "planning/program.h"
 #include "stack.h"
@@ -245,6 +246,10 @@ nlohmann::json PerceptionJson(const records::LikelihoodModel& policy) {
     }
   }
   out["by_receptacle_type"] = by_type;
+  planning::LabelModel labels;
+  if (labels.FromProto(policy.perception(), &why)) {
+    out["labels"] = {{"checks", labels.checks()}, {"gone_rate", labels.GoneRate("").value_or(0)}, {"truths", labels.truths()}};
+  }
   return out;
 }
 

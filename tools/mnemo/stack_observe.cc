@@ -324,6 +324,9 @@ nlohmann::json PipelineFigures(Stack& stack) {
           {"memory_ack_timeouts", get("camera_source", "memory_ack_timeouts")},
           {"planner_memory_wait_timeouts", get("planner", "memory_wait_timeouts")},
           {"planner_stale_policy_starts", get("planner", "stale_policy_starts")},
+          // memory.follow_policy: the policy whose label model the memory uses, and those it refused.
+          {"memory_policy_version", get("memory", "policy_version")},
+          {"memory_policies_rejected", get("memory", "policies_rejected")},
           {"inputs_rejected", {{"camera_source", get("camera_source", "inputs_rejected")},
                                {"memory", get("memory", "inputs_rejected")},
                                {"planner", get("planner", "inputs_rejected")}}}};

@@ -2,6 +2,7 @@
 // background 3 m away, objects drawn as depth patches with a detector mask.
 #include "geometric_proposer.h"
 
+#include <memory>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -368,6 +369,77 @@ TEST_F(ProposerTest, TheLabelsConfidenceFallsWhenViewsDisagreeOrScoreLow) {
     Step(weak);
   }
   EXPECT_NEAR(memory_.entities().begin()->second.confidence, 0.3, 1e-3);
+}
+
+// The robot's checks (planning::LabelModel) found that most entities it held as "TeddyBear" were
+// pillows, and that "Vase" entities were often gone. With that model, a track whose views split
+// between the two labels is a pillow (without it, the more numerous TeddyBear views win), its
+// confidence is the views' share that turn out to be a pillow times the chance that something is
+// there, a Vase needs a second sighting, and entities of the two confused labels merge.
+TEST_F(ProposerTest, ALearnedLabelModelDecidesTheCategoryTheConfidenceAddsAndMerges) {
+  auto model = std::make_shared<planning::LabelModel>();
+  for (int k = 0; k < 16; ++k) {
+    model->ObserveCheck("TeddyBear", false);
+    model->ObserveTruth("TeddyBear", "Pillow");
+    model->ObserveCheck("Pillow", false);
+    model->ObserveTruth("Pillow", "Pillow");
+    model->ObserveCheck("Vase", k % 4 != 0);  // 12 of 16 gone
+  }
+  const auto views = [&](GeometricProposer& p, std::vector<std::string> labels) {
+    memory_.Reset({});
+    for (const auto& label : labels) {
+      scene_.Clear();
+      scene_.Object(label, 80, 60, 1.5);
+      Step(p);
+    }
+  };
+  GeometricProposer plain;
+  views(plain, {"TeddyBear", "Pillow", "TeddyBear"});
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  EXPECT_EQ(memory_.entities().begin()->second.category, "TeddyBear");
+
+  GeometricProposer learned;
+  learned.SetLabelModel(model);
+  views(learned, {"TeddyBear", "Pillow", "TeddyBear"});
+  ASSERT_EQ(memory_.entities().size(), 1u);
+  const Entity& e = memory_.entities().begin()->second;
+  EXPECT_EQ(e.category, "Pillow");
+  EXPECT_EQ(e.name, "pillow_" + std::to_string(e.id));
+  // Two TeddyBear views each lend 16/20 of themselves to Pillow; the Pillow view all of itself.
+  const double share = (2 * 16.0 / 20 + 1) / 3;
+  EXPECT_NEAR(e.confidence, 0.9 * share * (1 - model->GoneRate("Pillow").value()), 1e-3);
+
+  GeometricProposer doubtful;
+  doubtful.SetLabelModel(model);
+  memory_.Reset({});
+  scene_.Clear();
+  scene_.Object("Vase", 80, 60, 1.5);
+  EXPECT_EQ(Count(Step(doubtful).ops, OpKind::kAdd), 0);  // gone 12 of 16 checks: wait for a second sighting
+  scene_.Clear();
+  scene_.Object("Vase", 80, 60, 1.5);
+  EXPECT_EQ(Count(Step(doubtful).ops, OpKind::kAdd), 1);
+
+  // Two entities, one per label, 0.39 m apart, seen apart once; then one view between them.
+  const auto entities_after_split = [&](GeometricProposer& p, const char* left, const char* right) {
+    memory_.Reset({});
+    scene_.Clear();
+    scene_.Object(left, 64, 60, 1.5);
+    scene_.Object(right, 90, 60, 1.5);
+    Step(p);
+    EXPECT_EQ(memory_.entities().size(), 2u);
+    scene_.Clear();
+    scene_.Object(left, 77, 60, 1.5);
+    Step(p);
+    return memory_.entities().size();
+  };
+  GeometricProposer merging;
+  merging.SetLabelModel(model);
+  EXPECT_EQ(entities_after_split(merging, "TeddyBear", "Pillow"), 1u);
+  GeometricProposer apart;
+  apart.SetLabelModel(model);
+  EXPECT_EQ(entities_after_split(apart, "TeddyBear", "Mug"), 2u);  // never found confused
+  GeometricProposer unlearned;
+  EXPECT_EQ(entities_after_split(unlearned, "TeddyBear", "Pillow"), 2u);
 }
 
 // Votes weigh a view by 1/distance: one view from 0.8 m outweighs two from 2.4 m, whichever

@@ -1,6 +1,8 @@
 // The memory's config: what the service validates and the options it builds from it.
 #include "memory_config.h"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "test_support.h"
@@ -29,6 +31,7 @@ TEST(MemoryConfig, TheDefaultsAreValidAndAreTheProposersOwn) {
   EXPECT_EQ(from.merge_gate_m, core.merge_gate_m);
   EXPECT_EQ(from.merge_codetected_frames, core.merge_codetected_frames);
   EXPECT_EQ(from.moved_extent_share, core.moved_extent_share);
+  EXPECT_EQ(from.gone_gate, core.gone_gate);
   EXPECT_EQ(DetectionJoinOptionsFrom(c).wait_s, DetectionJoinOptions().wait_s);
   EXPECT_EQ(VlmOptionsFrom(c).every_frames, VlmOptions().every_frames);
   EXPECT_EQ(VlmOptionsFrom(c).send_detections, VlmOptions().send_detections);
@@ -42,7 +45,7 @@ TEST(MemoryConfig, EveryFieldReachesTheOptionOfItsName) {
                                    {"min_sightings=3", "remove_after_misses=6", "fragment_gap_px=-1", "fragment_gate_m=0.3",
                                     "label_score_power=1", "whole_views_place=false", "min_valid_depth_share=0.25",
                                     "merge_gate_m=0", "merge_codetected_frames=5", "moved_extent_share=0.5",
-                                    "detections_wait_s=4", "vlm_every_frames=3", "vlm_send_detections=false"},
+                                    "detections_wait_s=4", "vlm_every_frames=3", "vlm_send_detections=false", "gone_gate=0.7"},
                                    &c, &loader, &err))
       << err.ToString();
   ASSERT_TRUE(ValidateConfig(c, loader, &err)) << err.ToString();
@@ -60,6 +63,7 @@ TEST(MemoryConfig, EveryFieldReachesTheOptionOfItsName) {
   EXPECT_EQ(o.merge_gate_m, 0);
   EXPECT_EQ(o.merge_codetected_frames, 5);
   EXPECT_EQ(o.moved_extent_share, 0.5);
+  EXPECT_EQ(o.gone_gate, 0.7);
   EXPECT_EQ(DetectionJoinOptionsFrom(c).wait_s, 4);
   const VlmOptions v = VlmOptionsFrom(c);
   EXPECT_EQ(v.every_frames, 3);
@@ -88,6 +92,35 @@ TEST(MemoryConfig, ABadFieldIsNamedWithTheLineThatSetIt) {
   ASSERT_TRUE(test::LoadConfigText("", {"robots=a,,b"}, &r, &l3, &err));
   EXPECT_FALSE(ValidateConfig(r, l3, &err));
   EXPECT_EQ(err.field, "robots");
+}
+
+// perception_file: the policy's text form (what the planner's likelihood_file holds). A file that
+// is missing, does not parse or holds a bad label count is refused at start, naming the file.
+TEST(MemoryConfig, APerceptionFileIsAPolicyWhoseLabelModelLoadsOrTheFieldIsNamed) {
+  const std::string dir = test::TempDir("memory-perception");
+  const auto refused = [&](const std::string& text, const std::string& says) {
+    const std::string path = dir + "/policy.txt";
+    std::ofstream(path, std::ios::trunc) << text;
+    config::MemoryConfig c;
+    ConfigLoader loader;
+    ConfigError err;
+    ASSERT_TRUE(test::LoadConfigText("", {"perception_file=" + path}, &c, &loader, &err)) << err.ToString();
+    EXPECT_FALSE(ValidateConfig(c, loader, &err)) << text;
+    EXPECT_EQ(err.field, "perception_file");
+    EXPECT_NE(err.message.find(path), std::string::npos) << err.message;
+    EXPECT_NE(err.message.find(says), std::string::npos) << err.message;
+  };
+  refused("this is not a policy", "not a LikelihoodModel");
+  refused("format_version: 1\nperception { format_version: 1 labels { label: \"Cup\" checked: 1 gone: 2 } }\n", "'Cup'");
+  const std::string good = dir + "/good.txt";
+  std::ofstream(good, std::ios::trunc) << "format_version: 1\nperception { format_version: 1 labels { label: \"Cup\" checked: 4 "
+                                          "gone: 1 truth { category: \"Mug\" count: 2 } } }\n";
+  std::string error;
+  const auto model = LoadLabelModel(good, &error);
+  ASSERT_TRUE(model) << error;
+  EXPECT_GT(model->TruthShare("Cup", "Mug"), 0);
+  EXPECT_FALSE(LoadLabelModel(dir + "/missing.txt", &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "dds/convert.h"
+#include "mnemo/records/likelihood.pb.h"
+#include "planning/likelihood.h"
 
 namespace mnemo::memory {
 namespace {
@@ -121,6 +123,49 @@ TEST_F(MemoryServiceTest, AFrameThatOvertakesItsMapIsAppliedWhenTheMapComes) {
   ASSERT_EQ(port_.updates.size(), 1u);
   EXPECT_NE(port_.updates[0].text().find("Cup"), std::string::npos) << port_.updates[0].text();
   EXPECT_EQ(Count("frames"), 1);
+}
+
+// follow_policy: the trainer's policy carries what the robot's checks taught it about its labels
+// (here: "Cup" entities were mugs, 20 times of 20). From the next frame on the memory adds what a
+// "Cup" detection turns out to be; a replayed older version and a payload that does not parse are
+// refused, counted, and the last good model kept.
+TEST_F(MemoryServiceTest, AFollowedPolicysLabelModelDecidesWhatTheNextFramesAdd) {
+  config::MemoryConfig c;
+  c.set_follow_policy(true);
+  Make(c);
+  const auto policy = [](uint32_t version, bool garbage) {
+    planning::LearnedLikelihood model;
+    for (int k = 0; k < 20; ++k) {
+      model.labels().ObserveCheck("Cup", false);
+      model.labels().ObserveTruth("Cup", "Mug");
+    }
+    records::LikelihoodModel proto;
+    model.ToProto(&proto);
+    std::string bytes = garbage ? std::string("not a policy") : proto.SerializeAsString();
+    msg::PolicyUpdate u;
+    u.version(version);
+    u.model("likelihood");
+    u.format("mnemo.records.LikelihoodModel");
+    u.payload(std::vector<uint8_t>(bytes.begin(), bytes.end()));
+    return u;
+  };
+  const auto added = [&](const std::string& episode) {
+    port_.updates.clear();
+    service_->OnStaticMap(Map("robot_0", episode));
+    service_->OnFrame(Frame("robot_0", episode, 1));
+    return port_.updates.empty() ? std::string() : port_.updates.back().text();
+  };
+  EXPECT_NE(added("ep_1").find("Cup"), std::string::npos);
+  service_->OnPolicy(policy(2, false), "trainer_writer");
+  EXPECT_EQ(Count("policy_version"), 2);
+  const std::string after = added("ep_2");
+  EXPECT_NE(after.find("Mug"), std::string::npos) << after;
+  EXPECT_EQ(after.find("Cup"), std::string::npos) << after;
+  service_->OnPolicy(policy(1, false), "trainer_writer");  // a replay
+  service_->OnPolicy(policy(3, true), "trainer_writer");
+  EXPECT_EQ(Count("policies_rejected"), 2);
+  EXPECT_EQ(Count("policy_version"), 2);
+  EXPECT_NE(added("ep_3").find("Mug"), std::string::npos);
 }
 
 TEST_F(MemoryServiceTest, FramesOfAnotherEpisodeThanTheMapsAreNotApplied) {

@@ -268,6 +268,60 @@ TEST(Experience, ALookFromTheOtherSideTellsTheMissModelWhatEarlierLooksMissed) {
   EXPECT_FALSE(untaught.MissRate("CounterTop")) << "no looks, no rate: the planner keeps its configured share";
 }
 
+// The label model's evidence, from the robot's own checks only. A visit to the counter top, where
+// the memory held a "TeddyBear", a "Vase" and the mug the robot placed: after it the teddy bear is
+// held as a Pillow (its id kept), the vase is gone, and the robot's own mug says nothing. Then a
+// pick of a cup that ran (its label was right), and a pick of a bowl whose close look saw a plate.
+TEST(Experience, PicksAndVisitsTellTheLabelModelWhatEntitiesTurnedOutToBe) {
+  records::EpisodeRecord r;
+  auto* f = r.add_furniture();
+  f->set_id("counter_top_1");
+  f->set_type("CounterTop");
+  using Held = std::vector<std::pair<std::string, std::string>>;  // name, category, all on the counter top
+  auto step = [&](std::vector<std::string> call, int ran, Held after) {
+    auto* s = r.add_steps();
+    for (size_t k = 0; k < call.size(); k += 2) {
+      auto* c = s->add_calls();
+      c->set_skill(call[k]);
+      c->add_args(call[k + 1]);
+    }
+    s->set_has_result(true);
+    s->set_calls_executed(static_cast<uint32_t>(ran));
+    s->set_executed(ran == s->calls_size());
+    s->set_has_memory_after(true);
+    for (const auto& [name, category] : after) {
+      auto* x = s->add_memory_after();
+      x->set_name(name);
+      x->set_category(category);
+      x->set_relation("on");
+      x->set_target("counter_top_1");
+    }
+    return s;
+  };
+  const Held start = {{"teddy_bear_1", "TeddyBear"}, {"vase_2", "Vase"}, {"mug_3", "Mug"}, {"cup_4", "Cup"}, {"bowl_5", "Bowl"}};
+  step({"place", "mug_3"}, 1, start)->mutable_calls(0)->add_args("on");  // the robot placed mug_3
+  r.mutable_steps(0)->mutable_calls(0)->add_args("counter_top_1");
+  step({"navigate", "counter_top_1"}, 1, {{"pillow_1", "Pillow"}, {"mug_3", "Mug"}, {"cup_4", "Cup"}, {"bowl_5", "Bowl"}});
+  const Held kept = {{"pillow_1", "Pillow"}, {"mug_3", "Mug"}, {"cup_4", "Cup"}, {"bowl_5", "Bowl"}};
+  step({"navigate", "cup_4", "pick", "cup_4"}, 2, kept);
+  auto* failed = step({"navigate", "bowl_5", "pick", "bowl_5"}, 1, kept);
+  failed->set_failure_cause("not_found");
+  failed->set_seen_instead("Plate");
+  planning::LearnedLikelihood model;
+  const auto n = LearnFromRecord(r, &model);
+  // The visit checked the teddy bear, the vase, the cup and the bowl (not the robot's mug); the
+  // picks checked the cup and the bowl.
+  EXPECT_EQ(n.label_checks, 6);
+  EXPECT_EQ(n.label_gone, 1);
+  EXPECT_EQ(n.label_truths, 5);  // the teddy bear, cup and bowl kept, the cup's pick, the bowl's look
+  const auto& m = model.labels();
+  EXPECT_GT(m.TruthShare("TeddyBear", "Pillow"), 0);
+  EXPECT_GT(*m.GoneRate("Vase"), *m.GoneRate("Cup"));
+  EXPECT_GT(m.TruthShare("Bowl", "Plate"), 0);
+  EXPECT_DOUBLE_EQ(m.TruthShare("Cup", "Cup"), 1.0);
+  EXPECT_DOUBLE_EQ(m.TruthShare("Mug", "Mug"), 1.0) << "the robot's own placing is no check";
+}
+
 // A record's judged steps become the step-success model's examples, each with what the planner
 // knew when it chose the step (the memory after the step before, the episode so far), and its
 // tree's failed leaves become preference pairs with the sibling that then worked.
