@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "core/shutdown.h"
+#include "core/stall_watch.h"
 #include "dds/topics.h"
 
 namespace mnemo::trainer {
@@ -86,9 +87,13 @@ bool TrainerNode::Init(std::string* error) {
 
 int TrainerNode::Run() {
   rt_.AnnounceReady();
+  // Stopped past its lease, its peers dropped it, and Fast DDS 2.9 does not always match it again
+  // when it resumes: an assignment it then wrote reached no worker for 30 s (the Stop test, 1 run
+  // in 5 under load). It exits to be restarted as a new participant, and resumes from state_db.
+  const StallWatch stall(rt_.participant().LeaseDurationS(), rt_.context());
   if (!service_->hands_out()) {
     WaitForShutdown();
-    return kExitOk;
+    return stall.stalled() ? kExitFailure : kExitOk;
   }
   // Lost workers, timeouts and idle workers are checked five times a second.
   while (!ShutdownRequested()) {
@@ -98,7 +103,7 @@ int TrainerNode::Run() {
     }
     WaitForShutdown(std::chrono::milliseconds(200));
   }
-  return kExitOk;
+  return stall.stalled() ? kExitFailure : kExitOk;  // stalled past the lease: to be restarted
 }
 
 }  // namespace mnemo::trainer

@@ -857,20 +857,27 @@ TEST(Kill, ACameraSourceKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { Kill
 // bench recovery runs the batch above twice, with no kill and with the memory SIGKILLed at the
 // third hand-out, and reads each run's own longest wait for a memory update per episode: the
 // killed run's is the restart's, far above a frame's, and only at the home it was killed in.
-TEST(Cli, BenchRecoveryMeasuresAMemoryRestartsStallAgainstABatchWithNoKill) {
+// bench recovery, one batch per arm: the memory's restart shows as the killed home's wait, and a
+// camera_source's as the time from its kill to the memory's first update of the retried home.
+TEST(Cli, BenchRecoveryMeasuresTheMemorysAndTheCamerasRestartAgainstABatchWithNoKill) {
   auto p = RunMnemo({"bench", "recovery", "--repeats", "1"});
   ASSERT_TRUE(p);
   ASSERT_EQ(p->Wait(400s).value_or(-1), 0) << Joined(p->Lines());
   const auto j = JsonOf(p->Lines());
-  ASSERT_TRUE(j.is_object() && j["arms"].size() == 2) << Joined(p->Lines());
+  ASSERT_TRUE(j.is_object() && j["arms"].size() == 3) << Joined(p->Lines());
   const auto& none = j["arms"][0];
   const auto& killed = j["arms"][1];
-  ASSERT_TRUE(none["killed"].is_null() && killed["killed"] == "memory") << j.dump();
-  ASSERT_TRUE(none["completed"].get<bool>() && killed["completed"].get<bool>()) << j.dump();
+  const auto& camera = j["arms"][2];
+  ASSERT_TRUE(none["killed"].is_null() && killed["killed"] == "memory" && camera["killed"] == "camera_source") << j.dump();
+  ASSERT_TRUE(none["completed"].get<bool>() && killed["completed"].get<bool>() && camera["completed"].get<bool>()) << j.dump();
   ASSERT_EQ(killed["per_episode"].size(), 4u) << j.dump();
+  const double baseline = none["longest_memory_update_wait_s"].get<double>();
   const double restart = killed["per_episode"][2].get<double>();
-  EXPECT_GT(restart, 5 * none["longest_memory_update_wait_s"].get<double>()) << j.dump();
+  EXPECT_GT(restart, 5 * baseline) << j.dump();
   for (int i : {0, 1}) EXPECT_LT(killed["per_episode"][i].get<double>(), restart) << "home " << i << ": before the kill\n" << j.dump();
+  ASSERT_TRUE(camera["kill_to_next_episode_update_s"].is_number()) << "no update of the retried home heard\n" << j.dump();
+  EXPECT_GT(camera["kill_to_next_episode_update_s"].get<double>(), 5 * baseline) << j.dump();
+  EXPECT_TRUE(none["kill_to_next_episode_update_s"].is_null()) << "no kill, no figure\n" << j.dump();
 }
 TEST(Kill, AMemoryKilledMidRunWithTheDefaultLeaseIsTakenOverAtOnce) { KillMidRun("memory"); }
 // The rest of the KILL matrix with the default lease (the trainer's is
@@ -881,7 +888,8 @@ TEST(Kill, AFeedbackCollectorKilledMidRunWithTheDefaultLeaseLosesNoEpisode) { Ki
 // SIGSTOP for 30 s, longer than the lease: the collector stores the episode judged meanwhile (the
 // journal topics' writers kept its events), and the trainer, whose own stall is not the workers'
 // silence, gives nothing back (before: the episode was lost and the batch failed; or home 1 ran
-// twice).
+// twice). Both then exit to be restarted (StallWatch, below), the trainer resuming its run from
+// its state database.
 TEST(Stop, AFeedbackCollectorStoppedLongerThanTheLeaseLosesNoEpisode) { KillMidRun("feedback", SIGSTOP, 30s); }
 TEST(Stop, ATrainerStoppedLongerThanTheLeaseRunsNoHomeTwice) { KillMidRun("trainer", SIGSTOP, 30s); }
 // The rest of the fault matrix: a camera_source, memory or planner stopped longer than the lease

@@ -189,6 +189,9 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
   // partition (which must get nothing).
   auto compressed = monitor("mnemo/camera/frames_compressed");
   auto raw = monitor("mnemo/camera/frames");
+  // Each episode starts once its monitor matched the camera's writer (discovery through the
+  // server may take seconds under load): a late match would pull a part of the episode only.
+  ASSERT_TRUE(compressed->WaitForLine("\"writers\":1", 90s)) << Joined(*compressed);
   int64_t monitored = 0;
   const auto second = task("0", &monitored);
   EXPECT_TRUE(second["success"].is_boolean());
@@ -197,6 +200,7 @@ TEST(Split, RobotAndOffboardNamespacesRunTasksAndKeepRawFramesOnTheRobot) {
   EXPECT_EQ(raw_samples, 0) << "raw frames crossed to an off-board reader by default:\n" << Joined(*raw);
   // 3. A reader that names the robot's frames partition on purpose does get them.
   auto named = monitor("mnemo/camera/frames", {"--frames-partition", "mnemo.host.robot"});
+  ASSERT_TRUE(named->WaitForLine("\"writers\":1", 90s)) << Joined(*named);
   int64_t pulled = 0;
   task("0", &pulled);
   const int64_t named_samples = HzSamples(*named);

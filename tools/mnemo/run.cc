@@ -93,6 +93,7 @@ nlohmann::json EpisodeEntry(const Options& o, const EpisodeResult& r) {
                       {"planning_cycles", fb.planning_cycles()}, {"travel_m", fb.travel_m()},
                       {"planner_status", r.planner_belief}, {"memory_updates", r.memory_updates},
                       {"longest_memory_update_wait_s", r.longest_memory_update_wait_s},
+                      {"first_memory_update_unix_s", r.first_memory_update_unix_s},
                       {"op_stream_hash", Hex(r.op_stream_hash)}, {"feedback_record", stored}, {"policy_version", r.policy_version},
                       {"memory", mem}, {"seconds", r.seconds}};
   if (!r.retry_of.empty()) e["retry_of"] = r.retry_of;

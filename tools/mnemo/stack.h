@@ -139,6 +139,9 @@ struct EpisodeResult {
   uint64_t memory_updates = 0;
   /// The longest the CLI waited for the memory's next update (from following the episode on), s.
   double longest_memory_update_wait_s = 0;
+  /// When the CLI heard the episode's first memory update (Unix time, s; 0: none): what a bench
+  /// that killed a process at a known time measures the recovery to.
+  double first_memory_update_unix_s = 0;
   uint64_t op_stream_hash = 0;    ///< FNV-1a over every op of the episode, in order
   double seconds = 0;
   std::optional<msg::GroundTruth> final_truth;   ///< the judge's truth after the last step
@@ -252,6 +255,7 @@ class Stack {
     // the longest wait for the next (a memory restart shows here).
     std::optional<std::chrono::steady_clock::time_point> last_update;
     double longest_update_wait_s = 0;
+    double first_update_unix_s = 0;  // the system clock's, at the first update heard
     uint64_t hash = 1469598103934665603ull;
     std::vector<Eigen::Vector2d> path;  // the robot's true xy (world, m), a point per 5 cm moved
   };

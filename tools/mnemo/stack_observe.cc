@@ -63,7 +63,9 @@ bool Stack::Observe(std::string* error) {
     std::lock_guard<std::mutex> lock(self->mutex_);
     auto* e = find(u);
     if (!e) return;
-    ++e->updates;
+    if (e->updates++ == 0) {
+      e->first_update_unix_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    }
     const auto now = std::chrono::steady_clock::now();
     if (e->last_update) {
       e->longest_update_wait_s = std::max(e->longest_update_wait_s, std::chrono::duration<double>(now - *e->last_update).count());
@@ -249,6 +251,7 @@ void Stack::Collect(std::chrono::steady_clock::time_point t0, EpisodeResult* out
   if (ep_.status) out->planner_belief = ep_.status->message();
   out->memory_updates = ep_.updates;
   out->longest_memory_update_wait_s = ep_.longest_update_wait_s;
+  out->first_memory_update_unix_s = ep_.first_update_unix_s;
   out->op_stream_hash = ep_.hash;
   out->final_truth = ep_.truth;
   out->final_memory = ep_.memory;
