@@ -1036,14 +1036,16 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
   const std::string domain = std::to_string(test::TestDomain());
   const std::string db = test::TempDir("trainer_strangers") + "/feedback.db";
   Subprocess::Options o;
-  // Frames paced as a camera's (20 Hz): the batch, and the trainer, must still run while the
-  // forgeries come and its health says how they fared (unpaced, 4 homes take about 4 s).
+  // Frames paced (10 Hz): the batch, and the trainer, must still run while the forgeries come
+  // and its health says how they fared (unpaced, 4 homes take about 4 s). Home 0 then lasts about
+  // 9 s, so the forgeries come before its record even when matching the forger takes seconds
+  // (at 20 Hz, 4.7 s: under a fresh-clone CI run's load, home 0's record came first once).
   o.argv = {test::BinaryPath("mnemo"), "run", "--domain", domain, "--seeds", "0-3", "--gt-detector", "--db", db,
             "--report", "", "--log-level", "info", "--set", "trainer.service.health_period_s=0.2",
-            "--set", "camera_source.sim.frame_rate_hz=20"};
+            "--set", "camera_source.sim.frame_rate_hz=10"};
   std::string error;
   // Made before the run, so that discovery is over when the first episode is handed out: the
-  // forgeries then reach the trainer well before home 0's record (93 frames at 20 Hz).
+  // forgeries then reach the trainer well before home 0's record (93 frames at 10 Hz).
   auto forger = test::TestParticipant("mnemo/forger");
   ASSERT_TRUE(forger);
   Inbox<msg::Health> trainer_health;
@@ -1086,11 +1088,13 @@ TEST(Trainer, AStrangersWorkerHealthAndEpisodeRecordsChangeNothingInARun) {
     ASSERT_TRUE(records->WaitForAcknowledgments(30s) && health->WaitForAcknowledgments(30s));
   };
   std::optional<msg::Health> refused;
-  for (int attempt = 0; attempt < 4 && !refused; ++attempt) {
+  // Short waits, several copies: a copy written before the trainer's reader matched is lost, and
+  // the next must still come before home 0's record.
+  for (int attempt = 0; attempt < 10 && !refused; ++attempt) {
     forge();
     refused = trainer_health.WaitFor([](const msg::Health& h) {
       return dds::CounterIn(h, "foreign/mnemo/health") >= 2 && dds::CounterIn(h, "foreign/mnemo/feedback/episodes") >= 300;
-    }, 8s);
+    }, 2s);
   }
   ASSERT_TRUE(refused) << "the trainer did not refuse the stranger's health and records";
   // Refused while the trainer had learned nothing, so had no collector yet: the case where the
