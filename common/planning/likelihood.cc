@@ -1,7 +1,10 @@
 #include "planning/likelihood.h"
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
+
+#include <google/protobuf/text_format.h>
 
 #include "core/text_file.h"
 #include "mnemo/records/likelihood.pb.h"
@@ -168,6 +171,22 @@ std::unique_ptr<TableLikelihood> TableLikelihood::Load(const std::string& path, 
 double TableLikelihood::P(const std::string&, const std::string& rec, const std::string& obj) const {
   auto it = p_.find({rec, obj});
   return it == p_.end() ? default_p_ : it->second;
+}
+
+bool LoadPolicyText(const std::string& path, records::LikelihoodModel* model, LearnedLikelihood* learned, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = "cannot open '" + path + "'";
+    return false;
+  }
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string why = "does not parse";
+  if (!google::protobuf::TextFormat::ParseFromString(buf.str(), model) || !learned->FromProto(*model, &why)) {
+    *error = path + ": not a LikelihoodModel (" + why + ")";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace mnemo::planning

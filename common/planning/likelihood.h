@@ -97,6 +97,11 @@ class LearnedLikelihood : public LikelihoodProvider {
   LabelModel labels_;
 };
 
+/// A policy file: a LikelihoodModel in protobuf text format (a planner's likelihood_file, a
+/// memory's perception_file), read into `model` and `learned`. False with `error` naming the
+/// file and what is wrong (it cannot be opened, does not parse, or holds bad counts).
+bool LoadPolicyText(const std::string& path, records::LikelihoodModel* model, LearnedLikelihood* learned, std::string* error);
+
 /// A user's prior: text lines "ReceptacleType ObjectType p" ('#' comments); unknown pairs get
 /// `default_p`.
 class TableLikelihood : public LikelihoodProvider {

@@ -2,11 +2,6 @@
 
 #include <sys/stat.h>
 
-#include <fstream>
-#include <sstream>
-
-#include <google/protobuf/text_format.h>
-
 #include "core/robot_set.h"
 #include "llm/chat_client.h"
 #include "mnemo/records/likelihood.pb.h"
@@ -81,20 +76,9 @@ ProposerOptions ProposerOptionsFrom(const config::MemoryConfig& c) {
 }
 
 std::shared_ptr<const planning::LabelModel> LoadLabelModel(const std::string& path, std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = "cannot open '" + path + "'";
-    return nullptr;
-  }
-  std::stringstream buf;
-  buf << in.rdbuf();
   records::LikelihoodModel model;
   planning::LearnedLikelihood policy;
-  std::string why = "does not parse";
-  if (!google::protobuf::TextFormat::ParseFromString(buf.str(), &model) || !policy.FromProto(model, &why)) {
-    *error = path + ": not a LikelihoodModel (" + why + ")";
-    return nullptr;
-  }
+  if (!planning::LoadPolicyText(path, &model, &policy, error)) return nullptr;
   return std::make_shared<const planning::LabelModel>(policy.labels());
 }
 

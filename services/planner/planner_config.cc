@@ -1,9 +1,6 @@
 #include "planner_config.h"
 
 #include <fstream>
-#include <sstream>
-
-#include <google/protobuf/text_format.h>
 
 #include "core/robot_set.h"
 #include "llm/chat_client.h"
@@ -82,16 +79,9 @@ bool StartingPolicyFrom(const config::PlannerConfig& c, StartingPolicy* out, std
     return true;
   }
   if ((c.likelihood() == "learned" || c.likelihood() == "llm") && !c.likelihood_file().empty()) {
-    std::ifstream in(c.likelihood_file());
-    std::stringstream buf;
-    buf << in.rdbuf();
     records::LikelihoodModel model;
     auto learned = std::make_shared<planning::LearnedLikelihood>();
-    std::string why;
-    if (!in || !google::protobuf::TextFormat::ParseFromString(buf.str(), &model) || !learned->FromProto(model, &why)) {
-      *error = c.likelihood_file() + ": not a LikelihoodModel (" + why + ")";
-      return false;
-    }
+    if (!planning::LoadPolicyText(c.likelihood_file(), &model, learned.get(), error)) return false;
     out->likelihood = learned;
     out->model = std::move(model);
     return true;
